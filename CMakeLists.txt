@@ -1,0 +1,21 @@
+# brdfmix: measured-BRDF material creation. C++17 core + pybind11 module + tests + benchmarks.
+cmake_minimum_required(VERSION 3.18)
+project(brdfmix VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(BRDFMIX_BUILD_PYTHON "Build the pybind11 module brdfmix._native" ON)
+option(BRDFMIX_BUILD_TESTS "Build the C++ unit tests (GoogleTest, ctest)" OFF)
+option(BRDFMIX_BUILD_BENCH "Build the C++ benchmarks" OFF)
+
+if(BRDFMIX_BUILD_TESTS)
+  enable_testing()
+endif()
+
+add_subdirectory(native)

@@ -1,0 +1,1 @@
+"""brdfmix: new, realistic materials from databases of measured BRDFs."""
