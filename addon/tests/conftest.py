@@ -1,0 +1,75 @@
+"""Shared fixtures: the read-only measured data in ../shared/data and an independent numpy
+decoder of the published neural-BRDF networks (h5py + numpy, no brdfmix code), used as the oracle."""
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+SHARED_DATA = Path(os.environ.get("BRDFMIX_SHARED_DATA", ROOT.parent / "shared" / "data"))
+
+
+def _data_dir(name):
+    d = SHARED_DATA / name
+    if not d.is_dir():  # a missing data folder fails, never skips
+        raise FileNotFoundError(f"test data folder {d} is missing (expected ../shared/data beside the repo)")
+    return d
+
+
+@pytest.fixture(scope="session")
+def merl_nbrdf_dir():
+    return _data_dir("merl_nbrdf")
+
+
+@pytest.fixture(scope="session")
+def nielsen_nbrdf_dir():
+    return _data_dir("nielsen_nbrdf")
+
+
+def load_nbrdf_weights(h5_path):
+    """[(kernel, bias), ...] for dense_1..3, read with h5py exactly as the data README describes."""
+    import h5py
+
+    with h5py.File(h5_path, "r") as f:
+        return [(np.array(f[f"dense_{i}/dense_{i}/kernel:0"], dtype=np.float64),
+                 np.array(f[f"dense_{i}/dense_{i}/bias:0"], dtype=np.float64)) for i in (1, 2, 3)]
+
+
+def nbrdf_forward(weights, theta_h, theta_d, phi_d):
+    """Independent forward pass: (..., 3) physical RGB values, exp(x) - 1 after the last layer."""
+    th, td, pd = np.broadcast_arrays(theta_h, theta_d, phi_d)
+    x = np.stack([np.sin(th), np.zeros_like(th), np.cos(th),
+                  np.sin(td) * np.cos(pd), np.sin(td) * np.sin(pd), np.cos(td)], axis=-1)
+    for layer, (kernel, bias) in enumerate(weights):
+        x = x @ kernel + bias
+        if layer < 2:
+            x = np.maximum(x, 0.0)
+    return np.exp(x) - 1.0
+
+
+def merl_bin_angles():
+    """theta_h, theta_d, phi_d of the MERL bins (bin starts), as in PIPELINE.md §0."""
+    i = np.arange(90)
+    return (i / 90.0) ** 2 * (np.pi / 2), i / 90.0 * (np.pi / 2), np.arange(180) / 180.0 * np.pi
+
+
+@pytest.fixture(scope="session")
+def merl_native_slices(merl_nbrdf_dir):
+    """(names, X): native 90x90 image slices (phi_d = 90 deg, rows theta_d, cols theta_h, HWC) of the
+    100 MERL networks, decoded independently of brdfmix. Negative network outputs are clamped to 0,
+    as brdfmix does (a BRDF value cannot be negative)."""
+    names = sorted(p.stem for p in merl_nbrdf_dir.glob("*.h5"))
+    th, td, _ = merl_bin_angles()
+    rows = []
+    for name in names:
+        w = load_nbrdf_weights(merl_nbrdf_dir / f"{name}.h5")
+        plane = nbrdf_forward(w, th[None, :], td[:, None], np.pi / 2)  # (theta_d, theta_h, 3)
+        rows.append(np.maximum(plane, 0.0).reshape(-1))
+    return names, np.array(rows)
+
+
+def read_json(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
