@@ -1,1 +1,17 @@
-"""brdfmix: new, realistic materials from databases of measured BRDFs."""
+"""brdfmix: new, realistic materials from databases of measured BRDFs.
+
+Plain-Python API (no Blender needed)::
+
+    import brdfmix
+    db = brdfmix.open_database("builtin")          # or a MERL / NBRDF folder
+    values, valid = db.table(db.names[0])          # (3, 90, 90, 180) float32, (90, 90, 180) uint8
+    base = db.slices("native")                     # SliceBase: X (N, 24300), names, ...
+"""
+from .core.errors import BrdfmixError, BrdfmixIOError, Cancelled, FormatError, GeometryError, InvalidArgument
+from .core.database import Database, SliceBase, open_database, parse_resolution
+
+__all__ = [
+    "BrdfmixError", "BrdfmixIOError", "Cancelled", "FormatError", "GeometryError", "InvalidArgument",
+    "Database", "SliceBase", "open_database", "parse_resolution",
+]
+__version__ = "0.1.0"

@@ -4,7 +4,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include "brdfmix/progress.h"
+
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace brdfmix {
@@ -13,6 +16,8 @@ namespace python {
 namespace py = pybind11;
 
 void bind_grid(py::module_& m);
+void bind_database(py::module_& m);
+void bind_image(py::module_& m);
 
 /// A numpy array that owns `data` (moved in, no copy) with the given shape (C order).
 template <typename T>
@@ -20,6 +25,36 @@ py::array_t<T> to_numpy(std::vector<T>&& data, std::vector<py::ssize_t> shape) {
   auto* owned = new std::vector<T>(std::move(data));
   py::capsule free_when_done(owned, [](void* p) { delete reinterpret_cast<std::vector<T>*>(p); });
   return py::array_t<T>(shape, owned->data(), free_when_done);
+}
+
+/// A file-system string (path or file-derived name) as Python str, decoded like os.fsdecode:
+/// bytes that are not UTF-8 survive as surrogate escapes instead of raising.
+inline py::str fs_str(const std::string& s) {
+  PyObject* o = PyUnicode_DecodeFSDefaultAndSize(s.data(), py::ssize_t(s.size()));
+  if (!o) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(o);
+}
+
+/// Python path-like -> the bytes the OS uses (os.fsencode), so non-UTF-8 paths reach the core intact.
+inline std::string fs_path(const py::object& path) {
+  const py::object encoded = py::module_::import("os").attr("fsencode")(path);
+  return encoded.cast<std::string>();
+}
+
+/// A core progress callback over a Python callable progress(fraction, status) -> bool | None
+/// (None counts as "go on"); called from worker threads, so it takes the GIL. None => no callback.
+inline ProgressCallback progress_from_python(const py::object& progress) {
+  if (progress.is_none()) return {};
+  // Copies may be destroyed on worker threads: release the Python object under the GIL.
+  std::shared_ptr<py::object> fn(new py::object(progress), [](py::object* o) {
+    py::gil_scoped_acquire gil;
+    delete o;
+  });
+  return [fn](double fraction, const std::string& status) {
+    py::gil_scoped_acquire gil;
+    const py::object r = (*fn)(fraction, status);
+    return r.is_none() || r.cast<bool>();
+  };
 }
 
 }  // namespace python

@@ -44,4 +44,8 @@ void write_merl(const std::string& path, const TabularBrdf& table);
 /// A Material over a MERL file.
 MaterialPtr open_merl_material(const std::string& path);
 
+/// Writes any material as a MERL .binary, atomically: a MERL-file material is copied byte for byte
+/// (bit-exact), any other is tabulated and written with write_merl.
+void export_merl(const Material& material, const std::string& path);
+
 }  // namespace brdfmix

@@ -1,0 +1,1 @@
+"""bpy-free core of brdfmix (importable and tested with plain Python)."""

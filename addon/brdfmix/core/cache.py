@@ -1,0 +1,76 @@
+"""On-disk cache of per-material image slices, keyed by the material's content (file size and
+modification time, or the native module's build for built-in materials) and the slice setting.
+
+A second open of a 100-material database loads memory-mapped .npy files (milliseconds); a changed
+file gets a new key, so stale entries are never read. Writes go to a temporary file, then rename.
+"""
+import hashlib
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+CACHE_FORMAT = 1
+
+
+def default_cache_dir():
+    """BRDFMIX_CACHE_DIR, else the platform's user cache folder."""
+    env = os.environ.get("BRDFMIX_CACHE_DIR")
+    if env:
+        return Path(env)
+    if sys.platform == "win32":
+        return Path(os.environ.get("LOCALAPPDATA", Path.home() / "AppData" / "Local")) / "brdfmix" / "cache"
+    if sys.platform == "darwin":
+        return Path.home() / "Library" / "Caches" / "brdfmix"
+    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "brdfmix"
+
+
+def content_key(*parts):
+    """A stable hex digest of JSON-serialisable parts."""
+    return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode("utf-8")).hexdigest()[:40]
+
+
+def save_array_atomically(path, array):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.save(f, np.ascontiguousarray(array))
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+class SliceCache:
+    """Per-material slice arrays under `root/slices/<key>.npy`."""
+
+    def __init__(self, root=None):
+        self.root = Path(root) if root is not None else default_cache_dir()
+
+    def _path(self, key, what):
+        return self.root / "slices" / f"{key}.{what}.npy"
+
+    def load(self, key):
+        """(rgb, valid) memory-mapped read-only, or None when absent or unreadable."""
+        try:
+            rgb = np.load(self._path(key, "rgb"), mmap_mode="r")
+            valid = np.load(self._path(key, "valid"), mmap_mode="r")
+        except (OSError, ValueError):
+            return None
+        return rgb, valid
+
+    def store(self, key, rgb, valid):
+        """Best effort: a read-only or full cache folder must not stop the user's work."""
+        try:
+            save_array_atomically(self._path(key, "valid"), valid)
+            save_array_atomically(self._path(key, "rgb"), rgb)
+        except OSError:
+            pass

@@ -1,0 +1,179 @@
+"""Databases of measured materials: the Python face of the native `Database`, plus cached slices.
+
+    db = open_database("builtin")         # or a MERL .binary folder, an NBRDF folder, or one file
+    db.names                              # ordered material names
+    db.table(name)                        # (values (3, 90, 90, 180) float32 1/sr, valid (90, 90, 180) uint8)
+    db.slices("native")                   # SliceBase with X (N, rows*cols*3), cached on disk
+"""
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .cache import CACHE_FORMAT, SliceCache, content_key
+from .errors import InvalidArgument
+from .native import native
+
+DEFAULT_UNIFORM_RESOLUTION = 512  # the thesis' slices (ALTA, 512 x 512)
+
+
+def parse_resolution(resolution):
+    """'native' -> 0; 'uniform' -> 512; 'uniform N', 'uniform:N', 'N' or an int N >= 2 -> N."""
+    if isinstance(resolution, (int, np.integer)) and not isinstance(resolution, bool):
+        value = int(resolution)
+    else:
+        text = str(resolution).strip().lower().replace(":", " ").replace("=", " ")
+        parts = text.split()
+        if parts == ["native"]:
+            return 0
+        if parts == ["uniform"]:
+            return DEFAULT_UNIFORM_RESOLUTION
+        if len(parts) == 2 and parts[0] == "uniform":
+            parts = parts[1:]
+        try:
+            value = int(parts[0]) if len(parts) == 1 else None
+        except ValueError:
+            value = None
+        if value is None:
+            raise InvalidArgument(f"slice resolution {resolution!r} is not 'native', 'uniform' or 'uniform N'")
+    if value != 0 and not 2 <= value <= 4096:
+        raise InvalidArgument(f"uniform slice resolution must be between 2 and 4096, got {value}")
+    return value
+
+
+def resolution_label(resolution):
+    return "native" if resolution == 0 else f"uniform {resolution}"
+
+
+@dataclass(frozen=True)
+class SliceBase:
+    """The slice base of PIPELINE.md §1: one image slice per material (row), flattened HWC."""
+
+    names: tuple
+    X: np.ndarray  # (N, rows * cols * 3) float32
+    valid: np.ndarray  # (N, rows * cols) uint8
+    rows: int
+    cols: int
+    resolution: int  # 0 = native
+
+    def image(self, index):
+        """(rows, cols, 3) view of material `index`'s slice (theta_d down, theta_h across)."""
+        return self.X[index].reshape(self.rows, self.cols, 3)
+
+    def common_valid_features(self):
+        """Boolean mask over the H features valid in every material (invalid ones are never used as numbers)."""
+        px = np.all(self.valid.astype(bool), axis=0)
+        return np.repeat(px, 3)
+
+
+class Database:
+    """An ordered, named set of materials from one source (wraps the native Database)."""
+
+    def __init__(self, native_db, cache_dir=None):
+        self._db = native_db
+        self._cache = SliceCache(cache_dir)
+        self._names = tuple(native_db.names)
+
+    # --- identity -------------------------------------------------------------------------
+    @property
+    def names(self):
+        return self._names
+
+    @property
+    def kind(self):
+        return self._db.kind
+
+    @property
+    def path(self):
+        return self._db.path
+
+    def __len__(self):
+        return len(self._names)
+
+    def __iter__(self):
+        return iter(self._names)
+
+    def __contains__(self, name):
+        return name in self._names
+
+    def __repr__(self):
+        return f"<brdfmix.Database {self.kind} '{self.path}' with {len(self)} materials>"
+
+    def _material_stamps(self):
+        """Per-material content identity, for cache keys and recipes."""
+        stamps = self._db.stamps
+        if self.kind == "builtin":  # built-in content is the code: key it by the native module's build
+            so = Path(native.__file__)
+            st = so.stat()
+            build = (so.name, st.st_size, st.st_mtime_ns)
+            return {name: [stamp, build] for name, stamp in zip(self._names, stamps)}
+        if self.kind == "nbrdf":  # .h5 + .json per material
+            return {name: [stamps[2 * i], stamps[2 * i + 1]] for i, name in enumerate(self._names)}
+        return {name: [stamps[i]] for i, name in enumerate(self._names)}
+
+    def identity(self):
+        """Name and content hash of this database (recipes record it). The hash covers the names and
+        the native slices' bytes: the same materials give the same hash on any machine, wherever
+        the files live, and any change to a material's data changes it."""
+        import hashlib
+
+        base = self.slices("native")
+        h = hashlib.sha256()
+        h.update("\n".join(self._names).encode("utf-8"))
+        h.update(np.ascontiguousarray(base.X).tobytes())
+        h.update(np.ascontiguousarray(base.valid).tobytes())
+        return {"kind": self.kind, "path": self.path, "materials": len(self), "content_hash": h.hexdigest()[:32]}
+
+    # --- materials ------------------------------------------------------------------------
+    def material(self, name):
+        """The native Material; an unknown name raises InvalidArgument suggesting the closest one."""
+        return self._db.material(name)
+
+    def table(self, name):
+        """(values (3, 90, 90, 180) float32 in 1/sr, valid (90, 90, 180) uint8) on the MERL grid."""
+        return self._db.material(name).table()
+
+    def export(self, name, path, overwrite=False):
+        """Writes material `name` as a MERL .binary at `path` (atomically; refuses to replace a file
+        unless overwrite=True)."""
+        path = os.fspath(path)
+        if os.path.exists(path) and not overwrite:
+            raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)")
+        native.export_merl(self._db.material(name), path)
+        return path
+
+    # --- slices ---------------------------------------------------------------------------
+    def slices(self, resolution="native", progress=None, use_cache=True):
+        """The slice base at `resolution` ('native', 'uniform', 'uniform N' or N).
+
+        Cached per material on disk; `progress(fraction, status)` may return False to cancel."""
+        res = parse_resolution(resolution)
+        if not self._names:
+            raise InvalidArgument(f"database '{self.path}' has no materials")
+        stamps = self._material_stamps()
+        keys = [content_key(CACHE_FORMAT, "slice", res, self.kind, n, stamps[n]) for n in self._names]
+        cached = [self._cache.load(k) if use_cache else None for k in keys]
+        missing = [i for i, c in enumerate(cached) if c is None]
+        if len(missing) == len(self._names):
+            X, valid = self._db.slice_base(res, progress)
+            rows = [(X[i], valid[i]) for i in range(len(self._names))]
+        else:
+            rows = list(cached)
+            for done, i in enumerate(missing):
+                if progress is not None and progress(done / len(missing), f"slices: {self._names[i]}") is False:
+                    raise native.Cancelled()
+                rgb, ok = self._db.material_at(i).slice(res)
+                rows[i] = (rgb.reshape(-1), ok.reshape(-1))
+        if use_cache:
+            for i in missing:
+                self._cache.store(keys[i], rows[i][0], rows[i][1])
+        X = np.stack([r[0] for r in rows]).astype(np.float32, copy=False)
+        valid = np.stack([r[1] for r in rows]).astype(np.uint8, copy=False)
+        n = 90 if res == 0 else res
+        return SliceBase(self._names, X, valid, n, n, res)
+
+
+def open_database(path_or_builtin="builtin", cache_dir=None):
+    """Opens 'builtin', a folder of MERL .binary files, a folder of NBRDF networks, or one file."""
+    return Database(native.Database.open(path_or_builtin), cache_dir=cache_dir)

@@ -1,0 +1,94 @@
+"""Pictures people look at: tone-mapped image slices and labelled contact sheets (PNG via OpenImageIO)."""
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .native import native
+
+_FONT_CANDIDATES = (
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/Library/Fonts/Arial.ttf",
+    "/System/Library/Fonts/Supplemental/Arial.ttf",
+    "C:/Windows/Fonts/arial.ttf",
+)
+
+
+def label_font():
+    """A TrueType font for labels: BRDFMIX_FONT, else a common system font, else OIIO's default ("")."""
+    env = os.environ.get("BRDFMIX_FONT")
+    if env:
+        return env
+    for candidate in _FONT_CANDIDATES:
+        if Path(candidate).is_file():
+            return candidate
+    return ""
+
+
+def srgb_oetf(linear):
+    linear = np.clip(linear, 0.0, 1.0)
+    return np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * np.power(linear, 1 / 2.4) - 0.055)
+
+
+def tone_map_slice(rgb, valid=None):
+    """Display mapping of a BRDF slice (1/sr, huge dynamic range): Reinhard x / (1 + x), then sRGB.
+    The same fixed mapping for every material keeps sheets comparable; invalid pixels show magenta."""
+    rgb = np.asarray(rgb, dtype=np.float32)
+    out = srgb_oetf(rgb / (1.0 + rgb)).astype(np.float32)
+    if valid is not None:
+        bad = ~np.asarray(valid, dtype=bool)
+        out[bad] = (1.0, 0.0, 1.0)
+    return out
+
+
+def contact_sheet(images, labels, path, columns=None, cell=128, label_height=18, title=None):
+    """Writes a labelled grid of (h, w, 3) display-ready images (values in [0, 1]) to `path` (PNG/EXR)."""
+    n = len(images)
+    if n == 0:
+        raise ValueError("contact_sheet needs at least one image")
+    columns = columns or int(np.ceil(np.sqrt(n * 1.6)))
+    rows = int(np.ceil(n / columns))
+    pad = 4
+    title_lines = _wrap(title, max(20, (columns * (cell + pad)) // 9)) if title else []
+    title_h = 22 * len(title_lines) + (6 if title_lines else 0)
+    width = columns * (cell + pad) + pad
+    height = title_h + rows * (cell + label_height + pad) + pad
+    sheet = np.full((height, width, 3), 0.12, dtype=np.float32)
+    font = label_font()
+    for k, (img, label) in enumerate(zip(images, labels)):
+        r, c = divmod(k, columns)
+        y0 = title_h + pad + r * (cell + label_height + pad)
+        x0 = pad + c * (cell + pad)
+        sheet[y0:y0 + cell, x0:x0 + cell] = _resize_nearest(np.asarray(img, dtype=np.float32), cell)
+        limit = max(4, cell // 7)
+        text = label if len(label) <= limit else label[: limit - 2] + ".."
+        native.draw_text(sheet, x0 + 2, y0 + cell + label_height - 5, text, 12, (0.92, 0.92, 0.92), font)
+    for k, line in enumerate(title_lines):
+        native.draw_text(sheet, pad + 2, 20 + 22 * k, line, 16, (1.0, 1.0, 1.0), font)
+    native.write_image(os.fspath(path), sheet)
+    return sheet
+
+
+def _wrap(text, width):
+    lines, line = [], ""
+    for word in text.split():
+        if line and len(line) + 1 + len(word) > width:
+            lines.append(line)
+            line = word
+        else:
+            line = f"{line} {word}".strip()
+    return lines + ([line] if line else [])
+
+
+def _resize_nearest(img, size):
+    h, w = img.shape[:2]
+    ys = (np.arange(size) * h // size).clip(0, h - 1)
+    xs = (np.arange(size) * w // size).clip(0, w - 1)
+    return img[ys][:, xs, :3]
+
+
+def slice_sheet(base, path, columns=None, cell=128, title=None):
+    """Contact sheet of a SliceBase's slices, tone-mapped and labelled with the material names."""
+    images = [tone_map_slice(base.image(i), base.valid[i].reshape(base.rows, base.cols)) for i in range(len(base.names))]
+    return contact_sheet(images, list(base.names), path, columns=columns, cell=cell, title=title)

@@ -1,0 +1,56 @@
+#pragma once
+// Helpers shared by the C++ tests: temporary folders and synthetic tables.
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "brdfmix/tabular_brdf.h"
+
+namespace brdfmix_test {
+
+/// A fresh folder under the system temp dir, removed with the object.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& tag = "brdfmix") {
+    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    path_ = std::filesystem::temp_directory_path() / (tag + "-" + std::to_string(stamp));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return (path_ / std::filesystem::u8path(name)).u8string(); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// A table of random positive values with every 97th sample invalid.
+inline brdfmix::TabularBrdf random_table(unsigned seed) {
+  brdfmix::TabularBrdf t;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 3.0f);
+  for (auto& v : t.values) v = u(rng);
+  for (std::size_t s = 0; s < brdfmix::merl::kSamples; s += 97) {
+    t.valid[s] = 0;
+    for (int c = 0; c < 3; ++c) t.at(c, s) = 0.0f;
+  }
+  return t;
+}
+
+inline std::vector<char> file_bytes(const std::string& path) {
+  std::ifstream in(std::filesystem::u8path(path), std::ios::binary);
+  return std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+inline void write_bytes(const std::string& path, const std::vector<char>& bytes) {
+  std::ofstream out(std::filesystem::u8path(path), std::ios::binary);
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+}  // namespace brdfmix_test
