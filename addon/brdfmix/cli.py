@@ -30,8 +30,10 @@ def _open(path):
 def cmd_list(args):
     db = _open(args.database)
     data = {"database": db.path, "kind": db.kind, "count": len(db),
-            "materials": [{"name": n, "kind": db.kind, "source": db.material(n).source} for n in db.names]}
-    lines = [f"{db.kind} database '{db.path}': {len(db)} materials"] + [f"  {n}" for n in db.names]
+            "materials": [{"name": n, "kind": db.kind, "category": db.material(n).category,
+                           "source": db.material(n).source} for n in db.names]}
+    lines = [f"{db.kind} database '{db.path}': {len(db)} materials"]
+    lines += [f"  {m['name']:<40} {m['category']}".rstrip() for m in data["materials"]]
     _emit(args, data, lines)
 
 

@@ -46,6 +46,7 @@ void bind_database(py::module_& m) {
       .def_property_readonly("name", [](const Material& mat) { return fs_str(mat.name()); })
       .def_property_readonly("source", [](const Material& mat) { return fs_str(mat.source()); })
       .def_property_readonly("kind", &Material::kind)
+      .def_property_readonly("category", &Material::category)
       .def(
           "table",
           [](const Material& mat) {

@@ -19,6 +19,8 @@ class Material {
   virtual std::string source() const = 0;
   /// Source kind: "merl", "nbrdf" or "builtin".
   virtual std::string kind() const = 0;
+  /// Category when the source knows it (built-in: "metal", "paint", ...); "" otherwise.
+  virtual std::string category() const { return ""; }
   /// The full table on the MERL grid (computed, decoded or converted on each call).
   virtual TabularBrdf table() const = 0;
   /// The phi_d = 90 deg plane; the default extracts it from table(), sources override it cheaply.
