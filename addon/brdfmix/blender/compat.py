@@ -1,0 +1,49 @@
+"""Every Blender-version difference brdfmix depends on, in one place (3.4 through 5.0).
+Feature-detect rather than compare version numbers where the API allows it."""
+import bpy
+
+
+def blender_version():
+    return tuple(bpy.app.version[:2])
+
+
+def new_group_socket(tree, name, in_out, socket_type):
+    """A node-group interface socket: tree.inputs/outputs.new (3.x) or tree.interface.new_socket (4.0+)."""
+    if hasattr(tree, "interface"):
+        return tree.interface.new_socket(name=name, in_out=in_out, socket_type=socket_type)
+    sockets = tree.inputs if in_out == "INPUT" else tree.outputs
+    return sockets.new(socket_type, name)
+
+
+def engine_ids():
+    return {item.identifier for item in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
+
+
+def eevee_engine_id():
+    """BLENDER_EEVEE (3.x, 5.0) or BLENDER_EEVEE_NEXT (4.2-4.5), read from the enum, not hard-coded."""
+    ids = engine_ids()
+    for candidate in ("BLENDER_EEVEE_NEXT", "BLENDER_EEVEE"):
+        if candidate in ids:
+            return candidate
+    raise RuntimeError(f"this Blender has no EEVEE engine (engines: {sorted(ids)})")
+
+
+def enable_material_nodes(material):
+    """material.use_nodes is needed before 5.0 and deprecated (always on) from 5.0."""
+    if blender_version() < (5, 0):
+        material.use_nodes = True
+    elif material.node_tree is None:  # pragma: no cover - defensive for 5.x
+        material.use_nodes = True
+
+
+def non_color_space():
+    return "Non-Color"
+
+
+def linear_color_space(image):
+    """'Linear' (3.x) was renamed 'Linear Rec.709' (4.0)."""
+    names = {item.identifier for item in image.colorspace_settings.bl_rna.properties["name"].enum_items}
+    for candidate in ("Linear Rec.709", "Linear"):
+        if candidate in names:
+            return candidate
+    return "Non-Color"

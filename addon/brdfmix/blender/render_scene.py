@@ -1,0 +1,116 @@
+"""A measurement scene shared by the Blender tests and the fidelity benchmark (BLENDER.md,
+"Measuring fidelity fairly"): a smooth unit sphere, an orthographic camera looking down -z,
+sun lamps of angle 0 (exact directional light, irradiance = strength), a black or uniform world,
+box filter, no denoiser, Standard view transform, float EXR output read back as linear pixels."""
+import os
+import tempfile
+
+import bpy
+import numpy as np
+from mathutils import Vector
+
+from . import compat
+
+ORTHO_SCALE = 2.2  # the sphere (radius 1) fills the frame with a 10% margin, as in brdfmix's renderer
+
+
+def reset_scene():
+    """An empty scene (factory startup leaves a cube, a light and a camera)."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    return bpy.context.scene
+
+
+def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES", samples=32, segments=192):
+    """Sphere with `material`, camera and lights [(direction_to_light (3,), irradiance)]."""
+    scene = bpy.context.scene
+    for obj in list(scene.objects):
+        bpy.data.objects.remove(obj, do_unlink=True)
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=segments, ring_count=segments // 2, radius=1.0)
+    sphere = bpy.context.active_object
+    bpy.ops.object.shade_smooth()
+    sphere.data.materials.append(material)
+
+    cam_data = bpy.data.cameras.new("brdfmix camera")
+    cam_data.type = "ORTHO"
+    cam_data.ortho_scale = ORTHO_SCALE
+    cam = bpy.data.objects.new("brdfmix camera", cam_data)
+    cam.location = (0.0, 0.0, 10.0)  # default orientation looks down -z, image y up
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+
+    for k, (direction, irradiance) in enumerate(lights):
+        sun = bpy.data.lights.new(f"brdfmix sun {k}", "SUN")
+        sun.energy = float(irradiance)
+        sun.angle = 0.0
+        if hasattr(sun, "cycles") and hasattr(sun.cycles, "max_bounces"):
+            sun.cycles.max_bounces = 0
+        obj = bpy.data.objects.new(f"brdfmix sun {k}", sun)
+        # A sun shines along its local -z: rotate +z onto the direction towards the light.
+        obj.rotation_mode = "QUATERNION"
+        obj.rotation_quaternion = Vector((0, 0, 1)).rotation_difference(Vector(direction).normalized())
+        scene.collection.objects.link(obj)
+
+    world = bpy.data.worlds.new("brdfmix world")
+    world.use_nodes = True
+    background = world.node_tree.nodes["Background"]
+    background.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    background.inputs["Strength"].default_value = float(world_strength)
+    scene.world = world
+
+    render = scene.render
+    render.engine = compat.eevee_engine_id() if engine == "EEVEE" else "CYCLES"
+    render.resolution_x = render.resolution_y = size
+    render.resolution_percentage = 100
+    render.film_transparent = True
+    render.image_settings.file_format = "OPEN_EXR"
+    render.image_settings.color_depth = "32"
+    render.image_settings.color_mode = "RGBA"
+    scene.view_settings.view_transform = "Standard"
+    scene.view_settings.look = "None"
+    scene.view_settings.exposure = 0.0
+    scene.view_settings.gamma = 1.0
+    if render.engine == "CYCLES":
+        scene.cycles.device = "CPU"
+        scene.cycles.samples = samples
+        scene.cycles.use_denoising = False  # Debian's build has no OpenImageDenoise
+        if hasattr(scene.cycles, "use_preview_denoising"):
+            scene.cycles.use_preview_denoising = False
+        scene.cycles.pixel_filter_type = "BOX"
+        scene.cycles.max_bounces = 0 if world_strength == 0 else 1
+        if hasattr(scene.cycles, "use_adaptive_sampling"):
+            scene.cycles.use_adaptive_sampling = False
+        scene.cycles.seed = 0
+    else:
+        eevee = scene.eevee
+        eevee.taa_render_samples = samples
+        render.filter_size = 0.0 if hasattr(render, "filter_size") else None
+    return scene
+
+
+def render_pixels(scene=None):
+    """Renders and returns the linear float RGBA pixels, (height, width, 4), top row first."""
+    scene = scene or bpy.context.scene
+    fd, path = tempfile.mkstemp(suffix=".exr", prefix="brdfmix-render-")
+    os.close(fd)
+    try:
+        scene.render.filepath = path
+        bpy.ops.render.render(write_still=True)
+        image = bpy.data.images.load(path, check_existing=False)
+        w, h = image.size
+        pixels = np.empty(w * h * 4, dtype=np.float32)
+        image.pixels.foreach_get(pixels)
+        bpy.data.images.remove(image)
+        return pixels.reshape(h, w, 4)[::-1].copy()  # Blender stores the bottom row first
+    finally:
+        os.unlink(path)
+
+
+def pixel_normals(size):
+    """Unit normals (h, w, 3) of the sphere at pixel centres and the coverage mask, in the camera
+    frame (x right, y up, z towards the camera) — the same frame as brdfmix's renderer."""
+    c = (np.arange(size) + 0.5) / size * ORTHO_SCALE - ORTHO_SCALE / 2
+    x, y = np.meshgrid(c, -c)
+    r2 = x * x + y * y
+    inside = r2 < 1.0
+    z = np.sqrt(np.clip(1.0 - r2, 0.0, None))
+    return np.stack([x, y, z], axis=-1), inside
