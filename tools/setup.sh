@@ -1,13 +1,18 @@
 #!/usr/bin/env bash
-# Installs everything brdfmix needs on Debian 12, idempotently, then builds and installs the package
-# into ./.venv. Sourced by tools/demo.sh and tools/test.sh (the README's two commands).
-#   BRDFMIX_WITH_TESTS=1  also build the C++ unit tests and benchmarks (into build/ci)
+# Installs everything brdfmix needs on Debian 12, idempotently, builds the brdfmix wheel (C++ core,
+# its unit tests and the Python module; incremental in build/py) and installs it into ./.venv.
+# Sourced by tools/demo.sh and tools/test.sh (the README's two commands).
+#   BRDFMIX_BLENDER=1  also set up the Blender test targets: Debian's Blender 3.4 (package installed
+#                      into build/blender-site for its Python) and PyPI bpy 4.5 / 5.0 venvs.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
 APT_PACKAGES="build-essential pkg-config libeigen3-dev libcgal-dev libopenimageio-dev libhdf5-dev
   nlohmann-json3-dev libgtest-dev fonts-dejavu-core python3-venv"
+if [ "${BRDFMIX_BLENDER:-0}" = "1" ]; then
+  APT_PACKAGES="$APT_PACKAGES blender python3-numpy python3-pytest libegl1 libgl1-mesa-dri xvfb xauth"
+fi
 missing=""
 for p in $APT_PACKAGES; do dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"; done
 if [ -n "$missing" ]; then
@@ -31,14 +36,30 @@ if [ ! -f "$stamp" ]; then
   touch "$stamp"
 fi
 
-# Build + install brdfmix (incremental: the CMake build directory is kept under build/).
-extra=()
-if [ "${BRDFMIX_WITH_TESTS:-0}" = "1" ]; then
-  extra+=(-Ccmake.define.BRDFMIX_BUILD_TESTS=ON -Ccmake.define.BRDFMIX_BUILD_BENCH=ON -Cbuild-dir=build/ci)
-else
-  extra+=(-Cbuild-dir=build/release)
-fi
-echo "setup: building brdfmix (C++ core + Python module)" >&2
+echo "setup: building brdfmix (C++ core, unit tests, Python module)" >&2
+rm -rf build/wheels
 CMAKE_BUILD_PARALLEL_LEVEL="${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}" \
-  "$VPY" -m pip install -q --no-build-isolation --no-deps "${extra[@]}" . 
+  "$VPY" -m pip wheel -q --no-deps --no-build-isolation -w build/wheels -Cbuild-dir=build/py \
+  -Ccmake.define.BRDFMIX_BUILD_TESTS=ON -Ccmake.define.BRDFMIX_BUILD_BENCH=ON . >/dev/null
+WHEEL="$(ls "$ROOT"/build/wheels/brdfmix-*.whl)"
+"$VPY" -m pip install -q --no-deps --force-reinstall "$WHEEL"
 export PATH="$ROOT/.venv/bin:$PATH"
+export BRDFMIX_WHEEL="$WHEEL"
+
+if [ "${BRDFMIX_BLENDER:-0}" = "1" ]; then
+  # Debian's Blender runs the system Python 3.11: give it the same cp311 package in a folder of its own.
+  rm -rf build/blender-site
+  /usr/bin/python3 -m pip --version >/dev/null 2>&1 && PIP_SYS="/usr/bin/python3 -m pip" || PIP_SYS="$VPY -m pip"
+  $PIP_SYS install -q --no-deps --target build/blender-site "$WHEEL" >/dev/null
+  export BRDFMIX_BLENDER_SITE="$ROOT/build/blender-site"
+  for v in ${BRDFMIX_BPY_VERSIONS:-4.5 5.0}; do
+    venv="build/venv-bpy-$v"
+    if [ ! -f "$venv/.ready" ]; then
+      echo "setup: installing PyPI bpy $v into $venv (a few hundred MB, once)" >&2
+      "$PYTHON" -m venv "$venv"
+      "$venv/bin/python" -m pip install -q "bpy==$v.*" numpy pytest
+      touch "$venv/.ready"
+    fi
+    "$venv/bin/python" -m pip install -q --no-deps --force-reinstall "$WHEEL"
+  done
+fi

@@ -1,15 +1,29 @@
 #!/usr/bin/env bash
 # The whole test suite (README: "run every test"): installs what it needs, builds, then runs the
-# C++ unit tests (ctest) and the Python tests of the bpy-free layer (pytest) on ../shared/data.
+# C++ unit tests (ctest), the Python tests of the bpy-free layer (pytest, on ../shared/data) and the
+# Blender tests in Debian's Blender 3.4 and PyPI bpy 4.5 and 5.0.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-BRDFMIX_WITH_TESTS=1 source "$ROOT/tools/setup.sh"
+BRDFMIX_BLENDER=1 source "$ROOT/tools/setup.sh"
 cd "$ROOT"
 export BRDFMIX_CACHE_DIR="$(mktemp -d)"   # tests never touch the user's cache
 trap 'rm -rf "$BRDFMIX_CACHE_DIR"' EXIT
+status=0
 
 echo "== C++ unit tests (ctest)"
-ctest --test-dir build/ci --output-on-failure -j 2
-echo "== Python tests (pytest)"
-cd "$ROOT/addon/tests"   # import the installed package, not the source folder
-"$ROOT/.venv/bin/python" -m pytest -q -p no:cacheprovider -c "$ROOT/pyproject.toml" --rootdir "$ROOT" "$ROOT/addon/tests"
+ctest --test-dir build/py --output-on-failure -j 2 || status=1
+
+echo "== Python tests (pytest, bpy-free layer)"
+# Run from the tests folder so `import brdfmix` is the installed package, not the source tree.
+(cd addon/tests && "$ROOT/.venv/bin/python" -m pytest -q -p no:cacheprovider -c "$ROOT/pyproject.toml" \
+  --rootdir "$ROOT" "$ROOT/addon/tests") || status=1
+
+echo "== Blender tests: Debian Blender $(blender --version 2>/dev/null | head -1 | cut -d' ' -f2)"
+BRDFMIX_SITE="$BRDFMIX_BLENDER_SITE" blender -b --factory-startup --python-exit-code 1 \
+  --python blender_tests/run.py || status=1
+for v in ${BRDFMIX_BPY_VERSIONS:-4.5 5.0}; do
+  echo "== Blender tests: PyPI bpy $v"
+  (cd blender_tests && "$ROOT/build/venv-bpy-$v/bin/python" -m pytest -p no:cacheprovider -c pytest.ini \
+    --rootdir . .) || status=1
+done
+exit $status
