@@ -1,0 +1,38 @@
+#pragma once
+// Directional albedo a(theta_o) = integral over the upper hemisphere of f(wi, wo) cos(theta_i) dwi,
+// by a deterministic quadrature over the half vector h that stays accurate for very sharp lobes:
+//   wi = reflect(wo, h), dwi = 4 |wo.h| dwh;
+//   for each azimuth phi_h the set of h whose reflected wi is above the horizon is exactly
+//   theta_h in [0, theta_max(phi_h)], theta_max = (atan2(sin_o cos phi_h, cos_o) + pi/2) / 2,
+//   so the horizon cut is a boundary of the domain (no discontinuous integrand);
+//   theta_h = theta_max u^2 (square-root warp), u in [0, 1] split into geometrically graded panels
+//   near u = 0 (down to 2^-12) and uniform panels above, each with Gauss-Legendre nodes;
+//   phi_h uses a uniform (periodic trapezoid) rule.
+// Smooth lobes converge spectrally; a GGX lobe of width alpha >= 1e-5 is resolved by the graded panels.
+#include <array>
+
+#include "brdfmix/brdf_evaluator.h"
+
+namespace brdfmix {
+
+/// Directional albedo per channel.
+/// @param[in] brdf        the model (wo is taken at azimuth 0: wo = (sin theta_o, 0, cos theta_o))
+/// @param[in] theta_o     view angle in [0, pi/2) radians
+/// @param[in] resolution  >= 8: 2 * resolution azimuths; u uses 17 panels of max(4, resolution / 8)
+///                        Gauss-Legendre nodes each (64 gives ~1e-6 on smooth and sharp lobes)
+/// Samples where brdf.eval() returns false count as 0. Throws InvalidArgument for theta_o outside
+/// [0, pi/2) or resolution < 8.
+std::array<double, 3> directional_albedo(const BrdfEvaluator& brdf, double theta_o, int resolution = 64);
+
+}  // namespace brdfmix
+
+namespace brdfmix {
+
+/// Largest directional albedo over channels and the view angles theta_j = j / n_angles * (pi/2)
+/// for j = 0 .. n_angles - 1, plus theta = 89.9 deg. Used to normalise models whose closed form does
+/// not bound their albedo (deterministic: fixed angles, fixed quadrature).
+/// @param[in] n_angles    number of view angles (>= 2)
+/// @param[in] resolution  quadrature resolution as in directional_albedo
+double max_directional_albedo(const BrdfEvaluator& brdf, int n_angles, int resolution);
+
+}  // namespace brdfmix

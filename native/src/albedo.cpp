@@ -1,0 +1,107 @@
+#include "brdfmix/albedo.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "brdfmix/error.h"
+
+namespace brdfmix {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Gauss-Legendre nodes and weights on [0, 1] (Newton on the Legendre recurrence).
+void gauss_legendre(int m, std::vector<double>& x, std::vector<double>& w) {
+  x.assign(m, 0);
+  w.assign(m, 0);
+  for (int i = 0; i < m; ++i) {
+    double z = std::cos(kPi * (i + 0.75) / (m + 0.5)), dp = 1;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1, p1 = z;
+      for (int k = 2; k <= m; ++k) {
+        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = m * (z * p1 - p0) / (z * z - 1);
+      const double dz = p1 / dp;
+      z -= dz;
+      if (std::abs(dz) < 1e-15) break;
+    }
+    x[i] = 0.5 * (1 - z);
+    w[i] = 1 / ((1 - z * z) * dp * dp);  // = 2 / ((1 - z^2) P'^2) on [-1, 1], halved for [0, 1]
+  }
+}
+
+}  // namespace
+
+std::array<double, 3> directional_albedo(const BrdfEvaluator& brdf, double theta_o, int resolution) {
+  if (!(theta_o >= 0) || !(theta_o < kPi / 2))
+    throw InvalidArgument("directional_albedo: theta_o must be in [0, pi/2) radians, got " + std::to_string(theta_o));
+  if (resolution < 8)
+    throw InvalidArgument("directional_albedo: resolution must be >= 8, got " + std::to_string(resolution));
+
+  // Panels in u: [2^-12, 2^-11], ..., [1/16, 1/8] graded, then 7 uniform panels of 1/8, plus [0, 2^-12].
+  std::vector<double> edges = {0.0};
+  for (int e = 12; e >= 3; --e) edges.push_back(std::ldexp(1.0, -e));
+  for (int j = 2; j <= 8; ++j) edges.push_back(j / 8.0);
+  const int m = std::max(4, resolution / 8);
+  std::vector<double> gx, gw;
+  gauss_legendre(m, gx, gw);
+  std::vector<double> us, uw;
+  for (std::size_t p = 0; p + 1 < edges.size(); ++p) {
+    const double a = edges[p], b = edges[p + 1];
+    for (int i = 0; i < m; ++i) {
+      us.push_back(a + (b - a) * gx[i]);
+      uw.push_back((b - a) * gw[i]);
+    }
+  }
+
+  const double so = std::sin(theta_o), co = std::cos(theta_o);
+  const double wo[3] = {so, 0, co};
+  const int n_phi = 2 * resolution;
+  const double dphi = 2 * kPi / n_phi;
+  double acc[3] = {0, 0, 0};
+  for (int j = 0; j < n_phi; ++j) {
+    // Offset by half a step so phi = 0 and phi = pi (the plane of incidence) are not nodes twice.
+    const double phi = (j + 0.5) * dphi;
+    const double cp = std::cos(phi), sp = std::sin(phi);
+    const double theta_max = 0.5 * (std::atan2(so * cp, co) + kPi / 2);
+    double row[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < us.size(); ++i) {
+      const double u = us[i];
+      const double th = theta_max * u * u;
+      const double dth_du = 2 * theta_max * u;
+      const double st = std::sin(th), ct = std::cos(th);
+      const double h[3] = {st * cp, st * sp, ct};
+      const double oh = wo[0] * h[0] + wo[2] * h[2];
+      const double wi[3] = {2 * oh * h[0] - wo[0], 2 * oh * h[1] - wo[1], 2 * oh * h[2] - wo[2]};
+      if (wi[2] <= 0 || oh <= 0) continue;  // only at the domain boundary (rounding)
+      double f[3];
+      if (!brdf.eval(wi, wo, f)) continue;
+      const double weight = uw[i] * dth_du * st * 4 * oh * wi[2];  // dwh = sin th dth dphi
+      for (int c = 0; c < 3; ++c) row[c] += weight * f[c];
+    }
+    for (int c = 0; c < 3; ++c) acc[c] += row[c] * dphi;
+  }
+  return {acc[0], acc[1], acc[2]};
+}
+
+}  // namespace brdfmix
+
+namespace brdfmix {
+
+double max_directional_albedo(const BrdfEvaluator& brdf, int n_angles, int resolution) {
+  if (n_angles < 2)
+    throw InvalidArgument("max_directional_albedo: n_angles must be >= 2, got " + std::to_string(n_angles));
+  double best = 0;
+  for (int j = 0; j <= n_angles; ++j) {
+    const double theta = j < n_angles ? double(j) / n_angles * (kPi / 2) : 89.9 / 180 * kPi;
+    for (double a : directional_albedo(brdf, theta, resolution)) best = std::max(best, a);
+  }
+  return best;
+}
+
+}  // namespace brdfmix
