@@ -43,11 +43,13 @@ std::array<double, 3> directional_albedo(const BrdfEvaluator& brdf, double theta
   if (resolution < 8)
     throw InvalidArgument("directional_albedo: resolution must be >= 8, got " + std::to_string(resolution));
 
-  // Panels in u: [2^-12, 2^-11], ..., [1/16, 1/8] graded, then 7 uniform panels of 1/8, plus [0, 2^-12].
+  // Panels in u: [0, 2^-12], then graded by factors of sqrt(2) up to 1/8 for sharp lobes at the
+  // normal (a GGX lobe of width alpha peaks near u = sqrt(alpha / theta_max)), then uniform panels of
+  // 1/32 so that kinks of the integrand (a lobe's horizon, a max() in a model) cost little accuracy.
   std::vector<double> edges = {0.0};
-  for (int e = 12; e >= 3; --e) edges.push_back(std::ldexp(1.0, -e));
-  for (int j = 2; j <= 8; ++j) edges.push_back(j / 8.0);
-  const int m = std::max(4, resolution / 8);
+  for (int e = 24; e >= 6; --e) edges.push_back(std::pow(2.0, -0.5 * e));
+  for (int j = 5; j <= 32; ++j) edges.push_back(j / 32.0);
+  const int m = std::max(3, resolution / 16);
   std::vector<double> gx, gw;
   gauss_legendre(m, gx, gw);
   std::vector<double> us, uw;

@@ -51,23 +51,26 @@ LayeredBrdf::LayeredBrdf(EvaluatorPtr top, EvaluatorPtr base, bool lambert_base)
     : top_(std::move(top)), base_(std::move(base)) {
   if (!top_ || !base_) throw InvalidArgument("LayeredBrdf needs a top and a base lobe (got a null one)");
   for (auto& e : e_) e.resize(kNodes);
+  // Nodes uniform in s = sqrt(mu): dense near grazing, where Fresnel and shadowing change fastest.
   for (int j = 0; j < kNodes; ++j) {
-    // mu = 0 is a grazing view with no albedo defined; use 89.94 deg, where E is already ~ its limit.
-    const double mu = std::max(double(j) / (kNodes - 1), 1e-3);
+    const double s = double(j) / (kNodes - 1);
+    // mu = 0 is a grazing view with no albedo defined; use mu = 1e-4 (89.994 deg) instead.
+    const double mu = std::max(s * s, 1e-4);
     const auto a = directional_albedo(*top_, std::acos(mu), 48);
     for (int c = 0; c < 3; ++c) e_[c][j] = std::clamp(a[c], 0.0, 1.0);
   }
   for (int c = 0; c < 3; ++c) {
     double ref;
     if (lambert_base) {
-      // E_avg = integral_0^1 2 mu E(mu) dmu of the piecewise-linear E, exactly per interval.
+      // E_avg = integral_0^1 2 mu E(mu) dmu of the interpolated E, exactly: with mu = s^2 and E linear
+      // in s on each interval, the integrand is 4 s^3 (e0 + slope (s - s0)) ds.
       ref = 0;
       const double h = 1.0 / (kNodes - 1);
       for (int j = 0; j + 1 < kNodes; ++j) {
-        const double m0 = j * h, m1 = (j + 1) * h, e0 = e_[c][j], e1 = e_[c][j + 1];
+        const double s0 = j * h, s1 = (j + 1) * h, e0 = e_[c][j], e1 = e_[c][j + 1];
         const double slope = (e1 - e0) / h;
-        // integral of 2 mu (e0 + slope (mu - m0)) over [m0, m1]
-        ref += e0 * (m1 * m1 - m0 * m0) + slope * (2.0 / 3.0 * (m1 * m1 * m1 - m0 * m0 * m0) - m0 * (m1 * m1 - m0 * m0));
+        const double p4 = std::pow(s1, 4) - std::pow(s0, 4), p5 = std::pow(s1, 5) - std::pow(s0, 5);
+        ref += e0 * p4 + slope * (4.0 / 5.0 * p5 - s0 * p4);
       }
     } else {
       ref = *std::min_element(e_[c].begin(), e_[c].end());
@@ -80,7 +83,7 @@ LayeredBrdf::LayeredBrdf(EvaluatorPtr top, EvaluatorPtr base, bool lambert_base)
 }
 
 double LayeredBrdf::top_albedo(int c, double mu) const {
-  const double x = std::clamp(mu, 0.0, 1.0) * (kNodes - 1);
+  const double x = std::sqrt(std::clamp(mu, 0.0, 1.0)) * (kNodes - 1);
   const int j = std::min(int(x), kNodes - 2);
   const double t = x - j;
   return (1 - t) * e_[c][j] + t * e_[c][j + 1];

@@ -5,8 +5,8 @@
 //   for each azimuth phi_h the set of h whose reflected wi is above the horizon is exactly
 //   theta_h in [0, theta_max(phi_h)], theta_max = (atan2(sin_o cos phi_h, cos_o) + pi/2) / 2,
 //   so the horizon cut is a boundary of the domain (no discontinuous integrand);
-//   theta_h = theta_max u^2 (square-root warp), u in [0, 1] split into geometrically graded panels
-//   near u = 0 (down to 2^-12) and uniform panels above, each with Gauss-Legendre nodes;
+//   theta_h = theta_max u^2 (square-root warp), u in [0, 1] split into panels graded by sqrt(2)
+//   from 2^-12 to 1/8 and uniform panels of 1/32 above (48 panels), each with Gauss-Legendre nodes;
 //   phi_h uses a uniform (periodic trapezoid) rule.
 // Smooth lobes converge spectrally; a GGX lobe of width alpha >= 1e-5 is resolved by the graded panels.
 #include <array>
@@ -18,8 +18,9 @@ namespace brdfmix {
 /// Directional albedo per channel.
 /// @param[in] brdf        the model (wo is taken at azimuth 0: wo = (sin theta_o, 0, cos theta_o))
 /// @param[in] theta_o     view angle in [0, pi/2) radians
-/// @param[in] resolution  >= 8: 2 * resolution azimuths; u uses 17 panels of max(4, resolution / 8)
-///                        Gauss-Legendre nodes each (64 gives ~1e-6 on smooth and sharp lobes)
+/// @param[in] resolution  >= 8: 2 * resolution azimuths; u uses 48 panels of max(3, resolution / 16)
+///                        Gauss-Legendre nodes each (64: 24.6k evaluations, ~1e-6 on smooth and
+///                        sharp lobes, ~1e-4 on integrands with kinks such as Oren-Nayar's max())
 /// Samples where brdf.eval() returns false count as 0. Throws InvalidArgument for theta_o outside
 /// [0, pi/2) or resolution < 8.
 std::array<double, 3> directional_albedo(const BrdfEvaluator& brdf, double theta_o, int resolution = 64);

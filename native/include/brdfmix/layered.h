@@ -2,8 +2,8 @@
 // Combining lobes: a weighted sum, and a layer (clear coat, sheen) over a base with an
 // energy-conserving, reciprocal coupling (in the spirit of Kelemen & Szirmay-Kalos 2001):
 //   f = f_top + f_base (1 - E(mu_i)) (1 - E(mu_o)) / (1 - E_ref)   per channel,
-// where E(mu) is the top lobe's directional albedo, tabulated at construction on 65 nodes uniform
-// in mu = cos(theta) by directional_albedo (resolution 48) and interpolated linearly in mu.
+// where E(mu) is the top lobe's directional albedo, tabulated at construction on 129 nodes uniform
+// in sqrt(mu), mu = cos(theta), by directional_albedo (resolution 48), interpolated linearly in sqrt(mu).
 // The factor is symmetric in (wi, wo), so f is reciprocal when f_top and f_base are.
 //  - Over a Lambertian base of albedo rho, E_ref = E_avg = integral of 2 E(mu) mu dmu of the
 //    interpolated E (exact for a piecewise-linear E): the base then contributes exactly
@@ -11,6 +11,8 @@
 //  - Over any other base with albedo <= 1, E_ref = E_min (the smallest node value): since
 //    (1 - E(mu_i)) <= (1 - E_min), the base contributes <= (1 - E(mu_o)) times its albedo, so the
 //    total stays <= 1 (slightly darker than the exact coupling; no guess at the base's shape).
+// Both bounds hold up to the interpolation error of E between nodes (5e-5 at 88 deg for a coat of alpha 0.01, checked in
+// layered_test): a base of albedo exactly 1 can exceed 1 by that much; the catalogue's bases stay <= 0.9.
 #include <memory>
 #include <vector>
 
@@ -39,7 +41,7 @@ class SumBrdf : public BrdfEvaluator {
 
 class LayeredBrdf : public BrdfEvaluator {
  public:
-  static constexpr int kNodes = 65;
+  static constexpr int kNodes = 129;
   /// A top lobe over a Lambertian base of albedo rho (exact E_avg coupling).
   static std::shared_ptr<LayeredBrdf> over_lambert(EvaluatorPtr top, const Rgb& rho);
   /// A top lobe over any energy-conserving base (E_min coupling).
