@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "brdfmix/error.h"
+#include "brdfmix/parallel.h"
 
 namespace brdfmix {
 namespace {
@@ -46,9 +47,15 @@ std::array<double, 3> directional_albedo(const BrdfEvaluator& brdf, double theta
   // Panels in u: [0, 2^-12], then graded by factors of sqrt(2) up to 1/8 for sharp lobes at the
   // normal (a GGX lobe of width alpha peaks near u = sqrt(alpha / theta_max)), then uniform panels of
   // 1/32 so that kinks of the integrand (a lobe's horizon, a max() in a model) cost little accuracy.
+  // At grazing views the integrand also changes fast next to u = 1 (wi's horizon), on a scale
+  // ~cos(theta_o) / 6 in 1 - u (shadowing, a cos_i / (cos_i + cos_o) visibility), so the last panel
+  // is refined geometrically toward 1 down to cos(theta_o) / 16.
+  const double so = std::sin(theta_o), co = std::cos(theta_o);
   std::vector<double> edges = {0.0};
   for (int e = 24; e >= 6; --e) edges.push_back(std::pow(2.0, -0.5 * e));
-  for (int j = 5; j <= 32; ++j) edges.push_back(j / 32.0);
+  for (int j = 5; j <= 31; ++j) edges.push_back(j / 32.0);
+  for (double d = 1.0 / 64; d >= co / 16 && d > 1e-9; d *= 0.5) edges.push_back(1 - d);
+  edges.push_back(1.0);
   const int m = std::max(3, resolution / 16);
   std::vector<double> gx, gw;
   gauss_legendre(m, gx, gw);
@@ -61,14 +68,34 @@ std::array<double, 3> directional_albedo(const BrdfEvaluator& brdf, double theta
     }
   }
 
-  const double so = std::sin(theta_o), co = std::cos(theta_o);
   const double wo[3] = {so, 0, co};
-  const int n_phi = 2 * resolution;
-  const double dphi = 2 * kPi / n_phi;
+
+  // Azimuths: theta_max(phi) turns from its forward to its backward value within |phi - pi/2| ~
+  // cos(theta_o) / sin(theta_o) (and likewise at 3 pi / 2), nearly a step at grazing views. Each
+  // quarter [0, pi/2], ... has 8 uniform panels, and the one touching pi/2 or 3 pi/2 is refined
+  // geometrically down to that width, so grazing views cost only a few more panels.
+  const int m_phi = std::max(2, resolution / 16);
+  std::vector<double> px, pw;
+  gauss_legendre(m_phi, px, pw);
+  std::vector<double> dist = {kPi / 2};  // distances from the quarter's pi/2 end, decreasing
+  for (int j = 7; j >= 1; --j) dist.push_back(j * kPi / 16);
+  const double width = co / std::max(so, 1e-300);
+  for (double d = kPi / 32; d > 0.25 * width && d > 1e-9; d *= 0.5) dist.push_back(d);
+  dist.push_back(0.0);
+  std::vector<double> phis, phi_w;
+  for (int q = 0; q < 4; ++q)
+    for (std::size_t p = 0; p + 1 < dist.size(); ++p)
+      for (int i = 0; i < m_phi; ++i) {
+        // quarter q spans [q pi/2, (q + 1) pi/2]; quarters 0 and 2 end at the critical azimuth.
+        const double x = dist[p] + (dist[p + 1] - dist[p]) * px[i];  // distance from the critical end
+        const double phi = (q % 2 == 0) ? (q + 1) * kPi / 2 - x : q * kPi / 2 + x;
+        phis.push_back(phi);
+        phi_w.push_back((dist[p] - dist[p + 1]) * pw[i]);
+      }
+
   double acc[3] = {0, 0, 0};
-  for (int j = 0; j < n_phi; ++j) {
-    // Offset by half a step so phi = 0 and phi = pi (the plane of incidence) are not nodes twice.
-    const double phi = (j + 0.5) * dphi;
+  for (std::size_t j = 0; j < phis.size(); ++j) {
+    const double phi = phis[j];
     const double cp = std::cos(phi), sp = std::sin(phi);
     const double theta_max = 0.5 * (std::atan2(so * cp, co) + kPi / 2);
     double row[3] = {0, 0, 0};
@@ -86,7 +113,7 @@ std::array<double, 3> directional_albedo(const BrdfEvaluator& brdf, double theta
       const double weight = uw[i] * dth_du * st * 4 * oh * wi[2];  // dwh = sin th dth dphi
       for (int c = 0; c < 3; ++c) row[c] += weight * f[c];
     }
-    for (int c = 0; c < 3; ++c) acc[c] += row[c] * dphi;
+    for (int c = 0; c < 3; ++c) acc[c] += row[c] * phi_w[j];
   }
   return {acc[0], acc[1], acc[2]};
 }
@@ -98,11 +125,18 @@ namespace brdfmix {
 double max_directional_albedo(const BrdfEvaluator& brdf, int n_angles, int resolution) {
   if (n_angles < 2)
     throw InvalidArgument("max_directional_albedo: n_angles must be >= 2, got " + std::to_string(n_angles));
+  std::vector<double> per_angle(std::size_t(n_angles) + 1, 0.0);
+  parallel_for(
+      per_angle.size(),
+      [&](std::size_t begin, std::size_t end) {
+        for (std::size_t j = begin; j < end; ++j) {
+          const double theta = j < std::size_t(n_angles) ? double(j) / n_angles * (kPi / 2) : 89.9 / 180 * kPi;
+          for (double a : directional_albedo(brdf, theta, resolution)) per_angle[j] = std::max(per_angle[j], a);
+        }
+      },
+      1);
   double best = 0;
-  for (int j = 0; j <= n_angles; ++j) {
-    const double theta = j < n_angles ? double(j) / n_angles * (kPi / 2) : 89.9 / 180 * kPi;
-    for (double a : directional_albedo(brdf, theta, resolution)) best = std::max(best, a);
-  }
+  for (double a : per_angle) best = std::max(best, a);
   return best;
 }
 

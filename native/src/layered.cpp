@@ -7,6 +7,7 @@
 #include "brdfmix/albedo.h"
 #include "brdfmix/diffuse.h"
 #include "brdfmix/error.h"
+#include "brdfmix/parallel.h"
 
 namespace brdfmix {
 
@@ -52,13 +53,19 @@ LayeredBrdf::LayeredBrdf(EvaluatorPtr top, EvaluatorPtr base, bool lambert_base)
   if (!top_ || !base_) throw InvalidArgument("LayeredBrdf needs a top and a base lobe (got a null one)");
   for (auto& e : e_) e.resize(kNodes);
   // Nodes uniform in s = sqrt(mu): dense near grazing, where Fresnel and shadowing change fastest.
-  for (int j = 0; j < kNodes; ++j) {
-    const double s = double(j) / (kNodes - 1);
-    // mu = 0 is a grazing view with no albedo defined; use mu = 1e-4 (89.994 deg) instead.
-    const double mu = std::max(s * s, 1e-4);
-    const auto a = directional_albedo(*top_, std::acos(mu), 48);
-    for (int c = 0; c < 3; ++c) e_[c][j] = std::clamp(a[c], 0.0, 1.0);
-  }
+  // Nodes are independent: computed in parallel, each written by one chunk (deterministic).
+  parallel_for(
+      kNodes,
+      [&](std::size_t begin, std::size_t end) {
+        for (std::size_t j = begin; j < end; ++j) {
+          const double s = double(j) / (kNodes - 1);
+          // mu = 0 is a grazing view with no albedo defined; use mu = 1e-4 (89.994 deg) instead.
+          const double mu = std::max(s * s, 1e-4);
+          const auto a = directional_albedo(*top_, std::acos(mu), 32);
+          for (int c = 0; c < 3; ++c) e_[c][j] = std::clamp(a[c], 0.0, 1.0);
+        }
+      },
+      1);
   for (int c = 0; c < 3; ++c) {
     double ref;
     if (lambert_base) {

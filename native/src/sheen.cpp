@@ -44,7 +44,7 @@ CharlieSheenBrdf::CharlieSheenBrdf(const Rgb& color, double alpha) : color_(colo
   check_unit_rgb(color, "sheen colour");
   if (!(alpha > 0 && alpha <= 1))
     throw InvalidArgument("sheen alpha must be in (0, 1], got " + std::to_string(alpha));
-  scale_ = std::min(1.0, 0.998 / max_directional_albedo(WhiteSheen(alpha), 45, 48));
+  scale_ = std::min(1.0, 0.998 / max_directional_albedo(WhiteSheen(alpha), 45, 32));
 }
 
 bool CharlieSheenBrdf::eval(const double wi[3], const double wo[3], double rgb[3]) const {

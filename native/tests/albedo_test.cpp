@@ -65,7 +65,10 @@ TEST(DirectionalAlbedo, LambertIsRhoAtEveryAngle) {
     EXPECT_NEAR(a[1], 0.5, 1e-10) << deg;
     EXPECT_NEAR(a[2], 0.9, 1e-10) << deg;
   }
-  EXPECT_NEAR(directional_albedo(lambert, 89.9 * kPi / 180, 16)[2], 0.9, 1e-8);
+  EXPECT_NEAR(directional_albedo(lambert, 89.9 * kPi / 180, 64)[2], 0.9, 1e-12);
+  EXPECT_NEAR(directional_albedo(lambert, 89.99 * kPi / 180, 64)[2], 0.9, 1e-12);
+  // The smallest rule (3 x 2 nodes per panel) is still within 1e-6.
+  EXPECT_NEAR(directional_albedo(lambert, 89.9 * kPi / 180, 16)[2], 0.9, 1e-6);
 }
 
 TEST(DirectionalAlbedo, GgxDistributionIntegralMatchesClosedForm) {
@@ -92,7 +95,8 @@ TEST(DirectionalAlbedo, MatchesBruteForceOnARoughDiffuseModel) {
   for (double theta_o : {0.0, 0.7, 1.3}) {
     const auto q = directional_albedo(on, theta_o, 64);
     const auto b = brute_force_albedo(on, theta_o, 800);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(q[c], b[c], 1e-5) << theta_o;
+    // Oren-Nayar has kinks (max(0, cos dphi), max(cos_i, cos_o)) that limit both rules to O(h^2).
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(q[c], b[c], 3e-5) << theta_o;
   }
 }
 

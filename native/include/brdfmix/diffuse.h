@@ -19,7 +19,7 @@ class LambertBrdf : public BrdfEvaluator {
 /// Qualitative Oren-Nayar: f = s rho / pi (A + B max(0, cos(phi_i - phi_o)) sin(max theta) tan(min theta)),
 /// A = 1 - 0.5 sigma^2 / (sigma^2 + 0.33), B = 0.45 sigma^2 / (sigma^2 + 0.09).
 /// The closed form does not bound the albedo at grazing views, so at construction the white model's
-/// largest directional albedo M (max_directional_albedo, 45 angles, resolution 32) is measured and
+/// largest directional albedo M (max_directional_albedo, 46 angles, resolution 32) is measured and
 /// s = min(1, 0.998 / M); s depends only on sigma (deterministic).
 class OrenNayarBrdf : public BrdfEvaluator {
  public:

@@ -3,7 +3,7 @@
 // energy-conserving, reciprocal coupling (in the spirit of Kelemen & Szirmay-Kalos 2001):
 //   f = f_top + f_base (1 - E(mu_i)) (1 - E(mu_o)) / (1 - E_ref)   per channel,
 // where E(mu) is the top lobe's directional albedo, tabulated at construction on 129 nodes uniform
-// in sqrt(mu), mu = cos(theta), by directional_albedo (resolution 48), interpolated linearly in sqrt(mu).
+// in sqrt(mu), mu = cos(theta), by directional_albedo (resolution 32, in parallel), interpolated linearly in sqrt(mu).
 // The factor is symmetric in (wi, wo), so f is reciprocal when f_top and f_base are.
 //  - Over a Lambertian base of albedo rho, E_ref = E_avg = integral of 2 E(mu) mu dmu of the
 //    interpolated E (exact for a piecewise-linear E): the base then contributes exactly

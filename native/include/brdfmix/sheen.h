@@ -10,7 +10,7 @@ namespace brdfmix {
 /// D_charlie = (2 + 1/alpha) sin(theta_h)^(1/alpha) / (2 pi) and Neubelt & Pettineo's (2013)
 /// visibility V = 1 / (4 (cos_i + cos_o - cos_i cos_o)) (symmetric, hence reciprocal).
 /// Neither term bounds the albedo, so at construction the white lobe's largest directional albedo
-/// M is measured (max_directional_albedo, 45 angles, resolution 48) and s = min(1, 0.998 / M).
+/// M is measured (max_directional_albedo, 46 angles, resolution 32) and s = min(1, 0.998 / M).
 class CharlieSheenBrdf : public BrdfEvaluator {
  public:
   /// @param[in] color  sheen colour per channel in [0, 1]
