@@ -118,9 +118,6 @@ std::array<double, 3> directional_albedo(const BrdfEvaluator& brdf, double theta
   return {acc[0], acc[1], acc[2]};
 }
 
-}  // namespace brdfmix
-
-namespace brdfmix {
 
 double max_directional_albedo(const BrdfEvaluator& brdf, int n_angles, int resolution) {
   if (n_angles < 2)
