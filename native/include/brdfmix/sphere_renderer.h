@@ -1,0 +1,84 @@
+#pragma once
+// The reference renderer of the render bridge: a unit sphere under an orthographic camera, lit by
+// exact directional lights and an optional environment, shaded with any BrdfEvaluator. It is the
+// independent check of what Blender shows, so every convention below is one a Blender scene can
+// reproduce exactly (sun lamps with angle 0, strength = irradiance; orthographic camera; black world).
+//
+// World frame: x right, y up, z towards the camera. The camera looks along -z, so the view
+// direction (towards the viewer) is wo = (0, 0, 1) at every pixel. Image rows are top first.
+// The sphere (centre 0, radius 1) is centred in the frame; the shorter image side spans
+// 2 * (1 + margin) world units (Blender: ortho_scale = pixel_size * max(width, height)).
+//
+// Shading at a surface point with normal n: a local frame (t, b, n) with the tangent t taken from
+// the world up axis y (t = normalise(y - (y.n) n), b = n x t), so the frame is deterministic;
+// isotropic BRDFs do not depend on it. Directional light: f(wi, wo) * cos(theta_i) * E for lights
+// above the local horizon. Constant environment of radiance L: the integral of f * cos * L over the
+// hemisphere, by a fixed deterministic quadrature (see SphereRenderOptions::env_samples).
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "brdfmix/brdf_evaluator.h"
+#include "brdfmix/image_io.h"
+
+namespace brdfmix {
+
+/// A directional light (Blender: a sun lamp with angle 0 and strength = irradiance).
+struct DirectionalLight {
+  std::array<double, 3> direction{0, 0, 1};   ///< world direction towards the light (normalised on use)
+  std::array<double, 3> irradiance{1, 1, 1};  ///< RGB irradiance on a surface facing the light (W/m^2)
+};
+
+enum class EnvironmentKind {
+  None,      ///< black world: only the lights
+  Constant,  ///< uniform radiance environment_radiance from every direction (integrated by quadrature)
+  Sky,       ///< the procedural sky: the fixed light set sky_lights(), added to the lights
+};
+
+struct SphereRenderOptions {
+  int width = 256;
+  int height = 256;
+  double margin = 0.02;  ///< frame border beyond the sphere, as a fraction of its radius, in [0, 1)
+  std::vector<DirectionalLight> lights;
+  EnvironmentKind environment = EnvironmentKind::None;
+  std::array<double, 3> environment_radiance{1, 1, 1};  ///< RGB radiance of the Constant environment
+  /// Quadrature nodes per shading point for the Constant environment (at least 16): a fixed
+  /// midpoint grid over the half vector h around the normal, theta_h = u^2 pi/2 (MERL's warp,
+  /// dense at the specular peak) by phi_h, 2n x n nodes with n = floor(sqrt(env_samples / 2)),
+  /// so the count used is SphereRender::env_samples_used = 2 n^2 (968 for 1024). Measured worst
+  /// error over the sphere: Lambert 0.2%, a 2-degree normalised lobe 1e-4 (sphere_renderer_test).
+  int env_samples = 1024;
+  /// Sub-pixel samples per axis (box filter): the pixel value is the mean over supersampling^2
+  /// points of the radiance, 0 where a point misses the sphere (premultiplied, like a render over a
+  /// black world); alpha is the covered fraction.
+  int supersampling = 1;
+};
+
+struct SphereRender {
+  Image image;                        ///< height x width x 4 linear RGBA, alpha = coverage
+  std::vector<uint8_t> mask;          ///< height x width, 1 where the pixel centre lies on the sphere
+  std::size_t invalid_evaluations = 0;  ///< BRDF evaluations that returned false (contributed 0)
+  std::size_t evaluations = 0;          ///< all BRDF evaluations
+  double pixel_size = 0;              ///< world units per pixel
+  int env_samples_used = 0;           ///< quadrature samples per point (0 without Constant environment)
+};
+
+/// Renders the sphere with `brdf`, in parallel over rows; the result does not depend on the
+/// number of threads. Throws InvalidArgument for a bad size, margin, supersampling, env_samples,
+/// a zero light direction, or a negative / non-finite irradiance or radiance.
+SphereRender render_sphere(const BrdfEvaluator& brdf, const SphereRenderOptions& options);
+
+/// Number of sky directions in sky_lights() (one more light, the sun, follows them).
+constexpr int kSkyDirections = 127;
+
+/// The procedural environment as directional lights, so a Blender scene reproduces it exactly
+/// with sun lamps (angle 0, strength = irradiance, rotated so the lamp points along -direction):
+/// kSkyDirections Fibonacci-spiral directions over the upper hemisphere (y > 0), equal solid angle
+/// 2 pi / kSkyDirections each, with irradiance = sky radiance * that solid angle, where the sky
+/// radiance blends a warm horizon (0.60, 0.57, 0.54) into a blue zenith (0.25, 0.40, 0.80) by
+/// sin(elevation); then one sun at direction normalise(0.5, 0.7, 0.5) with irradiance (3.0, 2.85, 2.6).
+/// The ground (y < 0) is black.
+std::vector<DirectionalLight> sky_lights();
+
+}  // namespace brdfmix

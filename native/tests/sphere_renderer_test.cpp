@@ -1,0 +1,276 @@
+// The reference sphere renderer against closed forms: Lambert under directional lights, the white
+// furnace (uniform environment) on Lambert and on a sharp normalised lobe, a tabulated Lambert
+// table, the sky light set as a quadrature of its own radiance, coverage, determinism, bad input.
+#include "brdfmix/sphere_renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "brdfmix/error.h"
+#include "brdfmix/tabular_evaluator.h"
+
+namespace {
+
+using brdfmix::DirectionalLight;
+using brdfmix::EnvironmentKind;
+using brdfmix::SphereRenderOptions;
+constexpr double kPi = 3.14159265358979323846;
+
+class Lambert : public brdfmix::BrdfEvaluator {
+ public:
+  explicit Lambert(std::array<double, 3> rho) : rho_(rho) {}
+  bool eval(const double[3], const double[3], double rgb[3]) const override {
+    for (int c = 0; c < 3; ++c) rgb[c] = rho_[c] / kPi;
+    return true;
+  }
+
+ private:
+  std::array<double, 3> rho_;
+};
+
+// Normalised Blinn-Phong lobe divided so that its directional albedo is the NDF's projected
+// area inside the upper hemisphere: f = D(h) cos(theta_h) / (4 (wo.h) cos(theta_i)),
+// with D = (e + 2) / (2 pi) cos^e(theta_h). Then  integral f cos(theta_i) d wi = integral D cos d h = 1
+// whenever the lobe lies inside the hemisphere (true for e = 1000 and theta_o < 60 deg).
+class SharpLobe : public brdfmix::BrdfEvaluator {
+ public:
+  explicit SharpLobe(double e) : e_(e) {}
+  bool eval(const double wi[3], const double wo[3], double rgb[3]) const override {
+    double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
+    const double l = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+    for (double& x : h) x /= l;
+    const double oh = wo[0] * h[0] + wo[1] * h[1] + wo[2] * h[2];
+    const double d = (e_ + 2) / (2 * kPi) * std::pow(h[2], e_);
+    const double v = d * h[2] / (4 * oh * wi[2]);
+    rgb[0] = rgb[1] = rgb[2] = v;
+    return true;
+  }
+
+ private:
+  double e_;
+};
+
+// Pixel centre -> world position on the image plane, as documented in sphere_renderer.h.
+void pixel_xy(const brdfmix::SphereRender& r, int row, int col, double& x, double& y) {
+  x = (col + 0.5 - 0.5 * r.image.width) * r.pixel_size;
+  y = (0.5 * r.image.height - row - 0.5) * r.pixel_size;
+}
+
+TEST(SphereRenderer, LambertUnderOneLightIsClosedForm) {
+  SphereRenderOptions o;
+  o.width = 96;
+  o.height = 64;  // non-square: the sphere fits the shorter side
+  const double l[3] = {0.3, 0.5, 0.81};
+  o.lights = {{{l[0], l[1], l[2]}, {2.0, 1.5, 0.75}}};
+  const std::array<double, 3> rho = {0.8, 0.5, 0.2};
+  const auto r = brdfmix::render_sphere(Lambert(rho), o);
+  ASSERT_EQ(r.image.channels, 4);
+  EXPECT_NEAR(r.pixel_size, 2 * 1.02 / 64, 1e-15);
+  const double ll = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+  int lit = 0;
+  for (int row = 0; row < o.height; ++row)
+    for (int col = 0; col < o.width; ++col) {
+      double x, y;
+      pixel_xy(r, row, col, x, y);
+      const float* px = &r.image.pixels[(std::size_t(row) * o.width + col) * 4];
+      const bool inside = x * x + y * y < 1;
+      ASSERT_EQ(r.mask[std::size_t(row) * o.width + col], inside ? 1 : 0);
+      ASSERT_EQ(px[3], inside ? 1.0f : 0.0f);
+      double ndotl = 0;
+      if (inside) ndotl = std::max(0.0, (x * l[0] + y * l[1] + std::sqrt(1 - x * x - y * y) * l[2]) / ll);
+      for (int c = 0; c < 3; ++c) {
+        const double expected = rho[c] / kPi * o.lights[0].irradiance[c] * ndotl;
+        ASSERT_NEAR(px[c], expected, 1e-6 * expected + 1e-30) << row << "," << col;
+      }
+      lit += ndotl > 0;
+    }
+  EXPECT_GT(lit, 1000);
+  EXPECT_EQ(r.invalid_evaluations, 0u);
+}
+
+TEST(SphereRenderer, WhiteFurnaceLambertGivesAlbedo) {
+  SphereRenderOptions o;
+  o.width = o.height = 64;
+  o.environment = EnvironmentKind::Constant;
+  o.environment_radiance = {1.0, 2.0, 0.5};
+  o.env_samples = 1024;
+  const std::array<double, 3> rho = {0.7, 0.4, 0.9};
+  const auto r = brdfmix::render_sphere(Lambert(rho), o);
+  EXPECT_EQ(r.env_samples_used, 2 * 22 * 22);  // n = floor(sqrt(1024 / 2))
+  double worst = 0;
+  for (std::size_t p = 0; p < r.mask.size(); ++p) {
+    if (!r.mask[p]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double expected = rho[c] * o.environment_radiance[c];
+      worst = std::max(worst, std::fabs(r.image.pixels[p * 4 + c] / expected - 1));
+    }
+  }
+  // Measured: 0.10% worst over the sphere with 968 nodes (the kink where wi meets the horizon);
+  // the stated bound is 0.5%.
+  EXPECT_LT(worst, 5e-3);
+  RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+class SharpLobeFurnace : public ::testing::TestWithParam<std::pair<double, double>> {};
+
+TEST_P(SharpLobeFurnace, GivesOne) {
+  // Lobes of about 1.8 and 0.6 degrees (exponents 1000, 10000): a stratified grid over wi would
+  // miss them; the half-vector grid resolves them. Measured worst errors 1e-5 and 1e-4.
+  const double exponent = GetParam().first, bound = GetParam().second;
+  SphereRenderOptions o;
+  o.width = o.height = 48;
+  o.environment = EnvironmentKind::Constant;
+  o.env_samples = 1024;
+  const auto r = brdfmix::render_sphere(SharpLobe(exponent), o);
+  double worst = 0;
+  int n = 0;
+  for (int row = 0; row < o.height; ++row)
+    for (int col = 0; col < o.width; ++col) {
+      double x, y;
+      pixel_xy(r, row, col, x, y);
+      if (x * x + y * y > std::pow(std::sin(60 * kPi / 180), 2)) continue;  // theta_o < 60 deg
+      worst = std::max(worst, std::fabs(r.image.pixels[(std::size_t(row) * o.width + col) * 4] - 1.0));
+      ++n;
+    }
+  EXPECT_GT(n, 1000);
+  EXPECT_LT(worst, bound) << "exponent " << exponent;
+  RecordProperty("worst_error", std::to_string(worst));
+}
+
+INSTANTIATE_TEST_SUITE_P(SphereRenderer, SharpLobeFurnace,
+                         ::testing::Values(std::make_pair(1000.0, 1e-4), std::make_pair(10000.0, 1e-3)));
+
+std::shared_ptr<brdfmix::TabularBrdf> lambert_table(const std::array<double, 3>& rho) {
+  auto t = std::make_shared<brdfmix::TabularBrdf>();
+  for (int c = 0; c < 3; ++c)
+    std::fill(t->values.begin() + std::ptrdiff_t(c * brdfmix::merl::kSamples),
+              t->values.begin() + std::ptrdiff_t((c + 1) * brdfmix::merl::kSamples), float(rho[c] / kPi));
+  return t;
+}
+
+TEST(SphereRenderer, TabulatedLambertMatchesAnalytic) {
+  const std::array<double, 3> rho = {0.6, 0.3, 0.45};
+  SphereRenderOptions o;
+  o.width = o.height = 80;
+  o.lights = {{{0.2, 0.9, 0.4}, {1, 1, 1}}, {{-0.7, 0.1, 0.7}, {0.5, 2, 1}}, {{0, 0, 1}, {0.3, 0.3, 0.3}}};
+  o.environment = EnvironmentKind::Constant;
+  o.env_samples = 256;
+  const brdfmix::TabularEvaluator tab(lambert_table(rho));
+  const auto a = brdfmix::render_sphere(Lambert(rho), o);
+  const auto b = brdfmix::render_sphere(tab, o);
+  ASSERT_EQ(a.image.pixels.size(), b.image.pixels.size());
+  for (std::size_t i = 0; i < a.image.pixels.size(); ++i)
+    ASSERT_NEAR(b.image.pixels[i], a.image.pixels[i], 1e-6 * std::fabs(a.image.pixels[i]) + 1e-12) << i;
+  EXPECT_EQ(b.invalid_evaluations, 0u);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+}
+
+TEST(SphereRenderer, InvalidSamplesContributeZeroAndAreCounted) {
+  auto t = lambert_table({0.5, 0.5, 0.5});
+  std::fill(t->valid.begin(), t->valid.end(), uint8_t(0));
+  SphereRenderOptions o;
+  o.width = o.height = 32;
+  o.lights = {{{0, 0, 1}, {1, 1, 1}}};
+  const auto r = brdfmix::render_sphere(brdfmix::TabularEvaluator(t), o);
+  EXPECT_GT(r.evaluations, 500u);
+  EXPECT_EQ(r.invalid_evaluations, r.evaluations);
+  for (std::size_t p = 0; p < r.mask.size(); ++p)
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(r.image.pixels[p * 4 + c], 0.0f);
+}
+
+TEST(SphereRenderer, DeterministicAcrossRuns) {
+  SphereRenderOptions o;
+  o.width = o.height = 40;
+  o.lights = {{{0.2, 0.9, 0.4}, {1, 1, 1}}};
+  o.environment = EnvironmentKind::Constant;
+  o.env_samples = 64;
+  o.supersampling = 2;
+  const SharpLobe f(50);
+  const auto a = brdfmix::render_sphere(f, o), b = brdfmix::render_sphere(f, o);
+  EXPECT_EQ(a.image.pixels, b.image.pixels);
+  EXPECT_EQ(a.mask, b.mask);
+}
+
+TEST(SphereRenderer, SupersampledCoverageIsDiskArea) {
+  SphereRenderOptions o;
+  o.width = o.height = 50;
+  o.supersampling = 8;
+  const auto r = brdfmix::render_sphere(Lambert({1, 1, 1}), o);
+  double area = 0;
+  for (std::size_t p = 0; p < r.mask.size(); ++p) area += r.image.pixels[p * 4 + 3];
+  area *= r.pixel_size * r.pixel_size;
+  EXPECT_NEAR(area, kPi, 2e-3);  // unit disk; the error of 8 x 8 point sampling of the rim
+}
+
+TEST(SkyLights, QuadratureOfItsOwnRadiance) {
+  const auto sky = brdfmix::sky_lights();
+  ASSERT_EQ(sky.size(), std::size_t(brdfmix::kSkyDirections + 1));
+  const double horizon[3] = {0.60, 0.57, 0.54}, zenith[3] = {0.25, 0.40, 0.80};
+  // Irradiance on an upward surface from the sky (no sun): 2 pi * integral_0^1 L(y) y dy.
+  double up[3] = {0, 0, 0};
+  for (int i = 0; i < brdfmix::kSkyDirections; ++i) {
+    const auto& d = sky[i].direction;
+    EXPECT_NEAR(d[0] * d[0] + d[1] * d[1] + d[2] * d[2], 1.0, 1e-12);
+    EXPECT_GT(d[1], 0.0);
+    for (int c = 0; c < 3; ++c) up[c] += sky[i].irradiance[c] * d[1];
+  }
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(up[c], 2 * kPi * (horizon[c] / 6 + zenith[c] / 3), 2e-3 * up[c]);
+  EXPECT_NEAR(sky.back().irradiance[0], 3.0, 0);
+}
+
+TEST(SkyLights, SkyEnvironmentEqualsItsLights) {
+  SphereRenderOptions a, b;
+  a.width = b.width = a.height = b.height = 24;
+  a.environment = EnvironmentKind::Sky;
+  b.lights = brdfmix::sky_lights();
+  const SharpLobe f(20);
+  EXPECT_EQ(brdfmix::render_sphere(f, a).image.pixels, brdfmix::render_sphere(f, b).image.pixels);
+}
+
+template <typename F>
+void expect_invalid(F&& f, const std::string& needle) {
+  try {
+    f();
+    FAIL() << "expected InvalidArgument mentioning '" << needle << "'";
+  } catch (const brdfmix::InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(SphereRenderer, BadInputThrowsInvalidArgument) {
+  const Lambert f({1, 1, 1});
+  SphereRenderOptions o;
+  o.width = 0;
+  expect_invalid([&] { brdfmix::render_sphere(f, o); }, "image size");
+  o = {};
+  o.margin = 1.5;
+  expect_invalid([&] { brdfmix::render_sphere(f, o); }, "margin");
+  o = {};
+  o.supersampling = 0;
+  expect_invalid([&] { brdfmix::render_sphere(f, o); }, "supersampling");
+  o = {};
+  o.lights = {{{0, 0, 0}, {1, 1, 1}}};
+  expect_invalid([&] { brdfmix::render_sphere(f, o); }, "light 0 has direction");
+  o = {};
+  o.lights = {{{0, 0, 1}, {1, 1, 1}}, {{0, 0, 1}, {1, -1, 1}}};
+  expect_invalid([&] { brdfmix::render_sphere(f, o); }, "light 1 has irradiance");
+  o = {};
+  o.environment = EnvironmentKind::Constant;
+  o.env_samples = 4;
+  expect_invalid([&] { brdfmix::render_sphere(f, o); }, "env_samples");
+  o.env_samples = 64;
+  o.environment_radiance = {1, std::nan(""), 1};
+  expect_invalid([&] { brdfmix::render_sphere(f, o); }, "environment radiance");
+}
+
+TEST(TabularEvaluator, RejectsWrongTable) {
+  expect_invalid([] { brdfmix::TabularEvaluator e(nullptr); }, "null");
+  auto t = std::make_shared<brdfmix::TabularBrdf>();
+  t->values.resize(10);
+  expect_invalid([&] { brdfmix::TabularEvaluator e(t); }, "4374000");
+}
+
+}  // namespace
