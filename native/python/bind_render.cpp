@@ -1,0 +1,154 @@
+// The reference sphere renderer, tone mapping and colour difference.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <array>
+#include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "bindings.h"
+#include "brdfmix/color_difference.h"
+#include "brdfmix/error.h"
+#include "brdfmix/sphere_renderer.h"
+#include "brdfmix/tabular_evaluator.h"
+#include "brdfmix/tone_map.h"
+
+namespace brdfmix {
+namespace python {
+namespace {
+
+using Vec3 = std::array<double, 3>;
+using LightList = std::vector<std::pair<Vec3, Vec3>>;
+using F32Array = py::array_t<float, py::array::c_style | py::array::forcecast>;
+using U8Array = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
+
+std::string shape_of(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+std::shared_ptr<TabularBrdf> table_from_numpy(const F32Array& values, const U8Array& valid) {
+  if (values.ndim() != 4 || values.shape(0) != 3 || values.shape(1) != merl::kThetaH ||
+      values.shape(2) != merl::kThetaD || values.shape(3) != merl::kPhiD)
+    throw InvalidArgument("render_sphere: table_values has shape " + shape_of(values) +
+                          "; expected (3, 90, 90, 180) physical BRDF values, channel-major");
+  if (valid.ndim() != 3 || valid.shape(0) != merl::kThetaH || valid.shape(1) != merl::kThetaD ||
+      valid.shape(2) != merl::kPhiD)
+    throw InvalidArgument("render_sphere: valid has shape " + shape_of(valid) + "; expected (90, 90, 180)");
+  auto t = std::make_shared<TabularBrdf>();
+  std::memcpy(t->values.data(), values.data(), merl::kValues * sizeof(float));
+  const uint8_t* v = valid.data();
+  for (std::size_t i = 0; i < merl::kSamples; ++i) t->valid[i] = v[i] ? 1 : 0;
+  return t;
+}
+
+void set_environment(const py::object& environment, SphereRenderOptions& o) {
+  if (environment.is_none()) return;
+  if (py::isinstance<py::str>(environment)) {
+    const std::string name = environment.cast<std::string>();
+    if (name != "sky")
+      throw InvalidArgument("render_sphere: unknown environment '" + name +
+                            "'; use None, a radiance (float or RGB triple) or \"sky\"");
+    o.environment = EnvironmentKind::Sky;
+    return;
+  }
+  o.environment = EnvironmentKind::Constant;
+  if (py::isinstance<py::float_>(environment) || py::isinstance<py::int_>(environment)) {
+    const double l = environment.cast<double>();
+    o.environment_radiance = {l, l, l};
+    return;
+  }
+  try {
+    o.environment_radiance = environment.cast<Vec3>();
+  } catch (const py::cast_error&) {
+    throw InvalidArgument("render_sphere: environment must be None, a radiance (float or RGB triple) or \"sky\"");
+  }
+}
+
+}  // namespace
+
+void bind_render(py::module_& m) {
+  m.def(
+      "render_sphere",
+      [](const F32Array& table_values, const U8Array& valid, int width, int height, const LightList& lights,
+         const py::object& environment, int env_samples, double margin, int supersampling,
+         bool return_info) -> py::object {
+        SphereRenderOptions o;
+        o.width = width;
+        o.height = height;
+        o.margin = margin;
+        o.supersampling = supersampling;
+        o.env_samples = env_samples;
+        for (const auto& l : lights) o.lights.push_back({l.first, l.second});
+        set_environment(environment, o);
+        auto table = table_from_numpy(table_values, valid);
+        SphereRender r;
+        {
+          py::gil_scoped_release release;
+          const TabularEvaluator brdf(std::move(table));
+          r = render_sphere(brdf, o);
+        }
+        py::array_t<float> image = to_numpy(std::move(r.image.pixels), {height, width, 4});
+        if (!return_info) return std::move(image);
+        py::dict info;
+        info["mask"] = to_numpy(std::move(r.mask), {height, width});
+        info["invalid_evaluations"] = r.invalid_evaluations;
+        info["evaluations"] = r.evaluations;
+        info["pixel_size"] = r.pixel_size;
+        info["env_samples_used"] = r.env_samples_used;
+        return py::make_tuple(image, info);
+      },
+      py::arg("table_values"), py::arg("valid"), py::arg("width") = 256, py::arg("height") = 256,
+      py::arg("lights") = LightList{}, py::arg("environment") = py::none(), py::arg("env_samples") = 1024,
+      py::arg("margin") = 0.02, py::arg("supersampling") = 1, py::arg("return_info") = false,
+      "Renders the unit sphere (orthographic camera along -z, world y up) with a tabular BRDF\n"
+      "(trilinear lookup). lights: [(direction_to_light(3), irradiance_rgb(3)), ...];\n"
+      "environment: None, a constant radiance (float or RGB) integrated with env_samples nodes,\n"
+      "or \"sky\" (the light set of sky_lights()). Returns (height, width, 4) float32 linear RGBA\n"
+      "(alpha = coverage); with return_info=True also a dict (mask, invalid_evaluations,\n"
+      "evaluations, pixel_size, env_samples_used).");
+
+  m.def(
+      "sky_lights",
+      [] {
+        LightList out;
+        for (const auto& l : sky_lights()) out.emplace_back(l.direction, l.irradiance);
+        return out;
+      },
+      "The procedural sky as directional lights [(direction_to_light, irradiance_rgb), ...] in the\n"
+      "renderer's world frame (x right, y up, z towards the camera); the last one is the sun.");
+
+  m.def(
+      "tone_map_srgb",
+      [](const F32Array& img, float exposure) {
+        std::vector<py::ssize_t> shape(img.shape(), img.shape() + img.ndim());
+        std::vector<float> out;
+        if (img.ndim() == 3 && (img.shape(2) == 2 || img.shape(2) == 4)) {
+          Image in;
+          in.height = int(img.shape(0));
+          in.width = int(img.shape(1));
+          in.channels = int(img.shape(2));
+          in.pixels.assign(img.data(), img.data() + img.size());
+          out = std::move(tone_map_srgb(in, exposure).pixels);
+        } else {
+          out = tone_map_srgb(img.data(), std::size_t(img.size()), exposure);
+        }
+        return to_numpy(std::move(out), shape);
+      },
+      py::arg("img"), py::arg("exposure") = 0.0f,
+      "Display values: clamp(linear * 2^exposure, 0, 1) through the sRGB OETF. For an (H, W, 2) or\n"
+      "(H, W, 4) array the last channel is alpha and is copied unchanged.");
+
+  m.def(
+      "linear_srgb_to_lab", [](const RowMatrixX3d& rgb) { return linear_srgb_to_lab(rgb); }, py::arg("rgb"),
+      "(n, 3) linear sRGB -> (n, 3) CIELAB (D65).");
+  m.def(
+      "ciede2000", [](const RowMatrixX3d& lab1, const RowMatrixX3d& lab2) { return ciede2000(lab1, lab2); },
+      py::arg("lab1"), py::arg("lab2"), "(n,) CIEDE2000 differences of two (n, 3) CIELAB arrays.");
+}
+
+}  // namespace python
+}  // namespace brdfmix
