@@ -204,3 +204,17 @@ def test_lab_and_ciede2000():
     np.testing.assert_allclose(_native.ciede2000(lab1, lab2), [2.0425, 27.1492, 1.2644, 0.9082], atol=5e-5)
     with pytest.raises(_native.InvalidArgument, match="same number of rows"):
         _native.ciede2000(lab1, lab2[:2])
+
+
+def test_env_albedo_nodes_agree_with_per_pixel_quadrature_on_real_material(merl_nbrdf_dir):
+    """The isotropic shortcut against the per-pixel quadrature on a measured metal (theta_o < 80)."""
+    table = tabulate_nbrdf(load_nbrdf_weights(merl_nbrdf_dir / "alum-bronze.h5"))
+    valid = np.ones((90, 90, 180), np.uint8)
+    per_pixel = _native.render_sphere(table, valid, 32, 32, environment=1.0)
+    fast = _native.render_sphere(table, valid, 32, 32, environment=1.0, env_albedo_nodes=256)
+    n, inside = pixel_normals(32, 32)
+    sel = inside & (n[..., 2] > np.cos(np.radians(80)))
+    rel = np.abs(fast[sel, :3] / per_pixel[sel, :3] - 1)
+    assert rel.max() < 5e-3
+    # Physically a passive surface: directional albedo below 1.
+    assert per_pixel[sel, :3].max() < 1.0

@@ -65,6 +65,29 @@ std::vector<QuadPoint> make_quadrature(int n_phi) {
   return q;
 }
 
+// Directional albedo (times nothing: radiance 1) at local view wo by the half-vector grid:
+// each node carries f cos(theta_i) * 4 (wo.h) / (M pdf_h).
+void env_quadrature(const BrdfEvaluator& brdf, const std::vector<QuadPoint>& quad, const double wo[3],
+                    double acc[3], std::size_t& invalid, std::size_t& evals) {
+  acc[0] = acc[1] = acc[2] = 0;
+  const double inv_m = 1.0 / double(quad.size());
+  const Vec3 o{wo[0], wo[1], wo[2]};
+  double f[3];
+  for (const auto& q : quad) {
+    const double oh = dot(o, q.h);
+    if (oh <= 0) continue;  // this h reflects wo to no direction
+    const double wi[3] = {2 * oh * q.h.x - o.x, 2 * oh * q.h.y - o.y, 2 * oh * q.h.z - o.z};
+    if (wi[2] <= 0) continue;
+    ++evals;
+    if (!brdf.eval(wi, wo, f)) {
+      ++invalid;
+      continue;
+    }
+    const double w = wi[2] * 4 * oh * inv_m / q.pdf;
+    for (int c = 0; c < 3; ++c) acc[c] += f[c] * w;
+  }
+}
+
 void validate(const SphereRenderOptions& o) {
   if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384)
     throw InvalidArgument("render_sphere: image size " + std::to_string(o.width) + " x " + std::to_string(o.height) +
@@ -88,6 +111,9 @@ void validate(const SphereRenderOptions& o) {
     if (!finite_non_negative(o.environment_radiance))
       throw InvalidArgument("render_sphere: environment radiance " + triple(o.environment_radiance) +
                             " must be finite and >= 0");
+    if (o.env_albedo_nodes < 0 || o.env_albedo_nodes > 65536)
+      throw InvalidArgument("render_sphere: env_albedo_nodes " + std::to_string(o.env_albedo_nodes) +
+                            " must be 0 (integrate at every pixel) or up to 65536 theta_o nodes");
     if (o.env_samples < 16 || o.env_samples > (1 << 22))
       throw InvalidArgument("render_sphere: env_samples " + std::to_string(o.env_samples) +
                             " must be in 16..4194304 for the constant environment");
@@ -139,8 +165,23 @@ SphereRender render_sphere(const BrdfEvaluator& brdf, const SphereRenderOptions&
   const bool env = options.environment == EnvironmentKind::Constant;
   const std::vector<QuadPoint> quad =
       env ? make_quadrature(std::max(2, int(std::sqrt(options.env_samples / 2.0)))) : std::vector<QuadPoint>{};
-  const double inv_m = quad.empty() ? 0 : 1.0 / double(quad.size());
   const double* L = options.environment_radiance.data();
+
+  // Isotropic shortcut: with a constant environment the image depends on theta_o only, so the
+  // albedo is integrated once per theta_o node (midpoints of [0, pi/2]) and interpolated.
+  const int n_albedo = env ? options.env_albedo_nodes : 0;
+  std::vector<double> albedo(std::size_t(n_albedo) * 3, 0.0);
+  std::vector<std::size_t> albedo_invalid(n_albedo, 0), albedo_evals(n_albedo, 0);
+  parallel_for(
+      std::size_t(n_albedo),
+      [&](std::size_t b, std::size_t e) {
+        for (std::size_t k = b; k < e; ++k) {
+          const double th = (k + 0.5) / n_albedo * (kPi / 2);
+          const double wo[3] = {std::sin(th), 0, std::cos(th)};
+          env_quadrature(brdf, quad, wo, &albedo[3 * k], albedo_invalid[k], albedo_evals[k]);
+        }
+      },
+      1);
 
   SphereRender out;
   out.pixel_size = 2 * (1 + options.margin) / std::min(W, H);
@@ -174,21 +215,14 @@ SphereRender render_sphere(const BrdfEvaluator& brdf, const SphereRenderOptions&
       for (int c = 0; c < 3; ++c) rgb[c] += f[c] * wi[2] * l.e[c];
     }
     if (!env) return;
-    // Midpoint rule: each node carries f cos(theta_i) * 4 (wo.h) / (M pdf_h).
-    double acc[3] = {0, 0, 0};
-    const Vec3 o{wo[0], wo[1], wo[2]};
-    for (const auto& q : quad) {
-      const double oh = dot(o, q.h);
-      if (oh <= 0) continue;  // this h reflects wo to no direction
-      const double wi[3] = {2 * oh * q.h.x - o.x, 2 * oh * q.h.y - o.y, 2 * oh * q.h.z - o.z};
-      if (wi[2] <= 0) continue;
-      ++evals;
-      if (!brdf.eval(wi, wo, f)) {
-        ++invalid;
-        continue;
-      }
-      const double w = wi[2] * 4 * oh * inv_m / q.pdf;
-      for (int c = 0; c < 3; ++c) acc[c] += f[c] * w;
+    double acc[3];
+    if (albedo.empty()) {
+      env_quadrature(brdf, quad, wo, acc, invalid, evals);
+    } else {  // isotropic shortcut: interpolate the albedo table in theta_o
+      const double x = std::acos(std::clamp(n.z, -1.0, 1.0)) / (kPi / 2) * n_albedo - 0.5;
+      const int k0 = std::clamp(int(std::floor(x)), 0, n_albedo - 1), k1 = std::min(k0 + 1, n_albedo - 1);
+      const double fr = std::clamp(x - k0, 0.0, 1.0);
+      for (int c = 0; c < 3; ++c) acc[c] = (1 - fr) * albedo[3 * k0 + c] + fr * albedo[3 * k1 + c];
     }
     for (int c = 0; c < 3; ++c) rgb[c] += acc[c] * L[c];
   };
@@ -228,6 +262,10 @@ SphereRender render_sphere(const BrdfEvaluator& brdf, const SphereRenderOptions&
   for (int r = 0; r < H; ++r) {
     out.invalid_evaluations += invalid_rows[r];
     out.evaluations += eval_rows[r];
+  }
+  for (int k = 0; k < n_albedo; ++k) {
+    out.invalid_evaluations += albedo_invalid[k];
+    out.evaluations += albedo_evals[k];
   }
   return out;
 }

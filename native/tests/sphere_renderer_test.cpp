@@ -143,6 +143,57 @@ TEST_P(SharpLobeFurnace, GivesOne) {
 INSTANTIATE_TEST_SUITE_P(SphereRenderer, SharpLobeFurnace,
                          ::testing::Values(std::make_pair(1000.0, 1e-4), std::make_pair(10000.0, 1e-3)));
 
+// An isotropic glossy BRDF with view-dependent albedo: Lambert + Schlick-Fresnel Blinn-Phong.
+class Glossy : public brdfmix::BrdfEvaluator {
+ public:
+  bool eval(const double wi[3], const double wo[3], double rgb[3]) const override {
+    double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
+    const double l = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+    for (double& x : h) x /= l;
+    const double oh = wo[0] * h[0] + wo[1] * h[1] + wo[2] * h[2];
+    const double fresnel = 0.04 + 0.96 * std::pow(1 - oh, 5);
+    const double spec = fresnel * (300 + 2) / (2 * kPi) * std::pow(h[2], 300) / (4 * oh * std::max(wi[2], wo[2]));
+    const double diffuse[3] = {0.5, 0.3, 0.1};
+    for (int c = 0; c < 3; ++c) rgb[c] = diffuse[c] / kPi + spec;
+    return true;
+  }
+};
+
+// The isotropic shortcut (albedo at 256 theta_o nodes, interpolated) is as accurate as the
+// per-pixel quadrature: both against a per-pixel reference with 16x the nodes. Measured worst
+// relative errors (theta_o < 80 deg): per-pixel 0.11%, shortcut 0.13%; interpolation alone 6e-5.
+TEST(SphereRenderer, AlbedoNodesMatchPerPixelQuadrature) {
+  SphereRenderOptions o;
+  o.width = o.height = 32;
+  o.environment = EnvironmentKind::Constant;
+  o.lights = {{{0.2, 0.9, 0.4}, {1, 1, 1}}};
+  const Glossy f;
+  o.env_samples = 16384;
+  const auto reference = brdfmix::render_sphere(f, o);
+  o.env_samples = 1024;
+  const auto per_pixel = brdfmix::render_sphere(f, o);
+  o.env_albedo_nodes = 256;
+  const auto fast = brdfmix::render_sphere(f, o);
+  double worst_fast = 0, worst_pixel = 0;
+  for (int row = 0; row < o.height; ++row)
+    for (int col = 0; col < o.width; ++col) {
+      double x, y;
+      pixel_xy(reference, row, col, x, y);
+      if (x * x + y * y > std::pow(std::sin(80 * kPi / 180), 2)) continue;  // theta_o < 80 deg
+      const std::size_t p = (std::size_t(row) * o.width + col) * 4;
+      for (int c = 0; c < 3; ++c) {
+        const double ref = reference.image.pixels[p + c];
+        worst_fast = std::max(worst_fast, std::fabs(fast.image.pixels[p + c] / ref - 1));
+        worst_pixel = std::max(worst_pixel, std::fabs(per_pixel.image.pixels[p + c] / ref - 1));
+      }
+    }
+  EXPECT_LT(worst_fast, 2e-3);
+  EXPECT_LT(worst_pixel, 2e-3);
+  EXPECT_LT(fast.evaluations, per_pixel.evaluations / 2);
+  RecordProperty("worst_relative_error_nodes", std::to_string(worst_fast));
+  RecordProperty("worst_relative_error_per_pixel", std::to_string(worst_pixel));
+}
+
 std::shared_ptr<brdfmix::TabularBrdf> lambert_table(const std::array<double, 3>& rho) {
   auto t = std::make_shared<brdfmix::TabularBrdf>();
   for (int c = 0; c < 3; ++c)
@@ -262,6 +313,9 @@ TEST(SphereRenderer, BadInputThrowsInvalidArgument) {
   o.env_samples = 4;
   expect_invalid([&] { brdfmix::render_sphere(f, o); }, "env_samples");
   o.env_samples = 64;
+  o.env_albedo_nodes = -1;
+  expect_invalid([&] { brdfmix::render_sphere(f, o); }, "env_albedo_nodes");
+  o.env_albedo_nodes = 0;
   o.environment_radiance = {1, std::nan(""), 1};
   expect_invalid([&] { brdfmix::render_sphere(f, o); }, "environment radiance");
 }

@@ -49,6 +49,11 @@ struct SphereRenderOptions {
   /// so the count used is SphereRender::env_samples_used = 2 n^2 (968 for 1024). Measured worst
   /// error over the sphere: Lambert 0.2%, a 2-degree normalised lobe 1e-4 (sphere_renderer_test).
   int env_samples = 1024;
+  /// 0: integrate the Constant environment at every shading point (no assumption on the BRDF).
+  /// K > 0: for ISOTROPIC BRDFs only, where the result depends on theta_o alone: integrate at K
+  /// theta_o nodes (midpoints of [0, pi/2]) and interpolate linearly; about 200x faster at
+  /// 256 x 256 with K = 256, and within 1e-3 relative of the per-pixel result (test).
+  int env_albedo_nodes = 0;
   /// Sub-pixel samples per axis (box filter): the pixel value is the mean over supersampling^2
   /// points of the radiance, 0 where a point misses the sphere (premultiplied, like a render over a
   /// black world); alpha is the covered fraction.
