@@ -137,6 +137,10 @@ def main():
         t_env, (_, info) = best_of(lambda: _native.render_sphere(table, valid, w, h, environment=1.0,
                                                                 env_samples=n, return_info=True), 1)
         row(f"native, constant env, env_samples={n} ({info['env_samples_used']} nodes)", t_env)
+    for n in (1024, 16384):
+        t_env, _ = best_of(lambda: _native.render_sphere(table, valid, w, h, environment=1.0, env_samples=n,
+                                                         env_albedo_nodes=256), 2)
+        row(f"native, constant env, env_samples={n}, env_albedo_nodes=256", t_env)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@
 
 #include "brdfmix/error.h"
 #include "brdfmix/tabular_evaluator.h"
+#include "brdfmix/tone_map.h"
 
 namespace {
 
@@ -325,6 +326,30 @@ TEST(TabularEvaluator, RejectsWrongTable) {
   auto t = std::make_shared<brdfmix::TabularBrdf>();
   t->values.resize(10);
   expect_invalid([&] { brdfmix::TabularEvaluator e(t); }, "4374000");
+}
+
+}  // namespace
+
+namespace {
+
+TEST(SphereRenderer, WritesExrAndTonemappedPng) {
+  SphereRenderOptions o;
+  o.width = 40;
+  o.height = 30;
+  o.lights = {{{0.3, 0.5, 0.81}, {2.0, 1.5, 0.75}}};
+  const auto r = brdfmix::render_sphere(Lambert({0.8, 0.5, 0.2}), o);
+  const std::string dir = ::testing::TempDir();
+  brdfmix::write_image(dir + "/sphere_test.exr", r.image);
+  const brdfmix::Image back = brdfmix::read_image(dir + "/sphere_test.exr");
+  ASSERT_EQ(back.width, 40);
+  ASSERT_EQ(back.height, 30);
+  ASSERT_EQ(back.channels, 4);
+  EXPECT_EQ(back.pixels, r.image.pixels);  // float EXR is lossless
+  const brdfmix::Image png = brdfmix::tone_map_srgb(r.image, 0.0f);
+  brdfmix::write_image(dir + "/sphere_test.png", png);
+  const brdfmix::Image png_back = brdfmix::read_image(dir + "/sphere_test.png");
+  ASSERT_EQ(png_back.pixels.size(), png.pixels.size());
+  for (std::size_t i = 0; i < png.pixels.size(); ++i) ASSERT_NEAR(png_back.pixels[i], png.pixels[i], 0.5 / 255 + 1e-6);
 }
 
 }  // namespace

@@ -46,13 +46,20 @@ struct SphereRenderOptions {
   /// Quadrature nodes per shading point for the Constant environment (at least 16): a fixed
   /// midpoint grid over the half vector h around the normal, theta_h = u^2 pi/2 (MERL's warp,
   /// dense at the specular peak) by phi_h, 2n x n nodes with n = floor(sqrt(env_samples / 2)),
-  /// so the count used is SphereRender::env_samples_used = 2 n^2 (968 for 1024). Measured worst
-  /// error over the sphere: Lambert 0.2%, a 2-degree normalised lobe 1e-4 (sphere_renderer_test).
+  /// so the count used is SphereRender::env_samples_used = 2 n^2 (968 for 1024).
+  /// Measured worst relative error over the sphere (theta_o < 80 deg) with 968 nodes: Lambert
+  /// 0.10%, normalised Blinn-Phong lobes of 1.8 / 0.6 degrees 1e-5 / 1e-4 (sphere_renderer_test);
+  /// NBRDF-tabulated MERL tables against a 131072-node reference: alum-bronze 0.3%, blue-acrylic
+  /// 0.8%, black-obsidian 1.5%, chrome-steel 2.7%; with 16384 nodes 0.13 / 0.25 / 0.35 / 0.55%.
+  /// (Trilinear lookup makes the measured peak piecewise linear in u with a kink at every MERL
+  /// bin; the first few bins, theta_h below about 0.1 degree, carry the mirror peak of metals.)
+  /// For a reference albedo of a sharp metal use 16384 nodes with env_albedo_nodes.
   int env_samples = 1024;
   /// 0: integrate the Constant environment at every shading point (no assumption on the BRDF).
   /// K > 0: for ISOTROPIC BRDFs only, where the result depends on theta_o alone: integrate at K
-  /// theta_o nodes (midpoints of [0, pi/2]) and interpolate linearly; about 200x faster at
-  /// 256 x 256 with K = 256, and within 1e-3 relative of the per-pixel result (test).
+  /// theta_o nodes (midpoints of [0, pi/2]) and interpolate linearly: at 256 x 256 with K = 256
+  /// about 200x fewer evaluations; as accurate as the per-pixel quadrature (test: 0.13% vs 0.12%
+  /// worst against a 16x finer reference; the interpolation alone 6e-5).
   int env_albedo_nodes = 0;
   /// Sub-pixel samples per axis (box filter): the pixel value is the mean over supersampling^2
   /// points of the radiance, 0 where a point misses the sphere (premultiplied, like a render over a
