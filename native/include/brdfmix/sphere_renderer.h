@@ -91,6 +91,9 @@ constexpr int kSkyDirections = 127;
 /// radiance blends a warm horizon (0.60, 0.57, 0.54) into a blue zenith (0.25, 0.40, 0.80) by
 /// sin(elevation); then one sun at direction normalise(0.5, 0.7, 0.5) with irradiance (3.0, 2.85, 2.6).
 /// The ground (y < 0) is black.
+/// In Blender's Z-up world with the camera on -Y looking towards +Y, a direction (x, y, z) here is
+/// (X, Y, Z) = (x, -z, y) there; a sun lamp shines along its local -Z, so orient its +Z along the
+/// direction towards the light.
 std::vector<DirectionalLight> sky_lights();
 
 }  // namespace brdfmix
