@@ -32,7 +32,7 @@ class BuiltinMaterial : public Material {
   TabularBrdf table() const override;
   SlicePlane slice_plane() const override;
 
-  const std::string& category() const { return category_; }
+  std::string category() const override { return category_; }
   /// The analytic model (built on first call).
   const BrdfEvaluator& evaluator() const;
 
