@@ -28,12 +28,10 @@ def eevee_engine_id():
     raise RuntimeError(f"this Blender has no EEVEE engine (engines: {sorted(ids)})")
 
 
-def enable_material_nodes(material):
-    """material.use_nodes is needed before 5.0 and deprecated (always on) from 5.0."""
-    if blender_version() < (5, 0):
-        material.use_nodes = True
-    elif material.node_tree is None:  # pragma: no cover - defensive for 5.x
-        material.use_nodes = True
+def enable_nodes(id_block):
+    """Material/World .use_nodes is needed before 5.0 and deprecated (always on) from 5.0."""
+    if blender_version() < (5, 0) or id_block.node_tree is None:
+        id_block.use_nodes = True
 
 
 def non_color_space():

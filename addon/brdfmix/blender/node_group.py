@@ -86,7 +86,7 @@ def build_node_group(name, image, alphas, distribution="GGX"):
 def new_material(name, group):
     """A material whose surface is the node group."""
     material = bpy.data.materials.new(name)
-    compat.enable_material_nodes(material)
+    compat.enable_nodes(material)
     nodes = material.node_tree.nodes
     for node in list(nodes):
         nodes.remove(node)

@@ -51,7 +51,7 @@ def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES
         scene.collection.objects.link(obj)
 
     world = bpy.data.worlds.new("brdfmix world")
-    world.use_nodes = True
+    compat.enable_nodes(world)
     background = world.node_tree.nodes["Background"]
     background.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
     background.inputs["Strength"].default_value = float(world_strength)
