@@ -2,6 +2,8 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -24,6 +26,19 @@ void check_set(const FitSamples& s, const char* what) {
     throw InvalidArgument(std::string(what) + ": FitSamples holds " + std::to_string(s.valid.size()) + " samples and " +
                           std::to_string(s.values.size()) + " values; its sample set has " +
                           std::to_string(s.set->size()) + " samples (x3 values)");
+}
+
+// Cube root for x >= 0: exponent-bit initial guess, then Newton steps (relative error < 1e-15);
+// several times faster than std::cbrt, which dominates the colour solve otherwise.
+inline double fast_cbrt(double x) {
+  if (x <= 0) return 0.0;
+  uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  bits = bits / 3 + (uint64_t(0x2A9F7893) << 32);  // ~ cube root to a few percent
+  double y;
+  std::memcpy(&y, &bits, sizeof y);
+  for (int i = 0; i < 4; ++i) y = y - (y - x / (y * y)) / 3.0;
+  return y;
 }
 
 // Everything one fit needs per sample, computed once per fit.
@@ -60,7 +75,7 @@ Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent) {
         throw InvalidArgument("fit_lobes: sample " + std::to_string(s) + " channel " + std::to_string(c) + " is " +
                               std::to_string(v) + "; BRDF values must be finite and >= 0 (mark bad samples invalid)");
       p.y[3 * s + c] = v * p.cos_i[s];
-      p.gy[3 * s + c] = std::cbrt(p.y[3 * s + c]);
+      p.gy[3 * s + c] = fast_cbrt(p.y[3 * s + c]);
     }
   }
   if (view_dependent) {
@@ -102,79 +117,88 @@ void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smi
       4096);
 }
 
-double group_channel_objective(const Prepared& p, const std::vector<double>& basis, int g, int c, const double* x) {
+// One pass over a group's samples for channel c at colours x (#T): returns the objective there and,
+// when G / r are given, the normal equations of the cube root linearised at x (Gauss-Newton). With
+// linear_start, instead the f^(-2/3)-weighted linear problem (linearised at the measurement).
+double group_pass(const Prepared& p, const std::vector<double>& basis, int g, int c, const double* x,
+                  Eigen::MatrixXd* G, Eigen::VectorXd* r, bool linear_start) {
   const int T = p.n_terms;
+  const double eps = p.floor[3 * g + c];
   double e = 0;
+  if (G) {
+    G->setZero(T, T);
+    r->setZero(T);
+  }
   for (int s = p.groups[g].first; s < p.groups[g].second; ++s) {
     if (!p.valid[s]) continue;
+    const double* b = &basis[std::size_t(s) * T];
+    const double w = p.set->weight[s], gy = p.gy[3 * s + c];
     double m = 0;
-    for (int t = 0; t < T; ++t) m += basis[std::size_t(s) * T + t] * x[t];
-    const double r = std::cbrt(std::max(m, 0.0)) - p.gy[3 * s + c];
-    e += p.set->weight[s] * r * r;
+    if (x)
+      for (int t = 0; t < T; ++t) m += b[t] * x[t];
+    if (x) {
+      const double res = fast_cbrt(m) - gy;
+      e += w * res * res;
+    }
+    if (!G) continue;
+    const double m0 = linear_start ? std::max(p.y[3 * s + c], eps) : std::max(m, eps);
+    const double cm = linear_start ? std::max(gy, std::cbrt(eps)) : fast_cbrt(m0);
+    const double slope = 1.0 / (3.0 * cm * cm);
+    const double target = linear_start ? p.y[3 * s + c] : m0 + (gy - cm) / slope;
+    const double v = w * slope * slope;
+    for (int i = 0; i < T; ++i) {
+      const double vb = v * b[i];
+      (*r)[i] += vb * target;
+      for (int j = 0; j <= i; ++j) (*G)(i, j) += vb * b[j];
+    }
   }
+  if (G)
+    for (int i = 0; i < T; ++i)
+      for (int j = i + 1; j < T; ++j) (*G)(i, j) = (*G)(j, i);
   return e;
 }
 
-// Projected Gauss-Newton for one group and channel; returns the objective, x (#T) in/out.
+// Projected Gauss-Newton for one group and channel; returns the objective, colours in x_out (#T).
 double solve_group_channel(const Prepared& p, const std::vector<double>& basis, int g, int c, int iterations,
                            double* x_out) {
   const int T = p.n_terms;
-  const double eps = p.floor[3 * g + c];
   Eigen::MatrixXd G(T, T);
-  Eigen::VectorXd r(T), x(T), xn(T), xt(T);
+  Eigen::VectorXd r(T), xn(T), xt(T);
   bool any = false;
-  auto accumulate = [&](bool first) {
-    G.setZero();
-    r.setZero();
-    for (int s = p.groups[g].first; s < p.groups[g].second; ++s) {
-      if (!p.valid[s]) continue;
-      any = true;
-      const double* b = &basis[std::size_t(s) * T];
-      double m0, target;
-      if (first) {
-        m0 = std::max(p.y[3 * s + c], eps);  // weight by f^(-2/3) per residual: linear problem
-        target = p.y[3 * s + c];
-      } else {
-        double m = 0;
-        for (int t = 0; t < T; ++t) m += b[t] * x[t];
-        m0 = std::max(m, eps);
-      }
-      const double cm = std::cbrt(m0);
-      const double slope = 1.0 / (3.0 * cm * cm);
-      if (!first) target = m0 + (p.gy[3 * s + c] - cm) / slope;
-      const double v = p.set->weight[s] * slope * slope;
-      for (int i = 0; i < T; ++i) {
-        r[i] += v * b[i] * target;
-        for (int j = 0; j <= i; ++j) G(i, j) += v * b[i] * b[j];
-      }
-    }
-    for (int i = 0; i < T; ++i)
-      for (int j = i + 1; j < T; ++j) G(i, j) = G(j, i);
-  };
-  accumulate(true);
+  for (int s = p.groups[g].first; s < p.groups[g].second && !any; ++s) any = p.valid[s];
   if (!any) {
     for (int t = 0; t < T; ++t) x_out[t] = 0;
     return 0;
   }
-  x = nnls_normal(G, r);
-  double e = group_channel_objective(p, basis, g, c, x.data());
+  group_pass(p, basis, g, c, nullptr, &G, &r, true);
+  Eigen::VectorXd x = nnls_normal(G, r);
+  // Objective at x and the linearisation there, in one pass.
+  double e = group_pass(p, basis, g, c, x.data(), &G, &r, false);
   for (int it = 0; it < iterations && e > 0; ++it) {
-    accumulate(false);
     xn = nnls_normal(G, r);
-    double step = 1.0, en = 0;
-    bool improved = false;
-    for (int ls = 0; ls < 6; ++ls, step *= 0.5) {
-      xt = x + step * (xn - x);  // convex combination of non-negative vectors stays feasible
-      en = group_channel_objective(p, basis, g, c, xt.data());
-      if (en < e) {
-        improved = true;
-        break;
+    Eigen::MatrixXd Gn(T, T);
+    Eigen::VectorXd rn(T);
+    double en = group_pass(p, basis, g, c, xn.data(), &Gn, &rn, false);
+    if (!(en < e)) {  // backtrack along the segment (convex combinations stay non-negative)
+      bool improved = false;
+      double step = 0.5;
+      for (int ls = 0; ls < 5; ++ls, step *= 0.5) {
+        xt = x + step * (xn - x);
+        en = group_pass(p, basis, g, c, xt.data(), nullptr, nullptr, false);
+        if (en < e) {
+          improved = true;
+          break;
+        }
       }
+      if (!improved) break;
+      xn = xt;
+      en = group_pass(p, basis, g, c, xn.data(), &Gn, &rn, false);
     }
-    if (!improved) break;
     const double gain = (e - en) / e;
-    x = xt;
+    x = xn;
     e = en;
+    G = Gn;
+    r = rn;
     if (gain < 1e-12) break;
   }
   for (int t = 0; t < T; ++t) x_out[t] = x[t];
@@ -379,7 +403,8 @@ FitSamples combine_fit_samples(const std::vector<const FitSamples*>& members, co
   for (std::size_t i = 0; i < members.size(); ++i) {
     if (!members[i]) throw InvalidArgument("combine_fit_samples: member " + std::to_string(i) + " is null");
     check_set(*members[i], "combine_fit_samples");
-    if (members[i]->set != members[0]->set && members[i]->set->size() != members[0]->set->size())
+    const FitSampleSet &a = *members[i]->set, &b = *members[0]->set;
+    if (a.n_bins != b.n_bins || a.n_theta_h != b.n_theta_h || a.n_phi_h != b.n_phi_h || a.size() != b.size())
       throw InvalidArgument("combine_fit_samples: member " + std::to_string(i) + " uses a different sample set");
     if (!std::isfinite(weights[i]) || weights[i] < 0)
       throw InvalidArgument("combine_fit_samples: weight " + std::to_string(i) + " = " + std::to_string(weights[i]) +
@@ -525,7 +550,7 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
   for (double la : log_alphas) alphas.push_back(std::exp(la));
   alphas = sorted_clamped(alphas);
   fill_basis(p, alphas, options.smith, basis);
-  solve_colours(p, basis, 3 * options.gauss_newton_iterations, colours);
+  solve_colours(p, basis, options.final_gauss_newton_iterations, colours);
   result.evaluations = evaluations;
 
   LobeModel model(K, set.n_bins, options.smith);

@@ -67,10 +67,11 @@ struct FitOptions {
   bool view_dependent = true;   ///< false: one colour per term for all views (classic baseline)
   SmithG smith = SmithG::HeightCorrelated;
   std::vector<double> initial_alphas;  ///< warm start (#K); empty = grid search from scratch
-  int n_alpha_grid = 16;        ///< log-spaced alphas in [kMinAlpha, 1] for the cold search
+  int n_alpha_grid = 12;        ///< log-spaced alphas in [kMinAlpha, 1] for the cold search
   int max_evaluations = 400;    ///< objective evaluations in the Nelder-Mead refinement
-  double alpha_tolerance = 1e-7;  ///< stop when the simplex spans less than this in log alpha
-  int gauss_newton_iterations = 6;  ///< per colour solve during the search (final solve: 3x)
+  double alpha_tolerance = 1e-4;  ///< stop when the simplex spans less than this in log alpha
+  int gauss_newton_iterations = 2;  ///< per colour solve during the alpha search
+  int final_gauss_newton_iterations = 30;  ///< for the colours at the chosen alphas
 };
 
 struct FitResult {

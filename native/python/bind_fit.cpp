@@ -1,0 +1,248 @@
+// The Blender closure fit (lobe_model.h, lobe_fit.h) and its lookup texture (lut.h).
+// Models cross the boundary as dicts: alphas (K,), roughness (K,), diffuse (W, 3), lobes (K, W, 3),
+// smith_g ("height_correlated" | "separable"), plus the fit report when produced by a fit.
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <cstring>
+#include <optional>
+#include <string>
+
+#include "bindings.h"
+#include "brdfmix/error.h"
+#include "brdfmix/lobe_fit.h"
+#include "brdfmix/lut.h"
+#include "brdfmix/tabular_brdf.h"
+
+namespace brdfmix {
+namespace python {
+namespace {
+
+using FArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+using DArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using U8Array = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
+
+SmithG smith_from_name(const std::string& s) {
+  if (s == "height_correlated") return SmithG::HeightCorrelated;
+  if (s == "separable") return SmithG::Separable;
+  throw InvalidArgument("smith_g must be 'height_correlated' (Blender >= 3.6) or 'separable' (Blender <= 3.5), got '" + s + "'");
+}
+const char* smith_to_name(SmithG g) { return g == SmithG::HeightCorrelated ? "height_correlated" : "separable"; }
+
+TabularBrdf table_from_arrays(const FArray& values, const U8Array& valid) {
+  if (values.ndim() != 4 || values.shape(0) != 3 || values.shape(1) != merl::kThetaH || values.shape(2) != merl::kThetaD ||
+      values.shape(3) != merl::kPhiD)
+    throw InvalidArgument("values must have shape (3, 90, 90, 180) (channel, theta_h, theta_d, phi_d)");
+  if (valid.ndim() != 3 || valid.shape(0) != merl::kThetaH || valid.shape(1) != merl::kThetaD || valid.shape(2) != merl::kPhiD)
+    throw InvalidArgument("valid must have shape (90, 90, 180)");
+  TabularBrdf t;
+  std::memcpy(t.values.data(), values.data(), merl::kValues * sizeof(float));
+  std::memcpy(t.valid.data(), valid.data(), merl::kSamples);
+  for (auto& v : t.valid) v = v ? 1 : 0;
+  return t;
+}
+
+py::dict model_to_dict(const LobeModel& m) {
+  py::dict d;
+  const int K = m.n_lobes, W = m.n_bins;
+  std::vector<double> rough;
+  for (double a : m.alphas) rough.push_back(std::sqrt(a));
+  d["alphas"] = to_numpy(std::vector<double>(m.alphas), {K});
+  d["roughness"] = to_numpy(std::move(rough), {K});
+  d["diffuse"] = to_numpy(std::vector<double>(m.diffuse), {W, 3});
+  d["lobes"] = to_numpy(std::vector<double>(m.lobes), {K, W, 3});
+  d["smith_g"] = smith_to_name(m.smith);
+  return d;
+}
+
+LobeModel model_from_dict(const py::dict& d) {
+  for (const char* key : {"alphas", "diffuse", "lobes"})
+    if (!d.contains(key)) throw InvalidArgument(std::string("model dict has no '") + key + "' entry");
+  const DArray alphas = d["alphas"].cast<DArray>();
+  const DArray diffuse = d["diffuse"].cast<DArray>();
+  const DArray lobes = d["lobes"].cast<DArray>();
+  if (alphas.ndim() != 1 || diffuse.ndim() != 2 || diffuse.shape(1) != 3)
+    throw InvalidArgument("model dict: alphas must be (K,), diffuse (W, 3)");
+  const int K = int(alphas.shape(0)), W = int(diffuse.shape(0));
+  if (lobes.size() != py::ssize_t(K) * W * 3)
+    throw InvalidArgument("model dict: lobes must be (K, W, 3) = (" + std::to_string(K) + ", " + std::to_string(W) + ", 3)");
+  LobeModel m(K, W, d.contains("smith_g") ? smith_from_name(d["smith_g"].cast<std::string>()) : SmithG::HeightCorrelated);
+  m.alphas.assign(alphas.data(), alphas.data() + K);
+  m.diffuse.assign(diffuse.data(), diffuse.data() + W * 3);
+  m.lobes.assign(lobes.data(), lobes.data() + std::size_t(K) * W * 3);
+  m.check();
+  return m;
+}
+
+py::dict result_to_dict(const FitResult& r) {
+  py::dict d = model_to_dict(r.model);
+  const int W = r.model.n_bins;
+  d["error"] = r.relative_error;
+  d["objective"] = r.objective;
+  d["per_bin_error"] = to_numpy(std::vector<double>(r.per_bin_error), {W});
+  d["model_albedo"] = to_numpy(std::vector<double>(r.model_albedo), {W, 3});
+  d["measured_albedo"] = to_numpy(std::vector<double>(r.measured_albedo), {W, 3});
+  d["evaluations"] = r.evaluations;
+  py::dict flags;
+  flags["filled_bins"] = r.filled_bins;
+  flags["capped_bins"] = r.capped_bins;
+  flags["cap_factors"] = r.cap_factors;
+  flags["measured_albedo_above_one"] = r.measured_albedo_above_one;
+  d["flags"] = flags;
+  return d;
+}
+
+FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smith_g,
+                        const std::optional<std::vector<double>>& initial_alphas, double alpha_tolerance,
+                        int max_evaluations) {
+  FitOptions o;
+  o.n_lobes = n_lobes;
+  o.view_dependent = view_dependent;
+  o.smith = smith_from_name(smith_g);
+  if (initial_alphas) o.initial_alphas = *initial_alphas;
+  o.alpha_tolerance = alpha_tolerance;
+  o.max_evaluations = max_evaluations;
+  return o;
+}
+
+}  // namespace
+
+void bind_fit(py::module_& m) {
+  py::class_<FitSamples>(m, "FitSamples",
+                         "One material's BRDF values on the fit's fixed sample set; combine linearly with "
+                         "combine_fit_samples and fit with fit_lobes_from_samples.")
+      .def_property_readonly("n_samples", [](const FitSamples& s) { return s.set->size(); })
+      .def_property_readonly("n_bins", [](const FitSamples& s) { return s.set->n_bins; })
+      .def_property_readonly("values",
+                             [](const FitSamples& s) {
+                               return to_numpy(std::vector<float>(s.values), {py::ssize_t(s.set->size()), 3});
+                             })
+      .def_property_readonly("valid", [](const FitSamples& s) {
+        return to_numpy(std::vector<uint8_t>(s.valid), {py::ssize_t(s.set->size())});
+      });
+
+  m.def(
+      "make_fit_samples",
+      [](const FArray& values, const U8Array& valid, int n_bins, int n_theta_h, int n_phi_h) {
+        const TabularBrdf t = table_from_arrays(values, valid);
+        py::gil_scoped_release release;
+        return sample_for_fit(t, make_fit_sample_set(n_bins, n_theta_h, n_phi_h));
+      },
+      py::arg("values"), py::arg("valid"), py::arg("n_bins") = 32, py::arg("n_theta_h") = 32, py::arg("n_phi_h") = 16,
+      "FitSamples of a table: values (3, 90, 90, 180) float32 (1/sr), valid (90, 90, 180) uint8.");
+  m.def(
+      "combine_fit_samples",
+      [](const std::vector<const FitSamples*>& members, const std::vector<double>& weights) {
+        return combine_fit_samples(members, weights);
+      },
+      py::arg("samples"), py::arg("weights"), "sum_i weights[i] * samples[i] (valid where all members are).");
+  m.def(
+      "fit_lobes_from_samples",
+      [](const FitSamples& s, int n_lobes, bool view_dependent, const std::string& smith_g,
+         std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations) {
+        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations);
+        FitResult r;
+        {
+          py::gil_scoped_release release;
+          r = fit_lobes(s, o);
+        }
+        return result_to_dict(r);
+      },
+      py::arg("samples"), py::arg("n_lobes") = 2, py::arg("view_dependent") = true,
+      py::arg("smith_g") = "height_correlated", py::arg("initial_alphas") = py::none(),
+      py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
+      "Fit Lambert + n_lobes GGX lobes (colours per cos(theta_o) bin if view_dependent) to FitSamples. "
+      "initial_alphas warm-starts the roughness search (e.g. the previous fit's alphas).");
+  m.def(
+      "fit_lobes",
+      [](const FArray& values, const U8Array& valid, int n_lobes, int n_bins, bool view_dependent,
+         const std::string& smith_g, std::optional<std::vector<double>> initial_alphas, double alpha_tolerance,
+         int max_evaluations) {
+        const TabularBrdf t = table_from_arrays(values, valid);
+        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations);
+        FitResult r;
+        {
+          py::gil_scoped_release release;
+          r = fit_lobes(t, o, n_bins);
+        }
+        return result_to_dict(r);
+      },
+      py::arg("values"), py::arg("valid"), py::arg("n_lobes") = 2, py::arg("n_bins") = 32,
+      py::arg("view_dependent") = true, py::arg("smith_g") = "height_correlated",
+      py::arg("initial_alphas") = py::none(), py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
+      "Fit the Blender closure model to a full table: values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8. "
+      "Returns a dict: alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, objective, "
+      "per_bin_error (W,), model_albedo, measured_albedo (W, 3), evaluations, flags.");
+  m.def(
+      "lobe_objective",
+      [](const py::dict& model, const FitSamples& s) {
+        const LobeModel lm = model_from_dict(model);
+        std::vector<double> per_bin;
+        double rel = 0;
+        const double obj = lobe_objective(lm, s, &per_bin, &rel);
+        return py::make_tuple(obj, rel, to_numpy(std::move(per_bin), {lm.n_bins}));
+      },
+      py::arg("model"), py::arg("samples"), "(objective, relative_error, per_bin_error) of a model on FitSamples.");
+  m.def(
+      "evaluate_lobes",
+      [](const py::dict& model, const DArray& wi, const DArray& wo) {
+        const LobeModel lm = model_from_dict(model);
+        if (wi.ndim() != 2 || wi.shape(1) != 3 || wo.ndim() != 2 || wo.shape(1) != 3 || wi.shape(0) != wo.shape(0))
+          throw InvalidArgument("wi and wo must both have shape (n, 3)");
+        const py::ssize_t n = wi.shape(0);
+        std::vector<double> out(std::size_t(n) * 3);
+        for (py::ssize_t i = 0; i < n; ++i) lm.eval(wi.data() + 3 * i, wo.data() + 3 * i, &out[3 * i]);
+        return to_numpy(std::move(out), {n, 3});
+      },
+      py::arg("model"), py::arg("wi"), py::arg("wo"), "RGB BRDF (1/sr) of a model dict at unit local directions (n, 3).");
+  m.def(
+      "bake_lut",
+      [](const py::dict& model, const std::string& exr_path, const std::string& json_path, const std::string& recipe_json) {
+        const LobeModel lm = model_from_dict(model);
+        FitResult fit;
+        const bool has_fit = model.contains("error");
+        if (has_fit) {
+          fit.relative_error = model["error"].cast<double>();
+          fit.objective = model.contains("objective") ? model["objective"].cast<double>() : -1.0;
+          if (model.contains("per_bin_error")) fit.per_bin_error = model["per_bin_error"].cast<std::vector<double>>();
+          if (model.contains("flags")) {
+            const py::dict f = model["flags"].cast<py::dict>();
+            if (f.contains("filled_bins")) fit.filled_bins = f["filled_bins"].cast<std::vector<int>>();
+            if (f.contains("capped_bins")) fit.capped_bins = f["capped_bins"].cast<std::vector<int>>();
+            if (f.contains("cap_factors")) fit.cap_factors = f["cap_factors"].cast<std::vector<double>>();
+            if (f.contains("measured_albedo_above_one"))
+              fit.measured_albedo_above_one = f["measured_albedo_above_one"].cast<std::vector<int>>();
+          }
+        }
+        py::gil_scoped_release release;
+        bake_lut(lm, exr_path, json_path, recipe_json, has_fit ? &fit : nullptr);
+      },
+      py::arg("model"), py::arg("exr_path"), py::arg("json_path"), py::arg("recipe_json") = "",
+      "Write the lookup texture (float EXR, layout in lut.h) and its JSON sidecar, atomically.");
+  m.def(
+      "read_lut",
+      [](const std::string& exr_path, const std::string& json_path) {
+        LutInfo info;
+        {
+          py::gil_scoped_release release;
+          info = read_lut(exr_path, json_path);
+        }
+        py::dict d = model_to_dict(info.model);
+        d["rows_per_term"] = info.rows_per_term;
+        d["recipe_json"] = info.recipe_json;
+        if (info.relative_error >= 0) {
+          d["error"] = info.relative_error;
+          d["objective"] = info.objective;
+          d["per_bin_error"] = to_numpy(std::vector<double>(info.per_bin_error), {py::ssize_t(info.per_bin_error.size())});
+          py::dict flags;
+          flags["filled_bins"] = info.filled_bins;
+          flags["capped_bins"] = info.capped_bins;
+          d["flags"] = flags;
+        }
+        return d;
+      },
+      py::arg("exr_path"), py::arg("json_path"), "Read a LUT and sidecar written by bake_lut back into a model dict.");
+}
+
+}  // namespace python
+}  // namespace brdfmix
