@@ -94,7 +94,7 @@ py::dict result_to_dict(const FitResult& r) {
 
 FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smith_g,
                         const std::optional<std::vector<double>>& initial_alphas, double alpha_tolerance,
-                        int max_evaluations) {
+                        int max_evaluations, double objective_tolerance) {
   FitOptions o;
   o.n_lobes = n_lobes;
   o.view_dependent = view_dependent;
@@ -102,6 +102,7 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
   if (initial_alphas) o.initial_alphas = *initial_alphas;
   o.alpha_tolerance = alpha_tolerance;
   o.max_evaluations = max_evaluations;
+  o.objective_tolerance = objective_tolerance;
   return o;
 }
 
@@ -139,8 +140,10 @@ void bind_fit(py::module_& m) {
   m.def(
       "fit_lobes_from_samples",
       [](const FitSamples& s, int n_lobes, bool view_dependent, const std::string& smith_g,
-         std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations) {
-        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations);
+         std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations,
+         double objective_tolerance) {
+        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
+                                            objective_tolerance);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -151,15 +154,17 @@ void bind_fit(py::module_& m) {
       py::arg("samples"), py::arg("n_lobes") = 2, py::arg("view_dependent") = true,
       py::arg("smith_g") = "height_correlated", py::arg("initial_alphas") = py::none(),
       py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
+      py::arg("objective_tolerance") = 1e-10,
       "Fit Lambert + n_lobes GGX lobes (colours per cos(theta_o) bin if view_dependent) to FitSamples. "
       "initial_alphas warm-starts the roughness search (e.g. the previous fit's alphas).");
   m.def(
       "fit_lobes",
       [](const FArray& values, const U8Array& valid, int n_lobes, int n_bins, bool view_dependent,
          const std::string& smith_g, std::optional<std::vector<double>> initial_alphas, double alpha_tolerance,
-         int max_evaluations) {
+         int max_evaluations, double objective_tolerance) {
         const TabularBrdf t = table_from_arrays(values, valid);
-        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations);
+        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
+                                            objective_tolerance);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -170,6 +175,7 @@ void bind_fit(py::module_& m) {
       py::arg("values"), py::arg("valid"), py::arg("n_lobes") = 2, py::arg("n_bins") = 32,
       py::arg("view_dependent") = true, py::arg("smith_g") = "height_correlated",
       py::arg("initial_alphas") = py::none(), py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
+      py::arg("objective_tolerance") = 1e-10,
       "Fit the Blender closure model to a full table: values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8. "
       "Returns a dict: alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, objective, "
       "per_bin_error (W,), model_albedo, measured_albedo (W, 3), evaluations, flags.");

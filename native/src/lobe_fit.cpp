@@ -229,7 +229,7 @@ std::vector<double> sorted_clamped(std::vector<double> alphas) {
 
 // Nelder-Mead in log alpha (coordinates clamped to the allowed range).
 std::vector<double> nelder_mead(const std::function<double(const std::vector<double>&)>& f, std::vector<double> x0,
-                                double step, double tolerance, int max_evaluations) {
+                                double step, double tolerance, double f_tolerance, int max_evaluations) {
   const int n = int(x0.size());
   const double lo = std::log(kMinAlpha), hi = std::log(kMaxAlpha);
   auto clamp_point = [&](std::vector<double> x) {
@@ -260,7 +260,7 @@ std::vector<double> nelder_mead(const std::function<double(const std::vector<dou
     for (int i = 1; i <= n; ++i)
       for (int d = 0; d < n; ++d) size = std::max(size, std::abs(pts[i][d] - pts[0][d]));
     if (size < tolerance) break;
-    if (fv[0] > 0 && fv[n] - fv[0] <= 1e-13 * fv[0]) break;
+    if (fv[0] > 0 && fv[n] - fv[0] <= f_tolerance * fv[0]) break;
     std::vector<double> centroid(n, 0.0);
     for (int i = 0; i < n; ++i)
       for (int d = 0; d < n; ++d) centroid[d] += pts[i][d] / n;
@@ -521,10 +521,11 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
     if (!options.initial_alphas.empty()) {
       for (double a : sorted_clamped(options.initial_alphas)) log_alphas.push_back(std::log(a));
       report_progress(progress, 0.1, "refining lobe roughness from the previous fit");
-      log_alphas = nelder_mead(objective, log_alphas, 0.05, options.alpha_tolerance, options.max_evaluations);
+      log_alphas = nelder_mead(objective, log_alphas, 0.05, options.alpha_tolerance, options.objective_tolerance, options.max_evaluations);
     } else {
       // Greedy: add one lobe at a time, its alpha the best of a log-spaced grid.
       const double lo = std::log(kMinAlpha), hi = std::log(kMaxAlpha);
+      double first_lobe = lo;
       for (int k = 0; k < K; ++k) {
         double best = std::numeric_limits<double>::infinity(), best_a = lo;
         for (int i = 0; i < options.n_alpha_grid; ++i) {
@@ -538,9 +539,46 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
           }
         }
         log_alphas.push_back(best_a);
+        if (k == 0) first_lobe = best_a;
         report_progress(progress, 0.1 + 0.4 * (k + 1) / K, "lobe " + std::to_string(k + 1) + " placed");
       }
-      log_alphas = nelder_mead(objective, log_alphas, 0.3, options.alpha_tolerance, options.max_evaluations);
+      // One coordinate sweep: re-place each lobe on the grid with the others fixed (the greedy
+      // order can trap the first lobe in a poor basin once the second exists).
+      const double spacing = (hi - lo) / (options.n_alpha_grid - 1);
+      if (K > 1) {
+        double current = objective(log_alphas);
+        for (int k = 0; k < K; ++k) {
+          for (int i = 0; i < options.n_alpha_grid; ++i) {
+            auto trial = log_alphas;
+            trial[k] = lo + spacing * i;
+            if (trial[k] == log_alphas[k]) continue;
+            const double e = objective(trial);
+            if (e < current) {
+              current = e;
+              log_alphas = trial;
+            }
+          }
+        }
+        report_progress(progress, 0.6, "lobes re-placed");
+      }
+      // Two starts for the refinement: the greedy placement, and the single-lobe optimum split into K
+      // lobes a factor 2 apart (close lobes that together shape one highlight are a basin the
+      // greedy grid cannot reach). Keep the better.
+      std::vector<std::vector<double>> starts{log_alphas};
+      if (K > 1) {
+        std::vector<double> split;
+        for (int k = 0; k < K; ++k) split.push_back(first_lobe + std::log(2.0) * (k - 0.5 * (K - 1)));
+        starts.push_back(split);
+      }
+      double best_e = std::numeric_limits<double>::infinity();
+      for (const auto& start : starts) {
+        auto la = nelder_mead(objective, start, 0.5 * spacing, options.alpha_tolerance, options.objective_tolerance, options.max_evaluations);
+        const double e = objective(la);
+        if (e < best_e) {
+          best_e = e;
+          log_alphas = la;
+        }
+      }
     }
   }
   report_progress(progress, 0.9, "solving colours");
