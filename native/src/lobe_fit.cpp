@@ -28,16 +28,19 @@ void check_set(const FitSamples& s, const char* what) {
                           std::to_string(s.set->size()) + " samples (x3 values)");
 }
 
-// Cube root for x >= 0: exponent-bit initial guess, then Newton steps (relative error < 1e-15);
-// several times faster than std::cbrt, which dominates the colour solve otherwise.
+// Cube root for x >= 0: exponent-bit initial guess (a few percent), then two Halley steps (cubic
+// convergence, relative error ~1e-13); cheaper than std::cbrt in the colour solve's inner loop.
 inline double fast_cbrt(double x) {
   if (x <= 0) return 0.0;
   uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
-  bits = bits / 3 + (uint64_t(0x2A9F7893) << 32);  // ~ cube root to a few percent
+  bits = bits / 3 + (uint64_t(0x2A9F7893) << 32);
   double y;
   std::memcpy(&y, &bits, sizeof y);
-  for (int i = 0; i < 4; ++i) y = y - (y - x / (y * y)) / 3.0;
+  for (int i = 0; i < 2; ++i) {
+    const double y3 = y * y * y;
+    y = y * (y3 + 2 * x) / (2 * y3 + x);
+  }
   return y;
 }
 
@@ -123,38 +126,46 @@ void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smi
 double group_pass(const Prepared& p, const std::vector<double>& basis, int g, int c, const double* x,
                   Eigen::MatrixXd* G, Eigen::VectorXd* r, bool linear_start) {
   const int T = p.n_terms;
-  const double eps = p.floor[3 * g + c];
+  const double eps = p.floor[3 * g + c], ceps = fast_cbrt(eps);
   double e = 0;
-  if (G) {
-    G->setZero(T, T);
-    r->setZero(T);
-  }
+  double gl[5][5] = {}, rl[5] = {};  // fixed-size accumulators (T <= 5)
   for (int s = p.groups[g].first; s < p.groups[g].second; ++s) {
     if (!p.valid[s]) continue;
     const double* b = &basis[std::size_t(s) * T];
     const double w = p.set->weight[s], gy = p.gy[3 * s + c];
-    double m = 0;
-    if (x)
-      for (int t = 0; t < T; ++t) m += b[t] * x[t];
+    double m0, cm, target;
     if (x) {
-      const double res = fast_cbrt(m) - gy;
-      e += w * res * res;
+      double m = 0;
+      for (int t = 0; t < T; ++t) m += b[t] * x[t];
+      const double gm = fast_cbrt(m);
+      e += w * (gm - gy) * (gm - gy);
+      if (!G) continue;
+      m0 = m > eps ? m : eps;
+      cm = m > eps ? gm : ceps;
+      target = 0;  // set below
+    } else {
+      if (!G) continue;
+      m0 = std::max(p.y[3 * s + c], eps);
+      cm = std::max(gy, ceps);
+      target = p.y[3 * s + c];
     }
-    if (!G) continue;
-    const double m0 = linear_start ? std::max(p.y[3 * s + c], eps) : std::max(m, eps);
-    const double cm = linear_start ? std::max(gy, std::cbrt(eps)) : fast_cbrt(m0);
     const double slope = 1.0 / (3.0 * cm * cm);
-    const double target = linear_start ? p.y[3 * s + c] : m0 + (gy - cm) / slope;
+    if (!linear_start) target = m0 + (gy - cm) * (3.0 * cm * cm);
     const double v = w * slope * slope;
     for (int i = 0; i < T; ++i) {
       const double vb = v * b[i];
-      (*r)[i] += vb * target;
-      for (int j = 0; j <= i; ++j) (*G)(i, j) += vb * b[j];
+      rl[i] += vb * target;
+      for (int j = 0; j <= i; ++j) gl[i][j] += vb * b[j];
     }
   }
-  if (G)
-    for (int i = 0; i < T; ++i)
-      for (int j = i + 1; j < T; ++j) (*G)(i, j) = (*G)(j, i);
+  if (G) {
+    G->resize(T, T);
+    r->resize(T);
+    for (int i = 0; i < T; ++i) {
+      (*r)[i] = rl[i];
+      for (int j = 0; j <= i; ++j) (*G)(i, j) = (*G)(j, i) = gl[i][j];
+    }
+  }
   return e;
 }
 
@@ -178,7 +189,8 @@ double solve_group_channel(const Prepared& p, const std::vector<double>& basis, 
     xn = nnls_normal(G, r);
     Eigen::MatrixXd Gn(T, T);
     Eigen::VectorXd rn(T);
-    double en = group_pass(p, basis, g, c, xn.data(), &Gn, &rn, false);
+    const bool last = it + 1 == iterations;  // the last pass needs the objective only
+    double en = group_pass(p, basis, g, c, xn.data(), last ? nullptr : &Gn, last ? nullptr : &rn, false);
     if (!(en < e)) {  // backtrack along the segment (convex combinations stay non-negative)
       bool improved = false;
       double step = 0.5;
@@ -192,14 +204,14 @@ double solve_group_channel(const Prepared& p, const std::vector<double>& basis, 
       }
       if (!improved) break;
       xn = xt;
-      en = group_pass(p, basis, g, c, xn.data(), &Gn, &rn, false);
+      if (!last) en = group_pass(p, basis, g, c, xn.data(), &Gn, &rn, false);
     }
     const double gain = (e - en) / e;
     x = xn;
     e = en;
+    if (last || gain < 1e-12) break;
     G = Gn;
     r = rn;
-    if (gain < 1e-12) break;
   }
   for (int t = 0; t < T; ++t) x_out[t] = x[t];
   return e;

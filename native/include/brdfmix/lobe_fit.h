@@ -71,7 +71,7 @@ struct FitOptions {
   int max_evaluations = 400;    ///< objective evaluations in the Nelder-Mead refinement
   double alpha_tolerance = 1e-4;  ///< stop when the simplex spans less than this in log alpha
   double objective_tolerance = 1e-10;  ///< ... or its objective values agree to this (relative)
-  int gauss_newton_iterations = 2;  ///< per colour solve during the alpha search
+  int gauss_newton_iterations = 1;  ///< per colour solve during the alpha search
   int final_gauss_newton_iterations = 30;  ///< for the colours at the chosen alphas
 };
 
