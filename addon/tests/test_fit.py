@@ -199,3 +199,14 @@ def test_bad_tables_raise_invalid_argument():
         _native.fit_lobes(np.full_like(zero, 0.1), valid, n_lobes=7)
     with pytest.raises(_native.InvalidArgument, match="smith_g"):
         _native.fit_lobes(np.full_like(zero, 0.1), valid, smith_g="beckmann")
+
+
+def test_colours_only_refit_keeps_alphas_and_is_close(samples):
+    members = [samples["gold-metallic-paint"], samples["white-fabric"]]
+    base = _native.fit_lobes_from_samples(_native.combine_fit_samples(members, [0.6, 0.4]), n_lobes=2)
+    near = _native.combine_fit_samples(members, [0.62, 0.38])
+    keep = _native.fit_lobes_from_samples(near, n_lobes=2, initial_alphas=list(base["alphas"]), max_evaluations=0)
+    full = _native.fit_lobes_from_samples(near, n_lobes=2)
+    np.testing.assert_array_equal(keep["alphas"], np.sort(base["alphas"]))
+    assert keep["evaluations"] == 0
+    assert full["objective"] <= keep["objective"] <= full["objective"] * 1.05

@@ -63,7 +63,7 @@ def main():
     wts = np.array([0.4, 0.3, 0.3])
     prev = _native.fit_lobes_from_samples(
         _native.combine_fit_samples([samples[n] for n in MEMBERS], list(wts)), n_lobes=args.n_lobes)
-    warm, cold, evals_w, evals_c = [], [], [], []
+    warm, cold, evals_w, evals_c, keep = [], [], [], [], []
     for _ in range(args.repeats):
         wts = np.clip(wts + rng.normal(0, 0.02, 3), 0.01, None)
         wts /= wts.sum()
@@ -78,6 +78,17 @@ def main():
         r, wall, cpu = timed(interactive)
         warm.append((wall, cpu))
         evals_w.append(r["evaluations"])
+
+        def colours_only():
+            s = _native.combine_fit_samples([samples[n] for n in MEMBERS], list(wts))
+            rk = _native.fit_lobes_from_samples(s, n_lobes=args.n_lobes, initial_alphas=list(prev["alphas"]),
+                                                max_evaluations=0)
+            _native.bake_lut(rk, exr, js, recipe)
+            return rk
+
+        rk, wall, cpu = timed(colours_only)
+        keep.append((wall, cpu))
+        assert rk["objective"] <= r["objective"] * 1.05
 
         def from_scratch():
             s = _native.combine_fit_samples([samples[n] for n in MEMBERS], list(wts))
@@ -108,6 +119,7 @@ def main():
 
     print(f"K = {args.n_lobes}, W = 32, samples per material = {samples[MEMBERS[0]].n_samples}")
     report("fit+bake, precomputed FitSamples, warm start", warm, evals_w)
+    report("fit+bake, precomputed FitSamples, previous alphas kept (colours only)", keep)
     report("fit+bake, precomputed FitSamples, cold", cold, evals_c)
     report("fit+bake from a full table (sampling + cold fit)", full)
     print(f"load average {os.getloadavg()}")

@@ -533,7 +533,10 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
     if (!options.initial_alphas.empty()) {
       for (double a : sorted_clamped(options.initial_alphas)) log_alphas.push_back(std::log(a));
       report_progress(progress, 0.1, "refining lobe roughness from the previous fit");
-      log_alphas = nelder_mead(objective, log_alphas, 0.05, options.alpha_tolerance, options.objective_tolerance, options.max_evaluations);
+      // max_evaluations == 0: keep the given alphas and only re-solve the colours (fastest preview).
+      if (options.max_evaluations > 0)
+        log_alphas = nelder_mead(objective, log_alphas, 0.05, options.alpha_tolerance, options.objective_tolerance,
+                                 options.max_evaluations);
     } else {
       // Greedy: add one lobe at a time, its alpha the best of a log-spaced grid.
       const double lo = std::log(kMinAlpha), hi = std::log(kMaxAlpha);

@@ -322,3 +322,17 @@ TEST(LobeFit, RejectsBadInput) {
   broken.values.pop_back();
   EXPECT_THROW(fit_lobes(broken), InvalidArgument);
 }
+
+TEST(FitSampleSet, DefaultQuadratureMatchesFineQuadratureForGgxAlbedo) {
+  // The default set (32 x 16 half-vector cells per view) against a 16x finer one: GGX lobe albedo
+  // agrees to 1% for alpha >= 0.01 (below that the peak spans only a few theta_h rings).
+  auto fine = make_fit_sample_set(8, 512, 128), def = make_fit_sample_set(8, 32, 16);
+  for (double a : {0.01, 0.03, 0.1, 0.3, 1.0}) {
+    LobeModel m(1, 8);
+    m.alphas = {a};
+    for (int b = 0; b < 8; ++b)
+      for (int c = 0; c < 3; ++c) m.term(1, b)[c] = 1;
+    const auto af = lobe_albedo(m, *fine), ad = lobe_albedo(m, *def);
+    for (int b = 0; b < 8; ++b) EXPECT_NEAR(ad[3 * b] / af[3 * b], 1.0, 0.01) << "alpha " << a << " bin " << b;
+  }
+}

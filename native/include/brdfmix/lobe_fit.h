@@ -68,7 +68,8 @@ struct FitOptions {
   SmithG smith = SmithG::HeightCorrelated;
   std::vector<double> initial_alphas;  ///< warm start (#K); empty = grid search from scratch
   int n_alpha_grid = 12;        ///< log-spaced alphas in [kMinAlpha, 1] for the cold search
-  int max_evaluations = 400;    ///< objective evaluations in the Nelder-Mead refinement
+  int max_evaluations = 400;    ///< objective evaluations in the Nelder-Mead refinement; 0 with
+                                ///< initial_alphas = keep those alphas, solve colours only
   double alpha_tolerance = 1e-4;  ///< stop when the simplex spans less than this in log alpha
   double objective_tolerance = 1e-10;  ///< ... or its objective values agree to this (relative)
   int gauss_newton_iterations = 1;  ///< per colour solve during the alpha search
