@@ -336,3 +336,23 @@ TEST(FitSampleSet, DefaultQuadratureMatchesFineQuadratureForGgxAlbedo) {
     for (int b = 0; b < 8; ++b) EXPECT_NEAR(ad[3 * b] / af[3 * b], 1.0, 0.01) << "alpha " << a << " bin " << b;
   }
 }
+
+TEST(LobeFit, IgnoresTableSamplesOutsideTheValidMask) {
+  // Garbage (1e3) stored in samples marked invalid (theta_d >= 80 deg) must not reach the fit.
+  const LobeModel truth = example_model(16);
+  TabularBrdf t = tabulate(truth);
+  for (int i = 0; i < merl::kThetaH; ++i)
+    for (int j = 80; j < merl::kThetaD; ++j)
+      for (int k = 0; k < merl::kPhiD; ++k) {
+        const std::size_t s = merl::sample_index(i, j, k);
+        t.valid[s] = 0;
+        for (int c = 0; c < 3; ++c) t.at(c, s) = 1e3f;
+      }
+  FitOptions opt;
+  opt.n_lobes = 2;
+  const FitResult r = fit_lobes(t, opt, 16);
+  EXPECT_NEAR(r.model.alphas[0], 0.05, 0.05 * 0.05);
+  EXPECT_NEAR(r.model.alphas[1], 0.3, 0.05 * 0.3);
+  EXPECT_LT(r.relative_error, 0.02);
+  for (double v : r.model_albedo) EXPECT_LT(v, 1.0);
+}
