@@ -19,6 +19,7 @@ void bind_grid(py::module_& m);
 void bind_database(py::module_& m);
 void bind_image(py::module_& m);
 void bind_render(py::module_& m);
+void bind_fit(py::module_& m);
 
 /// A numpy array that owns `data` (moved in, no copy) with the given shape (C order).
 template <typename T>

@@ -42,4 +42,5 @@ PYBIND11_MODULE(_native, m) {
   brdfmix::python::bind_database(m);
   brdfmix::python::bind_image(m);
   brdfmix::python::bind_render(m);
+  brdfmix::python::bind_fit(m);
 }
