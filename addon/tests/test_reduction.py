@@ -105,6 +105,7 @@ def test_knn_graph_matches_sklearn_symmetrised(Z, k):
     ref = sklearn_knn_graph(Z, k)
     assert (ours != 0).toarray().tolist() == (ref != 0).toarray().tolist()
     np.testing.assert_allclose(ours.toarray(), ref.toarray(), rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(_native.knn_graph(Z, k, dense=True), ref.toarray(), rtol=1e-9, atol=1e-9)
 
 
 @pytest.mark.parametrize("k", [3, 7, 30])

@@ -107,17 +107,22 @@ void bind_reduction(py::module_& m) {
       "Standard LLE: returns (embedding N x n_components, reconstruction_error).");
   m.def(
       "knn_graph",
-      [](Data X, int n_neighbors) {
+      [](Data X, int n_neighbors, bool dense) -> py::object {
         KnnGraph g;
         {
           py::gil_scoped_release release;
           g = knn_graph(X, n_neighbors);
         }
-        return graph_to_csr(std::move(g));
+        if (!dense) return graph_to_csr(std::move(g));
+        RowMatrixXd A = RowMatrixXd::Zero(g.n_nodes, g.n_nodes);  // 0 = no edge, as scipy's dense form
+        for (int i = 0; i < g.n_nodes; ++i)
+          for (int e = g.indptr[static_cast<std::size_t>(i)]; e < g.indptr[static_cast<std::size_t>(i) + 1]; ++e)
+            A(i, g.indices[static_cast<std::size_t>(e)]) = g.weights[static_cast<std::size_t>(e)];
+        return py::cast(A);
       },
-      py::arg("X"), py::arg("n_neighbors"),
-      "Symmetric kNN graph of the rows of X as scipy CSR arrays (indptr, indices, weights): "
-      "scipy.sparse.csr_matrix((weights, indices, indptr), shape=(N, N)).");
+      py::arg("X"), py::arg("n_neighbors"), py::arg("dense") = false,
+      "Symmetric kNN graph of the rows of X. dense=False: scipy CSR arrays (indptr, indices, weights), i.e. "
+      "scipy.sparse.csr_matrix((weights, indices, indptr), shape=(N, N)); dense=True: N x N edge lengths, 0 = no edge.");
   m.def(
       "connected_components",
       [](Data X, int n_neighbors) {
