@@ -228,6 +228,25 @@ void floyd_warshall(const KnnGraph& g, Eigen::MatrixXd* G) {
       ds[v] = std::min(ds[v], g.weights[static_cast<std::size_t>(e)]);
     }
   }
+  if (g.n_neighbors > 0) {
+    // A kNN graph is symmetric and Floyd-Warshall keeps the matrix symmetric (row and column k do
+    // not change during pass k), so only the upper triangle s < j is updated: half the work. Row
+    // k is gathered from the triangle into `dk` first.
+    std::vector<double> dk(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      for (int j = 0; j < n; ++j) dk[static_cast<std::size_t>(j)] = j < k ? d[static_cast<std::size_t>(j) * n + k] : d[static_cast<std::size_t>(k) * n + j];
+      for (int s = 0; s < n; ++s) {
+        double* ds = d + static_cast<std::size_t>(s) * n;
+        const double dsk = dk[static_cast<std::size_t>(s)];
+        if (dsk == inf) continue;
+        const double* dkj = dk.data();
+        for (int j = s + 1; j < n; ++j) ds[j] = std::min(ds[j], dsk + dkj[j]);
+      }
+    }
+    for (int s = 0; s < n; ++s)
+      for (int j = 0; j < s; ++j) d[static_cast<std::size_t>(s) * n + j] = d[static_cast<std::size_t>(j) * n + s];
+    return;
+  }
   for (int k = 0; k < n; ++k) {
     const double* dk = d + static_cast<std::size_t>(k) * n;
     for (int s = 0; s < n; ++s) {
