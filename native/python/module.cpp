@@ -43,4 +43,5 @@ PYBIND11_MODULE(_native, m) {
   brdfmix::python::bind_image(m);
   brdfmix::python::bind_render(m);
   brdfmix::python::bind_fit(m);
+  brdfmix::python::bind_reduction(m);
 }
