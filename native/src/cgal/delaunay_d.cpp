@@ -128,7 +128,7 @@ struct DelaunayD::Impl {
   int h = 0, d = 0, n = 0;
   Eigen::VectorXd mean;    // #h centre of the distinct points
   Eigen::MatrixXd basis;   // #h by d orthonormal basis of their affine hull
-  Eigen::MatrixXd coords;  // #N by d point coordinates in that basis
+  RowMatrixXd coords;      // #N by d point coordinates in that basis (rows contiguous for CGAL)
   double off_tolerance = 0.0;
   RowMatrixXi simplices, neighbours;
   std::vector<DelaunayDuplicate> duplicates;
