@@ -219,14 +219,20 @@ struct DelaunayD::Impl {
     return make_location(e, barycentric(e, x));
   }
 
-  // Exact nearest point of the hull to x (#d, in the frame): Wolfe's QP on each hull facet, in
-  // order of increasing distance to the facet's hyperplane (a lower bound), stopping when the bound
-  // exceeds the best distance found. Returns the location and the distance.
+  // Exact nearest point of the hull to x (#d, in the frame): Wolfe's QP on each hull facet that x
+  // sees, in order of increasing distance to the facet's hyperplane (a lower bound), stopping when
+  // the bound exceeds the best distance found. Returns the location and the distance.
   std::pair<DelaunayLocation, double> nearest_on_boundary(const Eigen::VectorXd& x) const {
+    // Only facets that see x can hold the nearest point: q - p* lies in the normal cone at p*,
+    // so some facet through p* has q strictly on its outer side. A facet's hyperplane distance
+    // bounds the distance to the facet from below.
     const int F = int(hull_facets.size());
-    const Eigen::VectorXd bound = (facet_normals * x + facet_offsets).cwiseAbs();
-    std::vector<int> order(F);
-    std::iota(order.begin(), order.end(), 0);
+    const Eigen::VectorXd signed_value = facet_normals * x + facet_offsets;  // < 0: x sees the facet
+    const double slack = 1e-12 * (1.0 + x.norm());
+    std::vector<int> order;
+    for (int f = 0; f < F; ++f)
+      if (signed_value[f] < slack) order.push_back(f);
+    const Eigen::VectorXd bound = signed_value.cwiseAbs();
     std::sort(order.begin(), order.end(), [&](int a, int b) {
       return bound[a] < bound[b] || (bound[a] == bound[b] && a < b);
     });
