@@ -44,4 +44,5 @@ PYBIND11_MODULE(_native, m) {
   brdfmix::python::bind_render(m);
   brdfmix::python::bind_fit(m);
   brdfmix::python::bind_reduction(m);
+  brdfmix::python::bind_delaunay(m);
 }
