@@ -1,0 +1,67 @@
+"""Full MERL-grid tabulation of one neural-BRDF network: brdfmix (C++, Eigen float32, parallel_for)
+against a plain numpy float32 forward pass over the same grid in the same batches of 4096 rows.
+Both run side by side in this process, best of --repeat runs each; prints one line.
+
+    PYTHONPATH=addon python3 native/bench/bench_nbrdf.py [--material PATH.h5] [--repeat 3]
+"""
+import argparse
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from brdfmix import _native
+
+ROOT = Path(__file__).resolve().parents[2]
+BATCH = 4096
+
+
+def grid_inputs():
+    """(1,458,000, 6) float32 network inputs of the MERL bins, flat order phi_d + 180 (theta_d + 90 theta_h)."""
+    i = np.arange(90)
+    th = (i / 90.0) ** 2 * (np.pi / 2)
+    td = i / 90.0 * (np.pi / 2)
+    pd = np.arange(180) / 180.0 * np.pi
+    TH, TD, PD = np.meshgrid(th, td, pd, indexing="ij")
+    x = np.stack([np.sin(TH), np.zeros_like(TH), np.cos(TH), np.sin(TD) * np.cos(PD), np.sin(TD) * np.sin(PD),
+                  np.cos(TD)], axis=-1)
+    return x.reshape(-1, 6).astype(np.float32)
+
+
+def numpy_tabulate(h5_path, X):
+    """The numpy reference: read the weights, batched float32 forward, exp(x) - 1, clamp at 0."""
+    with h5py.File(h5_path, "r") as f:
+        w = [(np.asarray(f[f"dense_{l}/dense_{l}/kernel:0"], np.float32),
+              np.asarray(f[f"dense_{l}/dense_{l}/bias:0"], np.float32)) for l in (1, 2, 3)]
+    out = np.empty((X.shape[0], 3), np.float32)
+    for b in range(0, X.shape[0], BATCH):
+        h = np.maximum(X[b:b + BATCH] @ w[0][0] + w[0][1], 0)
+        h = np.maximum(h @ w[1][0] + w[1][1], 0)
+        out[b:b + BATCH] = np.maximum(np.expm1(h @ w[2][0] + w[2][1]), 0)
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--material", default=str(ROOT.parent / "shared/data/merl_nbrdf/alum-bronze.h5"))
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    X = grid_inputs()  # computed once, outside the timing, as brdfmix precomputes its grid inputs
+    ours_t, numpy_t = [], []
+    for _ in range(args.repeat):  # interleaved so both see the same machine load
+        t = time.perf_counter()
+        values, _valid = _native.nbrdf_table(args.material)
+        ours_t.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        ref = numpy_tabulate(args.material, X)
+        numpy_t.append(time.perf_counter() - t)
+    err = np.abs(values.reshape(3, -1).T - ref).max()
+    ours, ref_t = min(ours_t), min(numpy_t)
+    print(f"nbrdf tabulation {Path(args.material).stem} ({X.shape[0]:,} samples, best of {args.repeat}): "
+          f"brdfmix {ours:.3f} s, numpy float32 batch {BATCH} {ref_t:.3f} s, brdfmix {ref_t / ours:.1f}x faster "
+          f"(max |diff| {err:.2g})")
+
+
+if __name__ == "__main__":
+    main()
