@@ -344,6 +344,9 @@ NbrdfNetwork NbrdfNetwork::load(const std::string& h5_path) {
     throw IoError("NBRDF weights file " + quoted(h5) + " needs its architecture file " + quoted(json) +
                   " beside it; it is missing (copy NAME.json along with NAME.h5)");
 
+  if (!std::ifstream(h5, std::ios::binary))
+    throw IoError("NBRDF weights file " + quoted(h5) + " cannot be opened for reading (check its permissions)");
+
   long long input_dim = 0;
   const std::vector<DenseSpec> dense = parse_architecture(json, input_dim);
 

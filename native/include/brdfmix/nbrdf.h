@@ -3,10 +3,12 @@
 // (Keras 2.2 weights) + NAME.json (architecture). 6 -> 21 (ReLU) -> 21 (ReLU) -> 3 (linear), then
 // exp(x) - 1, on Rusinkiewicz inputs (sin th, 0, cos th, sin td cos pd, sin td sin pd, cos td).
 //
-// Negative outputs. The network is a fit: exp(x) - 1 dips slightly below 0 where the measured
-// value is near 0 (about 4% of the MERL bins of the 100 MERL networks, down to about -0.008 1/sr).
-// A measured BRDF value cannot be negative, so such an output is the network's error, and every
-// BRDF value produced here is max(output, 0); the number of clamped samples is reported. A sample
+// Negative outputs. The network is a fit: exp(x) - 1 dips below 0 where the measured value is
+// near 0. Over the full MERL grid of the 100 MERL networks, 3.95% of the samples have a negative
+// channel; most are tiny, the worst reach -0.99 (pink-plastic, grazing bins the measurement barely
+// covers); on the phi_d = 90 deg plane 0.97% do, down to -0.39. A measured BRDF value cannot be
+// negative, so such an output is the network's error, and every BRDF value produced here is
+// max(output, 0); the number of clamped samples is reported (NbrdfTable::clamped). A sample
 // whose output is not finite (NaN / inf in any channel) is invalid (mask 0, values 0 in tables).
 #include <Eigen/Core>
 #include <cstddef>
