@@ -25,13 +25,16 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // Forward pass
 
-using Hidden = Eigen::Matrix<float, Eigen::Dynamic, NbrdfNetwork::kHidden, Eigen::RowMajor>;
+// Activations column-major: the bias add, ReLU and expm1 then run down contiguous columns of a
+// batch in full SIMD packets (row-major 21-wide rows split into partial packets, ~1.5x slower).
+using Hidden = Eigen::Matrix<float, Eigen::Dynamic, NbrdfNetwork::kHidden>;
+using BatchOutputs = Eigen::Matrix<float, Eigen::Dynamic, NbrdfNetwork::kOutputs>;
 
 // Per-thread scratch so a chunk of batches allocates once.
 struct Workspace {
   NbrdfNetwork::Inputs X;
   Hidden H1, H2;
-  NbrdfNetwork::Outputs Y;
+  BatchOutputs Y;
 };
 
 // max(y, 0) into out[c * stride] for the three channels; returns false (values 0) when a channel
@@ -95,8 +98,14 @@ const GridInputs& grid_inputs() {
   return inputs;
 }
 
+// Row r of a batch's outputs as three contiguous floats.
+struct Row3 {
+  float v[3];
+  Row3(const BatchOutputs& Y, std::size_t r) : v{Y(Eigen::Index(r), 0), Y(Eigen::Index(r), 1), Y(Eigen::Index(r), 2)} {}
+};
+
 void forward_batch(const NbrdfNetwork& net, const Eigen::Ref<const NbrdfNetwork::Inputs>& X, Workspace& ws,
-                   NbrdfNetwork::Outputs& Y) {
+                   BatchOutputs& Y) {
   ws.H1.noalias() = X * net.W1();
   ws.H1 = (ws.H1.rowwise() + net.b1()).cwiseMax(0.0f);
   ws.H2.noalias() = ws.H1 * net.W2();
@@ -405,7 +414,8 @@ NbrdfNetwork NbrdfNetwork::load(const std::string& h5_path) {
 
 void NbrdfNetwork::forward(const Eigen::Ref<const Inputs>& X, Outputs& Y) const {
   Workspace ws;
-  forward_batch(*this, X, ws, Y);
+  forward_batch(*this, X, ws, ws.Y);
+  Y = ws.Y;
 }
 
 NbrdfEvaluation NbrdfNetwork::evaluate(const std::vector<double>& theta_h, const std::vector<double>& theta_d,
@@ -432,7 +442,7 @@ NbrdfEvaluation NbrdfNetwork::evaluate(const std::vector<double>& theta_h, const
           forward_batch(*this, ws.X, ws, ws.Y);
           for (std::size_t r = 0; r < rows; ++r) {
             float* rgb = &out.rgb[(b + r) * 3];
-            if (!finish_sample(ws.Y.row(Eigen::Index(r)).data(), rgb, 1, local)) {
+            if (!finish_sample(Row3(ws.Y, r).v, rgb, 1, local)) {
               out.valid[b + r] = 0;
               rgb[0] = rgb[1] = rgb[2] = std::numeric_limits<float>::quiet_NaN();
             }
@@ -461,7 +471,7 @@ NbrdfTable NbrdfNetwork::tabulate() const {
           for (std::size_t r = 0; r < rows; ++r) grid.fill(b + r, ws.X.row(Eigen::Index(r)).data());
           forward_batch(*this, ws.X, ws, ws.Y);
           for (std::size_t r = 0; r < rows; ++r)
-            t.valid[b + r] = finish_sample(ws.Y.row(Eigen::Index(r)).data(), &t.values[b + r], merl::kSamples, local);
+            t.valid[b + r] = finish_sample(Row3(ws.Y, r).v, &t.values[b + r], merl::kSamples, local);
         }
         clamped += local;
       },
@@ -483,7 +493,7 @@ NbrdfPlane NbrdfNetwork::tabulate_slice_plane() const {
   forward_batch(*this, ws.X, ws, ws.Y);
   NbrdfPlane out;
   for (std::size_t px = 0; px < n; ++px)
-    out.plane.valid[px] = finish_sample(ws.Y.row(Eigen::Index(px)).data(), &out.plane.rgb[px * 3], 1, out.clamped);
+    out.plane.valid[px] = finish_sample(Row3(ws.Y, px).v, &out.plane.rgb[px * 3], 1, out.clamped);
   return out;
 }
 
