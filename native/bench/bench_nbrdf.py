@@ -1,6 +1,8 @@
 """Full MERL-grid tabulation of one neural-BRDF network: brdfmix (C++, Eigen float32, parallel_for)
 against a plain numpy float32 forward pass over the same grid in the same batches of 4096 rows.
-Both run side by side in this process, best of --repeat runs each; prints one line.
+Both run side by side in this process, best of --repeat runs each; prints one line with wall-clock
+times and process CPU times (all threads): on a shared, loaded machine the CPU ratio is the steadier
+one, the wall ratio also credits brdfmix's threads when cores are free.
 
     PYTHONPATH=addon python3 native/bench/bench_nbrdf.py [--material PATH.h5] [--repeat 3]
 """
@@ -48,19 +50,21 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     X = grid_inputs()  # computed once, outside the timing, as brdfmix precomputes its grid inputs
-    ours_t, numpy_t = [], []
+    ours_t, numpy_t, ours_c, numpy_c = [], [], [], []
     for _ in range(args.repeat):  # interleaved so both see the same machine load
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         values, _valid = _native.nbrdf_table(args.material)
         ours_t.append(time.perf_counter() - t)
-        t = time.perf_counter()
+        ours_c.append(time.process_time() - c)
+        t, c = time.perf_counter(), time.process_time()
         ref = numpy_tabulate(args.material, X)
         numpy_t.append(time.perf_counter() - t)
+        numpy_c.append(time.process_time() - c)
     err = np.abs(values.reshape(3, -1).T - ref).max()
-    ours, ref_t = min(ours_t), min(numpy_t)
+    ours, ref_t, oc, rc = min(ours_t), min(numpy_t), min(ours_c), min(numpy_c)
     print(f"nbrdf tabulation {Path(args.material).stem} ({X.shape[0]:,} samples, best of {args.repeat}): "
-          f"brdfmix {ours:.3f} s, numpy float32 batch {BATCH} {ref_t:.3f} s, brdfmix {ref_t / ours:.1f}x faster "
-          f"(max |diff| {err:.2g})")
+          f"wall brdfmix {ours:.3f} s vs numpy float32 batch {BATCH} {ref_t:.3f} s = {ref_t / ours:.1f}x; "
+          f"CPU {oc:.3f} s vs {rc:.3f} s = {rc / oc:.1f}x (max |diff| {err:.2g})")
 
 
 if __name__ == "__main__":
