@@ -45,4 +45,5 @@ PYBIND11_MODULE(_native, m) {
   brdfmix::python::bind_fit(m);
   brdfmix::python::bind_reduction(m);
   brdfmix::python::bind_delaunay(m);
+  brdfmix::python::bind_nbrdf(m);
 }
