@@ -13,6 +13,7 @@ namespace python {
 namespace py = pybind11;
 
 void bind_grid(py::module_& m);
+void bind_clustering(py::module_& m);
 
 /// A numpy array that owns `data` (moved in, no copy) with the given shape (C order).
 template <typename T>

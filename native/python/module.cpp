@@ -39,4 +39,5 @@ PYBIND11_MODULE(_native, m) {
 
   // One call per area; each lives in its own bind_<area>.cpp.
   brdfmix::python::bind_grid(m);
+  brdfmix::python::bind_clustering(m);
 }

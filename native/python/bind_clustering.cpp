@@ -1,0 +1,188 @@
+// Clustering (PIPELINE.md section 2): feature normalisation, k-means, k-medoids, silhouette,
+// pairwise distances and the k sweep. Thin: numpy <-> Eigen, GIL released on the numerics.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include <string>
+
+#include "bindings.h"
+#include "brdfmix/cluster_sweep.h"
+#include "brdfmix/error.h"
+#include "brdfmix/feature_normalization.h"
+#include "brdfmix/kmeans.h"
+#include "brdfmix/kmedoids.h"
+#include "brdfmix/pairwise_distances.h"
+#include "brdfmix/silhouette.h"
+
+namespace brdfmix {
+namespace python {
+
+namespace {
+
+using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+// Features arrive as C-contiguous float64 (converted by pybind11 if needed); Ref avoids a copy.
+using FeaturesIn = Eigen::Ref<const RowMatrixXd>;
+
+// Distances for metric="euclidean" (computed from features) or metric="precomputed" (X is D).
+Eigen::MatrixXd distances_for(const FeaturesIn& X, const std::string& metric) {
+  if (metric == "euclidean") return pairwise_distances(X);
+  if (metric == "precomputed") {
+    Eigen::MatrixXd D = X;
+    check_distance_matrix(D);
+    return D;
+  }
+  throw InvalidArgument("unknown metric '" + metric + "'; use 'euclidean' or 'precomputed'");
+}
+
+Eigen::VectorXi labels_in(const py::array_t<long long, py::array::c_style | py::array::forcecast>& a) {
+  if (a.ndim() != 1) throw InvalidArgument("labels must be a 1-d array, got " + std::to_string(a.ndim()) + " dimensions");
+  Eigen::VectorXi v(a.shape(0));
+  auto r = a.unchecked<1>();
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) v(i) = static_cast<int>(r(i));
+  return v;
+}
+
+}  // namespace
+
+void bind_clustering(py::module_& m) {
+  m.def(
+      "normalize_features",
+      [](const FeaturesIn& X, const std::string& method, double eps) {
+        const FeatureNormalization f = feature_normalization_from_string(method);
+        py::gil_scoped_release release;
+        return normalize_features(X, f, eps);
+      },
+      py::arg("X"), py::arg("method") = "zscore", py::arg("eps") = 1e-3,
+      "Per-feature normalisation of #materials by #features X: 'zscore' ((x - mean) / std, population std "
+      "ddof=0, zero-spread features -> 0), 'log_relative' (log((x + eps) / (median + eps)), Nielsen 2015) or "
+      "'none'.");
+
+  m.def(
+      "pairwise_distances",
+      [](const FeaturesIn& X) {
+        py::gil_scoped_release release;
+        return pairwise_distances(X);
+      },
+      py::arg("X"), "Euclidean distances between the rows of X (N by N).");
+
+  m.def(
+      "kmeans",
+      [](const FeaturesIn& X, int n_clusters, int n_init, int max_iter, double tol, std::uint64_t random_state,
+         bool refine) {
+        KMeansOptions o;
+        o.refine = refine;
+        o.n_init = n_init;
+        o.max_iter = max_iter;
+        o.tol = tol;
+        o.random_state = random_state;
+        KMeansResult r;
+        {
+          py::gil_scoped_release release;
+          r = kmeans(X, n_clusters, o);
+        }
+        py::dict d;
+        d["labels"] = py::array(py::cast(r.labels));
+        d["cluster_centers"] = py::cast(std::move(r.cluster_centers));
+        d["inertia"] = r.inertia;
+        d["n_iter"] = r.n_iter;
+        return d;
+      },
+      py::arg("X"), py::arg("n_clusters"), py::arg("n_init") = 10, py::arg("max_iter") = 300, py::arg("tol") = 1e-6,
+      py::arg("random_state") = 0, py::arg("refine") = true,
+      "k-means (greedy k-means++, n_init restarts, Lloyd, then Hartigan-Wong moves if refine). Returns dict(labels, cluster_centers, inertia, n_iter).");
+
+  m.def(
+      "kmedoids",
+      [](const FeaturesIn& X, int n_clusters, const std::string& metric, int max_iter) {
+        KMedoidsResult r;
+        {
+          py::gil_scoped_release release;
+          r = kmedoids(distances_for(X, metric), n_clusters, max_iter);
+        }
+        py::dict d;
+        d["medoid_indices"] = py::cast(r.medoid_indices);
+        d["labels"] = py::cast(r.labels);
+        d["total_cost"] = r.total_cost;
+        d["n_iter"] = r.n_iter;
+        return d;
+      },
+      py::arg("X"), py::arg("n_clusters"), py::arg("metric") = "euclidean", py::arg("max_iter") = 10000,
+      "k-medoids by PAM (BUILD + SWAP). X: features (metric='euclidean') or an N by N distance matrix "
+      "(metric='precomputed'). Returns dict(medoid_indices, labels, total_cost, n_iter).");
+
+  m.def(
+      "silhouette_samples",
+      [](const FeaturesIn& X, const py::array_t<long long, py::array::c_style | py::array::forcecast>& labels,
+         const std::string& metric) {
+        const Eigen::VectorXi l = labels_in(labels);
+        py::gil_scoped_release release;
+        return Eigen::VectorXd(silhouette_samples(distances_for(X, metric), l));
+      },
+      py::arg("X"), py::arg("labels"), py::arg("metric") = "euclidean",
+      "Per-sample silhouette (as sklearn.metrics.silhouette_samples).");
+
+  m.def(
+      "silhouette_score",
+      [](const FeaturesIn& X, const py::array_t<long long, py::array::c_style | py::array::forcecast>& labels,
+         const std::string& metric) {
+        const Eigen::VectorXi l = labels_in(labels);
+        py::gil_scoped_release release;
+        return silhouette_score(distances_for(X, metric), l);
+      },
+      py::arg("X"), py::arg("labels"), py::arg("metric") = "euclidean",
+      "Mean silhouette (as sklearn.metrics.silhouette_score).");
+
+  m.def(
+      "cluster_sweep",
+      [](const FeaturesIn& X, int k_min, int n_init, int max_iter, double tol, std::uint64_t random_state,
+         bool refine, const py::object& progress) {
+        ClusterSweepOptions o;
+        o.refine = refine;
+        o.k_min = k_min;
+        o.n_init = n_init;
+        o.max_iter = max_iter;
+        o.tol = tol;
+        o.random_state = random_state;
+        ProgressCallback cb;
+        if (!progress.is_none()) {
+          // Captures a borrowed handle (no refcounting without the GIL); `progress` outlives the call.
+          py::handle fn = progress;
+          cb = [fn](double fraction, const std::string& status) {
+            py::gil_scoped_acquire gil;
+            py::object ret = fn(fraction, status);
+            return ret.is_none() || ret.cast<bool>();
+          };
+        }
+        ClusterSweepResult r;
+        {
+          py::gil_scoped_release release;
+          r = cluster_sweep(X, o, cb);
+        }
+        py::dict d;
+        d["k"] = py::cast(r.k_values);
+        d["kmeans_silhouette"] = py::cast(r.kmeans_silhouette);
+        d["kmedoids_silhouette"] = py::cast(r.kmedoids_silhouette);
+        d["kmeans_inertia"] = py::cast(r.kmeans_inertia);
+        d["kmedoids_cost"] = py::cast(r.kmedoids_cost);
+        d["kmeans_labels"] = py::cast(RowMatrixXi(r.kmeans_labels));
+        d["kmedoids_labels"] = py::cast(RowMatrixXi(r.kmedoids_labels));
+        d["kmeans_best_k"] = r.kmeans_best_k;
+        d["kmedoids_best_k"] = r.kmedoids_best_k;
+        d["algorithm"] = std::string(cluster_algorithm_name(r.algorithm));
+        d["n_clusters"] = r.n_clusters;
+        d["silhouette"] = r.silhouette;
+        d["labels"] = py::cast(r.labels);
+        d["k_min_applied"] = r.k_min_applied;
+        return d;
+      },
+      py::arg("X"), py::arg("k_min") = 7, py::arg("n_init") = 10, py::arg("max_iter") = 300, py::arg("tol") = 1e-6,
+      py::arg("random_state") = 0, py::arg("refine") = true, py::arg("progress") = py::none(),
+      "Sweep k = 2..N-1 with k-means and k-medoids on X (#materials by #features, already normalised); "
+      "choose the k >= k_min with the highest mean silhouette, the better algorithm (ties -> kmeans). "
+      "progress(fraction, status) may return False to cancel (raises Cancelled). k_min_applied is False "
+      "when N - 1 < k_min and the best k over the whole range was taken.");
+}
+
+}  // namespace python
+}  // namespace brdfmix

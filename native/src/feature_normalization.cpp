@@ -1,0 +1,96 @@
+#include "brdfmix/feature_normalization.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "brdfmix/error.h"
+#include "brdfmix/parallel.h"
+
+namespace brdfmix {
+
+FeatureNormalization feature_normalization_from_string(const std::string& name) {
+  if (name == "zscore") return FeatureNormalization::kZScore;
+  if (name == "log_relative") return FeatureNormalization::kLogRelative;
+  if (name == "none") return FeatureNormalization::kNone;
+  throw InvalidArgument("unknown feature normalization '" + name + "'; use 'zscore', 'log_relative' or 'none'");
+}
+
+namespace {
+void check_nonempty(const Eigen::Ref<const RowMatrixXd>& X) {
+  if (X.rows() < 1 || X.cols() < 1)
+    throw InvalidArgument("features must be a non-empty #materials by #features matrix, got " +
+                          std::to_string(X.rows()) + " by " + std::to_string(X.cols()));
+}
+}  // namespace
+
+RowMatrixXd zscore_features(const Eigen::Ref<const RowMatrixXd>& X) {
+  check_nonempty(X);
+  check_finite_features(X);
+  const Eigen::Index n = X.rows(), d = X.cols();
+  RowMatrixXd Y(n, d);
+  const double eps = std::numeric_limits<double>::epsilon();
+  parallel_for(static_cast<std::size_t>(d), [&](std::size_t f0, std::size_t f1) {
+    for (std::size_t f = f0; f < f1; ++f) {
+      const auto col = X.col(static_cast<Eigen::Index>(f));
+      const double mean = col.mean();
+      // Two passes (mean, then squared deviations) for accuracy; population variance (ddof = 0).
+      const double var = (col.array() - mean).square().sum() / static_cast<double>(n);
+      const double sd = std::sqrt(var);
+      auto out = Y.col(static_cast<Eigen::Index>(f));
+      if (sd <= static_cast<double>(n) * eps * std::abs(mean) || sd == 0.0)
+        out.setZero();  // zero spread: no information, and dividing would amplify rounding noise
+      else
+        out = (col.array() - mean) / sd;
+    }
+  }, 256);
+  return Y;
+}
+
+RowMatrixXd log_relative_features(const Eigen::Ref<const RowMatrixXd>& X, double eps) {
+  check_nonempty(X);
+  check_finite_features(X);
+  if (!(eps > 0) || !std::isfinite(eps))
+    throw InvalidArgument("log_relative eps must be finite and > 0, got " + std::to_string(eps));
+  const Eigen::Index n = X.rows(), d = X.cols();
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index f = 0; f < d; ++f)
+      if (!(X(i, f) + eps > 0))
+        throw InvalidArgument("log_relative needs every feature > -eps = " + std::to_string(-eps) +
+                              "; material " + std::to_string(i) + ", feature " + std::to_string(f) + " is " +
+                              std::to_string(X(i, f)));
+  RowMatrixXd Y(n, d);
+  parallel_for(static_cast<std::size_t>(d), [&](std::size_t f0, std::size_t f1) {
+    std::vector<double> v(static_cast<std::size_t>(n));
+    for (std::size_t f = f0; f < f1; ++f) {
+      const auto col = X.col(static_cast<Eigen::Index>(f));
+      for (Eigen::Index i = 0; i < n; ++i) v[static_cast<std::size_t>(i)] = col(i);
+      const std::size_t mid = static_cast<std::size_t>(n) / 2;
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+      double median = v[mid];
+      if (n % 2 == 0) median = 0.5 * (median + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
+      const double ref = std::log(median + eps);
+      auto out = Y.col(static_cast<Eigen::Index>(f));
+      for (Eigen::Index i = 0; i < n; ++i) out(i) = std::log(col(i) + eps) - ref;
+    }
+  }, 256);
+  return Y;
+}
+
+RowMatrixXd normalize_features(const Eigen::Ref<const RowMatrixXd>& X, FeatureNormalization method, double eps) {
+  switch (method) {
+    case FeatureNormalization::kZScore:
+      return zscore_features(X);
+    case FeatureNormalization::kLogRelative:
+      return log_relative_features(X, eps);
+    case FeatureNormalization::kNone:
+      break;
+  }
+  check_nonempty(X);
+  check_finite_features(X);
+  return RowMatrixXd(X);
+}
+
+}  // namespace brdfmix
