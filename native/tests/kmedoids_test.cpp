@@ -47,7 +47,7 @@ TEST(KMedoids, MatchesBruteForceOnSmallClusteredProblems) {
   RowMatrixXd C(4, 3);
   C << 0, 0, 0, 3, 0, 0, 0, 3, 0, 0, 0, 3;
   for (unsigned seed = 0; seed < 6; ++seed) {
-    const Eigen::MatrixXd D = pairwise_distances(brdfmix_test::blobs(C, 3, 0.8, seed + 100));
+    const Eigen::MatrixXd D = pairwise_distances(brdfmix_test::blobs(C, 3, 0.8, seed));
     for (int k : {1, 4}) {
       const KMedoidsResult r = kmedoids(D, k);
       EXPECT_NEAR(r.total_cost, brute_force_cost(D, k), 1e-12) << "seed " << seed << " k " << k;
