@@ -7,6 +7,7 @@ import pytest
 from sklearn.cluster import KMeans
 from sklearn.metrics import silhouette_samples, silhouette_score
 from sklearn.preprocessing import StandardScaler
+from threadpoolctl import threadpool_limits
 
 from brdfmix import _native
 
@@ -82,7 +83,9 @@ def test_silhouette_of_kmeans_labels_equals_sklearn(Z, sweep):
 @pytest.mark.parametrize("k", range(2, 11))
 def test_kmeans_inertia_at_most_sklearn(Z, k):
     ours = _native.kmeans(Z, n_clusters=k, n_init=10, random_state=0)
-    ref = KMeans(n_clusters=k, n_init=10, random_state=0).fit(Z)
+    # One OpenMP thread: on a shared 2-core machine sklearn's busy-waiting threads are ~10x slower.
+    with threadpool_limits(limits=1):
+        ref = KMeans(n_clusters=k, n_init=10, random_state=0).fit(Z)
     assert ours["inertia"] <= ref.inertia_ * (1 + 1e-9)
     # Reported inertia is the feature-space sum for the reported labels and centres.
     C = ours["cluster_centers"]
@@ -92,7 +95,8 @@ def test_kmeans_inertia_at_most_sklearn(Z, k):
     for j in range(k):
         np.testing.assert_allclose(C[j], Z[ours["labels"] == j].mean(axis=0), atol=1e-10)
     # A Lloyd fixed point: sklearn's Lloyd started from our centres does not lower the inertia.
-    again = KMeans(n_clusters=k, init=C, n_init=1, tol=0).fit(Z)
+    with threadpool_limits(limits=1):
+        again = KMeans(n_clusters=k, init=C, n_init=1, tol=0).fit(Z)
     assert again.inertia_ >= ours["inertia"] * (1 - 1e-9)
 
 
