@@ -32,20 +32,24 @@ RowMatrixXd zscore_features(const Eigen::Ref<const RowMatrixXd>& X) {
   const Eigen::Index n = X.rows(), d = X.cols();
   RowMatrixXd Y(n, d);
   const double eps = std::numeric_limits<double>::epsilon();
+  // Column blocks, rows streamed inside a block: contiguous access on row-major data.
   parallel_for(static_cast<std::size_t>(d), [&](std::size_t f0, std::size_t f1) {
-    for (std::size_t f = f0; f < f1; ++f) {
-      const auto col = X.col(static_cast<Eigen::Index>(f));
-      const double mean = col.mean();
-      // Two passes (mean, then squared deviations) for accuracy; population variance (ddof = 0).
-      const double var = (col.array() - mean).square().sum() / static_cast<double>(n);
-      const double sd = std::sqrt(var);
-      auto out = Y.col(static_cast<Eigen::Index>(f));
-      if (sd <= static_cast<double>(n) * eps * std::abs(mean) || sd == 0.0)
-        out.setZero();  // zero spread: no information, and dividing would amplify rounding noise
-      else
-        out = (col.array() - mean) / sd;
+    const Eigen::Index c0 = static_cast<Eigen::Index>(f0), c = static_cast<Eigen::Index>(f1 - f0);
+    Eigen::ArrayXd mean = Eigen::ArrayXd::Zero(c), var = Eigen::ArrayXd::Zero(c);
+    for (Eigen::Index i = 0; i < n; ++i) mean += X.row(i).segment(c0, c).transpose().array();
+    mean /= static_cast<double>(n);
+    // Two passes (mean, then squared deviations) for accuracy; population variance (ddof = 0).
+    for (Eigen::Index i = 0; i < n; ++i) var += (X.row(i).segment(c0, c).transpose().array() - mean).square();
+    var /= static_cast<double>(n);
+    Eigen::ArrayXd scale(c);
+    for (Eigen::Index f = 0; f < c; ++f) {
+      const double sd = std::sqrt(var(f));
+      // zero spread: no information, and dividing would amplify rounding noise -> output 0
+      scale(f) = (sd == 0.0 || sd <= static_cast<double>(n) * eps * std::abs(mean(f))) ? 0.0 : 1.0 / sd;
     }
-  }, 256);
+    for (Eigen::Index i = 0; i < n; ++i)
+      Y.row(i).segment(c0, c) = ((X.row(i).segment(c0, c).transpose().array() - mean) * scale).transpose();
+  }, 4096);
   return Y;
 }
 
