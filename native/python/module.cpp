@@ -46,4 +46,5 @@ PYBIND11_MODULE(_native, m) {
   brdfmix::python::bind_reduction(m);
   brdfmix::python::bind_delaunay(m);
   brdfmix::python::bind_nbrdf(m);
+  brdfmix::python::bind_clustering(m);
 }

@@ -63,6 +63,49 @@ Eigen::MatrixXd squared_distances_from_gram(const Eigen::MatrixXd& K) {
   return D2;
 }
 
+void check_finite_features(const Eigen::Ref<const RowMatrixXd>& X, const char* what) {
+  if (X.allFinite()) return;
+  for (Eigen::Index i = 0; i < X.rows(); ++i)
+    for (Eigen::Index f = 0; f < X.cols(); ++f)
+      if (!std::isfinite(X(i, f)))
+        throw InvalidArgument(std::string(what) + " contain a non-finite value (" + std::to_string(X(i, f)) +
+                              ") at material " + std::to_string(i) + ", feature " + std::to_string(f) +
+                              "; remove NaN/inf values (e.g. invalid pixels) before clustering");
+}
+
+Eigen::MatrixXd pairwise_squared_distances(const Eigen::Ref<const RowMatrixXd>& X) {
+  check_finite_features(X);
+  return squared_distances_from_gram(centered_gram(X));
+}
+
+void check_distance_matrix(const Eigen::Ref<const Eigen::MatrixXd>& D, const char* what) {
+  const std::string name(what);
+  if (D.rows() != D.cols())
+    throw InvalidArgument(name + " must be square (N by N), got " + std::to_string(D.rows()) + " by " +
+                          std::to_string(D.cols()));
+  const Eigen::Index n = D.rows();
+  double largest = 0;
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double v = D(i, j);
+      if (!std::isfinite(v) || v < 0)
+        throw InvalidArgument(name + " entry (" + std::to_string(i) + ", " + std::to_string(j) + ") = " +
+                              std::to_string(v) + "; distances must be finite and non-negative");
+      largest = std::max(largest, v);
+    }
+  const double tol = 1e-9 * largest;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (D(j, j) > tol)
+      throw InvalidArgument(name + " diagonal entry " + std::to_string(j) + " = " + std::to_string(D(j, j)) +
+                            "; the distance of a material to itself must be 0");
+    for (Eigen::Index i = j + 1; i < n; ++i)
+      if (std::abs(D(i, j) - D(j, i)) > tol)
+        throw InvalidArgument(name + " is not symmetric: entry (" + std::to_string(i) + ", " + std::to_string(j) +
+                              ") = " + std::to_string(D(i, j)) + " but (" + std::to_string(j) + ", " +
+                              std::to_string(i) + ") = " + std::to_string(D(j, i)));
+  }
+}
+
 Eigen::MatrixXd pairwise_distances(const Eigen::Ref<const RowMatrixXd>& X) {
   check_data(X, 1);
   return squared_distances_from_gram(centered_gram(X)).cwiseSqrt();

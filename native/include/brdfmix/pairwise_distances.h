@@ -32,6 +32,23 @@ Eigen::MatrixXd centered_gram(const Eigen::Ref<const RowMatrixXd>& X);
 /// @return #N by #N squared distances
 Eigen::MatrixXd squared_distances_from_gram(const Eigen::MatrixXd& K);
 
+/// Throws InvalidArgument naming the first non-finite entry (row = material, column = feature).
+/// @param[in] X     #N by #D features
+/// @param[in] what  name of the matrix used in the message (e.g. "features")
+void check_finite_features(const Eigen::Ref<const RowMatrixXd>& X, const char* what = "features");
+
+/// Squared Euclidean distances between rows (via the centred Gram matrix; parallel, deterministic);
+/// diagonal exactly 0. Non-finite input => InvalidArgument from check_finite_features.
+/// @param[in] X  #N by #D features
+/// @return #N by #N symmetric matrix of ||x_i - x_j||^2
+Eigen::MatrixXd pairwise_squared_distances(const Eigen::Ref<const RowMatrixXd>& X);
+
+/// Checks a caller-supplied distance matrix: square, finite, non-negative, zero diagonal,
+/// symmetric (to 1e-9 of its largest entry). Throws InvalidArgument naming the offending entry.
+/// @param[in] D     #N by #N distances
+/// @param[in] what  name used in the message
+void check_distance_matrix(const Eigen::Ref<const Eigen::MatrixXd>& D, const char* what = "distance matrix");
+
 /// Pairwise Euclidean distances of the rows of X (via the centred Gram matrix).
 /// @param[in] X  #N by #D data
 /// @return #N by #N distances
