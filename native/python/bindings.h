@@ -18,6 +18,7 @@ namespace py = pybind11;
 void bind_grid(py::module_& m);
 void bind_database(py::module_& m);
 void bind_image(py::module_& m);
+void bind_blend(py::module_& m);
 
 /// A numpy array that owns `data` (moved in, no copy) with the given shape (C order).
 template <typename T>

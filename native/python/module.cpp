@@ -41,4 +41,5 @@ PYBIND11_MODULE(_native, m) {
   brdfmix::python::bind_grid(m);
   brdfmix::python::bind_database(m);
   brdfmix::python::bind_image(m);
+  brdfmix::python::bind_blend(m);
 }
