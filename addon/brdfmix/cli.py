@@ -88,6 +88,126 @@ def cmd_slices(args):
           [f"wrote {args.output}: {len(base.names)} slices ({base.rows} x {base.cols})"])
 
 
+def _nan_to_none(a):
+    a = np.asarray(a, dtype=np.float64)
+    return [None if not np.isfinite(v) else float(v) for v in a.ravel()] if a.ndim == 1 else \
+        [_nan_to_none(row) for row in a]
+
+
+def _atlas_summary(atlas):
+    return {"names": list(atlas.names_), "labels": atlas.labels_.tolist(), "k": atlas.n_clusters_,
+            "method": atlas.method, "params": atlas.chosen_params_(),
+            "silhouette_curves": {alg: {"k": list(range(2, 2 + len(c))), "silhouette": _nan_to_none(c)}
+                                  for alg, c in atlas.silhouette_curves_.items()},
+            "error_grids": {m: _nan_to_none(g) for m, g in atlas.error_grids_.items()},
+            "database": atlas.database_identity_}
+
+
+def cmd_atlas(args):
+    from .core.atlas import Atlas
+
+    db = _open(args.database)
+    atlas = Atlas(method=args.method, auto=args.auto, n_components=args.n_components, n_neighbors=args.n_neighbors,
+                  n_clusters=args.n_clusters, k_min=args.k_min, resolution=args.resolution,
+                  normalization=args.normalization, random_state=args.random_state)
+    with ProgressBar("atlas", enabled=not args.quiet) as bar:
+        atlas.fit(db, progress=bar)
+    atlas.save(args.output)
+    data = _atlas_summary(atlas)
+    data["output"] = os.path.abspath(args.output)
+    p = data["params"]
+    lines = [f"wrote {args.output}: {len(atlas.names_)} materials, {p['method']} with h = {p['n_components']}, "
+             f"k = {p['n_neighbors']} neighbours; {p['n_clusters']} clusters ({p['cluster_algorithm']})"]
+    for alg, c in atlas.silhouette_curves_.items():
+        best = int(np.nanargmax(c)) + 2 if np.isfinite(c).any() else None
+        lines.append(f"  silhouette {alg}: " + " ".join(f"{k}:{v:.3f}" for k, v in zip(range(2, 2 + min(len(c), 14)), c)) +
+                     (" ..." if len(c) > 14 else "") + (f"  (max at k = {best})" if best else ""))
+    for m, g in atlas.error_grids_.items():
+        lines.append(f"  {m} reduction error at the chosen (h, k): {np.nanmin(g):.4f}")
+    for c in range(atlas.n_clusters_):
+        members = [n for n, l in zip(atlas.names_, atlas.labels_) if l == c]
+        lines.append(f"  cluster {c}: " + ", ".join(members))
+    _emit(args, data, lines)
+
+
+def _load_atlas(args):
+    from .core.atlas import Atlas
+
+    db = _open(args.database) if args.database else None
+    return Atlas.load(args.atlas, database=db)
+
+
+def cmd_create(args):
+    from .core.native import native
+
+    atlas = _load_atlas(args)
+    if os.path.exists(args.output) and not args.force:
+        raise BrdfmixError(f"'{args.output}' exists; choose another name or pass --force")
+    values, valid, info = atlas.create(args.a, args.b, args.t, extrapolate=args.extrapolate,
+                                       project_outside=args.project_outside)
+    native.write_merl(args.output, values, valid)
+    recipe_path = args.recipe or str(Path(args.output).with_suffix(".recipe.json"))
+    _write_json(recipe_path, info["recipe"])
+    data = {"output": os.path.abspath(args.output), "recipe": os.path.abspath(recipe_path), "t": info["t"],
+            "simplex": info["simplex"], "weights": info["weights"], "point": info["point"],
+            "creation_space": info["creation_space"], "valid_samples": int(valid.astype(bool).sum())}
+    lines = [f"wrote {args.output} (t = {args.t:g}, simplex {info['simplex']}) and {recipe_path}"]
+    lines += [f"  {w:8.4f}  {n}" for n, w in sorted(info["weights"].items(), key=lambda kv: -kv[1])]
+    _emit(args, data, lines)
+
+
+def _write_json(path, data):
+    import tempfile
+
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-", dir=folder)
+    with os.fdopen(fd, "w", encoding="utf-8") as f:
+        json.dump(data, f, indent=2, ensure_ascii=False)
+    os.replace(tmp, path)
+
+
+def _slice_of_table(values, valid):
+    """Burley image slice on the MERL bins (phi_d = 90 deg): rows theta_d, columns theta_h."""
+    return np.transpose(values[:, :, :, 90], (2, 1, 0)), valid[:, :, 90].T
+
+
+def cmd_sequence(args):
+    from .core.native import native
+    from .core.pictures import contact_sheet, tone_map_slice
+    from .core.plots import reduced_map, rmse_plot
+
+    atlas = _load_atlas(args)
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    steps = atlas.sequence(args.a, args.b, steps=args.steps, adaptive=args.adaptive, max_rmse=args.max_rmse)
+    images, labels = [], []
+    with ProgressBar("sequence", enabled=not args.quiet) as bar:
+        for k, step in enumerate(steps):
+            values, valid = atlas.sequence_material(step)
+            step["file"] = f"step_{k:03d}.binary"
+            native.write_merl(str(out / step["file"]), values, valid)
+            rgb, ok = _slice_of_table(values, valid)
+            images.append(tone_map_slice(rgb, ok))
+            labels.append(f"t={step['t']:.3f}")
+            bar((k + 1) / len(steps), step["file"])
+    space = atlas.creation_space(args.a, args.b)
+    contact_sheet(images, labels, out / "strip.png", columns=min(len(images), 17), cell=72,
+                  title=f"{len(steps)} materials from {args.a} (t = 0) to {args.b} (t = 1)")
+    rmse_plot(steps, out / "rmse.png")
+    reduced_map(atlas, space, out / "map.png")
+    summary = {"atlas": os.path.abspath(args.atlas), "a": args.a, "b": args.b, "steps": steps,
+               "creation_space": list(space.names), "path": [atlas.names_[i] for i in space.path],
+               "recipe": atlas.recipe(args.a, args.b, 0.0)}
+    _write_json(str(out / "sequence.json"), summary)
+    r = [s["rmse"] for s in steps[1:]]
+    data = {"output": os.path.abspath(out), "count": len(steps), "steps": steps,
+            "max_rmse": max(r) if r else None, "simplices": len({s["simplex"] for s in steps}),
+            "files": {"strip": "strip.png", "rmse": "rmse.png", "map": "map.png", "summary": "sequence.json"}}
+    lines = [f"wrote {len(steps)} materials to {out} (strip.png, rmse.png, map.png, sequence.json)",
+             f"  {data['simplices']} simplices; RMSE between steps: max {max(r):.4g}, mean {np.mean(r):.4g} (1/sr)"]
+    _emit(args, data, lines)
+
+
 def build_parser():
     p = argparse.ArgumentParser(prog="brdfmix", description="New materials from databases of measured BRDFs.")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -116,6 +236,45 @@ def build_parser():
     sp.add_argument("--resolution", default="native", help="'native' (90x90 MERL bins, default), 'uniform' (512) or N")
     sp.add_argument("--columns", type=int, default=None)
     sp.add_argument("--cell", type=int, default=128, help="pixels per slice in the sheet")
+    sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+    sp = add("atlas", cmd_atlas, "Cluster and reduce a database; write its atlas (clusters, reduced space, parameters).")
+    sp.add_argument("database")
+    sp.add_argument("-o", "--output", required=True, help="atlas file (.npz)")
+    sp.add_argument("--method", default="mds", choices=["mds", "isomap", "lle", "pca"])
+    sp.add_argument("--auto", dest="auto", action="store_true", default=True,
+                    help="choose n_components / n_neighbors by the thesis' sweep (default)")
+    sp.add_argument("--no-auto", dest="auto", action="store_false", help="use --n-components / --n-neighbors")
+    sp.add_argument("--n-components", type=int, default=None)
+    sp.add_argument("--n-neighbors", type=int, default=None)
+    sp.add_argument("--n-clusters", type=int, default=None, help="fixed number of clusters (default: best silhouette)")
+    sp.add_argument("--k-min", type=int, default=7, help="smallest k the silhouette choice considers")
+    sp.add_argument("--resolution", default="native")
+    sp.add_argument("--normalization", default="zscore", choices=["zscore", "log-relative", "none"])
+    sp.add_argument("--random-state", type=int, default=0)
+    sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+    def interest_args(sp):
+        sp.add_argument("atlas", help="atlas file written by 'brdfmix atlas'")
+        sp.add_argument("--a", required=True, help="interest point a: NAME or NAME=w,NAME=w,...")
+        sp.add_argument("--b", required=True, help="interest point b")
+        sp.add_argument("--database", default=None, help="the atlas' database (default: the path it remembers)")
+
+    sp = add("create", cmd_create, "Create the material at s(t) = (1 - t) a + t b as a MERL .binary (+ recipe JSON).")
+    interest_args(sp)
+    sp.add_argument("--t", type=float, required=True)
+    sp.add_argument("-o", "--output", required=True)
+    sp.add_argument("--recipe", default=None, help="recipe path (default: OUTPUT with .recipe.json)")
+    sp.add_argument("--extrapolate", action="store_true", help="allow t outside [0, 1]")
+    sp.add_argument("--project-outside", action="store_true", help="project points outside the hull onto it")
+    sp.add_argument("--force", action="store_true", help="replace the output file if it exists")
+
+    sp = add("sequence", cmd_sequence, "Materials along the segment a -> b: .binary files, slice strip, RMSE plot, map.")
+    interest_args(sp)
+    sp.add_argument("--steps", type=int, default=51)
+    sp.add_argument("--adaptive", action="store_true", help="choose t so consecutive RMSE stays <= --max-rmse")
+    sp.add_argument("--max-rmse", type=float, default=None)
+    sp.add_argument("-o", "--output", required=True, help="output folder")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     return p
 

@@ -1,0 +1,598 @@
+"""The Atlas of a database: clusters, reduced space, creation spaces and new materials (PIPELINE.md §2-§7).
+
+    atlas = Atlas(method="mds", auto=True).fit(db)          # §2 clusters + §3 reduced space
+    values, valid, info = atlas.create("gold-paint", "blue-acrylic", 0.3)    # §4-§5
+    steps = atlas.sequence("gold-paint", {"nylon": 0.5, "teflon": 0.5}, steps=51)   # §6
+    atlas.save("db.atlas"); Atlas.load("db.atlas", db)
+
+Interest points are a material name or a {name: weight} combination (weights >= 0, normalised to 1).
+bpy-free: numpy and the native core only.
+"""
+import difflib
+import hashlib
+import io
+import json
+import os
+import tempfile
+from collections import OrderedDict
+
+import numpy as np
+
+from .errors import GeometryError, InvalidArgument
+from .native import native
+
+ATLAS_FORMAT = "brdfmix-atlas"
+ATLAS_VERSION = 1
+RECIPE_FORMAT = "brdfmix-recipe"
+RECIPE_VERSION = 1
+METHODS = ("mds", "isomap", "lle", "pca")
+_SNAP = 1e-9  # barycentric weights this close to 0 / 1 are exactly 0 / 1 (vertices reproduce exactly)
+
+
+# --------------------------------------------------------------------------------------------------
+# Interest points
+# --------------------------------------------------------------------------------------------------
+def parse_interest(spec, names):
+    """A name, 'NAME=w,NAME=w', a {name: weight} mapping or [(name, weight), ...] -> OrderedDict
+    name -> weight (weights >= 0, normalised to sum 1, zero weights dropped). Unknown names raise
+    InvalidArgument suggesting the closest one."""
+    if isinstance(spec, str):
+        text = spec.strip()
+        if "=" in text:
+            items = []
+            for part in text.split(","):
+                if not part.strip():
+                    continue
+                name, _, w = part.rpartition("=")
+                try:
+                    items.append((name.strip(), float(w)))
+                except ValueError:
+                    raise InvalidArgument(f"interest point {spec!r}: weight {w!r} of '{name.strip()}' is not a number") from None
+        else:
+            items = [(text, 1.0)]
+    elif isinstance(spec, dict):
+        items = list(spec.items())
+    else:
+        try:
+            items = [(str(n), float(w)) for n, w in spec]
+        except (TypeError, ValueError):
+            raise InvalidArgument(f"an interest point is a name or {{name: weight}}, got {spec!r}") from None
+    if not items:
+        raise InvalidArgument("an interest point needs at least one material")
+    known = set(names)
+    merged = OrderedDict()
+    for name, w in items:
+        name = str(name)
+        if name not in known:
+            close = difflib.get_close_matches(name, list(names), n=1, cutoff=0.0)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise InvalidArgument(f"unknown material '{name}' in interest point{hint}")
+        w = float(w)
+        if not np.isfinite(w) or w < 0:
+            raise InvalidArgument(f"interest point weight of '{name}' is {w}; weights must be finite and >= 0")
+        merged[name] = merged.get(name, 0.0) + w
+    total = sum(merged.values())
+    if total <= 0:
+        raise InvalidArgument("interest point weights sum to 0; give at least one positive weight")
+    return OrderedDict((n, w / total) for n, w in merged.items() if w > 0)
+
+
+def interest_label(interest):
+    if len(interest) == 1:
+        return next(iter(interest))
+    return ",".join(f"{n}={w:.4g}" for n, w in interest.items())
+
+
+# --------------------------------------------------------------------------------------------------
+# The native pipeline pieces (clustering, reduction, Delaunay) behind one small adapter each
+# --------------------------------------------------------------------------------------------------
+def _require(name):
+    fn = getattr(native, name, None)
+    if fn is None:
+        raise InvalidArgument(f"this brdfmix build has no native '{name}' (clustering/reduction/Delaunay "
+                              f"module missing); rebuild brdfmix")
+    return fn
+
+
+def _cluster(X, n_clusters, k_min, normalization, random_state):
+    """-> labels (N,), chosen k, {algorithm: silhouette array over k = 2..N-1}, algorithm."""
+    Z = _require("normalize_features")(X, method=normalization)
+    n = len(X)
+    sweep = _require("cluster_sweep")(Z, k_min=k_min, random_state=random_state)
+    curves = {alg: np.asarray(sweep[alg]["silhouette"], dtype=np.float64) for alg in ("kmeans", "kmedoids")}
+    if n_clusters is None:
+        k, alg = int(sweep["k"]), str(sweep["algorithm"])
+        labels = np.asarray(sweep["labels"], dtype=np.int64)
+    else:
+        k = int(n_clusters)
+        alg = max(curves, key=lambda a: curves[a][k - 2])
+        fn = _require("kmeans" if alg == "kmeans" else "kmedoids")
+        labels = np.asarray(fn(Z, n_clusters=k, random_state=random_state)["labels"], dtype=np.int64)
+    return labels, k, curves, alg
+
+
+def _reduce(X, method, n_components, n_neighbors, auto, progress=None):
+    """-> embedding (N, h), h, k, error grids {method: (components, neighbors) array} (empty unless auto)."""
+    grids = {}
+    if auto:
+        sweep = _require("reduction_sweep")(X, methods=[method], progress=progress)[method]
+        grids[method] = np.asarray(sweep["error"], dtype=np.float64)
+        n_components, n_neighbors = int(sweep["best_components"]), int(sweep["best_neighbors"])
+    if method == "pca":
+        Y = _require("pca")(X, n_components=n_components)[0]
+    elif method == "mds":
+        Y = _require("classical_mds")(X, n_components=n_components)
+    elif method == "isomap":
+        Y = _require("isomap")(X, n_components=n_components, n_neighbors=n_neighbors)
+    else:
+        Y = _require("lle")(X, n_components=n_components, n_neighbors=n_neighbors)[0]
+    return np.asarray(Y, dtype=np.float64), n_components, n_neighbors, grids
+
+
+# --------------------------------------------------------------------------------------------------
+# Creation space (§4) and its triangulation (§5)
+# --------------------------------------------------------------------------------------------------
+class CreationSpace:
+    """The materials of §4 between two interest points, and the Delaunay triangulation of their
+    reduced coordinates. `indices` are database indices; `names` the matching names."""
+
+    def __init__(self, atlas, a, b):
+        self.a, self.b = a, b
+        Y = atlas.embedding_
+        self.p, self.q = atlas._coords(a), atlas._coords(b)
+        anchor_a, anchor_b = atlas._nearest(self.p), atlas._nearest(self.q)
+        if anchor_a == anchor_b:
+            self.path = [anchor_a]
+        else:
+            nodes, _ = _require("shortest_path")(Y, n_neighbors=atlas.n_neighbors_, source=anchor_a, target=anchor_b)
+            self.path = [int(i) for i in nodes]
+        members = set(self.path)
+        for anchor in (anchor_a, anchor_b):
+            members.update(np.flatnonzero(atlas.labels_ == atlas.labels_[anchor]).tolist())
+        # Members of a combination enter too: its point is their convex combination, so it (and the
+        # whole segment between the interest points) lies inside the hull.
+        for interest in (a, b):
+            members.update(atlas._index[n] for n in interest)
+        self.indices = np.array(sorted(members), dtype=np.int64)
+        self.names = [atlas.names_[i] for i in self.indices]
+        self.anchors = (anchor_a, anchor_b)
+        h = Y.shape[1]
+        if len(self.indices) < h + 1:
+            raise GeometryError(f"the creation space has {len(self.indices)} materials but a Delaunay "
+                                f"triangulation in {h} dimensions needs at least {h + 1}; choose fewer "
+                                f"components (n_components) or interest points in larger clusters")
+        self.delaunay = native.Delaunay(np.ascontiguousarray(Y[self.indices]))
+
+    def locate(self, point, project_outside=False):
+        """-> (simplex id, database indices of its vertices, barycentric weights, projection distance)."""
+        simplex, verts, bary, dist = self.delaunay.locate(np.asarray(point, dtype=np.float64), project_outside)
+        verts = self.indices[np.asarray(verts, dtype=np.int64)]
+        bary = np.asarray(bary, dtype=np.float64)
+        return int(simplex), verts, bary, float(dist)
+
+
+def _snap_weights(indices, weights):
+    """Drops weights ~0, snaps ~1 to exactly 1, renormalises: a vertex gives exactly its material."""
+    weights = np.where(weights < _SNAP, 0.0, weights)
+    if weights.max() > 1.0 - _SNAP:
+        weights = (weights == weights.max()).astype(np.float64)
+        weights /= weights.sum()
+    keep = weights > 0
+    idx, w = np.asarray(indices)[keep], weights[keep]
+    return idx, w / w.sum()
+
+
+# --------------------------------------------------------------------------------------------------
+# The Atlas
+# --------------------------------------------------------------------------------------------------
+class Atlas:
+    """Clusters and reduced space of one database, and new materials between interest points.
+
+    Parameters (scikit-learn style; fitted state ends with an underscore):
+      method         'mds' | 'isomap' | 'lle' | 'pca' (§3)
+      auto           choose n_components / n_neighbors by the thesis' sweep (§3)
+      n_components   h (used when auto=False; default 7)
+      n_neighbors    k of the kNN graphs (used when auto=False; default 10)
+      n_clusters     fixed k for clustering; None = best silhouette with k >= k_min (§2)
+      k_min          smallest k the silhouette choice considers (default 7)
+      resolution     slice resolution of the features ('native', 'uniform N', N)
+      normalization  'zscore' | 'log-relative' | 'none' (clustering features, §2)
+      random_state   seed of the clustering (deterministic)
+      max_cached_tables  full tables kept in memory (LRU; one table is ~19 MB)
+    """
+
+    def __init__(self, method="mds", auto=True, n_components=None, n_neighbors=None, n_clusters=None, k_min=7,
+                 resolution="native", normalization="zscore", random_state=0, max_cached_tables=12):
+        self.method = method
+        self.auto = auto
+        self.n_components = n_components
+        self.n_neighbors = n_neighbors
+        self.n_clusters = n_clusters
+        self.k_min = k_min
+        self.resolution = resolution
+        self.normalization = normalization
+        self.random_state = random_state
+        self.max_cached_tables = max_cached_tables
+        self._database = None
+        self._tables = OrderedDict()
+        self._spaces = OrderedDict()
+        self._rmse = None
+
+    def get_params(self):
+        return {k: getattr(self, k) for k in ("method", "auto", "n_components", "n_neighbors", "n_clusters", "k_min",
+                                              "resolution", "normalization", "random_state")}
+
+    # --- fitting ----------------------------------------------------------------------------
+    def _check_params(self, n):
+        if self.method not in METHODS:
+            raise InvalidArgument(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
+        if n < 3:
+            raise InvalidArgument(f"an atlas needs at least 3 materials, the database has {n}")
+        if self.n_clusters is not None and not 2 <= int(self.n_clusters) <= n - 1:
+            raise InvalidArgument(f"n_clusters must be between 2 and {n - 1} for {n} materials, got {self.n_clusters}")
+        if self.n_clusters is None and not 2 <= int(self.k_min) <= n - 1:
+            raise InvalidArgument(f"k_min must be between 2 and {n - 1} for {n} materials, got {self.k_min}")
+        if not self.auto:
+            h = 7 if self.n_components is None else int(self.n_components)
+            k = 10 if self.n_neighbors is None else int(self.n_neighbors)
+            if not 1 <= h <= n - 1:
+                raise InvalidArgument(f"n_components must be between 1 and {n - 1} for {n} materials, got {h}")
+            if not 1 <= k <= n - 1:
+                raise InvalidArgument(f"n_neighbors must be between 1 and {n - 1} for {n} materials, got {k}")
+
+    def fit(self, database, progress=None):
+        """Clusters (§2) and reduces (§3) the database's slice base. progress(fraction, status) -> bool."""
+        def report(f, status):
+            if progress is not None and progress(f, status) is False:
+                raise native.Cancelled()
+
+        names = tuple(database.names)
+        self._check_params(len(names))
+        report(0.0, "slices")
+        base = database.slices(self.resolution)
+        X = np.ascontiguousarray(base.X[:, base.common_valid_features()], dtype=np.float64)
+        _check_distinct(X, names)
+        report(0.3, "clustering")
+        labels, k, curves, alg = _cluster(X, self.n_clusters, int(self.k_min), self.normalization, int(self.random_state))
+        report(0.6, "dimensionality reduction")
+        h = None if self.auto else (7 if self.n_components is None else int(self.n_components))
+        kn = None if self.auto else (10 if self.n_neighbors is None else int(self.n_neighbors))
+        sub = None if progress is None else (lambda f, status="": progress(0.6 + 0.35 * float(f), status))
+        Y, h, kn, grids = _reduce(X, self.method, h, kn, self.auto, sub)
+        self._set_fitted(names, labels, k, alg, curves, Y, h, kn, grids, database.identity(), database)
+        report(1.0, "done")
+        return self
+
+    def _set_fitted(self, names, labels, k, alg, curves, Y, h, kn, grids, identity, database):
+        self.names_ = tuple(names)
+        self._index = {n: i for i, n in enumerate(self.names_)}
+        self.labels_ = np.asarray(labels, dtype=np.int64)
+        self.n_clusters_ = int(k)
+        self.cluster_algorithm_ = str(alg)
+        self.silhouette_curves_ = {a: np.asarray(c, dtype=np.float64) for a, c in curves.items()}
+        self.embedding_ = np.asarray(Y, dtype=np.float64)
+        self.n_components_ = int(h)
+        self.n_neighbors_ = int(kn)
+        self.error_grids_ = {m: np.asarray(g, dtype=np.float64) for m, g in grids.items()}
+        self.database_identity_ = dict(identity)
+        self._database = database
+        self._tables.clear()
+        self._spaces.clear()
+
+    def chosen_params_(self):
+        return {"method": self.method, "n_components": self.n_components_, "n_neighbors": self.n_neighbors_,
+                "n_clusters": self.n_clusters_, "cluster_algorithm": self.cluster_algorithm_,
+                "resolution": self.resolution, "normalization": self.normalization, "random_state": self.random_state}
+
+    def _check_fitted(self):
+        if not hasattr(self, "embedding_"):
+            raise InvalidArgument("this Atlas is not fitted; call fit(database) or Atlas.load(path)")
+
+    # --- persistence ------------------------------------------------------------------------
+    def save(self, path):
+        """Writes a versioned .npz (arrays + JSON metadata) atomically (temp file + os.replace)."""
+        self._check_fitted()
+        path = os.fspath(path)
+        meta = {"format": ATLAS_FORMAT, "version": ATLAS_VERSION, "params": _jsonable(self.get_params()),
+                "names": list(self.names_), "n_clusters": self.n_clusters_, "cluster_algorithm": self.cluster_algorithm_,
+                "n_components": self.n_components_, "n_neighbors": self.n_neighbors_,
+                "database": self.database_identity_, "curves": sorted(self.silhouette_curves_),
+                "grids": sorted(self.error_grids_)}
+        arrays = {"meta": np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8),
+                  "labels": self.labels_, "embedding": self.embedding_}
+        arrays.update({f"curve_{a}": c for a, c in self.silhouette_curves_.items()})
+        arrays.update({f"grid_{m}": g for m, g in self.error_grids_.items()})
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        folder = os.path.dirname(os.path.abspath(path))
+        fd, tmp = tempfile.mkstemp(prefix=".atlas-", dir=folder)
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(buf.getvalue())
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+        return path
+
+    @classmethod
+    def load(cls, path, database=None):
+        """Reads an atlas written by save(). With `database`, checks it is the one the atlas was built
+        from (content hash); without, opens the recorded database path when it is there."""
+        path = os.fspath(path)
+        try:
+            z = np.load(path, allow_pickle=False)
+            meta = json.loads(bytes(z["meta"]).decode("utf-8"))
+        except (OSError, ValueError, KeyError) as exc:
+            raise native.FormatError(f"'{path}' is not a brdfmix atlas ({exc})") from None
+        if meta.get("format") != ATLAS_FORMAT:
+            raise native.FormatError(f"'{path}' is not a brdfmix atlas")
+        if meta.get("version") != ATLAS_VERSION:
+            raise native.FormatError(f"atlas '{path}' has format version {meta.get('version')}; this brdfmix reads "
+                                     f"version {ATLAS_VERSION} (rebuild it with 'brdfmix atlas')")
+        atlas = cls(**meta["params"])
+        identity = meta["database"]
+        if database is None:
+            from .database import open_database
+
+            try:
+                database = open_database(identity["path"])
+            except Exception:  # the atlas still locates points; create() will ask for the database
+                database = None
+        if database is not None:
+            check_database(identity, database)
+        atlas._set_fitted(meta["names"], z["labels"], meta["n_clusters"], meta["cluster_algorithm"],
+                          {a: z[f"curve_{a}"] for a in meta["curves"]}, z["embedding"], meta["n_components"],
+                          meta["n_neighbors"], {m: z[f"grid_{m}"] for m in meta["grids"]}, identity, database)
+        return atlas
+
+    def attach(self, database):
+        """Uses `database` for full tables after checking it is the atlas' own."""
+        self._check_fitted()
+        check_database(self.database_identity_, database)
+        self._database = database
+        self._tables.clear()
+        return self
+
+    # --- geometry ---------------------------------------------------------------------------
+    def _coords(self, interest):
+        return sum(w * self.embedding_[self._index[n]] for n, w in interest.items())
+
+    def _nearest(self, point):
+        return int(np.argmin(((self.embedding_ - point) ** 2).sum(1)))
+
+    def interest(self, spec):
+        self._check_fitted()
+        return parse_interest(spec, self.names_)
+
+    def creation_space(self, a, b):
+        """The §4 creation space between interest points a and b (cached)."""
+        self._check_fitted()
+        a, b = self.interest(a), self.interest(b)
+        key = (tuple(a.items()), tuple(b.items()))
+        if key not in self._spaces:
+            self._spaces[key] = CreationSpace(self, a, b)
+            while len(self._spaces) > 8:
+                self._spaces.popitem(last=False)
+        self._spaces.move_to_end(key)
+        return self._spaces[key]
+
+    def point(self, a, b, t, extrapolate=False):
+        """s(t) = (1 - t) p + t q in reduced space (§6); t in [0, 1] unless extrapolate=True."""
+        self._check_fitted()
+        t = _check_t(t, extrapolate)
+        p, q = self._coords(self.interest(a)), self._coords(self.interest(b))
+        return (1.0 - t) * p + t * q
+
+    def _weights_at(self, space, t, extrapolate=False, project_outside=False):
+        """(simplex, database indices, weights, projection distance) of the material at t."""
+        t = _check_t(t, extrapolate)
+        # At the ends the material is the interest point itself (§4: a combination's BRDF is the same
+        # combination of full tables), whichever simplex of the creation space contains its point.
+        point = (1.0 - t) * space.p + t * space.q
+        simplex, verts, bary, dist = space.locate(point, project_outside)
+        if t in (0.0, 1.0):
+            interest = space.a if t == 0.0 else space.b
+            idx = np.array([self._index[n] for n in interest], dtype=np.int64)
+            return simplex, idx, np.array(list(interest.values()), dtype=np.float64), dist
+        idx, w = _snap_weights(verts, bary)
+        return simplex, idx, w, dist
+
+    def locate(self, point, a=None, b=None, project_outside=False):
+        """Simplex vertex names and barycentric weights of a reduced-space point, in the creation space
+        of (a, b) (default: all materials). Weights are >= 0, sum to 1 and reproduce the point."""
+        self._check_fitted()
+        if a is None or b is None:
+            space = self._full_space()
+        else:
+            space = self.creation_space(a, b)
+        point = np.asarray(point, dtype=np.float64).reshape(-1)
+        if point.shape != (self.n_components_,):
+            raise InvalidArgument(f"a point in the reduced space has {self.n_components_} coordinates, got {point.size}")
+        _, verts, bary, _ = space.locate(point, project_outside)
+        idx, w = _snap_weights(verts, bary)
+        return [self.names_[i] for i in idx], w
+
+    def _full_space(self):
+        key = ("*all*",)
+        if key not in self._spaces:
+            space = CreationSpace.__new__(CreationSpace)
+            space.indices = np.arange(len(self.names_))
+            space.names = list(self.names_)
+            space.delaunay = native.Delaunay(np.ascontiguousarray(self.embedding_))
+            self._spaces[key] = space
+        return self._spaces[key]
+
+    # --- materials --------------------------------------------------------------------------
+    def _table(self, index):
+        """Full table of material `index` (LRU cache of at most max_cached_tables)."""
+        if self._database is None:
+            raise InvalidArgument(f"this atlas has no database for full tables; open '{self.database_identity_['path']}' "
+                                  f"and pass it (Atlas.load(path, database) or atlas.attach(database))")
+        if index in self._tables:
+            self._tables.move_to_end(index)
+            return self._tables[index]
+        values, valid = self._database.table(self.names_[index])
+        self._tables[index] = (values, valid)
+        while len(self._tables) > max(1, int(self.max_cached_tables)):
+            self._tables.popitem(last=False)
+        return values, valid
+
+    def blend(self, indices, weights):
+        """sum_i w_i * table(i), masks intersected -> (values, valid)."""
+        tables = [self._table(int(i)) for i in indices]
+        if len(tables) == 1 and float(weights[0]) == 1.0:
+            values, valid = tables[0]
+            return values.copy(), valid.copy()
+        return native.blend_tables([t[0] for t in tables], [t[1] for t in tables], [float(w) for w in weights])
+
+    def create(self, a, b, t, extrapolate=False, project_outside=False):
+        """The new material at s(t) (§5): -> (values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8,
+        info {simplex, vertices, weights by name, point, recipe})."""
+        space = self.creation_space(a, b)
+        simplex, idx, w, dist = self._weights_at(space, t, extrapolate, project_outside)
+        values, valid = self.blend(idx, w)
+        info = {"t": float(t), "simplex": simplex, "vertices": [self.names_[i] for i in idx],
+                "weights": {self.names_[i]: float(x) for i, x in zip(idx, w)},
+                "point": ((1.0 - float(t)) * space.p + float(t) * space.q).tolist(),
+                "projection_distance": dist, "creation_space": list(space.names),
+                "recipe": self.recipe(a, b, t, extrapolate=extrapolate, project_outside=project_outside)}
+        return values, valid, info
+
+    # --- navigation (§6) ----------------------------------------------------------------------
+    def _rmse_measure(self):
+        if self._rmse is None:
+            self._rmse = native.MaskedRmse()
+        return self._rmse
+
+    def _pair_rmse(self, first, second):
+        """Masked RMSE between two steps from the Gram form over the union of their vertex tables."""
+        union = sorted(set(first[1].tolist()) | set(second[1].tolist()))
+        pos = {v: k for k, v in enumerate(union)}
+        W = np.zeros((2, len(union)))
+        for row, (_, idx, w, _) in enumerate((first, second)):
+            for i, x in zip(idx, w):
+                W[row, pos[int(i)]] += x
+        key = tuple(union)
+        cache = self._gram_cache
+        if key not in cache:
+            tables = [self._table(i) for i in union]
+            cache[key] = self._rmse_measure().gram([t[0] for t in tables], [t[1] for t in tables])
+        G, count = cache[key]
+        return float(native.MaskedRmse.consecutive_rmse(G, count, W)[0])
+
+    def sequence(self, a, b, steps=51, adaptive=False, max_rmse=None, min_dt=1e-3, project_outside=False):
+        """Materials along s(t), t in [0, 1] (§6). Uniform: `steps` values of t. Adaptive: bisects
+        [0, 1] until every consecutive RMSE <= max_rmse (or the interval is below min_dt), so no two
+        steps are closer than needed. -> list of {t, simplex, vertices, weights, rmse} (rmse to the
+        previous step; None for the first)."""
+        space = self.creation_space(a, b)
+        self._gram_cache = {}
+        try:
+            if adaptive:
+                if max_rmse is None or not float(max_rmse) > 0:
+                    raise InvalidArgument("adaptive sequences need max_rmse > 0 (the largest RMSE between steps)")
+                located = {0.0: self._weights_at(space, 0.0), 1.0: self._weights_at(space, 1.0)}
+                rmse = {}
+                todo = [(0.0, 1.0)]
+                while todo:
+                    t0, t1 = todo.pop()
+                    r = self._pair_rmse(located[t0], located[t1])
+                    if r > float(max_rmse) and t1 - t0 > 2 * float(min_dt):
+                        tm = 0.5 * (t0 + t1)
+                        located[tm] = self._weights_at(space, tm, project_outside=project_outside)
+                        todo += [(tm, t1), (t0, tm)]
+                    else:
+                        rmse[t1] = r
+                ts = sorted(located)
+            else:
+                steps = int(steps)
+                if steps < 2:
+                    raise InvalidArgument(f"a sequence needs at least 2 steps, got {steps}")
+                ts = np.linspace(0.0, 1.0, steps).tolist()
+                located = {t: self._weights_at(space, t, project_outside=project_outside) for t in ts}
+                rmse = {t1: self._pair_rmse(located[t0], located[t1]) for t0, t1 in zip(ts[:-1], ts[1:])}
+        finally:
+            self._gram_cache = {}
+        out = []
+        for t in ts:
+            simplex, idx, w, _ = located[t]
+            out.append({"t": float(t), "simplex": int(simplex), "vertices": [self.names_[i] for i in idx],
+                        "weights": {self.names_[i]: float(x) for i, x in zip(idx, w)},
+                        "rmse": rmse.get(t) if t != ts[0] else None})
+        return out
+
+    def sequence_material(self, step):
+        """(values, valid) of one step returned by sequence()."""
+        idx = [self._index[n] for n in step["weights"]]
+        return self.blend(idx, np.array(list(step["weights"].values())))
+
+    # --- recipes (§7) ---------------------------------------------------------------------------
+    def recipe(self, a, b, t, extrapolate=False, project_outside=False):
+        """JSON-ready dict that recreates the material at t (see from_recipe)."""
+        self._check_fitted()
+        a, b = self.interest(a), self.interest(b)
+        return {"format": RECIPE_FORMAT, "version": RECIPE_VERSION, "database": dict(self.database_identity_),
+                "atlas": _jsonable(self.chosen_params_()),
+                "interest_points": {"a": dict(a), "b": dict(b)}, "t": float(t),
+                "extrapolate": bool(extrapolate), "project_outside": bool(project_outside)}
+
+    @classmethod
+    def from_recipe(cls, recipe, database, progress=None):
+        """The fitted Atlas a recipe names (same database, method and chosen parameters)."""
+        if isinstance(recipe, (str, os.PathLike)):
+            with open(recipe, encoding="utf-8") as f:
+                recipe = json.load(f)
+        if recipe.get("format") != RECIPE_FORMAT or recipe.get("version") != RECIPE_VERSION:
+            raise InvalidArgument(f"not a brdfmix recipe of version {RECIPE_VERSION}")
+        check_database(recipe["database"], database)
+        p = recipe["atlas"]
+        atlas = cls(method=p["method"], auto=False, n_components=p["n_components"], n_neighbors=p["n_neighbors"],
+                    n_clusters=p["n_clusters"], resolution=p["resolution"], normalization=p["normalization"],
+                    random_state=p["random_state"])
+        return atlas.fit(database, progress=progress)
+
+    def recreate(self, recipe):
+        """create() with a recipe's interest points and t -> (values, valid, info)."""
+        return self.create(recipe["interest_points"]["a"], recipe["interest_points"]["b"], recipe["t"],
+                           extrapolate=recipe.get("extrapolate", False),
+                           project_outside=recipe.get("project_outside", False))
+
+
+def check_database(identity, database):
+    """InvalidArgument unless `database` has the content hash recorded in `identity`."""
+    mine = database.identity()
+    if mine["content_hash"] != identity["content_hash"]:
+        raise InvalidArgument(f"atlas was built from {identity.get('kind')} database '{identity.get('path')}' "
+                              f"({identity.get('materials')} materials, hash {identity['content_hash']}), this "
+                              f"database is '{mine['path']}' ({mine['materials']} materials, hash {mine['content_hash']})")
+
+
+def _check_distinct(X, names):
+    digests = {}
+    for i, row in enumerate(X):
+        d = hashlib.sha1(np.ascontiguousarray(row).tobytes()).hexdigest()
+        if d in digests:
+            raise InvalidArgument(f"materials '{names[digests[d]]}' and '{names[i]}' have identical slices; "
+                                  f"remove one (identical points have no Delaunay triangulation)")
+        digests[d] = i
+
+
+def _check_t(t, extrapolate):
+    try:
+        t = float(t)
+    except (TypeError, ValueError):
+        raise InvalidArgument(f"t must be a number, got {t!r}") from None
+    if not np.isfinite(t) or (not extrapolate and not 0.0 <= t <= 1.0):
+        raise InvalidArgument(f"t must be in [0, 1] (got {t}); pass extrapolate=True to go beyond the interest points")
+    return t
+
+
+def _jsonable(d):
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, np.generic):
+            v = v.item()
+        out[k] = v
+    return out
