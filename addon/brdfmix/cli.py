@@ -250,7 +250,7 @@ def build_parser():
     sp.add_argument("--n-clusters", type=int, default=None, help="fixed number of clusters (default: best silhouette)")
     sp.add_argument("--k-min", type=int, default=7, help="smallest k the silhouette choice considers")
     sp.add_argument("--resolution", default="native")
-    sp.add_argument("--normalization", default="zscore", choices=["zscore", "log-relative", "none"])
+    sp.add_argument("--normalization", default="zscore", choices=["zscore", "log_relative", "none"])
     sp.add_argument("--random-state", type=int, default=0)
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 

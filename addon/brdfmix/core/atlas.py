@@ -94,21 +94,19 @@ def _require(name):
     return fn
 
 
-def _cluster(X, n_clusters, k_min, normalization, random_state):
+def _cluster(X, n_clusters, k_min, normalization, random_state, progress=None):
     """-> labels (N,), chosen k, {algorithm: silhouette array over k = 2..N-1}, algorithm."""
-    Z = _require("normalize_features")(X, method=normalization)
-    n = len(X)
-    sweep = _require("cluster_sweep")(Z, k_min=k_min, random_state=random_state)
-    curves = {alg: np.asarray(sweep[alg]["silhouette"], dtype=np.float64) for alg in ("kmeans", "kmedoids")}
+    Z = _require("normalize_features")(X, method=normalization.replace("-", "_"))
+    sweep = _require("cluster_sweep")(Z, k_min=k_min, random_state=random_state, progress=progress)
+    ks = [int(k) for k in sweep["k"]]
+    curves = {alg: np.asarray(sweep[f"{alg}_silhouette"], dtype=np.float64) for alg in ("kmeans", "kmedoids")}
     if n_clusters is None:
-        k, alg = int(sweep["k"]), str(sweep["algorithm"])
-        labels = np.asarray(sweep["labels"], dtype=np.int64)
-    else:
-        k = int(n_clusters)
-        alg = max(curves, key=lambda a: curves[a][k - 2])
-        fn = _require("kmeans" if alg == "kmeans" else "kmedoids")
-        labels = np.asarray(fn(Z, n_clusters=k, random_state=random_state)["labels"], dtype=np.int64)
-    return labels, k, curves, alg
+        return np.asarray(sweep["labels"], dtype=np.int64), int(sweep["n_clusters"]), curves, str(sweep["algorithm"])
+    k = int(n_clusters)
+    row = ks.index(k)
+    # As the sweep does for its own choice: the better algorithm at this k (ties -> k-means).
+    alg = "kmeans" if curves["kmeans"][row] >= curves["kmedoids"][row] else "kmedoids"
+    return np.asarray(sweep[f"{alg}_labels"][row], dtype=np.int64), k, curves, alg
 
 
 def _reduce(X, method, n_components, n_neighbors, auto, progress=None):
@@ -196,13 +194,13 @@ class Atlas:
       n_clusters     fixed k for clustering; None = best silhouette with k >= k_min (§2)
       k_min          smallest k the silhouette choice considers (default 7)
       resolution     slice resolution of the features ('native', 'uniform N', N)
-      normalization  'zscore' | 'log-relative' | 'none' (clustering features, §2)
+      normalization  'zscore' | 'log_relative' | 'none' (clustering features, §2)
       random_state   seed of the clustering (deterministic)
       max_cached_tables  full tables kept in memory (LRU; one table is ~19 MB)
     """
 
     def __init__(self, method="mds", auto=True, n_components=None, n_neighbors=None, n_clusters=None, k_min=7,
-                 resolution="native", normalization="zscore", random_state=0, max_cached_tables=12):
+                 resolution="native", normalization="zscore", random_state=0, max_cached_tables=16):
         self.method = method
         self.auto = auto
         self.n_components = n_components
@@ -224,14 +222,16 @@ class Atlas:
 
     # --- fitting ----------------------------------------------------------------------------
     def _check_params(self, n):
+        if str(self.normalization).replace("-", "_") not in ("zscore", "log_relative", "none"):
+            raise InvalidArgument(f"normalization must be 'zscore', 'log_relative' or 'none', got {self.normalization!r}")
         if self.method not in METHODS:
             raise InvalidArgument(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
         if n < 3:
             raise InvalidArgument(f"an atlas needs at least 3 materials, the database has {n}")
         if self.n_clusters is not None and not 2 <= int(self.n_clusters) <= n - 1:
             raise InvalidArgument(f"n_clusters must be between 2 and {n - 1} for {n} materials, got {self.n_clusters}")
-        if self.n_clusters is None and not 2 <= int(self.k_min) <= n - 1:
-            raise InvalidArgument(f"k_min must be between 2 and {n - 1} for {n} materials, got {self.k_min}")
+        if self.n_clusters is None and int(self.k_min) < 2:
+            raise InvalidArgument(f"k_min must be >= 2 (a silhouette needs 2 clusters), got {self.k_min}")
         if not self.auto:
             h = 7 if self.n_components is None else int(self.n_components)
             k = 10 if self.n_neighbors is None else int(self.n_neighbors)
@@ -253,7 +253,9 @@ class Atlas:
         X = np.ascontiguousarray(base.X[:, base.common_valid_features()], dtype=np.float64)
         _check_distinct(X, names)
         report(0.3, "clustering")
-        labels, k, curves, alg = _cluster(X, self.n_clusters, int(self.k_min), self.normalization, int(self.random_state))
+        sub = None if progress is None else (lambda f, status="": progress(0.3 + 0.3 * float(f), status))
+        labels, k, curves, alg = _cluster(X, self.n_clusters, int(self.k_min), self.normalization,
+                                          int(self.random_state), sub)
         report(0.6, "dimensionality reduction")
         h = None if self.auto else (7 if self.n_components is None else int(self.n_components))
         kn = None if self.auto else (10 if self.n_neighbors is None else int(self.n_neighbors))
@@ -482,6 +484,22 @@ class Atlas:
         G, count = cache[key]
         return float(native.MaskedRmse.consecutive_rmse(G, count, W)[0])
 
+    def _sequence_rmse(self, ts, located):
+        """Consecutive RMSEs of a whole sequence from ONE Gram matrix of the distinct tables it uses
+        (when they fit in the table cache), else pair by pair."""
+        union = sorted({int(i) for t in ts for i in located[t][1]})
+        if len(union) > max(2, int(self.max_cached_tables)):
+            return {t1: self._pair_rmse(located[t0], located[t1]) for t0, t1 in zip(ts[:-1], ts[1:])}
+        pos = {v: k for k, v in enumerate(union)}
+        W = np.zeros((len(ts), len(union)))
+        for row, t in enumerate(ts):
+            for i, x in zip(located[t][1], located[t][2]):
+                W[row, pos[int(i)]] += x
+        tables = [self._table(i) for i in union]
+        G, count = self._rmse_measure().gram([tb[0] for tb in tables], [tb[1] for tb in tables])
+        r = native.MaskedRmse.consecutive_rmse(G, count, W)
+        return {t1: float(x) for t1, x in zip(ts[1:], r)}
+
     def sequence(self, a, b, steps=51, adaptive=False, max_rmse=None, min_dt=1e-3, project_outside=False):
         """Materials along s(t), t in [0, 1] (§6). Uniform: `steps` values of t. Adaptive: bisects
         [0, 1] until every consecutive RMSE <= max_rmse (or the interval is below min_dt), so no two
@@ -512,7 +530,7 @@ class Atlas:
                     raise InvalidArgument(f"a sequence needs at least 2 steps, got {steps}")
                 ts = np.linspace(0.0, 1.0, steps).tolist()
                 located = {t: self._weights_at(space, t, project_outside=project_outside) for t in ts}
-                rmse = {t1: self._pair_rmse(located[t0], located[t1]) for t0, t1 in zip(ts[:-1], ts[1:])}
+                rmse = self._sequence_rmse(ts, located)
         finally:
             self._gram_cache = {}
         out = []
