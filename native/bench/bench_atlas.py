@@ -49,7 +49,7 @@ def main():
     atlas = Atlas(method="mds", auto=False, n_components=args.n_components, n_neighbors=10, n_clusters=7,
                   max_cached_tables=64).fit(db)
     print(f"atlas fit (mds, h = {args.n_components}, 7 clusters): {time.perf_counter() - t:.2f} s")
-    a, b = "alum-bronze", "blue-acrylic"
+    a, b = "alum-bronze", {"blue-acrylic": 0.4, "gold-paint": 0.3, "nylon": 0.3}  # a combination: full simplices
     space = atlas.creation_space(a, b)
     simplex, idx, w, _ = atlas._weights_at(space, 0.37)
     print(f"point t = 0.37 lies in simplex {simplex} with {len(idx)} vertices; creation space {len(space.indices)}")
