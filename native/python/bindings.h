@@ -18,6 +18,7 @@ namespace py = pybind11;
 void bind_grid(py::module_& m);
 void bind_database(py::module_& m);
 void bind_image(py::module_& m);
+void bind_blend(py::module_& m);
 void bind_render(py::module_& m);
 void bind_fit(py::module_& m);
 void bind_reduction(py::module_& m);

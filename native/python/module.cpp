@@ -41,6 +41,7 @@ PYBIND11_MODULE(_native, m) {
   brdfmix::python::bind_grid(m);
   brdfmix::python::bind_database(m);
   brdfmix::python::bind_image(m);
+  brdfmix::python::bind_blend(m);
   brdfmix::python::bind_render(m);
   brdfmix::python::bind_fit(m);
   brdfmix::python::bind_reduction(m);
