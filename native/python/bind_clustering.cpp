@@ -62,7 +62,7 @@ void bind_clustering(py::module_& m) {
       "pairwise_distances",
       [](const FeaturesIn& X) {
         py::gil_scoped_release release;
-        return pairwise_distances(X);
+        return pairwise_squared_distances(X).cwiseSqrt().eval();
       },
       py::arg("X"), "Euclidean distances between the rows of X (N by N).");
 
