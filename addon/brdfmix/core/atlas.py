@@ -159,11 +159,21 @@ class CreationSpace:
             raise GeometryError(f"the creation space has {len(self.indices)} materials but a Delaunay "
                                 f"triangulation in {h} dimensions needs at least {h + 1}; choose fewer "
                                 f"components (n_components) or interest points in larger clusters")
-        self.delaunay = native.Delaunay(np.ascontiguousarray(Y[self.indices]))
+        points = np.ascontiguousarray(Y[self.indices])
+        self.delaunay = native.Delaunay(points)
+        # Points on the hull boundary (e.g. the segment between two interest points that is a hull
+        # edge) may land a rounding error outside; such a point is on the hull, not outside it.
+        self.boundary_tolerance = 1e-9 * max(1.0, float(np.ptp(points, axis=0).max()))
 
     def locate(self, point, project_outside=False):
         """-> (simplex id, database indices of its vertices, barycentric weights, projection distance)."""
-        simplex, verts, bary, dist = self.delaunay.locate(np.asarray(point, dtype=np.float64), project_outside)
+        point = np.asarray(point, dtype=np.float64)
+        try:
+            simplex, verts, bary, dist = self.delaunay.locate(point, project_outside)
+        except GeometryError:
+            simplex, verts, bary, dist = self.delaunay.locate(point, True)
+            if dist > self.boundary_tolerance:
+                raise
         verts = self.indices[np.asarray(verts, dtype=np.int64)]
         bary = np.asarray(bary, dtype=np.float64)
         return int(simplex), verts, bary, float(dist)
