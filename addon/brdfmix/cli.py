@@ -109,7 +109,8 @@ def cmd_atlas(args):
     db = _open(args.database)
     atlas = Atlas(method=args.method, auto=args.auto, n_components=args.n_components, n_neighbors=args.n_neighbors,
                   n_clusters=args.n_clusters, k_min=args.k_min, resolution=args.resolution,
-                  normalization=args.normalization, random_state=args.random_state)
+                  normalization=args.normalization, random_state=args.random_state,
+                  reduction_input=args.reduction_input)
     with ProgressBar("atlas", enabled=not args.quiet) as bar:
         atlas.fit(db, progress=bar)
     atlas.save(args.output)
@@ -123,7 +124,7 @@ def cmd_atlas(args):
         lines.append(f"  silhouette {alg}: " + " ".join(f"{k}:{v:.3f}" for k, v in zip(range(2, 2 + min(len(c), 14)), c)) +
                      (" ..." if len(c) > 14 else "") + (f"  (max at k = {best})" if best else ""))
     for m, g in atlas.error_grids_.items():
-        lines.append(f"  {m} reduction error at the chosen (h, k): {np.nanmin(g):.4f}")
+        lines.append(f"  {m} reduction error at the chosen (h, k): {np.nanmin(g):.4g}")
     for c in range(atlas.n_clusters_):
         members = [n for n, l in zip(atlas.names_, atlas.labels_) if l == c]
         lines.append(f"  cluster {c}: " + ", ".join(members))
@@ -251,6 +252,8 @@ def build_parser():
     sp.add_argument("--k-min", type=int, default=7, help="smallest k the silhouette choice considers")
     sp.add_argument("--resolution", default="native")
     sp.add_argument("--normalization", default="zscore", choices=["zscore", "log_relative", "none"])
+    sp.add_argument("--reduction-input", default="normalized", choices=["normalized", "raw"],
+                    help="reduce the normalised features (default) or the raw slices")
     sp.add_argument("--random-state", type=int, default=0)
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 

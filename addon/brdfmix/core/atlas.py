@@ -154,11 +154,8 @@ class CreationSpace:
         self.indices = np.array(sorted(members), dtype=np.int64)
         self.names = [atlas.names_[i] for i in self.indices]
         self.anchors = (anchor_a, anchor_b)
-        h = Y.shape[1]
-        if len(self.indices) < h + 1:
-            raise GeometryError(f"the creation space has {len(self.indices)} materials but a Delaunay "
-                                f"triangulation in {h} dimensions needs at least {h + 1}; choose fewer "
-                                f"components (n_components) or interest points in larger clusters")
+        # Fewer than h + 1 points (or points in a flat subspace) are triangulated in their affine hull
+        # (PIPELINE.md §5); DelaunayD reports a clear error when even that is impossible.
         points = np.ascontiguousarray(Y[self.indices])
         self.delaunay = native.Delaunay(points)
         # Points on the hull boundary (e.g. the segment between two interest points that is a hull
@@ -205,12 +202,17 @@ class Atlas:
       k_min          smallest k the silhouette choice considers (default 7)
       resolution     slice resolution of the features ('native', 'uniform N', N)
       normalization  'zscore' | 'log_relative' | 'none' (clustering features, §2)
+      reduction_input  'normalized' (default: the same normalised features as clustering) or 'raw'
+                     slices (§3 "option: normalised"). Raw slices are dominated by the specular peaks
+                     of a few polished metals; normalised ones give an evenly populated space and
+                     reproduce the thesis' error minima (docs/REPRODUCTION.md).
       random_state   seed of the clustering (deterministic)
       max_cached_tables  full tables kept in memory (LRU; one table is ~19 MB)
     """
 
     def __init__(self, method="mds", auto=True, n_components=None, n_neighbors=None, n_clusters=None, k_min=7,
-                 resolution="native", normalization="zscore", random_state=0, max_cached_tables=16):
+                 resolution="native", normalization="zscore", random_state=0, max_cached_tables=16,
+                 reduction_input="normalized"):
         self.method = method
         self.auto = auto
         self.n_components = n_components
@@ -220,6 +222,7 @@ class Atlas:
         self.resolution = resolution
         self.normalization = normalization
         self.random_state = random_state
+        self.reduction_input = reduction_input
         self.max_cached_tables = max_cached_tables
         self._database = None
         self._tables = OrderedDict()
@@ -228,12 +231,14 @@ class Atlas:
 
     def get_params(self):
         return {k: getattr(self, k) for k in ("method", "auto", "n_components", "n_neighbors", "n_clusters", "k_min",
-                                              "resolution", "normalization", "random_state")}
+                                              "resolution", "normalization", "random_state", "reduction_input")}
 
     # --- fitting ----------------------------------------------------------------------------
     def _check_params(self, n):
         if str(self.normalization).replace("-", "_") not in ("zscore", "log_relative", "none"):
             raise InvalidArgument(f"normalization must be 'zscore', 'log_relative' or 'none', got {self.normalization!r}")
+        if self.reduction_input not in ("normalized", "raw"):
+            raise InvalidArgument(f"reduction_input must be 'normalized' or 'raw', got {self.reduction_input!r}")
         if self.method not in METHODS:
             raise InvalidArgument(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
         if n < 3:
@@ -270,6 +275,8 @@ class Atlas:
         h = None if self.auto else (7 if self.n_components is None else int(self.n_components))
         kn = None if self.auto else (10 if self.n_neighbors is None else int(self.n_neighbors))
         sub = None if progress is None else (lambda f, status="": progress(0.6 + 0.35 * float(f), status))
+        if self.reduction_input == "normalized":
+            X = np.ascontiguousarray(_require("normalize_features")(X, method=self.normalization.replace("-", "_")))
         Y, h, kn, grids = _reduce(X, self.method, h, kn, self.auto, sub)
         self._set_fitted(names, labels, k, alg, curves, Y, h, kn, grids, database.identity(), database)
         report(1.0, "done")
@@ -294,7 +301,8 @@ class Atlas:
     def chosen_params_(self):
         return {"method": self.method, "n_components": self.n_components_, "n_neighbors": self.n_neighbors_,
                 "n_clusters": self.n_clusters_, "cluster_algorithm": self.cluster_algorithm_,
-                "resolution": self.resolution, "normalization": self.normalization, "random_state": self.random_state}
+                "resolution": self.resolution, "normalization": self.normalization, "random_state": self.random_state,
+                "reduction_input": self.reduction_input}
 
     def _check_fitted(self):
         if not hasattr(self, "embedding_"):
@@ -578,7 +586,7 @@ class Atlas:
         p = recipe["atlas"]
         atlas = cls(method=p["method"], auto=False, n_components=p["n_components"], n_neighbors=p["n_neighbors"],
                     n_clusters=p["n_clusters"], resolution=p["resolution"], normalization=p["normalization"],
-                    random_state=p["random_state"])
+                    random_state=p["random_state"], reduction_input=p.get("reduction_input", "raw"))
         return atlas.fit(database, progress=progress)
 
     def recreate(self, recipe):
