@@ -8,7 +8,17 @@ cd "$ROOT"
 export BRDFMIX_CACHE_DIR="$(mktemp -d)"
 trap 'rm -rf "$BRDFMIX_CACHE_DIR"' EXIT
 echo "brdfmix benchmarks — $(date -u +%Y-%m-%d), $(nproc) cores, $(uname -m)"
+# The clustering peer (scikit-learn KMeans + numpy PAM for every k up to 99) takes a quarter of an
+# hour here; by default it runs k = 2..12 and the script extrapolates the ratio (BENCH_FULL=1: all k).
+clustering_args=(--k-max 12); [ "${BENCH_FULL:-0}" = "1" ] && clustering_args=()
 for script in native/bench/bench_*.py; do
   echo "== $(basename "$script" .py)"
-  "$ROOT/.venv/bin/python" "$script"
+  case "$script" in
+    *bench_clustering.py) "$ROOT/.venv/bin/python" "$script" "${clustering_args[@]}" ;;
+    *) "$ROOT/.venv/bin/python" "$script" ;;
+  esac
+done
+echo "== C++ benchmarks"
+for exe in build/py/native/bench_* build/py/native/delaunay_bench; do
+  [ -x "$exe" ] && { echo "-- $(basename "$exe")"; "$exe"; }
 done
