@@ -374,24 +374,30 @@ def render_report(res, figures):
     for tr in TRANSITIONS:
         a(f"### {tr['label']} (thesis Figures {tr['figures']})\n")
         a(f"Thesis: {tr['thesis']}\n")
-        a("| method | creation space | graph path | simplices | max RMSE (at t) | mean RMSE |")
-        a("|---|---|---|---|---|---|")
+        a("| method | creation space | graph path | simplices | materials mixed | max RMSE (at t) | mean RMSE | "
+          "RMSE spread (max/min) |")
+        a("|---|---|---|---|---|---|---|---|")
         entries = [e for e in res["transitions"] if e["key"] == tr["key"]]
         for e in entries:
             if "skipped" in e:
-                a(f"| {e['method'].upper()} | skipped: {e['skipped']} | | | | |")
+                a(f"| {e['method'].upper()} | skipped: {e['skipped']} | | | | | | |")
                 continue
             rm = [(s["rmse"], s["t"]) for s in e["steps"][1:]]
             worst = max(rm)
             nsimp = len(dict.fromkeys(s["simplex"] for s in e["steps"]))
+            mixed = sorted({nm for s in e["steps"] for nm in s["weights"]})
+            spread = worst[0] / min(x for x, _ in rm) if min(x for x, _ in rm) > 0 else float("inf")
             a(f"| {e['method'].upper()} | {len(e['creation_space'])} materials | {len(e['path'])} nodes | {nsimp} | "
-              f"{worst[0]:.4g} (t = {worst[1]:.2f}) | {np.mean([x for x, _ in rm]):.4g} |")
+              f"{len(mixed)} | {worst[0]:.4g} (t = {worst[1]:.2f}) | {np.mean([x for x, _ in rm]):.4g} | "
+              f"{spread:.3g} |")
         a("")
         for e in entries:
             if "skipped" in e:
                 continue
             strip, plot = figures[(e["method"], e["key"])]
-            a(f"**{e['method'].upper()}** — creation space: {', '.join(e['creation_space'])}.\n")
+            mixed = sorted({nm for s in e["steps"] for nm in s["weights"]})
+            a(f"**{e['method'].upper()}** — materials mixed along t: {', '.join(mixed)}. Creation space: "
+              f"{', '.join(e['creation_space'])}.\n")
             a(f"![{e['method']} {tr['key']} slices]({strip})\n")
             a(f"![{e['method']} {tr['key']} RMSE]({plot})\n")
     a(_differences(res))
@@ -446,8 +452,19 @@ def _differences(res):
         "jumps differ from the thesis' figures; what is comparable is the qualitative behaviour: jumps where the "
         "segment changes simplex, and the end-point steps being the largest when an interest point is far from "
         "the rest of its creation space.")
+    flat = [f"{e['method'].upper()} {e['key']}" for e in res["transitions"] if "skipped" not in e
+            and len({nm for s in e["steps"] for nm in s["weights"]}) <= len(e["steps"][0]["weights"])
+            + len(e["steps"][-1]["weights"])]
     txt.append(
-        "7. **Table 3 not compared.** The thesis' k-means memberships (Table 3) are an image and not in its text; "
+        "7. **Constant RMSE.** When the triangle (or segment) spanned by the interest points' materials is itself a "
+        "face of the Delaunay triangulation, every step lies on that face: its barycentric weights are exactly "
+        "(1 - t) a + t b over the interest materials only, whichever full-dimensional simplex id the locator "
+        "reports, so consecutive steps differ by the same table difference and the RMSE is the same at every "
+        "step (spread 1). In h = 10 dimensions with ~50 creation-space points such faces are common. Cases here "
+        f"that mix only the interest materials: {', '.join(flat) if flat else 'none'}. The thesis' varying "
+        "variations come from segments that cross simplices with other vertices.")
+    txt.append(
+        "8. **Table 3 not compared.** The thesis' k-means memberships (Table 3) are an image and not in its text; "
         "Table 4 (k-medoids, 8 groups) is compared with an adjusted Rand index in section 1.")
     return "\n".join(txt) + "\n"
 

@@ -149,7 +149,7 @@ def test_printed_creation_spaces_and_rmse_match_the_atlas(run):
     lle = res["reduction"]["lle"]
     atlas = brdfmix.Atlas(method="lle", auto=False, n_components=lle["best_components"],
                           n_neighbors=lle["best_neighbors"], n_clusters=res["cluster"]["n_clusters"]).fit(db)
-    row = re.search(r"^\| LLE \| (\d+) materials \| \d+ nodes \| (\d+) \| ([0-9.e+\-]+) \(t = ([0-9.]+)\)",
+    row = re.search(r"^\| LLE \| (\d+) materials \| \d+ nodes \| (\d+) \| \d+ \| ([0-9.e+\-]+) \(t = ([0-9.]+)\)",
                     text.split("### light-brown-fabric -> specular-black-phenolic")[1], re.M)
     assert row, "the LLE row of the fabric -> phenolic transition is printed"
     space = atlas.creation_space("light-brown-fabric", "specular-black-phenolic")
