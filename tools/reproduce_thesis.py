@@ -324,6 +324,17 @@ def render_report(res, figures):
         a(f"| ({h}, {k}) | {_f(_cell(r['mds'], h, k))} | {_f(tv['mds'])} | {_f(_cell(r['isomap'], h, k))} | "
           f"{_f(tv['isomap'])} |")
     a("")
+    a("Error along h at each method's chosen k (and at k = 30, the thesis' MDS choice):\n")
+    hs = r["mds"]["components"]
+    a("| method, k | " + " | ".join(f"h={h}" for h in hs) + " |")
+    a("|---" * (len(hs) + 1) + "|")
+    for m in ("mds", "isomap"):
+        gm = r[m]
+        for k in dict.fromkeys([gm["best_neighbors"], 30]):
+            if k in gm["neighbors"]:
+                col = gm["error"][:, gm["neighbors"].index(k)]
+                a(f"| {m.upper()}, k={k} | " + " | ".join(_f(v) for v in col) + " |")
+    a("")
     dis = r["isomap"]["disconnected_neighbors"]
     if dis:
         a(f"k values whose original-space kNN graph is disconnected (NaN cells, not patched): {dis}.\n")
@@ -410,18 +421,30 @@ def _differences(res):
     lle = r["lle"]
     E = lle["error"]
     grows_h = bool(np.all(np.diff(E, axis=0)[np.isfinite(np.diff(E, axis=0))] > 0))
+    ratios = [tv[m] / _cell(r[m], h, k) for (h, k), tv in THESIS_DISTANCE.items() for m in ("mds", "isomap")
+              if _cell(r[m], h, k) and np.isfinite(_cell(r[m], h, k))]
+    ratio_lo, ratio_hi = (min(ratios), max(ratios)) if ratios else (float("nan"), float("nan"))
+    col = r["mds"]["error"][:, r["mds"]["neighbors"].index(r["mds"]["best_neighbors"])]
+    mono = ("non-increasing in h at the chosen k, table above" if np.all(np.diff(col) <= 1e-12)
+            else "mostly, table above")
     txt = ["## 5. Differences and their explanations\n"]
     txt.append(
         "1. **Different slices.** We use the native 90x90 slice (phi_d = 90 deg on the MERL bins) decoded from "
         "the NBRDF neural networks (a lossy fit of each measured material); the thesis used 512x512 ALTA slices "
         "of the measured .binary files. The feature vectors differ in size "
-        f"({res['features']} vs 786432), sampling (ALTA resamples the half-angle axis) and values (network "
-        "approximation error, clamping of negative outputs). Silhouettes, distances and reductions all depend on "
+        f"({res['features']} vs 786432), sampling (the MERL bins are quadratic in theta_h; a 512x512 slice is "
+        "uniform in both angles, so it weights the specular peak differently) and values (network "
+        "approximation error, clamping of negative outputs; our channel maxima are "
+        f"{res['value_range'][0][1] / 2147.741455:.1f}x, {res['value_range'][1][1] / 3729.904541:.1f}x and "
+        f"{res['value_range'][2][1] / 4757.463867:.1f}x the thesis'). "
+        "`--resolution 512` gives the thesis' slice size, but interpolated from the same 90x90 bins, so it "
+        "changes the sampling, not the information. Silhouettes, distances and reductions all depend on "
         "them, so no number is expected to match to the digit; only trends are comparable.")
     ours7 = c["kmeans"][c["k"].index(7)] if 7 in c["k"] else None
     txt.append(
         f"2. **Silhouettes.** Ours at k = 7: k-means {_f(ours7)} vs thesis {t2[7][0]:.4f}. Our chosen partition "
-        f"is {c['algorithm']} with k = {c['n_clusters']} (thesis: k-means, 7). Both k-means and PAM find local "
+        f"is {c['algorithm']} with k = {c['n_clusters']} (thesis: k-means, 7); our best k-medoids k >= {K_MIN} is "
+        f"{c['kmedoids_best_k']} (thesis 8), k-means {c['kmeans_best_k']} (thesis 7). Both k-means and PAM find local "
         "optima that depend on the seeding; the thesis does not give its seeds or restarts, and on another "
         "feature set the ranking of nearby k can change, since the curve is flat beyond k = 6 in both works.")
     txt.append(
@@ -433,10 +456,15 @@ def _differences(res):
     txt.append(
         f"4. **Distance-error minima.** Ours: MDS ({r['mds']['best_components']}, {r['mds']['best_neighbors']}) "
         f"{_f(r['mds']['best_error'])}, Isomap ({r['isomap']['best_components']}, {r['isomap']['best_neighbors']}) "
-        f"{_f(r['isomap']['best_error'])}; thesis MDS (7, 30) 0.0653, Isomap (6, 29) 0.0752. The error of a linear "
-        "embedding falls as h grows (more variance kept), so the minimum sits at the largest h of the grid unless "
-        "the graph changes; the chosen k depends on where the kNN geodesics of the two spaces agree, which depends "
-        "on the slice features (point 1). The thesis also applied a 0.15 threshold to the errors it considered.")
+        f"{_f(r['isomap']['best_error'])}; thesis MDS (7, 30) 0.0653, Isomap (6, 29) 0.0752. At the cells of Table 5 "
+        f"the thesis' errors are {ratio_lo:.1f}-{ratio_hi:.1f}x ours. The MDS/PCA embedding keeps more variance "
+        f"with every component, so its error falls with h ({mono}) and the minimum is at "
+        f"h = {r['mds']['best_components']} (grid maximum {r['mds']['components'][-1]}); the thesis' MDS "
+        "minimum at h = 7 inside its range is not what a correctly computed MDS error does on our data (its "
+        "own Table 5 also falls from h = 6 to h = 7). The best k depends on where the kNN geodesics of the two "
+        "spaces agree, i.e. on the slice features (point 1). Isomap's error is not monotone in h (its embedding "
+        "is of the geodesics, not of the Euclidean distances), so its minimum can be at small h. The thesis only "
+        "considered errors <= 0.15, which does not move a minimum.")
     txt.append(
         "5. **LLE reconstruction error grows with h.** It is the sum of the h smallest non-trivial eigenvalues of "
         "M; adding a component adds a non-negative eigenvalue, so for a fixed k it can only grow with h "
@@ -450,8 +478,8 @@ def _differences(res):
         "not PBRT renderings. The clusters, reduced spaces, creation spaces and therefore the simplices crossed "
         "follow from the points above, so the membership of each creation space and the places where the RMSE "
         "jumps differ from the thesis' figures; what is comparable is the qualitative behaviour: jumps where the "
-        "segment changes simplex, and the end-point steps being the largest when an interest point is far from "
-        "the rest of its creation space.")
+        "segment changes simplex, and large steps near an end when an interest point is far from the other "
+        "vertices of its simplices (the t of our largest step is in the tables of section 4).")
     flat = [f"{e['method'].upper()} {e['key']}" for e in res["transitions"] if "skipped" not in e
             and len({nm for s in e["steps"] for nm in s["weights"]}) <= len(e["steps"][0]["weights"])
             + len(e["steps"][-1]["weights"])]
@@ -460,7 +488,9 @@ def _differences(res):
         "face of the Delaunay triangulation, every step lies on that face: its barycentric weights are exactly "
         "(1 - t) a + t b over the interest materials only, whichever full-dimensional simplex id the locator "
         "reports, so consecutive steps differ by the same table difference and the RMSE is the same at every "
-        "step (spread 1). In h = 10 dimensions with ~50 creation-space points such faces are common. Cases here "
+        f"step (spread 1): the sequence is then the plain linear blend of the two interest points. In "
+        f"h = {r['mds']['best_components']} dimensions (MDS) with ~50 creation-space points such faces are "
+        "common. Cases here "
         f"that mix only the interest materials: {', '.join(flat) if flat else 'none'}. The thesis' varying "
         "variations come from segments that cross simplices with other vertices.")
     txt.append(
