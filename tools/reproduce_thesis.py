@@ -127,11 +127,6 @@ def adjusted_rand_index(a, b):
     return float((index - expected) / (top - expected)) if top != expected else 1.0
 
 
-def _nanargmin(grid):
-    g = np.where(np.isfinite(grid), grid, np.inf)
-    return np.unravel_index(int(np.argmin(g)), g.shape)
-
-
 # --------------------------------------------------------------------------------------------------
 def compute(data_dir, resolution="native", steps=11, log=None):
     """Every number of the report -> dict (no files written). The slice base of `data_dir` at
