@@ -170,7 +170,9 @@ def compute(data_dir, resolution="native", steps=11, log=None):
     neigh = (1, min(30, n - 1))
     lle_range = (min(4, n - 1), min(10, n - 1))
     log(f"reduction sweep (PCA, MDS, Isomap over h {comp}, k {neigh}; LLE over h, k {lle_range})")
-    red = _native.reduction_sweep(X, methods=["pca", "mds", "isomap", "lle"], components=comp, neighbors=neigh,
+    # The reduction runs on the same z-scored features as the clustering (the Atlas default,
+    # reduction_input="normalized"); raw slices are dominated by a few metals' specular peaks.
+    red = _native.reduction_sweep(Z, methods=["pca", "mds", "isomap", "lle"], components=comp, neighbors=neigh,
                                   lle_components=lle_range, lle_neighbors=lle_range)
     res["reduction"] = {}
     for m, g in red.items():
@@ -180,8 +182,8 @@ def compute(data_dir, resolution="native", steps=11, log=None):
             "best_components": int(g["best_components"]), "best_neighbors": int(g["best_neighbors"]),
             "best_error": float(g["best_error"]), "disconnected_neighbors": [int(v) for v in g["disconnected_neighbors"]],
         }
-    pca_scores, _ = _native.pca(X, n_components=comp[1])
-    mds_scores = _native.classical_mds(X, n_components=comp[1])
+    pca_scores, _ = _native.pca(Z, n_components=comp[1])
+    mds_scores = _native.classical_mds(Z, n_components=comp[1])
     res["pca_mds_max_abs_diff"] = float(np.max(np.abs(np.abs(pca_scores) - np.abs(mds_scores))))
     res["pca_mds_grid_max_diff"] = float(np.nanmax(np.abs(res["reduction"]["pca"]["error"] - res["reduction"]["mds"]["error"])))
 

@@ -124,7 +124,9 @@ def scipy_distance_error(X, Y, k):
 
 def test_printed_reduction_minima_equal_independent_recomputations(run, features):
     text = run[3]
-    _, X = features
+    _, raw = features
+    sd = raw.std(axis=0)  # the report reduces z-scored features, like the Atlas' default
+    X = np.where(sd > 0, (raw - raw.mean(axis=0)) / np.where(sd > 0, sd, 1.0), 0.0)
     rows = dict(re.findall(r"^\| (PCA|MDS|ISOMAP) \| (\(\d+, \d+\) \| [0-9.]+) \|", text, re.M))
     h, k, err = (float(v) for v in re.match(r"\((\d+), (\d+)\) \| ([0-9.]+)", rows["MDS"]).groups())
     h, k = int(h), int(k)

@@ -124,7 +124,7 @@ def rmse_plot(steps, path, title="RMSE between consecutive materials"):
         u, top = c.px(t, v)
         _, base = c.px(t, 0.0)
         c.rect_px(u - half, top, u + half, base, colour(order[step["simplex"]]))
-    c.axes("t (position along the segment)", "RMSE (1/sr)", title + f" — {len(order)} simplices")
+    c.axes("t (position along the segment)", "RMSE (1/sr)", title + f" - {len(order)} simplices")
     for k, sid in enumerate(list(order)[:10]):
         u = c.w - c.right - 150
         v = c.top + 8 + 16 * k
