@@ -70,6 +70,24 @@ def merl_native_slices(merl_nbrdf_dir):
     return names, np.array(rows)
 
 
+def numpy_geometric_mask():
+    """theta_i, theta_o <= 80 deg, angle(wi, wo) >= 3 deg, theta_d <= 70 deg on the MERL bins, with the
+    directions built from the bin angles (phi_h = 0) by rotating the difference vector by theta_h about y."""
+    i = np.arange(90)
+    th = ((i / 90.0) ** 2 * (np.pi / 2))[:, None, None]
+    td = (i / 90.0 * (np.pi / 2))[None, :, None]
+    pd = (np.arange(180) / 180.0 * np.pi)[None, None, :]
+    dx, dy, dz = np.sin(td) * np.cos(pd), np.sin(td) * np.sin(pd), np.cos(td) + 0 * pd
+    wi = np.stack(np.broadcast_arrays(dx * np.cos(th) + dz * np.sin(th), dy + 0 * th, -dx * np.sin(th) + dz * np.cos(th)), -1)
+    h = np.stack(np.broadcast_arrays(np.sin(th), 0 * th, np.cos(th)), -1)
+    wo = 2 * (wi * h).sum(-1, keepdims=True) * h - wi
+    deg = np.degrees
+    ti, to = deg(np.arccos(np.clip(wi[..., 2], -1, 1))), deg(np.arccos(np.clip(wo[..., 2], -1, 1)))
+    between = deg(np.arccos(np.clip((wi * wo).sum(-1), -1, 1)))
+    td_deg = np.broadcast_to(deg(td), ti.shape)
+    return (ti <= 80) & (to <= 80) & (between >= 3) & (td_deg <= 70)
+
+
 def read_json(path):
     with open(path, encoding="utf-8") as f:
         return json.load(f)

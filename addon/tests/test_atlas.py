@@ -9,6 +9,7 @@ import pytest
 import brdfmix
 from brdfmix import _native
 from brdfmix.core.atlas import Atlas, parse_interest
+from conftest import numpy_geometric_mask
 
 # A small, fixed configuration keeps the test fast: h = 3 means simplices of 4 tables.
 PARAMS = dict(method="mds", auto=False, n_components=3, n_neighbors=10, n_clusters=7)
@@ -32,22 +33,6 @@ def tables(db):
 
 
 # --- independent numpy oracles ---------------------------------------------------------------
-def numpy_geometric_mask():
-    """theta_i, theta_o <= 80 deg, angle(wi, wo) >= 3 deg, theta_d <= 70 deg on the MERL bins, with the
-    directions built from the bin angles (phi_h = 0) by rotating the difference vector by theta_h about y."""
-    i = np.arange(90)
-    th = ((i / 90.0) ** 2 * (np.pi / 2))[:, None, None]
-    td = (i / 90.0 * (np.pi / 2))[None, :, None]
-    pd = (np.arange(180) / 180.0 * np.pi)[None, None, :]
-    dx, dy, dz = np.sin(td) * np.cos(pd), np.sin(td) * np.sin(pd), np.cos(td) + 0 * pd
-    wi = np.stack(np.broadcast_arrays(dx * np.cos(th) + dz * np.sin(th), dy + 0 * th, -dx * np.sin(th) + dz * np.cos(th)), -1)
-    h = np.stack(np.broadcast_arrays(np.sin(th), 0 * th, np.cos(th)), -1)
-    wo = 2 * (wi * h).sum(-1, keepdims=True) * h - wi
-    deg = np.degrees
-    ti, to = deg(np.arccos(np.clip(wi[..., 2], -1, 1))), deg(np.arccos(np.clip(wo[..., 2], -1, 1)))
-    between = deg(np.arccos(np.clip((wi * wo).sum(-1), -1, 1)))
-    td_deg = np.broadcast_to(deg(td), ti.shape)
-    return (ti <= 80) & (to <= 80) & (between >= 3) & (td_deg <= 70)
 
 
 def numpy_rmse(a, b, mask):

@@ -15,6 +15,7 @@ from sklearn.metrics import silhouette_score
 
 import brdfmix
 from brdfmix import _native
+from conftest import numpy_geometric_mask
 
 REPO = Path(__file__).resolve().parents[2]
 TRANSITION_MATERIALS = ["blue-metallic-paint2", "green-metallic-paint2", "pearl-paint", "light-brown-fabric",
@@ -177,18 +178,3 @@ def test_printed_creation_spaces_and_rmse_match_the_atlas(run):
     assert float(row.group(3)) == pytest.approx(rmse, rel=2e-3)
 
 
-def numpy_geometric_mask():
-    """theta_i, theta_o <= 80 deg, angle(wi, wo) >= 3 deg, theta_d <= 70 deg on the MERL bins (phi_h = 0)."""
-    i = np.arange(90)
-    th = ((i / 90.0) ** 2 * (np.pi / 2))[:, None, None]
-    td = (i / 90.0 * (np.pi / 2))[None, :, None]
-    pd = (np.arange(180) / 180.0 * np.pi)[None, None, :]
-    dx, dy, dz = np.sin(td) * np.cos(pd), np.sin(td) * np.sin(pd), np.cos(td) + 0 * pd
-    wi = np.stack(np.broadcast_arrays(dx * np.cos(th) + dz * np.sin(th), dy + 0 * th, -dx * np.sin(th) + dz * np.cos(th)), -1)
-    h = np.stack(np.broadcast_arrays(np.sin(th), 0 * th, np.cos(th)), -1)
-    wo = 2 * (wi * h).sum(-1, keepdims=True) * h - wi
-    deg = np.degrees
-    ti, to = deg(np.arccos(np.clip(wi[..., 2], -1, 1))), deg(np.arccos(np.clip(wo[..., 2], -1, 1)))
-    between = deg(np.arccos(np.clip((wi * wo).sum(-1), -1, 1)))
-    td_deg = np.broadcast_to(deg(td), ti.shape)
-    return (ti <= 80) & (to <= 80) & (between >= 3) & (td_deg <= 70)
