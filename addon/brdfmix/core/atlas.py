@@ -94,9 +94,8 @@ def _require(name):
     return fn
 
 
-def _cluster(X, n_clusters, k_min, normalization, random_state, progress=None):
-    """-> labels (N,), chosen k, {algorithm: silhouette array over k = 2..N-1}, algorithm."""
-    Z = _require("normalize_features")(X, method=normalization.replace("-", "_"))
+def _cluster(Z, n_clusters, k_min, random_state, progress=None):
+    """Z: normalised features -> labels (N,), chosen k, {algorithm: silhouette over k = 2..N-1}, algorithm."""
     sweep = _require("cluster_sweep")(Z, k_min=k_min, random_state=random_state, progress=progress)
     ks = [int(k) for k in sweep["k"]]
     curves = {alg: np.asarray(sweep[f"{alg}_silhouette"], dtype=np.float64) for alg in ("kmeans", "kmedoids")}
@@ -269,15 +268,18 @@ class Atlas:
         _check_distinct(X, names)
         report(0.3, "clustering")
         sub = None if progress is None else (lambda f, status="": progress(0.3 + 0.3 * float(f), status))
-        labels, k, curves, alg = _cluster(X, self.n_clusters, int(self.k_min), self.normalization,
-                                          int(self.random_state), sub)
+        # One normalised copy serves clustering and (by default) the reduction; the float64 raw copy
+        # is dropped as soon as it is not needed (512 x 512 features are 630 MB per copy).
+        Z = np.ascontiguousarray(_require("normalize_features")(X, method=self.normalization.replace("-", "_")))
+        if self.reduction_input == "normalized":
+            del X
+        labels, k, curves, alg = _cluster(Z, self.n_clusters, int(self.k_min), int(self.random_state), sub)
         report(0.6, "dimensionality reduction")
         h = None if self.auto else (7 if self.n_components is None else int(self.n_components))
         kn = None if self.auto else (10 if self.n_neighbors is None else int(self.n_neighbors))
         sub = None if progress is None else (lambda f, status="": progress(0.6 + 0.35 * float(f), status))
-        if self.reduction_input == "normalized":
-            X = np.ascontiguousarray(_require("normalize_features")(X, method=self.normalization.replace("-", "_")))
-        Y, h, kn, grids = _reduce(X, self.method, h, kn, self.auto, sub)
+        Y, h, kn, grids = _reduce(Z if self.reduction_input == "normalized" else X, self.method, h, kn,
+                                  self.auto, sub)
         self._set_fitted(names, labels, k, alg, curves, Y, h, kn, grids, database.identity(), database)
         report(1.0, "done")
         return self
