@@ -5,13 +5,17 @@
 
 #include <cmath>
 #include <cstring>
+#include <array>
 #include <optional>
+#include <utility>
+#include <vector>
 #include <string>
 
 #include "bindings.h"
 #include "brdfmix/error.h"
 #include "brdfmix/lobe_fit.h"
 #include "brdfmix/lut.h"
+#include "brdfmix/sphere_renderer.h"
 #include "brdfmix/tabular_brdf.h"
 
 namespace brdfmix {
@@ -104,6 +108,32 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
   o.max_evaluations = max_evaluations;
   o.objective_tolerance = objective_tolerance;
   return o;
+}
+
+using Vec3 = std::array<double, 3>;
+using LightList = std::vector<std::pair<Vec3, Vec3>>;
+
+// The environment argument as render_sphere (bind_render.cpp) takes it: None, a radiance or "sky".
+void set_lobe_environment(const py::object& environment, SphereRenderOptions& o) {
+  if (environment.is_none()) return;
+  if (py::isinstance<py::str>(environment)) {
+    if (environment.cast<std::string>() != "sky")
+      throw InvalidArgument("render_lobe_sphere: unknown environment '" + environment.cast<std::string>() +
+                            "'; use None, a radiance (float or RGB triple) or \"sky\"");
+    o.environment = EnvironmentKind::Sky;
+    return;
+  }
+  o.environment = EnvironmentKind::Constant;
+  if (py::isinstance<py::float_>(environment) || py::isinstance<py::int_>(environment)) {
+    const double l = environment.cast<double>();
+    o.environment_radiance = {l, l, l};
+    return;
+  }
+  try {
+    o.environment_radiance = environment.cast<Vec3>();
+  } catch (const py::cast_error&) {
+    throw InvalidArgument("render_lobe_sphere: environment must be None, a radiance (float or RGB triple) or \"sky\"");
+  }
 }
 
 }  // namespace
@@ -201,6 +231,39 @@ void bind_fit(py::module_& m) {
         return to_numpy(std::move(out), {n, 3});
       },
       py::arg("model"), py::arg("wi"), py::arg("wo"), "RGB BRDF (1/sr) of a model dict at unit local directions (n, 3).");
+  m.def(
+      "render_lobe_sphere",
+      [](const py::dict& model, int width, int height, const LightList& lights, const py::object& environment,
+         int env_samples, int env_albedo_nodes, double margin, int supersampling, bool return_info) -> py::object {
+        const LobeModel lm = model_from_dict(model);
+        SphereRenderOptions o;
+        o.width = width;
+        o.height = height;
+        o.margin = margin;
+        o.supersampling = supersampling;
+        o.env_samples = env_samples;
+        o.env_albedo_nodes = env_albedo_nodes;
+        for (const auto& l : lights) o.lights.push_back({l.first, l.second});
+        set_lobe_environment(environment, o);
+        SphereRender r;
+        {
+          py::gil_scoped_release release;
+          r = render_sphere(lm, o);
+        }
+        py::array_t<float> image = to_numpy(std::move(r.image.pixels), {height, width, 4});
+        if (!return_info) return std::move(image);
+        py::dict info;
+        info["mask"] = to_numpy(std::move(r.mask), {height, width});
+        info["evaluations"] = r.evaluations;
+        info["pixel_size"] = r.pixel_size;
+        info["env_samples_used"] = r.env_samples_used;
+        return py::make_tuple(image, info);
+      },
+      py::arg("model"), py::arg("width") = 256, py::arg("height") = 256, py::arg("lights") = LightList{},
+      py::arg("environment") = py::none(), py::arg("env_samples") = 1024, py::arg("env_albedo_nodes") = 0,
+      py::arg("margin") = 0.02, py::arg("supersampling") = 1, py::arg("return_info") = false,
+      "render_sphere (same camera, lights, environment and arguments) shading with a lobe model dict\n"
+      "instead of a table: what the Blender node group should show. Returns (height, width, 4) float32.");
   m.def(
       "bake_lut",
       [](const py::dict& model, const std::string& exr_path, const std::string& json_path, const std::string& recipe_json) {

@@ -11,7 +11,12 @@ from mathutils import Vector
 
 from . import compat
 
-ORTHO_SCALE = 2.2  # the sphere (radius 1) fills the frame with a 10% margin, as in brdfmix's renderer
+MARGIN = 0.02  # frame border beyond the sphere (fraction of its radius): brdfmix's renderer's default
+
+
+def ortho_scale(margin=MARGIN):
+    """The shorter (square: every) image side spans 2 (1 + margin), as in sphere_renderer.h."""
+    return 2.0 * (1.0 + margin)
 
 
 def reset_scene():
@@ -20,8 +25,11 @@ def reset_scene():
     return bpy.context.scene
 
 
-def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES", samples=32, segments=192):
-    """Sphere with `material`, camera and lights [(direction_to_light (3,), irradiance)]."""
+def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES", samples=32, segments=192,
+                margin=MARGIN, shadows=True):
+    """Sphere with `material`, camera and lights [(direction_to_light (3,), irradiance (scalar or RGB))]
+    in the camera frame (x right, y up, z towards the camera). shadows=False turns lamp shadows off
+    (a convex sphere casts none on itself; the BSDF's own cosine handles the terminator)."""
     scene = bpy.context.scene
     for obj in list(scene.objects):
         bpy.data.objects.remove(obj, do_unlink=True)
@@ -32,7 +40,7 @@ def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES
 
     cam_data = bpy.data.cameras.new("brdfmix camera")
     cam_data.type = "ORTHO"
-    cam_data.ortho_scale = ORTHO_SCALE
+    cam_data.ortho_scale = ortho_scale(margin)
     cam = bpy.data.objects.new("brdfmix camera", cam_data)
     cam.location = (0.0, 0.0, 10.0)  # default orientation looks down -z, image y up
     scene.collection.objects.link(cam)
@@ -40,8 +48,15 @@ def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES
 
     for k, (direction, irradiance) in enumerate(lights):
         sun = bpy.data.lights.new(f"brdfmix sun {k}", "SUN")
-        sun.energy = float(irradiance)
+        rgb = np.broadcast_to(np.asarray(irradiance, dtype=float), (3,))
+        peak = float(rgb.max())
+        sun.energy = peak  # strength = irradiance; colour carries the RGB ratios
+        sun.color = tuple(rgb / peak) if peak > 0 else (1.0, 1.0, 1.0)
         sun.angle = 0.0
+        if not shadows:
+            sun.use_shadow = False
+            if hasattr(sun, "cycles") and hasattr(sun.cycles, "cast_shadow"):
+                sun.cycles.cast_shadow = False
         if hasattr(sun, "cycles") and hasattr(sun.cycles, "max_bounces"):
             sun.cycles.max_bounces = 0
         obj = bpy.data.objects.new(f"brdfmix sun {k}", sun)
@@ -105,10 +120,11 @@ def render_pixels(scene=None):
         os.unlink(path)
 
 
-def pixel_normals(size):
+def pixel_normals(size, margin=MARGIN):
     """Unit normals (h, w, 3) of the sphere at pixel centres and the coverage mask, in the camera
     frame (x right, y up, z towards the camera) — the same frame as brdfmix's renderer."""
-    c = (np.arange(size) + 0.5) / size * ORTHO_SCALE - ORTHO_SCALE / 2
+    scale = ortho_scale(margin)
+    c = (np.arange(size) + 0.5) / size * scale - scale / 2
     x, y = np.meshgrid(c, -c)
     r2 = x * x + y * y
     inside = r2 < 1.0
