@@ -208,6 +208,56 @@ def cmd_sequence(args):
     _emit(args, data, lines)
 
 
+def cmd_bake(args):
+    from .core import bridge
+
+    db = _open(args.database)
+    values, valid = db.table(args.name)
+    model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins, smith_g=args.smith_g)
+    recipe = {"database": db.path, "material": args.name, "n_lobes": args.lobes, "n_bins": args.bins}
+    exr, side = bridge.bake(model, args.output, args.name, recipe=recipe, overwrite=args.force)
+    png = os.path.join(os.fspath(args.output), args.name + ".png")
+    if os.path.exists(png) and not args.force:
+        raise BrdfmixError(f"'{png}' exists; choose another name or allow overwriting (--force)")
+    bridge.preview(model, values, valid, png, size=args.preview_size, title=f"{args.name}: measured | fitted (sky)")
+    data = {"database": db.path, "name": args.name, "exr": os.path.abspath(exr), "json": os.path.abspath(side),
+            "preview": os.path.abspath(png), "alphas": [float(a) for a in model["alphas"]],
+            "roughness": [float(r) for r in model["roughness"]], "relative_error": float(model["error"]),
+            "smith_g": model["smith_g"]}
+    lines = [f"wrote {exr}, {side} and {png}",
+             f"  {args.lobes} lobes, roughness {', '.join(f'{r:.3g}' for r in data['roughness'])}; "
+             f"relative fit error {data['relative_error']:.3g}"]
+    _emit(args, data, lines)
+
+
+def cmd_fidelity(args):
+    from .core import fidelity
+
+    engines = [e.strip() for e in args.engines.split(",") if e.strip()]
+    materials = [m.strip() for m in args.materials.split(",") if m.strip()] if args.materials else None
+    bar = None if args.quiet or args.json else ProgressBar("fidelity")
+    result = fidelity.run_fidelity(args.database, materials=materials, engines=engines, size=args.size,
+                                   samples=args.samples, n_lobes=args.lobes, n_bins=args.bins, blender=args.blender,
+                                   progress=bar)
+    if args.output:
+        notes = Path(args.notes).read_text() if args.notes else None
+        fidelity.write_report(result, os.fspath(args.output), notes=notes)
+    data = fidelity.public(result)
+    med = data["medians"]
+    lines = [f"{len(data['rows'])} materials, {data['blender']}, {data['size']} px, {data['samples']} samples "
+             f"({data['total_seconds']} s)"]
+    lines += [f"  calibration {e}: dE {c['delta_e_mean']:.3f}, rel RMSE {c['rel_rmse']:.4f}"
+              for e, c in data["calibration"].items()]
+    lines += [f"  {r['material']:<28} dE {r['fit_cycles_vs_measured_delta_e_mean']:.2f}  "
+              f"rel RMSE {r['fit_cycles_vs_measured_rel_rmse']:.3f}  constant dE "
+              f"{r['constant_ours_vs_measured_delta_e_mean']:.2f}" for r in data["rows"]]
+    lines.append(f"  median dE {med['fit_cycles_vs_measured_delta_e_mean']:.2f} (constant colours "
+                 f"{med['constant_ours_vs_measured_delta_e_mean']:.2f})")
+    if args.output:
+        lines.append(f"wrote {args.output}")
+    _emit(args, data, lines)
+
+
 def build_parser():
     p = argparse.ArgumentParser(prog="brdfmix", description="New materials from databases of measured BRDFs.")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -275,6 +325,31 @@ def build_parser():
     sp.add_argument("--adaptive", action="store_true", help="choose t so consecutive RMSE stays <= --max-rmse")
     sp.add_argument("--max-rmse", type=float, default=None)
     sp.add_argument("-o", "--output", required=True, help="output folder")
+    sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+    sp = add("bake", cmd_bake, "Fit a material for Blender and write NAME.exr (LUT), NAME.json and a preview NAME.png.")
+    sp.add_argument("database")
+    sp.add_argument("name")
+    sp.add_argument("-o", "--output", required=True, help="output folder")
+    sp.add_argument("--lobes", type=int, default=2, help="GGX lobes besides the Lambert term (default 2)")
+    sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width, default 32)")
+    sp.add_argument("--smith-g", default="height_correlated", choices=["height_correlated", "separable"],
+                    help="Smith masking of the target Blender's GGX: height_correlated (>= 3.6), separable (<= 3.5)")
+    sp.add_argument("--preview-size", type=int, default=128)
+    sp.add_argument("--force", action="store_true", help="replace existing output files")
+
+    sp = add("fidelity", cmd_fidelity, "Render fitted materials in background Blender and measure them against "
+             "brdfmix's renderer of the measurements.")
+    sp.add_argument("database")
+    sp.add_argument("--materials", default=None, help="comma-separated names (default: all)")
+    sp.add_argument("--engines", default="cycles,eevee")
+    sp.add_argument("--size", type=int, default=96)
+    sp.add_argument("--samples", type=int, default=32)
+    sp.add_argument("--lobes", type=int, default=2)
+    sp.add_argument("--bins", type=int, default=32)
+    sp.add_argument("--blender", default="blender", help="Blender executable (default: blender on PATH)")
+    sp.add_argument("-o", "--output", default=None, help="write a Markdown report (e.g. docs/FIDELITY.md)")
+    sp.add_argument("--notes", default=None, help="a text file appended to the report's shortcomings section")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     return p
 

@@ -219,7 +219,11 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
 
 
 def _flat(summary):
-    return {k: v for k, v in summary.items() if k != "per_setup"}
+    out = {k: v for k, v in summary.items() if k != "per_setup"}
+    for setup, m in summary["per_setup"].items():
+        if setup != "sky":
+            out[f"{setup}_delta_e_mean"] = m["delta_e_mean"]
+    return out
 
 
 def public(result):
@@ -323,9 +327,11 @@ def shortcomings(result):
              + (f"{len(poor)} of {len(rows)} materials are poor (dE > 2): {', '.join(poor)}. " if poor
                 else "no material is poor (dE > 2). ")
              + f"The worst is {worst['material']} (dE {worst['fit_cycles_vs_measured_delta_e_mean']:.2f}, "
-             f"rel RMSE {worst['fit_cycles_vs_measured_rel_rmse']:.2f}); of that, our renderer of the same "
-             f"fitted model already gives dE {worst['fit_ours_vs_measured_delta_e_mean']:.2f}, so the closure model, "
-             f"not Blender, carries most of the error.",
+             f"rel RMSE {worst['fit_cycles_vs_measured_rel_rmse']:.2f}); our renderer of the same fitted model "
+             f"gives dE {worst['fit_ours_vs_measured_delta_e_mean']:.2f} there, so "
+             + ("the closure model, not Blender, carries most of that error." if
+                worst['fit_ours_vs_measured_delta_e_mean'] > 0.5 * worst['fit_cycles_vs_measured_delta_e_mean']
+                else "Blender's rendering, not the fit, carries most of that error."),
              f"The bridge itself (Cycles vs our renderer of the fitted model) has median dE "
              f"{med['cycles_vs_fitted_model_delta_e_mean']:.2f} and rel RMSE {med['cycles_vs_fitted_model_rel_rmse']:.3f}: "
              f"Monte Carlo noise at {result['samples']} samples (worst with 128 sky lamps, where Cycles picks one lamp "
@@ -336,5 +342,8 @@ def shortcomings(result):
                      f"the world with precomputed tables (split-sum/LTC) rather than evaluating the BSDF.")
     parts.append("What no view-angle table can represent (BLENDER.md): back-lit grazing forward scattering, "
                  "off-specular and retro-reflective peaks, and theta_d-dependent Fresnel inside broad lobes; "
-                 "the 30/75/120 degree suns probe exactly these, so dE grows with the sun angle for such materials.")
+                 f"Median dE of (a) per sun: 30 deg {med['fit_cycles_vs_measured_sun30_delta_e_mean']:.2f}, "
+                 f"75 deg {med['fit_cycles_vs_measured_sun75_delta_e_mean']:.2f}, "
+                 f"120 deg {med['fit_cycles_vs_measured_sun120_delta_e_mean']:.2f}, "
+                 f"sky {med['fit_cycles_vs_measured_sky_delta_e_mean']:.2f}.")
     return " ".join(parts)

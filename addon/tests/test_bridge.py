@@ -1,0 +1,150 @@
+"""The bpy-free render bridge (core/bridge.py) and `brdfmix bake`: baking is atomic and never
+silently overwrites; the model renderer matches closed forms; the baked LUT is the fitted model."""
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import brdfmix
+from brdfmix.core import bridge
+from brdfmix.core.native import native
+
+ALBEDO = np.array([0.7, 0.45, 0.2])
+SIZE = 48
+
+
+def own_normals(size, margin):
+    """Pixel-centre normals of the unit sphere framed with `margin` (written here, not bridge's)."""
+    half = 1.0 + margin
+    c = -half + (np.arange(size) + 0.5) * (2 * half / size)
+    x = np.tile(c, (size, 1))
+    y = -x.T
+    r2 = x**2 + y**2
+    return np.dstack([x, y, np.sqrt(np.maximum(0.0, 1 - r2))]), r2 < 1
+
+
+@pytest.fixture(scope="module")
+def gold():
+    db = brdfmix.open_database("builtin")
+    values, valid = db.table("gold-satin")
+    return values, valid
+
+
+@pytest.fixture(scope="module")
+def gold_fit(gold):
+    return bridge.fit_material(*gold, n_lobes=2, n_bins=16)
+
+
+def test_bake_refuses_overwrite_and_keeps_the_old_files(tmp_path, gold_fit):
+    exr, side = bridge.bake(gold_fit, tmp_path, "gold")
+    before = (open(exr, "rb").read(), open(side, "rb").read())
+    lam = bridge.lambert_model(ALBEDO, n_bins=16)
+    with pytest.raises(brdfmix.InvalidArgument, match="exists.*overwrit"):
+        bridge.bake(lam, tmp_path, "gold")
+    assert (open(exr, "rb").read(), open(side, "rb").read()) == before
+    bridge.bake(lam, tmp_path, "gold", overwrite=True)
+    assert open(exr, "rb").read() != before[0]
+    np.testing.assert_allclose(bridge.read_baked(exr, side)["diffuse"], np.tile(ALBEDO, (16, 1)), rtol=1e-6)
+
+
+def test_bake_refuses_if_only_the_sidecar_exists(tmp_path, gold_fit):
+    (tmp_path / "gold.json").write_text("{}")
+    with pytest.raises(brdfmix.InvalidArgument, match="gold.json"):
+        bridge.bake(gold_fit, tmp_path, "gold")
+    assert sorted(os.listdir(tmp_path)) == ["gold.json"]
+
+
+def test_bake_leaves_exactly_two_files_and_nothing_on_failure(tmp_path, gold_fit):
+    exr, side = bridge.bake(gold_fit, tmp_path, "a", recipe={"material": "gold-satin"})
+    assert sorted(os.listdir(tmp_path)) == ["a.exr", "a.json"]  # no temporary file left behind
+    assert json.loads(open(side).read())["recipe"] == {"material": "gold-satin"}
+    with pytest.raises(brdfmix.InvalidArgument):
+        bridge.bake(gold_fit, tmp_path, "b", recipe="{not json")
+    assert sorted(os.listdir(tmp_path)) == ["a.exr", "a.json"]
+
+
+@pytest.mark.parametrize("name", ["", "../x", "a/b", ".hidden"])
+def test_bake_rejects_names_that_are_not_plain_file_names(tmp_path, gold_fit, name):
+    with pytest.raises(brdfmix.InvalidArgument, match="plain file name"):
+        bridge.bake(gold_fit, tmp_path, name)
+
+
+def test_baked_lut_is_the_fitted_model(tmp_path, gold_fit):
+    m = bridge.read_baked(*bridge.bake(gold_fit, tmp_path, "g"))
+    np.testing.assert_allclose(m["alphas"], gold_fit["alphas"], rtol=1e-12)
+    np.testing.assert_allclose(m["lobes"], gold_fit["lobes"], rtol=1e-6, atol=1e-7)  # float32 texture
+    np.testing.assert_allclose(m["diffuse"], gold_fit["diffuse"], rtol=1e-6, atol=1e-7)
+
+
+@pytest.mark.parametrize("margin", [0.02, 0.25])
+def test_render_model_of_lambert_is_the_closed_form(margin):
+    light = np.array([0.3, 0.5, 0.81])
+    light /= np.linalg.norm(light)
+    img = bridge.render_model(bridge.lambert_model(ALBEDO), size=SIZE, lights=[(light, 2.5)], margin=margin)
+    n, inside = own_normals(SIZE, margin)
+    expected = ALBEDO / math.pi * 2.5 * np.clip(n @ light, 0, None)[..., None]
+    np.testing.assert_allclose(img[..., :3][inside], expected[inside], rtol=1e-5, atol=1e-6)
+    assert np.all(img[~inside] == 0)
+
+
+def test_render_model_of_lambert_under_white_world_is_the_albedo():
+    img = bridge.render_model(bridge.lambert_model(ALBEDO), size=SIZE, environment=1.0, env_samples=4096)
+    _, inside = own_normals(SIZE, bridge.MARGIN)
+    # 2 * 32^2 midpoint nodes in the half-vector warp: about 0.1% quadrature error for Lambert (sphere_renderer.h)
+    np.testing.assert_allclose(img[..., :3][inside], np.broadcast_to(ALBEDO, (inside.sum(), 3)), rtol=3e-3)
+
+
+def test_render_model_and_render_reference_agree_on_the_same_lambert():
+    values = np.broadcast_to((ALBEDO / math.pi).astype(np.float32)[:, None, None, None], (3, 90, 90, 180)).copy()
+    valid = np.ones((90, 90, 180), np.uint8)
+    sky = bridge.sky_lights()
+    a = bridge.render_reference(values, valid, size=SIZE, lights=sky)
+    b = bridge.render_model(bridge.lambert_model(ALBEDO), size=SIZE, lights=sky)
+    np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-7)
+
+
+def test_fit_beats_constant_colours_on_a_real_material(gold):
+    # gold-satin's measured colour changes with the view angle (Fresnel): a per-bin table must fit
+    # the cosine-weighted BRDF better than one colour per term (BLENDER.md's prototype table).
+    per_bin = bridge.fit_material(*gold, n_lobes=1, n_bins=16)
+    const = bridge.fit_material(*gold, n_lobes=1, n_bins=16, view_dependent=False)
+    assert per_bin["error"] < const["error"]
+    assert np.ptp(const["diffuse"], axis=0).max() == 0  # constant really is constant over the bins
+
+
+def test_light_setups_are_the_protocol():
+    setups = bridge.light_setups()
+    assert list(setups) == ["sun30", "sun75", "sun120", "sky"]
+    for deg in (30, 75, 120):
+        (d, e), = setups[f"sun{deg}"]
+        d = np.asarray(d)
+        assert math.degrees(math.asin(d[1])) == pytest.approx(20)  # raised 20 degrees
+        assert math.degrees(math.atan2(d[0], d[2])) == pytest.approx(deg)  # from the view (0, 0, 1)
+    assert len(setups["sky"]) == 128
+
+
+def test_ortho_scale_matches_the_renderer_pixel_size():
+    _, info = native.render_lobe_sphere(bridge.lambert_model(ALBEDO), width=80, height=50, return_info=True)
+    assert bridge.ortho_scale(bridge.MARGIN, 80, 50) == pytest.approx(info["pixel_size"] * 80)
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "brdfmix", *map(str, args)], capture_output=True, text=True)
+
+
+def test_cli_bake_writes_lut_sidecar_preview_and_refuses_to_overwrite(tmp_path):
+    r = run_cli("bake", "builtin", "gold-satin", "-o", tmp_path, "--lobes", "1", "--bins", "8", "--json")
+    assert r.returncode == 0, r.stderr
+    data = json.loads(r.stdout)
+    assert sorted(os.listdir(tmp_path)) == ["gold-satin.exr", "gold-satin.json", "gold-satin.png"]
+    assert len(data["alphas"]) == 1 and 0 < data["relative_error"] < 1
+    lut = native.read_image(data["exr"])
+    assert lut.shape[:2] == (2 * 4, 8)  # (K + 1) terms x 4 rows, 8 bins (lut.h)
+    png = native.read_image(data["preview"])
+    assert png.shape[1] > 2 * 128  # measured and fitted side by side
+    r2 = run_cli("bake", "builtin", "gold-satin", "-o", tmp_path)
+    assert r2.returncode == 1 and "exists" in r2.stderr and "Traceback" not in r2.stderr
