@@ -5,6 +5,7 @@ import math
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -41,13 +42,13 @@ def gold_fit(gold):
 
 def test_bake_refuses_overwrite_and_keeps_the_old_files(tmp_path, gold_fit):
     exr, side = bridge.bake(gold_fit, tmp_path, "gold")
-    before = (open(exr, "rb").read(), open(side, "rb").read())
+    before = (Path(exr).read_bytes(), Path(side).read_bytes())
     lam = bridge.lambert_model(ALBEDO, n_bins=16)
     with pytest.raises(brdfmix.InvalidArgument, match="exists.*overwrit"):
         bridge.bake(lam, tmp_path, "gold")
-    assert (open(exr, "rb").read(), open(side, "rb").read()) == before
+    assert (Path(exr).read_bytes(), Path(side).read_bytes()) == before
     bridge.bake(lam, tmp_path, "gold", overwrite=True)
-    assert open(exr, "rb").read() != before[0]
+    assert Path(exr).read_bytes() != before[0]
     np.testing.assert_allclose(bridge.read_baked(exr, side)["diffuse"], np.tile(ALBEDO, (16, 1)), rtol=1e-6)
 
 
@@ -61,7 +62,7 @@ def test_bake_refuses_if_only_the_sidecar_exists(tmp_path, gold_fit):
 def test_bake_leaves_exactly_two_files_and_nothing_on_failure(tmp_path, gold_fit):
     exr, side = bridge.bake(gold_fit, tmp_path, "a", recipe={"material": "gold-satin"})
     assert sorted(os.listdir(tmp_path)) == ["a.exr", "a.json"]  # no temporary file left behind
-    assert json.loads(open(side).read())["recipe"] == {"material": "gold-satin"}
+    assert json.loads(Path(side).read_text())["recipe"] == {"material": "gold-satin"}
     with pytest.raises(brdfmix.InvalidArgument):
         bridge.bake(gold_fit, tmp_path, "b", recipe="{not json")
     assert sorted(os.listdir(tmp_path)) == ["a.exr", "a.json"]

@@ -3,7 +3,8 @@
     blender -b --factory-startup --python-exit-code 1 --python render_job.py -- JOB.json
 
 JOB.json: {"size": N, "margin": m, "engines": ["CYCLES", "EEVEE"], "samples": {"CYCLES": s, "EEVEE": s},
-"materials": [{"name", "exr", "alphas"}], "setups": [{"name", "lights": [[dir, rgb], ...], "world": w}],
+"materials": [{"name", "exr", "alphas"}], "setups": [{"name", "lights": [[dir, rgb], ...], "world": w, optional "engines": [...],
+"sample_factor": k}],
 "out_dir": DIR}. Writes DIR/<material>__<engine>__<setup>.exr (linear float RGBA, top row first in the
 file) and DIR/blender.json (Blender version, engine ids, seconds per render). Lights are in the camera
 frame of brdfmix's renderer; the scene is render_scene.build_scene's (sun lamps of angle 0, no shadows:
@@ -33,9 +34,11 @@ def run(job):
         materials.append((m["name"], node_group.new_material(m["name"], group)))
     for engine in job["engines"]:
         for setup in job["setups"]:
+            if engine not in setup.get("engines", job["engines"]):
+                continue
             scene = render_scene.build_scene(materials[0][1], size=job["size"], lights=setup["lights"],
                                              world_strength=setup.get("world", 0.0), engine=engine,
-                                             samples=job["samples"][engine], margin=job["margin"], shadows=False)
+                                             samples=job["samples"][engine] * setup.get("sample_factor", 1), margin=job["margin"], shadows=False)
             sphere = next(o for o in scene.objects if o.type == "MESH")
             for name, material in materials:
                 sphere.data.materials[0] = material

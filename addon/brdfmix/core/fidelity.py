@@ -30,6 +30,7 @@ from .errors import BrdfmixError, InvalidArgument
 from .native import native
 
 THETA_O_MAX = 80.0
+SKY_SAMPLE_FACTOR = 16
 ENGINES = {"cycles": "CYCLES", "eevee": "EEVEE"}
 ALBEDO_SETUP = "white"
 CALIBRATION = "calibration-lambert"
@@ -76,7 +77,7 @@ def summarize(tests, references, mask):
     """Metrics over the four light setups: mean CIEDE2000 (mean of the per-setup means), its 95th
     percentile over all pixels of all setups, mean relative RMSE, the sky's own numbers, albedo error."""
     des, rels, per = [], [], {}
-    for name in bridge.light_setups():
+    for name in [n for n in bridge.light_setups() if n in tests]:
         m = image_metrics(tests[name], references[name], mask)
         des.append(m["delta_e"])
         rels.append(m["rel_rmse"])
@@ -84,14 +85,22 @@ def summarize(tests, references, mask):
     return {"delta_e_mean": float(np.mean([np.mean(d) for d in des])),
             "delta_e_p95": float(np.percentile(np.concatenate(des), 95)),
             "rel_rmse": float(np.mean(rels)),
-            "sky_delta_e_mean": per["sky"]["delta_e_mean"], "sky_rel_rmse": per["sky"]["rel_rmse"],
+            **({"sky_delta_e_mean": per["sky"]["delta_e_mean"], "sky_rel_rmse": per["sky"]["rel_rmse"]}
+               if "sky" in per else {}),
             "albedo_error": albedo_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
             "per_setup": per}
 
 
 def _setups_for_job():
+    """The sky's 128 lamps: Cycles (3.4) samples one lamp per path, so its noise needs SKY_SAMPLE_FACTOR
+    times the samples; EEVEE takes over a minute per sky render on 2 cores, so it renders the suns and
+    the white world only."""
     out = [{"name": n, "lights": [[list(d), list(e)] for d, e in lights], "world": 0.0}
            for n, lights in bridge.light_setups().items()]
+    for o in out:
+        if o["name"] == "sky":
+            o["engines"] = ["CYCLES"]
+            o["sample_factor"] = SKY_SAMPLE_FACTOR
     out.append({"name": ALBEDO_SETUP, "lights": [], "world": 1.0})
     return out
 
@@ -179,7 +188,7 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
 
         def blender_images(name, engine):
             return {s["name"]: native.read_image(os.path.join(out_dir, f"{name}__{ENGINES[engine]}__{s['name']}.exr"))
-                    for s in job["setups"]}
+                    for s in job["setups"] if ENGINES[engine] in s.get("engines", job["engines"])}
 
         mask = comparison_mask(size, margin)
         cal_ref = _our_renders(lambda **kw: bridge.render_model(cal, **kw), size, margin)
@@ -231,7 +240,7 @@ def public(result):
     return {k: v for k, v in result.items() if not k.startswith("_")}
 
 
-def write_pictures(result, names, folder, setup="sky"):
+def write_pictures(result, names, folder, setup="sun75"):
     """One PNG per material: measured (ours) | fit in Cycles | fit in EEVEE | constant fit (ours),
     under `setup`, one exposure from the measurement. Returns {name: path}."""
     from .pictures import contact_sheet
@@ -301,7 +310,7 @@ def write_report(result, path, notes=None):
     for r in rows:
         L.append(line(r["material"], r.__getitem__))
     L.append(line("**median**", med.__getitem__))
-    L += ["", "## Worst three (sky): measured | Cycles fit | " + ("EEVEE fit | " if has_eevee else "") + "constant fit", ""]
+    L += ["", "## Worst three (sun at 75 deg): measured | Cycles fit | " + ("EEVEE fit | " if has_eevee else "") + "constant fit", ""]
     for n in worst:
         L.append(f"![{n}](fidelity/{os.path.basename(pics[n])})")
         L.append("")
