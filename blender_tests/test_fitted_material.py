@@ -3,13 +3,15 @@ baked to a LUT, built as the node-group material and rendered in Cycles and EEVE
 brdfmix's renderer computes for the FITTED model (bridge.render_model) with the same camera framing.
 
 Tolerances, and why:
-- Cycles: sun lamps of angle 0 are delta lights, so direct lighting has no Monte Carlo noise; what
-  remains is the pixel filter (Cycles' box filter over jittered sub-pixel positions vs our 3x3
+- Cycles: sun lamps of angle 0 are delta lights, so one lamp gives no Monte Carlo noise (measured rel
+  RMSE 0.004); with L lamps Cycles 3.4 samples one lamp per path (rel RMSE 0.028 for two lamps at 64
+  samples), so we render 64 L^2 samples to keep that noise under 2%. What remains is the pixel filter (Cycles' box filter over jittered sub-pixel positions vs our 3x3
   supersampling), the polygonal sphere (smooth-shaded normals of a 192-segment UV sphere) and float32
   texture filtering. Relative RMSE over the compared pixels < 2%, CIEDE2000 mean < 0.5 (invisible)
   and 95th percentile < 1.5.
 - EEVEE evaluates GGX under lamps with its LTC fit instead of the BSDF, and its Lambert exactly:
-  relative RMSE < 10%, CIEDE2000 mean < 2 (the 'good' band of BLENDER.md), measured values printed.
+  measured rel RMSE 0.022, dE mean 0.59, p95 1.15 on Blender 3.4; allowed 0.05 / 1.0 / 2.0 (dE < 1 is
+  BLENDER.md's 'excellent' band).
 Compared pixels: those whose footprint lies on the sphere, theta_o < 80 deg, lit with cos(theta_i) > 0.05."""
 import math
 
@@ -27,7 +29,7 @@ LIGHTS = {
     "one sun": [((0.34, 0.34, 0.876), 3.0)],
     "two suns": [((-0.5, 0.3, 0.81), (2.0, 1.8, 1.6)), ((0.77, 0.2, 0.6), (0.8, 1.0, 1.4))],
 }
-TOLERANCE = {"CYCLES": (0.02, 0.5, 1.5), "EEVEE": (0.10, 2.0, 4.0)}  # rel RMSE, dE mean, dE p95
+TOLERANCE = {"CYCLES": (0.02, 0.5, 1.5), "EEVEE": (0.05, 1.0, 2.0)}  # rel RMSE, dE mean, dE p95
 
 
 @pytest.fixture(scope="module")
@@ -57,8 +59,8 @@ def test_fitted_gold_satin_matches_our_renderer_of_the_fitted_model(fitted, engi
     lights = LIGHTS[setup]
     image = node_group.load_lut_image(exr, name="gold-satin lut")
     material = node_group.new_material("gold-satin", node_group.build_node_group("gold-satin", image, model["alphas"]))
-    render_scene.build_scene(material, size=SIZE, lights=lights, engine=engine, samples=64,
-                             margin=render_scene.MARGIN, shadows=False)
+    render_scene.build_scene(material, size=SIZE, lights=lights, engine=engine,
+                             samples=64 * len(lights) ** 2, margin=render_scene.MARGIN, shadows=False)
     got = render_scene.render_pixels()[..., :3].astype(float)
     want = bridge.render_model(model, size=SIZE, lights=lights, margin=render_scene.MARGIN, supersampling=3)[..., :3]
     mask = compared_pixels(lights)
