@@ -149,3 +149,46 @@ def test_cli_bake_writes_lut_sidecar_preview_and_refuses_to_overwrite(tmp_path):
     assert png.shape[1] > 2 * 128  # measured and fitted side by side
     r2 = run_cli("bake", "builtin", "gold-satin", "-o", tmp_path)
     assert r2.returncode == 1 and "exists" in r2.stderr and "Traceback" not in r2.stderr
+
+
+# --- the fidelity benchmark's bpy-free side (core/fidelity.py) ----------------------------------
+from brdfmix.core import fidelity  # noqa: E402
+
+
+def test_fidelity_metrics_closed_forms():
+    lam = bridge.lambert_model(ALBEDO)
+    ref = bridge.render_model(lam, size=SIZE, lights=[((0.2, 0.3, 0.93), 3.0)])
+    mask = fidelity.comparison_mask(SIZE)
+    same = fidelity.image_metrics(ref, ref, mask)
+    assert same["rel_rmse"] == 0 and np.all(same["delta_e"] == 0)
+    brighter = fidelity.image_metrics(ref * 1.1, ref, mask)
+    assert brighter["rel_rmse"] == pytest.approx(0.1, rel=1e-6)  # || 0.1 r || / || r ||
+    assert brighter["delta_e"].mean() > 0.5  # 10% brighter is visible
+    assert fidelity.albedo_error(ref * 0.95, ref, mask) == pytest.approx(0.05, rel=1e-6)
+
+
+def test_fidelity_mask_is_theta_o_below_80_degrees_inside_the_footprint():
+    mask = fidelity.comparison_mask(SIZE)
+    n, inside = own_normals(SIZE, bridge.MARGIN)
+    theta_o = np.degrees(np.arccos(np.clip(n[..., 2], -1, 1)))
+    assert np.all(theta_o[mask] < 80) and np.all(inside[mask])
+    assert mask.sum() > 0.9 * np.sum(inside & (theta_o < 78))
+
+
+def test_fidelity_rejects_unknown_engines_before_running_blender():
+    with pytest.raises(brdfmix.InvalidArgument, match="unknown engine 'luxcore'"):
+        fidelity.run_fidelity("builtin", engines=["cycles", "luxcore"], blender="/nonexistent/blender")
+    with pytest.raises(brdfmix.InvalidArgument, match="include 'cycles'"):
+        fidelity.run_fidelity("builtin", engines=["eevee"], blender="/nonexistent/blender")
+
+
+def test_fidelity_names_a_missing_blender():
+    with pytest.raises(brdfmix.BrdfmixError, match="not found"):
+        fidelity.run_fidelity("builtin", materials=["gold-satin"], blender="/nonexistent/blender")
+
+
+def test_blender_child_environment_drops_this_pythons_paths(monkeypatch):
+    monkeypatch.setenv("PYTHONPATH", "/somewhere")
+    env = fidelity.blender_environment()
+    assert "PYTHONPATH" not in env
+    assert os.path.join(sys.prefix, "bin") not in env["PATH"].split(os.pathsep)
