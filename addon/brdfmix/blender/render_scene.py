@@ -95,6 +95,9 @@ def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES
         if hasattr(scene.cycles, "use_adaptive_sampling"):
             scene.cycles.use_adaptive_sampling = False
         scene.cycles.seed = 0
+        # Cycles' default light threshold (0.01) terminates weak light samples at random: dark
+        # materials (black-obsidian) came out speckled. Measurement wants every light sample.
+        scene.cycles.light_sampling_threshold = 0.0
     else:
         eevee = scene.eevee
         eevee.taa_render_samples = samples
