@@ -8,13 +8,61 @@ Plain-Python API (no Blender needed)::
     base = db.slices("native")                     # SliceBase: X (N, 24300), names, ...
     atlas = brdfmix.Atlas(method="mds", auto=True).fit(db)
     values, valid, info = atlas.create("gold-polished", "red-plastic-glossy", t=0.3)
+
+The same package is the Blender add-on (bl_info, register, unregister). The API names are imported on
+first use, so `import brdfmix` (and enabling the add-on) works even when the native module is missing
+or built for another Python: the add-on then explains why in its preferences instead of failing.
 """
-from .core.errors import BrdfmixError, BrdfmixIOError, Cancelled, FormatError, GeometryError, InvalidArgument
-from .core.database import Database, SliceBase, open_database, parse_resolution
-from .core.atlas import Atlas
+import importlib
+
+bl_info = {
+    "name": "brdfmix",
+    "author": "brdfmix contributors",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "Edit > Preferences > Add-ons > brdfmix",
+    "description": "New realistic materials from databases of measured BRDFs (MERL and kin)",
+    "category": "Material",
+}
+
+_API = {
+    "BrdfmixError": ".core.errors", "BrdfmixIOError": ".core.errors", "Cancelled": ".core.errors",
+    "FormatError": ".core.errors", "GeometryError": ".core.errors", "InvalidArgument": ".core.errors",
+    "Database": ".core.database", "SliceBase": ".core.database", "open_database": ".core.database",
+    "parse_resolution": ".core.database",
+    "Atlas": ".core.atlas",
+}
 
 __all__ = [
     "BrdfmixError", "BrdfmixIOError", "Cancelled", "FormatError", "GeometryError", "InvalidArgument",
     "Atlas", "Database", "SliceBase", "open_database", "parse_resolution",
 ]
 __version__ = "0.1.0"
+
+
+def __getattr__(name):
+    module = _API.get(name)
+    if module is None:
+        raise AttributeError(f"module 'brdfmix' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_API))
+
+
+def register(addon_name=None):
+    """Blender entry point. `addon_name` is the add-on's module name as Blender knows it: this package's
+    name for a legacy add-on (the default), the extension's `__package__` (e.g.
+    'bl_ext.user_default.brdfmix') when the thin extension wrapper calls it."""
+    from .blender import addon
+
+    addon.register(addon_name or __name__)
+
+
+def unregister():
+    from .blender import addon
+
+    addon.unregister()

@@ -1,0 +1,61 @@
+"""Registration of the add-on's Blender classes, idempotent and leaving nothing behind.
+
+register() checks the native module first: without a usable one only the preferences (which say why)
+are registered, so enabling the add-on never fails. Handlers and timers added by the add-on go
+through add_handler() / add_timer() so unregister() can remove every one of them."""
+import bpy
+
+from ..core.native_status import native_status
+from . import preferences
+
+# Classes that need the native core (operators, panels) are appended here as they are written.
+feature_classes = ()
+
+_registered = []  # classes in registration order
+_handlers = []  # (name of a bpy.app.handlers list, function)
+_timers = []
+
+
+def register(addon_name):
+    """Register under `addon_name` (the add-on's module name). Calling it again re-registers cleanly."""
+    unregister()
+    ok, message = native_status()
+    preferences.state.update(addon_name=addon_name, native_ok=ok, native_message=message)
+    preferences.BRDFMIX_AddonPreferences.bl_idname = addon_name
+    for cls in preferences.classes + (feature_classes if ok else ()):
+        bpy.utils.register_class(cls)
+        _registered.append(cls)
+    if not ok:
+        print(f"brdfmix: {message}")
+
+
+def unregister():
+    while _timers:
+        fn = _timers.pop()
+        if bpy.app.timers.is_registered(fn):
+            bpy.app.timers.unregister(fn)
+    while _handlers:
+        name, fn = _handlers.pop()
+        handlers = getattr(bpy.app.handlers, name)
+        while fn in handlers:
+            handlers.remove(fn)
+    while _registered:
+        cls = _registered.pop()
+        if getattr(cls, "is_registered", True):
+            bpy.utils.unregister_class(cls)
+
+
+def is_registered():
+    return bool(_registered)
+
+
+def add_handler(name, fn):
+    """Append `fn` to bpy.app.handlers.<name> until unregister()."""
+    getattr(bpy.app.handlers, name).append(fn)
+    _handlers.append((name, fn))
+
+
+def add_timer(fn, **kwargs):
+    """bpy.app.timers.register(fn, **kwargs) until unregister()."""
+    bpy.app.timers.register(fn, **kwargs)
+    _timers.append(fn)
