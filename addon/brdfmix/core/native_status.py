@@ -15,7 +15,7 @@ def _python():
 
 
 def _built_files(package_dir):
-    return sorted(p.name for p in Path(package_dir).glob("_native*") if p.suffix in (".so", ".pyd"))
+    return sorted(p.name for p in Path(package_dir).glob("_native*") if p.suffix in (".so", ".pyd") and p.exists())
 
 
 def native_status(module_name=NATIVE_MODULE):
@@ -35,7 +35,7 @@ def native_status(module_name=NATIVE_MODULE):
         else:
             where = f"{', '.join(found)} is in {package_dir} but failed to load"
         return False, (
-            f"brdfmix's native module is not usable ({type(exc).__name__}: {exc}): {where}. "
-            f"Install the brdfmix build made for Python {_python()}."
+            f"brdfmix's native module is not usable: {where}. Install the brdfmix build made for "
+            f"Python {_python()}. ({type(exc).__name__}: {exc})"
         )
     return True, f"native module loaded for Python {_python()} from {getattr(native, '__file__', '?')}"
