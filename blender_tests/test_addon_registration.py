@@ -120,7 +120,7 @@ def test_enable_through_addon_utils_and_edit_sources(tmp_path):
         assert preferences.database_sources(prefs) == ["builtin"]
         assert bpy.ops.brdfmix.source_add(directory=str(folder_a)) == {"FINISHED"}
         assert bpy.ops.brdfmix.source_add(directory=str(folder_b)) == {"FINISHED"}
-        assert bpy.ops.brdfmix.source_add(directory=str(folder_a)) == {"CANCELLED"}  # no duplicates
+        assert bpy.ops.brdfmix.source_add(directory=str(folder_a) + "/") == {"CANCELLED"}  # no duplicates
         assert preferences.database_sources(prefs) == ["builtin", str(folder_a), str(folder_b)]
         prefs.sources[1].enabled = False
         assert preferences.database_sources(prefs) == ["builtin", str(folder_a)]
@@ -132,3 +132,14 @@ def test_enable_through_addon_utils_and_edit_sources(tmp_path):
         addon_utils.disable("brdfmix", default_set=True)
     assert "brdfmix" not in bpy.context.preferences.addons
     assert registered_type("BRDFMIX_AddonPreferences") is None
+
+
+def test_a_class_that_fails_to_register_leaves_nothing_registered(monkeypatch):
+    bad = type("BRDFMIX_OT_bad", (bpy.types.Operator,), {"bl_label": "no bl_idname"})
+    monkeypatch.setattr(addon, "feature_classes", (bad,))
+    monkeypatch.setattr(addon, "native_status", lambda: (True, "pretend loaded"))
+    with pytest.raises(Exception):
+        brdfmix.register()
+    assert not addon.is_registered()
+    assert registered_type("BRDFMIX_AddonPreferences") is None
+    assert registered_type("BRDFMIX_PG_source") is None

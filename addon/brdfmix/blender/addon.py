@@ -22,9 +22,13 @@ def register(addon_name):
     ok, message = native_status()
     preferences.state.update(addon_name=addon_name, native_ok=ok, native_message=message)
     preferences.BRDFMIX_AddonPreferences.bl_idname = addon_name
-    for cls in preferences.classes + (feature_classes if ok else ()):
-        bpy.utils.register_class(cls)
-        _registered.append(cls)
+    try:
+        for cls in preferences.classes + (feature_classes if ok else ()):
+            bpy.utils.register_class(cls)
+            _registered.append(cls)
+    except Exception:
+        unregister()  # a clash with another add-on's class must not leave half of brdfmix registered
+        raise
     if not ok:
         print(f"brdfmix: {message}")
 

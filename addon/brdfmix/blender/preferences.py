@@ -3,6 +3,8 @@
 The class's bl_idname must equal the add-on's module name as Blender knows it ('brdfmix' for a legacy
 add-on, e.g. 'bl_ext.user_default.brdfmix' for an extension), so addon.register() sets it at runtime
 from the name it is given instead of hard-coding it here."""
+import os
+
 import bpy
 from bpy.props import BoolProperty, CollectionProperty, IntProperty, StringProperty
 
@@ -37,11 +39,11 @@ class BRDFMIX_OT_source_add(bpy.types.Operator):
         if prefs is None:
             self.report({"ERROR"}, "brdfmix is not enabled: enable it in Preferences > Add-ons first")
             return {"CANCELLED"}
-        path = bpy.path.abspath(self.directory)
+        path = _folder(self.directory)
         if not path:
             self.report({"ERROR"}, "no folder given: pick a folder of MERL .binary files or NBRDF networks")
             return {"CANCELLED"}
-        if any(bpy.path.abspath(s.path) == path for s in prefs.sources):
+        if any(_folder(s.path) == path for s in prefs.sources):
             self.report({"WARNING"}, f"{path} is already a database source")
             return {"CANCELLED"}
         item = prefs.sources.add()
@@ -123,6 +125,11 @@ def _wrap(text, width):
     return lines + ([line] if line else [])
 
 
+def _folder(path):
+    """Absolute, without the trailing separator the file browser adds ('' stays '')."""
+    return os.path.normpath(bpy.path.abspath(path)) if path else ""
+
+
 def get_preferences(context=None):
     """This add-on's preferences, or None when it is not enabled under its registered name."""
     context = context or bpy.context
@@ -134,7 +141,7 @@ def database_sources(prefs):
     """What to open, in order: 'builtin' first (always), then the enabled folders (absolute, unique)."""
     out = ["builtin"]
     for item in prefs.sources:
-        path = bpy.path.abspath(item.path)
+        path = _folder(item.path)
         if item.enabled and path and path not in out:
             out.append(path)
     return out
