@@ -138,7 +138,7 @@ def test_a_class_that_fails_to_register_leaves_nothing_registered(monkeypatch):
     bad = type("BRDFMIX_OT_bad", (bpy.types.Operator,), {"bl_label": "no bl_idname"})
     monkeypatch.setattr(addon, "feature_classes", (bad,))
     monkeypatch.setattr(addon, "native_status", lambda: (True, "pretend loaded"))
-    with pytest.raises(Exception):
+    with pytest.raises(RuntimeError, match="BRDFMIX_OT_bad"):  # Blender's own message, passed on
         brdfmix.register()
     assert not addon.is_registered()
     assert registered_type("BRDFMIX_AddonPreferences") is None
