@@ -113,29 +113,6 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
 using Vec3 = std::array<double, 3>;
 using LightList = std::vector<std::pair<Vec3, Vec3>>;
 
-// The environment argument as render_sphere (bind_render.cpp) takes it: None, a radiance or "sky".
-void set_lobe_environment(const py::object& environment, SphereRenderOptions& o) {
-  if (environment.is_none()) return;
-  if (py::isinstance<py::str>(environment)) {
-    if (environment.cast<std::string>() != "sky")
-      throw InvalidArgument("render_lobe_sphere: unknown environment '" + environment.cast<std::string>() +
-                            "'; use None, a radiance (float or RGB triple) or \"sky\"");
-    o.environment = EnvironmentKind::Sky;
-    return;
-  }
-  o.environment = EnvironmentKind::Constant;
-  if (py::isinstance<py::float_>(environment) || py::isinstance<py::int_>(environment)) {
-    const double l = environment.cast<double>();
-    o.environment_radiance = {l, l, l};
-    return;
-  }
-  try {
-    o.environment_radiance = environment.cast<Vec3>();
-  } catch (const py::cast_error&) {
-    throw InvalidArgument("render_lobe_sphere: environment must be None, a radiance (float or RGB triple) or \"sky\"");
-  }
-}
-
 }  // namespace
 
 void bind_fit(py::module_& m) {
@@ -244,7 +221,7 @@ void bind_fit(py::module_& m) {
         o.env_samples = env_samples;
         o.env_albedo_nodes = env_albedo_nodes;
         for (const auto& l : lights) o.lights.push_back({l.first, l.second});
-        set_lobe_environment(environment, o);
+        set_render_environment(environment, o, "render_lobe_sphere");
         SphereRender r;
         {
           py::gil_scoped_release release;

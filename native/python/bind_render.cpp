@@ -45,12 +45,14 @@ std::shared_ptr<TabularBrdf> table_from_numpy(const F32Array& values, const U8Ar
   return t;
 }
 
-void set_environment(const py::object& environment, SphereRenderOptions& o) {
+}  // namespace
+
+void set_render_environment(const py::object& environment, SphereRenderOptions& o, const char* caller) {
   if (environment.is_none()) return;
   if (py::isinstance<py::str>(environment)) {
     const std::string name = environment.cast<std::string>();
     if (name != "sky")
-      throw InvalidArgument("render_sphere: unknown environment '" + name +
+      throw InvalidArgument(std::string(caller) + ": unknown environment '" + name +
                             "'; use None, a radiance (float or RGB triple) or \"sky\"");
     o.environment = EnvironmentKind::Sky;
     return;
@@ -64,11 +66,9 @@ void set_environment(const py::object& environment, SphereRenderOptions& o) {
   try {
     o.environment_radiance = environment.cast<Vec3>();
   } catch (const py::cast_error&) {
-    throw InvalidArgument("render_sphere: environment must be None, a radiance (float or RGB triple) or \"sky\"");
+    throw InvalidArgument(std::string(caller) + ": environment must be None, a radiance (float or RGB triple) or \"sky\"");
   }
 }
-
-}  // namespace
 
 void bind_render(py::module_& m) {
   m.def(
@@ -84,7 +84,7 @@ void bind_render(py::module_& m) {
         o.env_samples = env_samples;
         o.env_albedo_nodes = env_albedo_nodes;
         for (const auto& l : lights) o.lights.push_back({l.first, l.second});
-        set_environment(environment, o);
+        set_render_environment(environment, o, "render_sphere");
         auto table = table_from_numpy(table_values, valid);
         SphereRender r;
         {

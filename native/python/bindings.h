@@ -11,6 +11,7 @@
 #include <vector>
 
 namespace brdfmix {
+struct SphereRenderOptions;
 namespace python {
 
 namespace py = pybind11;
@@ -33,6 +34,10 @@ py::array_t<T> to_numpy(std::vector<T>&& data, std::vector<py::ssize_t> shape) {
   py::capsule free_when_done(owned, [](void* p) { delete reinterpret_cast<std::vector<T>*>(p); });
   return py::array_t<T>(shape, owned->data(), free_when_done);
 }
+
+/// The `environment` argument of the sphere renderers (None, a radiance as float or RGB triple, or
+/// "sky") into the options; `caller` names the Python function in error messages.
+void set_render_environment(const py::object& environment, SphereRenderOptions& o, const char* caller);
 
 /// A file-system string (path or file-derived name) as Python str, decoded like os.fsdecode:
 /// bytes that are not UTF-8 survive as surrogate escapes instead of raising.
