@@ -57,6 +57,15 @@ void bind_clustering(py::module_& m) {
       "Per-feature normalisation of #materials by #features X: 'zscore' ((x - mean) / std, population std "
       "ddof=0, zero-spread features -> 0), 'log_relative' (log((x + eps) / (median + eps)), Nielsen 2015) or "
       "'none'.");
+  m.def(
+      "zscore_features_in_place",
+      [](Eigen::Ref<RowMatrixXd> X) {
+        py::gil_scoped_release release;
+        zscore_features_in_place(X);
+      },
+      py::arg("X").noconvert(),
+      "normalize_features(X, 'zscore') written into X itself (a writable C-contiguous float64 array): no second "
+      "copy of large slice bases.");
 
   m.def(
       "pairwise_distances",

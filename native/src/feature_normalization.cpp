@@ -27,10 +27,16 @@ void check_nonempty(const Eigen::Ref<const RowMatrixXd>& X) {
 }  // namespace
 
 RowMatrixXd zscore_features(const Eigen::Ref<const RowMatrixXd>& X) {
+  RowMatrixXd Y = X;
+  zscore_features_in_place(Y);
+  return Y;
+}
+
+void zscore_features_in_place(Eigen::Ref<RowMatrixXd> X) {
   check_nonempty(X);
   check_finite_features(X);
   const Eigen::Index n = X.rows(), d = X.cols();
-  RowMatrixXd Y(n, d);
+  auto& Y = X;  // each column block is read completely (mean, variance) before it is overwritten
   const double eps = std::numeric_limits<double>::epsilon();
   // Column blocks, rows streamed inside a block: contiguous access on row-major data.
   parallel_for(static_cast<std::size_t>(d), [&](std::size_t f0, std::size_t f1) {
@@ -50,7 +56,6 @@ RowMatrixXd zscore_features(const Eigen::Ref<const RowMatrixXd>& X) {
     for (Eigen::Index i = 0; i < n; ++i)
       Y.row(i).segment(c0, c) = ((X.row(i).segment(c0, c).transpose().array() - mean) * scale).transpose();
   }, 4096);
-  return Y;
 }
 
 RowMatrixXd log_relative_features(const Eigen::Ref<const RowMatrixXd>& X, double eps) {

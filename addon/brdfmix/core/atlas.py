@@ -263,16 +263,23 @@ class Atlas:
         names = tuple(database.names)
         self._check_params(len(names))
         report(0.0, "slices")
-        base = database.slices(self.resolution)
-        X = np.ascontiguousarray(base.X[:, base.common_valid_features()], dtype=np.float64)
+        base = database.slices(self.resolution, dtype=np.float64)
+        keep = base.common_valid_features()
+        # One float64 copy of the features (630 MB for 100 x 512 x 512 slices): no fancy-index
+        # temporary when every feature is valid.
+        X = base.X if keep.all() else np.ascontiguousarray(base.X[:, keep])
+        del base, keep
         _check_distinct(X, names)
         report(0.3, "clustering")
         sub = None if progress is None else (lambda f, status="": progress(0.3 + 0.3 * float(f), status))
         # One normalised copy serves clustering and (by default) the reduction; the float64 raw copy
         # is dropped as soon as it is not needed (512 x 512 features are 630 MB per copy).
-        Z = np.ascontiguousarray(_require("normalize_features")(X, method=self.normalization.replace("-", "_")))
-        if self.reduction_input == "normalized":
-            del X
+        method = self.normalization.replace("-", "_")
+        if method == "zscore" and self.reduction_input == "normalized":
+            _require("zscore_features_in_place")(X)  # the raw copy is not needed afterwards
+            Z = X
+        else:
+            Z = np.ascontiguousarray(_require("normalize_features")(X, method=method))
         labels, k, curves, alg = _cluster(Z, self.n_clusters, int(self.k_min), int(self.random_state), sub)
         report(0.6, "dimensionality reduction")
         h = None if self.auto else (7 if self.n_components is None else int(self.n_components))

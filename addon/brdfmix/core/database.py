@@ -144,10 +144,11 @@ class Database:
         return path
 
     # --- slices ---------------------------------------------------------------------------
-    def slices(self, resolution="native", progress=None, use_cache=True):
+    def slices(self, resolution="native", progress=None, use_cache=True, dtype=np.float32):
         """The slice base at `resolution` ('native', 'uniform', 'uniform N' or N).
 
-        Cached per material on disk; `progress(fraction, status)` may return False to cancel."""
+        Cached per material on disk; `progress(fraction, status)` may return False to cancel.
+        dtype: of X (float64 for numerics that need it, built without a float32 copy first)."""
         res = parse_resolution(resolution)
         if not self._names:
             raise InvalidArgument(f"database '{self.path}' has no materials")
@@ -156,10 +157,13 @@ class Database:
         cached = [self._cache.load(k) if use_cache else None for k in keys]
         missing = [i for i, c in enumerate(cached) if c is None]
         if len(missing) == len(self._names):
-            X, valid = self._db.slice_base(res, progress)
-            rows = [(X[i], valid[i]) for i in range(len(self._names))]
+            all_rgb, all_valid = self._db.slice_base(res, progress)
+            rows = [(all_rgb[i], all_valid[i]) for i in range(len(self._names))]
+            del all_rgb, all_valid
         else:
             rows = list(cached)
+        del cached
+        if len(missing) < len(self._names):
             for done, i in enumerate(missing):
                 if progress is not None and progress(done / len(missing), f"slices: {self._names[i]}") is False:
                     raise native.Cancelled()
@@ -168,8 +172,11 @@ class Database:
         if use_cache:
             for i in missing:
                 self._cache.store(keys[i], rows[i][0], rows[i][1])
-        X = np.stack([r[0] for r in rows]).astype(np.float32, copy=False)
-        valid = np.stack([r[1] for r in rows]).astype(np.uint8, copy=False)
+        X = np.empty((len(rows), rows[0][0].size), dtype=dtype)
+        valid = np.empty((len(rows), rows[0][1].size), dtype=np.uint8)
+        for i in range(len(rows)):  # row by row, releasing each cached memory map once copied
+            X[i], valid[i] = rows[i]
+            rows[i] = None
         n = 90 if res == 0 else res
         return SliceBase(self._names, X, valid, n, n, res)
 

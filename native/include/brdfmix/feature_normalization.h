@@ -26,6 +26,10 @@ FeatureNormalization feature_normalization_from_string(const std::string& name);
 /// @return #N by #D normalised features
 RowMatrixXd zscore_features(const Eigen::Ref<const RowMatrixXd>& X);
 
+/// zscore_features without a second copy: overwrites X (for 512 x 512 slices a copy is 630 MB).
+/// @param[in,out] X  #N by #D features
+void zscore_features_in_place(Eigen::Ref<RowMatrixXd> X);
+
 /// Log-relative mapping of Nielsen, Jensen and Ramamoorthi 2015 ("On optimal, minimal BRDF
 /// sampling for reflectance acquisition", section 4): y = log((x + eps) / (x_ref + eps)) where
 /// x_ref is the per-feature median across materials (for even N the mean of the two middle
