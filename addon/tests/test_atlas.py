@@ -108,9 +108,11 @@ def test_gram_form_equals_direct_rmse(tables):
 # --- interest points and the creation space -------------------------------------------------
 def test_parse_interest(atlas):
     assert parse_interest("nylon", atlas.names_) == {"nylon": 1.0}
-    w = parse_interest("nylon=1,teflon=3", atlas.names_)
+    w = parse_interest("nylon=0.25,teflon=0.75", atlas.names_)
     assert w == pytest.approx({"nylon": 0.25, "teflon": 0.75})
-    assert parse_interest({"nylon": 2, "teflon": 0}, atlas.names_) == {"nylon": 1.0}
+    assert parse_interest({"nylon": 1, "teflon": 0}, atlas.names_) == {"nylon": 1.0}
+    with pytest.raises(brdfmix.InvalidArgument, match="sum to 4, not 1; for example nylon=0.25,teflon=0.75"):
+        parse_interest("nylon=1,teflon=3", atlas.names_)
     with pytest.raises(brdfmix.InvalidArgument, match="did you mean 'nylon'"):
         parse_interest("nylonn", atlas.names_)
     with pytest.raises(brdfmix.InvalidArgument, match=">= 0"):
@@ -320,7 +322,7 @@ def test_cli_atlas_create_sequence(merl_nbrdf_dir, tmp_path, capsys):
     assert out["params"]["n_components"] == 3
 
     binary = tmp_path / "new.binary"
-    assert main(["create", str(atlas_path), "--a", A, "--b", f"{B}=1,nylon=1", "--t", "0.3", "-o", str(binary),
+    assert main(["create", str(atlas_path), "--a", A, "--b", f"{B}=0.5,nylon=0.5", "--t", "0.3", "-o", str(binary),
                  "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert sum(out["weights"].values()) == pytest.approx(1.0)

@@ -34,8 +34,9 @@ _SNAP = 1e-9  # barycentric weights this close to 0 / 1 are exactly 0 / 1 (verti
 # --------------------------------------------------------------------------------------------------
 def parse_interest(spec, names):
     """A name, 'NAME=w,NAME=w', a {name: weight} mapping or [(name, weight), ...] -> OrderedDict
-    name -> weight (weights >= 0, normalised to sum 1, zero weights dropped). Unknown names raise
-    InvalidArgument suggesting the closest one."""
+    name -> weight (weights >= 0 summing to 1 within 1e-6, zero weights dropped). Unknown names,
+    negative weights or weights that do not sum to 1 raise InvalidArgument (the message suggests the
+    closest name / the normalised weights)."""
     if isinstance(spec, str):
         text = spec.strip()
         if "=" in text:
@@ -74,6 +75,9 @@ def parse_interest(spec, names):
     total = sum(merged.values())
     if total <= 0:
         raise InvalidArgument("interest point weights sum to 0; give at least one positive weight")
+    if abs(total - 1.0) > 1e-6:
+        hint = ",".join(f"{n}={w / total:.6g}" for n, w in merged.items() if w > 0)
+        raise InvalidArgument(f"interest point weights sum to {total:.6g}, not 1; for example {hint}")
     return OrderedDict((n, w / total) for n, w in merged.items() if w > 0)
 
 
