@@ -94,3 +94,16 @@ TEST(FeatureNormalization, BadInputThrowsInvalidArgument) {
   EXPECT_THROW(feature_normalization_from_string("minmax"), InvalidArgument);
   EXPECT_THROW(zscore_features(RowMatrixXd(0, 3)), InvalidArgument);
 }
+
+TEST(FeatureNormalization, ZScoreInPlaceEqualsTheCopyingVersionAcrossColumnBlocks) {
+  // 9000 columns: several of parallel_for's 4096-column blocks, plus a constant column.
+  RowMatrixXd X = brdfmix_test::uniform(7, 9000, -3, 5, 11);
+  X.col(4100).setConstant(2.5);
+  const RowMatrixXd expected = zscore_features(X);
+  zscore_features_in_place(X);
+  EXPECT_EQ(X, expected);
+  EXPECT_EQ(X.col(4100).cwiseAbs().maxCoeff(), 0.0);
+  RowMatrixXd bad = brdfmix_test::uniform(3, 4, 0, 1, 1);
+  bad(1, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(zscore_features_in_place(bad), InvalidArgument);
+}
