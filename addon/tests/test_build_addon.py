@@ -11,10 +11,13 @@ import types
 import zipfile
 from pathlib import Path
 
+import brdfmix
+
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-PACKAGE_DIR = ROOT / "addon" / "brdfmix"
+# The imported package: the source tree in a developer build, site-packages under tools/test.sh.
+PACKAGE_DIR = Path(brdfmix.__file__).resolve().parent
 WHEEL_NAME = "brdfmix-0.1.0-cp311-cp311-linux_x86_64.whl"
 
 spec = importlib.util.spec_from_file_location("build_addon", ROOT / "tools" / "build_addon.py")

@@ -9,9 +9,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import brdfmix
+
 import pytest
 
-PACKAGE_DIR = Path(__file__).resolve().parents[1] / "brdfmix"
+# The imported package: the source tree in a developer build, site-packages under tools/test.sh.
+PACKAGE_DIR = Path(brdfmix.__file__).resolve().parent
 SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]
 PY = f"{sys.version_info.major}.{sys.version_info.minor}"
 
