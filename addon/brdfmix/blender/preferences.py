@@ -4,6 +4,7 @@ The class's bl_idname must equal the add-on's module name as Blender knows it ('
 add-on, e.g. 'bl_ext.user_default.brdfmix' for an extension), so addon.register() sets it at runtime
 from the name it is given instead of hard-coding it here."""
 import os
+import textwrap
 
 import bpy
 from bpy.props import BoolProperty, CollectionProperty, IntProperty, StringProperty
@@ -101,7 +102,7 @@ class BRDFMIX_AddonPreferences(bpy.types.AddonPreferences):
             status.label(text=f"Native module: {state['native_message']}", icon="CHECKMARK")
         else:
             status.label(text="Native module not loaded: brdfmix's tools are disabled.", icon="ERROR")
-            for line in _wrap(state["native_message"], 90):
+            for line in textwrap.wrap(state["native_message"], 90):
                 status.label(text=line)
 
         layout.label(text="Databases")
@@ -112,17 +113,6 @@ class BRDFMIX_AddonPreferences(bpy.types.AddonPreferences):
         col.operator(BRDFMIX_OT_source_add.bl_idname, text="", icon="ADD")
         col.operator(BRDFMIX_OT_source_remove.bl_idname, text="", icon="REMOVE")
         layout.prop(self, "cache_dir")
-
-
-def _wrap(text, width):
-    lines, line = [], ""
-    for word in text.split():
-        if line and len(line) + 1 + len(word) > width:
-            lines.append(line)
-            line = word
-        else:
-            line = f"{line} {word}" if line else word
-    return lines + ([line] if line else [])
 
 
 def _folder(path):

@@ -1,5 +1,6 @@
 """Pictures people look at: tone-mapped image slices and labelled contact sheets (PNG via OpenImageIO)."""
 import os
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -50,7 +51,7 @@ def contact_sheet(images, labels, path, columns=None, cell=128, label_height=18,
     columns = columns or int(np.ceil(np.sqrt(n * 1.6)))
     rows = int(np.ceil(n / columns))
     pad = 4
-    title_lines = _wrap(title, max(20, (columns * (cell + pad)) // 9)) if title else []
+    title_lines = textwrap.wrap(title, max(20, (columns * (cell + pad)) // 9)) if title else []
     title_h = 22 * len(title_lines) + (6 if title_lines else 0)
     width = columns * (cell + pad) + pad
     height = title_h + rows * (cell + label_height + pad) + pad
@@ -68,17 +69,6 @@ def contact_sheet(images, labels, path, columns=None, cell=128, label_height=18,
         native.draw_text(sheet, pad + 2, 20 + 22 * k, line, 16, (1.0, 1.0, 1.0), font)
     native.write_image(os.fspath(path), sheet)
     return sheet
-
-
-def _wrap(text, width):
-    lines, line = [], ""
-    for word in text.split():
-        if line and len(line) + 1 + len(word) > width:
-            lines.append(line)
-            line = word
-        else:
-            line = f"{line} {word}".strip()
-    return lines + ([line] if line else [])
 
 
 def _resize_nearest(img, size):
