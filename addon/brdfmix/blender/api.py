@@ -1,0 +1,545 @@
+"""brdfmix's headless Blender API: new materials from a database of measured BRDFs, in scripts run
+with `blender --background --python SCRIPT` (no UI, no operators; the add-on's panel calls these).
+
+    from brdfmix.blender import api
+    db = api.open_database("builtin")                       # or a MERL / NBRDF folder
+    atlas = api.build_atlas(db, method="mds", auto=True)    # clusters + reduced space (seconds)
+    mat = api.create_material(atlas, "gold-polished", "red-fabric-velvet", t=0.3)
+    api.set_material_t(mat, 0.6)                            # live: LUT pixels rewritten in place
+    mats = api.create_sequence(atlas, "gold-polished", "red-fabric-velvet", steps=7, spheres=True)
+    api.render_strip(mats, "/tmp/strip.png")
+    api.export_binary(mat, "/tmp/mat.binary")               # MERL .binary of the full table
+
+A brdfmix material is an ordinary node material: a node group "brdfmix NAME" (Diffuse + K Glossy GGX
+closures whose colours come from a packed float LUT image, one colour per cos(theta_o) node; see
+node_group.py) plus custom properties that remember how it was made:
+
+    material["brdfmix_recipe"]  JSON of Atlas.recipe(...) (database identity, atlas parameters,
+                                interest points, t); absent for a model applied without its database
+    material["brdfmix_model"]   JSON {"alphas", "roughness", "n_bins", "smith_g", "distribution",
+                                "fit_error", "weights", "simplex"} (the colours are the LUT's pixels)
+    material["brdfmix_lut"]     name of the LUT image (packed: a saved .blend renders on its own)
+
+Read them with material_info(); never edit them by hand. Every function raises brdfmix's errors
+(brdfmix.InvalidArgument, BrdfmixIOError, Cancelled, ...) with a message that says what to do, and
+leaves nothing half-created (no orphan image, node group or material) when it fails.
+
+Fitting uses the Smith masking of the running Blender's Cycles (separable up to 3.5, height-correlated
+from 3.6; core/bridge.py smith_for_blender). The logic without bpy is core/live.py."""
+import json
+import math
+import os
+import tempfile
+
+import bpy
+import numpy as np
+
+from ..core import bridge, live
+from ..core.atlas import Atlas, _check_t, interest_label
+from ..core.database import open_database as _open_database
+from ..core.errors import BrdfmixError, InvalidArgument
+from ..core.native import native
+from . import compat, node_group
+
+RECIPE_KEY = "brdfmix_recipe"
+MODEL_KEY = "brdfmix_model"
+LUT_KEY = "brdfmix_lut"
+N_BINS = live.N_BINS
+
+# One process-wide cache of fit samples (per database material) and of fitted atlases (per database
+# identity and parameters), shared by every material: a t change samples nothing it has seen before.
+_samples = live.SampleCache()
+_atlases = live.AtlasRegistry()
+
+
+# --------------------------------------------------------------------------------------------------
+# Databases and atlases
+# --------------------------------------------------------------------------------------------------
+def open_database(source="builtin", cache_dir=None):
+    """Opens a database of measured materials: 'builtin' (78 materials shipped with brdfmix), a folder
+    of MERL .binary files, a folder of NBRDF networks (.h5 + .json), or one file.
+    cache_dir: where image slices are cached (default: the user cache). -> brdfmix Database."""
+    return _open_database(source, cache_dir=cache_dir)
+
+
+def build_atlas(database, method="mds", auto=True, progress=None, **atlas_params):
+    """Clusters the database and builds its reduced space (PIPELINE.md §2-§3) -> fitted brdfmix Atlas.
+
+    method: 'mds' | 'isomap' | 'lle' | 'pca'; auto: choose n_components / n_neighbors by the error
+    sweep. atlas_params: the other Atlas parameters (n_components, n_neighbors, n_clusters, k_min,
+    resolution, normalization, random_state, reduction_input, max_cached_tables).
+    progress(fraction, status) -> bool is called along the way; returning False cancels with
+    brdfmix.Cancelled. The atlas is remembered, so materials made from it update without passing it."""
+    known = set(Atlas().get_params()) | {"max_cached_tables"}
+    unknown = sorted(set(atlas_params) - known)
+    if unknown:
+        raise InvalidArgument(f"build_atlas: unknown parameter(s) {', '.join(unknown)}; "
+                              f"the atlas takes {', '.join(sorted(known - {'method', 'auto'}))}")
+    atlas = Atlas(method=method, auto=auto, **atlas_params).fit(database, progress=progress)
+    return _atlases.register(atlas)
+
+
+def clear_caches():
+    """Forgets the cached fit samples and atlases (the next update samples / re-derives again)."""
+    _samples.clear()
+    _atlases.clear()
+
+
+def cache_stats():
+    """{'samples': cached materials, 'atlases': cached atlases, 'first_use_seconds': time spent
+    sampling database materials so far}."""
+    return {"samples": len(_samples), "atlases": len(_atlases), "first_use_seconds": _samples.first_use_seconds}
+
+
+# --------------------------------------------------------------------------------------------------
+# Materials
+# --------------------------------------------------------------------------------------------------
+def create_material(atlas, a, b, t, name=None, n_lobes=2, extrapolate=False):
+    """The new material at s(t) = (1 - t) a + t b of `atlas` as a Blender material.
+
+    a, b: a database material name, or a {name: weight} mix (weights >= 0 summing to 1);
+    t: in [0, 1] (beyond with extrapolate=True); name: the material's name (default "A to B t=..");
+    n_lobes: GGX lobes of the closure model (0..4). The model is fitted once with a full roughness
+    search (~1 s); set_material_t later keeps these roughnesses. -> bpy.types.Material"""
+    _check_atlas(atlas)
+    n_lobes = _check_lobes(n_lobes)
+    state = live.create_state(atlas, a, b, t, n_lobes=n_lobes, n_bins=N_BINS, smith_g=_smith(),
+                              extrapolate=extrapolate, cache=_samples)
+    _atlases.register(atlas)
+    if name is None:
+        ia, ib = atlas.interest(a), atlas.interest(b)
+        name = f"{interest_label(ia)} to {interest_label(ib)} t={float(t):.3f}"
+    return _build_material(_check_name(name), state.model, state.record, state.recipe)
+
+
+def material_from_model(model, name, recipe=None):
+    """A brdfmix material from a fitted model dict, as core/bridge.py fit_material / read_baked return
+    it (alphas (K,), diffuse (W, 3), lobes (K, W, 3), smith_g, optionally error, weights, simplex).
+    recipe: the Atlas.recipe dict (or its JSON) that made the model, so set_material_t works when its
+    database is available; None for a preset applied without a database. -> bpy.types.Material"""
+    name = _check_name(name)
+    if not isinstance(model, dict):
+        raise InvalidArgument(f"material_from_model: model must be a dict (alphas, diffuse, lobes, smith_g), "
+                              f"got {type(model).__name__}")
+    for key in ("alphas", "diffuse", "lobes"):
+        if key not in model:
+            raise InvalidArgument(f"material_from_model: the model has no '{key}'; pass a dict from "
+                                  f"bridge.fit_material or bridge.read_baked")
+    alphas = np.asarray(model["alphas"], dtype=np.float64).reshape(-1)
+    if not np.all(np.isfinite(alphas)) or np.any(alphas <= 0) or np.any(alphas > 1):
+        raise InvalidArgument(f"material_from_model: GGX alphas must be in (0, 1], got {alphas.tolist()}")
+    smith = str(model.get("smith_g", "height_correlated"))
+    if smith not in ("height_correlated", "separable"):
+        raise InvalidArgument(f"material_from_model: smith_g must be 'height_correlated' or 'separable', got '{smith}'")
+    full = {"alphas": alphas, "diffuse": np.asarray(model["diffuse"], dtype=np.float64),
+            "lobes": np.asarray(model["lobes"], dtype=np.float64), "smith_g": smith}
+    if "error" in model or "fit_error" in model:
+        full["error"] = model.get("error", model.get("fit_error"))
+    live.lut_pixels(full)  # checks the shapes before anything is created
+    if isinstance(recipe, str):
+        try:
+            recipe = json.loads(recipe)
+        except ValueError:
+            raise InvalidArgument("material_from_model: recipe is not valid JSON") from None
+    if recipe is not None:
+        live.check_recipe(recipe)
+    record = live.model_record(full, model.get("weights"), model.get("simplex"),
+                               model.get("distribution", live.DISTRIBUTION))
+    return _build_material(name, full, record, recipe)
+
+
+def set_material_t(material, t, atlas=None, refit_alphas=False):
+    """Moves a brdfmix material to t along its recipe's segment, live: the blend's colours are refitted
+    at the material's roughnesses (~10 ms; the fit samples of each database material are cached), the
+    LUT pixels are rewritten in place (image.pixels.foreach_set) and re-packed, the recipe updated.
+
+    atlas: the atlas to use (its database must be the recipe's); None = the atlas the recipe names,
+    from this session's cache, or re-derived once from its database (a reopened .blend; that takes as
+    long as build_atlas). refit_alphas=True also searches the roughnesses again (~0.5 s) and updates
+    the node group's Glossy roughness. -> {t, weights, simplex, fit_error}"""
+    recipe, record = _read(material)
+    if recipe is None:
+        raise InvalidArgument(f"material '{material.name}' has no brdfmix recipe (it was applied from a model "
+                              f"without its database), so t cannot change; create it with api.create_material")
+    _check_t(t, bool(recipe.get("extrapolate", False)))
+    image = _lut_image(material)
+    if atlas is None:
+        atlas = _atlases.for_recipe(recipe)
+    else:
+        _check_atlas(atlas)
+        have, want = atlas.database_identity_["content_hash"], recipe["database"]["content_hash"]
+        if have != want:
+            raise InvalidArgument(f"material '{material.name}' was made from database '{recipe['database'].get('path')}' "
+                                  f"(hash {want}); this atlas is of '{atlas.database_identity_.get('path')}' (hash {have}); "
+                                  f"pass an atlas built from the material's database")
+        _atlases.register(atlas)
+    state = live.update_state(recipe, record, t, atlas, cache=_samples, refit_alphas=bool(refit_alphas))
+    pixels = live.lut_pixels(state.model)
+    if tuple(image.size) != (pixels.shape[1], pixels.shape[0]):
+        raise InvalidArgument(f"LUT image '{image.name}' of material '{material.name}' is {tuple(image.size)} pixels, "
+                              f"the model needs {(pixels.shape[1], pixels.shape[0])}; recreate the material")
+    _write_pixels(image, pixels)
+    if refit_alphas:
+        _set_roughness(material, state.record["alphas"])
+    _write_properties(material, state.record, state.recipe, image, state.model)
+    return state.info()
+
+
+def is_brdfmix_material(material):
+    """True for a material made by this API (it carries brdfmix's model property)."""
+    if not isinstance(material, bpy.types.Material):
+        return False
+    try:
+        return _record(material) is not None
+    except InvalidArgument:
+        return False
+
+
+def material_info(material):
+    """What a brdfmix material is made of, or None if it is not one:
+    {name, t (None without recipe), recipe (dict or None), model (the model property), weights
+    {database material: weight}, simplex, fit_error, lut (image name)}."""
+    if not is_brdfmix_material(material):
+        return None
+    recipe, record = _read(material)
+    return {"name": material.name, "t": None if recipe is None else float(recipe["t"]), "recipe": recipe,
+            "model": record, "weights": dict(record["weights"]), "simplex": list(record["simplex"]),
+            "fit_error": record["fit_error"], "lut": material.get(LUT_KEY)}
+
+
+def material_model(material):
+    """The full model dict the material's node group evaluates (alphas, roughness, diffuse (W, 3),
+    lobes (K, W, 3), smith_g), read from its LUT image: bridge.render_model renders it."""
+    _, record = _read(material)
+    image = _lut_image(material)
+    w, h = image.size
+    px = np.empty(w * h * 4, dtype=np.float32)
+    image.pixels.foreach_get(px)
+    model = live.model_from_lut_pixels(px.reshape(h, w, 4), record["alphas"], record["smith_g"])
+    model["error"] = record["fit_error"]
+    return model
+
+
+def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, collection=None):
+    """`steps` materials at evenly spaced t from a (t = 0) to b (t = 1), named "NAME 00", "NAME 01", ...
+    Each is fitted with its own roughness search. spheres=True also adds a row of UV spheres (one per
+    step, 2.5 units apart along x) with those materials, in `collection` (default: a new collection
+    NAME in the active scene). -> [bpy.types.Material]"""
+    _check_atlas(atlas)
+    name = _check_name(name)
+    try:
+        steps = int(steps)
+    except (TypeError, ValueError):
+        raise InvalidArgument(f"steps must be an integer >= 2, got {steps!r}") from None
+    if steps < 2:
+        raise InvalidArgument(f"a sequence needs at least 2 steps, got {steps}")
+    if collection is not None and not isinstance(collection, bpy.types.Collection):
+        raise InvalidArgument(f"collection must be a bpy.types.Collection or None, got {type(collection).__name__}")
+    smith = _smith()
+    states = []
+    for step in atlas.sequence(a, b, steps=steps):  # every fit before anything is created
+        model = live.fit_blend(atlas, step["weights"], n_lobes=2, n_bins=N_BINS, smith_g=smith, cache=_samples)
+        states.append(live.LiveState(atlas.recipe(a, b, step["t"]),
+                                     live.model_record(model, step["weights"], step["simplex"]), model))
+    _atlases.register(atlas)
+    created, objects = [], []
+    made_collection = None
+    try:
+        for k, state in enumerate(states):
+            created.append(_build_material(f"{name} {k:02d}", state.model, state.record, state.recipe))
+        if spheres:
+            if collection is None:
+                made_collection = collection = bpy.data.collections.new(name)
+                bpy.context.scene.collection.children.link(collection)
+            for k, material in enumerate(created):
+                objects.append(_add_sphere(f"{name} sphere {k:02d}", material, collection,
+                                           (2.5 * (k - (len(created) - 1) / 2), 0, 0)))
+    except BaseException:
+        for obj in objects:
+            mesh = obj.data
+            bpy.data.objects.remove(obj)
+            bpy.data.meshes.remove(mesh)
+        for material in created:
+            _remove_material(material)
+        if made_collection is not None:
+            bpy.data.collections.remove(made_collection)
+        raise
+    return created
+
+
+def export_binary(material, path, overwrite=False):
+    """Writes the full measured table of a brdfmix material (the blend of database tables its recipe
+    names, not the fitted model) as a MERL .binary, atomically. Needs the recipe's database (see
+    set_material_t for how the atlas is found). Refuses to replace a file unless overwrite. -> path"""
+    recipe, _ = _read(material)
+    if recipe is None:
+        raise InvalidArgument(f"material '{material.name}' has no brdfmix recipe (applied without its database); "
+                              f"only materials made with api.create_material can be exported as .binary")
+    path = os.fspath(path)
+    if os.path.exists(path) and not overwrite:
+        raise InvalidArgument(f"'{path}' exists; choose another name or pass overwrite=True")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise InvalidArgument(f"export_binary: folder '{folder}' does not exist; create it first")
+    atlas = _atlases.for_recipe(recipe)
+    values, valid, _ = atlas.recreate(recipe)
+    native.write_merl(path, values, valid)
+    return path
+
+
+# --------------------------------------------------------------------------------------------------
+# A picture of materials
+# --------------------------------------------------------------------------------------------------
+def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
+    """Renders one sphere per material, side by side (size x size pixels each), under a sun and a grey
+    sky, to the PNG `path` (written atomically), in a temporary scene that is removed afterwards.
+    engine: 'CYCLES' or 'EEVEE'. -> path"""
+    materials = list(materials)
+    if not materials or not all(isinstance(m, bpy.types.Material) for m in materials):
+        raise InvalidArgument("render_strip needs a non-empty list of bpy.types.Material")
+    if engine not in ("CYCLES", "EEVEE"):
+        raise InvalidArgument(f"engine must be 'CYCLES' or 'EEVEE', got {engine!r}")
+    size, samples = int(size), int(samples)
+    if size < 8 or samples < 1:
+        raise InvalidArgument(f"render_strip: size must be >= 8 and samples >= 1, got {size}, {samples}")
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise InvalidArgument(f"render_strip: folder '{folder}' does not exist; create it first")
+    made = {"objects": [], "meshes": [], "cameras": [], "lights": [], "worlds": []}
+    scene = bpy.data.scenes.new("brdfmix strip")
+    fd, tmp = tempfile.mkstemp(suffix=".png", prefix=".brdfmix-strip-", dir=folder)
+    os.close(fd)
+    try:
+        n = len(materials)
+        for k, material in enumerate(materials):
+            obj = _add_sphere(f"brdfmix strip {k:02d}", material, scene.collection, (2.2 * (k - (n - 1) / 2), 0, 0))
+            made["objects"].append(obj)
+            made["meshes"].append(obj.data)
+        cam_data = bpy.data.cameras.new("brdfmix strip camera")
+        made["cameras"].append(cam_data)
+        cam_data.type = "ORTHO"
+        cam_data.ortho_scale = 2.2 * n
+        cam = bpy.data.objects.new("brdfmix strip camera", cam_data)
+        made["objects"].append(cam)
+        cam.location = (0.0, -10.0, 0.0)
+        cam.rotation_euler = (math.pi / 2, 0.0, 0.0)  # looks along +y, z up
+        scene.collection.objects.link(cam)
+        scene.camera = cam
+        sun_data = bpy.data.lights.new("brdfmix strip sun", "SUN")
+        made["lights"].append(sun_data)
+        sun_data.energy = 3.0
+        sun_data.angle = math.radians(2.0)
+        sun = bpy.data.objects.new("brdfmix strip sun", sun_data)
+        made["objects"].append(sun)
+        sun.rotation_euler = (math.radians(60), 0.0, math.radians(-35))  # from the upper left front
+        scene.collection.objects.link(sun)
+        world = bpy.data.worlds.new("brdfmix strip world")
+        made["worlds"].append(world)
+        compat.enable_nodes(world)
+        background = world.node_tree.nodes["Background"]
+        background.inputs["Color"].default_value = (0.5, 0.55, 0.6, 1.0)
+        background.inputs["Strength"].default_value = 1.0
+        scene.world = world
+
+        render = scene.render
+        render.engine = compat.eevee_engine_id() if engine == "EEVEE" else "CYCLES"
+        render.resolution_x, render.resolution_y = size * n, size
+        render.resolution_percentage = 100
+        render.film_transparent = False
+        render.image_settings.file_format = "PNG"
+        render.image_settings.color_mode = "RGB"
+        render.use_file_extension = False
+        scene.view_settings.view_transform = "Standard"
+        if engine == "CYCLES":
+            scene.cycles.device = "CPU"
+            scene.cycles.samples = samples
+            scene.cycles.use_denoising = False  # Debian's Blender has no OpenImageDenoise
+            if hasattr(scene.cycles, "use_preview_denoising"):
+                scene.cycles.use_preview_denoising = False
+        else:
+            scene.eevee.taa_render_samples = samples
+        render.filepath = tmp
+        bpy.ops.render.render(write_still=True, scene=scene.name)
+        if not os.path.getsize(tmp):
+            raise BrdfmixError(f"render_strip: Blender wrote no image to '{tmp}'")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        bpy.data.scenes.remove(scene)
+        for obj in made["objects"]:
+            bpy.data.objects.remove(obj)
+        for kind in ("meshes", "cameras", "lights", "worlds"):
+            for block in made[kind]:
+                getattr(bpy.data, kind).remove(block)
+    return path
+
+
+# --------------------------------------------------------------------------------------------------
+# Internals
+# --------------------------------------------------------------------------------------------------
+def _smith():
+    return bridge.smith_for_blender(compat.blender_version())
+
+
+def _check_atlas(atlas):
+    if not isinstance(atlas, Atlas):
+        raise InvalidArgument(f"expected a brdfmix Atlas (api.build_atlas), got {type(atlas).__name__}")
+    atlas._check_fitted()
+
+
+def _check_lobes(n_lobes):
+    try:
+        k = int(n_lobes)
+    except (TypeError, ValueError):
+        raise InvalidArgument(f"n_lobes must be an integer in 0..4, got {n_lobes!r}") from None
+    if not 0 <= k <= 4:
+        raise InvalidArgument(f"n_lobes must be in 0..4, got {k}")
+    return k
+
+
+def _check_name(name):
+    if not isinstance(name, str) or not name.strip():
+        raise InvalidArgument(f"a material name must be a non-empty string, got {name!r}")
+    return name.strip()
+
+
+def _record(material):
+    """The parsed model property, None when absent; InvalidArgument when present but unreadable."""
+    raw = material.get(MODEL_KEY)
+    if raw is None:
+        return None
+    try:
+        record = json.loads(raw)
+    except (TypeError, ValueError):
+        raise InvalidArgument(f"material '{material.name}': its '{MODEL_KEY}' property is not brdfmix JSON; "
+                              f"recreate the material") from None
+    if not isinstance(record, dict) or record.get("format") != live.MODEL_FORMAT or "alphas" not in record:
+        raise InvalidArgument(f"material '{material.name}': its '{MODEL_KEY}' property is not a brdfmix model; "
+                              f"recreate the material")
+    return record
+
+
+def _read(material):
+    """(recipe dict or None, model record) of a brdfmix material; InvalidArgument otherwise."""
+    if not isinstance(material, bpy.types.Material):
+        raise InvalidArgument(f"expected a bpy.types.Material, got {type(material).__name__}")
+    record = _record(material)
+    if record is None:
+        raise InvalidArgument(f"material '{material.name}' is not a brdfmix material; make one with "
+                              f"api.create_material or api.material_from_model")
+    raw = material.get(RECIPE_KEY)
+    if raw is None:
+        return None, record
+    try:
+        recipe = json.loads(raw)
+    except (TypeError, ValueError):
+        raise InvalidArgument(f"material '{material.name}': its '{RECIPE_KEY}' property is not JSON; "
+                              f"recreate the material") from None
+    return live.check_recipe(recipe), record
+
+
+def _lut_image(material):
+    """The material's LUT image: by the name it records, else the image its node group samples."""
+    image = bpy.data.images.get(material.get(LUT_KEY) or "")
+    if image is None and material.node_tree is not None:
+        for node in material.node_tree.nodes:
+            tree = getattr(node, "node_tree", None)
+            if tree is not None and tree.name.startswith(node_group.GROUP_PREFIX):
+                for inner in tree.nodes:
+                    if inner.bl_idname == "ShaderNodeTexImage" and inner.image is not None:
+                        image = inner.image
+                        break
+    if image is None:
+        raise InvalidArgument(f"material '{material.name}': its LUT image '{material.get(LUT_KEY)}' is gone; "
+                              f"recreate the material")
+    return image
+
+
+def _write_pixels(image, pixels):
+    image.pixels.foreach_set(np.ascontiguousarray(pixels, dtype=np.float32).reshape(-1))
+    image.update()
+    image.pack()  # the packed copy is what a saved .blend keeps (float images pack as EXR)
+
+
+def _write_properties(material, record, recipe, image, model):
+    material[MODEL_KEY] = json.dumps(record)
+    if recipe is not None:
+        material[RECIPE_KEY] = json.dumps(recipe)
+    elif RECIPE_KEY in material:
+        del material[RECIPE_KEY]
+    material[LUT_KEY] = image.name
+    # The solid viewport shows diffuse_color: the model's colour seen head-on (last node), clipped.
+    diffuse = np.asarray(model["diffuse"], dtype=float)[-1]
+    lobes = np.asarray(model["lobes"], dtype=float)
+    rgb = diffuse + (lobes[:, -1].sum(axis=0) if lobes.size else 0.0)
+    material.diffuse_color = (*np.clip(rgb, 0.0, 1.0).tolist(), 1.0)
+
+
+def _set_roughness(material, alphas):
+    for node in material.node_tree.nodes:
+        tree = getattr(node, "node_tree", None)
+        if tree is None or not tree.name.startswith(node_group.GROUP_PREFIX):
+            continue
+        glossy = [n for n in tree.nodes if n.bl_idname == "ShaderNodeBsdfGlossy"]
+        glossy.sort(key=lambda n: -n.location.y)  # lobe k sits at y = -220 (k + 1)
+        for n, alpha in zip(glossy, alphas):
+            n.inputs["Roughness"].default_value = math.sqrt(float(alpha))
+
+
+def _build_material(name, model, record, recipe):
+    """Image + node group + material, or nothing if any step fails."""
+    pixels = live.lut_pixels(model)
+    h, w = pixels.shape[:2]
+    image = group = material = None
+    try:
+        image = bpy.data.images.new(f"{name} lut", w, h, alpha=True, float_buffer=True)
+        image.colorspace_settings.name = compat.non_color_space()
+        _write_pixels(image, pixels)
+        group = node_group.build_node_group(name, image, [float(x) for x in record["alphas"]],
+                                            distribution=record.get("distribution", live.DISTRIBUTION))
+        material = node_group.new_material(name, group)
+        _write_properties(material, record, recipe, image, model)
+    except BaseException:
+        if material is not None:
+            bpy.data.materials.remove(material)
+        if group is not None:
+            bpy.data.node_groups.remove(group)
+        if image is not None:
+            bpy.data.images.remove(image)
+        raise
+    return material
+
+
+def _remove_material(material):
+    """Removes a brdfmix material with its node group and LUT image."""
+    image = bpy.data.images.get(material.get(LUT_KEY) or "")
+    groups = [n.node_tree for n in material.node_tree.nodes if getattr(n, "node_tree", None) is not None]
+    bpy.data.materials.remove(material)
+    for group in groups:
+        if group.name.startswith(node_group.GROUP_PREFIX) and group.users == 0:
+            bpy.data.node_groups.remove(group)
+    if image is not None and image.users == 0:
+        bpy.data.images.remove(image)
+
+
+def _add_sphere(name, material, collection, location):
+    """A smooth UV sphere of radius 1 with `material`, linked into `collection` (no operator, so it
+    works in any context)."""
+    import bmesh
+
+    mesh = bpy.data.meshes.new(name)
+    bm = bmesh.new()
+    try:
+        bmesh.ops.create_uvsphere(bm, u_segments=64, v_segments=32, radius=1.0)
+        bm.to_mesh(mesh)
+    finally:
+        bm.free()
+    for poly in mesh.polygons:
+        poly.use_smooth = True
+    mesh.materials.append(material)
+    obj = bpy.data.objects.new(name, mesh)
+    obj.location = location
+    collection.objects.link(obj)
+    return obj

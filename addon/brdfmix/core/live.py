@@ -1,0 +1,298 @@
+"""Live materials without Blender: the logic behind blender/api.py's create_material / set_material_t.
+
+A brdfmix material at s(t) is the barycentric combination (weights w_i) of a few database materials.
+Its Blender model (Lambert + K GGX lobes, colours per cos(theta_o) node; core/bridge.py) is fitted on
+the fixed sample set of lobe_fit.h. The BRDF is linear in the table, so the samples of the blend are
+the same combination of the members' samples: each database material is sampled ONCE
+(SampleCache), and a change of t costs a Delaunay locate, a weighted sum of a few 11k x 3 arrays and a
+colours-only refit at the material's alphas (no full table is touched).
+
+    cache, atlases = SampleCache(), AtlasRegistry()
+    state = create_state(atlas, "gold-polished", "red-fabric-velvet", 0.3, smith_g="separable", cache=cache)
+    state = update_state(state.recipe, state.record, 0.6, atlas, cache=cache)   # colours-only refit
+    pixels = lut_pixels(state.model)                               # (H, W, 4), Blender's row order
+
+The LUT layout is lut.h's: width W (node b at u = (b + 0.5) / W), height (K + 1) * P with term t
+(0 = diffuse, k + 1 = lobe k) in Blender rows [t P, (t + 1) P) counted from the BOTTOM (Blender's
+image.pixels order), i.e. file rows [(K - t) P, (K - t + 1) P) from the top.
+bpy-free: numpy and the native core only."""
+import json
+import time
+from collections import OrderedDict
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database
+from .errors import BrdfmixError, BrdfmixIOError, InvalidArgument
+from .native import native
+
+N_BINS = 32  # colour nodes over cos(theta_o) (lut.h width)
+ROWS_PER_TERM = 4  # lut.h kLutRowsPerTerm
+DISTRIBUTION = "GGX"
+MODEL_FORMAT = "brdfmix-model"
+
+
+# --------------------------------------------------------------------------------------------------
+# The lookup texture as a pixel array
+# --------------------------------------------------------------------------------------------------
+def lut_size(n_lobes, n_bins, rows_per_term=ROWS_PER_TERM):
+    """(width, height) of the LUT of a model with n_lobes lobes and n_bins colour nodes."""
+    return int(n_bins), (int(n_lobes) + 1) * int(rows_per_term)
+
+
+def lut_pixels(model, rows_per_term=ROWS_PER_TERM):
+    """The LUT of a model dict (diffuse (W, 3), lobes (K, W, 3)) as float32 RGBA pixels (H, W, 4) in
+    Blender's order (row 0 = bottom), alpha 1: what image.pixels.foreach_set takes (flattened)."""
+    diffuse = np.asarray(model["diffuse"], dtype=np.float64)
+    lobes = np.asarray(model["lobes"], dtype=np.float64)
+    if diffuse.ndim != 2 or diffuse.shape[1] != 3:
+        raise InvalidArgument(f"model: diffuse must be (W, 3), got shape {diffuse.shape}")
+    if lobes.ndim != 3 or lobes.shape[1:] != diffuse.shape:
+        raise InvalidArgument(f"model: lobes must be (K, {diffuse.shape[0]}, 3), got shape {lobes.shape}")
+    terms = np.concatenate([diffuse[None], lobes], axis=0)  # (K + 1, W, 3), term 0 = diffuse
+    rgb = np.repeat(terms, int(rows_per_term), axis=0)  # bottom-up: term t in rows [t P, (t + 1) P)
+    out = np.ones(rgb.shape[:2] + (4,), dtype=np.float32)
+    out[..., :3] = rgb
+    return out
+
+
+def model_from_lut_pixels(pixels, alphas, smith_g, rows_per_term=ROWS_PER_TERM):
+    """The model dict a LUT pixel array (H, W, 4), Blender's row order, encodes with these alphas."""
+    alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
+    K = alphas.size
+    px = np.asarray(pixels, dtype=np.float64)
+    width, height = lut_size(K, px.shape[1] if px.ndim == 3 else 0, rows_per_term)
+    if px.ndim != 3 or px.shape[0] != height or px.shape[2] < 3:
+        raise InvalidArgument(f"a LUT for {K} lobes has {height} rows of RGB(A) pixels, got shape {px.shape}")
+    terms = px[::int(rows_per_term), :, :3]  # first row of each term's block
+    return {"alphas": alphas, "roughness": np.sqrt(alphas), "diffuse": terms[0].copy(), "lobes": terms[1:].copy(),
+            "smith_g": str(smith_g)}
+
+
+# --------------------------------------------------------------------------------------------------
+# Fit samples per database material
+# --------------------------------------------------------------------------------------------------
+class SampleCache:
+    """FitSamples of database materials, keyed by (database content hash, material name, n_bins); LRU
+    bounded by max_items (one entry is ~130 KB for 32 nodes). first_use_seconds: time spent loading
+    tables and sampling them (the one-off cost of a material), reported separately from the refits."""
+
+    def __init__(self, max_items=512):
+        self.max_items = int(max_items)
+        self._items = OrderedDict()
+        self.first_use_seconds = 0.0
+        self.misses = 0
+        self.hits = 0
+
+    def __len__(self):
+        return len(self._items)
+
+    def clear(self):
+        self._items.clear()
+
+    def get(self, atlas, name, n_bins=N_BINS):
+        key = (atlas.database_identity_["content_hash"], str(name), int(n_bins))
+        hit = self._items.get(key)
+        if hit is not None:
+            self._items.move_to_end(key)
+            self.hits += 1
+            return hit
+        database = database_of(atlas)
+        start = time.perf_counter()
+        values, valid = database.table(name)
+        samples = native.make_fit_samples(values, valid, n_bins=int(n_bins))
+        del values, valid
+        self.first_use_seconds += time.perf_counter() - start
+        self.misses += 1
+        self._items[key] = samples
+        while len(self._items) > max(1, self.max_items):
+            self._items.popitem(last=False)
+        return samples
+
+    def combined(self, atlas, weights, n_bins=N_BINS):
+        """FitSamples of sum_i w_i * material_i for weights {name: w} (names of the atlas' database)."""
+        names = list(weights)
+        if not names:
+            raise InvalidArgument("a blend needs at least one material")
+        members = [self.get(atlas, n, n_bins) for n in names]
+        w = [float(weights[n]) for n in names]
+        if len(members) == 1 and w[0] == 1.0:
+            return members[0]
+        return native.combine_fit_samples(members, w)
+
+
+def database_of(atlas):
+    """The atlas' database, or InvalidArgument saying how to attach one."""
+    database = getattr(atlas, "_database", None)
+    if database is None:
+        ident = atlas.database_identity_
+        raise InvalidArgument(f"this atlas has no database for full tables; open '{ident.get('path')}' and attach it "
+                              f"(atlas.attach(brdfmix.open_database(...)))")
+    return database
+
+
+# --------------------------------------------------------------------------------------------------
+# Atlases by recipe
+# --------------------------------------------------------------------------------------------------
+def atlas_key(identity, chosen_params):
+    """Cache key of an atlas: its database's content hash and its chosen parameters."""
+    return (str(identity["content_hash"]), json.dumps(chosen_params, sort_keys=True, default=str))
+
+
+def check_recipe(recipe):
+    if not isinstance(recipe, dict) or recipe.get("format") != RECIPE_FORMAT or recipe.get("version") != RECIPE_VERSION:
+        raise InvalidArgument(f"not a brdfmix recipe (format '{RECIPE_FORMAT}' version {RECIPE_VERSION}); "
+                              f"recreate the material with api.create_material")
+    for key in ("database", "atlas", "interest_points", "t"):
+        if key not in recipe:
+            raise InvalidArgument(f"brdfmix recipe has no '{key}' entry; recreate the material with api.create_material")
+    return recipe
+
+
+class AtlasRegistry:
+    """Fitted atlases by (database identity, chosen parameters): the atlas a material's recipe names is
+    found here, or re-derived once from its database (a reopened .blend) and kept. Databases opened
+    for re-derivation are kept by path too."""
+
+    def __init__(self, max_items=8):
+        self.max_items = int(max_items)
+        self._atlases = OrderedDict()
+        self._databases = {}
+
+    def __len__(self):
+        return len(self._atlases)
+
+    def clear(self):
+        self._atlases.clear()
+        self._databases.clear()
+
+    def register(self, atlas, recipe=None):
+        """Keeps `atlas` under its own key (and under `recipe`'s, when it was re-derived from one)."""
+        atlas._check_fitted()
+        keys = [atlas_key(atlas.database_identity_, atlas.chosen_params_())]
+        if recipe is not None:
+            keys.append(atlas_key(recipe["database"], recipe["atlas"]))
+        for key in keys:
+            self._atlases[key] = atlas
+            self._atlases.move_to_end(key)
+        while len(self._atlases) > max(1, self.max_items):
+            self._atlases.popitem(last=False)
+        return atlas
+
+    def lookup(self, recipe):
+        """The registered atlas of a recipe, or None."""
+        check_recipe(recipe)
+        key = atlas_key(recipe["database"], recipe["atlas"])
+        atlas = self._atlases.get(key)
+        if atlas is not None:
+            self._atlases.move_to_end(key)
+        return atlas
+
+    def for_recipe(self, recipe, database=None, progress=None, cache_dir=None):
+        """The atlas of a recipe: registered, or re-derived from `database` (default: the database the
+        recipe names, opened from its recorded path). Raises BrdfmixIOError when that database cannot
+        be opened and InvalidArgument when its content differs, each saying what to do."""
+        atlas = self.lookup(recipe)
+        if atlas is not None:
+            return atlas
+        ident = recipe["database"]
+        if database is None:
+            database = self._open(ident, cache_dir)
+        check_database(ident, database)
+        atlas = Atlas.from_recipe(recipe, database, progress=progress)
+        return self.register(atlas, recipe)
+
+    def _open(self, ident, cache_dir):
+        from .database import open_database
+
+        path = ident.get("path")
+        if path in self._databases:
+            return self._databases[path]
+        try:
+            database = open_database(path, cache_dir=cache_dir)
+        except BrdfmixError as exc:
+            raise BrdfmixIOError(
+                f"the database this material was made from ({ident.get('kind')} '{path}', {ident.get('materials')} "
+                f"materials) cannot be opened ({exc}); put it back at that path, or open it where it is now "
+                f"(api.open_database(PATH)), build its atlas (api.build_atlas) and pass atlas= to set_material_t"
+            ) from None
+        self._databases[path] = database
+        return database
+
+
+# --------------------------------------------------------------------------------------------------
+# Fitting a blend
+# --------------------------------------------------------------------------------------------------
+def weights_at(atlas, a, b, t, extrapolate=False, project_outside=False):
+    """(simplex, OrderedDict name -> weight) of the material at s(t) between interest points a and b."""
+    space = atlas.creation_space(a, b)
+    simplex, idx, w, _ = atlas._weights_at(space, t, extrapolate, project_outside)
+    return int(simplex), OrderedDict((atlas.names_[int(i)], float(x)) for i, x in zip(idx, w))
+
+
+def fit_blend(atlas, weights, n_lobes=2, n_bins=N_BINS, smith_g="height_correlated", alphas=None, cache=None):
+    """The closure model of the blend {name: w}. alphas None: full fit (alpha search, ~0.7 s);
+    alphas given: colours only at those alphas (~10 ms). -> the fit dict of fit_lobes_from_samples."""
+    cache = cache if cache is not None else SampleCache()
+    samples = cache.combined(atlas, weights, n_bins)
+    if alphas is None:
+        return native.fit_lobes_from_samples(samples, n_lobes=int(n_lobes), smith_g=smith_g)
+    alphas = [float(x) for x in np.asarray(alphas, dtype=np.float64).reshape(-1)]
+    return native.fit_lobes_from_samples(samples, n_lobes=len(alphas), smith_g=smith_g, initial_alphas=alphas,
+                                         max_evaluations=0)
+
+
+def model_record(model, weights=None, simplex=None, distribution=DISTRIBUTION):
+    """The JSON-ready summary stored with a material (no colours: those are the LUT's pixels)."""
+    alphas = [float(x) for x in np.asarray(model["alphas"]).reshape(-1)]
+    n_bins = int(np.asarray(model["diffuse"]).shape[0])
+    err = model.get("error", model.get("fit_error"))
+    return {"format": MODEL_FORMAT, "alphas": alphas, "roughness": [float(np.sqrt(x)) for x in alphas],
+            "n_bins": n_bins, "smith_g": str(model.get("smith_g", "height_correlated")),
+            "distribution": str(distribution), "fit_error": None if err is None else float(err),
+            "weights": {} if weights is None else {str(n): float(w) for n, w in weights.items()},
+            "simplex": [] if simplex is None else ([int(simplex)] if np.isscalar(simplex) else [int(s) for s in simplex])}
+
+
+@dataclass
+class LiveState:
+    """What a brdfmix material carries: its recipe (None for a preset without database), the record
+    (model_record) and the full model dict (colours included) it was last fitted to."""
+
+    recipe: dict
+    record: dict
+    model: dict = field(repr=False)
+
+    def info(self):
+        return {"t": None if self.recipe is None else float(self.recipe["t"]), "weights": dict(self.record["weights"]),
+                "simplex": list(self.record["simplex"]), "fit_error": self.record["fit_error"]}
+
+
+def create_state(atlas, a, b, t, n_lobes=2, n_bins=N_BINS, smith_g="height_correlated", extrapolate=False,
+                 cache=None):
+    """The material at s(t): weights, full fit and recipe."""
+    simplex, weights = weights_at(atlas, a, b, t, extrapolate)
+    model = fit_blend(atlas, weights, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith_g, cache=cache)
+    recipe = atlas.recipe(a, b, t, extrapolate=extrapolate)
+    return LiveState(recipe, model_record(model, weights, simplex), model)
+
+
+def update_state(recipe, record, t, atlas, cache=None, refit_alphas=False):
+    """The material of `recipe` moved to t, fitted at the record's alphas (colours only) unless
+    refit_alphas (then the alphas are searched again, warm-started at the current ones)."""
+    check_recipe(recipe)
+    a, b = recipe["interest_points"]["a"], recipe["interest_points"]["b"]
+    extrapolate = bool(recipe.get("extrapolate", False))
+    simplex, weights = weights_at(atlas, a, b, t, extrapolate, bool(recipe.get("project_outside", False)))
+    n_bins = int(record["n_bins"])
+    alphas = record["alphas"]
+    if refit_alphas:
+        cache = cache if cache is not None else SampleCache()
+        samples = cache.combined(atlas, weights, n_bins)
+        model = native.fit_lobes_from_samples(samples, n_lobes=len(alphas), smith_g=record["smith_g"],
+                                              initial_alphas=[float(x) for x in alphas])
+    else:
+        model = fit_blend(atlas, weights, n_bins=n_bins, smith_g=record["smith_g"], alphas=alphas, cache=cache)
+    new_recipe = atlas.recipe(a, b, t, extrapolate=extrapolate, project_outside=bool(recipe.get("project_outside", False)))
+    return LiveState(new_recipe, model_record(model, weights, simplex, record.get("distribution", DISTRIBUTION)), model)
