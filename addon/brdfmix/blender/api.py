@@ -100,7 +100,8 @@ def create_material(atlas, a, b, t, name=None, n_lobes=2, extrapolate=False):
     a, b: a database material name, or a {name: weight} mix (weights >= 0 summing to 1);
     t: in [0, 1] (beyond with extrapolate=True); name: the material's name (default "A to B t=..");
     n_lobes: GGX lobes of the closure model (0..4). The model is fitted once with a full roughness
-    search (~1 s); set_material_t later keeps these roughnesses. -> bpy.types.Material"""
+    search (~1 s); set_material_t later keeps these roughnesses. The material has a fake user, so a
+    saved .blend keeps it even before an object uses it. -> bpy.types.Material"""
     _check_atlas(atlas)
     n_lobes = _check_lobes(n_lobes)
     state = live.create_state(atlas, a, b, t, n_lobes=n_lobes, n_bins=N_BINS, smith_g=_smith(),
@@ -307,6 +308,7 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
     if not os.path.isdir(folder):
         raise InvalidArgument(f"render_strip: folder '{folder}' does not exist; create it first")
     made = {"objects": [], "meshes": [], "cameras": [], "lights": [], "worlds": []}
+    results_before = {im.name for im in bpy.data.images if im.type == "RENDER_RESULT"}
     scene = bpy.data.scenes.new("brdfmix strip")
     fd, tmp = tempfile.mkstemp(suffix=".png", prefix=".brdfmix-strip-", dir=folder)
     os.close(fd)
@@ -373,6 +375,8 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
         for kind in ("meshes", "cameras", "lights", "worlds"):
             for block in made[kind]:
                 getattr(bpy.data, kind).remove(block)
+        for im in [im for im in bpy.data.images if im.type == "RENDER_RESULT" and im.name not in results_before]:
+            bpy.data.images.remove(im)  # the "Render Result" our render created
     return path
 
 
@@ -482,7 +486,7 @@ def _set_roughness(material, alphas):
         tree = getattr(node, "node_tree", None)
         if tree is None or not tree.name.startswith(node_group.GROUP_PREFIX):
             continue
-        glossy = [n for n in tree.nodes if n.bl_idname == "ShaderNodeBsdfGlossy"]
+        glossy = [n for n in tree.nodes if n.type == "BSDF_GLOSSY"]  # bl_idname differs in 4.0+
         glossy.sort(key=lambda n: -n.location.y)  # lobe k sits at y = -220 (k + 1)
         for n, alpha in zip(glossy, alphas):
             n.inputs["Roughness"].default_value = math.sqrt(float(alpha))
@@ -500,6 +504,7 @@ def _build_material(name, model, record, recipe):
         group = node_group.build_node_group(name, image, [float(x) for x in record["alphas"]],
                                             distribution=record.get("distribution", live.DISTRIBUTION))
         material = node_group.new_material(name, group)
+        material.use_fake_user = True  # kept in a saved .blend even before an object uses it
         _write_properties(material, record, recipe, image, model)
     except BaseException:
         if material is not None:
