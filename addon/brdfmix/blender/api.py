@@ -338,10 +338,7 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
         scene.collection.objects.link(sun)
         world = bpy.data.worlds.new("brdfmix strip world")
         made["worlds"].append(world)
-        compat.enable_nodes(world)
-        background = world.node_tree.nodes["Background"]
-        background.inputs["Color"].default_value = (0.5, 0.55, 0.6, 1.0)
-        background.inputs["Strength"].default_value = 1.0
+        _gradient_sky(world)
         scene.world = world
 
         render = scene.render
@@ -527,6 +524,29 @@ def _remove_material(material):
             bpy.data.node_groups.remove(group)
     if image is not None and image.users == 0:
         bpy.data.images.remove(image)
+
+
+def _gradient_sky(world):
+    """A world that is dark below the horizon and a bright bluish grey above: reflections on metals
+    then show a horizon instead of a uniform grey."""
+    compat.enable_nodes(world)
+    nodes, links = world.node_tree.nodes, world.node_tree.links
+    background = nodes["Background"]
+    coords = nodes.new("ShaderNodeTexCoord")
+    split = nodes.new("ShaderNodeSeparateXYZ")
+    to_unit = nodes.new("ShaderNodeMapRange")  # z in [-1, 1] -> [0, 1]
+    to_unit.inputs["From Min"].default_value = -1.0
+    ramp = nodes.new("ShaderNodeValToRGB")
+    elements = ramp.color_ramp.elements
+    elements[0].position, elements[0].color = 0.45, (0.03, 0.03, 0.03, 1.0)
+    elements[1].position, elements[1].color = 0.8, (0.75, 0.82, 0.9, 1.0)
+    middle = elements.new(0.52)
+    middle.color = (0.45, 0.45, 0.45, 1.0)
+    links.new(coords.outputs["Generated"], split.inputs["Vector"])
+    links.new(split.outputs["Z"], to_unit.inputs["Value"])
+    links.new(to_unit.outputs["Result"], ramp.inputs["Fac"])
+    links.new(ramp.outputs["Color"], background.inputs["Color"])
+    background.inputs["Strength"].default_value = 1.0
 
 
 def _add_sphere(name, material, collection, location):
