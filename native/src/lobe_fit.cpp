@@ -114,7 +114,10 @@ void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smi
         for (std::size_t s = begin; s < end; ++s) {
           const double ci = p.cos_i[s], co = set.wo[3 * p.bin_of[s] + 2], ch = set.cos_h[s];
           basis[s * T] = ci / kPi;
-          for (int k = 0; k + 1 < T; ++k) basis[s * T + 1 + k] = ci * ggx_brdf(alphas[k], ci, co, ch, smith);
+          // The greedy alpha search evaluates models with fewer lobes than K: the missing lobes get a
+          // zero column (NNLS leaves their colours 0) instead of reading past the end of alphas.
+          for (int k = 0; k + 1 < T; ++k)
+            basis[s * T + 1 + k] = std::size_t(k) < alphas.size() ? ci * ggx_brdf(alphas[k], ci, co, ch, smith) : 0.0;
         }
       },
       4096);
