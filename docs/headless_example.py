@@ -4,6 +4,7 @@ every step as a MERL .binary.
 
     blender -b --factory-startup --python docs/headless_example.py -- OUTDIR [--a NAME] [--b NAME]
             [--steps 7] [--size 128] [--samples 16] [--engine CYCLES|EEVEE] [--source builtin]
+            [--blend PATH]
 
 brdfmix must be importable in Blender's Python: installed as an add-on, or in a folder named by the
 environment variable BRDFMIX_SITE (tools/demo.sh sets it), or this source tree's addon/ folder.
@@ -32,6 +33,7 @@ def parse_args(argv):
     parser.add_argument("--size", type=int, default=128, help="pixels per sphere in the strip")
     parser.add_argument("--samples", type=int, default=16, help="render samples")
     parser.add_argument("--engine", default="CYCLES", choices=("CYCLES", "EEVEE"))
+    parser.add_argument("--blend", default=None, help="where to save the .blend (default OUTDIR/demo.blend)")
     return parser.parse_args(argv)
 
 
@@ -55,8 +57,9 @@ def make_materials(atlas, a, b, steps):
     return material, sequence
 
 
-def write_outputs(material, sequence, outdir, size=128, samples=16, engine="CYCLES"):
-    """Renders the strip, exports the .binary files and saves the .blend. -> {what: path}."""
+def write_outputs(material, sequence, outdir, size=128, samples=16, engine="CYCLES", blend=None):
+    """Renders the strip, exports the .binary files and saves the .blend (default OUTDIR/demo.blend).
+    -> {what: path}."""
     import bpy
 
     from brdfmix.blender import api
@@ -67,7 +70,7 @@ def write_outputs(material, sequence, outdir, size=128, samples=16, engine="CYCL
     paths["material"] = api.export_binary(material, os.path.join(outdir, "material.binary"), overwrite=True)
     paths["steps"] = [api.export_binary(m, os.path.join(outdir, "binary", m.name.replace(" ", "_") + ".binary"),
                                         overwrite=True) for m in sequence]
-    paths["blend"] = os.path.join(outdir, "demo.blend")
+    paths["blend"] = os.path.abspath(blend or os.path.join(outdir, "demo.blend"))
     bpy.ops.wm.save_as_mainfile(filepath=paths["blend"])
     return paths
 
@@ -93,7 +96,8 @@ def main(argv=None):
     print(f"brdfmix: '{material.name}' at t = {info['t']:g}: " +
           ", ".join(f"{w:.3f} {n}" for n, w in sorted(info["weights"].items(), key=lambda kv: -kv[1])) +
           f" (fit error {info['fit_error']:.3f})")
-    paths = write_outputs(material, sequence, outdir, size=args.size, samples=args.samples, engine=args.engine)
+    paths = write_outputs(material, sequence, outdir, size=args.size, samples=args.samples, engine=args.engine,
+                          blend=args.blend)
     print(f"brdfmix: strip       {paths['strip']}")
     print(f"brdfmix: blend       {paths['blend']}")
     print(f"brdfmix: material    {paths['material']}")

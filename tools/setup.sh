@@ -52,7 +52,7 @@ if [ "${BRDFMIX_BLENDER:-0}" = "1" ]; then
   /usr/bin/python3 -m pip --version >/dev/null 2>&1 && PIP_SYS="/usr/bin/python3 -m pip" || PIP_SYS="$VPY -m pip"
   $PIP_SYS install -q --no-deps --target build/blender-site "$WHEEL" >/dev/null
   export BRDFMIX_BLENDER_SITE="$ROOT/build/blender-site"
-  for v in ${BRDFMIX_BPY_VERSIONS:-4.5 5.0}; do
+  for v in ${BRDFMIX_BPY_VERSIONS-4.5 5.0}; do
     venv="build/venv-bpy-$v"
     if [ ! -f "$venv/.ready" ]; then
       echo "setup: installing PyPI bpy $v into $venv (a few hundred MB, once)" >&2

@@ -21,7 +21,7 @@ echo "== Python tests (pytest, bpy-free layer)"
 echo "== Blender tests: Debian Blender $(blender --version 2>/dev/null | head -1 | cut -d' ' -f2)"
 BRDFMIX_SITE="$BRDFMIX_BLENDER_SITE" blender -b --factory-startup --python-exit-code 1 \
   --python blender_tests/run.py || status=1
-for v in ${BRDFMIX_BPY_VERSIONS:-4.5 5.0}; do
+for v in ${BRDFMIX_BPY_VERSIONS-4.5 5.0}; do
   echo "== Blender tests: PyPI bpy $v"
   (cd blender_tests && "$ROOT/build/venv-bpy-$v/bin/python" -m pytest -p no:cacheprovider -c pytest.ini \
     --rootdir . .) || status=1

@@ -362,6 +362,9 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
         bpy.ops.render.render(write_still=True, scene=scene.name)
         if not os.path.getsize(tmp):
             raise BrdfmixError(f"render_strip: Blender wrote no image to '{tmp}'")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make the picture private
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
