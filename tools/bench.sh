@@ -3,7 +3,7 @@
 # same set-up as the tests. Prints to stdout; docs/BENCHMARKS.md records the latest figures.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-source "$ROOT/tools/setup.sh"
+BRDFMIX_BLENDER=1 BRDFMIX_BPY_VERSIONS="" source "$ROOT/tools/setup.sh"
 cd "$ROOT"
 export BRDFMIX_CACHE_DIR="$(mktemp -d)"
 trap 'rm -rf "$BRDFMIX_CACHE_DIR"' EXIT
@@ -15,6 +15,9 @@ for script in native/bench/bench_*.py; do
   echo "== $(basename "$script" .py)"
   case "$script" in
     *bench_clustering.py) "$ROOT/.venv/bin/python" "$script" "${clustering_args[@]}" ;;
+    # Runs inside Blender (Debian's 3.4): the live t update of a material, t change -> LUT pixels.
+    *bench_live_t.py) BRDFMIX_SITE="$BRDFMIX_BLENDER_SITE" blender -b --factory-startup --python-exit-code 1 \
+        --python "$script" 2>/dev/null | grep -v '^Blender quit' ;;
     *) "$ROOT/.venv/bin/python" "$script" ;;
   esac
 done
