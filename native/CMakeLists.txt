@@ -30,6 +30,25 @@ set(BRDFMIX_WARNINGS -Wall -Wextra -Werror)
 
 file(GLOB BRDFMIX_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(brdfmix_core STATIC ${BRDFMIX_CORE_SOURCES})
+# Run-time dispatched kernels (cpu_features.h): the portable build stays baseline (SSE2 on x86-64,
+# so one wheel runs everywhere) and only the *_avx2.cpp files get AVX2 + FMA. Elsewhere (arm64,
+# macOS universal builds, other compilers) those files compile to stubs and the portable path runs.
+file(GLOB BRDFMIX_AVX2_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_avx2.cpp)
+set(BRDFMIX_AVX2_TARGET OFF)
+if(CMAKE_OSX_ARCHITECTURES)
+  if(CMAKE_OSX_ARCHITECTURES STREQUAL "x86_64")
+    set(BRDFMIX_AVX2_TARGET ON)
+  endif()
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|x64|i[3-6]86|x86)$")
+  set(BRDFMIX_AVX2_TARGET ON)
+endif()
+if(BRDFMIX_AVX2_TARGET AND MSVC)
+  set_source_files_properties(${BRDFMIX_AVX2_SOURCES} PROPERTIES COMPILE_OPTIONS "/arch:AVX2")
+elseif(BRDFMIX_AVX2_TARGET AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(${BRDFMIX_AVX2_SOURCES} PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+else()
+  set(BRDFMIX_AVX2_TARGET OFF)
+endif()
 target_include_directories(brdfmix_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(brdfmix_core SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(brdfmix_core PUBLIC Eigen3::Eigen Threads::Threads
@@ -73,6 +92,13 @@ if(BRDFMIX_BUILD_TESTS)
     BRDFMIX_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
   include(GoogleTest)
   gtest_discover_tests(brdfmix_tests DISCOVERY_TIMEOUT 60)
+  # The AVX2 object must define no inline / template (weak, COMDAT) symbol: the linker could pick
+  # its copy for the portable code too, which would then fault on a CPU without AVX2.
+  if(BRDFMIX_AVX2_TARGET AND CMAKE_NM AND NOT MSVC)
+    add_test(NAME avx2_object_defines_only_its_entry_points
+             COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:brdfmix_core>
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/avx2_symbols.cmake)
+  endif()
 endif()
 
 if(BRDFMIX_BUILD_BENCH)

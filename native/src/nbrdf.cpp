@@ -15,6 +15,7 @@
 
 #include "brdfmix/error.h"
 #include "brdfmix/merl_grid.h"
+#include "brdfmix/nbrdf_kernel.h"
 #include "brdfmix/parallel.h"
 
 namespace brdfmix {
@@ -25,71 +26,62 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // Forward pass
 
-// Activations column-major: the bias add, ReLU and expm1 then run down contiguous columns of a
-// batch in full SIMD packets (row-major 21-wide rows split into partial packets, ~1.5x slower).
-using Hidden = Eigen::Matrix<float, Eigen::Dynamic, NbrdfNetwork::kHidden>;
-using BatchOutputs = Eigen::Matrix<float, Eigen::Dynamic, NbrdfNetwork::kOutputs>;
-
-// Per-thread scratch so a chunk of batches allocates once.
-struct Workspace {
-  NbrdfNetwork::Inputs X;
-  Hidden H1, H2;
-  BatchOutputs Y;
-};
-
-// max(y, 0) into out[c * stride] for the three channels; returns false (values 0) when a channel
-// is not finite. `clamped` is raised when a valid sample had a negative channel.
-inline bool finish_sample(const float* y, float* out, std::size_t stride, std::size_t& clamped) {
-  if (!(std::isfinite(y[0]) && std::isfinite(y[1]) && std::isfinite(y[2]))) {
-    for (int c = 0; c < 3; ++c) out[c * stride] = 0.0f;
+// max(y, 0) into out[c * stride] for the three channels y[c * ldy]; returns false (values 0) when
+// a channel is not finite. `clamped` is raised when a valid sample had a negative channel.
+inline bool finish_sample(const float* y, std::size_t ldy, float* out, std::size_t stride, std::size_t& clamped) {
+  const float y0 = y[0], y1 = y[ldy], y2 = y[2 * ldy];
+  if (!(std::isfinite(y0) && std::isfinite(y1) && std::isfinite(y2))) {
+    out[0] = out[stride] = out[2 * stride] = 0.0f;
     return false;
   }
-  bool negative = false;
-  for (int c = 0; c < 3; ++c) {
-    negative |= y[c] < 0.0f;
-    out[c * stride] = y[c] < 0.0f ? 0.0f : y[c];
-  }
-  clamped += negative;
+  clamped += (y0 < 0.0f) | (y1 < 0.0f) | (y2 < 0.0f);
+  out[0] = y0 < 0.0f ? 0.0f : y0;
+  out[stride] = y1 < 0.0f ? 0.0f : y1;
+  out[2 * stride] = y2 < 0.0f ? 0.0f : y2;
   return true;
 }
 
-// The network input of half/difference angles with phi_h = 0, computed in double then rounded.
-inline void input_row(double th, double td, double pd, float* x) {
+// The network input of half/difference angles with phi_h = 0, computed in double then rounded;
+// x[i * ld] is input i.
+inline void input_column(double th, double td, double pd, float* x, std::size_t ld) {
   const double st = std::sin(td);
   x[0] = float(std::sin(th));
-  x[1] = 0.0f;
-  x[2] = float(std::cos(th));
-  x[3] = float(st * std::cos(pd));
-  x[4] = float(st * std::sin(pd));
-  x[5] = float(std::cos(td));
+  x[ld] = 0.0f;
+  x[2 * ld] = float(std::cos(th));
+  x[3 * ld] = float(st * std::cos(pd));
+  x[4 * ld] = float(st * std::sin(pd));
+  x[5 * ld] = float(std::cos(td));
 }
 
-// The MERL-grid inputs, shared by every network and computed once per process. Stored factored
-// (90 theta_h rows of 3 + 16,200 (theta_d, phi_d) rows of 3, ~200 KB) instead of the full
-// 1,458,000 x 6 matrix (35 MB): copying 6 floats into a batch costs nothing next to the 630
-// multiply-adds of a row, and a Blender session keeps no 35 MB block alive for it.
+constexpr std::size_t kPerThetaH = std::size_t(merl::kThetaD) * merl::kPhiD;  // 16,200 samples per theta_h
+
+// The MERL-grid inputs, shared by every network and computed once per process, factored: the 3
+// theta_h inputs of each of the 90 theta_h bins, and the 3 (theta_d, phi_d) inputs of the 16,200
+// (theta_d, phi_d) bins stored feature-major (~200 KB instead of the 35 MB full input matrix). The
+// samples of one theta_h bin are contiguous in merl::sample_index order, so tabulate() folds the
+// theta_h inputs into the first bias and runs the kernel on these three arrays as they are.
 struct GridInputs {
   std::vector<float> half;  // kThetaH * 3: sin th, 0, cos th
-  std::vector<float> diff;  // kThetaD * kPhiD * 3: sin td cos pd, sin td sin pd, cos td
-  GridInputs() : half(std::size_t(merl::kThetaH) * 3), diff(std::size_t(merl::kThetaD) * merl::kPhiD * 3) {
+  std::vector<float> diff;  // 3 * kPerThetaH: [sin td cos pd...], [sin td sin pd...], [cos td...]
+  GridInputs() : half(std::size_t(merl::kThetaH) * 3), diff(3 * kPerThetaH) {
     float x[6];
     for (int i = 0; i < merl::kThetaH; ++i) {
-      input_row(merl::theta_h_of_bin(i), 0.0, 0.0, x);
+      input_column(merl::theta_h_of_bin(i), 0.0, 0.0, x, 1);
       for (int c = 0; c < 3; ++c) half[std::size_t(i) * 3 + c] = x[c];
     }
     for (int j = 0; j < merl::kThetaD; ++j)
       for (int k = 0; k < merl::kPhiD; ++k) {
-        input_row(0.0, merl::theta_d_of_bin(j), merl::phi_d_of_bin(k), x);
+        input_column(0.0, merl::theta_d_of_bin(j), merl::phi_d_of_bin(k), x, 1);
         const std::size_t r = std::size_t(j) * merl::kPhiD + k;
-        for (int c = 0; c < 3; ++c) diff[r * 3 + c] = x[3 + c];
+        for (int c = 0; c < 3; ++c) diff[c * kPerThetaH + r] = x[3 + c];
       }
   }
-  // Fills row `row` of X with the input of flat sample index s (merl::sample_index order).
-  void fill(std::size_t s, float* x) const {
-    const std::size_t per_h = std::size_t(merl::kThetaD) * merl::kPhiD;
-    const float* h = &half[(s / per_h) * 3];
-    const float* d = &diff[(s % per_h) * 3];
-    x[0] = h[0], x[1] = h[1], x[2] = h[2], x[3] = d[0], x[4] = d[1], x[5] = d[2];
+  // Column `col` of a feature-major batch (stride ld) gets the input of flat sample index s.
+  void fill(std::size_t s, float* x, std::size_t ld) const {
+    const float* h = &half[(s / kPerThetaH) * 3];
+    const std::size_t d = s % kPerThetaH;
+    x[0] = h[0], x[ld] = h[1], x[2 * ld] = h[2];
+    for (int c = 0; c < 3; ++c) x[(3 + c) * ld] = diff[c * kPerThetaH + d];
   }
 };
 
@@ -98,22 +90,23 @@ const GridInputs& grid_inputs() {
   return inputs;
 }
 
-// Row r of a batch's outputs as three contiguous floats.
-struct Row3 {
-  float v[3];
-  Row3(const BatchOutputs& Y, std::size_t r) : v{Y(Eigen::Index(r), 0), Y(Eigen::Index(r), 1), Y(Eigen::Index(r), 2)} {}
-};
+using ForwardFn = void (*)(const NbrdfLayers&, const float*, std::size_t, std::size_t, float*, std::size_t);
 
-void forward_batch(const NbrdfNetwork& net, const Eigen::Ref<const NbrdfNetwork::Inputs>& X, Workspace& ws,
-                   BatchOutputs& Y) {
-  ws.H1.noalias() = X * net.W1();
-  ws.H1 = (ws.H1.rowwise() + net.b1()).cwiseMax(0.0f);
-  ws.H2.noalias() = ws.H1 * net.W2();
-  ws.H2 = (ws.H2.rowwise() + net.b2()).cwiseMax(0.0f);
-  Y.noalias() = ws.H2 * net.W3();
-  // expm1 keeps full float precision where the output is near 0 (most of a diffuse material).
-  Y = (Y.rowwise() + net.b3()).array().expm1().matrix();
+// The kernel picked once per call (CPU features + BRDFMIX_SIMD, nbrdf_kernel.h).
+ForwardFn active_forward() {
+  return nbrdf_active_kernel() == NbrdfKernel::kAvx2 ? nbrdf_forward_avx2 : nbrdf_forward_portable;
 }
+
+NbrdfLayers layers_of(const NbrdfNetwork& net) {
+  return NbrdfLayers{NbrdfNetwork::kInputs, net.W1().data(), net.b1().data(), net.W2().data(),
+                     net.b2().data(),       net.W3().data(), net.b3().data()};
+}
+
+// Feature-major scratch of one batch: 6 x kBatch inputs, 3 x kBatch outputs.
+struct Workspace {
+  std::vector<float> x = std::vector<float>(NbrdfNetwork::kInputs * NbrdfNetwork::kBatch);
+  std::vector<float> y = std::vector<float>(NbrdfNetwork::kOutputs * NbrdfNetwork::kBatch);
+};
 
 // ---------------------------------------------------------------------------------------------
 // Loading
@@ -413,9 +406,14 @@ NbrdfNetwork NbrdfNetwork::load(const std::string& h5_path) {
 }
 
 void NbrdfNetwork::forward(const Eigen::Ref<const Inputs>& X, Outputs& Y) const {
-  Workspace ws;
-  forward_batch(*this, X, ws, ws.Y);
-  Y = ws.Y;
+  const std::size_t n = std::size_t(X.rows());
+  std::vector<float> x(n * kInputs), y(n * kOutputs);
+  for (std::size_t r = 0; r < n; ++r)
+    for (int i = 0; i < kInputs; ++i) x[i * n + r] = X(Eigen::Index(r), i);
+  active_forward()(layers_of(*this), x.data(), n, n, y.data(), n);
+  Y.resize(X.rows(), kOutputs);
+  for (std::size_t r = 0; r < n; ++r)
+    for (int c = 0; c < kOutputs; ++c) Y(Eigen::Index(r), c) = y[c * n + r];
 }
 
 NbrdfEvaluation NbrdfNetwork::evaluate(const std::vector<double>& theta_h, const std::vector<double>& theta_d,
@@ -428,6 +426,8 @@ NbrdfEvaluation NbrdfNetwork::evaluate(const std::vector<double>& theta_h, const
   NbrdfEvaluation out;
   out.rgb.assign(n * 3, 0.0f);
   out.valid.assign(n, 1);
+  const ForwardFn forward = active_forward();
+  const NbrdfLayers layers = layers_of(*this);
   std::atomic<std::size_t> clamped{0};
   parallel_for(
       n,
@@ -436,13 +436,12 @@ NbrdfEvaluation NbrdfNetwork::evaluate(const std::vector<double>& theta_h, const
         std::size_t local = 0;
         for (std::size_t b = begin; b < end; b += kBatch) {
           const std::size_t rows = std::min(kBatch, end - b);
-          ws.X.resize(Eigen::Index(rows), kInputs);
           for (std::size_t r = 0; r < rows; ++r)
-            input_row(theta_h[b + r], theta_d[b + r], phi_d[b + r], ws.X.row(Eigen::Index(r)).data());
-          forward_batch(*this, ws.X, ws, ws.Y);
+            input_column(theta_h[b + r], theta_d[b + r], phi_d[b + r], &ws.x[r], kBatch);
+          forward(layers, ws.x.data(), kBatch, rows, ws.y.data(), kBatch);
           for (std::size_t r = 0; r < rows; ++r) {
             float* rgb = &out.rgb[(b + r) * 3];
-            if (!finish_sample(Row3(ws.Y, r).v, rgb, 1, local)) {
+            if (!finish_sample(&ws.y[r], kBatch, rgb, 1, local)) {
               out.valid[b + r] = 0;
               rgb[0] = rgb[1] = rgb[2] = std::numeric_limits<float>::quiet_NaN();
             }
@@ -457,21 +456,30 @@ NbrdfEvaluation NbrdfNetwork::evaluate(const std::vector<double>& theta_h, const
 
 NbrdfTable NbrdfNetwork::tabulate() const {
   const GridInputs& grid = grid_inputs();
+  const ForwardFn forward = active_forward();
   NbrdfTable out;
   TabularBrdf& t = out.table;
   std::atomic<std::size_t> clamped{0};
   parallel_for(
       merl::kSamples,
       [&](std::size_t begin, std::size_t end) {
-        Workspace ws;
         std::size_t local = 0;
-        for (std::size_t b = begin; b < end; b += kBatch) {
-          const std::size_t rows = std::min(kBatch, end - b);
-          ws.X.resize(Eigen::Index(rows), kInputs);
-          for (std::size_t r = 0; r < rows; ++r) grid.fill(b + r, ws.X.row(Eigen::Index(r)).data());
-          forward_batch(*this, ws.X, ws, ws.Y);
-          for (std::size_t r = 0; r < rows; ++r)
-            t.valid[b + r] = finish_sample(Row3(ws.Y, r).v, &t.values[b + r], merl::kSamples, local);
+        // Runs of one theta_h bin: its inputs (sin th, 0, cos th) are constant there, so they are
+        // folded into the first bias (in double, then rounded) and the kernel sees a 3-input
+        // network on the shared (theta_d, phi_d) arrays; the outputs go straight into the table.
+        for (std::size_t s = begin; s < end;) {
+          const std::size_t ih = s / kPerThetaH, d = s % kPerThetaH;
+          const std::size_t rows = std::min(end - s, kPerThetaH - d);
+          const float* h = &grid.half[ih * 3];
+          float b1[kHidden];
+          for (int o = 0; o < kHidden; ++o)
+            b1[o] = float(double(b1_(o)) + double(h[0]) * W1_(0, o) + double(h[1]) * W1_(1, o) +
+                          double(h[2]) * W1_(2, o));
+          const NbrdfLayers folded{3, W1_.data() + 3 * kHidden, b1, W2_.data(), b2_.data(), W3_.data(), b3_.data()};
+          forward(folded, &grid.diff[d], kPerThetaH, rows, &t.values[s], merl::kSamples);
+          for (std::size_t r = s; r < s + rows; ++r)
+            t.valid[r] = finish_sample(&t.values[r], merl::kSamples, &t.values[r], merl::kSamples, local);
+          s += rows;
         }
         clamped += local;
       },
@@ -483,17 +491,15 @@ NbrdfTable NbrdfNetwork::tabulate() const {
 NbrdfPlane NbrdfNetwork::tabulate_slice_plane() const {
   const GridInputs& grid = grid_inputs();
   constexpr std::size_t n = std::size_t(merl::kThetaD) * merl::kThetaH;  // pixel = td * 90 + th
-  Workspace ws;
-  ws.X.resize(Eigen::Index(n), kInputs);
+  std::vector<float> x(n * kInputs), y(n * kOutputs);
   for (int td = 0; td < merl::kThetaD; ++td)
     for (int th = 0; th < merl::kThetaH; ++th)
-      grid.fill(merl::sample_index(th, td, SlicePlane::kPhiDBin),
-                ws.X.row(Eigen::Index(std::size_t(td) * merl::kThetaH + th)).data());
-  // 8,100 rows: two batches' worth, not worth starting threads for.
-  forward_batch(*this, ws.X, ws, ws.Y);
+      grid.fill(merl::sample_index(th, td, SlicePlane::kPhiDBin), &x[std::size_t(td) * merl::kThetaH + th], n);
+  // 8,100 rows: about a millisecond, not worth starting threads for.
+  active_forward()(layers_of(*this), x.data(), n, n, y.data(), n);
   NbrdfPlane out;
   for (std::size_t px = 0; px < n; ++px)
-    out.plane.valid[px] = finish_sample(Row3(ws.Y, px).v, &out.plane.rgb[px * 3], 1, out.clamped);
+    out.plane.valid[px] = finish_sample(&y[px], n, &out.plane.rgb[px * 3], 1, out.clamped);
   return out;
 }
 
