@@ -33,6 +33,11 @@ add_library(brdfmix_core STATIC ${BRDFMIX_CORE_SOURCES})
 # Run-time dispatched kernels (cpu_features.h): the portable build stays baseline (SSE2 on x86-64,
 # so one wheel runs everywhere) and only the *_avx2.cpp files get AVX2 + FMA. Elsewhere (arm64,
 # macOS universal builds, other compilers) those files compile to stubs and the portable path runs.
+# The portable NBRDF kernel's expm1 is written as selects GCC vectorises only when FP compares may
+# not trap (Clang's default; brdfmix never enables FP exceptions). Values are unchanged.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/nbrdf_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+endif()
 file(GLOB BRDFMIX_AVX2_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_avx2.cpp)
 set(BRDFMIX_AVX2_TARGET OFF)
 if(CMAKE_OSX_ARCHITECTURES)

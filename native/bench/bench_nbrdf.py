@@ -1,12 +1,15 @@
-"""Full MERL-grid tabulation of one neural-BRDF network: brdfmix (C++, Eigen float32, parallel_for)
+"""Full MERL-grid tabulation of one neural-BRDF network: brdfmix (C++ float32 kernel, parallel_for)
 against a plain numpy float32 forward pass over the same grid in the same batches of 4096 rows.
-Both run side by side in this process, best of --repeat runs each; prints one line with wall-clock
-times and process CPU times (all threads): on a shared, loaded machine the CPU ratio is the steadier
-one, the wall ratio also credits brdfmix's threads when cores are free.
+brdfmix runs twice: with the kernel the CPU selects (AVX2 + FMA where available) and with
+BRDFMIX_SIMD=off (the portable baseline build). All run side by side in this process, interleaved,
+best of --repeat runs each; prints one line per brdfmix kernel with wall-clock times and process
+CPU times (all threads): on a shared, loaded machine the CPU ratio is the steadier one, the wall
+ratio also credits brdfmix's threads when cores are free.
 
     PYTHONPATH=addon python3 native/bench/bench_nbrdf.py [--material PATH.h5] [--repeat 3]
 """
 import argparse
+import os
 import time
 from pathlib import Path
 
@@ -50,21 +53,33 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     X = grid_inputs()  # computed once, outside the timing, as brdfmix precomputes its grid inputs
-    ours_t, numpy_t, ours_c, numpy_c = [], [], [], []
-    for _ in range(args.repeat):  # interleaved so both see the same machine load
-        t, c = time.perf_counter(), time.process_time()
-        values, _valid = _native.nbrdf_table(args.material)
-        ours_t.append(time.perf_counter() - t)
-        ours_c.append(time.process_time() - c)
+    modes = {"dispatched": None, "portable": "off"}  # value of BRDFMIX_SIMD
+    wall = {m: [] for m in (*modes, "numpy")}
+    cpu = {m: [] for m in wall}
+    kernel, values = {}, {}
+    for _ in range(args.repeat):  # interleaved so all see the same machine load
+        for m, env in modes.items():
+            if env is None:
+                os.environ.pop("BRDFMIX_SIMD", None)
+            else:
+                os.environ["BRDFMIX_SIMD"] = env
+            kernel[m] = _native.nbrdf_kernel()
+            t, c = time.perf_counter(), time.process_time()
+            values[m], _valid = _native.nbrdf_table(args.material)
+            wall[m].append(time.perf_counter() - t)
+            cpu[m].append(time.process_time() - c)
+        os.environ.pop("BRDFMIX_SIMD", None)
         t, c = time.perf_counter(), time.process_time()
         ref = numpy_tabulate(args.material, X)
-        numpy_t.append(time.perf_counter() - t)
-        numpy_c.append(time.process_time() - c)
-    err = np.abs(values.reshape(3, -1).T - ref).max()
-    ours, ref_t, oc, rc = min(ours_t), min(numpy_t), min(ours_c), min(numpy_c)
-    print(f"nbrdf tabulation {Path(args.material).stem} ({X.shape[0]:,} samples, best of {args.repeat}): "
-          f"wall brdfmix {ours:.3f} s vs numpy float32 batch {BATCH} {ref_t:.3f} s = {ref_t / ours:.1f}x; "
-          f"CPU {oc:.3f} s vs {rc:.3f} s = {rc / oc:.1f}x (max |diff| {err:.2g})")
+        wall["numpy"].append(time.perf_counter() - t)
+        cpu["numpy"].append(time.process_time() - c)
+    ref_t, rc = min(wall["numpy"]), min(cpu["numpy"])
+    for m in modes:
+        err = np.abs(values[m].reshape(3, -1).T - ref).max()
+        ours, oc = min(wall[m]), min(cpu[m])
+        print(f"nbrdf tabulation {Path(args.material).stem} ({X.shape[0]:,} samples, best of {args.repeat}), "
+              f"kernel {kernel[m]}: wall brdfmix {ours:.3f} s vs numpy float32 batch {BATCH} {ref_t:.3f} s = "
+              f"{ref_t / ours:.1f}x; CPU {oc:.3f} s vs {rc:.3f} s = {rc / oc:.1f}x (max |diff| {err:.2g})")
 
 
 if __name__ == "__main__":

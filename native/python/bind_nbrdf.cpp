@@ -8,6 +8,7 @@
 #include "bindings.h"
 #include "brdfmix/merl_grid.h"
 #include "brdfmix/nbrdf.h"
+#include "brdfmix/nbrdf_kernel.h"
 
 namespace brdfmix {
 namespace python {
@@ -19,6 +20,10 @@ std::vector<double> to_vector(const DoubleArray& a) { return std::vector<double>
 }  // namespace
 
 void bind_nbrdf(py::module_& m) {
+  m.def(
+      "nbrdf_kernel", [] { return std::string(nbrdf_kernel_name(nbrdf_active_kernel())); },
+      "The forward-pass kernel NBRDF tabulation uses now: 'avx2' (the CPU has AVX2 + FMA) or 'portable'\n"
+      "(other CPUs, or the environment variable BRDFMIX_SIMD=off).");
   m.def(
       "nbrdf_evaluate",
       [](const std::string& h5_path, const DoubleArray& theta_h, const DoubleArray& theta_d,

@@ -1,6 +1,9 @@
 #include "brdfmix/nbrdf_kernel.h"
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 #include "brdfmix/cpu_features.h"
 
@@ -36,6 +39,37 @@ inline void dense3(int inputs, const float* in, std::size_t ld, const float* W, 
   }
 }
 
+// expm1 over a block by the AVX2 kernel's method in plain float code that compilers vectorise (SSE2
+// has no FMA or rounding instruction, so: round by adding 1.5 * 2^23, build 2^(n-1) from its bits):
+// x = n ln2 + r, |r| <= ln2 / 2, expm1(x) = 2 (2^(n-1) expm1(r) + 2^(n-1) - 1/2), expm1(r) by its
+// Taylor polynomial to r^7. Eigen's expm1 (exp, log and a division) cost ~30 ns a sample, as much
+// as the three layers; std::expm1 ~25 ns a value.
+inline void expm1_block(float* z, int count) {
+  for (int s = 0; s < count; ++s) {
+    const float x = z[s];
+    float xc = x > -17.5f ? x : -17.5f;  // NaN -> -17.5 here (never converted to int); restored below
+    xc = xc < 88.72283935546875f ? xc : 88.72283935546875f;
+    const float n = (xc * 1.44269504088896341f + 12582912.0f) - 12582912.0f;  // nearest integer
+    float r = xc - n * 0.693359375f;  // Cody-Waite: n * 0.693359375 is exact
+    r = r - n * -2.12194440e-4f;
+    float p = 1.0f / 5040.0f;
+    p = p * r + 1.0f / 720.0f;
+    p = p * r + 1.0f / 120.0f;
+    p = p * r + 1.0f / 24.0f;
+    p = p * r + 1.0f / 6.0f;
+    p = p * r + 0.5f;
+    p = p * r * r + r;
+    const std::uint32_t bits = std::uint32_t(int(n) + 126) << 23;  // 2^(n-1), n in [-25, 128]
+    float t;
+    std::memcpy(&t, &bits, sizeof t);
+    float y = t * p + (t - 0.5f);
+    y = y + y;
+    y = x < -17.5f ? -1.0f : y;
+    y = x > 88.72283935546875f ? std::numeric_limits<float>::infinity() : y;
+    z[s] = x != x ? x : y;
+  }
+}
+
 void forward_block(const NbrdfLayers& net, const float* x, std::size_t ldx, float* z) {
   alignas(16) float h1[kHidden * kBlock];
   alignas(16) float h2[kHidden * kBlock];
@@ -50,7 +84,6 @@ void nbrdf_forward_portable(const NbrdfLayers& net, const float* x, std::size_t 
                             std::size_t ldy) {
   alignas(16) float xin[NbrdfLayers::kMaxInputs * kBlock] = {};
   alignas(16) float z[kOut * kBlock];
-  using Block = Eigen::Array<float, kBlock, 1>;
   for (std::size_t s = 0; s < n; s += kBlock) {
     const std::size_t rows = n - s < std::size_t(kBlock) ? n - s : std::size_t(kBlock);
     if (rows == std::size_t(kBlock)) {
@@ -60,12 +93,9 @@ void nbrdf_forward_portable(const NbrdfLayers& net, const float* x, std::size_t 
         for (std::size_t r = 0; r < rows; ++r) xin[i * kBlock + r] = x[std::size_t(i) * ldx + s + r];
       forward_block(net, xin, kBlock, z);
     }
-    // Eigen's vectorised expm1: std::expm1 on floats costs ~25 ns a value here, more than the layers.
-    for (int c = 0; c < kOut; ++c) {
-      Eigen::Map<Block, Eigen::Aligned16> zc(z + c * kBlock);
-      zc = zc.expm1();
-      for (std::size_t r = 0; r < rows; ++r) y[std::size_t(c) * ldy + s + r] = zc[Eigen::Index(r)];
-    }
+    expm1_block(z, kOut * kBlock);
+    for (int c = 0; c < kOut; ++c)
+      for (std::size_t r = 0; r < rows; ++r) y[std::size_t(c) * ldy + s + r] = z[c * kBlock + r];
   }
 }
 
@@ -79,6 +109,16 @@ bool nbrdf_kernel_available(NbrdfKernel kernel) {
 
 NbrdfKernel nbrdf_active_kernel() {
   return simd_enabled() && nbrdf_kernel_available(NbrdfKernel::kAvx2) ? NbrdfKernel::kAvx2 : NbrdfKernel::kPortable;
+}
+
+void nbrdf_expm1_portable(const float* x, std::size_t n, float* y) {
+  alignas(16) float z[kBlock];
+  for (std::size_t s = 0; s < n; s += kBlock) {
+    const int count = n - s < std::size_t(kBlock) ? int(n - s) : kBlock;
+    for (int r = 0; r < count; ++r) z[r] = x[s + r];
+    expm1_block(z, count);
+    for (int r = 0; r < count; ++r) y[s + r] = z[r];
+  }
 }
 
 const char* nbrdf_kernel_name(NbrdfKernel kernel) { return kernel == NbrdfKernel::kAvx2 ? "avx2" : "portable"; }

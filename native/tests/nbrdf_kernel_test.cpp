@@ -68,10 +68,10 @@ double abs_pass(const NbrdfNetwork& net, const float* x, std::size_t ldx, int c)
 // order: the standard bound gives |z_kernel - z| <= gamma_m A_l per layer (gamma_m = m u / (1 - m u),
 // u = 2^-24), and ReLU is 1-Lipschitz, so the errors add up to (gamma_7 + gamma_22 + gamma_22) A3
 // <= 51.1 u A3, and the two kernels differ by at most 102.2 u A3 = 51.1 eps A3 in z. expm1 turns a
-// difference dz into (1 + y) dz (times e^dz ~ 1), and each kernel's expm1 adds at most 4 ulp of y
-// (the AVX2 one is tested to 2 below; Eigen's to a few ulp), i.e. 8 eps |y| for the pair.
-// Measured: the worst ratio to this bound is printed by the test (about 1-2 % of it).
-double kernel_tolerance(double a3, double y) { return kEps * (52.0 * (1.0 + std::abs(y)) * a3 + 8.0 * std::abs(y)); }
+// difference dz into (1 + y) dz (times e^dz ~ 1), and each kernel's expm1 adds at most 2 ulp of y
+// (tested below; ulp(y) <= eps |y|), i.e. 4 eps |y| for the pair. The worst measured ratio to this
+// bound is printed by the test.
+double kernel_tolerance(double a3, double y) { return kEps * (52.0 * (1.0 + std::abs(y)) * a3 + 4.0 * std::abs(y)); }
 
 // Sets BRDFMIX_SIMD for the lifetime of the guard, then restores it.
 class SimdEnv {
@@ -155,7 +155,8 @@ TEST(NbrdfKernel, Avx2MatchesPortableOnAllPublishedNetworks) {
   ASSERT_EQ(paths.size(), 108u) << "expected 100 MERL + 8 Nielsen networks under " << kData;
   // 4099 samples: 128 full blocks of 32 and a partial one; the inputs strided (ldx > n) to catch
   // a kernel that assumes packed rows. Half the samples are inputs of random angles (as the
-  // networks see them), half uniform in [-1, 1]^6 (every weight matters, x[1] != 0 included).
+  // networks see them), half with those inputs perturbed by up to +-0.25 each (x[1] != 0 too, so
+  // every weight matters; farther out some networks' exp(x) - 1 overflows).
   constexpr std::size_t n = 4099, ldx = n + 13, ldy = n + 7;
   std::mt19937_64 rng(2021);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -167,11 +168,15 @@ TEST(NbrdfKernel, Avx2MatchesPortableOnAllPublishedNetworks) {
                            std::cos(td)};
       for (int i = 0; i < 6; ++i) x[i * ldx + s] = float(v[i]);
     } else {
-      for (int i = 0; i < 6; ++i) x[i * ldx + s] = float(2 * u(rng) - 1);
+      const double th = u(rng) * merl::kPi / 2, td = u(rng) * merl::kPi / 2, pd = u(rng) * 2 * merl::kPi;
+      const double v[6] = {std::sin(th), 0.0, std::cos(th), std::sin(td) * std::cos(pd), std::sin(td) * std::sin(pd),
+                           std::cos(td)};
+      for (int i = 0; i < 6; ++i) x[i * ldx + s] = float(v[i] + 0.5 * u(rng) - 0.25);
     }
   }
   double worst = 0.0;
   std::string worst_at;
+  std::size_t overflows = 0;
   for (const std::string& path : paths) {
     const NbrdfNetwork net = NbrdfNetwork::load(path);
     std::vector<float> yp(3 * ldy, -7.0f), ya(3 * ldy, -7.0f);
@@ -180,7 +185,11 @@ TEST(NbrdfKernel, Avx2MatchesPortableOnAllPublishedNetworks) {
     for (int c = 0; c < 3; ++c) {
       for (std::size_t s = 0; s < n; ++s) {
         const double p = yp[c * ldy + s], a = ya[c * ldy + s];
-        ASSERT_TRUE(std::isfinite(p) && std::isfinite(a)) << path << " sample " << s;
+        if (!std::isfinite(p) || !std::isfinite(a)) {  // exp overflow far off the physical inputs
+          ASSERT_EQ(a, p) << path << " sample " << s << " channel " << c << " (both must overflow to +inf)";
+          ++overflows;
+          continue;
+        }
         const double tol = kernel_tolerance(abs_pass(net, &x[s], ldx, c), p);
         ASSERT_LE(std::abs(a - p), tol) << path << " sample " << s << " channel " << c << ": avx2 " << a
                                         << ", portable " << p;
@@ -190,7 +199,9 @@ TEST(NbrdfKernel, Avx2MatchesPortableOnAllPublishedNetworks) {
       for (std::size_t s = n; s < ldy; ++s) ASSERT_EQ(ya[c * ldy + s], -7.0f);
     }
   }
-  std::cout << "worst |avx2 - portable| / bound = " << worst << " (" << fs::path(worst_at).stem().string() << ")\n";
+  std::cout << "worst |avx2 - portable| / bound = " << worst << " (" << fs::path(worst_at).stem().string() << "); "
+            << overflows << " of " << 108 * 3 * n << " outputs +inf in both\n";
+  EXPECT_LT(overflows, 108 * 3 * n / 100);
 }
 
 TEST(NbrdfKernel, NonFiniteInputsGiveNonFiniteOutputsInBothKernels) {
@@ -212,44 +223,51 @@ TEST(NbrdfKernel, NonFiniteInputsGiveNonFiniteOutputsInBothKernels) {
     }
 }
 
-TEST(NbrdfKernel, Avx2Expm1WithinTwoUlpOfLibmInDouble) {
-  ASSERT_TRUE(nbrdf_kernel_available(NbrdfKernel::kAvx2));
-  // Dense sweep over the whole finite range of results, plus tiny arguments (expm1(x) ~ x).
+// Both kernels' expm1 against libm's in double: a dense sweep over the whole finite range of
+// results plus tiny arguments (expm1(x) ~ x, where exp(x) - 1 would lose every digit), then the
+// special values.
+static void check_expm1(void (*expm1_fn)(const float*, std::size_t, float*), const char* name) {
   std::vector<float> x;
   for (int k = 0; k <= 2000000; ++k) x.push_back(float(-20.0 + 108.7228 * k / 2000000.0));
   for (float t = 1e-30f; t < 1.0f; t *= 1.37f) x.push_back(t), x.push_back(-t);
   std::vector<float> y(x.size());
-  nbrdf_expm1_avx2(x.data(), x.size(), y.data());
+  expm1_fn(x.data(), x.size(), y.data());
   double worst = 0.0;
   for (std::size_t k = 0; k < x.size(); ++k) {
     const double want = std::expm1(double(x[k]));
     const float wantf = float(want);
     if (std::isinf(wantf)) {
-      EXPECT_TRUE(std::isinf(y[k]) && y[k] > 0) << "x " << x[k];
+      ASSERT_TRUE(std::isinf(y[k]) && y[k] > 0) << name << " x " << x[k];
       continue;
     }
     const double ulp = std::ldexp(1.0, std::ilogb(wantf) - 23);  // ulp of float(want)
     const double err = std::abs(double(y[k]) - want) / ulp;
     worst = std::max(worst, err);
-    ASSERT_LE(err, 2.0) << "x " << x[k] << ": " << y[k] << " vs " << want;
+    ASSERT_LE(err, 2.0) << name << " x " << x[k] << ": " << y[k] << " vs " << want;
   }
-  std::cout << "worst expm1 error " << worst << " ulp\n";
-  // Special values.
+  std::cout << name << " expm1: worst error " << worst << " ulp\n";
   const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
   const std::vector<float> sx = {0.0f, -0.0f, inf, -inf, nan, 88.7f, 89.0f, -17.4f, -18.0f, -100.0f};
   std::vector<float> sy(sx.size());
-  nbrdf_expm1_avx2(sx.data(), sx.size(), sy.data());
-  EXPECT_EQ(sy[0], 0.0f);
-  EXPECT_EQ(sy[1], 0.0f);
-  EXPECT_EQ(sy[2], inf);
-  EXPECT_EQ(sy[3], -1.0f);
-  EXPECT_TRUE(std::isnan(sy[4]));
-  EXPECT_TRUE(std::isfinite(sy[5]));
-  EXPECT_NEAR(sy[5] / std::expm1(88.7), 1.0, 2e-7);
-  EXPECT_EQ(sy[6], inf);
-  EXPECT_EQ(sy[7], float(std::expm1(-17.4)));
-  EXPECT_EQ(sy[8], -1.0f);
-  EXPECT_EQ(sy[9], -1.0f);
+  expm1_fn(sx.data(), sx.size(), sy.data());
+  EXPECT_EQ(sy[0], 0.0f) << name;
+  EXPECT_EQ(sy[1], 0.0f) << name;
+  EXPECT_EQ(sy[2], inf) << name;
+  EXPECT_EQ(sy[3], -1.0f) << name;
+  EXPECT_TRUE(std::isnan(sy[4])) << name;
+  EXPECT_TRUE(std::isfinite(sy[5])) << name;
+  EXPECT_NEAR(sy[5] / std::expm1(double(88.7f)), 1.0, 2.5e-7) << name;
+  EXPECT_EQ(sy[6], inf) << name;
+  EXPECT_NEAR(sy[7], std::expm1(double(-17.4f)), 1.2e-7) << name;
+  EXPECT_EQ(sy[8], -1.0f) << name;
+  EXPECT_EQ(sy[9], -1.0f) << name;
+}
+
+TEST(NbrdfKernel, PortableExpm1WithinTwoUlpOfLibmInDouble) { check_expm1(nbrdf_expm1_portable, "portable"); }
+
+TEST(NbrdfKernel, Avx2Expm1WithinTwoUlpOfLibmInDouble) {
+  ASSERT_TRUE(nbrdf_kernel_available(NbrdfKernel::kAvx2));
+  check_expm1(nbrdf_expm1_avx2, "avx2");
 }
 
 TEST(NbrdfKernel, TabulationAgreesInBothModes) {

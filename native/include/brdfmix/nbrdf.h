@@ -41,13 +41,16 @@ struct NbrdfPlane {
   std::size_t clamped = 0;
 };
 
-/// One network: weights in float32, forward pass vectorised with Eigen over batches of rows and
-/// spread over threads with parallel_for. Immutable after construction; safe to share across threads.
+/// One network: weights in float32, forward pass by the kernel of nbrdf_kernel.h (AVX2 + FMA
+/// where the CPU has it, else portable; BRDFMIX_SIMD=off forces portable) spread over threads with
+/// parallel_for. Immutable after construction; safe to share across threads. The two kernels round
+/// differently (FMA, summation order, expm1), so results differ between them within float32
+/// rounding (bound in nbrdf_kernel_test.cpp); each is deterministic.
 class NbrdfNetwork {
  public:
   static constexpr int kInputs = 6, kHidden = 21, kOutputs = 3;
-  /// Rows per Eigen batch: large enough to amortise the matrix products, small enough that the
-  /// 4096 x 21 activations of a batch stay in L2 cache.
+  /// Samples per input batch of evaluate() (6 x 4096 floats of feature-major inputs, in L2 cache)
+  /// and the smallest chunk a thread gets.
   static constexpr std::size_t kBatch = 4096;
 
   using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;

@@ -1,6 +1,6 @@
 #pragma once
 // The NBRDF forward pass (nbrdf.h) on raw float32 arrays, in two builds picked at run time: a
-// portable one (baseline instruction set, Eigen's vectorised expm1) and an AVX2 + FMA one compiled
+// portable one (baseline instruction set) and an AVX2 + FMA one compiled
 // in its own translation unit (nbrdf_kernel_avx2.cpp, intrinsics only: no Eigen or std template
 // is instantiated there, so no -mavx2 code can be merged into the portable path by the linker).
 // Layout: structure of arrays (feature-major), so each lane of a SIMD register is one sample.
@@ -44,7 +44,8 @@ void nbrdf_forward_portable(const NbrdfLayers& net, const float* x, std::size_t 
 void nbrdf_forward_avx2(const NbrdfLayers& net, const float* x, std::size_t ldx, std::size_t n, float* y,
                         std::size_t ldy);
 
-/// The AVX2 kernel's expm1 on n floats (for its accuracy tests). Call only when kAvx2 is available.
+/// The kernels' expm1 on n floats (for their accuracy tests). The AVX2 one only when kAvx2 is available.
+void nbrdf_expm1_portable(const float* x, std::size_t n, float* y);
 void nbrdf_expm1_avx2(const float* x, std::size_t n, float* y);
 
 /// True when this build compiled the AVX2 kernel (x86 with GCC, Clang or MSVC), whatever the CPU.
