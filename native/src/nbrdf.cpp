@@ -57,9 +57,8 @@ constexpr std::size_t kPerThetaH = std::size_t(merl::kThetaD) * merl::kPhiD;  //
 
 // The MERL-grid inputs, shared by every network and computed once per process, factored: the 3
 // theta_h inputs of each of the 90 theta_h bins, and the 3 (theta_d, phi_d) inputs of the 16,200
-// (theta_d, phi_d) bins stored feature-major (~200 KB instead of the 35 MB full input matrix). The
-// samples of one theta_h bin are contiguous in merl::sample_index order, so tabulate() folds the
-// theta_h inputs into the first bias and runs the kernel on these three arrays as they are.
+// (theta_d, phi_d) bins stored feature-major (~200 KB instead of the 35 MB full input matrix):
+// copying 6 floats into a batch costs little next to the 630 multiply-adds of a sample.
 struct GridInputs {
   std::vector<float> half;  // kThetaH * 3: sin th, 0, cos th
   std::vector<float> diff;  // 3 * kPerThetaH: [sin td cos pd...], [sin td sin pd...], [cos td...]
@@ -76,7 +75,7 @@ struct GridInputs {
         for (int c = 0; c < 3; ++c) diff[c * kPerThetaH + r] = x[3 + c];
       }
   }
-  // Column `col` of a feature-major batch (stride ld) gets the input of flat sample index s.
+  // x[i * ld] = input i of flat sample index s (merl::sample_index order).
   void fill(std::size_t s, float* x, std::size_t ld) const {
     const float* h = &half[(s / kPerThetaH) * 3];
     const std::size_t d = s % kPerThetaH;
@@ -457,6 +456,7 @@ NbrdfEvaluation NbrdfNetwork::evaluate(const std::vector<double>& theta_h, const
 NbrdfTable NbrdfNetwork::tabulate() const {
   const GridInputs& grid = grid_inputs();
   const ForwardFn forward = active_forward();
+  const NbrdfLayers layers = layers_of(*this);
   NbrdfTable out;
   TabularBrdf& t = out.table;
   std::atomic<std::size_t> clamped{0};
@@ -464,22 +464,17 @@ NbrdfTable NbrdfNetwork::tabulate() const {
       merl::kSamples,
       [&](std::size_t begin, std::size_t end) {
         std::size_t local = 0;
-        // Runs of one theta_h bin: its inputs (sin th, 0, cos th) are constant there, so they are
-        // folded into the first bias (in double, then rounded) and the kernel sees a 3-input
-        // network on the shared (theta_d, phi_d) arrays; the outputs go straight into the table.
-        for (std::size_t s = begin; s < end;) {
-          const std::size_t ih = s / kPerThetaH, d = s % kPerThetaH;
-          const std::size_t rows = std::min(end - s, kPerThetaH - d);
-          const float* h = &grid.half[ih * 3];
-          float b1[kHidden];
-          for (int o = 0; o < kHidden; ++o)
-            b1[o] = float(double(b1_(o)) + double(h[0]) * W1_(0, o) + double(h[1]) * W1_(1, o) +
-                          double(h[2]) * W1_(2, o));
-          const NbrdfLayers folded{3, W1_.data() + 3 * kHidden, b1, W2_.data(), b2_.data(), W3_.data(), b3_.data()};
-          forward(folded, &grid.diff[d], kPerThetaH, rows, &t.values[s], merl::kSamples);
-          for (std::size_t r = s; r < s + rows; ++r)
+        Workspace ws;
+        // The outputs go straight into the channel-major table. (Folding theta_h's three inputs,
+        // constant over 16,200 consecutive samples, into the first bias saved 13% of the AVX2
+        // kernel's time, but rounds differently from evaluate() and the slice plane, which then
+        // no longer equal the table at bin angles; they do, bit for bit, this way.)
+        for (std::size_t b = begin; b < end; b += kBatch) {
+          const std::size_t rows = std::min(kBatch, end - b);
+          for (std::size_t r = 0; r < rows; ++r) grid.fill(b + r, &ws.x[r], kBatch);
+          forward(layers, ws.x.data(), kBatch, rows, &t.values[b], merl::kSamples);
+          for (std::size_t r = b; r < b + rows; ++r)
             t.valid[r] = finish_sample(&t.values[r], merl::kSamples, &t.values[r], merl::kSamples, local);
-          s += rows;
         }
         clamped += local;
       },

@@ -42,7 +42,7 @@ inline void dense3(int inputs, const float* in, std::size_t ld, const float* W, 
 // expm1 over a block by the AVX2 kernel's method in plain float code that compilers vectorise (SSE2
 // has no FMA or rounding instruction, so: round by adding 1.5 * 2^23, build 2^(n-1) from its bits):
 // x = n ln2 + r, |r| <= ln2 / 2, expm1(x) = 2 (2^(n-1) expm1(r) + 2^(n-1) - 1/2), expm1(r) by its
-// Taylor polynomial to r^7. Eigen's expm1 (exp, log and a division) cost ~30 ns a sample, as much
+// Taylor polynomial to r^7. Eigen's expm1 (exp, log and a division) cost ~27 ns a sample, as much
 // as the three layers; std::expm1 ~25 ns a value.
 inline void expm1_block(float* z, int count) {
   for (int s = 0; s < count; ++s) {

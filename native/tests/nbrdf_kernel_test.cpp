@@ -101,6 +101,15 @@ class SimdEnv {
   std::string old_;
 };
 
+// Without the AVX2 kernel (arm64, a CPU without AVX2) there is one kernel and nothing to compare:
+// what must hold there is that the portable one is dispatched. Avx2BuiltAndDetected... checks
+// that this is not hiding a broken build on x86-64.
+#define REQUIRE_AVX2_OR_CHECK_PORTABLE()                           \
+  if (!nbrdf_kernel_available(NbrdfKernel::kAvx2)) {                \
+    EXPECT_EQ(nbrdf_active_kernel(), NbrdfKernel::kPortable);       \
+    return;                                                         \
+  }
+
 }  // namespace
 
 TEST(NbrdfKernel, Avx2BuiltAndDetectedExactlyWhenTheCpuHasIt) {
@@ -150,7 +159,7 @@ TEST(NbrdfKernel, EnvironmentSwitchesTheDispatchedKernelOff) {
 }
 
 TEST(NbrdfKernel, Avx2MatchesPortableOnAllPublishedNetworks) {
-  ASSERT_TRUE(nbrdf_kernel_available(NbrdfKernel::kAvx2)) << "this machine's CPU has AVX2 + FMA";
+  REQUIRE_AVX2_OR_CHECK_PORTABLE();
   const std::vector<std::string> paths = all_networks();
   ASSERT_EQ(paths.size(), 108u) << "expected 100 MERL + 8 Nielsen networks under " << kData;
   // 4099 samples: 128 full blocks of 32 and a partial one; the inputs strided (ldx > n) to catch
@@ -205,7 +214,7 @@ TEST(NbrdfKernel, Avx2MatchesPortableOnAllPublishedNetworks) {
 }
 
 TEST(NbrdfKernel, NonFiniteInputsGiveNonFiniteOutputsInBothKernels) {
-  ASSERT_TRUE(nbrdf_kernel_available(NbrdfKernel::kAvx2));
+  REQUIRE_AVX2_OR_CHECK_PORTABLE();
   const NbrdfNetwork net = NbrdfNetwork::load(kData + "/merl_nbrdf/alum-bronze.h5");
   constexpr std::size_t n = 40;
   std::vector<float> x(6 * n, 0.5f);
@@ -266,7 +275,7 @@ static void check_expm1(void (*expm1_fn)(const float*, std::size_t, float*), con
 TEST(NbrdfKernel, PortableExpm1WithinTwoUlpOfLibmInDouble) { check_expm1(nbrdf_expm1_portable, "portable"); }
 
 TEST(NbrdfKernel, Avx2Expm1WithinTwoUlpOfLibmInDouble) {
-  ASSERT_TRUE(nbrdf_kernel_available(NbrdfKernel::kAvx2));
+  REQUIRE_AVX2_OR_CHECK_PORTABLE();
   check_expm1(nbrdf_expm1_avx2, "avx2");
 }
 
@@ -283,7 +292,7 @@ TEST(NbrdfKernel, TabulationAgreesInBothModes) {
     portable = net.tabulate();
   }
   ASSERT_EQ(fast.table.valid, portable.table.valid);
-  // Both fold theta_h identically, so the kernel bound holds for the tabulated (clamped) values
+  // Same inputs in both modes, so the kernel bound holds for the tabulated (clamped) values
   // (clamping at 0 is 1-Lipschitz), checked at every sample. A sample can be counted as clamped
   // in one mode only when its value is within the bound of 0 in both.
   float x[6];

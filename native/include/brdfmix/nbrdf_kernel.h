@@ -10,7 +10,7 @@ namespace brdfmix {
 
 /// Raw float32 weights of one ?-21-21-3 network, input-major (y = x W + b), row-major.
 /// `inputs` rows of W1: 6 for a network as published; fewer when the caller has folded inputs that
-/// are constant over a call into b1 (NbrdfNetwork::tabulate folds theta_h's three inputs).
+/// are constant over a call into b1.
 /// Trivial (no member initialisers, no functions) so both builds share it without inline code.
 struct NbrdfLayers {
   static constexpr int kHidden = 21, kOutputs = 3, kMaxInputs = 6;
