@@ -76,11 +76,20 @@ struct GridInputs {
       }
   }
   // x[i * ld] = input i of flat sample index s (merl::sample_index order).
-  void fill(std::size_t s, float* x, std::size_t ld) const {
-    const float* h = &half[(s / kPerThetaH) * 3];
-    const std::size_t d = s % kPerThetaH;
-    x[0] = h[0], x[ld] = h[1], x[2 * ld] = h[2];
-    for (int c = 0; c < 3; ++c) x[(3 + c) * ld] = diff[c * kPerThetaH + d];
+  void fill(std::size_t s, float* x, std::size_t ld) const { fill_range(s, 1, x, ld); }
+  // x[i * ld + r] = input i of sample s + r, r < rows: runs of one theta_h bin, whose (theta_d,
+  // phi_d) inputs are contiguous (a division per sample cost as much as a third of the AVX2 pass).
+  void fill_range(std::size_t s, std::size_t rows, float* x, std::size_t ld) const {
+    for (std::size_t r = 0; r < rows;) {
+      const std::size_t ih = (s + r) / kPerThetaH, d = (s + r) % kPerThetaH;
+      const std::size_t run = std::min(rows - r, kPerThetaH - d);
+      const float* h = &half[ih * 3];
+      for (int c = 0; c < 3; ++c) {
+        std::fill_n(x + c * ld + r, run, h[c]);
+        std::copy_n(&diff[c * kPerThetaH + d], run, x + (3 + c) * ld + r);
+      }
+      r += run;
+    }
   }
 };
 
@@ -471,7 +480,7 @@ NbrdfTable NbrdfNetwork::tabulate() const {
         // no longer equal the table at bin angles; they do, bit for bit, this way.)
         for (std::size_t b = begin; b < end; b += kBatch) {
           const std::size_t rows = std::min(kBatch, end - b);
-          for (std::size_t r = 0; r < rows; ++r) grid.fill(b + r, &ws.x[r], kBatch);
+          grid.fill_range(b, rows, ws.x.data(), kBatch);
           forward(layers, ws.x.data(), kBatch, rows, &t.values[b], merl::kSamples);
           for (std::size_t r = b; r < b + rows; ++r)
             t.valid[r] = finish_sample(&t.values[r], merl::kSamples, &t.values[r], merl::kSamples, local);
