@@ -3,9 +3,8 @@
 # A weak symbol (W/V, an inline or template function or a std/Eigen instantiation) compiled with
 # -mavx2 is an ODR hazard: the linker keeps one copy for the whole program, possibly this one.
 # Usage: cmake -DNM=nm -DARCHIVE=libbrdfmix_core.a -P avx2_symbols.cmake
-set(allowed "brdfmix::nbrdf_avx2_built()"
-    "brdfmix::nbrdf_forward_avx2(brdfmix::NbrdfLayers const&, float const*, unsigned long, unsigned long, float*, unsigned long)"
-    "brdfmix::nbrdf_expm1_avx2(float const*, unsigned long, float*)")
+# Names without their parameter lists (std::size_t demangles differently across platforms).
+set(allowed "brdfmix::nbrdf_avx2_built" "brdfmix::nbrdf_forward_avx2" "brdfmix::nbrdf_expm1_avx2")
 execute_process(COMMAND ${NM} -A -C --defined-only --extern-only ${ARCHIVE} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "${NM} failed on ${ARCHIVE}")
@@ -18,6 +17,7 @@ foreach(line IN LISTS lines)
   if(line MATCHES "_avx2\\.[^:]*\\.o(bj)?:[ ]*[0-9a-fA-F]* ([A-Za-z]) (.*)$")
     set(type "${CMAKE_MATCH_2}")
     set(name "${CMAKE_MATCH_3}")
+    string(REGEX REPLACE "\\(.*$" "" name "${name}")
     math(EXPR seen "${seen} + 1")
     list(FIND allowed "${name}" at)
     if(at EQUAL -1 OR NOT type STREQUAL "T")
