@@ -259,6 +259,83 @@ def cmd_fidelity(args):
     _emit(args, data, lines)
 
 
+def _preset_lines(p):
+    tags = ", ".join(p.tags)
+    return f"  {p.slug:<32} {p.name:<28} {p.category:<16} {tags}".rstrip()
+
+
+def cmd_presets_build(args):
+    from .core import presets
+
+    db = _open(args.database)
+    with ProgressBar("presets", enabled=not args.quiet and not args.json) as bar:
+        built = presets.build_library(db, args.recipes, args.output, overwrite=args.force, progress=bar)
+    if args.sheet:
+        presets.library_sheet(built, args.sheet, title=f"{len(built)} presets")
+    _emit(args, {"database": db.path, "output": os.path.abspath(args.output), "count": len(built),
+                 "presets": [p.summary() for p in built]},
+          [f"wrote {len(built)} presets to {args.output}"] + [_preset_lines(p) for p in built])
+
+
+def cmd_presets_list(args):
+    from .core import presets
+
+    errors = []
+    found = [p for p in presets.list_presets(args.library, errors=errors) if not args.search or p.matches(args.search)]
+    _emit(args, {"library": os.path.abspath(args.library), "count": len(found),
+                 "presets": [p.summary() for p in found], "errors": errors},
+          [f"{len(found)} presets in {args.library}"] + [_preset_lines(p) for p in found] +
+          [f"  skipped: {e}" for e in errors])
+
+
+def cmd_presets_show(args):
+    from .core import presets
+
+    p = presets.load_preset(args.preset)
+    data = p.summary()
+    lines = [f"{p.name} ({p.category}) in {p.path}", f"  {p.description}" if p.description else None,
+             f"  tags: {', '.join(p.tags)}" if p.tags else None]
+    if data["database"]:
+        d = data["database"]
+        lines.append(f"  recipe: {d['kind']} database '{d['path']}' (hash {d['content_hash']}), "
+                     f"t = {data['t']:g}, a = {data['interest_points']['a']}, b = {data['interest_points']['b']}")
+    else:
+        lines.append("  no recipe (renders, cannot be re-derived)")
+    lines += [f"  {w:8.4f}  {n}" for n, w in sorted(data["weights"].items(), key=lambda kv: -kv[1])]
+    for s, b in data["bakes"].items():
+        lines.append(f"  bake {s}: roughness {', '.join(f'{r:.3g}' for r in b['roughness'])}, "
+                     f"fit error {b['fit_error']:.3g}")
+    if args.verify:
+        db = _open(args.verify)
+        same = presets.verify(p, db)
+        data["verify"] = same
+        bad = [f for f, ok in same.items() if not ok]
+        lines.append("  re-derived from the database: " + ("identical bytes" if not bad else
+                                                            f"DIFFERS in {', '.join(bad)}"))
+        if bad:
+            _emit(args, data, [x for x in lines if x])
+            raise BrdfmixError(f"preset '{p.name}' re-derived from '{db.path}' differs in {', '.join(bad)}")
+    _emit(args, data, [x for x in lines if x])
+
+
+def cmd_presets_export(args):
+    from .core import presets
+
+    out = presets.export_pack(args.library, args.output, overwrite=args.force)
+    n = len(presets.list_presets(args.library))
+    _emit(args, {"library": os.path.abspath(args.library), "output": os.path.abspath(out), "count": n},
+          [f"wrote {out} ({n} presets)"])
+
+
+def cmd_presets_import(args):
+    from .core import presets
+
+    got = presets.import_pack(args.pack, args.output, overwrite=args.force)
+    _emit(args, {"pack": os.path.abspath(args.pack), "output": os.path.abspath(args.output), "count": len(got),
+                 "presets": [p.summary() for p in got]},
+          [f"imported {len(got)} presets into {args.output}"] + [_preset_lines(p) for p in got])
+
+
 def build_parser():
     p = argparse.ArgumentParser(prog="brdfmix", description="New materials from databases of measured BRDFs.")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -354,6 +431,43 @@ def build_parser():
     sp.add_argument("-o", "--output", default=None, help="write a Markdown report (e.g. docs/FIDELITY.md)")
     sp.add_argument("--notes", default=None, help="a text file appended to the report's shortcomings section")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+    pp = sub.add_parser("presets", help="Preset libraries: build, list, show, export and import packs.",
+                        description="Preset libraries: build, list, show, export and import packs.")
+    psub = pp.add_subparsers(dest="presets_command", required=True, metavar="ACTION")
+
+    def padd(name, fn, help_text):
+        sp = psub.add_parser(name, help=help_text, description=help_text)
+        sp.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+        sp.set_defaults(func=fn)
+        return sp
+
+    sp = padd("build", cmd_presets_build, "Build the presets of a recipes file from a database.")
+    sp.add_argument("database")
+    sp.add_argument("--from", dest="recipes", required=True, help="recipes JSON (format in presets/README.md)")
+    sp.add_argument("-o", "--output", required=True, help="library folder")
+    sp.add_argument("--sheet", default=None, help="also write a contact sheet PNG of the thumbnails")
+    sp.add_argument("--force", action="store_true", help="replace existing presets")
+    sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+    sp = padd("list", cmd_presets_list, "List the presets of a library folder.")
+    sp.add_argument("library")
+    sp.add_argument("--search", default=None, help="only presets whose name, tags or category contain these words")
+
+    sp = padd("show", cmd_presets_show, "Describe one preset (a preset folder).")
+    sp.add_argument("preset")
+    sp.add_argument("--verify", metavar="DATABASE", default=None,
+                    help="re-derive the preset from DATABASE and check the files are identical")
+
+    sp = padd("export", cmd_presets_export, "Write a library folder as a preset pack (zip).")
+    sp.add_argument("library")
+    sp.add_argument("-o", "--output", required=True, help="pack .zip")
+    sp.add_argument("--force", action="store_true", help="replace the output file if it exists")
+
+    sp = padd("import", cmd_presets_import, "Import a preset pack (zip) into a library folder (validated first).")
+    sp.add_argument("pack")
+    sp.add_argument("-o", "--output", required=True, help="library folder")
+    sp.add_argument("--force", action="store_true", help="replace presets that exist")
     return p
 
 
@@ -364,7 +478,8 @@ def main(argv=None):
         args.func(args)
     except (BrdfmixError, OSError, ValueError) as exc:
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else exc.__class__.__name__
-        print(f"brdfmix {args.command}: error: {msg}", file=sys.stderr)
+        command = args.command + (f" {args.presets_command}" if args.command == "presets" else "")
+        print(f"brdfmix {command}: error: {msg}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print(f"brdfmix {args.command}: interrupted", file=sys.stderr)
