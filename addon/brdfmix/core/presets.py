@@ -18,7 +18,8 @@ preset.json (keys sorted, 2-space indent, so equal presets are equal bytes):
                          atlas' chosen parameters, interest points with weights, t; null for a preset that
                          was saved from a material whose database is unknown (it still renders)
     weights, simplex     the database materials the recipe blends, {name: weight}, and the simplex id
-    fit                  {"n_lobes", "n_bins", "view_dependent"}: how the bakes were fitted
+    fit                  {"n_lobes", "n_bins"}: how the bakes were fitted (core/live.py's fit of a blend:
+                         the same model api.create_material gives, so a preset renders as the live material)
     bakes                {smith_g: {"lut", "sidecar", "alphas", "roughness", "fit_error", "distribution"}}
                          one fit per Smith masking ('height_correlated' for Blender >= 3.6, 'separable'
                          for <= 3.5); applying picks the one of the running Blender
@@ -58,7 +59,7 @@ RECIPES_VERSION = 1
 PRESET_FILE = "preset.json"
 THUMBNAIL_FILE = "thumbnail.png"
 SMITH_VARIANTS = ("height_correlated", "separable")
-DEFAULT_FIT = {"n_lobes": 2, "n_bins": 16, "view_dependent": True}
+DEFAULT_FIT = {"n_lobes": 2, "n_bins": 32}  # the live materials' (core/live.py N_BINS)
 THUMBNAIL_SIZE = 96
 _FILE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 _MAX_MEMBER_BYTES = 64 << 20  # a foreign zip member larger than this is not a preset file
@@ -379,7 +380,7 @@ def write_preset(library, name, models, recipe=None, category="", tags=(), descr
 
     models: {smith_g: model dict} (bridge.fit_material or bridge.read_baked output), at least one.
     recipe: Atlas.recipe(...) or None. weights/simplex: what the recipe blends (info of Atlas.create).
-    fit: {"n_lobes", "n_bins", "view_dependent"} the models were fitted with.
+    fit: {"n_lobes", "n_bins"} the models were fitted with.
     Refuses to replace an existing preset unless overwrite=True; the folder appears complete or not at all."""
     from . import bridge
 
@@ -397,8 +398,7 @@ def write_preset(library, name, models, recipe=None, category="", tags=(), descr
         _check_recipe(recipe, f"preset '{name}'")
     first = models[next(s for s in SMITH_VARIANTS if s in models)]
     if fit is None:
-        fit = {"n_lobes": int(len(first["alphas"])), "n_bins": int(np.asarray(first["diffuse"]).shape[0]),
-               "view_dependent": True}
+        fit = {"n_lobes": int(len(first["alphas"])), "n_bins": int(np.asarray(first["diffuse"]).shape[0])}
     library.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=library))
     try:
@@ -416,7 +416,7 @@ def write_preset(library, name, models, recipe=None, category="", tags=(), descr
                 "tags": _tags(tags), "description": str(description), "recipe": recipe,
                 "weights": {str(k): float(v) for k, v in (weights or {}).items()},
                 "simplex": None if simplex is None else int(simplex),
-                "fit": {k: (bool(v) if k == "view_dependent" else int(v)) for k, v in fit.items()},
+                "fit": {"n_lobes": int(fit["n_lobes"]), "n_bins": int(fit["n_bins"])},
                 "bakes": bakes, "thumbnail": THUMBNAIL_FILE, "files": files}
         _write_text(tmp / PRESET_FILE, _dumps(meta))
         os.chmod(tmp, 0o755)
@@ -446,12 +446,16 @@ def _replace_dir(src, target):
 # Deriving from a database
 # --------------------------------------------------------------------------------------------------
 class Deriver:
-    """Re-creates recipes' tables from one database, fitting each distinct atlas once."""
+    """Re-creates recipes' materials from one database, fitting each distinct atlas once and sampling
+    each database material once (core/live.py)."""
 
     def __init__(self, database):
+        from . import live
+
         self.database = database
         self._identity = None
         self._atlases = {}
+        self.samples = live.SampleCache()
 
     @property
     def identity(self):
@@ -468,6 +472,7 @@ class Deriver:
                                   f"'{self.identity['path']}' has hash {self.identity['content_hash']}")
 
     def atlas(self, recipe):
+        """The fitted Atlas a recipe names (Atlas.from_recipe, cached)."""
         from .atlas import Atlas
 
         self.check(recipe)
@@ -475,10 +480,6 @@ class Deriver:
         if key not in self._atlases:
             self._atlases[key] = Atlas.from_recipe(recipe, self.database)
         return self._atlases[key]
-
-    def table(self, recipe):
-        """(values, valid, info) of the recipe's material."""
-        return self.atlas(recipe).recreate(recipe)
 
     def fitted_atlas(self, atlas_params):
         """An atlas fitted with `atlas_params` (Atlas keywords), for writing recipes."""
@@ -489,27 +490,33 @@ class Deriver:
             self._atlases[key] = Atlas(**atlas_params).fit(self.database)
         return self._atlases[key]
 
+    def models(self, recipe, fit=None, smith_variants=SMITH_VARIANTS):
+        """({smith_g: model}, weights, simplex) of a recipe's material: the live fit of its blend
+        (live.create_state, what api.create_material does), deterministic."""
+        from . import live
 
-def fit_models(values, valid, fit=None, smith_variants=SMITH_VARIANTS):
-    """{smith_g: model} fitted to a table with the preset fit parameters (deterministic)."""
-    from . import bridge
-
-    fit = dict(DEFAULT_FIT, **(fit or {}))
-    return {s: bridge.fit_material(values, valid, n_lobes=fit["n_lobes"], n_bins=fit["n_bins"],
-                                   view_dependent=fit["view_dependent"], smith_g=s) for s in smith_variants}
+        fit = dict(DEFAULT_FIT, **(fit or {}))
+        atlas = self.atlas(recipe)
+        a, b = recipe["interest_points"]["a"], recipe["interest_points"]["b"]
+        out, state = {}, None
+        for smith in smith_variants:
+            state = live.create_state(atlas, a, b, recipe["t"], n_lobes=int(fit["n_lobes"]), n_bins=int(fit["n_bins"]),
+                                      smith_g=smith, extrapolate=bool(recipe.get("extrapolate", False)),
+                                      cache=self.samples)
+            out[smith] = state.model
+        return out, state.record["weights"], state.record["simplex"][0]
 
 
 def rederive(preset, database, deriver=None):
-    """{smith_g: model} of a preset re-fitted from its database (InvalidArgument if the database is not
-    the recipe's, or the preset has no recipe)."""
+    """({smith_g: model}, weights, simplex) of a preset re-fitted from its database (InvalidArgument if
+    the database is not the recipe's, or the preset has no recipe)."""
     if isinstance(preset, (str, os.PathLike)):
         preset = load_preset(preset)
     if preset.meta["recipe"] is None:
         raise InvalidArgument(f"preset '{preset.name}' has no recipe (it was saved without its database); "
                               f"it renders but cannot be re-derived")
     deriver = deriver or Deriver(database)
-    values, valid, _ = deriver.table(preset.meta["recipe"])
-    return fit_models(values, valid, preset.meta["fit"], smith_variants=preset.smith_variants)
+    return deriver.models(preset.meta["recipe"], preset.meta["fit"], preset.smith_variants)
 
 
 def verify(preset, database, deriver=None):
@@ -517,11 +524,11 @@ def verify(preset, database, deriver=None):
     file (preset.json included)."""
     if isinstance(preset, (str, os.PathLike)):
         preset = load_preset(preset)
-    models = rederive(preset, database, deriver)
+    models, weights, simplex = rederive(preset, database, deriver)
     m = preset.meta
     with tempfile.TemporaryDirectory() as tmp:
         again = write_preset(tmp, m["name"], models, recipe=m["recipe"], category=m["category"], tags=m["tags"],
-                             description=m["description"], weights=m["weights"], simplex=m["simplex"],
+                             description=m["description"], weights=weights, simplex=simplex,
                              fit=m["fit"], thumbnail_size=_png_size(preset.thumbnail))
         return {name: (preset.path / name).read_bytes() == (again.path / name).read_bytes()
                 for name in sorted(set(m["files"]) | set(again.meta["files"]) | {PRESET_FILE})}
@@ -541,7 +548,7 @@ def read_recipes(source):
 
         {"format": "brdfmix-recipes", "version": 1,
          "atlas": {Atlas keywords, e.g. "method": "mds", "auto": true},      (default: Atlas defaults)
-         "fit": {"n_lobes": 2, "n_bins": 16, "view_dependent": true},        (default as shown)
+         "fit": {"n_lobes": 2, "n_bins": 32},                                (default as shown)
          "smith_g": ["height_correlated", "separable"],                     (bakes per preset)
          "thumbnail_size": 96,
          "presets": [
@@ -635,11 +642,10 @@ def build_library(database, recipes, out_dir, overwrite=False, progress=None):
                 atlas.interest(a)  # raises the unknown-name error with a suggestion
             b = _nearest_other(atlas, a)
         recipe = atlas.recipe(a, b, t)
-        values, valid, info = deriver.table(recipe)  # the re-derivation path: building IS re-deriving
-        models = fit_models(values, valid, fit, variants)
+        models, weights, simplex = deriver.models(recipe, fit, variants)  # building IS re-deriving
         done.append(write_preset(out_dir, entry["name"], models, recipe=recipe, category=entry.get("category", ""),
                                  tags=entry.get("tags", ()), description=entry.get("description", ""),
-                                 weights=info["weights"], simplex=info["simplex"], fit=fit, thumbnail_size=size,
+                                 weights=weights, simplex=simplex, fit=fit, thumbnail_size=size,
                                  overwrite=overwrite))
     if progress is not None:
         progress(1.0, "done")
