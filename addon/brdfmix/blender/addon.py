@@ -6,10 +6,10 @@ through add_handler() / add_timer() so unregister() can remove every one of them
 import bpy
 
 from ..core.native_status import native_status
-from . import preferences
+from . import preferences, presets_ui
 
 # Classes that need the native core (operators, panels) are appended here as they are written.
-feature_classes = ()
+feature_classes = () + presets_ui.classes
 
 _registered = []  # classes in registration order
 _handlers = []  # (name of a bpy.app.handlers list, function)

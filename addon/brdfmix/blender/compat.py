@@ -45,3 +45,33 @@ def linear_color_space(image):
         if candidate in names:
             return candidate
     return "Non-Color"
+
+
+def set_preview_pixels(id_block, width, height, rgba):
+    """Sets an ID's preview image from float RGBA pixels (bottom row first, flattened). The same calls
+    from 3.4 to 5.0; background Blender cannot render previews, so we provide them."""
+    preview = id_block.preview_ensure()
+    preview.image_size = (int(width), int(height))
+    preview.image_pixels_float.foreach_set(rgba)
+    return preview
+
+
+def register_asset_library(name, directory):
+    """Adds (or renames) an entry in Preferences > File Paths > Asset Libraries for `directory`:
+    asset_libraries.new() from 3.5 on, the preferences.asset_library_add operator before."""
+    import os
+
+    libs = bpy.context.preferences.filepaths.asset_libraries
+    directory = os.path.normpath(directory)
+    for lib in libs:
+        if os.path.normpath(bpy.path.abspath(lib.path)) == directory:
+            lib.name = name
+            return lib
+    if hasattr(libs, "new"):
+        return libs.new(name=name, directory=directory)
+    bpy.ops.preferences.asset_library_add(directory=directory)
+    for lib in libs:
+        if os.path.normpath(bpy.path.abspath(lib.path)) == directory:
+            lib.name = name
+            return lib
+    raise RuntimeError(f"Blender did not add the asset library '{directory}'")

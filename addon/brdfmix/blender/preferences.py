@@ -94,6 +94,12 @@ class BRDFMIX_AddonPreferences(bpy.types.AddonPreferences):
         default=str(default_cache_dir()),
         description="Where per-material slices are cached (safe to delete; rebuilt on demand)",
     )
+    preset_library: StringProperty(
+        name="Preset Library",
+        subtype="DIR_PATH",
+        default=os.path.join(os.path.expanduser("~"), "brdfmix_presets"),
+        description="Folder of your presets (Save Current Material writes here; packs are imported here)",
+    )
 
     def draw(self, context):
         layout = self.layout
@@ -113,6 +119,7 @@ class BRDFMIX_AddonPreferences(bpy.types.AddonPreferences):
         col.operator(BRDFMIX_OT_source_add.bl_idname, text="", icon="ADD")
         col.operator(BRDFMIX_OT_source_remove.bl_idname, text="", icon="REMOVE")
         layout.prop(self, "cache_dir")
+        layout.prop(self, "preset_library")
 
 
 def _folder(path):

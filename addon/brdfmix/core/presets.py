@@ -375,14 +375,19 @@ def _model_summary(model):
 
 
 def write_preset(library, name, models, recipe=None, category="", tags=(), description="", weights=None,
-                 simplex=None, fit=None, thumbnail_size=THUMBNAIL_SIZE, overwrite=False):
+                 simplex=None, fit=None, thumbnail_size=THUMBNAIL_SIZE, thumbnail=None, overwrite=False):
     """Writes preset `name` into folder `library` (as library/slug(name)) and returns the loaded Preset.
 
     models: {smith_g: model dict} (bridge.fit_material or bridge.read_baked output), at least one.
     recipe: Atlas.recipe(...) or None. weights/simplex: what the recipe blends (info of Atlas.create).
     fit: {"n_lobes", "n_bins"} the models were fitted with.
+    thumbnail: PNG bytes to use instead of rendering one (the thumbnail of the preset a Blender material
+    came from: it was rendered from the bake Blender may not have).
     Refuses to replace an existing preset unless overwrite=True; the folder appears complete or not at all."""
     from . import bridge
+
+    if thumbnail is not None and not bytes(thumbnail[:8]) == b"\x89PNG\r\n\x1a\n":
+        raise InvalidArgument("write_preset: thumbnail must be the bytes of a PNG file")
 
     if not models:
         raise InvalidArgument("a preset needs at least one baked model")
@@ -410,7 +415,10 @@ def write_preset(library, name, models, recipe=None, category="", tags=(), descr
             exr, _ = bridge.bake(models[smith], tmp, stem)
             _fix_exr_date(exr)
             bakes[smith] = {"lut": stem + ".exr", "sidecar": stem + ".json", **_model_summary(models[smith])}
-        render_thumbnail(first, tmp / THUMBNAIL_FILE, thumbnail_size)
+        if thumbnail is None:
+            render_thumbnail(first, tmp / THUMBNAIL_FILE, thumbnail_size)
+        else:
+            (tmp / THUMBNAIL_FILE).write_bytes(bytes(thumbnail))
         files = {p.name: _sha256(p) for p in sorted(tmp.iterdir())}
         meta = {"format": PRESET_FORMAT, "version": PRESET_VERSION, "name": str(name), "category": str(category),
                 "tags": _tags(tags), "description": str(description), "recipe": recipe,
