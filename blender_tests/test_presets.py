@@ -235,3 +235,52 @@ class _nullcontext:
 
     def __exit__(self, *exc):
         return False
+
+
+class RecordingLayout:
+    """Stands in for bpy's UILayout (a headless Blender has no region to draw into): records every
+    prop / operator / label the panel asks for."""
+
+    def __init__(self, log):
+        self.log = log
+
+    def __getattr__(self, name):
+        def call(*args, **kwargs):
+            self.log.append((name, args, kwargs))
+            return self
+        return call
+
+
+def test_the_panel_draws_only_what_exists():
+    addon.unregister()
+    try:
+        brdfmix.register()
+        log = []
+        panel = type("P", (), {"layout": RecordingLayout(log)})()
+        wm = bpy.context.window_manager
+        wm.brdfmix_presets.search = ""
+        presets_ui._preset_items(wm.brdfmix_presets, bpy.context)
+        presets_ui.BRDFMIX_PT_presets.draw(panel, bpy.context)
+        ops = {a[0] for name, a, _ in log if name == "operator"}
+        assert ops == {"brdfmix.preset_refresh", "brdfmix.preset_apply", "brdfmix.preset_save", "brdfmix.preset_import",
+                       "brdfmix.preset_export", "brdfmix.preset_asset_library"}
+        for idname in ops:
+            group, op = idname.split(".")
+            assert getattr(getattr(bpy.ops, group), op).idname() == "BRDFMIX_OT_" + op
+        props = {a[1] for name, a, _ in log if name in ("prop", "template_icon_view")}
+        assert props <= set(presets_ui.BRDFMIX_PG_presets.__annotations__)
+        icons = set(bpy.types.UILayout.bl_rna.functions["label"].parameters["icon"].enum_items.keys())
+        assert {kw["icon"] for _, _, kw in log if "icon" in kw} <= icons
+    finally:
+        addon.unregister()
+
+
+def test_the_headless_command_writes_the_library_and_fails_in_one_line(tmp_path, capsys):
+    assert pb.main([str(LIBRARY), str(tmp_path / "a" / "lib.blend")]) == 0
+    found = presets.list_presets(LIBRARY)
+    n_catalogs = len({pb.catalog_path(p.category) for p in found})
+    assert f"wrote {len(found)} material assets in {n_catalogs} catalogs" in capsys.readouterr().out
+    assert (tmp_path / "a" / pb.CATALOG_FILE).is_file()
+    assert pb.main([str(LIBRARY), str(tmp_path / "a" / "lib.blend")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("write_asset_library: error: ") and "exists" in err and err.count("\n") == 1

@@ -273,3 +273,37 @@ def write_asset_library(library, blend_path, register=False, library_name="brdfm
         compat.register_asset_library(library_name, str(blend_path.parent))
     return {"blend": str(blend_path), "assets": [p.name for p in found],
             "catalogs": {catalog_uuid(c): c for c in sorted(paths)}}
+
+
+def main(argv=None):
+    """The headless command (presets/write_asset_library.py calls it):
+
+        blender -b --factory-startup --python presets/write_asset_library.py -- LIBRARY OUT.blend
+            [--register] [--name NAME] [--save-preferences] [--force]
+
+    Returns the exit status (0, or 1 with a one-line error on stderr)."""
+    import argparse
+    import sys
+
+    from ..core.errors import BrdfmixError
+
+    p = argparse.ArgumentParser(prog="write_asset_library", description="Write a Blender asset library (.blend + "
+                                "catalogs) from a brdfmix preset folder.")
+    p.add_argument("library", help="preset folder (e.g. presets/library)")
+    p.add_argument("output", help="the .blend to write (blender_assets.cats.txt goes next to it)")
+    p.add_argument("--register", action="store_true", help="add the folder to Preferences > File Paths > Asset Libraries")
+    p.add_argument("--name", default="brdfmix presets", help="the asset library's name in the preferences")
+    p.add_argument("--save-preferences", action="store_true", help="save the preferences (with --register)")
+    p.add_argument("--force", action="store_true", help="replace the .blend if it exists")
+    args = p.parse_args(argv)
+    try:
+        out = write_asset_library(args.library, args.output, register=args.register, library_name=args.name,
+                                  overwrite=args.force)
+        if args.register and args.save_preferences:
+            bpy.ops.wm.save_userpref()
+    except (BrdfmixError, OSError, ValueError) as exc:
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        print(f"write_asset_library: error: {msg}", file=sys.stderr)
+        return 1
+    print(f"wrote {len(out['assets'])} material assets in {len(out['catalogs'])} catalogs to {out['blend']}")
+    return 0
