@@ -31,7 +31,6 @@ import numpy as np
 
 from ..core import bridge, presets
 from ..core.errors import InvalidArgument
-from ..core.native import native
 from . import api, compat
 
 PRESET_KEY = "brdfmix_preset"
@@ -216,10 +215,8 @@ def _write_catalogs(folder, paths):
 
 def _set_preview(material, png):
     """The material's preview from our thumbnail (background Blender cannot render previews)."""
-    img = np.asarray(native.read_image(str(png)), dtype=np.float32)
-    h, w = img.shape[:2]
-    rgba = np.ones((h, w, 4), dtype=np.float32)
-    rgba[..., :img.shape[2]] = img[..., :4]
+    rgba = presets.read_thumbnail(png)
+    h, w = rgba.shape[:2]
     compat.set_preview_pixels(material, w, h, np.ascontiguousarray(rgba[::-1]).reshape(-1))  # bottom row first
 
 

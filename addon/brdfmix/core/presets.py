@@ -660,6 +660,18 @@ def build_library(database, recipes, out_dir, overwrite=False, progress=None):
     return done
 
 
+def read_thumbnail(path):
+    """A thumbnail PNG as (h, w, 4) float32 RGBA in [0, 1], top row first (alpha 1 if it has none)."""
+    from .native import native
+
+    img = np.asarray(native.read_image(os.fspath(path)), dtype=np.float32)
+    rgba = np.ones(img.shape[:2] + (4,), dtype=np.float32)
+    rgba[..., :min(4, img.shape[2])] = img[..., :4]
+    if img.shape[2] < 3:
+        rgba[..., 1:3] = rgba[..., :1]
+    return rgba
+
+
 def library_sheet(presets, path, columns=8, cell=96, title=None):
     """A contact sheet (PNG) of the presets' thumbnails, labelled with their names."""
     from .native import native
