@@ -456,3 +456,22 @@ def test_rebuilding_shipped_presets_gives_the_committed_bytes(db, tmp_path):
     assert len(sub["presets"]) == len(picks)
     for p in presets.build_library(db, sub, tmp_path):
         assert snapshot(p.path) == snapshot(SHIPPED / "library" / p.slug), p.slug
+
+
+NIELSEN = "/work/shared/data/nielsen_nbrdf"
+
+
+def test_a_users_database_builds_presets_that_rederive_exactly(db, tmp_path):
+    """The same build for another database (the 8 NBRDF networks of Nielsen et al.), as
+    `brdfmix presets build` does for a user's folder; re-deriving needs that database, not the built-in one."""
+    recipes = {"format": "brdfmix-recipes", "version": 1,
+               "atlas": {"method": "mds", "auto": False, "n_components": 3, "n_neighbors": 4, "n_clusters": 3},
+               "presets": [{"name": "Paper to Metal", "a": "yellowpaper", "b": "paintedmetal", "steps": 3,
+                            "category": "transitions"}]}
+    nielsen = open_database(NIELSEN)
+    built = presets.build_library(nielsen, recipes, tmp_path)
+    assert [p.meta["weights"] for p in built][0] == {"yellowpaper": 1.0}
+    assert built[0].recipe["database"] == nielsen.identity()
+    assert all(presets.verify(built[1], nielsen).values())
+    with pytest.raises(InvalidArgument, match=f"re-derive needs nbrdf database '{NIELSEN}' \\(8 materials"):
+        presets.verify(built[1], db)
