@@ -2,7 +2,6 @@
 preset -> material -> preset gives the same files, a preset applied without the database renders the
 pixels of the live material, the Asset Browser library has every asset with its preview and catalog,
 and a damaged preset is refused without changing the file."""
-import json
 import os
 import shutil
 from pathlib import Path
@@ -201,7 +200,14 @@ def test_catalog_file_keeps_other_catalogs(tmp_path):
         pb.write_asset_library(LIBRARY, folder / "lib.blend")
 
 
-def test_the_panel_and_operators_register_and_apply(tmp_path):
+@pytest.fixture()
+def shipped(monkeypatch):
+    """The browser offers the repository's library whether brdfmix runs from the source tree or is
+    installed (an installed add-on carries it as brdfmix/presets when packaged with it)."""
+    monkeypatch.setattr(presets_ui, "shipped_library", lambda: str(LIBRARY))
+
+
+def test_the_panel_and_operators_register_and_apply(tmp_path, shipped):
     addon.unregister()
     try:
         brdfmix.register()
@@ -251,7 +257,7 @@ class RecordingLayout:
         return call
 
 
-def test_the_panel_draws_only_what_exists():
+def test_the_panel_draws_only_what_exists(shipped):
     addon.unregister()
     try:
         brdfmix.register()

@@ -2,7 +2,6 @@
 packs, the command line and the shipped library (presets/)."""
 import hashlib
 import json
-import os
 import shutil
 import stat
 import subprocess
@@ -47,8 +46,7 @@ def snapshot(folder):
 
 
 def run(*args):
-    env = dict(os.environ, PYTHONPATH=str(REPO / "addon"))
-    return subprocess.run([sys.executable, "-m", "brdfmix", *map(str, args)], capture_output=True, text=True, env=env)
+    return subprocess.run([sys.executable, "-m", "brdfmix", *map(str, args)], capture_output=True, text=True)
 
 
 @pytest.fixture(scope="module")

@@ -38,7 +38,6 @@ Packs are zip files of preset folders (export_pack / import_pack); importing val
 import copy
 import hashlib
 import json
-import math
 import os
 import re
 import shutil
