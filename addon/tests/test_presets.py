@@ -310,6 +310,7 @@ def test_pack_round_trip_is_identical_and_reproducible(library, tmp_path):
     z1 = presets.export_pack(library[0], tmp_path / "a.zip")
     z2 = presets.export_pack(library[1], tmp_path / "b.zip")
     assert z1.read_bytes() == z2.read_bytes()
+    assert stat.S_IMODE(z1.stat().st_mode) == 0o644  # an ordinary file, not mkstemp's private one
     got = presets.import_pack(z1, tmp_path / "imported")
     assert [p.slug for p in got] == sorted(p.slug for p in library[1])
     assert snapshot(tmp_path / "imported") == snapshot(library[0])

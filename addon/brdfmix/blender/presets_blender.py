@@ -210,6 +210,7 @@ def _write_catalogs(folder, paths):
     fd, tmp = tempfile.mkstemp(prefix=".brdfmix-cats-", dir=folder)
     with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
         f.write("\n".join(lines) + "\n")
+    os.chmod(tmp, 0o644)  # mkstemp makes it private; the catalog file is as readable as the .blend
     os.replace(tmp, Path(folder) / CATALOG_FILE)
 
 

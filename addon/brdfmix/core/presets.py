@@ -714,6 +714,7 @@ def export_pack(presets, zip_path, overwrite=False):
                     info.compress_type = zipfile.ZIP_DEFLATED
                     info.external_attr = (stat.S_IFREG | 0o644) << 16
                     z.writestr(info, (p.path / name).read_bytes())
+        os.chmod(tmp, 0o644)  # mkstemp makes it private
         os.replace(tmp, zip_path)
     except BaseException:
         if os.path.exists(tmp):
