@@ -83,6 +83,8 @@ if(BRDFMIX_BUILD_PYTHON)
   target_link_libraries(_native PRIVATE brdfmix_core brdfmix_imageio brdfmix_delaunay)
   target_compile_options(_native PRIVATE ${BRDFMIX_WARNINGS})
   install(TARGETS _native LIBRARY DESTINATION brdfmix)
+  # The shipped preset library travels inside the package (presets_ui.shipped_library looks there).
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/library/ DESTINATION brdfmix/presets)
 endif()
 
 if(BRDFMIX_BUILD_TESTS)
