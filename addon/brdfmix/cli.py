@@ -334,7 +334,7 @@ def build_parser():
     sp.add_argument("database")
     sp.add_argument("name")
     sp.add_argument("-o", "--output", required=True, help="output folder")
-    sp.add_argument("--lobes", type=int, default=2, help="GGX lobes besides the Lambert term (default 2)")
+    sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term (default 3, see docs/FIDELITY.md)")
     sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width, default 32)")
     sp.add_argument("--smith-g", default="height_correlated", choices=["height_correlated", "separable"],
                     help="Smith masking of the target Blender's GGX: height_correlated (>= 3.6), separable (<= 3.5)")
@@ -348,7 +348,7 @@ def build_parser():
     sp.add_argument("--engines", default="cycles,eevee")
     sp.add_argument("--size", type=int, default=96)
     sp.add_argument("--samples", type=int, default=32)
-    sp.add_argument("--lobes", type=int, default=2)
+    sp.add_argument("--lobes", type=int, default=3)
     sp.add_argument("--bins", type=int, default=32)
     sp.add_argument("--blender", default="blender", help="Blender executable (default: blender on PATH)")
     sp.add_argument("-o", "--output", default=None, help="write a Markdown report (e.g. docs/FIDELITY.md)")

@@ -86,6 +86,7 @@ py::dict result_to_dict(const FitResult& r) {
   d["per_bin_error"] = to_numpy(std::vector<double>(r.per_bin_error), {W});
   d["model_albedo"] = to_numpy(std::vector<double>(r.model_albedo), {W, 3});
   d["measured_albedo"] = to_numpy(std::vector<double>(r.measured_albedo), {W, 3});
+  d["albedo_factors"] = to_numpy(std::vector<double>(r.albedo_factors), {W, 3});
   d["evaluations"] = r.evaluations;
   py::dict flags;
   flags["filled_bins"] = r.filled_bins;
@@ -98,7 +99,7 @@ py::dict result_to_dict(const FitResult& r) {
 
 FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smith_g,
                         const std::optional<std::vector<double>>& initial_alphas, double alpha_tolerance,
-                        int max_evaluations, double objective_tolerance) {
+                        int max_evaluations, double objective_tolerance, bool match_albedo) {
   FitOptions o;
   o.n_lobes = n_lobes;
   o.view_dependent = view_dependent;
@@ -107,6 +108,7 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
   o.alpha_tolerance = alpha_tolerance;
   o.max_evaluations = max_evaluations;
   o.objective_tolerance = objective_tolerance;
+  o.match_albedo = match_albedo;
   return o;
 }
 
@@ -148,9 +150,9 @@ void bind_fit(py::module_& m) {
       "fit_lobes_from_samples",
       [](const FitSamples& s, int n_lobes, bool view_dependent, const std::string& smith_g,
          std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations,
-         double objective_tolerance) {
+         double objective_tolerance, bool match_albedo) {
         const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                                            objective_tolerance);
+                                            objective_tolerance, match_albedo);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -158,20 +160,20 @@ void bind_fit(py::module_& m) {
         }
         return result_to_dict(r);
       },
-      py::arg("samples"), py::arg("n_lobes") = 2, py::arg("view_dependent") = true,
+      py::arg("samples"), py::arg("n_lobes") = 3, py::arg("view_dependent") = true,
       py::arg("smith_g") = "height_correlated", py::arg("initial_alphas") = py::none(),
       py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
-      py::arg("objective_tolerance") = 1e-10,
+      py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true,
       "Fit Lambert + n_lobes GGX lobes (colours per cos(theta_o) bin if view_dependent) to FitSamples. "
       "initial_alphas warm-starts the roughness search (e.g. the previous fit's alphas).");
   m.def(
       "fit_lobes",
       [](const FArray& values, const U8Array& valid, int n_lobes, int n_bins, bool view_dependent,
          const std::string& smith_g, std::optional<std::vector<double>> initial_alphas, double alpha_tolerance,
-         int max_evaluations, double objective_tolerance) {
+         int max_evaluations, double objective_tolerance, bool match_albedo) {
         const TabularBrdf t = table_from_arrays(values, valid);
         const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                                            objective_tolerance);
+                                            objective_tolerance, match_albedo);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -179,13 +181,14 @@ void bind_fit(py::module_& m) {
         }
         return result_to_dict(r);
       },
-      py::arg("values"), py::arg("valid"), py::arg("n_lobes") = 2, py::arg("n_bins") = 32,
+      py::arg("values"), py::arg("valid"), py::arg("n_lobes") = 3, py::arg("n_bins") = 32,
       py::arg("view_dependent") = true, py::arg("smith_g") = "height_correlated",
       py::arg("initial_alphas") = py::none(), py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
-      py::arg("objective_tolerance") = 1e-10,
+      py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true,
       "Fit the Blender closure model to a full table: values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8. "
       "Returns a dict: alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, objective, "
-      "per_bin_error (W,), model_albedo, measured_albedo (W, 3), evaluations, flags.");
+      "per_bin_error (W,), model_albedo, measured_albedo, albedo_factors (W, 3), evaluations, flags. "
+      "match_albedo rescales each bin's colours so the model's directional albedo equals the measured one.");
   m.def(
       "lobe_objective",
       [](const py::dict& model, const FitSamples& s) {

@@ -637,6 +637,49 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
     for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s)
       if (p.valid[s])
         for (int c = 0; c < 3; ++c) result.measured_albedo[3 * b + c] += set.weight[s] * p.y[3 * s + c];
+  result.albedo_factors.assign(std::size_t(set.n_bins) * 3, 1.0);
+  if (options.match_albedo) {
+    // Model albedo over the same valid samples as the measured one, so a partly masked node is
+    // compared like with like.
+    std::vector<double> valid_albedo(std::size_t(set.n_bins) * 3, 0.0);
+    for (int b = 0; b < set.n_bins; ++b)
+      for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
+        if (!p.valid[s]) continue;
+        double rgb[3];
+        model.eval(&set.wi[3 * s], &set.wo[3 * b], rgb);
+        for (int c = 0; c < 3; ++c) valid_albedo[3 * b + c] += set.weight[s] * p.cos_i[s] * rgb[c];
+      }
+    // The constant-colour fit keeps one colour per term: one factor per channel from the albedo
+    // summed over all nodes.
+    std::vector<double> have(valid_albedo), want(result.measured_albedo);
+    if (!options.view_dependent)
+      for (int b = 1; b < set.n_bins; ++b)
+        for (int c = 0; c < 3; ++c) {
+          have[c] += have[3 * b + c];
+          want[c] += want[3 * b + c];
+        }
+    for (int b = 0; b < set.n_bins; ++b) {
+      if (!bin_has[b]) continue;
+      const int src = options.view_dependent ? b : 0;
+      for (int c = 0; c < 3; ++c) {
+        if (!(have[3 * src + c] > 0) || !(want[3 * src + c] > 0)) continue;
+        const double f = want[3 * src + c] / have[3 * src + c];
+        result.albedo_factors[3 * b + c] = f;
+        for (int t = 0; t < T; ++t) model.term(t, b)[c] *= f;
+      }
+    }
+    // Nodes without valid samples copy their (now rescaled) nearest neighbour again.
+    for (int b : result.filled_bins) {
+      if (!options.view_dependent) break;
+      int src = -1;
+      for (int d = 1; d < set.n_bins && src < 0; ++d) {
+        if (b - d >= 0 && bin_has[b - d]) src = b - d;
+        else if (b + d < set.n_bins && bin_has[b + d]) src = b + d;
+      }
+      for (int t = 0; t < T; ++t)
+        for (int c = 0; c < 3; ++c) model.term(t, b)[c] = model.term(t, src)[c];
+    }
+  }
   std::vector<double> albedo = lobe_albedo(model, set);
   for (int b = 0; b < set.n_bins; ++b) {
     double factor = 1.0;

@@ -356,3 +356,118 @@ TEST(LobeFit, IgnoresTableSamplesOutsideTheValidMask) {
   EXPECT_LT(r.relative_error, 0.02);
   for (double v : r.model_albedo) EXPECT_LT(v, 1.0);
 }
+
+namespace {
+
+// Lambert plus a narrow Beckmann peak (no shadowing, constant Fresnel): outside the model family,
+// with most of its energy in a small solid angle, where the cube-root objective gives up energy.
+struct LambertBeckmann : public BrdfEvaluator {
+  double diffuse[3] = {0.05, 0.04, 0.03}, peak[3] = {0.9, 0.7, 0.5}, alpha = 0.02;
+  bool eval(const double wi[3], const double wo[3], double rgb[3]) const override {
+    if (wi[2] <= 0 || wo[2] <= 0) return false;
+    double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
+    const double n = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+    const double ch = h[2] / n, c2 = ch * ch, t2 = (1 - c2) / c2;
+    const double D = std::exp(-t2 / (alpha * alpha)) / (kPi * alpha * alpha * c2 * c2);
+    for (int c = 0; c < 3; ++c) rgb[c] = diffuse[c] / kPi + peak[c] * D / (4 * wi[2] * wo[2]);
+    return true;
+  }
+};
+
+// Directional albedo by brute force on a uniform (theta_h, phi_h) grid over the whole half-vector
+// hemisphere (a different quadrature from the fit's sample set): d(omega_i) = 4 (wo.h) d(omega_h).
+void brute_force_albedo(const BrdfEvaluator& f, double cos_o, double out[3]) {
+  const double so = std::sqrt(1 - cos_o * cos_o), wo[3] = {so, 0, cos_o};
+  const int nt = 3000, np = 600;
+  out[0] = out[1] = out[2] = 0;
+  for (int j = 0; j < nt; ++j) {
+    const double th = (j + 0.5) / nt * (kPi / 2), dth = kPi / 2 / nt;
+    for (int l = 0; l < np; ++l) {
+      const double ph = (l + 0.5) / np * 2 * kPi, dph = 2 * kPi / np;
+      const double h[3] = {std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
+      const double d = wo[0] * h[0] + wo[1] * h[1] + wo[2] * h[2];
+      if (d <= 0) continue;
+      const double wi[3] = {2 * d * h[0] - wo[0], 2 * d * h[1] - wo[1], 2 * d * h[2] - wo[2]};
+      double rgb[3];
+      if (!f.eval(wi, wo, rgb)) continue;
+      const double w = 4 * d * std::sin(th) * dth * dph * wi[2];
+      for (int c = 0; c < 3; ++c) out[c] += w * rgb[c];
+    }
+  }
+}
+
+}  // namespace
+
+TEST(LobeFit, MatchAlbedoKeepsAnExactFitExact) {
+  // In-family BRDF: the fit is exact, so the rescale factors are 1 and the colours stay at 1e-4.
+  const LobeModel truth = example_model(8);
+  auto set = make_fit_sample_set(8, 32, 16);
+  FitOptions opt;
+  opt.n_lobes = 2;
+  opt.alpha_tolerance = 1e-9;
+  opt.max_evaluations = 2000;
+  opt.match_albedo = true;
+  const FitResult r = fit_lobes(sample_for_fit(truth, set), opt);
+  for (double f : r.albedo_factors) EXPECT_NEAR(f, 1.0, 1e-4);
+  for (int t = 0; t < 3; ++t)
+    for (int b = 0; b < 8; ++b)
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.model.term(t, b)[c], truth.term(t, b)[c], 1e-4) << t << " " << b;
+}
+
+TEST(LobeFit, MatchAlbedoReproducesBruteForceAlbedoOfASharpPeak) {
+  const LambertBeckmann f;
+  const int W = 8;
+  auto set = make_fit_sample_set(W, 32, 16);
+  const FitSamples s = sample_for_fit(f, set);
+  FitOptions opt;
+  opt.n_lobes = 2;
+  opt.match_albedo = false;
+  const FitResult plain = fit_lobes(s, opt);
+  opt.match_albedo = true;
+  const FitResult matched = fit_lobes(s, opt);
+  double worst_plain = 0, worst_matched = 0;
+  for (int b = 1; b < W; ++b) {  // node 0 (theta_o 86 deg) leaves the quadrature's accuracy
+    double oracle[3];
+    brute_force_albedo(f, lobe_bin_centre(b, W), oracle);
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_LT(oracle[c], 1.0);
+      EXPECT_LE(matched.model_albedo[3 * b + c], 1.0);
+      worst_plain = std::max(worst_plain, std::abs(plain.model_albedo[3 * b + c] / oracle[c] - 1));
+      worst_matched = std::max(worst_matched, std::abs(matched.model_albedo[3 * b + c] / oracle[c] - 1));
+    }
+  }
+  EXPECT_LT(worst_matched, 0.01);  // the sample set's quadrature error on this peak
+  EXPECT_GT(worst_plain, 2 * worst_matched);  // the plain cube-root fit does lose energy here
+  // The shape (alphas) is the plain fit's: only the colours are rescaled.
+  EXPECT_EQ(plain.model.alphas, matched.model.alphas);
+}
+
+TEST(LobeFit, MatchAlbedoNeverPushesAlbedoAboveOne) {
+  // A near-white material (measured albedo just below 1): the rescale must not exceed 1 anywhere.
+  LambertBeckmann f;
+  for (int c = 0; c < 3; ++c) {
+    f.diffuse[c] = 0.93;
+    f.peak[c] = 0.06;
+  }
+  const int W = 8;
+  auto set = make_fit_sample_set(W, 32, 16);
+  FitOptions opt;
+  opt.n_lobes = 2;
+  const FitResult r = fit_lobes(sample_for_fit(f, set), opt);
+  for (int b = 0; b < W; ++b)
+    for (int c = 0; c < 3; ++c) {
+      if (r.measured_albedo[3 * b + c] <= 1.0) EXPECT_LE(r.model_albedo[3 * b + c], 1.0 + 1e-12) << b;
+    }
+}
+
+TEST(LobeFit, MatchAlbedoKeepsConstantColoursConstant) {
+  const LambertBeckmann f;
+  auto set = make_fit_sample_set(8, 24, 12);
+  FitOptions opt;
+  opt.n_lobes = 1;
+  opt.view_dependent = false;
+  const FitResult r = fit_lobes(sample_for_fit(f, set), opt);
+  for (int t = 0; t < 2; ++t)
+    for (int b = 1; b < 8; ++b)
+      for (int c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(r.model.term(t, b)[c], r.model.term(t, 0)[c]);
+}

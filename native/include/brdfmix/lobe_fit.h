@@ -63,7 +63,7 @@ FitSamples sample_for_fit(const BrdfEvaluator& brdf, std::shared_ptr<const FitSa
 FitSamples combine_fit_samples(const std::vector<const FitSamples*>& members, const std::vector<double>& weights);
 
 struct FitOptions {
-  int n_lobes = 2;              ///< K, 0..4
+  int n_lobes = 3;              ///< K, 0..4 (3: docs/FIDELITY.md "Choosing the fit")
   bool view_dependent = true;   ///< false: one colour per term for all views (classic baseline)
   SmithG smith = SmithG::HeightCorrelated;
   std::vector<double> initial_alphas;  ///< warm start (#K); empty = grid search from scratch
@@ -74,6 +74,12 @@ struct FitOptions {
   double objective_tolerance = 1e-10;  ///< ... or its objective values agree to this (relative)
   int gauss_newton_iterations = 1;  ///< per colour solve during the alpha search
   int final_gauss_newton_iterations = 30;  ///< for the colours at the chosen alphas
+  /// Scale each node's colours (per channel, all terms alike) so that the model's directional
+  /// albedo over the node's valid samples equals the measured one. The cube-root objective
+  /// under-weights narrow peaks (a mirror lobe's energy sits in few samples), so a sharp metal's
+  /// fit comes out too dark under an environment; the rescale restores the energy the white-world
+  /// image shows. Applied before the energy cap (albedo <= max(1, measured) still holds).
+  bool match_albedo = true;
 };
 
 struct FitResult {
@@ -83,6 +89,7 @@ struct FitResult {
   std::vector<double> per_bin_error;  ///< #W relative error of each node's samples (NaN if none valid)
   std::vector<double> model_albedo;   ///< #W*3 directional albedo of the model (after capping)
   std::vector<double> measured_albedo;///< #W*3 directional albedo of the valid measured samples
+  std::vector<double> albedo_factors; ///< #W*3 match_albedo's factors (1 where off or not applicable)
   std::vector<int> filled_bins;       ///< nodes with no valid sample, colours copied from the nearest
   std::vector<int> capped_bins;       ///< nodes whose colours were scaled down to keep albedo <= 1
   std::vector<double> cap_factors;    ///< #capped_bins, smallest per-channel factor applied
