@@ -237,12 +237,15 @@ def cmd_fidelity(args):
     engines = [e.strip() for e in args.engines.split(",") if e.strip()]
     materials = [m.strip() for m in args.materials.split(",") if m.strip()] if args.materials else None
     bar = None if args.quiet or args.json else ProgressBar("fidelity")
+    eevee_materials = ([m.strip() for m in args.eevee_materials.split(",") if m.strip()]
+                       if args.eevee_materials else None)
     result = fidelity.run_fidelity(args.database, materials=materials, engines=engines, size=args.size,
                                    samples=args.samples, n_lobes=args.lobes, n_bins=args.bins, blender=args.blender,
-                                   progress=bar)
+                                   progress=bar, eevee_materials=eevee_materials, eevee_samples=args.eevee_samples)
     if args.output:
         notes = Path(args.notes).read_text() if args.notes else None
-        fidelity.write_report(result, os.fspath(args.output), notes=notes)
+        pictures = [m.strip() for m in args.pictures.split(",") if m.strip()] if args.pictures else None
+        fidelity.write_report(result, os.fspath(args.output), notes=notes, picture_names=pictures)
     data = fidelity.public(result)
     med = data["medians"]
     lines = [f"{len(data['rows'])} materials, {data['blender']}, {data['size']} px, {data['samples']} samples "
@@ -251,9 +254,9 @@ def cmd_fidelity(args):
               for e, c in data["calibration"].items()]
     lines += [f"  {r['material']:<28} dE {r['fit_cycles_vs_measured_delta_e_mean']:.2f}  "
               f"rel RMSE {r['fit_cycles_vs_measured_rel_rmse']:.3f}  constant dE "
-              f"{r['constant_ours_vs_measured_delta_e_mean']:.2f}" for r in data["rows"]]
+              f"{r['constant_cycles_vs_measured_delta_e_mean']:.2f}" for r in data["rows"]]
     lines.append(f"  median dE {med['fit_cycles_vs_measured_delta_e_mean']:.2f} (constant colours "
-                 f"{med['constant_ours_vs_measured_delta_e_mean']:.2f})")
+                 f"{med['constant_cycles_vs_measured_delta_e_mean']:.2f})")
     if args.output:
         lines.append(f"wrote {args.output}")
     _emit(args, data, lines)
@@ -353,6 +356,11 @@ def build_parser():
     sp.add_argument("--blender", default="blender", help="Blender executable (default: blender on PATH)")
     sp.add_argument("-o", "--output", default=None, help="write a Markdown report (e.g. docs/FIDELITY.md)")
     sp.add_argument("--notes", default=None, help="a text file appended to the report's shortcomings section")
+    sp.add_argument("--eevee-materials", default=None,
+                    help="comma-separated names EEVEE renders (default: all; EEVEE is slow on software GL)")
+    sp.add_argument("--eevee-samples", type=int, default=None, help="EEVEE TAA samples (default: --samples)")
+    sp.add_argument("--pictures", default=None, help="comma-separated names shown side by side in the report "
+                    "(besides the three worst)")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     return p
 

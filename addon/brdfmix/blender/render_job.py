@@ -3,8 +3,9 @@
     blender -b --factory-startup --python-exit-code 1 --python render_job.py -- JOB.json
 
 JOB.json: {"size": N, "margin": m, "engines": ["CYCLES", "EEVEE"], "samples": {"CYCLES": s, "EEVEE": s},
-"materials": [{"name", "exr", "alphas"}], "setups": [{"name", "lights": [[dir, rgb], ...], "world": w, optional "engines": [...],
-"sample_factor": k}],
+"materials": [{"name", "exr", "alphas", optional "engines"} or {"name", "principled": {"base", "f0", "roughness"},
+optional "engines"}] (optional "kind" of either: a setup's "skip_kinds" leaves it out), "setups": [{"name", "lights": [[dir, rgb], ...], "world": w, optional "engines": [...],
+"sample_factor": k or "sample_factors": {engine: k}, "skip_kinds": [...]}],
 "out_dir": DIR}. Writes DIR/<material>__<engine>__<setup>.exr (linear float RGBA, top row first in the
 file) and DIR/blender.json (Blender version, engine ids, seconds per render). Lights are in the camera
 frame of brdfmix's renderer; the scene is render_scene.build_scene's (sun lamps of angle 0, no shadows:
@@ -19,7 +20,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(HERE)))  # the folder holding
 
 import bpy  # noqa: E402
 
-from brdfmix.blender import compat, node_group, render_scene  # noqa: E402
+from brdfmix.blender import compat, node_group, principled_like, render_scene  # noqa: E402
 
 
 def run(job):
@@ -29,18 +30,28 @@ def run(job):
     render_scene.reset_scene()
     materials = []
     for m in job["materials"]:
-        image = node_group.load_lut_image(m["exr"], name=m["name"] + " lut")
-        group = node_group.build_node_group(m["name"], image, m["alphas"], distribution=m.get("distribution", "GGX"))
-        materials.append((m["name"], node_group.new_material(m["name"], group)))
+        if "principled" in m:
+            p = m["principled"]
+            material = principled_like.new_material(m["name"], p["base"], p["f0"], p["roughness"],
+                                                    distribution=m.get("distribution", "GGX"))
+        else:
+            image = node_group.load_lut_image(m["exr"], name=m["name"] + " lut")
+            group = node_group.build_node_group(m["name"], image, m["alphas"], distribution=m.get("distribution", "GGX"))
+            material = node_group.new_material(m["name"], group)
+        materials.append((m["name"], material, m.get("engines"), m.get("kind")))
     for engine in job["engines"]:
         for setup in job["setups"]:
             if engine not in setup.get("engines", job["engines"]):
                 continue
             scene = render_scene.build_scene(materials[0][1], size=job["size"], lights=setup["lights"],
                                              world_strength=setup.get("world", 0.0), engine=engine,
-                                             samples=job["samples"][engine] * setup.get("sample_factor", 1), margin=job["margin"], shadows=False)
+                                             samples=job["samples"][engine] * setup.get("sample_factors", {}).get(engine, setup.get("sample_factor", 1)), margin=job["margin"], shadows=False)
             sphere = next(o for o in scene.objects if o.type == "MESH")
-            for name, material in materials:
+            for name, material, engines, kind in materials:
+                if engines is not None and engine not in engines:
+                    continue
+                if kind is not None and kind in setup.get("skip_kinds", ()):
+                    continue
                 sphere.data.materials[0] = material
                 path = os.path.join(out_dir, f"{name}__{engine}__{setup['name']}.exr")
                 scene.render.filepath = path

@@ -8,12 +8,22 @@ uniform white world (radiance 1: its image is the directional albedo). A Lambert
 first as calibration. Pixels compared: those whose footprint lies wholly on the sphere with
 theta_o < 80 degrees. Per material and setup: CIEDE2000 after one exposure set from the reference
 (its 99th percentile maps to 1, then clamp to [0, 1]), HDR relative RMSE; albedo error is the
-relative L1 difference of the white-world images. Comparisons:
-  fit      our LUT fit rendered by Cycles vs the measured table rendered by our renderer;
-  constant the constant-colour fit of the same lobe count (view_dependent=False) vs the measured table
-           (rendered by our renderer: see `constant_in_blender`);
-  engines  Cycles vs EEVEE of the same LUT material;
-  bridge   Cycles vs our renderer's evaluation of the fitted model (the bridge itself)."""
+relative L1 difference of the white-world images. Comparisons (keys of a --json row, each followed by _delta_e_mean, _delta_e_p95, _rel_rmse,
+_sky_delta_e_mean, _sky_rel_rmse, _albedo_error, _albedo_ring_error, _sun30/75/120_delta_e_mean):
+  fit_cycles_vs_measured          (a) our LUT fit rendered by Cycles vs the measured table;
+  fit_ours_vs_measured            the same fitted model in our renderer (what the fit alone costs);
+  constant_cycles_vs_measured     (b) the constant-colour fit of the same lobe count, in Cycles;
+  constant_ours_vs_measured       (b) in our renderer;
+  principled_cycles_vs_measured   (c) the Principled-like fit (core/principled_fit.py), in Cycles;
+  principled_ours_vs_measured     (c) in our renderer;
+  cycles_vs_fitted_model          Cycles vs our renderer of the same baked model (the bridge itself);
+  cycles_vs_eevee, eevee_vs_measured   EEVEE (materials in `eevee_materials`, sky included).
+The baselines (b), (c) are rendered by Cycles under the three suns and the white world; their sky
+numbers in the *_cycles_* keys come from Cycles only when `baselines_sky` is set (the sky costs 16x
+the samples: see _setups_for_job). Albedo: albedo_error is the relative L1 of the white-world
+pixels (Monte Carlo noise included); albedo_ring_error compares the directional albedo itself,
+the white-world image averaged over rings of equal theta_o (for an isotropic BRDF under a uniform
+world every pixel of a ring has the same value, so the ring mean removes pixel noise, not error)."""
 import json
 import math
 import os
@@ -25,12 +35,14 @@ import time
 
 import numpy as np
 
-from . import bridge
+from . import bridge, principled_fit
 from .errors import BrdfmixError, InvalidArgument
 from .native import native
 
 THETA_O_MAX = 80.0
 SKY_SAMPLE_FACTOR = 16
+WHITE_SAMPLE_FACTOR = 2
+ALBEDO_RINGS = 24
 ENGINES = {"cycles": "CYCLES", "eevee": "EEVEE"}
 ALBEDO_SETUP = "white"
 CALIBRATION = "calibration-lambert"
@@ -74,6 +86,25 @@ def albedo_error(test, reference, mask):
     return float(np.sum(np.abs(t - r)) / max(float(np.sum(np.abs(r))), 1e-30))
 
 
+def albedo_ring_error(test, reference, mask, n_rings=ALBEDO_RINGS, size=None, margin=bridge.MARGIN):
+    """Relative L1 error of the directional albedo: the white-world images averaged over n_rings
+    rings of equal cos(theta_o) (uniform in cos_o over the mask), pixel-count weighted."""
+    size = size or np.asarray(test).shape[0]
+    n, _ = bridge.sphere_normals(size, margin)
+    ring = np.minimum((n[..., 2][mask] * n_rings).astype(int), n_rings - 1)
+    t = np.asarray(test, dtype=float)[..., :3][mask]
+    r = np.asarray(reference, dtype=float)[..., :3][mask]
+    count = np.bincount(ring, minlength=n_rings).astype(float)
+    err = ref = 0.0
+    for c in range(3):
+        tm = np.bincount(ring, t[:, c], n_rings)
+        rm = np.bincount(ring, r[:, c], n_rings)
+        err += float(np.sum(np.abs(tm - rm)))  # = sum_rings count * |mean_t - mean_r|
+        ref += float(np.sum(np.abs(rm)))
+    del count
+    return err / max(ref, 1e-30)
+
+
 def summarize(tests, references, mask):
     """Metrics over the four light setups: mean CIEDE2000 (mean of the per-setup means), its 95th
     percentile over all pixels of all setups, mean relative RMSE, the sky's own numbers, albedo error."""
@@ -89,20 +120,23 @@ def summarize(tests, references, mask):
             **({"sky_delta_e_mean": per["sky"]["delta_e_mean"], "sky_rel_rmse": per["sky"]["rel_rmse"]}
                if "sky" in per else {}),
             "albedo_error": albedo_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
+            "albedo_ring_error": albedo_ring_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
             "per_setup": per}
 
 
-def _setups_for_job():
+def _setups_for_job(eevee_sky=True, baselines_sky=False):
     """The sky's 128 lamps: Cycles (3.4) samples one lamp per path, so its noise needs SKY_SAMPLE_FACTOR
-    times the samples; EEVEE takes over a minute per sky render on 2 cores, so it renders the suns and
-    the white world only."""
+    times the samples (EEVEE shades every lamp: no factor); the white world WHITE_SAMPLE_FACTOR.
+    The baselines render the sky only with baselines_sky (materials' own engine lists decide the rest)."""
     out = [{"name": n, "lights": [[list(d), list(e)] for d, e in lights], "world": 0.0}
            for n, lights in bridge.light_setups().items()]
     for o in out:
         if o["name"] == "sky":
-            o["engines"] = ["CYCLES"]
-            o["sample_factor"] = SKY_SAMPLE_FACTOR
-    out.append({"name": ALBEDO_SETUP, "lights": [], "world": 1.0})
+            o["engines"] = ["CYCLES", "EEVEE"] if eevee_sky else ["CYCLES"]
+            o["sample_factors"] = {"CYCLES": SKY_SAMPLE_FACTOR, "EEVEE": 1}
+            if not baselines_sky:
+                o["skip_kinds"] = ["constant", "principled"]
+    out.append({"name": ALBEDO_SETUP, "lights": [], "world": 1.0, "sample_factors": {"CYCLES": WHITE_SAMPLE_FACTOR}})
     return out
 
 
@@ -145,10 +179,15 @@ def run_blender(job, blender="blender", timeout=3600):
         return json.load(f)
 
 
-def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96, samples=32, n_lobes=2, n_bins=32,
-                 blender="blender", work_dir=None, keep=False, progress=None):
+def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96, samples=32, n_lobes=bridge.N_LOBES,
+                 n_bins=32, blender="blender", work_dir=None, keep=False, progress=None, created=None,
+                 eevee_materials=None, eevee_samples=None, eevee_sky=True, baselines_sky=False, match_albedo=True):
     """Runs the benchmark. Returns {"rows": [one dict per material], "calibration": {...},
-    "medians": {...}, "blender": {...}, "work_dir": ...} (images stay in work_dir if keep)."""
+    "medians": {...}, "blender": {...}, "work_dir": ...} (images stay in work_dir if keep).
+
+    created: {name: (values, valid, recipe)} of created materials benchmarked with the database ones;
+    eevee_materials: names EEVEE renders (default: all; EEVEE on Mesa is ~20 s per render on 2 cores);
+    eevee_samples: EEVEE's TAA samples (default `samples`)."""
     from .database import open_database
 
     engines = [e.lower() for e in engines]
@@ -161,6 +200,12 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
     names = list(materials) if materials else list(db.names)
     for n in names:
         db.material(n)  # unknown names raise InvalidArgument naming the closest one
+    created = dict(created or {})
+    for n in created:
+        if n in names:
+            raise InvalidArgument(f"created material '{n}' has the name of a database material; rename it")
+    all_names = names + list(created)
+    eevee_set = set(all_names if eevee_materials is None else eevee_materials)
     version = blender_version(blender)
     smith = bridge.smith_for_blender(version)
     margin = bridge.MARGIN
@@ -174,67 +219,112 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
         cal = bridge.lambert_model(CALIBRATION_ALBEDO)
         exr, _ = bridge.bake(cal, lut_dir, CALIBRATION, overwrite=True)
         job_materials.append({"name": CALIBRATION, "exr": exr, "alphas": list(map(float, cal["alphas"]))})
-        for i, name in enumerate(names):
+        for i, name in enumerate(all_names):
             if progress:
-                progress(i / max(len(names), 1) * 0.5, f"fit {name}")
-            values, valid = db.table(name)
+                progress(i / max(len(all_names), 1) * 0.3, f"fit {name}")
+            if name in created:
+                values, valid, recipe = created[name]
+            else:
+                values, valid = db.table(name)
+                recipe = {"material": name, "database": db.path}
             t0 = time.perf_counter()
-            fit = bridge.fit_material(values, valid, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith)
+            fs = native.make_fit_samples(values, valid, n_bins=n_bins)
+            fit = native.fit_lobes_from_samples(fs, n_lobes=n_lobes, smith_g=smith, match_albedo=match_albedo)
             fit_s = time.perf_counter() - t0
-            const = bridge.fit_material(values, valid, n_lobes=n_lobes, n_bins=n_bins, view_dependent=False,
-                                        smith_g=smith)
-            exr, side = bridge.bake(fit, lut_dir, name, recipe={"material": name, "database": db.path}, overwrite=True)
+            const = native.fit_lobes_from_samples(fs, n_lobes=n_lobes, view_dependent=False, smith_g=smith,
+                                                  match_albedo=match_albedo)
+            pr = principled_fit.fit_principled(fs if n_bins == 32 else native.make_fit_samples(values, valid), smith)
+            pr_model = principled_fit.lobe_model(pr, smith)
+            exr, side = bridge.bake(fit, lut_dir, name, recipe=recipe, overwrite=True)
             model = bridge.read_baked(exr, side)  # what Blender gets: the baked float32 texture
-            job_materials.append({"name": name, "exr": exr, "alphas": list(map(float, fit["alphas"]))})
+            cexr, cside = bridge.bake(const, lut_dir, name + "__constant", recipe=recipe, overwrite=True)
+            const_baked = bridge.read_baked(cexr, cside)
+            job_materials.append({"name": name, "exr": exr, "alphas": list(map(float, fit["alphas"])),
+                                  "engines": ["CYCLES", "EEVEE"] if name in eevee_set else ["CYCLES"]})
+            job_materials.append({"name": name + "__constant", "exr": cexr, "alphas": list(map(float, const["alphas"])),
+                                  "engines": ["CYCLES"], "kind": "constant"})
+            job_materials.append({"name": name + "__principled", "engines": ["CYCLES"], "kind": "principled",
+                                  "principled": {"base": list(map(float, pr["base"])), "f0": list(map(float, pr["f0"])),
+                                                 "roughness": float(pr["roughness"])}})
             prepared[name] = {
-                "fit": fit, "const": const, "fit_seconds": fit_s,
+                "fit": fit, "const": const, "principled": pr, "fit_seconds": fit_s, "created": name in created,
+                "recipe": recipe,
                 "reference": _our_renders(lambda **kw: bridge.render_reference(values, valid, **kw), size, margin),
                 "model": _our_renders(lambda **kw: bridge.render_model(model, **kw), size, margin),
-                "constant": _our_renders(lambda **kw: bridge.render_model(const, **kw), size, margin),
+                "constant": _our_renders(lambda **kw: bridge.render_model(const_baked, **kw), size, margin),
+                "principled_ours": _our_renders(lambda **kw: bridge.render_model(pr_model, **kw), size, margin),
             }
         if progress:
-            progress(0.5, f"Blender: {len(job_materials)} materials x {len(engines)} engines x 5 setups")
+            progress(0.3, f"Blender: {len(job_materials)} materials")
+        esamples = samples if eevee_samples is None else eevee_samples
         job = {"size": size, "margin": margin, "engines": [ENGINES[e] for e in engines],
-               "samples": {"CYCLES": samples, "EEVEE": samples}, "materials": job_materials,
-               "setups": _setups_for_job(), "out_dir": out_dir}
+               "samples": {"CYCLES": samples, "EEVEE": esamples}, "materials": job_materials,
+               "setups": _setups_for_job(eevee_sky=eevee_sky, baselines_sky=baselines_sky), "out_dir": out_dir}
         t0 = time.perf_counter()
         info = run_blender(job, blender)
         blender_s = time.perf_counter() - t0
 
-        def blender_images(name, engine):
-            return {s["name"]: native.read_image(os.path.join(out_dir, f"{name}__{ENGINES[engine]}__{s['name']}.exr"))
-                    for s in job["setups"] if ENGINES[engine] in s.get("engines", job["engines"])}
+        def blender_images(name, engine, kind=None):
+            out = {}
+            for s in job["setups"]:
+                if ENGINES[engine] not in s.get("engines", job["engines"]) or kind in s.get("skip_kinds", ()):
+                    continue
+                out[s["name"]] = native.read_image(os.path.join(out_dir, f"{name}__{ENGINES[engine]}__{s['name']}.exr"))
+            return out
 
         mask = comparison_mask(size, margin)
         cal_ref = _our_renders(lambda **kw: bridge.render_model(cal, **kw), size, margin)
         calibration = {e: _flat(summarize(blender_images(CALIBRATION, e), cal_ref, mask)) for e in engines}
         rows = []
-        for name in names:
+        for name in all_names:
             p = prepared[name]
+            ref = p["reference"]
             cyc = blender_images(name, "cycles")
-            a = summarize(cyc, p["reference"], mask)
-            b = summarize(p["constant"], p["reference"], mask)
-            bridge_m = summarize(cyc, p["model"], mask)
-            ours = summarize(p["model"], p["reference"], mask)
-            row = {"material": name, "alphas": [float(x) for x in p["fit"]["alphas"]],
-                   "fit_relative_error": float(p["fit"]["error"]), "fit_seconds": round(p["fit_seconds"], 2)}
-            row.update({f"fit_cycles_vs_measured_{k}": v for k, v in _flat(a).items()})
-            row.update({f"fit_ours_vs_measured_{k}": v for k, v in _flat(ours).items()})
-            row.update({f"constant_ours_vs_measured_{k}": v for k, v in _flat(b).items()})
-            row.update({f"cycles_vs_fitted_model_{k}": v for k, v in _flat(bridge_m).items()})
-            if "eevee" in engines:
+            row = {"material": name, "created": p["created"], "alphas": [float(x) for x in p["fit"]["alphas"]],
+                   "fit_relative_error": float(p["fit"]["error"]), "fit_seconds": round(p["fit_seconds"], 2),
+                   "constant_alphas": [float(x) for x in p["const"]["alphas"]],
+                   "principled_base": [float(x) for x in p["principled"]["base"]],
+                   "principled_f0": [float(x) for x in p["principled"]["f0"]],
+                   "principled_roughness": float(p["principled"]["roughness"])}
+            if p["created"]:
+                row["recipe"] = p["recipe"]
+
+            def put(prefix, tests, against):
+                row.update({f"{prefix}_{k}": v for k, v in _flat(summarize(tests, against, mask)).items()})
+
+            put("fit_cycles_vs_measured", cyc, ref)
+            put("fit_ours_vs_measured", p["model"], ref)
+            ccyc = blender_images(name + "__constant", "cycles", "constant")
+            pcyc = blender_images(name + "__principled", "cycles", "principled")
+            # Without a Cycles sky render, a baseline's sky numbers come from our renderer (bridge:
+            # Cycles = ours up to noise); said in the report.
+            put("constant_cycles_vs_measured", {**{"sky": p["constant"]["sky"]}, **ccyc}, ref)
+            put("constant_ours_vs_measured", p["constant"], ref)
+            put("principled_cycles_vs_measured", {**{"sky": p["principled_ours"]["sky"]}, **pcyc}, ref)
+            put("principled_ours_vs_measured", p["principled_ours"], ref)
+            put("cycles_vs_fitted_model", cyc, p["model"])
+            if "eevee" in engines and name in eevee_set:
                 eev = blender_images(name, "eevee")
-                row.update({f"cycles_vs_eevee_{k}": v for k, v in _flat(summarize(eev, cyc, mask)).items()})
-                row.update({f"eevee_vs_measured_{k}": v for k, v in _flat(summarize(eev, p["reference"], mask)).items()})
+                put("cycles_vs_eevee", eev, cyc)
+                put("eevee_vs_measured", eev, ref)
+                p["eevee"] = eev
+            else:
+                p["eevee"] = None
             rows.append(row)
             p["cycles"] = cyc
-            p["eevee"] = blender_images(name, "eevee") if "eevee" in engines else None
-        keys = [k for k in rows[0] if k not in ("material", "alphas")] if rows else []
-        medians = {k: float(np.median([r[k] for r in rows])) for k in keys}
-        result = {"database": db.path, "materials": names, "size": size, "samples": samples, "n_lobes": n_lobes,
-                  "n_bins": n_bins, "smith_g": smith, "engines": engines, "blender": info["blender"],
+            p["constant_cycles"] = ccyc
+            p["principled_cycles"] = pcyc
+        keys = sorted({k for r in rows for k, v in r.items() if isinstance(v, float) and not isinstance(v, bool)})
+        medians = {k: float(np.median([r[k] for r in rows if k in r])) for k in keys}
+        medians_merl = {k: float(np.median([r[k] for r in rows if k in r and not r["created"]])) for k in keys
+                        if any(k in r and not r["created"] for r in rows)}
+        result = {"database": db.path, "materials": all_names, "created": list(created), "size": size, "samples": samples,
+                  "eevee_samples": esamples, "eevee_materials": sorted(eevee_set) if "eevee" in engines else [],
+                  "sky_sample_factor": SKY_SAMPLE_FACTOR, "white_sample_factor": WHITE_SAMPLE_FACTOR,
+                  "baselines_sky_in_cycles": bool(baselines_sky), "match_albedo": bool(match_albedo),
+                  "n_lobes": n_lobes, "n_bins": n_bins, "smith_g": smith, "engines": engines, "blender": info["blender"],
                   "blender_seconds": round(blender_s, 1), "total_seconds": round(time.perf_counter() - t_start, 1),
-                  "calibration": calibration, "rows": rows, "medians": medians}
+                  "calibration": calibration, "rows": rows, "medians": medians, "medians_merl": medians_merl}
         result["_images"] = prepared  # for the report's pictures; not serialised
         return result
     finally:
@@ -255,9 +345,10 @@ def public(result):
     return {k: v for k, v in result.items() if not k.startswith("_")}
 
 
-def write_pictures(result, names, folder, setup="sun75"):
-    """One PNG per material: measured (ours) | fit in Cycles | fit in EEVEE | constant fit (ours),
-    under `setup`, one exposure from the measurement. Returns {name: path}."""
+def write_pictures(result, names, folder, setup="sun30"):
+    """One PNG per material: measured (ours) | fit in Cycles | fit in EEVEE (if rendered) | constant fit
+    in Cycles | Principled-like in Cycles, under `setup`, one exposure from the measurement.
+    Returns {name: path}."""
     from .pictures import contact_sheet
 
     os.makedirs(folder, exist_ok=True)
@@ -268,11 +359,14 @@ def write_pictures(result, names, folder, setup="sun75"):
         s = bridge.exposure_scale(ref)
         ims = [ref, p["cycles"][setup][..., :3]]
         labels = ["measured", "Cycles fit"]
-        if p.get("eevee") is not None:
+        if p.get("eevee") is not None and setup in p["eevee"]:
             ims.append(p["eevee"][setup][..., :3])
             labels.append("EEVEE fit")
-        ims.append(p["constant"][setup][..., :3])
-        labels.append("constant")
+        for key, label, ours in (("constant_cycles", "constant", "constant"),
+                                 ("principled_cycles", "Principled-like", "principled_ours")):
+            im = p[key].get(setup, p[ours][setup])
+            ims.append(im[..., :3])
+            labels.append(label)
         tm = [native.tone_map_srgb(np.ascontiguousarray(im * s, dtype=np.float32)) for im in ims]
         path = os.path.join(folder, f"{name}.png")
         contact_sheet(tm, labels, path, columns=len(tm), cell=result["size"], title=f"{name} ({setup})")
@@ -280,53 +374,95 @@ def write_pictures(result, names, folder, setup="sun75"):
     return paths
 
 
-def write_report(result, path, notes=None):
-    """docs/FIDELITY.md: per-material rows, medians, pictures of the worst three, shortcomings."""
+GOALS = [("fit_cycles_vs_measured_sky_delta_e_mean", "median env (sky) dE00 of (a)", 0.9),
+         ("fit_cycles_vs_measured_delta_e_mean", "median dE00 of (a), mean over the four lights", 1.1),
+         ("fit_cycles_vs_measured_rel_rmse", "median rel RMSE of (a)", 0.10),
+         ("fit_cycles_vs_measured_albedo_ring_error", "median directional-albedo error of (a) (ring means)", 0.02),
+         ("fit_cycles_vs_measured_albedo_error", "median albedo error of (a) (per pixel, noise included)", 0.02),
+         ("cycles_vs_eevee_delta_e_mean", "median Cycles vs EEVEE dE00 (fit)", 1.0)]
+
+
+def write_report(result, path, notes=None, picture_names=None, picture_setup="sun30", header=None):
+    """docs/FIDELITY.md: medians against the goals, per-material rows, pictures, shortcomings."""
     rows = result["rows"]
     folder = os.path.join(os.path.dirname(os.path.abspath(path)), "fidelity")
     worst = [r["material"] for r in sorted(rows, key=lambda r: -r["fit_cycles_vs_measured_delta_e_mean"])[:3]]
-    pics = write_pictures(result, worst, folder)
+    pic_names = list(dict.fromkeys(list(picture_names or []) + worst))
+    pics = write_pictures(result, pic_names, folder, setup=picture_setup)
     med = result["medians"]
-    has_eevee = "eevee" in result["engines"]
-    L = ["# Fidelity of the Blender bridge", "",
-         f"Generated by `brdfmix fidelity` on {len(rows)} materials of `{result['database']}` "
-         f"with Blender {result['blender']}: {result['size']}x{result['size']} px, {result['samples']} samples, "
-         f"{result['n_lobes']} GGX lobes + Lambert, {result['n_bins']} cos(theta_o) bins, Smith "
-         f"{result['smith_g']} (the form this Blender's GGX uses). Subset: {', '.join(result['materials'])}. "
-         f"Blender time {result['blender_seconds']} s, total {result['total_seconds']} s (2 cores).", "",
-         "Protocol (BLENDER.md): orthographic camera with brdfmix's renderer's framing (2% margin), sun lamps "
-         "of angle 0 without shadows, black world; 4 setups: one sun (irradiance 3) at 30/75/120 degrees from "
-         "the view raised 20 degrees, and the renderer's sky (127 directions + sun) as 128 sun lamps; a uniform "
-         "white world for the directional albedo. Pixels: footprint on the sphere and theta_o < 80 degrees. "
-         "dE = CIEDE2000 after one exposure from the reference (its 99th percentile -> 1, clamp), averaged "
-         "over the 4 setups; p95 pools their pixels; rel RMSE is HDR and averaged over the setups; albedo "
-         "error = relative L1 of the white-world images. The reference is the full measured table "
-         "(NBRDF tabulated on the MERL grid) in brdfmix's renderer.", "",
-         "## Calibration (Lambert albedo (0.6, 0.4, 0.2), Blender vs closed form in our renderer)", "",
-         "| engine | dE mean | dE p95 | rel RMSE | albedo error |", "|---|---|---|---|---|"]
+    has_eevee = bool(result.get("eevee_materials"))
+    L = ["# Fidelity of the Blender bridge", ""]
+    if header:
+        L += [header.strip(), ""]
+    L += [f"Generated by `brdfmix fidelity` on {len(rows)} materials ({len(result.get('created', []))} created) of "
+          f"`{result['database']}` with Blender {result['blender']}: {result['size']}x{result['size']} px, Cycles "
+          f"{result['samples']} samples (sky x{result['sky_sample_factor']}, white world x{result['white_sample_factor']}), "
+          f"EEVEE {result['eevee_samples']} samples on {len(result.get('eevee_materials', []))} materials; "
+          f"{result['n_lobes']} GGX lobes + Lambert, {result['n_bins']} cos(theta_o) bins, match_albedo "
+          f"{result['match_albedo']}, Smith {result['smith_g']} (the form this Blender's GGX uses). "
+          f"Blender time {result['blender_seconds']} s, total {result['total_seconds']} s (2 shared cores).", "",
+          "Protocol (BLENDER.md): orthographic camera with brdfmix's renderer's framing (2% margin), sun lamps "
+          "of angle 0 without shadows, black world; 4 setups: one sun (irradiance 3) at 30/75/120 degrees from "
+          "the view raised 20 degrees, and the renderer's sky (127 directions + sun) as 128 sun lamps; a uniform "
+          "white world for the directional albedo. Pixels: footprint on the sphere and theta_o < 80 degrees. "
+          "dE = CIEDE2000 after one exposure from the reference (its 99th percentile -> 1, clamp), averaged "
+          "over the 4 setups; p95 pools their pixels; rel RMSE is HDR and averaged over the setups; albedo "
+          "error = relative L1 of the white-world images per pixel, albedo ring = the same after averaging "
+          f"the images over {ALBEDO_RINGS} rings of equal theta_o (the directional albedo itself, without "
+          "per-pixel Monte Carlo noise). The reference is the full measured table (NBRDF tabulated on the MERL "
+          "grid) in brdfmix's renderer.", "",
+          "(a) = our LUT fit rendered by Cycles; ours = the same baked model in our renderer; (b) = constant-colour "
+          "fit (same lobe count) in Cycles; (c) = Principled-like fit (Lambert + one GGX lobe with Schlick Fresnel "
+          "on the view angle: core/principled_fit.py, blender/principled_like.py) in Cycles; bridge = Cycles vs our "
+          "renderer of the same baked model; C-E = Cycles vs EEVEE of the LUT material (sky included). "
+          + ("(b) and (c) were rendered by Cycles under the three suns and the white world; their sky term "
+             "comes from our renderer (the bridge column shows what Cycles adds: noise)."
+             if not result.get("baselines_sky_in_cycles") else ""), "",
+          "## Medians against the goals", "", "| quantity | median | goal | met |", "|---|---|---|---|"]
+    for key, label, goal in GOALS:
+        if key in med:
+            L.append(f"| {label} | {med[key]:.3f} | <= {goal} | {'yes' if med[key] <= goal else 'no'} |")
+    rb = med["constant_cycles_vs_measured_rel_rmse"]
+    L.append(f"| median rel RMSE of (a) vs 0.5 x (b) ({0.5 * rb:.3f}) | {med['fit_cycles_vs_measured_rel_rmse']:.3f} | "
+             f"<= {0.5 * rb:.3f} | {'yes' if med['fit_cycles_vs_measured_rel_rmse'] <= 0.5 * rb else 'no'} |")
+    L += ["", "| median of | dE | sky dE | rel RMSE | albedo ring | albedo px |", "|---|---|---|---|---|---|"]
+    for prefix, label in (("fit_cycles_vs_measured", "(a) LUT fit, Cycles"), ("fit_ours_vs_measured", "LUT fit, ours"),
+                          ("constant_cycles_vs_measured", "(b) constant, Cycles"),
+                          ("principled_cycles_vs_measured", "(c) Principled-like, Cycles"),
+                          ("cycles_vs_fitted_model", "bridge (Cycles vs ours, same model)"),
+                          ("cycles_vs_eevee", "Cycles vs EEVEE"), ("eevee_vs_measured", "EEVEE fit vs measured")):
+        if f"{prefix}_delta_e_mean" not in med:
+            continue
+        g = lambda k: med.get(f"{prefix}_{k}", float("nan"))  # noqa: E731
+        L.append(f"| {label} | {g('delta_e_mean'):.2f} | {g('sky_delta_e_mean'):.2f} | {g('rel_rmse'):.3f} | "
+                 f"{g('albedo_ring_error'):.3f} | {g('albedo_error'):.3f} |")
+    L += ["", "## Calibration (Lambert albedo (0.6, 0.4, 0.2), Blender vs closed form in our renderer)", "",
+          "| engine | dE mean | dE p95 | rel RMSE | albedo error | albedo ring |", "|---|---|---|---|---|---|"]
     for e, c in result["calibration"].items():
-        L.append(f"| {e} | {c['delta_e_mean']:.3f} | {c['delta_e_p95']:.3f} | {c['rel_rmse']:.4f} | {c['albedo_error']:.4f} |")
+        L.append(f"| {e} | {c['delta_e_mean']:.3f} | {c['delta_e_p95']:.3f} | {c['rel_rmse']:.4f} | "
+                 f"{c['albedo_error']:.4f} | {c['albedo_ring_error']:.4f} |")
     L += ["", "## Per material", "",
-          "(a) = LUT fit rendered by Cycles vs measured; (b) = constant-colour fit (our renderer) vs measured; "
-          "bridge = Cycles vs our renderer of the same fitted model" + ("; (c) = Cycles vs EEVEE" if has_eevee else "") + ".", "",
-          "| material | (a) dE | (a) p95 | (a) rel RMSE | (a) albedo err | (b) dE | (b) rel RMSE | (b) albedo err | bridge dE |"
-          + (" (c) dE | (c) rel RMSE |" if has_eevee else ""),
-          "|---" * (9 + (2 if has_eevee else 0)) + "|"]
+          "| material | (a) dE | (a) sky dE | (a) p95 | (a) rel RMSE | (a) alb ring | ours dE | ours rel RMSE | "
+          "(b) dE | (b) rel RMSE | (c) dE | (c) rel RMSE | bridge dE | C-E dE |", "|---" * 15 + "|"]
+
+    def num(v, f):
+        return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, f)
 
     def line(name, g):
-        s = (f"| {name} | {g('fit_cycles_vs_measured_delta_e_mean'):.2f} | {g('fit_cycles_vs_measured_delta_e_p95'):.2f} | "
-             f"{g('fit_cycles_vs_measured_rel_rmse'):.3f} | {g('fit_cycles_vs_measured_albedo_error'):.3f} | "
-             f"{g('constant_ours_vs_measured_delta_e_mean'):.2f} | {g('constant_ours_vs_measured_rel_rmse'):.3f} | "
-             f"{g('constant_ours_vs_measured_albedo_error'):.3f} | {g('cycles_vs_fitted_model_delta_e_mean'):.2f} |")
-        if has_eevee:
-            s += f" {g('cycles_vs_eevee_delta_e_mean'):.2f} | {g('cycles_vs_eevee_rel_rmse'):.3f} |"
-        return s
+        return (f"| {name} | {num(g('fit_cycles_vs_measured_delta_e_mean'), '.2f')} | "
+                f"{num(g('fit_cycles_vs_measured_sky_delta_e_mean'), '.2f')} | {num(g('fit_cycles_vs_measured_delta_e_p95'), '.2f')} | "
+                f"{num(g('fit_cycles_vs_measured_rel_rmse'), '.3f')} | {num(g('fit_cycles_vs_measured_albedo_ring_error'), '.3f')} | "
+                f"{num(g('fit_ours_vs_measured_delta_e_mean'), '.2f')} | {num(g('fit_ours_vs_measured_rel_rmse'), '.3f')} | "
+                f"{num(g('constant_cycles_vs_measured_delta_e_mean'), '.2f')} | {num(g('constant_cycles_vs_measured_rel_rmse'), '.3f')} | "
+                f"{num(g('principled_cycles_vs_measured_delta_e_mean'), '.2f')} | {num(g('principled_cycles_vs_measured_rel_rmse'), '.3f')} | "
+                f"{num(g('cycles_vs_fitted_model_delta_e_mean'), '.2f')} | {num(g('cycles_vs_eevee_delta_e_mean'), '.2f')} |")
 
     for r in rows:
-        L.append(line(r["material"], r.__getitem__))
-    L.append(line("**median**", med.__getitem__))
-    L += ["", "## Worst three (sun at 75 deg): measured | Cycles fit | " + ("EEVEE fit | " if has_eevee else "") + "constant fit", ""]
-    for n in worst:
+        L.append(line(r["material"] + (" (created)" if r.get("created") else ""), r.get))
+    L.append(line("**median**", med.get))
+    L += ["", f"## Side by side ({picture_setup}): measured | Cycles fit | " + ("EEVEE fit | " if has_eevee else "")
+          + "constant (Cycles) | Principled-like (Cycles)", ""]
+    for n in pic_names:
         L.append(f"![{n}](fidelity/{os.path.basename(pics[n])})")
         L.append("")
     L += ["## Where it falls short", "", shortcomings(result)]
@@ -347,7 +483,8 @@ def shortcomings(result):
     poor = [r["material"] for r in rows if r["fit_cycles_vs_measured_delta_e_mean"] > 2]
     worst = max(rows, key=lambda r: r["fit_cycles_vs_measured_delta_e_mean"])
     parts = [f"Median dE of the LUT fit in Cycles is {med['fit_cycles_vs_measured_delta_e_mean']:.2f} "
-             f"(constant colours: {med['constant_ours_vs_measured_delta_e_mean']:.2f}); "
+             f"(constant colours: {med['constant_cycles_vs_measured_delta_e_mean']:.2f}, Principled-like: "
+             f"{med['principled_cycles_vs_measured_delta_e_mean']:.2f}); "
              + (f"{len(poor)} of {len(rows)} materials are poor (dE > 2): {', '.join(poor)}. " if poor
                 else "no material is poor (dE > 2). ")
              + f"The worst is {worst['material']} (dE {worst['fit_cycles_vs_measured_delta_e_mean']:.2f}, "
@@ -358,9 +495,9 @@ def shortcomings(result):
                 else "Blender's rendering, not the fit, carries most of that error."),
              f"The bridge itself (Cycles vs our renderer of the fitted model) has median dE "
              f"{med['cycles_vs_fitted_model_delta_e_mean']:.2f} and rel RMSE {med['cycles_vs_fitted_model_rel_rmse']:.3f}: "
-             f"Monte Carlo noise at {result['samples']} samples (worst with 128 sky lamps, where Cycles picks one lamp "
-             f"per sample), the polygonal sphere and the float LUT."]
-    if "eevee" in result["engines"]:
+             f"Monte Carlo noise (worst with 128 sky lamps, where Cycles 3.4 picks one lamp per sample), the "
+             f"polygonal sphere and the float LUT."]
+    if "cycles_vs_eevee_delta_e_mean" in med:
         parts.append(f"EEVEE differs from Cycles by median dE {med['cycles_vs_eevee_delta_e_mean']:.2f} "
                      f"(rel RMSE {med['cycles_vs_eevee_rel_rmse']:.3f}); EEVEE approximates GGX under lamps and "
                      f"the world with precomputed tables (split-sum/LTC) rather than evaluating the BSDF.")

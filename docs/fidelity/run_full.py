@@ -1,0 +1,64 @@
+"""The full fidelity run of docs/FIDELITY.md: all materials of /work/shared/data/merl_nbrdf plus three
+created between MERL materials (Atlas.create at t = 0.5), Cycles for all, EEVEE on a subset.
+
+    PYTHONPATH=addon python3 docs/fidelity/run_full.py [--size 64] [--samples 16] [--eevee-samples 8]
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "addon"))
+
+from brdfmix.core import fidelity  # noqa: E402
+from brdfmix.core.atlas import Atlas  # noqa: E402
+from brdfmix.core.database import open_database  # noqa: E402
+
+DATABASE = "/work/shared/data/merl_nbrdf"
+CREATED = [("created-gold-blue", "gold-metallic-paint", "blue-acrylic"),
+           ("created-felt-nickel", "pink-felt", "nickel"),
+           ("created-obsidian-fabric", "black-obsidian", "white-fabric")]
+EEVEE = ["chrome", "black-obsidian", "white-fabric", "gold-metallic-paint", "pink-felt", "red-plastic"]
+PICTURES = ["white-fabric", "pink-felt", "black-obsidian", "chrome", "brass"]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--size", type=int, default=64)
+    ap.add_argument("--samples", type=int, default=16)
+    ap.add_argument("--eevee-samples", type=int, default=8)
+    ap.add_argument("--materials", default=None)
+    ap.add_argument("--no-created", action="store_true")
+    ap.add_argument("--output", default=os.path.join(HERE, "..", "FIDELITY.md"))
+    ap.add_argument("--json", default=os.path.join(HERE, "fidelity.json"))
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    db = open_database(DATABASE)
+    created = {}
+    if not args.no_created:
+        atlas = Atlas().fit(db)
+        for name, a, b in CREATED:
+            values, valid, info = atlas.create(a, b, 0.5)
+            created[name] = (values, valid, {"atlas_create": {"a": a, "b": b, "t": 0.5}, "weights": info["weights"]})
+        print(f"atlas + created materials: {time.perf_counter() - t0:.1f} s", flush=True)
+    materials = args.materials.split(",") if args.materials else None
+    result = fidelity.run_fidelity(db, materials=materials, size=args.size, samples=args.samples,
+                                   eevee_samples=args.eevee_samples, created=created,
+                                   eevee_materials=[m for m in EEVEE if materials is None or m in materials],
+                                   progress=lambda f, s: print(f"{f:.2f} {s}", flush=True) or True)
+    notes_path = os.path.join(HERE, "notes.md")
+    notes = open(notes_path).read() if os.path.exists(notes_path) else None
+    header_path = os.path.join(HERE, "header.md")
+    header = open(header_path).read() if os.path.exists(header_path) else None
+    names = set(result["materials"])
+    fidelity.write_report(result, args.output, notes=notes, header=header,
+                          picture_names=[p for p in PICTURES if p in names])
+    with open(args.json, "w") as f:
+        json.dump(fidelity.public(result), f, indent=1)
+    print(f"done in {time.perf_counter() - t0:.1f} s", flush=True)
+
+
+if __name__ == "__main__":
+    main()
