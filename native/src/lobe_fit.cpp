@@ -103,10 +103,13 @@ Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent) {
   return p;
 }
 
-// basis[s * T + t] = cos_i * (term t's BRDF without colour) at sample s.
+// basis[s * T + t] = cos_i * (term t's BRDF without colour) at sample s. Fewer alphas than lobes
+// (the greedy search placing lobe k + 1 of K): the missing lobes' columns are zero, so their colours
+// come out zero and the fit is that of the lobes placed so far.
 void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smith, std::vector<double>& basis) {
   const FitSampleSet& set = *p.set;
   const int T = p.n_terms;
+  const int n_placed = std::min(int(alphas.size()), T - 1);
   basis.resize(set.size() * T);
   parallel_for(
       set.size(),
@@ -114,7 +117,8 @@ void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smi
         for (std::size_t s = begin; s < end; ++s) {
           const double ci = p.cos_i[s], co = set.wo[3 * p.bin_of[s] + 2], ch = set.cos_h[s];
           basis[s * T] = ci / kPi;
-          for (int k = 0; k + 1 < T; ++k) basis[s * T + 1 + k] = ci * ggx_brdf(alphas[k], ci, co, ch, smith);
+          for (int k = 0; k + 1 < T; ++k)
+            basis[s * T + 1 + k] = k < n_placed ? ci * ggx_brdf(alphas[k], ci, co, ch, smith) : 0.0;
         }
       },
       4096);

@@ -456,7 +456,9 @@ TEST(LobeFit, MatchAlbedoNeverPushesAlbedoAboveOne) {
   const FitResult r = fit_lobes(sample_for_fit(f, set), opt);
   for (int b = 0; b < W; ++b)
     for (int c = 0; c < 3; ++c) {
-      if (r.measured_albedo[3 * b + c] <= 1.0) EXPECT_LE(r.model_albedo[3 * b + c], 1.0 + 1e-12) << b;
+      if (r.measured_albedo[3 * b + c] <= 1.0) {
+        EXPECT_LE(r.model_albedo[3 * b + c], 1.0 + 1e-12) << b;
+      }
     }
 }
 
