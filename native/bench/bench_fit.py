@@ -48,7 +48,7 @@ def timed(fn):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=20)
-    ap.add_argument("--n-lobes", type=int, default=2)
+    ap.add_argument("--n-lobes", type=int, default=3)
     ap.add_argument("--alpha-tolerance", type=float, default=1e-3)
     args = ap.parse_args()
     print(f"load average {os.getloadavg()}, {os.cpu_count()} cpus")
