@@ -103,10 +103,13 @@ Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent) {
   return p;
 }
 
-// basis[s * T + t] = cos_i * (term t's BRDF without colour) at sample s.
+// basis[s * T + t] = cos_i * (term t's BRDF without colour) at sample s. Fewer alphas than lobes
+// (the greedy search placing lobe k + 1 of K): the missing lobes' columns are zero, so their colours
+// come out zero and the fit is that of the lobes placed so far.
 void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smith, std::vector<double>& basis) {
   const FitSampleSet& set = *p.set;
   const int T = p.n_terms;
+  const int n_placed = std::min(int(alphas.size()), T - 1);
   basis.resize(set.size() * T);
   parallel_for(
       set.size(),
@@ -114,10 +117,8 @@ void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smi
         for (std::size_t s = begin; s < end; ++s) {
           const double ci = p.cos_i[s], co = set.wo[3 * p.bin_of[s] + 2], ch = set.cos_h[s];
           basis[s * T] = ci / kPi;
-          // The greedy alpha search evaluates models with fewer lobes than K: the missing lobes get a
-          // zero column (NNLS leaves their colours 0) instead of reading past the end of alphas.
           for (int k = 0; k + 1 < T; ++k)
-            basis[s * T + 1 + k] = std::size_t(k) < alphas.size() ? ci * ggx_brdf(alphas[k], ci, co, ch, smith) : 0.0;
+            basis[s * T + 1 + k] = k < n_placed ? ci * ggx_brdf(alphas[k], ci, co, ch, smith) : 0.0;
         }
       },
       4096);
@@ -640,6 +641,49 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
     for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s)
       if (p.valid[s])
         for (int c = 0; c < 3; ++c) result.measured_albedo[3 * b + c] += set.weight[s] * p.y[3 * s + c];
+  result.albedo_factors.assign(std::size_t(set.n_bins) * 3, 1.0);
+  if (options.match_albedo) {
+    // Model albedo over the same valid samples as the measured one, so a partly masked node is
+    // compared like with like.
+    std::vector<double> valid_albedo(std::size_t(set.n_bins) * 3, 0.0);
+    for (int b = 0; b < set.n_bins; ++b)
+      for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
+        if (!p.valid[s]) continue;
+        double rgb[3];
+        model.eval(&set.wi[3 * s], &set.wo[3 * b], rgb);
+        for (int c = 0; c < 3; ++c) valid_albedo[3 * b + c] += set.weight[s] * p.cos_i[s] * rgb[c];
+      }
+    // The constant-colour fit keeps one colour per term: one factor per channel from the albedo
+    // summed over all nodes.
+    std::vector<double> have(valid_albedo), want(result.measured_albedo);
+    if (!options.view_dependent)
+      for (int b = 1; b < set.n_bins; ++b)
+        for (int c = 0; c < 3; ++c) {
+          have[c] += have[3 * b + c];
+          want[c] += want[3 * b + c];
+        }
+    for (int b = 0; b < set.n_bins; ++b) {
+      if (!bin_has[b]) continue;
+      const int src = options.view_dependent ? b : 0;
+      for (int c = 0; c < 3; ++c) {
+        if (!(have[3 * src + c] > 0) || !(want[3 * src + c] > 0)) continue;
+        const double f = want[3 * src + c] / have[3 * src + c];
+        result.albedo_factors[3 * b + c] = f;
+        for (int t = 0; t < T; ++t) model.term(t, b)[c] *= f;
+      }
+    }
+    // Nodes without valid samples copy their (now rescaled) nearest neighbour again.
+    for (int b : result.filled_bins) {
+      if (!options.view_dependent) break;
+      int src = -1;
+      for (int d = 1; d < set.n_bins && src < 0; ++d) {
+        if (b - d >= 0 && bin_has[b - d]) src = b - d;
+        else if (b + d < set.n_bins && bin_has[b + d]) src = b + d;
+      }
+      for (int t = 0; t < T; ++t)
+        for (int c = 0; c < 3; ++c) model.term(t, b)[c] = model.term(t, src)[c];
+    }
+  }
   std::vector<double> albedo = lobe_albedo(model, set);
   for (int b = 0; b < set.n_bins; ++b) {
     double factor = 1.0;
