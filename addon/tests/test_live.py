@@ -123,7 +123,7 @@ def test_lut_pixels_equal_the_baked_texture_read_back(atlas, tmp_path):
     exr, _ = bridge.bake(fit, tmp_path, "mix")
     file_pixels = np.asarray(native.read_image(exr))  # top row first, as in the file
     ours = live.lut_pixels(fit)
-    assert ours.shape == (3 * live.ROWS_PER_TERM, 16, 4) == file_pixels.shape[:2] + (4,)
+    assert ours.shape == ((live.N_LOBES + 1) * live.ROWS_PER_TERM, 16, 4) == file_pixels.shape[:2] + (4,)
     np.testing.assert_allclose(ours[::-1, :, :3], file_pixels[..., :3], rtol=1e-6, atol=1e-7)
     assert np.all(ours[..., 3] == 1.0)
 
@@ -179,7 +179,7 @@ def test_update_state_keeps_alphas_moves_t_and_matches_a_fixed_alpha_fit(atlas, 
     _, w = live.weights_at(atlas, "gold-satin", "red-rubber", 0.7)
     assert moved.record["weights"] == pytest.approx(dict(w))
     blend = numpy_blend({n: db.table(n) for n in w}, w)
-    want = native.fit_lobes(*blend, n_lobes=2, n_bins=16, smith_g="separable",
+    want = native.fit_lobes(*blend, n_lobes=len(state.record["alphas"]), n_bins=16, smith_g="separable",
                             initial_alphas=state.record["alphas"], max_evaluations=0)
     scale = np.abs(want["lobes"]).max()
     np.testing.assert_allclose(moved.model["lobes"], want["lobes"], atol=1e-4 * scale)

@@ -45,6 +45,7 @@ RECIPE_KEY = "brdfmix_recipe"
 MODEL_KEY = "brdfmix_model"
 LUT_KEY = "brdfmix_lut"
 N_BINS = live.N_BINS
+N_LOBES = live.N_LOBES
 
 # One process-wide cache of fit samples (per database material) and of fitted atlases (per database
 # identity and parameters), shared by every material: a t change samples nothing it has seen before.
@@ -94,7 +95,7 @@ def cache_stats():
 # --------------------------------------------------------------------------------------------------
 # Materials
 # --------------------------------------------------------------------------------------------------
-def create_material(atlas, a, b, t, name=None, n_lobes=2, extrapolate=False):
+def create_material(atlas, a, b, t, name=None, n_lobes=N_LOBES, extrapolate=False):
     """The new material at s(t) = (1 - t) a + t b of `atlas` as a Blender material.
 
     a, b: a database material name, or a {name: weight} mix (weights >= 0 summing to 1);
@@ -239,7 +240,7 @@ def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, coll
     smith = _smith()
     states = []
     for step in atlas.sequence(a, b, steps=steps):  # every fit before anything is created
-        model = live.fit_blend(atlas, step["weights"], n_lobes=2, n_bins=N_BINS, smith_g=smith, cache=_samples)
+        model = live.fit_blend(atlas, step["weights"], n_lobes=N_LOBES, n_bins=N_BINS, smith_g=smith, cache=_samples)
         states.append(live.LiveState(atlas.recipe(a, b, step["t"]),
                                      live.model_record(model, step["weights"], step["simplex"]), model))
     _atlases.register(atlas)

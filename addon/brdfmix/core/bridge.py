@@ -27,10 +27,11 @@ def ortho_scale(margin=MARGIN, width=1, height=1):
     return 2.0 * (1.0 + margin) * max(width, height) / min(width, height)
 
 
+N_BINS = 32  # colour nodes over cos(theta_o) (the LUT width, lut.h)
 N_LOBES = 3  # docs/FIDELITY.md "Choosing the fit": 3 lobes beat 2 clearly, 4 adds little at 2.5x the cost
 
 
-def fit_material(values, valid, n_lobes=N_LOBES, n_bins=32, view_dependent=True, smith_g="height_correlated",
+def fit_material(values, valid, n_lobes=N_LOBES, n_bins=N_BINS, view_dependent=True, smith_g="height_correlated",
                  match_albedo=True):
     """Fits Lambert + n_lobes GGX lobes to a table (values (3, 90, 90, 180) float32 1/sr, valid
     (90, 90, 180)); colours per cos(theta_o) bin (n_bins of them) if view_dependent, else one colour per

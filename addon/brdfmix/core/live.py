@@ -24,10 +24,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database
+from .bridge import N_BINS, N_LOBES
 from .errors import BrdfmixError, BrdfmixIOError, InvalidArgument
 from .native import native
 
-N_BINS = 32  # colour nodes over cos(theta_o) (lut.h width)
 ROWS_PER_TERM = 4  # lut.h kLutRowsPerTerm
 DISTRIBUTION = "GGX"
 MODEL_FORMAT = "brdfmix-model"
@@ -231,7 +231,7 @@ def weights_at(atlas, a, b, t, extrapolate=False, project_outside=False):
     return int(simplex), OrderedDict((atlas.names_[int(i)], float(x)) for i, x in zip(idx, w))
 
 
-def fit_blend(atlas, weights, n_lobes=2, n_bins=N_BINS, smith_g="height_correlated", alphas=None, cache=None):
+def fit_blend(atlas, weights, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="height_correlated", alphas=None, cache=None):
     """The closure model of the blend {name: w}. alphas None: full fit (alpha search, ~0.7 s);
     alphas given: colours only at those alphas (~10 ms). -> the fit dict of fit_lobes_from_samples."""
     cache = cache if cache is not None else SampleCache()
@@ -269,7 +269,7 @@ class LiveState:
                 "simplex": list(self.record["simplex"]), "fit_error": self.record["fit_error"]}
 
 
-def create_state(atlas, a, b, t, n_lobes=2, n_bins=N_BINS, smith_g="height_correlated", extrapolate=False,
+def create_state(atlas, a, b, t, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="height_correlated", extrapolate=False,
                  cache=None):
     """The material at s(t): weights, full fit and recipe."""
     simplex, weights = weights_at(atlas, a, b, t, extrapolate)

@@ -49,6 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .bridge import N_BINS, N_LOBES
 from .errors import FormatError, InvalidArgument
 
 PRESET_FORMAT = "brdfmix-preset"
@@ -58,7 +59,7 @@ RECIPES_VERSION = 1
 PRESET_FILE = "preset.json"
 THUMBNAIL_FILE = "thumbnail.png"
 SMITH_VARIANTS = ("height_correlated", "separable")
-DEFAULT_FIT = {"n_lobes": 2, "n_bins": 32}  # the live materials' (core/live.py N_BINS)
+DEFAULT_FIT = {"n_lobes": N_LOBES, "n_bins": N_BINS}  # the live materials' (core/live.py)
 THUMBNAIL_SIZE = 96
 _FILE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 _MAX_MEMBER_BYTES = 64 << 20  # a foreign zip member larger than this is not a preset file
@@ -555,7 +556,7 @@ def read_recipes(source):
 
         {"format": "brdfmix-recipes", "version": 1,
          "atlas": {Atlas keywords, e.g. "method": "mds", "auto": true},      (default: Atlas defaults)
-         "fit": {"n_lobes": 2, "n_bins": 32},                                (default as shown)
+         "fit": {"n_lobes": 3, "n_bins": 32},                                (default as shown)
          "smith_g": ["height_correlated", "separable"],                     (bakes per preset)
          "thumbnail_size": 96,
          "presets": [
