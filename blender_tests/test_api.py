@@ -105,7 +105,7 @@ def test_material_records_its_recipe_and_lut(atlas):
     image = bpy.data.images[info["lut"]]
     assert image.packed_file is not None and image.is_float
     assert image.colorspace_settings.name == "Non-Color"
-    assert tuple(image.size) == live.lut_size(2, live.N_BINS)
+    assert tuple(image.size) == live.lut_size(live.N_LOBES, live.N_BINS)
     assert material.name.startswith("gold-satin=0.5,white-marble-polished=0.5 to red-rubber t=0.250")
     assert not api.is_brdfmix_material(bpy.data.materials.new("plain"))
     assert api.material_info(bpy.data.materials.new("plain2")) is None
