@@ -1,0 +1,109 @@
+"""What the add-on's panel shows and asks, without Blender: interest points from the list entries,
+the search filter, cluster colour tags and the read-out lines. bpy-free and native-free, so the
+panel's logic is tested with plain pytest and the panel itself only lays these values out."""
+from collections import OrderedDict
+
+N_COLOR_TAGS = 20  # Blender's COLORSET_01_VEC .. COLORSET_20_VEC icons (3.4 through 5.0)
+
+
+class InterestError(ValueError):
+    """An interest point the user has not finished (the message says what to do)."""
+
+
+def shares(entries):
+    """[(name, weight), ...] -> [share, ...]: each weight over their sum (what the panel displays
+    next to each entry); all zeros when the sum is not positive."""
+    weights = [max(float(w), 0.0) for _, w in entries]
+    total = sum(weights)
+    return [w / total if total > 0 else 0.0 for w in weights]
+
+
+def interest_spec(entries, label="A"):
+    """[(name, weight), ...] from the panel -> OrderedDict name -> weight summing to 1 (duplicate
+    names merged, zero weights dropped): what core Atlas and the api accept as an interest point."""
+    entries = [(str(n), float(w)) for n, w in entries]
+    if not entries:
+        raise InterestError(f"interest point {label} is empty: select a material in the list and press "
+                            f"'Add to {label}'")
+    unnamed = [i for i, (n, _) in enumerate(entries) if not n.strip()]
+    if unnamed:
+        raise InterestError(f"interest point {label}, entry {unnamed[0] + 1} has no material: pick one or remove it")
+    negative = [n for n, w in entries if not w >= 0]
+    if negative:
+        raise InterestError(f"interest point {label}: the weight of '{negative[0]}' is negative; weights are >= 0")
+    merged = OrderedDict()
+    for name, w in entries:
+        merged[name] = merged.get(name, 0.0) + w
+    total = sum(merged.values())
+    if total <= 0:
+        raise InterestError(f"interest point {label}: all weights are 0; give at least one entry a weight above 0")
+    return OrderedDict((n, w / total) for n, w in merged.items() if w > 0)
+
+
+def matches(name, text):
+    """Search filter: every whitespace-separated word of `text` occurs in `name` (case-insensitive);
+    an empty filter matches everything. 'gold rough' finds 'gold-rough' and 'rough gold paint'."""
+    name = name.lower()
+    return all(word in name for word in str(text).lower().split())
+
+
+def filter_names(names, text):
+    return [n for n in names if matches(n, text)]
+
+
+def cluster_icon(label):
+    """Blender icon name of a cluster's colour tag (cluster labels 0, 1, ... cycle through 20
+    colours); 'BLANK1' (an empty square) when no atlas is built."""
+    if label is None or int(label) < 0:
+        return "BLANK1"
+    return f"COLORSET_{int(label) % N_COLOR_TAGS + 1:02d}_VEC"
+
+
+def cluster_labels(atlas):
+    """{material name: cluster label} of a fitted core Atlas (empty for None)."""
+    if atlas is None:
+        return {}
+    return {name: int(label) for name, label in zip(atlas.names_, atlas.labels_)}
+
+
+def atlas_summary(atlas):
+    """One line describing a fitted atlas (the panel's status)."""
+    p = atlas.chosen_params_()
+    neighbours = "" if p["method"] in ("mds", "pca") else f", {p['n_neighbors']} neighbours"
+    return (f"{len(atlas.names_)} materials, {p['n_clusters']} clusters, {p['method'].upper()} "
+            f"{p['n_components']}-D{neighbours}")
+
+
+def weight_lines(weights, limit=8):
+    """{name: weight} -> ['name  52.1 %', ...] largest first; the rest summed in one line."""
+    items = sorted(((str(n), float(w)) for n, w in dict(weights or {}).items()), key=lambda x: (-x[1], x[0]))
+    lines = [f"{n}  {100.0 * w:.1f} %" for n, w in items[:limit]]
+    rest = items[limit:]
+    if rest:
+        lines.append(f"{len(rest)} more  {100.0 * sum(w for _, w in rest):.1f} %")
+    return lines
+
+
+def simplex_text(simplex):
+    """The simplex read-out: a Delaunay simplex id, or a list of vertex names / ids."""
+    if simplex is None:
+        return "-"
+    if isinstance(simplex, (list, tuple)):
+        if not simplex:
+            return "-"
+        if all(isinstance(v, str) for v in simplex):
+            return f"{len(simplex)} vertices: " + ", ".join(simplex)
+        return f"{len(simplex)} vertices: " + ", ".join(str(int(v)) for v in simplex)
+    return f"#{int(simplex)}"
+
+
+def fit_error_text(error):
+    if error is None:
+        return "-"
+    return f"{float(error):.4g}"
+
+
+def progress_text(fraction, status, elapsed):
+    """Header / status-bar text of a running build."""
+    status = f": {status}" if status else ""
+    return f"brdfmix: building atlas {100.0 * float(fraction):.0f}%{status} ({elapsed:.0f} s) - Esc to cancel"
