@@ -2,18 +2,22 @@
 
 register() checks the native module first: without a usable one only the preferences (which say why)
 are registered, so enabling the add-on never fails. Handlers and timers added by the add-on go
-through add_handler() / add_timer() so unregister() can remove every one of them."""
+through add_handler() / add_timer() so unregister() can remove every one of them. register_hooks are
+(register, unregister) pairs run after the classes (e.g. the Scene.brdfmix pointer, the preview
+collection) and undone before them; each unregister must be harmless when its register did not run."""
 import bpy
 
 from ..core.native_status import native_status
-from . import preferences
+from . import panel, preferences
 
-# Classes that need the native core (operators, panels) are appended here as they are written.
-feature_classes = ()
+# Classes that need the native core (operators, panels): each feature appends its tuple here.
+feature_classes = panel.classes
+register_hooks = [panel.hooks]
 
 _registered = []  # classes in registration order
 _handlers = []  # (name of a bpy.app.handlers list, function)
 _timers = []
+_hooks = []  # unregister callables of the hooks that ran
 
 
 def register(addon_name):
@@ -26,6 +30,10 @@ def register(addon_name):
         for cls in preferences.classes + (feature_classes if ok else ()):
             bpy.utils.register_class(cls)
             _registered.append(cls)
+        if ok:
+            for hook_register, hook_unregister in register_hooks:
+                _hooks.append(hook_unregister)
+                hook_register()
     except Exception:
         unregister()  # a clash with another add-on's class must not leave half of brdfmix registered
         raise
@@ -34,6 +42,8 @@ def register(addon_name):
 
 
 def unregister():
+    while _hooks:
+        _hooks.pop()()
     while _timers:
         fn = _timers.pop()
         if bpy.app.timers.is_registered(fn):
@@ -60,6 +70,10 @@ def add_handler(name, fn):
 
 
 def add_timer(fn, **kwargs):
-    """bpy.app.timers.register(fn, **kwargs) until unregister()."""
+    """bpy.app.timers.register(fn, **kwargs) until unregister() (a timer that is already registered is
+    left as it is, so a callback may re-arm its timer any number of times)."""
+    if bpy.app.timers.is_registered(fn):
+        return
     bpy.app.timers.register(fn, **kwargs)
-    _timers.append(fn)
+    if fn not in _timers:
+        _timers.append(fn)

@@ -45,3 +45,11 @@ def linear_color_space(image):
         if candidate in names:
             return candidate
     return "Non-Color"
+
+
+def progress_bar(layout, fraction, text):
+    """A progress bar (UILayout.progress, 4.0+) or, before 4.0, a label with the percentage."""
+    if "progress" in bpy.types.UILayout.bl_rna.functions:
+        layout.progress(factor=float(fraction), type="BAR", text=text)
+    else:
+        layout.label(text=f"{100.0 * float(fraction):.0f}%  {text}", icon="TIME")

@@ -1,0 +1,417 @@
+"""The panel's operators: thin wrappers over api.py that report every error with what to do.
+
+Build Atlas runs Atlas.fit in a worker thread (AtlasBuildTask); the modal operator polls it on a
+window-manager timer, shows the progress bar and status text, and cancels on Esc (the progress
+callback then returns False and Atlas.fit raises Cancelled). A cancelled or failed build publishes
+nothing: the previous atlas and the list's cluster tags stay as they were. `execute` (scripts,
+background mode) builds synchronously; tests drive the modal path through AtlasBuildTask.tick."""
+import os
+import traceback
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
+from bpy_extras.io_utils import ExportHelper
+
+from ..core import panel_model
+from ..core.jobs import CANCELLED, FAILED, FINISHED, BackgroundJob
+from . import props
+
+WHICH_ITEMS = [("A", "A", "Interest point A (t = 0)"), ("B", "B", "Interest point B (t = 1)")]
+
+
+def _api():
+    from . import api
+
+    return api
+
+
+def describe(exc):
+    """A user-facing message for an exception: brdfmix's own errors already say what to do; anything
+    else is unexpected (its traceback goes to the console)."""
+    from ..core.errors import BrdfmixError
+
+    if isinstance(exc, (BrdfmixError, panel_model.InterestError)):
+        return str(exc)
+    traceback.print_exception(type(exc), exc, exc.__traceback__)
+    return f"unexpected {type(exc).__name__}: {exc} (details in the system console; please report it)"
+
+
+def open_database_or_report(report, source, cache_dir):
+    try:
+        return props.runtime.database(source, cache_dir)
+    except Exception as exc:  # noqa: BLE001 (reported)
+        report({"ERROR"}, f"cannot open database '{source}': {describe(exc)} "
+                          f"(the folders are listed in Preferences > Add-ons > brdfmix)")
+        return None
+
+
+# --------------------------------------------------------------------------------------------------
+# Build Atlas
+# --------------------------------------------------------------------------------------------------
+class AtlasBuildTask:
+    """One atlas build in a worker thread. The worker opens its own Database object (no object is
+    shared between threads); the result is published on the main thread by tick() only when the
+    build finished: runtime.atlases[source] and the cluster tags of the scene's list."""
+
+    def __init__(self, source, params, cache_dir, scene_name):
+        from ..core.errors import Cancelled
+
+        self.source, self.params, self.cache_dir, self.scene_name = source, dict(params), cache_dir, scene_name
+        self.job = BackgroundJob(self._work, cancelled_types=(Cancelled,), name="brdfmix atlas build")
+        self.area = None
+        self.ticks = 0
+
+    def _work(self, progress):
+        api = _api()
+        database = api.open_database(self.source, cache_dir=self.cache_dir or None)
+        return api.build_atlas(database, progress=progress, **self.params)
+
+    def start(self, context):
+        props.runtime.build = self
+        self.area = getattr(context, "area", None)
+        context.window_manager.progress_begin(0, 100)
+        self.job.start()
+        return self
+
+    def cancel(self):
+        self.job.cancel()
+
+    def _status(self, context, text):
+        if self.area is not None:
+            try:
+                self.area.header_text_set(text)
+            except (ReferenceError, AttributeError):
+                self.area = None
+        workspace = getattr(context, "workspace", None)
+        if workspace is not None:
+            workspace.status_text_set(text)
+
+    def tick(self, context, report):
+        """One poll from the UI thread (a few microseconds while the worker runs). -> the modal
+        operator's return set."""
+        self.ticks += 1
+        snap = self.job.poll()
+        wm = context.window_manager
+        if not snap.done:
+            wm.progress_update(int(round(100 * snap.fraction)))
+            self._status(context, panel_model.progress_text(snap.fraction, snap.status, snap.elapsed))
+            props.previews.redraw()
+            return {"RUNNING_MODAL"}
+        wm.progress_end()
+        self._status(context, None)
+        if props.runtime.build is self:
+            props.runtime.build = None
+        props.previews.redraw()
+        if snap.state == FINISHED:
+            publish_atlas(self.source, snap.result, self.scene_name, self.cache_dir)
+            report({"INFO"}, f"atlas of '{props.source_label(self.source)}' built in {snap.elapsed:.1f} s: "
+                             f"{panel_model.atlas_summary(snap.result)}")
+            return {"FINISHED"}
+        if snap.state == CANCELLED:
+            report({"WARNING"}, "atlas build cancelled; nothing changed (the previous atlas, if any, is kept)")
+            return {"CANCELLED"}
+        assert snap.state == FAILED
+        report({"ERROR"}, f"atlas build failed: {describe(snap.error)}")
+        return {"CANCELLED"}
+
+
+def publish_atlas(source, atlas, scene_name, cache_dir):
+    props.runtime.atlases[source] = atlas
+    scene = bpy.data.scenes.get(scene_name) if scene_name else None
+    s = getattr(scene, "brdfmix", None)
+    if s is None:
+        return
+    if s.listed_source == source:
+        props.set_cluster_tags(s, source)
+    elif props.current_source(s) == source:
+        props.fill_material_list(s, source, cache_dir)
+
+
+def _prepare_build(op, context):
+    s = props.settings(context)
+    source = op.source or props.current_source(s)
+    build = props.runtime.build
+    if build is not None and not build.job.poll().done:
+        op.report({"WARNING"}, "an atlas is already being built; wait for it or press Esc to cancel it")
+        return None
+    cache = props.cache_dir(context)
+    if open_database_or_report(op.report, source, cache) is None:
+        return None
+    return AtlasBuildTask(source, props.atlas_params(s), cache, context.scene.name)
+
+
+class BRDFMIX_OT_build_atlas(bpy.types.Operator):
+    """Cluster the database and build its reduced space (runs in the background; Esc cancels)"""
+
+    bl_idname = "brdfmix.build_atlas"
+    bl_label = "Build Atlas"
+    bl_options = {"REGISTER"}  # no UNDO: the atlas lives in the session, not in the .blend
+
+    source: StringProperty(name="Database", default="", options={"SKIP_SAVE"},
+                           description="Database source ('builtin' or a folder); empty = the panel's selection")
+
+    _timer = None
+
+    def execute(self, context):
+        """Synchronous build (scripts, background mode)."""
+        task = _prepare_build(self, context)
+        if task is None:
+            return {"CANCELLED"}
+        try:
+            atlas = _api().build_atlas(props.runtime.database(task.source, task.cache_dir), **task.params)
+        except Exception as exc:  # noqa: BLE001 (reported)
+            self.report({"ERROR"}, f"atlas build failed: {describe(exc)}")
+            return {"CANCELLED"}
+        publish_atlas(task.source, atlas, task.scene_name, task.cache_dir)
+        self.report({"INFO"}, f"atlas of '{props.source_label(task.source)}': {panel_model.atlas_summary(atlas)}")
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        if context.window is None:
+            return self.execute(context)
+        task = _prepare_build(self, context)
+        if task is None:
+            return {"CANCELLED"}
+        task.start(context)
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.1, window=context.window)
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        task = props.runtime.build
+        if task is None:  # the add-on was disabled meanwhile
+            self._finish(context)
+            return {"CANCELLED"}
+        if event.type == "ESC" and event.value == "PRESS":
+            task.cancel()
+            return {"RUNNING_MODAL"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}  # the UI stays usable while the worker runs
+        result = task.tick(context, self.report)
+        if "RUNNING_MODAL" not in result:
+            self._finish(context)
+        return result
+
+    def _finish(self, context):
+        if self._timer is not None:
+            context.window_manager.event_timer_remove(self._timer)
+            self._timer = None
+
+
+class BRDFMIX_OT_cancel_build(bpy.types.Operator):
+    """Stop the atlas build that is running (nothing changes)"""
+
+    bl_idname = "brdfmix.cancel_build"
+    bl_label = "Cancel Build"
+    bl_options = {"REGISTER", "INTERNAL"}
+
+    def execute(self, context):
+        build = props.runtime.build
+        if build is None or build.job.poll().done:
+            self.report({"WARNING"}, "no atlas build is running")
+            return {"CANCELLED"}
+        build.cancel()
+        return {"FINISHED"}
+
+
+# --------------------------------------------------------------------------------------------------
+# Database list and interest points
+# --------------------------------------------------------------------------------------------------
+class BRDFMIX_OT_open_database(bpy.types.Operator):
+    """List the database's materials (and render their thumbnails in the background)"""
+
+    bl_idname = "brdfmix.open_database"
+    bl_label = "Open Database"
+    bl_options = {"REGISTER"}
+
+    source: StringProperty(name="Database", default="", options={"SKIP_SAVE"},
+                           description="Database source; empty = the panel's selection")
+
+    def execute(self, context):
+        s = props.settings(context)
+        source = self.source or props.current_source(s)
+        cache = props.cache_dir(context)
+        if open_database_or_report(self.report, source, cache) is None:
+            return {"CANCELLED"}
+        props.fill_material_list(s, source, cache)
+        self.report({"INFO"}, f"{len(s.materials)} materials in '{props.source_label(source)}'")
+        return {"FINISHED"}
+
+
+class BRDFMIX_OT_interest_add(bpy.types.Operator):
+    """Add a material to an interest point (default: the material selected in the list)"""
+
+    bl_idname = "brdfmix.interest_add"
+    bl_label = "Add to Interest Point"
+    bl_options = {"REGISTER", "UNDO", "INTERNAL"}
+
+    which: EnumProperty(name="Interest point", items=WHICH_ITEMS)
+    material: StringProperty(name="Material", default="", options={"SKIP_SAVE"})
+
+    def execute(self, context):
+        s = props.settings(context)
+        name = self.material
+        if not name:
+            if not 0 <= s.material_index < len(s.materials):
+                self.report({"ERROR"}, "no material selected: pick one in the list first")
+                return {"CANCELLED"}
+            name = s.materials[s.material_index].name
+        entries = s.interest_a if self.which == "A" else s.interest_b
+        if any(e.material == name for e in entries):
+            self.report({"WARNING"}, f"'{name}' is already in {self.which}; change its weight instead")
+            return {"CANCELLED"}
+        entry = entries.add()
+        entry.material, entry.weight = name, 1.0
+        return {"FINISHED"}
+
+
+class BRDFMIX_OT_interest_remove(bpy.types.Operator):
+    """Remove a material from an interest point"""
+
+    bl_idname = "brdfmix.interest_remove"
+    bl_label = "Remove from Interest Point"
+    bl_options = {"REGISTER", "UNDO", "INTERNAL"}
+
+    which: EnumProperty(name="Interest point", items=WHICH_ITEMS)
+    index: IntProperty(name="Entry", default=0)
+
+    def execute(self, context):
+        s = props.settings(context)
+        entries = s.interest_a if self.which == "A" else s.interest_b
+        if not 0 <= self.index < len(entries):
+            self.report({"ERROR"}, f"interest point {self.which} has no entry {self.index + 1} "
+                                   f"(it has {len(entries)})")
+            return {"CANCELLED"}
+        entries.remove(self.index)
+        return {"FINISHED"}
+
+
+# --------------------------------------------------------------------------------------------------
+# Materials
+# --------------------------------------------------------------------------------------------------
+def _atlas_or_report(op, context):
+    s = props.settings(context)
+    source = props.current_source(s)
+    atlas = props.runtime.atlas(source)
+    if atlas is None:
+        op.report({"ERROR"}, f"no atlas of '{props.source_label(source)}' yet: press Build Atlas first")
+    return s, atlas
+
+
+def _interest_points_or_report(op, s):
+    try:
+        return props.interest(s, "A"), props.interest(s, "B")
+    except panel_model.InterestError as exc:
+        op.report({"ERROR"}, str(exc))
+        return None
+
+
+def assign_to_active_object(context, material):
+    """Puts `material` in the active object's active slot (adds a slot when it has none)."""
+    obj = getattr(context, "object", None)
+    if obj is None or obj.type not in {"MESH", "CURVE", "SURFACE", "META", "FONT"} or obj.data is None:
+        return None
+    if not obj.material_slots:
+        obj.data.materials.append(material)
+    else:
+        obj.material_slots[obj.active_material_index].material = material
+    return obj
+
+
+class BRDFMIX_OT_create_material(bpy.types.Operator):
+    """Create the material at t between interest points A and B (assigned to the active object)"""
+
+    bl_idname = "brdfmix.create_material"
+    bl_label = "Create Material"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        s, atlas = _atlas_or_report(self, context)
+        points = _interest_points_or_report(self, s) if atlas is not None else None
+        if points is None:
+            return {"CANCELLED"}
+        try:
+            material = _api().create_material(atlas, points[0], points[1], s.t, name=s.material_name.strip() or None)
+        except Exception as exc:  # noqa: BLE001 (reported)
+            self.report({"ERROR"}, f"could not create the material: {describe(exc)}")
+            return {"CANCELLED"}
+        obj = assign_to_active_object(context, material)
+        info = _api().material_info(material)
+        where = f", assigned to '{obj.name}'" if obj is not None else ""
+        self.report({"INFO"}, f"created '{material.name}' (fit error {panel_model.fit_error_text(info['fit_error'])}){where}")
+        return {"FINISHED"}
+
+
+class BRDFMIX_OT_create_sequence(bpy.types.Operator):
+    """Create evenly spaced materials from A (t = 0) to B (t = 1), optionally on a row of spheres"""
+
+    bl_idname = "brdfmix.create_sequence"
+    bl_label = "Create Sequence"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        s, atlas = _atlas_or_report(self, context)
+        points = _interest_points_or_report(self, s) if atlas is not None else None
+        if points is None:
+            return {"CANCELLED"}
+        try:
+            materials = _api().create_sequence(atlas, points[0], points[1], steps=s.steps,
+                                               name=s.sequence_name.strip() or "transition", spheres=s.spheres)
+        except Exception as exc:  # noqa: BLE001 (reported)
+            self.report({"ERROR"}, f"could not create the sequence: {describe(exc)}")
+            return {"CANCELLED"}
+        extra = " and a row of spheres" if s.spheres else ""
+        self.report({"INFO"}, f"created {len(materials)} materials '{materials[0].name}' .. '{materials[-1].name}'{extra}")
+        return {"FINISHED"}
+
+
+class BRDFMIX_OT_export_binary(bpy.types.Operator, ExportHelper):
+    """Write the active brdfmix material's full measured table as a MERL .binary file"""
+
+    bl_idname = "brdfmix.export_binary"
+    bl_label = "Export .binary"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".binary"
+    filter_glob: StringProperty(default="*.binary", options={"HIDDEN"})
+    overwrite: BoolProperty(name="Overwrite", default=False,
+                            description="Replace the file if it exists (otherwise an existing file is kept)")
+
+    @classmethod
+    def poll(cls, context):
+        return props.active_brdfmix_material(context) is not None
+
+    def invoke(self, context, event):
+        material = props.active_brdfmix_material(context)
+        if material is not None and not self.filepath:
+            safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in material.name)
+            self.filepath = os.path.join(os.path.dirname(bpy.data.filepath) or os.path.expanduser("~"), safe + ".binary")
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+    def execute(self, context):
+        material = props.active_brdfmix_material(context)
+        if material is None:
+            self.report({"ERROR"}, "the active object's material is not a brdfmix material: select one made with "
+                                   "Create Material")
+            return {"CANCELLED"}
+        path = bpy.path.abspath(self.filepath)
+        if not path.lower().endswith(".binary"):
+            path += ".binary"
+        if os.path.exists(path) and not self.overwrite:
+            self.report({"ERROR"}, f"'{path}' exists: tick Overwrite in the file browser's options or choose "
+                                   f"another name")
+            return {"CANCELLED"}
+        try:
+            _api().export_binary(material, path, overwrite=self.overwrite)
+        except Exception as exc:  # noqa: BLE001 (reported)
+            self.report({"ERROR"}, f"could not export '{material.name}': {describe(exc)}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"wrote '{path}'")
+        return {"FINISHED"}
+
+
+classes = (BRDFMIX_OT_build_atlas, BRDFMIX_OT_cancel_build, BRDFMIX_OT_open_database, BRDFMIX_OT_interest_add,
+           BRDFMIX_OT_interest_remove, BRDFMIX_OT_create_material, BRDFMIX_OT_create_sequence,
+           BRDFMIX_OT_export_binary)

@@ -1,0 +1,254 @@
+"""The brdfmix panel: one draw function shown in the 3D Viewport's sidebar (tab "brdfmix") and in
+Material properties. Drawing only reads: every change goes through an operator or a property.
+
+    Database   selector, materials with thumbnails and cluster colour tags, search
+    A / B      interest points: one material or a weighted mix (weights shown normalised)
+    Atlas      method, Auto, Build Atlas (progress + Cancel while it runs); Advanced sub-panel
+    t          slider (live on the active brdfmix material), Create Material / Sequence, Export
+    Active     the active brdfmix material: t, simplex, contributing materials and weights, fit error"""
+import bpy
+
+from ..core import panel_model
+from . import compat, operators, previews, props
+
+
+def _api():
+    from . import api
+
+    return api
+
+
+class BRDFMIX_UL_materials(bpy.types.UIList):
+    """The database's materials: thumbnail, name, cluster colour tag, add to A / B."""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        source = data.listed_source
+        icon_value = previews.icon_id(source, item.name)
+        if self.layout_type == "GRID":
+            layout.alignment = "CENTER"
+            if icon_value:
+                layout.label(text="", icon_value=icon_value)
+            else:
+                layout.label(text="", icon="MATERIAL")
+            return
+        row = layout.row(align=True)
+        if icon_value:
+            row.label(text=item.name, icon_value=icon_value)
+        else:
+            row.label(text=item.name, icon="MATERIAL")
+        row.label(text="", icon=panel_model.cluster_icon(item.cluster if item.cluster >= 0 else None))
+        for which in ("A", "B"):
+            op = row.operator(operators.BRDFMIX_OT_interest_add.bl_idname, text=which)
+            op.which, op.material = which, item.name
+
+    def filter_items(self, context, data, propname):
+        items = getattr(data, propname)
+        text = data.search
+        flags = [self.bitflag_filter_item if panel_model.matches(item.name, text) else 0 for item in items]
+        return flags, []
+
+
+def _draw_database(layout, context, s):
+    source = props.current_source(s)
+    row = layout.row(align=True)
+    row.prop(s, "database", text="")
+    row.operator(operators.BRDFMIX_OT_open_database.bl_idname, text="", icon="FILE_REFRESH")
+    error = props.runtime.errors.get(source)
+    if error:
+        box = layout.box()
+        box.label(text="Cannot open this database:", icon="ERROR")
+        for line in _wrap(error, 60):
+            box.label(text=line)
+        return
+    if s.listed_source != source:
+        layout.operator(operators.BRDFMIX_OT_open_database.bl_idname, text="List Materials", icon="MATERIAL")
+        return
+    layout.prop(s, "search", text="", icon="VIEWZOOM")
+    layout.template_list("BRDFMIX_UL_materials", "", s, "materials", s, "material_index", rows=6)
+    job = previews.job(source)
+    snap = job.poll() if job is not None else None
+    if snap is not None and not snap.done:
+        compat.progress_bar(layout, snap.fraction, "rendering thumbnails")
+    if 0 <= s.material_index < len(s.materials):
+        item = s.materials[s.material_index]
+        icon_value = previews.icon_id(source, item.name)
+        row = layout.row()
+        if icon_value:
+            row.template_icon(icon_value=icon_value, scale=5.0)
+        col = row.column()
+        col.label(text=item.name)
+        cluster = "cluster " + str(item.cluster + 1) if item.cluster >= 0 else "no atlas yet"
+        col.label(text=cluster, icon=panel_model.cluster_icon(item.cluster if item.cluster >= 0 else None))
+        sub = col.row(align=True)
+        for which in ("A", "B"):
+            op = sub.operator(operators.BRDFMIX_OT_interest_add.bl_idname, text=f"Add to {which}", icon="ADD")
+            op.which, op.material = which, item.name
+
+
+def _draw_interest(layout, s, which):
+    entries = s.interest_a if which == "A" else s.interest_b
+    box = layout.box()
+    label = "A (t = 0)" if which == "A" else "B (t = 1)"
+    box.label(text=f"Interest point {label}", icon="PIVOT_CURSOR")
+    if not entries:
+        box.label(text="empty: press A or B next to a material")
+        return
+    shares = panel_model.shares([(e.material, e.weight) for e in entries])
+    for i, (entry, share) in enumerate(zip(entries, shares)):
+        row = box.row(align=True)
+        row.label(text=entry.material)
+        if len(entries) > 1:
+            row.prop(entry, "weight", text="")
+            row.label(text=f"{100.0 * share:.0f}%")
+        op = row.operator(operators.BRDFMIX_OT_interest_remove.bl_idname, text="", icon="X")
+        op.which, op.index = which, i
+
+
+def _draw_atlas(layout, s):
+    source = props.current_source(s)
+    col = layout.column(align=True)
+    col.row(align=True).prop(s, "method", expand=True)
+    col.prop(s, "auto")
+    build = props.runtime.build
+    if build is not None and not build.job.poll().done:
+        snap = build.job.poll()
+        compat.progress_bar(layout, snap.fraction, snap.status or "building atlas")
+        layout.operator(operators.BRDFMIX_OT_cancel_build.bl_idname, text="Cancel (Esc)", icon="CANCEL")
+        return
+    layout.operator(operators.BRDFMIX_OT_build_atlas.bl_idname, icon="OUTLINER_DATA_LIGHTPROBE")
+    atlas = props.runtime.atlas(source)
+    layout.label(text=panel_model.atlas_summary(atlas) if atlas is not None else "no atlas yet",
+                 icon="CHECKMARK" if atlas is not None else "INFO")
+
+
+def _draw_create(layout, context, s):
+    layout.prop(s, "t", slider=True)
+    col = layout.column(align=True)
+    col.prop(s, "material_name", text="Name")
+    col.operator(operators.BRDFMIX_OT_create_material.bl_idname, icon="ADD")
+    col = layout.column(align=True)
+    row = col.row(align=True)
+    row.prop(s, "steps")
+    row.prop(s, "spheres", toggle=True, icon="MESH_UVSPHERE")
+    col.prop(s, "sequence_name", text="")
+    col.operator(operators.BRDFMIX_OT_create_sequence.bl_idname, icon="SEQUENCE")
+    layout.operator(operators.BRDFMIX_OT_export_binary.bl_idname, icon="EXPORT")
+
+
+def _draw_active(layout, context):
+    material = props.active_material(context)
+    box = layout.box()
+    if material is None:
+        box.label(text="Active material: none", icon="MATERIAL")
+        return
+    info = _api().material_info(material)
+    if info is None:
+        box.label(text=f"'{material.name}' is not a brdfmix material", icon="MATERIAL")
+        return
+    box.label(text=material.name, icon="MATERIAL")
+    col = box.column(align=True)
+    col.label(text="t = -" if info["t"] is None else f"t = {info['t']:.3f}")
+    col.label(text=f"Simplex: {panel_model.simplex_text(info['simplex'])}")
+    col.label(text=f"Fit error: {panel_model.fit_error_text(info['fit_error'])}")
+    col.label(text="Made of:")
+    for line in panel_model.weight_lines(info["weights"]):
+        col.label(text="   " + line)
+    if props.runtime.live_error:
+        for line in _wrap(props.runtime.live_error, 60):
+            box.label(text=line, icon="ERROR")
+    elif props.runtime.live_status:
+        box.label(text=props.runtime.live_status, icon="TIME")
+
+
+def _wrap(text, width):
+    import textwrap
+
+    return textwrap.wrap(str(text), width) or [""]
+
+
+def draw(layout, context):
+    """The one draw function of both panels."""
+    s = props.settings(context)
+    if s is None:
+        layout.label(text="brdfmix is not registered in this scene", icon="ERROR")
+        return
+    _draw_database(layout, context, s)
+    split = layout.column()
+    _draw_interest(split, s, "A")
+    _draw_interest(split, s, "B")
+    _draw_atlas(layout, s)
+    _draw_create(layout, context, s)
+    _draw_active(layout, context)
+
+
+def draw_advanced(layout, context):
+    s = props.settings(context)
+    if s is None:
+        return
+    col = layout.column()
+    sub = col.column(align=True)
+    sub.enabled = not s.auto
+    sub.prop(s, "n_components")
+    sub.prop(s, "n_neighbors")
+    if s.auto:
+        col.label(text="Auto chooses components and neighbours", icon="INFO")
+    col.prop(s, "n_clusters", text="Clusters (0 = auto)")
+    row = col.row(align=True)
+    row.prop(s, "resolution_mode", expand=True)
+    sub = col.row()
+    sub.enabled = s.resolution_mode == "UNIFORM"
+    sub.prop(s, "resolution")
+
+
+class BRDFMIX_PT_main(bpy.types.Panel):
+    bl_idname = "BRDFMIX_PT_main"
+    bl_label = "brdfmix"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "brdfmix"
+
+    def draw(self, context):
+        draw(self.layout, context)
+
+
+class BRDFMIX_PT_main_advanced(bpy.types.Panel):
+    bl_idname = "BRDFMIX_PT_main_advanced"
+    bl_label = "Advanced"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "brdfmix"
+    bl_parent_id = "BRDFMIX_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        draw_advanced(self.layout, context)
+
+
+class BRDFMIX_PT_material(bpy.types.Panel):
+    bl_idname = "BRDFMIX_PT_material"
+    bl_label = "brdfmix"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "material"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        draw(self.layout, context)
+
+
+class BRDFMIX_PT_material_advanced(bpy.types.Panel):
+    bl_idname = "BRDFMIX_PT_material_advanced"
+    bl_label = "Advanced"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "material"
+    bl_parent_id = "BRDFMIX_PT_material"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        draw_advanced(self.layout, context)
+
+
+classes = props.classes + operators.classes + (BRDFMIX_UL_materials, BRDFMIX_PT_main, BRDFMIX_PT_main_advanced,
+                                               BRDFMIX_PT_material, BRDFMIX_PT_material_advanced)
+hooks = (props.register, props.unregister)

@@ -1,0 +1,540 @@
+"""The add-on's panel, properties and operators inside Blender (headless): registration leaves
+nothing behind, the operators work on the built-in database and report what to do when they
+cannot, the Build Atlas modal path (driven tick by tick) publishes only finished atlases, the t
+slider rewrites the active material's LUT pixels (coalesced), thumbnails reach the previews, and
+the draw code only calls UILayout functions, parameters, properties, operators and icons that exist
+in this Blender (checked against its RNA, since panels do not draw in background mode)."""
+import os
+import struct
+import threading
+import time
+
+import bpy
+import bpy.utils.previews
+import numpy as np
+import pytest
+
+import brdfmix
+from brdfmix.blender import addon, api, operators, panel, previews, props
+from brdfmix.core import panel_model, thumbnails
+from brdfmix.core.jobs import BackgroundJob
+
+BUILTIN_NAMES = None
+
+
+def handler_counts():
+    return {name: len(getattr(bpy.app.handlers, name)) for name in dir(bpy.app.handlers)
+            if isinstance(getattr(bpy.app.handlers, name), list)}
+
+
+def our_timers():
+    return [fn for fn in (props.live_tick, props._autoload, previews._tick) if bpy.app.timers.is_registered(fn)]
+
+
+class Reports(list):
+    def __call__(self, kind, message):
+        self.append((next(iter(kind)), message))
+
+
+@pytest.fixture
+def registered():
+    brdfmix.register()
+    yield
+    brdfmix.unregister()
+
+
+@pytest.fixture(scope="module")
+def builtin_names():
+    return list(brdfmix.open_database("builtin").names)
+
+
+def settings():
+    return bpy.context.scene.brdfmix
+
+
+def mesh_object(name="probe"):
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [], [(0, 1, 2)])
+    obj = bpy.data.objects.new(name, mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    bpy.context.view_layer.objects.active = obj
+    return obj
+
+
+def lut_pixels(material):
+    image = bpy.data.images[material["brdfmix_lut"]]
+    px = np.empty(len(image.pixels), np.float32)
+    image.pixels.foreach_get(px)
+    return px
+
+
+def build_sync(**params):
+    s = settings()
+    for key, value in params.items():
+        setattr(s, key, value)
+    assert bpy.ops.brdfmix.build_atlas() == {"FINISHED"}
+    return props.runtime.atlas("builtin")
+
+
+def drive(task, timeout=300.0):
+    """Runs the modal operator's step logic until the build ends -> (result, reports, tick seconds)."""
+    reports, ticks = Reports(), []
+    deadline = time.monotonic() + timeout
+    while True:
+        start = time.perf_counter()
+        result = task.tick(bpy.context, reports)
+        ticks.append(time.perf_counter() - start)
+        if "RUNNING_MODAL" not in result:
+            return result, reports, ticks
+        assert time.monotonic() < deadline, "build did not end"
+        time.sleep(0.02)
+
+
+# --------------------------------------------------------------------------------------------------
+# Registration
+# --------------------------------------------------------------------------------------------------
+def test_register_unregister_twenty_times_leaves_no_handlers_timers_or_previews():
+    brdfmix.unregister()
+    handlers, open_previews = handler_counts(), len(bpy.utils.previews._uuid_open)
+    for _ in range(20):
+        brdfmix.register()
+        assert isinstance(bpy.context.scene.brdfmix, props.BRDFMIX_PG_scene)
+        for name in ("BRDFMIX_PT_main", "BRDFMIX_PT_material", "BRDFMIX_PT_main_advanced", "BRDFMIX_UL_materials"):
+            assert getattr(bpy.types, name).is_registered
+        assert bpy.ops.brdfmix.build_atlas.idname() == "BRDFMIX_OT_build_atlas"
+        assert previews.collection() is not None
+        assert len(bpy.utils.previews._uuid_open) == open_previews + 1
+        assert props._on_load_post in bpy.app.handlers.load_post
+        settings().t = 0.25  # no brdfmix material is active: nothing to update, no timer
+        brdfmix.unregister()
+        assert not hasattr(bpy.types.Scene, "brdfmix")
+        assert not hasattr(bpy.types, "BRDFMIX_PT_main") or not bpy.types.BRDFMIX_PT_main.is_registered
+        assert previews.collection() is None
+        assert our_timers() == []
+    assert handler_counts() == handlers
+    assert len(bpy.utils.previews._uuid_open) == open_previews
+
+
+def test_unregister_during_a_build_and_thumbnails_stops_their_threads(registered):
+    task = operators.AtlasBuildTask("builtin", props.atlas_params(settings()), None, bpy.context.scene.name)
+    task.start(bpy.context)
+    previews.request("builtin")
+    thumbs = previews.job("builtin")
+    brdfmix.unregister()
+    assert task.job.join(0) and thumbs.join(0)  # unregister joined them
+    assert task.job.poll().done and thumbs.poll().done
+    assert props.runtime.build is None and props.runtime.atlases == {}
+
+
+def test_a_feature_list_without_the_scene_group_registers_without_the_pointer(monkeypatch):
+    """The hook adds Scene.brdfmix only when its property group is registered (test doubles of
+    feature_classes, degraded mode)."""
+    monkeypatch.setattr(addon, "feature_classes", ())
+    brdfmix.register()
+    try:
+        assert not hasattr(bpy.types.Scene, "brdfmix")
+    finally:
+        brdfmix.unregister()
+
+
+# --------------------------------------------------------------------------------------------------
+# Database list, atlas
+# --------------------------------------------------------------------------------------------------
+def test_open_database_lists_every_material_and_search_filters(registered, builtin_names):
+    assert bpy.ops.brdfmix.open_database() == {"FINISHED"}
+    s = settings()
+    assert [m.name for m in s.materials] == builtin_names
+    assert s.listed_source == "builtin" and all(m.cluster == -1 for m in s.materials)
+    s.search = "gold rough"
+    flags, order = panel.BRDFMIX_UL_materials.filter_items(
+        type("UL", (), {"bitflag_filter_item": 1 << 30})(), bpy.context, s, "materials")
+    shown = [m.name for m, f in zip(s.materials, flags) if f]
+    assert shown == [n for n in builtin_names if "gold" in n and "rough" in n] and order == []
+
+
+def test_build_atlas_sync_tags_each_listed_material_with_its_cluster(registered, builtin_names):
+    bpy.ops.brdfmix.open_database()
+    atlas = build_sync(method="isomap", auto=False, n_components=5, n_neighbors=9, n_clusters=8)
+    assert atlas.get_params()["method"] == "isomap" and atlas.n_components_ == 5 and atlas.n_neighbors_ == 9
+    tags = {m.name: m.cluster for m in settings().materials}
+    assert tags == {n: int(k) for n, k in zip(atlas.names_, atlas.labels_)}
+    assert len(set(tags.values())) == 8
+
+
+def test_modal_build_progresses_never_blocks_and_publishes(registered):
+    bpy.ops.brdfmix.open_database()
+    task = operators.AtlasBuildTask("builtin", props.atlas_params(settings()), None, bpy.context.scene.name)
+    task.start(bpy.context)
+    assert props.runtime.build is task
+    fractions = []
+    reports, ticks = Reports(), []
+    while True:
+        start = time.perf_counter()
+        result = task.tick(bpy.context, reports)
+        ticks.append(time.perf_counter() - start)
+        fractions.append(task.job.poll().fraction)
+        if "RUNNING_MODAL" not in result:
+            break
+        time.sleep(0.02)
+    assert result == {"FINISHED"}
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0 and len(fractions) > 3
+    assert max(ticks) < 0.1, f"a modal tick took {1000 * max(ticks):.0f} ms"
+    kind, message = reports[-1]
+    assert kind == "INFO" and "atlas of 'Built-in' built in" in message and "78 materials" in message
+    atlas = props.runtime.atlas("builtin")
+    assert atlas is task.job.poll().result and props.runtime.build is None
+    assert {m.cluster for m in settings().materials} == set(range(atlas.n_clusters_))
+
+
+def test_cancelled_build_reports_and_keeps_the_previous_atlas(registered):
+    bpy.ops.brdfmix.open_database()
+    previous = build_sync(method="mds", auto=False, n_components=4, n_clusters=7)
+    tags_before = [m.cluster for m in settings().materials]
+    reached, release = threading.Event(), threading.Event()
+    task = operators.AtlasBuildTask("builtin", {"method": "pca", "auto": True}, None, bpy.context.scene.name)
+    inner = task.job._work
+
+    def gated(progress):  # holds the worker at the clustering step until the user has pressed Esc
+        def watched(fraction, status=""):
+            if status == "clustering":
+                reached.set()
+                release.wait(30)
+            return progress(fraction, status)
+
+        return inner(watched)
+
+    task.job._work = gated
+    task.start(bpy.context)
+    assert reached.wait(60)
+    task.cancel()  # what Esc and the Cancel button do
+    release.set()
+    result, reports, _ = drive(task)
+    assert result == {"CANCELLED"}
+    assert reports == [("WARNING", "atlas build cancelled; nothing changed (the previous atlas, if any, is kept)")]
+    assert props.runtime.atlas("builtin") is previous and props.runtime.build is None
+    assert [m.cluster for m in settings().materials] == tags_before
+
+
+def test_build_cancelled_before_any_work_leaves_no_atlas(registered):
+    task = operators.AtlasBuildTask("builtin", {"method": "mds", "auto": True}, None, bpy.context.scene.name)
+    task.job.cancel()
+    task.start(bpy.context)
+    result, reports, _ = drive(task)
+    assert result == {"CANCELLED"} and reports[0][0] == "WARNING"
+    assert props.runtime.atlas("builtin") is None
+
+
+def test_failed_build_reports_what_to_do(registered):
+    s = settings()
+    s.n_clusters = 500
+    task = operators.AtlasBuildTask("builtin", props.atlas_params(s), None, bpy.context.scene.name).start(bpy.context)
+    result, reports, _ = drive(task)
+    assert result == {"CANCELLED"}
+    (kind, message), = reports
+    assert kind == "ERROR" and message.startswith("atlas build failed: n_clusters must be between 2 and 77 for 78")
+    assert props.runtime.atlas("builtin") is None
+    with pytest.raises(RuntimeError, match="n_clusters must be between 2 and 77"):
+        bpy.ops.brdfmix.build_atlas()
+
+
+@pytest.mark.parametrize("kind", ["missing folder", "empty folder", "unreadable file"])
+def test_bad_database_reports_clearly_and_builds_nothing(registered, tmp_path, kind):
+    if kind == "missing folder":
+        source, expected = str(tmp_path / "nowhere"), "no such database"
+    elif kind == "empty folder":
+        source, expected = str(tmp_path), "has no materials"
+    else:
+        (tmp_path / "broken.binary").write_bytes(b"\x01\x02\x03 not a MERL file")
+        source, expected = str(tmp_path / "broken.binary"), "broken.binary"
+    with pytest.raises(RuntimeError) as err:
+        bpy.ops.brdfmix.build_atlas(source=source)
+    message = str(err.value)
+    assert f"cannot open database '{source}'" in message and expected in message, message
+    assert "Preferences > Add-ons > brdfmix" in message
+    assert props.runtime.atlases == {} and props.runtime.build is None
+    with pytest.raises(RuntimeError, match=f"cannot open database '{source}'"):
+        bpy.ops.brdfmix.open_database(source=source)
+
+
+def test_second_build_while_one_runs_is_refused(registered):
+    task = operators.AtlasBuildTask("builtin", {"method": "mds", "auto": True}, None, bpy.context.scene.name)
+    task.start(bpy.context)
+    try:
+        assert bpy.ops.brdfmix.build_atlas() == {"CANCELLED"}  # a warning, not an error
+    finally:
+        task.cancel()
+        drive(task)
+
+
+# --------------------------------------------------------------------------------------------------
+# Interest points, materials, live t
+# --------------------------------------------------------------------------------------------------
+def set_interest_points():
+    assert bpy.ops.brdfmix.interest_add(which="A", material="gold-polished") == {"FINISHED"}
+    assert bpy.ops.brdfmix.interest_add(which="B", material="red-plastic-glossy") == {"FINISHED"}
+    assert bpy.ops.brdfmix.interest_add(which="B", material="blue-plastic-glossy") == {"FINISHED"}
+    s = settings()
+    s.interest_b[0].weight = 3.0
+
+
+def test_interest_point_operators(registered):
+    bpy.ops.brdfmix.open_database()
+    s = settings()
+    s.material_index = 2
+    assert bpy.ops.brdfmix.interest_add(which="A") == {"FINISHED"}  # the list's selection
+    assert [(e.material, e.weight) for e in s.interest_a] == [(s.materials[2].name, 1.0)]
+    assert bpy.ops.brdfmix.interest_add(which="A") == {"CANCELLED"}  # already there: a warning
+    assert bpy.ops.brdfmix.interest_add(which="B", material="nylon-x") == {"FINISHED"}
+    with pytest.raises(RuntimeError, match="interest point B has no entry 3 \\(it has 1\\)"):
+        bpy.ops.brdfmix.interest_remove(which="B", index=2)
+    assert bpy.ops.brdfmix.interest_remove(which="B", index=0) == {"FINISHED"}
+    assert len(s.interest_b) == 0
+    for op in (operators.BRDFMIX_OT_interest_add, operators.BRDFMIX_OT_interest_remove,
+               operators.BRDFMIX_OT_create_material, operators.BRDFMIX_OT_create_sequence):
+        assert "UNDO" in op.bl_options
+
+
+def test_create_material_needs_an_atlas_and_finished_interest_points(registered):
+    with pytest.raises(RuntimeError, match="no atlas of 'Built-in' yet: press Build Atlas first"):
+        bpy.ops.brdfmix.create_material()
+    build_sync(method="mds", auto=False, n_components=5)
+    with pytest.raises(RuntimeError, match="interest point A is empty: select a material in the list"):
+        bpy.ops.brdfmix.create_material()
+    bpy.ops.brdfmix.interest_add(which="A", material="gold-polishd")
+    bpy.ops.brdfmix.interest_add(which="B", material="red-rubber")
+    with pytest.raises(RuntimeError, match="unknown material 'gold-polishd' in interest point; did you mean 'gold-polished'"):
+        bpy.ops.brdfmix.create_material()
+    assert not any(api.is_brdfmix_material(m) for m in bpy.data.materials)  # nothing half-made
+
+
+def test_create_material_assigns_it_and_its_recipe_is_the_panel_state(registered):
+    atlas = build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    settings().t = 0.3
+    obj = mesh_object()
+    assert bpy.ops.brdfmix.create_material() == {"FINISHED"}
+    material = obj.active_material
+    info = api.material_info(material)
+    assert info["recipe"]["interest_points"] == {"a": {"gold-polished": 1.0},
+                                                 "b": {"red-plastic-glossy": 0.75, "blue-plastic-glossy": 0.25}}
+    assert info["t"] == pytest.approx(0.3)
+    _, _, core = atlas.create({"gold-polished": 1.0}, {"red-plastic-glossy": 0.75, "blue-plastic-glossy": 0.25}, 0.3)
+    assert info["weights"] == pytest.approx(core["weights"])  # the read-outs are the core's blend
+
+
+def test_dragging_t_coalesces_and_rewrites_the_lut_pixels(registered):
+    atlas = build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    s = settings()
+    s.t = 0.1
+    obj = mesh_object()
+    bpy.ops.brdfmix.create_material()
+    material = obj.active_material
+    before = lut_pixels(material)
+    applied = props.runtime.live.applied
+    for t in (0.2, 0.35, 0.5, 0.65, 0.8):  # a drag: five updates before the timer runs
+        s.t = t
+    assert bpy.app.timers.is_registered(props.live_tick)
+    assert props.runtime.live.pending == {material.name: pytest.approx(0.8)}
+    np.testing.assert_array_equal(lut_pixels(material), before)  # nothing refitted inside the callback
+    props.flush_live()
+    assert props.runtime.live.applied == applied + 1  # one refit for the whole drag
+    after = lut_pixels(material)
+    assert np.abs(after - before).max() > 1e-3
+    info = api.material_info(material)
+    assert info["t"] == pytest.approx(0.8)
+    _, _, core = atlas.create({"gold-polished": 1.0}, {"red-plastic-glossy": 0.75, "blue-plastic-glossy": 0.25}, 0.8)
+    assert info["weights"] == pytest.approx(core["weights"])
+    assert props.runtime.live_status.startswith("t = 0.800 applied in") and props.runtime.live_error == ""
+    assert not bpy.app.timers.is_registered(props.live_tick)
+
+
+def test_live_t_after_the_session_forgot_the_atlas_rederives_it_in_a_worker(registered):
+    build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    settings().t = 0.2
+    obj = mesh_object()
+    bpy.ops.brdfmix.create_material()
+    material = obj.active_material
+    before = lut_pixels(material)
+    props.runtime.atlases.clear()  # as after reopening the .blend in a new session
+    settings().t = 0.9
+    props.live_tick()  # the timer's first run starts the re-derivation and returns at once
+    assert props.runtime.rederive_job is not None
+    props.flush_live()
+    assert api.material_info(material)["t"] == pytest.approx(0.9)
+    assert np.abs(lut_pixels(material) - before).max() > 1e-3
+
+
+def test_t_on_a_material_without_recipe_says_why(registered):
+    values, valid = brdfmix.open_database("builtin").table("gold-satin")
+    from brdfmix.core import bridge
+
+    model = bridge.fit_material(values, valid, n_lobes=1, n_bins=32)
+    material = api.material_from_model(model, "preset gold")
+    mesh_object().data.materials.append(material)
+    settings().t = 0.7
+    props.flush_live()
+    assert "has no recipe" in props.runtime.live_error
+
+
+def test_create_sequence_with_spheres(registered):
+    build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    s = settings()
+    s.steps, s.spheres, s.sequence_name = 4, True, "walk"
+    assert bpy.ops.brdfmix.create_sequence() == {"FINISHED"}
+    names = [f"walk {k:02d}" for k in range(4)]
+    assert all(api.is_brdfmix_material(bpy.data.materials[n]) for n in names)
+    spheres = [o for o in bpy.data.objects if o.name.startswith("walk sphere")]
+    assert sorted(o.active_material.name for o in spheres) == names
+    ts = [api.material_info(bpy.data.materials[n])["t"] for n in names]
+    assert ts == pytest.approx([0, 1 / 3, 2 / 3, 1])
+
+
+def test_export_binary_writes_merl_and_never_overwrites_without_confirmation(registered, tmp_path):
+    build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    obj = mesh_object()
+    bpy.ops.brdfmix.create_material()
+    path = tmp_path / "mix.binary"
+    assert bpy.ops.brdfmix.export_binary(filepath=str(path)) == {"FINISHED"}
+    data = path.read_bytes()
+    assert struct.unpack("<3i", data[:12]) == (90, 90, 180)
+    assert len(data) == 12 + 8 * 3 * 90 * 90 * 180
+    stamp = path.stat().st_mtime_ns
+    with pytest.raises(RuntimeError, match="exists: tick Overwrite in the file browser's options"):
+        bpy.ops.brdfmix.export_binary(filepath=str(path))
+    assert path.stat().st_mtime_ns == stamp
+    assert bpy.ops.brdfmix.export_binary(filepath=str(path), overwrite=True) == {"FINISHED"}
+    assert bpy.ops.brdfmix.export_binary(filepath=str(tmp_path / "noext")) == {"FINISHED"}
+    assert (tmp_path / "noext.binary").is_file()
+    obj.active_material = bpy.data.materials.new("plain")
+    assert not bpy.ops.brdfmix.export_binary.poll()  # only a brdfmix material can be exported
+
+
+# --------------------------------------------------------------------------------------------------
+# Thumbnails
+# --------------------------------------------------------------------------------------------------
+def test_thumbnails_reach_the_previews_as_our_renderer_draws_them(registered, builtin_names):
+    bpy.ops.brdfmix.open_database()
+    job = previews.job("builtin")
+    assert job is not None and bpy.app.timers.is_registered(previews._tick)
+    deadline = time.monotonic() + 300
+    ready = []
+    while len(ready) < 3:
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+        previews.pump()
+        ready = [n for n in builtin_names if previews.preview("builtin", n) is not None]
+    assert ready == builtin_names[:len(ready)]  # in database order
+    name = ready[0]
+    item = previews.preview("builtin", name)
+    size = previews.THUMBNAIL_SIZE
+    assert tuple(item.image_size) == (size, size)
+    got = np.empty(size * size * 4, np.float32)
+    item.image_pixels_float.foreach_get(got)
+    values, valid = brdfmix.open_database("builtin").table(name)
+    expected = thumbnails.preview_pixels(thumbnails.render_thumbnail(values, valid, size))
+    np.testing.assert_allclose(got, expected, atol=1.5 / 255)
+
+
+# --------------------------------------------------------------------------------------------------
+# Draw code against this Blender's RNA
+# --------------------------------------------------------------------------------------------------
+ICONS = set(bpy.types.UILayout.bl_rna.functions["label"].parameters["icon"].enum_items.keys())
+
+
+class CheckedOperatorProps:
+    def __init__(self, idname):
+        module, name = idname.split(".")
+        self._rna = getattr(getattr(bpy.ops, module), name).get_rna_type()
+
+    def __setattr__(self, key, value):
+        if key != "_rna":
+            assert key in self._rna.properties, f"operator has no property '{key}'"
+        object.__setattr__(self, key, value)
+
+
+class CheckedLayout:
+    """Records a draw; fails on any UILayout function, parameter, property, operator or icon this
+    Blender does not have."""
+
+    FUNCTIONS = {f.identifier: [p.identifier for p in f.parameters] for f in bpy.types.UILayout.bl_rna.functions}
+
+    def __init__(self, calls):
+        object.__setattr__(self, "calls", calls)
+
+    def __setattr__(self, key, value):
+        assert key in bpy.types.UILayout.bl_rna.properties, f"UILayout has no attribute '{key}'"
+
+    def __getattr__(self, name):
+        assert name in self.FUNCTIONS, f"UILayout.{name} does not exist in Blender {bpy.app.version_string}"
+        params = self.FUNCTIONS[name]
+
+        def call(*args, **kwargs):
+            bound = dict(zip(params, args))
+            for key in kwargs:
+                assert key in params, f"UILayout.{name} has no parameter '{key}' in {bpy.app.version_string}"
+            bound.update(kwargs)
+            if "icon" in bound:
+                assert bound["icon"] in ICONS, f"no icon '{bound['icon']}'"
+            if name.startswith("prop"):
+                data, prop = bound["data"], bound["property"]
+                assert prop in data.bl_rna.properties, f"{data} has no property '{prop}'"
+            if name == "template_list":
+                assert getattr(bpy.types, bound["listtype_name"]).is_registered
+                assert bound["propname"] in bound["dataptr"].bl_rna.properties
+                assert bound["active_propname"] in bound["active_dataptr"].bl_rna.properties
+            self.calls.append((name, bound))
+            if name == "operator":
+                return CheckedOperatorProps(bound["operator"])
+            if name in ("row", "column", "box", "split", "column_flow", "grid_flow"):
+                return CheckedLayout(self.calls)
+            return None
+
+        return call
+
+
+def draw_everything():
+    calls = []
+    panel.draw(CheckedLayout(calls), bpy.context)
+    panel.draw_advanced(CheckedLayout(calls), bpy.context)
+    s = settings()
+    for layout_type in ("DEFAULT", "GRID"):
+        for index, item in enumerate(list(s.materials)[:3]):
+            fake = type("UL", (), {"layout_type": layout_type})()
+            panel.BRDFMIX_UL_materials.draw_item(fake, bpy.context, CheckedLayout(calls), s, item, 0, s,
+                                                 "material_index", index)
+    return calls
+
+
+def labels(calls):
+    return [b.get("text", "") for name, b in calls if name == "label"]
+
+
+def test_draw_code_uses_only_what_this_blender_has_in_every_state(registered, builtin_names):
+    calls = draw_everything()  # nothing listed yet
+    assert any(b.get("text") == "List Materials" for n, b in calls if n == "operator")
+    bpy.ops.brdfmix.open_database()
+    task = operators.AtlasBuildTask("builtin", {"method": "mds", "auto": True}, None, bpy.context.scene.name)
+    task.start(bpy.context)
+    calls = draw_everything()  # while building: progress + cancel
+    assert any(b.get("operator") == "brdfmix.cancel_build" for n, b in calls if n == "operator")
+    drive(task)
+    set_interest_points()
+    obj = mesh_object()
+    bpy.ops.brdfmix.create_material()
+    calls = draw_everything()  # atlas, interest mixes, active brdfmix material read-outs
+    text = labels(calls)
+    info = api.material_info(obj.active_material)
+    assert panel_model.atlas_summary(props.runtime.atlas("builtin")) in text
+    assert f"Fit error: {panel_model.fit_error_text(info['fit_error'])}" in text
+    assert f"Simplex: {panel_model.simplex_text(info['simplex'])}" in text
+    assert any(t.strip() in panel_model.weight_lines(info["weights"]) for t in text)
+    assert "75%" in text and "25%" in text  # B's weights 3 : 1, shown normalised
+    assert any(n == "template_list" for n, _ in calls)
+    obj.active_material = bpy.data.materials.new("plain")
+    assert "'plain' is not a brdfmix material" in labels(draw_everything())
+    props.runtime.errors["builtin"] = "simulated: the folder vanished"
+    assert "Cannot open this database:" in labels(draw_everything())
