@@ -435,8 +435,12 @@ def test_thumbnails_reach_the_previews_as_our_renderer_draws_them(registered, bu
     got = np.empty(size * size * 4, np.float32)
     item.image_pixels_float.foreach_get(got)
     values, valid = brdfmix.open_database("builtin").table(name)
-    expected = thumbnails.preview_pixels(thumbnails.render_thumbnail(values, valid, size))
-    np.testing.assert_allclose(got, expected, atol=1.5 / 255)
+    rendered = thumbnails.render_thumbnail(values, valid, size)
+    np.testing.assert_allclose(got, thumbnails.preview_pixels(rendered), atol=1.5 / 255)
+    assert tuple(item.icon_size) == (thumbnails.ICON_SIZE,) * 2  # list rows draw the small icon
+    small = np.empty(thumbnails.ICON_SIZE ** 2 * 4, np.float32)
+    item.icon_pixels_float.foreach_get(small)
+    np.testing.assert_allclose(small, thumbnails.preview_pixels(thumbnails.icon(rendered)), atol=1.5 / 255)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -528,9 +532,9 @@ def test_draw_code_uses_only_what_this_blender_has_in_every_state(registered, bu
     calls = draw_everything()  # atlas, interest mixes, active brdfmix material read-outs
     text = labels(calls)
     info = api.material_info(obj.active_material)
-    assert panel_model.atlas_summary(props.runtime.atlas("builtin")) in text
+    assert all(line in text for line in panel_model.atlas_lines(props.runtime.atlas("builtin")))
     assert f"Fit error: {panel_model.fit_error_text(info['fit_error'])}" in text
-    assert f"Simplex: {panel_model.simplex_text(info['simplex'])}" in text
+    assert f"Simplex {panel_model.simplex_text(info['simplex'], len(info['weights']))}" in text
     assert any(t.strip() in panel_model.weight_lines(info["weights"]) for t in text)
     assert "75%" in text and "25%" in text  # B's weights 3 : 1, shown normalised
     assert any(n == "template_list" for n, _ in calls)

@@ -225,12 +225,32 @@ def test_thumbnail_of_a_lambert_table_is_the_closed_form():
     r2 = x**2 + y**2
     n = np.dstack([x, y, np.sqrt(np.maximum(0, 1 - r2))])
     inside = np.sqrt(r2) + (2 * half / size) * math.sqrt(0.5) < 1
-    radiance = np.zeros((size, size, 3))
+    radiance = np.broadcast_to(albedo * thumbnails.AMBIENT, (size, size, 3)).copy()  # uniform ambient: albedo * L
     for d, e in thumbnails.three_lights():
         radiance += albedo / math.pi * np.asarray(e) * np.clip(n @ np.asarray(d), 0, None)[..., None]
     expected = np.round(own_srgb(1 - np.exp(-radiance)) * 255)
-    assert np.abs(px[..., :3][inside].astype(int) - expected[inside]).max() <= 1
+    error = np.abs(px[..., :3][inside].astype(int) - expected[inside])
+    # The lights are exact; the ambient term is a 64-sample quadrature (ENV_SAMPLES), ~1% of it.
+    print(f"Lambert thumbnail vs closed form: max {error.max()} / 255, mean {error.mean():.3f}")
+    assert error.max() <= 3 and error.mean() <= 0.6
     assert np.all(px[..., 3][inside] == 255) and np.all(px[0, 0] == 0)  # transparent corner
+
+
+def test_icon_is_the_alpha_weighted_block_mean():
+    rng = np.random.default_rng(3)
+    rgba = rng.integers(0, 256, (96, 96, 4)).astype(np.uint8)
+    rgba[..., 3] = 255
+    small = thumbnails.icon(rgba, 32)
+    brute = np.array([[rgba[3 * i:3 * i + 3, 3 * j:3 * j + 3].reshape(-1, 4).mean(0) for j in range(32)]
+                      for i in range(32)])
+    assert small.shape == (32, 32, 4) and np.abs(small.astype(float) - brute).max() <= 0.5
+    rgba[:3, :3] = 0  # a transparent black block next to an opaque white one
+    rgba[:3, 3:6] = 255
+    rgba[0, 0] = (255, 255, 255, 255)  # one opaque white pixel in the transparent block
+    small = thumbnails.icon(rgba, 32)
+    assert tuple(small[0, 0]) == (255, 255, 255, round(255 / 9))  # colour of the opaque pixels only
+    with pytest.raises(InvalidArgument, match="icon size 7 does not divide the thumbnail's 96 x 96"):
+        thumbnails.icon(rgba, 7)
 
 
 def test_thumbnail_lights_are_unit_key_fill_rim():
@@ -375,8 +395,9 @@ def test_read_out_lines():
     lines = panel_model.weight_lines(many, limit=8)
     assert len(lines) == 9 and lines[-1] == "2 more  20.0 %"
     assert panel_model.simplex_text(12) == "#12"
-    assert panel_model.simplex_text(["a", "b"]) == "2 vertices: a, b"
-    assert panel_model.simplex_text(None) == "-"
+    assert panel_model.simplex_text([12], 3) == "#12, 3 vertices contribute"
+    assert panel_model.simplex_text([], 2) == "-, 2 vertices contribute"  # a mix at t = 0 / 1
+    assert panel_model.simplex_text(None, 1) == "-, 1 vertex contributes"
     assert panel_model.fit_error_text(0.012345) == "0.01235"
     assert "42%" in panel_model.progress_text(0.42, "clustering", 3.2) and "Esc" in panel_model.progress_text(0, "", 0)
 
@@ -384,6 +405,7 @@ def test_read_out_lines():
 def test_atlas_summary_and_labels(builtin):
     atlas = brdfmix.Atlas(method="isomap", auto=False, n_components=4, n_neighbors=8, n_clusters=9).fit(builtin)
     assert panel_model.atlas_summary(atlas) == "78 materials, 9 clusters, ISOMAP 4-D, 8 neighbours"
+    assert panel_model.atlas_lines(atlas) == ["78 materials, 9 clusters", "ISOMAP 4-D, 8 neighbours"]
     labels = panel_model.cluster_labels(atlas)
     assert set(labels) == set(builtin.names) and len(set(labels.values())) == 9
     assert panel_model.cluster_labels(None) == {}

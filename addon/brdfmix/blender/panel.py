@@ -31,14 +31,15 @@ class BRDFMIX_UL_materials(bpy.types.UIList):
             else:
                 layout.label(text="", icon="MATERIAL")
             return
-        row = layout.row(align=True)
+        split = layout.split(factor=0.72, align=True)
         if icon_value:
-            row.label(text=item.name, icon_value=icon_value)
+            split.label(text=item.name, icon_value=icon_value)
         else:
-            row.label(text=item.name, icon="MATERIAL")
+            split.label(text=item.name, icon="MATERIAL")
+        row = split.row(align=True)
         row.label(text="", icon=panel_model.cluster_icon(item.cluster if item.cluster >= 0 else None))
         for which in ("A", "B"):
-            op = row.operator(operators.BRDFMIX_OT_interest_add.bl_idname, text=which)
+            op = row.operator(operators.BRDFMIX_OT_interest_add.bl_idname, text=which, emboss=False)
             op.which, op.material = which, item.name
 
     def filter_items(self, context, data, propname):
@@ -81,7 +82,7 @@ def _draw_database(layout, context, s):
         col.label(text=cluster, icon=panel_model.cluster_icon(item.cluster if item.cluster >= 0 else None))
         sub = col.row(align=True)
         for which in ("A", "B"):
-            op = sub.operator(operators.BRDFMIX_OT_interest_add.bl_idname, text=f"Add to {which}", icon="ADD")
+            op = sub.operator(operators.BRDFMIX_OT_interest_add.bl_idname, text=which, icon="ADD")
             op.which, op.material = which, item.name
 
 
@@ -91,7 +92,7 @@ def _draw_interest(layout, s, which):
     label = "A (t = 0)" if which == "A" else "B (t = 1)"
     box.label(text=f"Interest point {label}", icon="PIVOT_CURSOR")
     if not entries:
-        box.label(text="empty: press A or B next to a material")
+        box.label(text="empty: A / B in the list")
         return
     shares = panel_model.shares([(e.material, e.weight) for e in entries])
     for i, (entry, share) in enumerate(zip(entries, shares)):
@@ -117,8 +118,12 @@ def _draw_atlas(layout, s):
         return
     layout.operator(operators.BRDFMIX_OT_build_atlas.bl_idname, icon="OUTLINER_DATA_LIGHTPROBE")
     atlas = props.runtime.atlas(source)
-    layout.label(text=panel_model.atlas_summary(atlas) if atlas is not None else "no atlas yet",
-                 icon="CHECKMARK" if atlas is not None else "INFO")
+    if atlas is None:
+        layout.label(text="no atlas yet", icon="INFO")
+        return
+    col = layout.column(align=True)
+    for i, line in enumerate(panel_model.atlas_lines(atlas)):
+        col.label(text=line, icon="CHECKMARK" if i == 0 else "BLANK1")
 
 
 def _draw_create(layout, context, s):
@@ -148,7 +153,7 @@ def _draw_active(layout, context):
     box.label(text=material.name, icon="MATERIAL")
     col = box.column(align=True)
     col.label(text="t = -" if info["t"] is None else f"t = {info['t']:.3f}")
-    col.label(text=f"Simplex: {panel_model.simplex_text(info['simplex'])}")
+    col.label(text=f"Simplex {panel_model.simplex_text(info['simplex'], len(info['weights']))}")
     col.label(text=f"Fit error: {panel_model.fit_error_text(info['fit_error'])}")
     col.label(text="Made of:")
     for line in panel_model.weight_lines(info["weights"]):

@@ -102,7 +102,7 @@ def pump(budget=64):
     """Turns up to `budget` ready thumbnails into previews (main thread). -> how many."""
     pcoll = _state["collection"]
     done = 0
-    from ..core.thumbnails import preview_pixels
+    from ..core.thumbnails import ICON_SIZE, icon, preview_pixels
 
     while done < budget:
         try:
@@ -115,6 +115,9 @@ def pump(budget=64):
         item = pcoll.get(key) or pcoll.new(key)
         item.image_size = (pixels.shape[1], pixels.shape[0])
         item.image_pixels_float.foreach_set(preview_pixels(pixels))
+        small = icon(pixels, ICON_SIZE) if pixels.shape[0] % ICON_SIZE == 0 else pixels
+        item.icon_size = (small.shape[1], small.shape[0])  # list rows draw the small icon
+        item.icon_pixels_float.foreach_set(preview_pixels(small))
         _ready_keys.add((source, name))
         done += 1
     return done

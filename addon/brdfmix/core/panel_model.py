@@ -74,6 +74,14 @@ def atlas_summary(atlas):
             f"{p['n_components']}-D{neighbours}")
 
 
+def atlas_lines(atlas):
+    """atlas_summary in two short lines (the sidebar is narrow)."""
+    p = atlas.chosen_params_()
+    neighbours = "" if p["method"] in ("mds", "pca") else f", {p['n_neighbors']} neighbours"
+    return [f"{len(atlas.names_)} materials, {p['n_clusters']} clusters",
+            f"{p['method'].upper()} {p['n_components']}-D{neighbours}"]
+
+
 def weight_lines(weights, limit=8):
     """{name: weight} -> ['name  52.1 %', ...] largest first; the rest summed in one line."""
     items = sorted(((str(n), float(w)) for n, w in dict(weights or {}).items()), key=lambda x: (-x[1], x[0]))
@@ -84,17 +92,19 @@ def weight_lines(weights, limit=8):
     return lines
 
 
-def simplex_text(simplex):
-    """The simplex read-out: a Delaunay simplex id, or a list of vertex names / ids."""
-    if simplex is None:
-        return "-"
+def simplex_text(simplex, n_vertices=None):
+    """The simplex read-out: the id of the creation space's Delaunay simplex holding s(t) (the api
+    stores it as [id]; an interest point that is a mix has no single simplex: '-'), and how many of
+    its vertices (database materials) contribute."""
     if isinstance(simplex, (list, tuple)):
-        if not simplex:
-            return "-"
-        if all(isinstance(v, str) for v in simplex):
-            return f"{len(simplex)} vertices: " + ", ".join(simplex)
-        return f"{len(simplex)} vertices: " + ", ".join(str(int(v)) for v in simplex)
-    return f"#{int(simplex)}"
+        simplex = simplex[0] if len(simplex) == 1 else None
+    if simplex is None:
+        text = "-"
+    else:
+        text = f"#{int(simplex)}"
+    if n_vertices is not None:
+        text += f", {int(n_vertices)} {'vertex contributes' if int(n_vertices) == 1 else 'vertices contribute'}"
+    return text
 
 
 def fit_error_text(error):

@@ -5,7 +5,8 @@ on disk (Blender cannot render material previews in background mode, BLENDER.md)
     pixels = cache.get(db, "gold-polished")            # (96, 96, 4) uint8 sRGB RGBA, top row first
     render_all(db, cache, progress=..., on_thumbnail=lambda name, px: ...)
 
-Every material is lit the same way (three directional lights: key, fill, rim) with one fixed
+Every material is lit the same way (three directional lights: key, fill, rim, plus a dim uniform
+ambient environment so that polished metals show their colour instead of black) with one fixed
 exposure, so thumbnails compare: a dark material looks dark. Radiance L is tone-mapped as
 1 - exp(-L) (no hard clip on highlights), then encoded with the sRGB transfer function.
 Entries are keyed by the database's content hash (Database.identity), the material name, the size
@@ -19,7 +20,10 @@ from .cache import content_key, default_cache_dir, save_array_atomically
 
 THUMBNAIL_FORMAT = 1
 DEFAULT_SIZE = 96
-LIGHTING = "key-fill-rim-1"
+ICON_SIZE = 32  # Blender's small icons (list rows)
+AMBIENT = 0.35  # uniform environment radiance
+ENV_SAMPLES = 64  # looks as 256 do at 96 px, 5x faster (~0.25 s a thumbnail)
+LIGHTING = "key-fill-rim-ambient-1"
 
 
 def _unit(v):
@@ -55,7 +59,8 @@ def render_thumbnail(values, valid, size=DEFAULT_SIZE):
     """One table (values (3, 90, 90, 180) float32, valid (90, 90, 180)) -> (size, size, 4) uint8."""
     from .bridge import render_reference
 
-    return tone_map(render_reference(values, valid, size=int(size), lights=three_lights()))
+    return tone_map(render_reference(values, valid, size=int(size), lights=three_lights(), environment=AMBIENT,
+                                     env_samples=ENV_SAMPLES))
 
 
 def preview_pixels(rgba):
@@ -63,6 +68,23 @@ def preview_pixels(rgba):
     Blender's ImagePreview.image_pixels_float)."""
     rgba = np.asarray(rgba)
     return np.ascontiguousarray(rgba[::-1], dtype=np.float32).reshape(-1) / np.float32(255.0)
+
+
+def icon(rgba, size=ICON_SIZE):
+    """A thumbnail shrunk to (size, size, 4) uint8 by averaging pixel blocks (premultiplied by alpha,
+    so the transparent corners do not darken the rim); size must divide the thumbnail's."""
+    rgba = np.asarray(rgba, dtype=np.float64)
+    h, w = rgba.shape[:2]
+    if h % size or w % size:
+        from .errors import InvalidArgument
+
+        raise InvalidArgument(f"icon size {size} does not divide the thumbnail's {w} x {h}")
+    alpha = rgba[..., 3:4] / 255.0
+    premult = np.concatenate([rgba[..., :3] * alpha, alpha], axis=-1)
+    blocks = premult.reshape(size, h // size, size, w // size, 4).mean(axis=(1, 3))
+    a = blocks[..., 3:4]
+    rgb = np.where(a > 0, blocks[..., :3] / np.maximum(a, 1e-12), 0.0)
+    return np.round(np.concatenate([rgb, a * 255.0], axis=-1)).clip(0, 255).astype(np.uint8)
 
 
 class ThumbnailCache:
