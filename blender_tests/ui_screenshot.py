@@ -5,7 +5,8 @@ tab and saves a screenshot. Exit code 0 only when the panel drew, without any Py
     xvfb-run -a -s "-screen 0 1600x1200x24" blender --factory-startup --enable-event-simulate \\
         --python blender_tests/ui_screenshot.py -- docs/panel.png
 
-BRDFMIX_SITE: the folder holding the brdfmix package (default: the source tree's addon/).
+BRDFMIX_SITE: the folder holding the brdfmix package (default: the source tree's addon/);
+BRDFMIX_UI_SHADING: the viewport's shading (SOLID by default; docs/panel.png uses MATERIAL).
 Prints 'brdfmix-ui: ...' lines; addon/tests/test_ui_screenshot.py runs it and checks its output."""
 import os
 import sys
@@ -108,6 +109,27 @@ def click_next_tab_spot():
     simulate(window, "LEFTMOUSE", "RELEASE", x, y)
 
 
+def crop_to_3d_view(path):
+    """Keeps the 3D Viewport (with its sidebar) of the window screenshot, saved with full PNG
+    compression (the README shows it)."""
+    import numpy as np
+
+    window, area, _ = view3d()
+    shot = bpy.data.images.load(path, check_existing=False)
+    w, h = shot.size
+    px = np.empty(w * h * 4, np.float32)
+    shot.pixels.foreach_get(px)
+    px = px.reshape(h, w, 4)[area.y:area.y + area.height, area.x:area.x + area.width]  # rows bottom-up
+    out = bpy.data.images.new("brdfmix panel", area.width, area.height, alpha=False)
+    out.pixels.foreach_set(np.ascontiguousarray(px).reshape(-1))
+    settings = bpy.context.scene.render.image_settings
+    settings.file_format, settings.color_mode, settings.compression = "PNG", "RGB", 100
+    out.save_render(path)
+    bpy.data.images.remove(shot)
+    bpy.data.images.remove(out)
+    log(f"screenshot {area.width} x {area.height} (the 3D Viewport of a {w} x {h} window)")
+
+
 def step():
     """One step of the scripted session per timer call; returns the delay until the next."""
     try:
@@ -172,15 +194,19 @@ def _step():
         return _next()
     if n == 4:  # thumbnails and the live update
         job = previews.job("builtin")
-        if (job is not None and not job.poll().done) or props.runtime.live.pending:
+        shown = [m.name for m in s.materials][:8]  # the rows on screen and the selected one
+        waiting = job is not None and not job.poll().done and any(previews.preview("builtin", n) is None for n in shown)
+        if waiting or props.runtime.live.pending:
             return 0.3
         from brdfmix.blender import api
 
         info = api.material_info(bpy.data.objects["Cube"].active_material)
         assert abs(info["t"] - 0.6) < 1e-6, info["t"]
-        log(f"thumbnails ready; live t applied: {props.runtime.live_status}")
+        log(f"thumbnails on screen ready; live t applied: {props.runtime.live_status}")
         window, area, region = view3d()
-        area.spaces[0].shading.type = "MATERIAL"
+        # SOLID shows the material's viewport colour at once; MATERIAL (EEVEE) compiles its shader
+        # first, which takes a minute on a loaded machine with software OpenGL (docs: MATERIAL).
+        area.spaces[0].shading.type = os.environ.get("BRDFMIX_UI_SHADING", "SOLID")
         state["draws_before"] = state["draws"]
         for a in window.screen.areas:
             a.tag_redraw()
@@ -196,6 +222,8 @@ def _step():
         call(bpy.ops.wm.redraw_timer, type="DRAW_WIN_SWAP", iterations=1)
         os.makedirs(os.path.dirname(OUT), exist_ok=True)
         call(bpy.ops.screen.screenshot, filepath=OUT)
+        if os.path.isfile(OUT):
+            crop_to_3d_view(OUT)
         if state["draws"] == 0:
             state["errors"].append("the brdfmix sidebar panel never drew")
         if not os.path.isfile(OUT):

@@ -395,9 +395,9 @@ def test_read_out_lines():
     lines = panel_model.weight_lines(many, limit=8)
     assert len(lines) == 9 and lines[-1] == "2 more  20.0 %"
     assert panel_model.simplex_text(12) == "#12"
-    assert panel_model.simplex_text([12], 3) == "#12, 3 vertices contribute"
-    assert panel_model.simplex_text([], 2) == "-, 2 vertices contribute"  # a mix at t = 0 / 1
-    assert panel_model.simplex_text(None, 1) == "-, 1 vertex contributes"
+    assert panel_model.simplex_text([12], 3) == "#12 (3 vertices)"
+    assert panel_model.simplex_text([], 2) == "- (2 vertices)"  # a mix at t = 0 / 1
+    assert panel_model.simplex_text(None, 1) == "- (1 vertex)"
     assert panel_model.fit_error_text(0.012345) == "0.01235"
     assert "42%" in panel_model.progress_text(0.42, "clustering", 3.2) and "Esc" in panel_model.progress_text(0, "", 0)
 

@@ -103,7 +103,7 @@ def simplex_text(simplex, n_vertices=None):
     else:
         text = f"#{int(simplex)}"
     if n_vertices is not None:
-        text += f", {int(n_vertices)} {'vertex contributes' if int(n_vertices) == 1 else 'vertices contribute'}"
+        text += f" ({int(n_vertices)} {'vertex' if int(n_vertices) == 1 else 'vertices'})"
     return text
 
 
