@@ -83,6 +83,11 @@ class Runtime:
 
     def shutdown(self):
         """Cancels the work in flight and forgets everything (add-on unregistered)."""
+        if self.build is not None:
+            try:
+                bpy.context.window_manager.progress_end()
+            except (AttributeError, RuntimeError):
+                pass
         for job in (self.build.job if self.build is not None else None, self.rederive_job):
             if job is not None:
                 job.cancel()
@@ -378,11 +383,16 @@ def _autoload():
     """Fills the material list of scenes that show none yet (UI sessions: timers do not run in -b)."""
     for scene in bpy.data.scenes:
         s = getattr(scene, "brdfmix", None)
-        if s is not None and s.listed_source != current_source(s):
+        if s is None:
+            continue
+        if s.listed_source != current_source(s):
             try:
                 fill_material_list(s, current_source(s), cache_dir())
             except Exception:  # noqa: BLE001 (runtime.errors has it; the panel shows it)
                 pass
+        else:  # a list saved in the .blend: its thumbnails, and tags only of an atlas of this session
+            set_cluster_tags(s, s.listed_source)
+            previews.request(s.listed_source, cache_dir())
     previews.redraw()
     return None
 
