@@ -120,9 +120,12 @@ def test_unregister_during_a_build_and_thumbnails_stops_their_threads(registered
     task.start(bpy.context)
     previews.request("builtin")
     thumbs = previews.job("builtin")
+    start = time.perf_counter()
     brdfmix.unregister()
-    assert task.job.join(0) and thumbs.join(0)  # unregister joined them
-    assert task.job.poll().done and thumbs.poll().done
+    assert time.perf_counter() - start < 3.0  # disabling the add-on never hangs Blender for long
+    assert task.job.cancel_requested and thumbs.cancel_requested
+    assert task.job.join(300) and thumbs.join(300)  # the threads end (at their next progress call)
+    assert task.job.poll().state == "cancelled" and thumbs.poll().state == "cancelled"
     assert props.runtime.build is None and props.runtime.atlases == {}
 
 
@@ -266,6 +269,15 @@ def test_second_build_while_one_runs_is_refused(registered):
         drive(task)
 
 
+def test_cancel_button_stops_a_running_build(registered):
+    assert bpy.ops.brdfmix.cancel_build() == {"CANCELLED"}  # nothing runs: a warning, no error
+    task = operators.AtlasBuildTask("builtin", {"method": "mds", "auto": True}, None, bpy.context.scene.name)
+    task.start(bpy.context)
+    assert bpy.ops.brdfmix.cancel_build() == {"FINISHED"}
+    result, reports, _ = drive(task)
+    assert result == {"CANCELLED"} and reports[0][0] == "WARNING" and props.runtime.atlas("builtin") is None
+
+
 # --------------------------------------------------------------------------------------------------
 # Interest points, materials, live t
 # --------------------------------------------------------------------------------------------------
@@ -395,6 +407,26 @@ def test_live_t_after_the_session_forgot_the_atlas_rederives_it_in_a_worker(regi
     props.flush_live()
     assert api.material_info(material)["t"] == pytest.approx(0.9)
     assert np.abs(lut_pixels(material) - before).max() > 1e-3
+
+
+def test_take_t_sets_the_slider_without_a_refit(registered):
+    build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    s = settings()
+    s.t = 0.3
+    obj = mesh_object()
+    bpy.ops.brdfmix.create_material()
+    props.flush_live()
+    s.t = 0.9
+    props.runtime.live.discard()  # the user picked another material meanwhile: nothing applied
+    applied = props.runtime.live.applied
+    assert bpy.ops.brdfmix.take_t() == {"FINISHED"}
+    assert s.t == pytest.approx(0.3) and props.runtime.live.pending == {}
+    props.flush_live()
+    assert props.runtime.live.applied == applied
+    obj.active_material = bpy.data.materials.new("plain")
+    with pytest.raises(RuntimeError, match="not a brdfmix material with a recipe"):
+        bpy.ops.brdfmix.take_t()
 
 
 def test_t_on_a_material_without_recipe_says_why(registered):

@@ -374,6 +374,15 @@ def test_interest_spec_is_accepted_by_the_atlas(builtin):
     assert parse_interest(spec, builtin.names) == spec
 
 
+def test_default_material_names_fit_blender_and_name_the_mix():
+    assert panel_model.material_name({"gold-polished": 1.0}, {"red-rubber": 1.0}, 0.3) == "gold-polished to red-rubber t=0.30"
+    mixed = panel_model.material_name({"gold-polished": 1.0},
+                                      {"blue-plastic-glossy": 0.25, "red-plastic-glossy": 0.75}, 0.35)
+    assert mixed == "gold-polished to red-plastic-glossy+1 t=0.35"
+    long = panel_model.material_name({"a" * 80: 1.0}, {"b" * 80: 0.5, "c": 0.5}, 1.0)
+    assert len(long.encode("utf-8")) <= 63 and long.endswith(" t=1.00") and " to " in long
+
+
 def test_search_filter_words_all_match_case_insensitively(builtin):
     assert panel_model.filter_names(builtin.names, "") == list(builtin.names)
     found = panel_model.filter_names(builtin.names, "GOLD  rough")

@@ -332,7 +332,8 @@ class BRDFMIX_OT_create_material(bpy.types.Operator):
         if points is None:
             return {"CANCELLED"}
         try:
-            material = _api().create_material(atlas, points[0], points[1], s.t, name=s.material_name.strip() or None)
+            name = s.material_name.strip() or panel_model.material_name(points[0], points[1], s.t)
+            material = _api().create_material(atlas, points[0], points[1], s.t, name=name)
         except Exception as exc:  # noqa: BLE001 (reported)
             self.report({"ERROR"}, f"could not create the material: {describe(exc)}")
             return {"CANCELLED"}
@@ -340,6 +341,27 @@ class BRDFMIX_OT_create_material(bpy.types.Operator):
         info = _api().material_info(material)
         where = f", assigned to '{obj.name}'" if obj is not None else ""
         self.report({"INFO"}, f"created '{material.name}' (fit error {panel_model.fit_error_text(info['fit_error'])}){where}")
+        return {"FINISHED"}
+
+
+class BRDFMIX_OT_take_t(bpy.types.Operator):
+    """Set the t slider to the active brdfmix material's t (so dragging continues from there)"""
+
+    bl_idname = "brdfmix.take_t"
+    bl_label = "Take t from Material"
+    bl_options = {"REGISTER", "UNDO", "INTERNAL"}
+
+    def execute(self, context):
+        material = props.active_brdfmix_material(context)
+        info = _api().material_info(material) if material is not None else None
+        if info is None or info["t"] is None:
+            self.report({"ERROR"}, "the active material is not a brdfmix material with a recipe")
+            return {"CANCELLED"}
+        props.runtime.quiet_t = True
+        try:
+            props.settings(context).t = info["t"]
+        finally:
+            props.runtime.quiet_t = False
         return {"FINISHED"}
 
 
@@ -413,5 +435,5 @@ class BRDFMIX_OT_export_binary(bpy.types.Operator, ExportHelper):
 
 
 classes = (BRDFMIX_OT_build_atlas, BRDFMIX_OT_cancel_build, BRDFMIX_OT_open_database, BRDFMIX_OT_interest_add,
-           BRDFMIX_OT_interest_remove, BRDFMIX_OT_create_material, BRDFMIX_OT_create_sequence,
+           BRDFMIX_OT_interest_remove, BRDFMIX_OT_create_material, BRDFMIX_OT_take_t, BRDFMIX_OT_create_sequence,
            BRDFMIX_OT_export_binary)

@@ -152,7 +152,13 @@ def _draw_active(layout, context):
         return
     box.label(text=material.name, icon="MATERIAL")
     col = box.column(align=True)
-    col.label(text="t = -" if info["t"] is None else f"t = {info['t']:.3f}")
+    if info["t"] is None:
+        col.label(text="t = - (no recipe)")
+    else:
+        row = col.row()
+        row.label(text=f"t = {info['t']:.3f}")
+        if abs(info["t"] - props.settings(context).t) > 5e-4:  # the slider shows another t
+            row.operator(operators.BRDFMIX_OT_take_t.bl_idname, text="", icon="EYEDROPPER")
     col.label(text=f"Simplex {panel_model.simplex_text(info['simplex'], len(info['weights']))}")
     col.label(text=f"Fit error: {panel_model.fit_error_text(info['fit_error'])}")
     col.label(text="Made of:")

@@ -32,7 +32,7 @@ def unregister():
     for job in _jobs.values():
         job.cancel()
     for job in _jobs.values():
-        job.join(5.0)
+        job.join(1.0)  # see props.Runtime.shutdown: a daemon thread still busy ends on its own
     _jobs.clear()
     _ready_keys.clear()
     while not _ready.empty():

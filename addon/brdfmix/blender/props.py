@@ -54,6 +54,7 @@ class Runtime:
         self.live_error = ""
         self.rederive_job = None
         self.rederive_pending = None  # (material name, t) to apply once the atlas is re-derived
+        self.quiet_t = False  # True while the slider is set from a material (no refit)
 
     def database(self, source, cache_dir=None):
         """The Database of `source` (opened once); raises brdfmix errors that say what to do."""
@@ -88,10 +89,13 @@ class Runtime:
                 bpy.context.window_manager.progress_end()
             except (AttributeError, RuntimeError):
                 pass
+        # Cancelled work stops at its next progress call; a step without one (a database's first
+        # slices) may take seconds, so the wait is short and the daemon thread ends on its own
+        # later, publishing nothing (its result is only taken by a runtime that no longer exists).
         for job in (self.build.job if self.build is not None else None, self.rederive_job):
             if job is not None:
                 job.cancel()
-                job.join(5.0)
+                job.join(1.0)
         self.__init__()
 
 
@@ -289,6 +293,8 @@ def flush_live(timeout=600.0):
 
 
 def _on_t(self, context):
+    if runtime.quiet_t:
+        return
     material = active_brdfmix_material(context)
     if material is None:
         return

@@ -40,6 +40,22 @@ def interest_spec(entries, label="A"):
     return OrderedDict((n, w / total) for n, w in merged.items() if w > 0)
 
 
+MAX_NAME = 63  # Blender's ID names hold 63 bytes
+
+
+def material_name(a, b, t):
+    """A default name for the material at t between interest points a and b ({name: weight}) that
+    fits Blender's 63-byte ID names: 'A to B t=0.35', a mix shown as its main material + how many more."""
+    def label(point, room):
+        names = sorted(point, key=lambda n: (-point[n], n))
+        text = names[0] if len(names) == 1 else f"{names[0]}+{len(names) - 1}"
+        return text if len(text.encode("utf-8")) <= room else text.encode("utf-8")[:room].decode("utf-8", "ignore")
+
+    tail = f" t={float(t):.2f}"
+    room = (MAX_NAME - len(" to ") - len(tail)) // 2
+    return f"{label(a, room)} to {label(b, room)}{tail}"
+
+
 def matches(name, text):
     """Search filter: every whitespace-separated word of `text` occurs in `name` (case-insensitive);
     an empty filter matches everything. 'gold rough' finds 'gold-rough' and 'rough gold paint'."""
