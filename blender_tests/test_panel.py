@@ -115,10 +115,10 @@ def test_register_unregister_twenty_times_leaves_no_handlers_timers_or_previews(
     assert len(bpy.utils.previews._uuid_open) == open_previews
 
 
-def test_unregister_during_a_build_and_thumbnails_stops_their_threads(registered):
+def test_unregister_during_a_build_and_thumbnails_stops_their_threads(registered, tmp_path):
     task = operators.AtlasBuildTask("builtin", props.atlas_params(settings()), None, bpy.context.scene.name)
     task.start(bpy.context)
-    previews.request("builtin")
+    previews.request("builtin", str(tmp_path))  # an empty cache: 78 renders, far from done at once
     thumbs = previews.job("builtin")
     start = time.perf_counter()
     brdfmix.unregister()
