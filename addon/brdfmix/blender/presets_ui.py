@@ -120,6 +120,14 @@ def _state(context):
     return context.window_manager.brdfmix_presets
 
 
+def _user_library_or_report(op, context):
+    """The user preset library folder, or None after telling the user where to set it."""
+    library = user_library(context)
+    if not library:
+        op.report({"ERROR"}, "no user preset library: set one in Preferences > Add-ons > brdfmix")
+    return library
+
+
 def _fail(op, exc):
     op.report({"ERROR"}, str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__)
     return {"CANCELLED"}
@@ -168,9 +176,8 @@ class BRDFMIX_OT_preset_save(bpy.types.Operator):
         if material is None:
             self.report({"ERROR"}, "the active object has no material: select an object with a brdfmix material")
             return {"CANCELLED"}
-        library = user_library(context)
+        library = _user_library_or_report(self, context)
         if not library:
-            self.report({"ERROR"}, "no user preset library: set one in Preferences > Add-ons > brdfmix")
             return {"CANCELLED"}
         s = _state(context)
         try:
@@ -220,9 +227,8 @@ class BRDFMIX_OT_preset_import(bpy.types.Operator):
     def execute(self, context):
         from ..core import presets
 
-        library = user_library(context)
+        library = _user_library_or_report(self, context)
         if not library:
-            self.report({"ERROR"}, "no user preset library: set one in Preferences > Add-ons > brdfmix")
             return {"CANCELLED"}
         try:
             got = presets.import_pack(bpy.path.abspath(self.filepath), library, overwrite=self.overwrite)
@@ -251,9 +257,8 @@ class BRDFMIX_OT_preset_export(bpy.types.Operator):
     def execute(self, context):
         from ..core import presets
 
-        library = user_library(context)
+        library = _user_library_or_report(self, context)
         if not library:
-            self.report({"ERROR"}, "no user preset library: set one in Preferences > Add-ons > brdfmix")
             return {"CANCELLED"}
         try:
             out = presets.export_pack(library, bpy.path.abspath(self.filepath), overwrite=self.overwrite)

@@ -5,7 +5,7 @@ A preset is one folder (its name is the preset's slug) holding
     preset.json          the description below (format "brdfmix-preset", version 1)
     lut-<smith>.exr      the baked lookup texture of one fit (bridge.bake; layout in native lut.h)
     lut-<smith>.json     its sidecar (alphas, layout, fit quality)
-    thumbnail.png        a sphere under the sky, rendered by brdfmix's renderer from the baked model
+    thumbnail.png        a sphere rendered by brdfmix's renderer from the baked model (core/thumbnails.py lighting)
 
 preset.json (keys sorted, 2-space indent, so equal presets are equal bytes):
 
@@ -323,24 +323,14 @@ def list_presets(folder, errors=None):
 # --------------------------------------------------------------------------------------------------
 # Writing
 # --------------------------------------------------------------------------------------------------
-def thumbnail_exposure():
-    """The one linear scale of every thumbnail: a white Lambert sphere under the sky peaks at 0.8
-    (a fixed exposure keeps thumbnails comparable: dark rubber stays dark)."""
-    from . import bridge
-
-    ref = bridge.render_model(bridge.lambert_model(1.0), size=32, lights=bridge.light_setups()["sky"])
-    return 0.8 * bridge.exposure_scale(ref, percentile=99.0)
-
-
 def render_thumbnail(model, path, size=THUMBNAIL_SIZE):
-    """Writes the thumbnail PNG (RGBA, sRGB) of a baked model: our renderer, the sky, 2x2 supersampling."""
-    from . import bridge
+    """Writes the thumbnail PNG (RGBA, sRGB) of a baked model, lit and tone-mapped as the add-on's
+    database thumbnails (core/thumbnails.py), so presets and database materials compare at a glance."""
+    from . import thumbnails
     from .native import native
 
-    img = bridge.render_model(model, size=int(size), lights=bridge.light_setups()["sky"], supersampling=2)
-    rgba = np.ascontiguousarray(img, dtype=np.float32)
-    rgba[..., :3] *= np.float32(thumbnail_exposure())
-    native.write_image(os.fspath(path), np.ascontiguousarray(native.tone_map_srgb(rgba), dtype=np.float32))
+    rgba = thumbnails.render_model_thumbnail(model, size=int(size)).astype(np.float32) / np.float32(255.0)
+    native.write_image(os.fspath(path), np.ascontiguousarray(rgba))
 
 
 _FIXED_DATE = b"1980:01:01 00:00:00"

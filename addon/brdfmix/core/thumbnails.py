@@ -63,6 +63,16 @@ def render_thumbnail(values, valid, size=DEFAULT_SIZE):
                                      env_samples=ENV_SAMPLES))
 
 
+def render_model_thumbnail(model, size=DEFAULT_SIZE, supersampling=2):
+    """A fitted lobe model (a preset's bake; core/bridge.py model dict), lit and tone-mapped exactly
+    as the database thumbnails -> (size, size, 4) uint8. The analytic model is cheap, so 2 x 2
+    supersampling smooths the rim."""
+    from .bridge import render_model
+
+    return tone_map(render_model(model, size=int(size), lights=three_lights(), environment=AMBIENT,
+                                 env_samples=ENV_SAMPLES, supersampling=int(supersampling)))
+
+
 def preview_pixels(rgba):
     """(h, w, 4) uint8 top row first -> flat float32 in [0, 1], bottom row first (the order of
     Blender's ImagePreview.image_pixels_float)."""
