@@ -63,6 +63,16 @@ def test_the_shipped_library_is_there():
     assert len(presets.list_presets(LIBRARY)) >= 24
 
 
+def test_the_add_on_finds_the_shipped_library_in_its_package():
+    """An installed brdfmix (wheel, add-on zip) carries presets/library as brdfmix/presets; the source
+    tree (developer builds) falls back to presets/library."""
+    package = Path(brdfmix.__file__).resolve().parent
+    found = Path(presets_ui.shipped_library())
+    in_source_tree = package == LIBRARY.parents[1] / "addon" / "brdfmix"
+    assert found == (LIBRARY if in_source_tree else package / "presets")
+    assert sorted(p.name for p in found.iterdir()) == sorted(p.name for p in LIBRARY.iterdir())
+
+
 def test_preset_to_material_to_preset_is_identical(tmp_path):
     original = presets.load_preset(LIBRARY / "rose-gold")
     obj = mesh_object()
