@@ -55,6 +55,21 @@ def merl_bin_angles():
     return (i / 90.0) ** 2 * (np.pi / 2), i / 90.0 * (np.pi / 2), np.arange(180) / 180.0 * np.pi
 
 
+def nbrdf_table(name):
+    """A MERL network of ../shared/data/merl_nbrdf tabulated on the full grid by the independent numpy
+    decoder: (values (3, 90, 90, 180) float32, valid all ones). A missing file fails."""
+    path = SHARED_DATA / "merl_nbrdf" / f"{name}.h5"
+    if not path.is_file():
+        raise FileNotFoundError(path)
+    w = load_nbrdf_weights(path)
+    th, td, pd = merl_bin_angles()
+    v = np.empty((3, 90, 90, 180), np.float32)
+    for i in range(90):  # row by row keeps the float64 temporaries small
+        out = nbrdf_forward(w, th[i], td[:, None], pd[None, :])
+        v[:, i] = np.moveaxis(np.maximum(out, 0.0), -1, 0)
+    return v, np.ones((90, 90, 180), np.uint8)
+
+
 @pytest.fixture(scope="session")
 def merl_native_slices(merl_nbrdf_dir):
     """(names, X): native 90x90 image slices (phi_d = 90 deg, rows theta_d, cols theta_h, HWC) of the

@@ -7,27 +7,14 @@ import numpy as np
 import pytest
 
 from brdfmix import _native
-from conftest import SHARED_DATA, load_nbrdf_weights, merl_bin_angles, nbrdf_forward
+from conftest import nbrdf_table
 
 MATERIALS = ["chrome-steel", "gold-metallic-paint", "blue-acrylic", "white-fabric", "black-obsidian"]
 
 
-def _table(name):
-    path = SHARED_DATA / "merl_nbrdf" / f"{name}.h5"
-    if not path.is_file():
-        raise FileNotFoundError(path)
-    w = load_nbrdf_weights(path)
-    th, td, pd = merl_bin_angles()
-    v = np.empty((3, 90, 90, 180), np.float32)
-    for i in range(90):  # row by row keeps the float64 temporaries small
-        out = nbrdf_forward(w, th[i], td[:, None], pd[None, :])
-        v[:, i] = np.moveaxis(np.maximum(out, 0.0), -1, 0)
-    return v, np.ones((90, 90, 180), np.uint8)
-
-
 @pytest.fixture(scope="module")
 def tables():
-    return {name: _table(name) for name in MATERIALS}
+    return {name: nbrdf_table(name) for name in MATERIALS}
 
 
 @pytest.fixture(scope="module")

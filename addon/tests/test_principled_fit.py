@@ -9,19 +9,7 @@ import pytest
 
 from brdfmix import _native
 from brdfmix.core import principled_fit as pf
-from conftest import SHARED_DATA, load_nbrdf_weights, merl_bin_angles, nbrdf_forward
-
-
-def _table(name):
-    path = SHARED_DATA / "merl_nbrdf" / f"{name}.h5"
-    if not path.is_file():
-        raise FileNotFoundError(path)
-    w = load_nbrdf_weights(path)
-    th, td, pd = merl_bin_angles()
-    v = np.empty((3, 90, 90, 180), np.float32)
-    for i in range(90):
-        v[:, i] = np.moveaxis(np.maximum(nbrdf_forward(w, th[i], td[:, None], pd[None, :]), 0.0), -1, 0)
-    return v, np.ones((90, 90, 180), np.uint8)
+from conftest import nbrdf_table
 
 
 def ggx_angles(alpha, theta_i, theta_o, cos_h):
@@ -103,7 +91,7 @@ def _brute_force_albedo(values, cos_o, n_theta=3000, n_phi=360):
 
 @pytest.mark.parametrize("name", ["gold-metallic-paint", "white-fabric"])
 def test_match_albedo_gives_the_measured_directional_albedo_of_real_materials(name):
-    values, valid = _table(name)
+    values, valid = nbrdf_table(name)
     fit = _native.fit_lobes(values, valid, n_lobes=3, n_bins=8, smith_g="separable", match_albedo=True)
     plain = _native.fit_lobes(values, valid, n_lobes=3, n_bins=8, smith_g="separable", match_albedo=False)
     errs, plain_errs = [], []
