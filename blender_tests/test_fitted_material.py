@@ -12,7 +12,14 @@ Tolerances, and why:
 - EEVEE evaluates GGX under lamps with its LTC fit instead of the BSDF, and its Lambert exactly:
   measured rel RMSE 0.022, dE mean 0.59, p95 1.15 on Blender 3.4; allowed 0.05 / 1.0 / 2.0 (dE < 1 is
   BLENDER.md's 'excellent' band).
-Compared pixels: those whose footprint lies on the sphere, theta_o < 80 deg, lit with cos(theta_i) > 0.05."""
+Compared pixels: those whose footprint lies on the sphere, theta_o < 80 deg, lit with cos(theta_i) > 0.05.
+
+The sky dome (the fidelity benchmark's environment) built as a world node tree: Cycles samples it by
+importance, so at 256 samples its noise is rel RMSE 0.006-0.012, dE 0.14-0.27 (measured on four MERL
+fits); allowed 0.03 / 0.5 / 1.5. EEVEE lights a world with precomputed low-order diffuse and filtered
+specular probes, not the BSDF (a Lambert sphere under the dome: rel RMSE 0.20 against Cycles), so
+for EEVEE only the wiring is checked: the mean over the sphere within 5% of ours, which a wrongly
+oriented world (the dome's up is the scene's +y) fails by far more."""
 import math
 
 import numpy as np
@@ -93,3 +100,33 @@ def test_camera_framing_is_the_renderers():
     assert info["pixel_size"] * SIZE == pytest.approx(render_scene.ortho_scale(render_scene.MARGIN))
     assert np.abs(alpha - ours).max() < 0.12  # polygonal silhouette + 64 jittered samples
     assert abs(alpha.sum() - ours.sum()) < 0.01 * ours.sum()
+
+
+def _gold_satin_material(exr, model):
+    image = node_group.load_lut_image(exr, name="gold-satin lut")
+    return node_group.new_material("gold-satin", node_group.build_node_group("gold-satin", image, model["alphas"]))
+
+
+@pytest.mark.parametrize("engine", ["CYCLES", "EEVEE"])
+def test_fitted_gold_satin_under_the_sky_dome_world_matches_our_renderer(fitted, engine):
+    exr, model = fitted
+    render_scene.build_scene(_gold_satin_material(exr, model), size=SIZE, engine=engine,
+                             samples=256 if engine == "CYCLES" else 16, margin=render_scene.MARGIN, shadows=False,
+                             dome=native.sky_dome())
+    got = render_scene.render_pixels()[..., :3].astype(float)
+    want = bridge.render_model(model, size=SIZE, environment="dome", env_samples=2048, margin=render_scene.MARGIN)[..., :3]
+    n, inside = bridge.sphere_normals(SIZE, render_scene.MARGIN)
+    mask = inside & (n[..., 2] > math.cos(math.radians(80)))
+    g, w = got[mask], want[mask].astype(float)
+    ratio = g.mean() / w.mean()
+    rel_rmse = math.sqrt(np.sum((g - w) ** 2) / np.sum(w**2))
+    s = bridge.exposure_scale(w[None])
+    de = np.asarray(native.ciede2000(native.linear_srgb_to_lab(np.clip(g * s, 0, 1)),
+                                     native.linear_srgb_to_lab(np.clip(w * s, 0, 1))))
+    print(f"{engine} dome: mean ratio {ratio:.4f}, rel RMSE {rel_rmse:.4f}, dE mean {de.mean():.3f}, "
+          f"p95 {np.percentile(de, 95):.3f}")
+    assert abs(ratio - 1) < 0.05
+    if engine == "CYCLES":
+        assert rel_rmse < 0.03
+        assert de.mean() < 0.5
+        assert np.percentile(de, 95) < 1.5

@@ -108,6 +108,46 @@ def test_render_model_and_render_reference_agree_on_the_same_lambert():
     np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-7)
 
 
+def _dome_formula(d):
+    """The sky dome's radiance written from its documentation (sphere_renderer.h) in numpy."""
+    p = native.sky_dome()
+    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    y = d[:, 1:2]
+    y_up = np.maximum(y, 0)
+    fade = np.clip(1 + p["ground_fade_rate"] * np.minimum(y, 0), 0, 1)
+    g = np.asarray(p["glow_direction"]) / np.linalg.norm(p["glow_direction"])
+    glow = np.maximum(d @ g, 0)[:, None] ** p["glow_exponent"]
+    return ((1 - y_up) * np.asarray(p["horizon"]) + y_up * np.asarray(p["zenith"])) * fade + glow * np.asarray(p["glow_radiance"])
+
+
+def test_sky_dome_radiance_is_its_documented_formula():
+    d = np.random.default_rng(3).normal(size=(500, 3)) * 2.5
+    np.testing.assert_allclose(native.sky_dome_radiance(d), _dome_formula(d), rtol=1e-12, atol=1e-15)
+    with pytest.raises(brdfmix.InvalidArgument, match="non-zero"):
+        native.sky_dome_radiance(np.zeros((1, 3)))
+
+
+def test_dome_renders_agree_between_table_and_model_and_with_a_brute_force_lambert():
+    values = np.broadcast_to((ALBEDO / math.pi).astype(np.float32)[:, None, None, None], (3, 90, 90, 180)).copy()
+    valid = np.ones((90, 90, 180), np.uint8)
+    a = bridge.render_reference(values, valid, size=24, environment="dome", env_samples=4096)
+    b = bridge.render_model(bridge.lambert_model(ALBEDO), size=24, environment="dome", env_samples=4096)
+    np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-7)
+    # Lambert irradiance at three normals by a plain latitude-longitude sum over the dome.
+    th = (np.arange(360) + 0.5) * math.pi / 360
+    ph = (np.arange(720) + 0.5) * math.pi / 360
+    T, P = np.meshgrid(th, ph, indexing="ij")
+    d = np.stack([np.sin(T) * np.cos(P), np.cos(T), np.sin(T) * np.sin(P)], -1).reshape(-1, 3)
+    L = _dome_formula(d) * (np.sin(T).reshape(-1, 1) * (math.pi / 360) ** 2)
+    n, inside = own_normals(24, bridge.MARGIN)
+    for r, c in ((12, 12), (5, 16), (18, 6)):
+        assert inside[r, c]
+        want = ALBEDO / math.pi * (L * np.maximum(d @ n[r, c], 0)[:, None]).sum(0)
+        np.testing.assert_allclose(b[r, c, :3], want, rtol=6e-3)
+    with pytest.raises(brdfmix.InvalidArgument, match="env_albedo_nodes must be 0 with the sky dome"):
+        bridge.render_model(bridge.lambert_model(ALBEDO), size=8, environment="dome", env_albedo_nodes=32)
+
+
 def test_fit_beats_constant_colours_on_a_real_material(gold):
     # gold-satin's measured colour changes with the view angle (Fresnel): a per-bin table must fit
     # the cosine-weighted BRDF better than one colour per term (BLENDER.md's prototype table).

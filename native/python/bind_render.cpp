@@ -51,10 +51,10 @@ void set_render_environment(const py::object& environment, SphereRenderOptions& 
   if (environment.is_none()) return;
   if (py::isinstance<py::str>(environment)) {
     const std::string name = environment.cast<std::string>();
-    if (name != "sky")
+    if (name != "sky" && name != "dome")
       throw InvalidArgument(std::string(caller) + ": unknown environment '" + name +
-                            "'; use None, a radiance (float or RGB triple) or \"sky\"");
-    o.environment = EnvironmentKind::Sky;
+                            "'; use None, a radiance (float or RGB triple), \"sky\" or \"dome\"");
+    o.environment = name == "sky" ? EnvironmentKind::Sky : EnvironmentKind::SkyDome;
     return;
   }
   o.environment = EnvironmentKind::Constant;
@@ -66,7 +66,8 @@ void set_render_environment(const py::object& environment, SphereRenderOptions& 
   try {
     o.environment_radiance = environment.cast<Vec3>();
   } catch (const py::cast_error&) {
-    throw InvalidArgument(std::string(caller) + ": environment must be None, a radiance (float or RGB triple) or \"sky\"");
+    throw InvalidArgument(std::string(caller) +
+                          ": environment must be None, a radiance (float or RGB triple), \"sky\" or \"dome\"");
   }
 }
 
@@ -108,7 +109,8 @@ void bind_render(py::module_& m) {
       "Renders the unit sphere (orthographic camera along -z, world y up) with a tabular BRDF\n"
       "(trilinear lookup). lights: [(direction_to_light(3), irradiance_rgb(3)), ...];\n"
       "environment: None, a constant radiance (float or RGB) integrated with env_samples nodes,\n"
-      "or \"sky\" (the light set of sky_lights()). env_albedo_nodes=K > 0 integrates the constant\n"
+      "\"sky\" (the light set of sky_lights()) or \"dome\" (the smooth world sky_dome_radiance(),\n"
+      "integrated with env_samples nodes at every point). env_albedo_nodes=K > 0 integrates the constant\n"
       "environment at K theta_o nodes and interpolates (valid for isotropic BRDFs; tables are). Returns (height, width, 4) float32 linear RGBA\n"
       "(alpha = coverage); with return_info=True also a dict (mask, invalid_evaluations,\n"
       "evaluations, pixel_size, env_samples_used).");
@@ -122,6 +124,42 @@ void bind_render(py::module_& m) {
       },
       "The procedural sky as directional lights [(direction_to_light, irradiance_rgb), ...] in the\n"
       "renderer's world frame (x right, y up, z towards the camera); the last one is the sun.");
+
+  m.def(
+      "sky_dome",
+      [] {
+        const SkyDome& d = sky_dome();
+        py::dict out;
+        out["horizon"] = d.horizon;
+        out["zenith"] = d.zenith;
+        out["ground_fade_rate"] = d.ground_fade_rate;
+        out["glow_direction"] = d.glow_direction;
+        out["glow_radiance"] = d.glow_radiance;
+        out["glow_exponent"] = d.glow_exponent;
+        return out;
+      },
+      "The parameters of the smooth sky world (environment=\"dome\"): horizon, zenith, ground_fade_rate,\n"
+      "glow_direction, glow_radiance, glow_exponent; see sky_dome_radiance for the formula.");
+
+  m.def(
+      "sky_dome_radiance",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& directions) {
+        if (directions.ndim() != 2 || directions.shape(1) != 3)
+          throw InvalidArgument("sky_dome_radiance: directions has shape " + shape_of(directions) +
+                                "; expected (n, 3) world directions");
+        const py::ssize_t n = directions.shape(0);
+        std::vector<double> out(std::size_t(n) * 3);
+        const double* d = directions.data();
+        for (py::ssize_t i = 0; i < n; ++i) {
+          const auto L = sky_dome_radiance({d[3 * i], d[3 * i + 1], d[3 * i + 2]});
+          for (int c = 0; c < 3; ++c) out[3 * i + c] = L[c];
+        }
+        return to_numpy(std::move(out), {n, 3});
+      },
+      py::arg("directions"),
+      "Radiance (n, 3) of the sky dome in world directions (n, 3) (x right, y up, z towards the camera):\n"
+      "L = ((1 - y+) horizon + y+ zenith) * clamp(1 + ground_fade_rate * min(y, 0), 0, 1)\n"
+      "    + glow_radiance * max(d . glow_direction, 0) ** glow_exponent, d normalised, y+ = max(y, 0).");
 
   m.def(
       "tone_map_srgb",

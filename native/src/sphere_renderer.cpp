@@ -65,27 +65,47 @@ std::vector<QuadPoint> make_quadrature(int n_phi) {
   return q;
 }
 
-// Directional albedo (times nothing: radiance 1) at local view wo by the half-vector grid:
-// each node carries f cos(theta_i) * 4 (wo.h) / (M pdf_h).
+// The environment integral at local view wo by the half-vector grid: each node carries
+// f cos(theta_i) L(wi) * 4 (wo.h) / (M pdf_h). radiance(wi_local, L) gives the radiance arriving
+// from the local direction wi (1 for the albedo).
+template <class Radiance>
 void env_quadrature(const BrdfEvaluator& brdf, const std::vector<QuadPoint>& quad, const double wo[3],
-                    double acc[3], std::size_t& invalid, std::size_t& evals) {
+                    const Radiance& radiance, double acc[3], std::size_t& invalid, std::size_t& evals) {
   acc[0] = acc[1] = acc[2] = 0;
   const double inv_m = 1.0 / double(quad.size());
   const Vec3 o{wo[0], wo[1], wo[2]};
-  double f[3];
+  double f[3], L[3];
   for (const auto& q : quad) {
     const double oh = dot(o, q.h);
     if (oh <= 0) continue;  // this h reflects wo to no direction
     const double wi[3] = {2 * oh * q.h.x - o.x, 2 * oh * q.h.y - o.y, 2 * oh * q.h.z - o.z};
     if (wi[2] <= 0) continue;
+    radiance(wi, L);
+    if (L[0] == 0 && L[1] == 0 && L[2] == 0) continue;  // black ground: no evaluation needed
     ++evals;
     if (!brdf.eval(wi, wo, f)) {
       ++invalid;
       continue;
     }
     const double w = wi[2] * 4 * oh * inv_m / q.pdf;
-    for (int c = 0; c < 3; ++c) acc[c] += f[c] * w;
+    for (int c = 0; c < 3; ++c) acc[c] += f[c] * w * L[c];
   }
+}
+
+void unit_radiance(const double*, double L[3]) { L[0] = L[1] = L[2] = 1; }
+
+// sky_dome_radiance for a normalised direction, no checks (the per-node hot path).
+void dome_radiance(const SkyDome& dome, const Vec3& glow_dir, const Vec3& d, double L[3]) {
+  const double y_up = std::max(d.y, 0.0);
+  const double fade = std::clamp(1 + dome.ground_fade_rate * std::min(d.y, 0.0), 0.0, 1.0);
+  const double g = std::pow(std::max(dot(d, glow_dir), 0.0), dome.glow_exponent);
+  for (int c = 0; c < 3; ++c)
+    L[c] = ((1 - y_up) * dome.horizon[c] + y_up * dome.zenith[c]) * fade + dome.glow_radiance[c] * g;
+}
+
+Vec3 normalised(const std::array<double, 3>& v) {
+  const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  return {v[0] / len, v[1] / len, v[2] / len};
 }
 
 void validate(const SphereRenderOptions& o) {
@@ -107,8 +127,11 @@ void validate(const SphereRenderOptions& o) {
       throw InvalidArgument("render_sphere: light " + std::to_string(i) + " has irradiance " +
                             triple(o.lights[i].irradiance) + "; irradiance must be finite and >= 0");
   }
-  if (o.environment == EnvironmentKind::Constant) {
-    if (!finite_non_negative(o.environment_radiance))
+  if (o.environment == EnvironmentKind::SkyDome && o.env_albedo_nodes != 0)
+    throw InvalidArgument("render_sphere: env_albedo_nodes must be 0 with the sky dome: its image depends on "
+                          "the normal, not on theta_o alone");
+  if (o.environment == EnvironmentKind::Constant || o.environment == EnvironmentKind::SkyDome) {
+    if (o.environment == EnvironmentKind::Constant && !finite_non_negative(o.environment_radiance))
       throw InvalidArgument("render_sphere: environment radiance " + triple(o.environment_radiance) +
                             " must be finite and >= 0");
     if (o.env_albedo_nodes < 0 || o.env_albedo_nodes > 65536)
@@ -116,7 +139,7 @@ void validate(const SphereRenderOptions& o) {
                             " must be 0 (integrate at every pixel) or up to 65536 theta_o nodes");
     if (o.env_samples < 16 || o.env_samples > (1 << 22))
       throw InvalidArgument("render_sphere: env_samples " + std::to_string(o.env_samples) +
-                            " must be in 16..4194304 for the constant environment");
+                            " must be in 16..4194304 for an environment");
   }
 }
 
@@ -146,6 +169,20 @@ std::vector<DirectionalLight> sky_lights() {
   return out;
 }
 
+const SkyDome& sky_dome() {
+  static const SkyDome dome;
+  return dome;
+}
+
+std::array<double, 3> sky_dome_radiance(const std::array<double, 3>& direction) {
+  const double len2 = direction[0] * direction[0] + direction[1] * direction[1] + direction[2] * direction[2];
+  if (!std::isfinite(len2) || len2 <= 0)
+    throw InvalidArgument("sky_dome_radiance: direction " + triple(direction) + " must be non-zero and finite");
+  double L[3];
+  dome_radiance(sky_dome(), normalised(sky_dome().glow_direction), normalised(direction), L);
+  return {L[0], L[1], L[2]};
+}
+
 SphereRender render_sphere(const BrdfEvaluator& brdf, const SphereRenderOptions& options) {
   validate(options);
   const int W = options.width, H = options.height, S = options.supersampling;
@@ -162,7 +199,9 @@ SphereRender render_sphere(const BrdfEvaluator& brdf, const SphereRenderOptions&
     lights.push_back({{l.direction[0] / len, l.direction[1] / len, l.direction[2] / len},
                       {l.irradiance[0], l.irradiance[1], l.irradiance[2]}});
   }
-  const bool env = options.environment == EnvironmentKind::Constant;
+  const bool dome = options.environment == EnvironmentKind::SkyDome;
+  const bool env = options.environment == EnvironmentKind::Constant || dome;
+  const Vec3 glow_dir = normalised(sky_dome().glow_direction);
   const std::vector<QuadPoint> quad =
       env ? make_quadrature(std::max(2, int(std::sqrt(options.env_samples / 2.0)))) : std::vector<QuadPoint>{};
   const double* L = options.environment_radiance.data();
@@ -178,7 +217,7 @@ SphereRender render_sphere(const BrdfEvaluator& brdf, const SphereRenderOptions&
         for (std::size_t k = b; k < e; ++k) {
           const double th = (k + 0.5) / n_albedo * (kPi / 2);
           const double wo[3] = {std::sin(th), 0, std::cos(th)};
-          env_quadrature(brdf, quad, wo, &albedo[3 * k], albedo_invalid[k], albedo_evals[k]);
+          env_quadrature(brdf, quad, wo, unit_radiance, &albedo[3 * k], albedo_invalid[k], albedo_evals[k]);
         }
       },
       1);
@@ -216,8 +255,18 @@ SphereRender render_sphere(const BrdfEvaluator& brdf, const SphereRenderOptions&
     }
     if (!env) return;
     double acc[3];
+    if (dome) {  // local wi -> world, then the dome's radiance; the ground is black below the fade
+      const auto world_radiance = [&](const double* wi, double Lw[3]) {
+        const Vec3 d{wi[0] * t.x + wi[1] * b.x + wi[2] * n.x, wi[0] * t.y + wi[1] * b.y + wi[2] * n.y,
+                     wi[0] * t.z + wi[1] * b.z + wi[2] * n.z};
+        dome_radiance(sky_dome(), glow_dir, d, Lw);
+      };
+      env_quadrature(brdf, quad, wo, world_radiance, acc, invalid, evals);
+      for (int c = 0; c < 3; ++c) rgb[c] += acc[c];
+      return;
+    }
     if (albedo.empty()) {
-      env_quadrature(brdf, quad, wo, acc, invalid, evals);
+      env_quadrature(brdf, quad, wo, unit_radiance, acc, invalid, evals);
     } else {  // isotropic shortcut: interpolate the albedo table in theta_o
       const double x = std::acos(std::clamp(n.z, -1.0, 1.0)) / (kPi / 2) * n_albedo - 0.5;
       const int k0 = std::clamp(int(std::floor(x)), 0, n_albedo - 1), k1 = std::min(k0 + 1, n_albedo - 1);

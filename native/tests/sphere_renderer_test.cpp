@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "brdfmix/error.h"
@@ -282,6 +283,115 @@ TEST(SkyLights, SkyEnvironmentEqualsItsLights) {
   EXPECT_EQ(brdfmix::render_sphere(f, a).image.pixels, brdfmix::render_sphere(f, b).image.pixels);
 }
 
+// The dome's formula written out again from its documentation (sphere_renderer.h), for a world
+// direction d of unit length.
+std::array<double, 3> dome_formula(const double d[3]) {
+  const auto& p = brdfmix::sky_dome();
+  const double gl = std::sqrt(p.glow_direction[0] * p.glow_direction[0] + p.glow_direction[1] * p.glow_direction[1] +
+                              p.glow_direction[2] * p.glow_direction[2]);
+  const double cg = (d[0] * p.glow_direction[0] + d[1] * p.glow_direction[1] + d[2] * p.glow_direction[2]) / gl;
+  const double yp = d[1] > 0 ? d[1] : 0;
+  double fade = 1 + p.ground_fade_rate * (d[1] < 0 ? d[1] : 0);
+  fade = fade < 0 ? 0 : (fade > 1 ? 1 : fade);
+  std::array<double, 3> L;
+  for (int c = 0; c < 3; ++c)
+    L[c] = ((1 - yp) * p.horizon[c] + yp * p.zenith[c]) * fade +
+           p.glow_radiance[c] * std::pow(cg > 0 ? cg : 0, p.glow_exponent);
+  return L;
+}
+
+TEST(SkyDome, RadianceIsItsDocumentedFormula) {
+  const auto& p = brdfmix::sky_dome();
+  const double up[3] = {0, 1, 0}, side[3] = {1, 0, 0};
+  const auto z = brdfmix::sky_dome_radiance({0, 3, 0});  // not normalised on purpose
+  const auto h = brdfmix::sky_dome_radiance({1, 0, 0});
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(z[c], dome_formula(up)[c], 1e-14);
+    EXPECT_NEAR(h[c], dome_formula(side)[c], 1e-14);
+  }
+  // Zenith: the zenith colour plus the glow at the sun's elevation; a continuous fade below the
+  // horizon, black from asin(1 / rate) down.
+  const double cg = 0.7 / std::sqrt(0.5 * 0.5 + 0.7 * 0.7 + 0.5 * 0.5);
+  EXPECT_NEAR(z[0], p.zenith[0] + p.glow_radiance[0] * std::pow(cg, p.glow_exponent), 1e-12);
+  const double y = -0.1, r = std::sqrt(1 - y * y);
+  const auto below = brdfmix::sky_dome_radiance({-r, y, 0});  // away from the glow
+  EXPECT_NEAR(below[1], p.horizon[1] * (1 + p.ground_fade_rate * y), 1e-12);
+  const auto ground = brdfmix::sky_dome_radiance({0, -1, 0});
+  EXPECT_EQ(ground[0] + ground[1] + ground[2], 0.0);
+  const auto glow = brdfmix::sky_dome_radiance(p.glow_direction);
+  EXPECT_GT(glow[0], p.glow_radiance[0]);  // glow peak on top of the sky
+}
+
+// Brute force, independent of the renderer's half-vector grid: the integral over a fine
+// latitude-longitude grid of world directions of f(wi, wo) cos(theta_i) L(wi) at the surface point
+// with normal n, the view (0, 0, 1), in an arbitrary frame around n (the lobes are isotropic).
+std::array<double, 3> brute_force_dome(const brdfmix::BrdfEvaluator& f, const double n[3], int n_theta) {
+  double t[3] = {1, 0, 0};
+  const double tn = t[0] * n[0];
+  for (int k = 0; k < 3; ++k) t[k] -= tn * n[k];
+  const double tl = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+  for (double& x : t) x /= tl;
+  const double b[3] = {n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]};
+  const double v[3] = {0, 0, 1};
+  const double wo[3] = {v[0] * t[0] + v[1] * t[1] + v[2] * t[2], v[0] * b[0] + v[1] * b[1] + v[2] * b[2],
+                        v[0] * n[0] + v[1] * n[1] + v[2] * n[2]};
+  std::array<double, 3> acc{0, 0, 0};
+  const int n_phi = 2 * n_theta;
+  const double dth = kPi / n_theta, dph = 2 * kPi / n_phi;
+  double rgb[3];
+  for (int i = 0; i < n_theta; ++i) {
+    const double th = (i + 0.5) * dth;
+    for (int j = 0; j < n_phi; ++j) {
+      const double ph = (j + 0.5) * dph;
+      const double d[3] = {std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)};
+      const double wi[3] = {d[0] * t[0] + d[1] * t[1] + d[2] * t[2], d[0] * b[0] + d[1] * b[1] + d[2] * b[2],
+                            d[0] * n[0] + d[1] * n[1] + d[2] * n[2]};
+      if (wi[2] <= 0) continue;
+      f.eval(wi, wo, rgb);
+      const auto L = dome_formula(d);
+      const double w = wi[2] * std::sin(th) * dth * dph;
+      for (int c = 0; c < 3; ++c) acc[c] += rgb[c] * L[c] * w;
+    }
+  }
+  return acc;
+}
+
+TEST(SkyDome, RenderMatchesBruteForceIntegral) {
+  SphereRenderOptions o;
+  o.width = o.height = 32;
+  o.environment = EnvironmentKind::SkyDome;
+  o.env_samples = 4096;
+  const Lambert lambert({0.7, 0.4, 0.9});
+  const SharpLobe lobe(200);
+  const auto rl = brdfmix::render_sphere(lambert, o);
+  const auto rs = brdfmix::render_sphere(lobe, o);
+  EXPECT_EQ(rl.invalid_evaluations, 0u);
+  // Pixels across the sphere: centre, towards the glow (upper right), the lower rim whose mirror
+  // directions look at the fading ground, the left limb.
+  const int pixels[][2] = {{16, 16}, {8, 22}, {17, 16}, {16, 3}, {5, 10}};
+  double worst_lambert = 0, worst_lobe = 0;
+  for (const auto& rc : pixels) {
+    double x, y;
+    pixel_xy(rl, rc[0], rc[1], x, y);
+    ASSERT_LT(x * x + y * y, 1);
+    const double n[3] = {x, y, std::sqrt(1 - x * x - y * y)};
+    const auto el = brute_force_dome(lambert, n, 720);
+    const auto es = brute_force_dome(lobe, n, 1800);
+    const std::size_t p = std::size_t(rc[0]) * o.width + rc[1];
+    for (int c = 0; c < 3; ++c) {
+      worst_lambert = std::max(worst_lambert, std::fabs(rl.image.pixels[p * 4 + c] / el[c] - 1));
+      worst_lobe = std::max(worst_lobe, std::fabs(rs.image.pixels[p * 4 + c] / es[c] - 1));
+    }
+  }
+  // Measured with 4050 nodes: Lambert 0.41% (at the limb, where the hemisphere's horizon cuts the
+  // fading ground; 0.11% with 16200 nodes), lobe 1e-5 (smooth on the half-vector grid).
+  EXPECT_LT(worst_lambert, 6e-3);
+  EXPECT_LT(worst_lobe, 1e-4);
+  RecordProperty("worst_lambert", std::to_string(worst_lambert));
+  RecordProperty("worst_lobe", std::to_string(worst_lobe));
+  std::printf("dome vs brute force: lambert %.2e lobe %.2e\n", worst_lambert, worst_lobe);
+}
+
 template <typename F>
 void expect_invalid(F&& f, const std::string& needle) {
   try {
@@ -297,6 +407,11 @@ TEST(SphereRenderer, BadInputThrowsInvalidArgument) {
   SphereRenderOptions o;
   o.width = 0;
   expect_invalid([&] { brdfmix::render_sphere(f, o); }, "image size");
+  o = {};
+  o.environment = EnvironmentKind::SkyDome;
+  o.env_albedo_nodes = 64;
+  expect_invalid([&] { brdfmix::render_sphere(f, o); }, "env_albedo_nodes must be 0 with the sky dome");
+  expect_invalid([&] { brdfmix::sky_dome_radiance({0, 0, 0}); }, "must be non-zero");
   o = {};
   o.margin = 1.5;
   expect_invalid([&] { brdfmix::render_sphere(f, o); }, "margin");

@@ -4,7 +4,8 @@
 
 JOB.json: {"size": N, "margin": m, "engines": ["CYCLES", "EEVEE"], "samples": {"CYCLES": s, "EEVEE": s},
 "materials": [{"name", "exr", "alphas", optional "engines"} or {"name", "principled": {"base", "f0", "roughness"},
-optional "engines"}] (optional "kind" of either: a setup's "skip_kinds" leaves it out), "setups": [{"name", "lights": [[dir, rgb], ...], "world": w, optional "engines": [...],
+optional "engines"}] (optional "kind" of either: a setup's "skip_kinds" leaves it out), "setups": [{"name", "lights": [[dir, rgb], ...], "world": w, optional "dome": {sky dome parameters} (the world
+is then render_scene's dome node tree), optional "engines": [...],
 "sample_factor": k or "sample_factors": {engine: k}, "skip_kinds": [...]}],
 "out_dir": DIR}. Writes DIR/<material>__<engine>__<setup>.exr (linear float RGBA, top row first in the
 file) and DIR/blender.json (Blender version, engine ids, seconds per render). Lights are in the camera
@@ -45,6 +46,7 @@ def run(job):
                 continue
             scene = render_scene.build_scene(materials[0][1], size=job["size"], lights=setup["lights"],
                                              world_strength=setup.get("world", 0.0), engine=engine,
+                                             dome=setup.get("dome"),
                                              samples=job["samples"][engine] * setup.get("sample_factors", {}).get(engine, setup.get("sample_factor", 1)), margin=job["margin"], shadows=False)
             sphere = next(o for o in scene.objects if o.type == "MESH")
             for name, material, engines, kind in materials:

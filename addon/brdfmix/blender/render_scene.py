@@ -26,10 +26,12 @@ def reset_scene():
 
 
 def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES", samples=32, segments=192,
-                margin=MARGIN, shadows=True):
+                margin=MARGIN, shadows=True, dome=None):
     """Sphere with `material`, camera and lights [(direction_to_light (3,), irradiance (scalar or RGB))]
-    in the camera frame (x right, y up, z towards the camera). shadows=False turns lamp shadows off
-    (a convex sphere casts none on itself; the BSDF's own cosine handles the terminator)."""
+    in the camera frame (x right, y up, z towards the camera; the scene's world frame is that frame).
+    shadows=False turns lamp shadows off (a convex sphere casts none on itself; the BSDF's own cosine
+    handles the terminator). dome: the renderer's sky dome parameters (native.sky_dome()) for the
+    world instead of a uniform world of radiance world_strength."""
     scene = bpy.context.scene
     for obj in list(scene.objects):
         bpy.data.objects.remove(obj, do_unlink=True)
@@ -70,7 +72,11 @@ def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES
     background = world.node_tree.nodes["Background"]
     background.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
     background.inputs["Strength"].default_value = float(world_strength)
+    if dome is not None:
+        background.inputs["Strength"].default_value = 1.0
+        world.node_tree.links.new(dome_radiance_nodes(world.node_tree, dome), background.inputs["Color"])
     scene.world = world
+    lit_by_world = dome is not None or world_strength != 0
 
     render = scene.render
     render.engine = compat.eevee_engine_id() if engine == "EEVEE" else "CYCLES"
@@ -91,7 +97,7 @@ def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES
         if hasattr(scene.cycles, "use_preview_denoising"):
             scene.cycles.use_preview_denoising = False
         scene.cycles.pixel_filter_type = "BOX"
-        scene.cycles.max_bounces = 0 if world_strength == 0 else 1
+        scene.cycles.max_bounces = 1 if lit_by_world else 0
         if hasattr(scene.cycles, "use_adaptive_sampling"):
             scene.cycles.use_adaptive_sampling = False
         scene.cycles.seed = 0
@@ -103,6 +109,54 @@ def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES
         eevee.taa_render_samples = samples
         render.filter_size = 0.0 if hasattr(render, "filter_size") else None
     return scene
+
+
+def dome_radiance_nodes(tree, dome):
+    """Shader math nodes computing the sky dome's radiance (sphere_renderer.h, SkyDome) from the world
+    direction; returns the output socket (a vector used as the colour). Inputs are addressed by
+    index: their names differ between Blender versions, their order does not."""
+    nodes, links = tree.nodes, tree.links
+
+    def math(op, a, b=None, clamp=False):
+        node = nodes.new("ShaderNodeMath")
+        node.operation = op
+        node.use_clamp = clamp
+        for k, v in enumerate((a, b) if b is not None else (a,)):
+            if isinstance(v, (int, float)):
+                node.inputs[k].default_value = float(v)
+            else:
+                links.new(v, node.inputs[k])
+        return node.outputs[0]
+
+    def vmath(op, a, b=None, scale=None):
+        node = nodes.new("ShaderNodeVectorMath")
+        node.operation = op
+        for k, v in ((0, a), (1, b)):
+            if v is None:
+                continue
+            if isinstance(v, (tuple, list)):
+                node.inputs[k].default_value = tuple(float(x) for x in v)
+            else:
+                links.new(v, node.inputs[k])
+        if scale is not None:
+            links.new(scale, node.inputs[3])  # SCALE's "Scale" input
+        return node.outputs["Value"] if op == "DOT_PRODUCT" else node.outputs["Vector"]
+
+    coords = nodes.new("ShaderNodeTexCoord")  # in a world, Generated is the ray direction
+    d = vmath("NORMALIZE", coords.outputs["Generated"])
+    xyz = nodes.new("ShaderNodeSeparateXYZ")
+    links.new(d, xyz.inputs[0])
+    y = xyz.outputs[1]
+    y_up = math("MAXIMUM", y, 0.0)
+    fade = math("MULTIPLY_ADD", math("MINIMUM", y, 0.0), float(dome["ground_fade_rate"]), clamp=True)
+    fade.node.inputs[2].default_value = 1.0
+    gradient = tuple(z - h for z, h in zip(dome["zenith"], dome["horizon"]))
+    sky = vmath("ADD", vmath("SCALE", gradient, scale=y_up), tuple(dome["horizon"]))
+    sky = vmath("SCALE", sky, scale=fade)
+    g = np.asarray(dome["glow_direction"], dtype=float)
+    cos_glow = vmath("DOT_PRODUCT", d, tuple(g / np.linalg.norm(g)))
+    glow = math("POWER", math("MAXIMUM", cos_glow, 0.0), float(dome["glow_exponent"]))
+    return vmath("ADD", sky, vmath("SCALE", tuple(dome["glow_radiance"]), scale=glow))
 
 
 def render_pixels(scene=None):

@@ -2,25 +2,29 @@
 fit and bake each material, launch Blender in background on blender/render_job.py to render the LUT
 materials, and compare the EXRs with brdfmix's renderer.
 
-Protocol: the camera and framing of sphere_renderer.h; four directional setups (one sun at 30, 75,
-120 degrees from the view raised 20 degrees, irradiance 3; the renderer's sky as 128 sun lamps); a
-uniform white world (radiance 1: its image is the directional albedo). A Lambert material is rendered
+Protocol: the camera and framing of sphere_renderer.h; four setups: one sun at 30, 75, 120 degrees
+from the view raised 20 degrees (irradiance 3), and the environment "env": the renderer's sky dome
+(sphere_renderer.h, SkyDome: a smooth sky with a sun glow) as a world node tree, which Cycles samples
+by importance; a uniform white world (radiance 1: its image is the directional albedo). Our renderer
+also renders the earlier environment, the sky as 128 lamps ("lamp_sky"), for the fitted model only:
+Cycles 3.4 samples one lamp per path, so there its noise, not the fit, dominated. A Lambert material is rendered
 first as calibration. Pixels compared: those whose footprint lies wholly on the sphere with
 theta_o < 80 degrees. Per material and setup: CIEDE2000 after one exposure set from the reference
 (its 99th percentile maps to 1, then clamp to [0, 1]), HDR relative RMSE; albedo error is the
 relative L1 difference of the white-world images. Comparisons (keys of a --json row, each followed by _delta_e_mean, _delta_e_p95, _rel_rmse,
-_sky_delta_e_mean, _sky_rel_rmse, _albedo_error, _albedo_ring_error, _sun30/75/120_delta_e_mean):
+_env_delta_e_mean, _env_rel_rmse, _albedo_error, _albedo_ring_error, _sun30/75/120_delta_e_mean):
   fit_cycles_vs_measured          (a) our LUT fit rendered by Cycles vs the measured table;
-  fit_ours_vs_measured            the same fitted model in our renderer (what the fit alone costs);
+  fit_ours_vs_measured            the same fitted model in our renderer (what the fit alone costs;
+                                  also _lamp_sky_delta_e_mean, _lamp_sky_rel_rmse);
   constant_cycles_vs_measured     (b) the constant-colour fit of the same lobe count, in Cycles;
   constant_ours_vs_measured       (b) in our renderer;
   principled_cycles_vs_measured   (c) the Principled-like fit (core/principled_fit.py), in Cycles;
   principled_ours_vs_measured     (c) in our renderer;
   cycles_vs_fitted_model          Cycles vs our renderer of the same baked model (the bridge itself);
-  cycles_vs_eevee, eevee_vs_measured   EEVEE (materials in `eevee_materials`, sky included).
-The baselines (b), (c) are rendered by Cycles under the three suns and the white world; their sky
-numbers in the *_cycles_* keys come from Cycles only when `baselines_sky` is set (the sky costs 16x
-the samples: see _setups_for_job). Albedo: albedo_error is the relative L1 of the white-world
+  cycles_vs_eevee, eevee_vs_measured   EEVEE (materials in `eevee_materials`, env included).
+The baselines (b), (c) are rendered by Cycles under the three suns and the white world; their env
+numbers in the *_cycles_* keys come from Cycles only when `baselines_env` is set (the env costs
+ENV_SAMPLE_FACTOR times the samples: see _setups_for_job). Albedo: albedo_error is the relative L1 of the white-world
 pixels (Monte Carlo noise included); albedo_ring_error compares the directional albedo itself,
 the white-world image averaged over rings of equal theta_o (for an isotropic BRDF under a uniform
 world every pixel of a ring has the same value, so the ring mean removes pixel noise, not error)."""
@@ -40,8 +44,16 @@ from .errors import BrdfmixError, InvalidArgument
 from .native import native
 
 THETA_O_MAX = 80.0
-SKY_SAMPLE_FACTOR = 16
-WHITE_SAMPLE_FACTOR = 2
+ENV_SAMPLE_FACTOR = 32
+WHITE_SAMPLE_FACTOR = 16
+SUN_SETUPS = ("sun30", "sun75", "sun120")
+ENV_SETUP = "env"
+LAMP_SKY = "lamp_sky"
+# Quadrature nodes of our renderer's dome integral (sphere_renderer.h): measured against 16384 nodes
+# at 64 px, the measured tables need 4096 (rel RMSE <= 1.1%: chrome, black-obsidian, red-plastic;
+# 3.8% with 1024), the smooth fitted lobes 2048.
+ENV_NODES_REFERENCE = 4096
+ENV_NODES_MODEL = 2048
 ALBEDO_RINGS = 24
 ENGINES = {"cycles": "CYCLES", "eevee": "EEVEE"}
 ALBEDO_SETUP = "white"
@@ -106,46 +118,57 @@ def albedo_ring_error(test, reference, mask, n_rings=ALBEDO_RINGS, size=None, ma
 
 
 def summarize(tests, references, mask):
-    """Metrics over the four light setups: mean CIEDE2000 (mean of the per-setup means), its 95th
-    percentile over all pixels of all setups, mean relative RMSE, the sky's own numbers, albedo error."""
+    """Metrics over the four setups (three suns and the env): mean CIEDE2000 (mean of the per-setup
+    means), its 95th percentile over all pixels of all setups, mean relative RMSE, the env's own
+    numbers (and the lamp sky's when rendered), albedo error."""
     des, rels, per = [], [], {}
-    for name in [n for n in bridge.light_setups() if n in tests]:
+    for name in [n for n in SUN_SETUPS + (ENV_SETUP,) if n in tests]:
         m = image_metrics(tests[name], references[name], mask)
         des.append(m["delta_e"])
         rels.append(m["rel_rmse"])
         per[name] = {"delta_e_mean": float(np.mean(m["delta_e"])), "rel_rmse": m["rel_rmse"]}
-    return {"delta_e_mean": float(np.mean([np.mean(d) for d in des])),
-            "delta_e_p95": float(np.percentile(np.concatenate(des), 95)),
-            "rel_rmse": float(np.mean(rels)),
-            **({"sky_delta_e_mean": per["sky"]["delta_e_mean"], "sky_rel_rmse": per["sky"]["rel_rmse"]}
-               if "sky" in per else {}),
-            "albedo_error": albedo_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
-            "albedo_ring_error": albedo_ring_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
-            "per_setup": per}
+    out = {"delta_e_mean": float(np.mean([np.mean(d) for d in des])),
+           "delta_e_p95": float(np.percentile(np.concatenate(des), 95)),
+           "rel_rmse": float(np.mean(rels))}
+    if ENV_SETUP in per:
+        out.update(env_delta_e_mean=per[ENV_SETUP]["delta_e_mean"], env_rel_rmse=per[ENV_SETUP]["rel_rmse"])
+    if LAMP_SKY in tests and LAMP_SKY in references:
+        m = image_metrics(tests[LAMP_SKY], references[LAMP_SKY], mask)
+        out.update(lamp_sky_delta_e_mean=float(np.mean(m["delta_e"])), lamp_sky_rel_rmse=m["rel_rmse"])
+    out.update(albedo_error=albedo_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
+               albedo_ring_error=albedo_ring_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
+               per_setup=per)
+    return out
 
 
-def _setups_for_job(eevee_sky=True, baselines_sky=False):
-    """The sky's 128 lamps: Cycles (3.4) samples one lamp per path, so its noise needs SKY_SAMPLE_FACTOR
-    times the samples (EEVEE shades every lamp: no factor); the white world WHITE_SAMPLE_FACTOR.
-    The baselines render the sky only with baselines_sky (materials' own engine lists decide the rest)."""
-    out = [{"name": n, "lights": [[list(d), list(e)] for d, e in lights], "world": 0.0}
-           for n, lights in bridge.light_setups().items()]
-    for o in out:
-        if o["name"] == "sky":
-            o["engines"] = ["CYCLES", "EEVEE"] if eevee_sky else ["CYCLES"]
-            o["sample_factors"] = {"CYCLES": SKY_SAMPLE_FACTOR, "EEVEE": 1}
-            if not baselines_sky:
-                o["skip_kinds"] = ["constant", "principled"]
+def _setups_for_job(eevee_env=True, baselines_env=False):
+    """The Blender setups: the three suns, the env (the dome's parameters, ENV_SAMPLE_FACTOR times the
+    samples in Cycles: importance-sampled world light has Monte Carlo noise, lamps have none), the
+    white world (WHITE_SAMPLE_FACTOR). The baselines render the env only with baselines_env
+    (materials' own engine lists decide the rest)."""
+    lights = bridge.light_setups()
+    out = [{"name": n, "lights": [[list(d), list(e)] for d, e in lights[n]], "world": 0.0} for n in SUN_SETUPS]
+    env = {"name": ENV_SETUP, "lights": [], "world": 0.0, "dome": native.sky_dome(),
+           "engines": ["CYCLES", "EEVEE"] if eevee_env else ["CYCLES"],
+           "sample_factors": {"CYCLES": ENV_SAMPLE_FACTOR, "EEVEE": 1}}
+    if not baselines_env:
+        env["skip_kinds"] = ["constant", "principled"]
+    out.append(env)
     out.append({"name": ALBEDO_SETUP, "lights": [], "world": 1.0, "sample_factors": {"CYCLES": WHITE_SAMPLE_FACTOR}})
     return out
 
 
-def _our_renders(render, size, margin):
-    """{setup: image} for a render function (bridge.render_reference / render_model partial)."""
-    images = {n: render(size=size, lights=lights, margin=margin, supersampling=2)
-              for n, lights in bridge.light_setups().items()}
+def _our_renders(render, size, margin, env_nodes=ENV_NODES_MODEL, lamp_sky=False):
+    """{setup: image} for a render function (bridge.render_reference / render_model partial). The
+    env is rendered without supersampling: it is smooth, and at 64 px 3x3 supersampling changes
+    chrome's reference by dE 0.08 (0.02 for red-plastic) for 4x the cost."""
+    lights = bridge.light_setups()
+    images = {n: render(size=size, lights=lights[n], margin=margin, supersampling=2) for n in SUN_SETUPS}
+    images[ENV_SETUP] = render(size=size, environment="dome", env_samples=env_nodes, margin=margin, supersampling=1)
     images[ALBEDO_SETUP] = render(size=size, environment=1.0, env_samples=16384, env_albedo_nodes=96,
                                   margin=margin, supersampling=2)
+    if lamp_sky:
+        images[LAMP_SKY] = render(size=size, lights=lights["sky"], margin=margin, supersampling=2)
     return images
 
 
@@ -181,7 +204,7 @@ def run_blender(job, blender="blender", timeout=3600):
 
 def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96, samples=32, n_lobes=bridge.N_LOBES,
                  n_bins=32, blender="blender", work_dir=None, keep=False, progress=None, created=None,
-                 eevee_materials=None, eevee_samples=None, eevee_sky=True, baselines_sky=False, match_albedo=True):
+                 eevee_materials=None, eevee_samples=None, eevee_env=True, baselines_env=False, match_albedo=True):
     """Runs the benchmark. Returns {"rows": [one dict per material], "calibration": {...},
     "medians": {...}, "blender": {...}, "work_dir": ...} (images stay in work_dir if keep).
 
@@ -249,8 +272,9 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
             prepared[name] = {
                 "fit": fit, "const": const, "principled": pr, "fit_seconds": fit_s, "created": name in created,
                 "recipe": recipe,
-                "reference": _our_renders(lambda **kw: bridge.render_reference(values, valid, **kw), size, margin),
-                "model": _our_renders(lambda **kw: bridge.render_model(model, **kw), size, margin),
+                "reference": _our_renders(lambda **kw: bridge.render_reference(values, valid, **kw), size, margin,
+                                          env_nodes=ENV_NODES_REFERENCE, lamp_sky=True),
+                "model": _our_renders(lambda **kw: bridge.render_model(model, **kw), size, margin, lamp_sky=True),
                 "constant": _our_renders(lambda **kw: bridge.render_model(const_baked, **kw), size, margin),
                 "principled_ours": _our_renders(lambda **kw: bridge.render_model(pr_model, **kw), size, margin),
             }
@@ -259,7 +283,7 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
         esamples = samples if eevee_samples is None else eevee_samples
         job = {"size": size, "margin": margin, "engines": [ENGINES[e] for e in engines],
                "samples": {"CYCLES": samples, "EEVEE": esamples}, "materials": job_materials,
-               "setups": _setups_for_job(eevee_sky=eevee_sky, baselines_sky=baselines_sky), "out_dir": out_dir}
+               "setups": _setups_for_job(eevee_env=eevee_env, baselines_env=baselines_env), "out_dir": out_dir}
         t0 = time.perf_counter()
         info = run_blender(job, blender)
         blender_s = time.perf_counter() - t0
@@ -296,11 +320,11 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
             put("fit_ours_vs_measured", p["model"], ref)
             ccyc = blender_images(name + "__constant", "cycles", "constant")
             pcyc = blender_images(name + "__principled", "cycles", "principled")
-            # Without a Cycles sky render, a baseline's sky numbers come from our renderer (bridge:
+            # Without a Cycles env render, a baseline's env numbers come from our renderer (bridge:
             # Cycles = ours up to noise); said in the report.
-            put("constant_cycles_vs_measured", {**{"sky": p["constant"]["sky"]}, **ccyc}, ref)
+            put("constant_cycles_vs_measured", {ENV_SETUP: p["constant"][ENV_SETUP], **ccyc}, ref)
             put("constant_ours_vs_measured", p["constant"], ref)
-            put("principled_cycles_vs_measured", {**{"sky": p["principled_ours"]["sky"]}, **pcyc}, ref)
+            put("principled_cycles_vs_measured", {ENV_SETUP: p["principled_ours"][ENV_SETUP], **pcyc}, ref)
             put("principled_ours_vs_measured", p["principled_ours"], ref)
             put("cycles_vs_fitted_model", cyc, p["model"])
             if "eevee" in engines and name in eevee_set:
@@ -320,8 +344,9 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
                         if any(k in r and not r["created"] for r in rows)}
         result = {"database": db.path, "materials": all_names, "created": list(created), "size": size, "samples": samples,
                   "eevee_samples": esamples, "eevee_materials": sorted(eevee_set) if "eevee" in engines else [],
-                  "sky_sample_factor": SKY_SAMPLE_FACTOR, "white_sample_factor": WHITE_SAMPLE_FACTOR,
-                  "baselines_sky_in_cycles": bool(baselines_sky), "match_albedo": bool(match_albedo),
+                  "env_sample_factor": ENV_SAMPLE_FACTOR, "white_sample_factor": WHITE_SAMPLE_FACTOR,
+                  "env_nodes": {"reference": ENV_NODES_REFERENCE, "model": ENV_NODES_MODEL},
+                  "baselines_env_in_cycles": bool(baselines_env), "match_albedo": bool(match_albedo),
                   "n_lobes": n_lobes, "n_bins": n_bins, "smith_g": smith, "engines": engines, "blender": info["blender"],
                   "blender_seconds": round(blender_s, 1), "total_seconds": round(time.perf_counter() - t_start, 1),
                   "calibration": calibration, "rows": rows, "medians": medians, "medians_merl": medians_merl}
@@ -335,7 +360,7 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
 def _flat(summary):
     out = {k: v for k, v in summary.items() if k != "per_setup"}
     for setup, m in summary["per_setup"].items():
-        if setup != "sky":
+        if setup in SUN_SETUPS:
             out[f"{setup}_delta_e_mean"] = m["delta_e_mean"]
     return out
 
@@ -374,7 +399,7 @@ def write_pictures(result, names, folder, setup="sun30"):
     return paths
 
 
-GOALS = [("fit_cycles_vs_measured_sky_delta_e_mean", "median env (sky) dE00 of (a)", 0.9),
+GOALS = [("fit_cycles_vs_measured_env_delta_e_mean", "median env (sky dome) dE00 of (a)", 0.9),
          ("fit_cycles_vs_measured_delta_e_mean", "median dE00 of (a), mean over the four lights", 1.1),
          ("fit_cycles_vs_measured_rel_rmse", "median rel RMSE of (a)", 0.10),
          ("fit_cycles_vs_measured_albedo_ring_error", "median directional-albedo error of (a) (ring means)", 0.02),
@@ -396,15 +421,19 @@ def write_report(result, path, notes=None, picture_names=None, picture_setup="su
         L += [header.strip(), ""]
     L += [f"Generated by `brdfmix fidelity` on {len(rows)} materials ({len(result.get('created', []))} created) of "
           f"`{result['database']}` with Blender {result['blender']}: {result['size']}x{result['size']} px, Cycles "
-          f"{result['samples']} samples (sky x{result['sky_sample_factor']}, white world x{result['white_sample_factor']}), "
+          f"{result['samples']} samples (env x{result['env_sample_factor']}, white world x{result['white_sample_factor']}), "
           f"EEVEE {result['eevee_samples']} samples on {len(result.get('eevee_materials', []))} materials; "
           f"{result['n_lobes']} GGX lobes + Lambert, {result['n_bins']} cos(theta_o) bins, match_albedo "
           f"{result['match_albedo']}, Smith {result['smith_g']} (the form this Blender's GGX uses). "
           f"Blender time {result['blender_seconds']} s, total {result['total_seconds']} s (2 shared cores).", "",
           "Protocol (BLENDER.md): orthographic camera with brdfmix's renderer's framing (2% margin), sun lamps "
           "of angle 0 without shadows, black world; 4 setups: one sun (irradiance 3) at 30/75/120 degrees from "
-          "the view raised 20 degrees, and the renderer's sky (127 directions + sun) as 128 sun lamps; a uniform "
-          "white world for the directional albedo. Pixels: footprint on the sphere and theta_o < 80 degrees. "
+          "the view raised 20 degrees, and the env: the renderer's sky dome (a smooth sky, horizon to zenith, "
+          "fading into a black ground, with a sun glow; sphere_renderer.h SkyDome) built as a world node tree, "
+          "integrated in our renderer by a deterministic quadrature at every pixel "
+          f"({ENV_NODES_REFERENCE} nodes for the measured table, {ENV_NODES_MODEL} for fitted lobes); a uniform "
+          "white world for the directional albedo. Lamp sky: the earlier environment (127 sky directions + sun "
+          "as 128 sun lamps), in our renderer only. Pixels: footprint on the sphere and theta_o < 80 degrees. "
           "dE = CIEDE2000 after one exposure from the reference (its 99th percentile -> 1, clamp), averaged "
           "over the 4 setups; p95 pools their pixels; rel RMSE is HDR and averaged over the setups; albedo "
           "error = relative L1 of the white-world images per pixel, albedo ring = the same after averaging "
@@ -414,10 +443,10 @@ def write_report(result, path, notes=None, picture_names=None, picture_setup="su
           "(a) = our LUT fit rendered by Cycles; ours = the same baked model in our renderer; (b) = constant-colour "
           "fit (same lobe count) in Cycles; (c) = Principled-like fit (Lambert + one GGX lobe with Schlick Fresnel "
           "on the view angle: core/principled_fit.py, blender/principled_like.py) in Cycles; bridge = Cycles vs our "
-          "renderer of the same baked model; C-E = Cycles vs EEVEE of the LUT material (sky included). "
-          + ("(b) and (c) were rendered by Cycles under the three suns and the white world; their sky term "
+          "renderer of the same baked model; C-E = Cycles vs EEVEE of the LUT material (env included). "
+          + ("(b) and (c) were rendered by Cycles under the three suns and the white world; their env term "
              "comes from our renderer (the bridge column shows what Cycles adds: noise)."
-             if not result.get("baselines_sky_in_cycles") else ""), "",
+             if not result.get("baselines_env_in_cycles") else ""), "",
           "## Medians against the goals", "", "| quantity | median | goal | met |", "|---|---|---|---|"]
     for key, label, goal in GOALS:
         if key in med:
@@ -425,7 +454,11 @@ def write_report(result, path, notes=None, picture_names=None, picture_setup="su
     rb = med["constant_cycles_vs_measured_rel_rmse"]
     L.append(f"| median rel RMSE of (a) vs 0.5 x (b) ({0.5 * rb:.3f}) | {med['fit_cycles_vs_measured_rel_rmse']:.3f} | "
              f"<= {0.5 * rb:.3f} | {'yes' if med['fit_cycles_vs_measured_rel_rmse'] <= 0.5 * rb else 'no'} |")
-    L += ["", "| median of | dE | sky dE | rel RMSE | albedo ring | albedo px |", "|---|---|---|---|---|---|"]
+    def num(v, f):
+        return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, f)
+
+    L += ["", "| median of | dE | env dE | rel RMSE | albedo ring | albedo px | suns dE | lamp sky dE |",
+          "|---|---|---|---|---|---|---|---|"]
     for prefix, label in (("fit_cycles_vs_measured", "(a) LUT fit, Cycles"), ("fit_ours_vs_measured", "LUT fit, ours"),
                           ("constant_cycles_vs_measured", "(b) constant, Cycles"),
                           ("principled_cycles_vs_measured", "(c) Principled-like, Cycles"),
@@ -434,23 +467,23 @@ def write_report(result, path, notes=None, picture_names=None, picture_setup="su
         if f"{prefix}_delta_e_mean" not in med:
             continue
         g = lambda k: med.get(f"{prefix}_{k}", float("nan"))  # noqa: E731
-        L.append(f"| {label} | {g('delta_e_mean'):.2f} | {g('sky_delta_e_mean'):.2f} | {g('rel_rmse'):.3f} | "
-                 f"{g('albedo_ring_error'):.3f} | {g('albedo_error'):.3f} |")
+        suns = np.mean([g(f"{n}_delta_e_mean") for n in SUN_SETUPS])
+        L.append(f"| {label} | {g('delta_e_mean'):.2f} | {g('env_delta_e_mean'):.2f} | {g('rel_rmse'):.3f} | "
+                 f"{g('albedo_ring_error'):.3f} | {g('albedo_error'):.3f} | {suns:.2f} | "
+                 f"{num(g('lamp_sky_delta_e_mean'), '.2f')} |")
     L += ["", "## Calibration (Lambert albedo (0.6, 0.4, 0.2), Blender vs closed form in our renderer)", "",
           "| engine | dE mean | dE p95 | rel RMSE | albedo error | albedo ring |", "|---|---|---|---|---|---|"]
     for e, c in result["calibration"].items():
         L.append(f"| {e} | {c['delta_e_mean']:.3f} | {c['delta_e_p95']:.3f} | {c['rel_rmse']:.4f} | "
                  f"{c['albedo_error']:.4f} | {c['albedo_ring_error']:.4f} |")
     L += ["", "## Per material", "",
-          "| material | (a) dE | (a) sky dE | (a) p95 | (a) rel RMSE | (a) alb ring | ours dE | ours rel RMSE | "
+          "| material | (a) dE | (a) env dE | (a) p95 | (a) rel RMSE | (a) alb ring | ours dE | ours rel RMSE | "
           "(b) dE | (b) rel RMSE | (c) dE | (c) rel RMSE | bridge dE | C-E dE |", "|---" * 15 + "|"]
 
-    def num(v, f):
-        return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, f)
 
     def line(name, g):
         return (f"| {name} | {num(g('fit_cycles_vs_measured_delta_e_mean'), '.2f')} | "
-                f"{num(g('fit_cycles_vs_measured_sky_delta_e_mean'), '.2f')} | {num(g('fit_cycles_vs_measured_delta_e_p95'), '.2f')} | "
+                f"{num(g('fit_cycles_vs_measured_env_delta_e_mean'), '.2f')} | {num(g('fit_cycles_vs_measured_delta_e_p95'), '.2f')} | "
                 f"{num(g('fit_cycles_vs_measured_rel_rmse'), '.3f')} | {num(g('fit_cycles_vs_measured_albedo_ring_error'), '.3f')} | "
                 f"{num(g('fit_ours_vs_measured_delta_e_mean'), '.2f')} | {num(g('fit_ours_vs_measured_rel_rmse'), '.3f')} | "
                 f"{num(g('constant_cycles_vs_measured_delta_e_mean'), '.2f')} | {num(g('constant_cycles_vs_measured_rel_rmse'), '.3f')} | "
@@ -495,7 +528,7 @@ def shortcomings(result):
                 else "Blender's rendering, not the fit, carries most of that error."),
              f"The bridge itself (Cycles vs our renderer of the fitted model) has median dE "
              f"{med['cycles_vs_fitted_model_delta_e_mean']:.2f} and rel RMSE {med['cycles_vs_fitted_model_rel_rmse']:.3f}: "
-             f"Monte Carlo noise (worst with 128 sky lamps, where Cycles 3.4 picks one lamp per sample), the "
+             f"Monte Carlo noise (the env's world light is sampled; lamps are exact), the "
              f"polygonal sphere and the float LUT."]
     if "cycles_vs_eevee_delta_e_mean" in med:
         parts.append(f"EEVEE differs from Cycles by median dE {med['cycles_vs_eevee_delta_e_mean']:.2f} "
@@ -506,5 +539,5 @@ def shortcomings(result):
                  f"Median dE of (a) per sun: 30 deg {med['fit_cycles_vs_measured_sun30_delta_e_mean']:.2f}, "
                  f"75 deg {med['fit_cycles_vs_measured_sun75_delta_e_mean']:.2f}, "
                  f"120 deg {med['fit_cycles_vs_measured_sun120_delta_e_mean']:.2f}, "
-                 f"sky {med['fit_cycles_vs_measured_sky_delta_e_mean']:.2f}.")
+                 f"env {med['fit_cycles_vs_measured_env_delta_e_mean']:.2f}.")
     return " ".join(parts)

@@ -34,6 +34,7 @@ enum class EnvironmentKind {
   None,      ///< black world: only the lights
   Constant,  ///< uniform radiance environment_radiance from every direction (integrated by quadrature)
   Sky,       ///< the procedural sky: the fixed light set sky_lights(), added to the lights
+  SkyDome,   ///< the smooth sky world sky_dome_radiance(), integrated by quadrature at every point
 };
 
 struct SphereRenderOptions {
@@ -54,13 +55,15 @@ struct SphereRenderOptions {
   /// (Trilinear lookup makes the measured peak piecewise linear in u with a kink at every MERL
   /// bin; the first few bins, theta_h below about 0.1 degree, carry the mirror peak of metals.)
   /// For a reference albedo of a sharp metal use 16384 nodes with env_albedo_nodes.
+  /// The SkyDome environment uses the same grid at every shading point, weighting each node by
+  /// the dome's radiance in its incident direction.
   int env_samples = 1024;
   /// 0: integrate the Constant environment at every shading point (no assumption on the BRDF).
   /// K > 0: for ISOTROPIC BRDFs only, where the result depends on theta_o alone: integrate at K
   /// theta_o nodes (midpoints of [0, pi/2]) and interpolate linearly: at 256 x 256 with K = 256
   /// about 200x fewer evaluations; as accurate as the per-pixel quadrature (test: 0.13% vs 0.12%
   /// worst against a 16x finer reference; the interpolation alone 6e-5).
-  int env_albedo_nodes = 0;
+  int env_albedo_nodes = 0;  ///< must be 0 with SkyDome (its image depends on the normal, not theta_o alone)
   /// Sub-pixel samples per axis (box filter): the pixel value is the mean over supersampling^2
   /// points of the radiance, 0 where a point misses the sphere (premultiplied, like a render over a
   /// black world); alpha is the covered fraction.
@@ -95,5 +98,29 @@ constexpr int kSkyDirections = 127;
 /// (X, Y, Z) = (x, -z, y) there; a sun lamp shines along its local -Z, so orient its +Z along the
 /// direction towards the light.
 std::vector<DirectionalLight> sky_lights();
+
+/// The sky as a smooth world (EnvironmentKind::SkyDome), the environment artists light with (an
+/// HDRI-like world that Cycles samples by importance, rather than many lamps it samples one at a
+/// time). Radiance in the world direction d = (x, y, z) (normalised on use), y = sin(elevation):
+///   sky(d)  = (1 - y+) horizon + y+ zenith, y+ = max(y, 0)  (the sky_lights() gradient)
+///   fade(d) = clamp(1 + ground_fade_rate * min(y, 0), 0, 1)  (the horizon fades into a black
+///             ground within asin(1 / rate) below it, so the world is continuous)
+///   glow(d) = glow_radiance * max(d . glow_direction, 0)^glow_exponent  (a sun-like glow)
+///   L(d)    = sky(d) fade(d) + glow(d).
+/// Every term is a Blender shader math node, so a world node tree reproduces it exactly.
+struct SkyDome {
+  std::array<double, 3> horizon{0.60, 0.57, 0.54};
+  std::array<double, 3> zenith{0.25, 0.40, 0.80};
+  double ground_fade_rate = 4.0;
+  std::array<double, 3> glow_direction{0.5, 0.7, 0.5};  ///< normalised on use (the sky_lights() sun)
+  std::array<double, 3> glow_radiance{8.0, 7.6, 6.9};
+  double glow_exponent = 64.0;
+};
+
+/// The one dome the renderer and the Blender world use.
+const SkyDome& sky_dome();
+
+/// L(d) of sky_dome() (see SkyDome); d need not be normalised; throws InvalidArgument for d = 0.
+std::array<double, 3> sky_dome_radiance(const std::array<double, 3>& direction);
 
 }  // namespace brdfmix
