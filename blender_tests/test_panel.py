@@ -319,6 +319,88 @@ def test_create_material_needs_an_atlas_and_finished_interest_points(registered)
     assert not any(api.is_brdfmix_material(m) for m in bpy.data.materials)  # nothing half-made
 
 
+def _gated_creation_space(atlas):
+    """Holds the worker inside Atlas.creation_space until released (the test's stand-in for a slow
+    Delaunay triangulation): -> (reached, release) events."""
+    reached, release = threading.Event(), threading.Event()
+    inner = atlas.creation_space
+
+    def gated(a, b):
+        reached.set()
+        assert release.wait(60)
+        return inner(a, b)
+
+    atlas.creation_space = gated
+    return reached, release
+
+
+def drive_space_task(task, timeout=120.0):
+    reports, ticks = Reports(), []
+    deadline = time.monotonic() + timeout
+    while True:
+        start = time.perf_counter()
+        state = task.tick(bpy.context, reports)
+        ticks.append(time.perf_counter() - start)
+        if state != "running":
+            return state, reports, ticks
+        assert time.monotonic() < deadline, "creation space did not end"
+        time.sleep(0.02)
+
+
+def test_creation_space_is_prepared_in_a_worker_then_create_is_immediate(registered):
+    atlas = build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    a, b = props.interest(settings(), "A"), props.interest(settings(), "B")
+    assert not atlas.has_creation_space(a, b)
+    reached, release = _gated_creation_space(atlas)
+    task = operators.CreationSpaceTask(atlas, a, b).start(bpy.context)
+    assert props.runtime.space_task is task
+    assert reached.wait(30)
+    assert task.tick(bpy.context, Reports()) == "running"  # the UI thread is not held by the worker
+    release.set()
+    state, reports, ticks = drive_space_task(task)
+    assert state == "finished" and not reports and props.runtime.space_task is None
+    assert max(ticks) < 0.1, f"a modal tick took {1000 * max(ticks):.0f} ms"
+    del atlas.creation_space  # the instance override: back to the method
+    assert atlas.has_creation_space(a, b)
+    start = time.perf_counter()
+    assert bpy.ops.brdfmix.create_material() == {"FINISHED"}
+    assert time.perf_counter() - start < 5.0  # no triangulation left to do
+
+
+def test_cancelled_creation_space_creates_no_material(registered):
+    atlas = build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    a, b = props.interest(settings(), "A"), props.interest(settings(), "B")
+    reached, release = _gated_creation_space(atlas)
+    task = operators.CreationSpaceTask(atlas, a, b).start(bpy.context)
+    assert reached.wait(30)
+    task.cancel()  # what Esc does
+    release.set()
+    state, reports, _ = drive_space_task(task)
+    assert state == "cancelled"
+    assert reports[-1] == ("WARNING", "cancelled while preparing the creation space; no material was created")
+    assert not any(api.is_brdfmix_material(m) for m in bpy.data.materials)
+    assert props.runtime.space_task is None
+
+
+def test_creation_space_failure_is_reported(registered):
+    atlas = build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    a, b = props.interest(settings(), "A"), props.interest(settings(), "B")
+
+    def broken(a, b):
+        raise brdfmix.GeometryError("the creation space's points are degenerate")
+
+    atlas.creation_space = broken
+    state, reports, _ = drive_space_task(operators.CreationSpaceTask(atlas, a, b).start(bpy.context))
+    del atlas.creation_space
+    assert state == "failed"
+    kind, message = reports[-1]
+    assert kind == "ERROR" and message.startswith("could not prepare the creation space of A and B:")
+    assert "degenerate" in message
+
+
 def test_create_material_assigns_it_and_its_recipe_is_the_panel_state(registered):
     atlas = build_sync(method="mds", auto=False, n_components=5)
     set_interest_points()

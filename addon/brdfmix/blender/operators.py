@@ -4,7 +4,9 @@ Build Atlas runs Atlas.fit in a worker thread (AtlasBuildTask); the modal operat
 window-manager timer, shows the progress bar and status text, and cancels on Esc (the progress
 callback then returns False and Atlas.fit raises Cancelled). A cancelled or failed build publishes
 nothing: the previous atlas and the list's cluster tags stay as they were. `execute` (scripts,
-background mode) builds synchronously; tests drive the modal path through AtlasBuildTask.tick."""
+background mode) builds synchronously; tests drive the modal path through AtlasBuildTask.tick.
+Create Material / Create Sequence prepare a creation space that is not cached yet the same way
+(CreationSpaceTask: its Delaunay triangulation can take a minute on a large database)."""
 import os
 import traceback
 
@@ -13,7 +15,7 @@ from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
 from ..core import panel_model
-from ..core.jobs import CANCELLED, FAILED, FINISHED, BackgroundJob
+from ..core.jobs import CANCELLED, FAILED, FINISHED, RUNNING, BackgroundJob
 from . import props
 
 WHICH_ITEMS = [("A", "A", "Interest point A (t = 0)"), ("B", "B", "Interest point B (t = 1)")]
@@ -319,7 +321,107 @@ def assign_to_active_object(context, material):
     return obj
 
 
-class BRDFMIX_OT_create_material(bpy.types.Operator):
+class CreationSpaceTask:
+    """Prepares the creation space of interest points (a, b) in a worker thread: on a large database
+    its Delaunay triangulation in the reduced space takes seconds to minutes (MERL-100 in 10-D:
+    17-81 s), which the UI must not wait for. Once the space is cached the operator creates its
+    materials on the UI thread, which is then fast. Esc stops waiting and creates nothing; CGAL cannot
+    be interrupted, so the worker still finishes and caches the space (invisible, and it makes the
+    next Create instant)."""
+
+    def __init__(self, atlas, a, b):
+        self.atlas, self.a, self.b = atlas, a, b
+        self.job = BackgroundJob(self._work, name="brdfmix creation space")
+        self.area = None
+
+    def _work(self, progress):
+        progress(0.0, "triangulating the creation space")
+        return self.atlas.creation_space(self.a, self.b)
+
+    def start(self, context):
+        props.runtime.space_task = self
+        self.area = getattr(context, "area", None)
+        self.job.start()
+        return self
+
+    def cancel(self):
+        self.job.cancel()
+
+    def _status(self, context, text):
+        if self.area is not None:
+            try:
+                self.area.header_text_set(text)
+            except (ReferenceError, AttributeError):
+                self.area = None
+        workspace = getattr(context, "workspace", None)
+        if workspace is not None:
+            workspace.status_text_set(text)
+
+    def tick(self, context, report):
+        """One poll from the UI thread -> RUNNING, FINISHED (the space is cached), CANCELLED or FAILED."""
+        snap = self.job.poll()
+        if not snap.done:
+            h = self.atlas.n_components_
+            self._status(context, f"brdfmix: triangulating the creation space of A and B ({h}-D), "
+                                  f"{snap.elapsed:.0f} s; Esc cancels")
+            props.previews.redraw()  # the panel's waiting line
+            return RUNNING
+        self._status(context, None)
+        props.previews.redraw()
+        if props.runtime.space_task is self:
+            props.runtime.space_task = None
+        if snap.state == CANCELLED:
+            report({"WARNING"}, "cancelled while preparing the creation space; no material was created")
+        elif snap.state == FAILED:
+            report({"ERROR"}, f"could not prepare the creation space of A and B: {describe(snap.error)}")
+        return snap.state
+
+
+class _CreatesBetweenInterestPoints:
+    """invoke() for the operators that create materials between A and B: when the creation space is
+    not cached yet it is prepared by a CreationSpaceTask while the UI stays usable (a modal operator
+    polled by a timer), then execute() runs. Scripts and background mode call execute() directly."""
+
+    _timer = None
+    _task = None
+
+    def invoke(self, context, event):
+        s, atlas = _atlas_or_report(self, context)
+        points = _interest_points_or_report(self, s) if atlas is not None else None
+        if points is None:
+            return {"CANCELLED"}
+        try:
+            cached = atlas.has_creation_space(*points)
+        except Exception as exc:  # noqa: BLE001 (reported)
+            self.report({"ERROR"}, f"could not use interest points A and B: {describe(exc)}")
+            return {"CANCELLED"}
+        if cached or context.window is None:
+            return self.execute(context)
+        running = props.runtime.space_task
+        if running is not None and not running.job.poll().done:
+            self.report({"WARNING"}, "a creation space is being prepared; wait for it or press Esc to cancel it")
+            return {"CANCELLED"}
+        self._task = CreationSpaceTask(atlas, *points).start(context)
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.1, window=context.window)
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        if event.type == "ESC" and event.value == "PRESS":
+            self._task.cancel()
+            return {"RUNNING_MODAL"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        state = self._task.tick(context, self.report)
+        if state == RUNNING:
+            return {"RUNNING_MODAL"}
+        context.window_manager.event_timer_remove(self._timer)
+        self._timer = None
+        return self.execute(context) if state == FINISHED else {"CANCELLED"}
+
+
+class BRDFMIX_OT_create_material(_CreatesBetweenInterestPoints, bpy.types.Operator):
     """Create the material at t between interest points A and B (assigned to the active object)"""
 
     bl_idname = "brdfmix.create_material"
@@ -365,7 +467,7 @@ class BRDFMIX_OT_take_t(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class BRDFMIX_OT_create_sequence(bpy.types.Operator):
+class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operator):
     """Create evenly spaced materials from A (t = 0) to B (t = 1), optionally on a row of spheres"""
 
     bl_idname = "brdfmix.create_sequence"

@@ -128,6 +128,10 @@ def _draw_atlas(layout, s):
 
 def _draw_create(layout, context, s):
     layout.prop(s, "t", slider=True)
+    task = props.runtime.space_task
+    if task is not None and not task.job.poll().done:
+        layout.label(text=f"triangulating the creation space: {task.job.poll().elapsed:.0f} s (Esc cancels)",
+                     icon="SORTTIME")
     col = layout.column(align=True)
     col.prop(s, "material_name", text="Name")
     col.operator(operators.BRDFMIX_OT_create_material.bl_idname, icon="ADD")

@@ -49,6 +49,7 @@ class Runtime:
         self.rederived = {}  # atlas_key -> atlas re-derived from a recipe (reopened .blend)
         self.errors = {}  # source -> why it could not be opened
         self.build = None  # operators.AtlasBuildTask while one runs
+        self.space_task = None  # operators.CreationSpaceTask while one runs
         self.live = Coalescer(lambda name, t: _apply_t(name, t), min_interval=LIVE_MIN_INTERVAL)
         self.live_status = ""  # last live update: "t = 0.40 in 12 ms" or the error
         self.live_error = ""

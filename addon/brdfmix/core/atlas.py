@@ -14,6 +14,7 @@ import io
 import json
 import os
 import tempfile
+import threading
 from collections import OrderedDict
 
 import numpy as np
@@ -230,6 +231,10 @@ class Atlas:
         self._database = None
         self._tables = OrderedDict()
         self._spaces = OrderedDict()
+        # The add-on prepares a creation space in a worker thread while the UI thread may use
+        # others: the cache is guarded; a space is built outside the lock (seconds to minutes in
+        # high dimension), so the spaces already cached stay usable meanwhile.
+        self._spaces_lock = threading.Lock()
         self._rmse = None
 
     def get_params(self):
@@ -309,7 +314,8 @@ class Atlas:
         self.database_identity_ = dict(identity)
         self._database = database
         self._tables.clear()
-        self._spaces.clear()
+        with self._spaces_lock:
+            self._spaces.clear()
 
     def chosen_params_(self):
         return {"method": self.method, "n_components": self.n_components_, "n_neighbors": self.n_neighbors_,
@@ -399,17 +405,35 @@ class Atlas:
         self._check_fitted()
         return parse_interest(spec, self.names_)
 
-    def creation_space(self, a, b):
-        """The §4 creation space between interest points a and b (cached)."""
-        self._check_fitted()
+    def _space_key(self, a, b):
         a, b = self.interest(a), self.interest(b)
-        key = (tuple(a.items()), tuple(b.items()))
-        if key not in self._spaces:
-            self._spaces[key] = CreationSpace(self, a, b)
+        return (tuple(a.items()), tuple(b.items())), a, b
+
+    def has_creation_space(self, a, b):
+        """True when the creation space of (a, b) is cached (creation_space returns at once)."""
+        self._check_fitted()
+        key, _, _ = self._space_key(a, b)
+        with self._spaces_lock:
+            return key in self._spaces
+
+    def creation_space(self, a, b):
+        """The §4 creation space between interest points a and b (cached, thread-safe)."""
+        self._check_fitted()
+        key, a, b = self._space_key(a, b)
+        with self._spaces_lock:
+            if key in self._spaces:
+                self._spaces.move_to_end(key)
+                return self._spaces[key]
+        space = CreationSpace(self, a, b)
+        return self._cache_space(key, space)
+
+    def _cache_space(self, key, space):
+        with self._spaces_lock:
+            space = self._spaces.setdefault(key, space)  # a concurrent build of the same key: keep one
+            self._spaces.move_to_end(key)
             while len(self._spaces) > 8:
                 self._spaces.popitem(last=False)
-        self._spaces.move_to_end(key)
-        return self._spaces[key]
+            return space
 
     def point(self, a, b, t, extrapolate=False):
         """s(t) = (1 - t) p + t q in reduced space (§6); t in [0, 1] unless extrapolate=True."""
@@ -449,13 +473,15 @@ class Atlas:
 
     def _full_space(self):
         key = ("*all*",)
-        if key not in self._spaces:
-            space = CreationSpace.__new__(CreationSpace)
-            space.indices = np.arange(len(self.names_))
-            space.names = list(self.names_)
-            space.delaunay = native.Delaunay(np.ascontiguousarray(self.embedding_))
-            self._spaces[key] = space
-        return self._spaces[key]
+        with self._spaces_lock:
+            if key in self._spaces:
+                self._spaces.move_to_end(key)
+                return self._spaces[key]
+        space = CreationSpace.__new__(CreationSpace)
+        space.indices = np.arange(len(self.names_))
+        space.names = list(self.names_)
+        space.delaunay = native.Delaunay(np.ascontiguousarray(self.embedding_))
+        return self._cache_space(key, space)
 
     # --- materials --------------------------------------------------------------------------
     def _table(self, index):
