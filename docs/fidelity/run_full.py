@@ -1,7 +1,9 @@
 """The full fidelity run of docs/FIDELITY.md: all materials of /work/shared/data/merl_nbrdf plus three
-created between MERL materials (Atlas.create at t = 0.5), Cycles for all, EEVEE on a subset.
+created between MERL materials (Atlas.create at t = 0.5), Cycles for all, EEVEE on a subset: every
+third material in name order plus six hard ones (EEVEE on software GL costs ~10 s per material).
 
-    PYTHONPATH=addon python3 docs/fidelity/run_full.py [--size 64] [--samples 16] [--eevee-samples 8]
+    PYTHONPATH=addon python3 docs/fidelity/run_full.py [--size 64] [--samples 16] [--eevee-samples 32]
+    PYTHONPATH=addon python3 docs/fidelity/run_full.py --report-only   # rewrite FIDELITY.md from the JSON
 """
 import argparse
 import json
@@ -20,7 +22,7 @@ DATABASE = "/work/shared/data/merl_nbrdf"
 CREATED = [("created-gold-blue", "gold-metallic-paint", "blue-acrylic"),
            ("created-felt-nickel", "pink-felt", "nickel"),
            ("created-obsidian-fabric", "black-obsidian", "white-fabric")]
-EEVEE = ["chrome", "black-obsidian", "white-fabric", "gold-metallic-paint", "pink-felt", "red-plastic"]
+HARD = ["chrome", "black-obsidian", "white-fabric", "gold-metallic-paint", "pink-felt", "red-plastic"]
 PICTURES = ["white-fabric", "pink-felt", "black-obsidian", "chrome", "brass"]
 
 
@@ -28,12 +30,19 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--size", type=int, default=64)
     ap.add_argument("--samples", type=int, default=16)
-    ap.add_argument("--eevee-samples", type=int, default=8)
+    ap.add_argument("--eevee-samples", type=int, default=32)
     ap.add_argument("--materials", default=None)
     ap.add_argument("--no-created", action="store_true")
     ap.add_argument("--output", default=os.path.join(HERE, "..", "FIDELITY.md"))
     ap.add_argument("--json", default=os.path.join(HERE, "fidelity.json"))
+    ap.add_argument("--report-only", action="store_true",
+                    help="rewrite the report (with notes.md / header.md) from --json, keeping its pictures")
     args = ap.parse_args()
+    if args.report_only:
+        with open(args.json) as f:
+            result = json.load(f)
+        write(result, args)
+        return
     t0 = time.perf_counter()
     db = open_database(DATABASE)
     created = {}
@@ -44,10 +53,19 @@ def main():
             created[name] = (values, valid, {"atlas_create": {"a": a, "b": b, "t": 0.5}, "weights": info["weights"]})
         print(f"atlas + created materials: {time.perf_counter() - t0:.1f} s", flush=True)
     materials = args.materials.split(",") if args.materials else None
+    every_third = sorted(db.names)[::3]
+    eevee_materials = [m for m in dict.fromkeys(every_third + HARD) if materials is None or m in materials]
     result = fidelity.run_fidelity(db, materials=materials, size=args.size, samples=args.samples,
                                    eevee_samples=args.eevee_samples, created=created,
-                                   eevee_materials=[m for m in EEVEE if materials is None or m in materials],
+                                   eevee_materials=eevee_materials,
                                    progress=lambda f, s: print(f"{f:.2f} {s}", flush=True) or True)
+    write(result, args)
+    with open(args.json, "w") as f:
+        json.dump(fidelity.public(result), f, indent=1)
+    print(f"done in {time.perf_counter() - t0:.1f} s", flush=True)
+
+
+def write(result, args):
     notes_path = os.path.join(HERE, "notes.md")
     notes = open(notes_path).read() if os.path.exists(notes_path) else None
     header_path = os.path.join(HERE, "header.md")
@@ -55,9 +73,6 @@ def main():
     names = set(result["materials"])
     fidelity.write_report(result, args.output, notes=notes, header=header,
                           picture_names=[p for p in PICTURES if p in names])
-    with open(args.json, "w") as f:
-        json.dump(fidelity.public(result), f, indent=1)
-    print(f"done in {time.perf_counter() - t0:.1f} s", flush=True)
 
 
 if __name__ == "__main__":

@@ -141,6 +141,10 @@ def main():
         t_env, _ = best_of(lambda: _native.render_sphere(table, valid, w, h, environment=1.0, env_samples=n,
                                                          env_albedo_nodes=256), 2)
         row(f"native, constant env, env_samples={n}, env_albedo_nodes=256", t_env)
+    for n in (2048, 4096):  # the fidelity benchmark's env: 64 x 64, no supersampling
+        t_dome, (_, info) = best_of(lambda: _native.render_sphere(table, valid, 64, 64, environment="dome",
+                                                                 env_samples=n, return_info=True), 2)
+        row(f"native, sky dome 64 x 64, env_samples={n} ({info['env_samples_used']} nodes)", t_dome)
 
 
 if __name__ == "__main__":

@@ -99,8 +99,17 @@ py::dict result_to_dict(const FitResult& r) {
 
 FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smith_g,
                         const std::optional<std::vector<double>>& initial_alphas, double alpha_tolerance,
-                        int max_evaluations, double objective_tolerance, bool match_albedo) {
+                        int max_evaluations, double objective_tolerance, bool match_albedo,
+                        const std::string& mapping) {
   FitOptions o;
+  if (mapping == "cbrt")
+    o.mapping = ErrorMapping::CubeRoot;
+  else if (mapping == "log")
+    o.mapping = ErrorMapping::Log;
+  else if (mapping == "linear")
+    o.mapping = ErrorMapping::Linear;
+  else
+    throw InvalidArgument("mapping must be 'cbrt' (default), 'log' or 'linear', got '" + mapping + "'");
   o.n_lobes = n_lobes;
   o.view_dependent = view_dependent;
   o.smith = smith_from_name(smith_g);
@@ -150,9 +159,9 @@ void bind_fit(py::module_& m) {
       "fit_lobes_from_samples",
       [](const FitSamples& s, int n_lobes, bool view_dependent, const std::string& smith_g,
          std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations,
-         double objective_tolerance, bool match_albedo) {
+         double objective_tolerance, bool match_albedo, const std::string& mapping) {
         const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                                            objective_tolerance, match_albedo);
+                                            objective_tolerance, match_albedo, mapping);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -163,17 +172,17 @@ void bind_fit(py::module_& m) {
       py::arg("samples"), py::arg("n_lobes") = 3, py::arg("view_dependent") = true,
       py::arg("smith_g") = "height_correlated", py::arg("initial_alphas") = py::none(),
       py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
-      py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true,
+      py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true, py::arg("mapping") = "cbrt",
       "Fit Lambert + n_lobes GGX lobes (colours per cos(theta_o) bin if view_dependent) to FitSamples. "
       "initial_alphas warm-starts the roughness search (e.g. the previous fit's alphas).");
   m.def(
       "fit_lobes",
       [](const FArray& values, const U8Array& valid, int n_lobes, int n_bins, bool view_dependent,
          const std::string& smith_g, std::optional<std::vector<double>> initial_alphas, double alpha_tolerance,
-         int max_evaluations, double objective_tolerance, bool match_albedo) {
+         int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping) {
         const TabularBrdf t = table_from_arrays(values, valid);
         const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                                            objective_tolerance, match_albedo);
+                                            objective_tolerance, match_albedo, mapping);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -184,11 +193,12 @@ void bind_fit(py::module_& m) {
       py::arg("values"), py::arg("valid"), py::arg("n_lobes") = 3, py::arg("n_bins") = 32,
       py::arg("view_dependent") = true, py::arg("smith_g") = "height_correlated",
       py::arg("initial_alphas") = py::none(), py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
-      py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true,
+      py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true, py::arg("mapping") = "cbrt",
       "Fit the Blender closure model to a full table: values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8. "
       "Returns a dict: alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, objective, "
       "per_bin_error (W,), model_albedo, measured_albedo, albedo_factors (W, 3), evaluations, flags. "
-      "match_albedo rescales each bin's colours so the model's directional albedo equals the measured one.");
+      "match_albedo rescales each bin's colours so the model's directional albedo equals the measured one. "
+      "mapping: the objective's compressive mapping, 'cbrt' (default), 'log' or 'linear' (error is always cube-root).");
   m.def(
       "lobe_objective",
       [](const py::dict& model, const FitSamples& s) {

@@ -44,21 +44,43 @@ inline double fast_cbrt(double x) {
   return y;
 }
 
+// The objective's mapping g and its slope g' (ErrorMapping); delta only matters for Log.
+inline double map_value(ErrorMapping m, double x, double delta) {
+  switch (m) {
+    case ErrorMapping::CubeRoot: return fast_cbrt(x);
+    case ErrorMapping::Log: return std::log(std::max(x, 0.0) + delta);
+    case ErrorMapping::Linear: break;
+  }
+  return x;
+}
+// 1 / g'(x) (gx = g(x)).
+inline double map_inverse_slope(ErrorMapping m, double x, double gx, double delta) {
+  switch (m) {
+    case ErrorMapping::CubeRoot: return 3.0 * gx * gx;
+    case ErrorMapping::Log: return x + delta;
+    case ErrorMapping::Linear: break;
+  }
+  return 1.0;
+}
+
 // Everything one fit needs per sample, computed once per fit.
 struct Prepared {
+  ErrorMapping mapping = ErrorMapping::CubeRoot;
   const FitSampleSet* set = nullptr;
   int n_terms = 1;                          // K + 1
   std::vector<int> bin_of;                  // #N
   std::vector<double> cos_i;                // #N
-  std::vector<double> y, gy;                // #N*3: f cos_i and its cube root (0 where invalid)
+  std::vector<double> y, gy;                // #N*3: f cos_i and its mapped value g(f cos_i) (0 where invalid)
   std::vector<uint8_t> valid;               // #N
   std::vector<std::pair<int, int>> groups;  // sample ranges sharing one set of colours
   std::vector<double> floor;                // #groups*3: smallest model value used in the linearisation
+  std::vector<double> delta;                // #groups*3: the Log mapping's offset
 };
 
-Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent) {
+Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent, ErrorMapping mapping) {
   const FitSampleSet& set = *samples.set;
   Prepared p;
+  p.mapping = mapping;
   p.set = &set;
   p.n_terms = n_lobes + 1;
   const std::size_t n = set.size();
@@ -78,7 +100,6 @@ Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent) {
         throw InvalidArgument("fit_lobes: sample " + std::to_string(s) + " channel " + std::to_string(c) + " is " +
                               std::to_string(v) + "; BRDF values must be finite and >= 0 (mark bad samples invalid)");
       p.y[3 * s + c] = v * p.cos_i[s];
-      p.gy[3 * s + c] = fast_cbrt(p.y[3 * s + c]);
     }
   }
   if (view_dependent) {
@@ -87,6 +108,7 @@ Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent) {
     p.groups.emplace_back(0, int(n));
   }
   p.floor.assign(p.groups.size() * 3, 1e-12);
+  p.delta.assign(p.groups.size() * 3, 1e-12);
   for (std::size_t g = 0; g < p.groups.size(); ++g) {
     double sum[3] = {0, 0, 0};
     int count = 0;
@@ -98,7 +120,13 @@ Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent) {
     // The cube root's slope is infinite at 0: linearise no closer to 0 than a small fraction of
     // the group's mean value (affects the weights of the early iterations, not the fixed point).
     for (int c = 0; c < 3; ++c)
-      if (count > 0) p.floor[3 * g + c] = std::max(1e-4 * sum[c] / count, 1e-12);
+      if (count > 0) {
+        p.floor[3 * g + c] = std::max(1e-4 * sum[c] / count, 1e-12);
+        p.delta[3 * g + c] = std::max(1e-3 * sum[c] / count, 1e-12);
+      }
+    for (int s = p.groups[g].first; s < p.groups[g].second; ++s)
+      if (p.valid[s])
+        for (int c = 0; c < 3; ++c) p.gy[3 * s + c] = map_value(mapping, p.y[3 * s + c], p.delta[3 * g + c]);
   }
   return p;
 }
@@ -125,12 +153,13 @@ void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smi
 }
 
 // One pass over a group's samples for channel c at colours x (#T): returns the objective there and,
-// when G / r are given, the normal equations of the cube root linearised at x (Gauss-Newton). With
-// linear_start, instead the f^(-2/3)-weighted linear problem (linearised at the measurement).
+// when G / r are given, the normal equations of the mapping g linearised at x (Gauss-Newton). With
+// linear_start, instead the g'(f)^2-weighted linear problem (linearised at the measurement).
 double group_pass(const Prepared& p, const std::vector<double>& basis, int g, int c, const double* x,
                   Eigen::MatrixXd* G, Eigen::VectorXd* r, bool linear_start) {
   const int T = p.n_terms;
-  const double eps = p.floor[3 * g + c], ceps = fast_cbrt(eps);
+  const ErrorMapping mapping = p.mapping;
+  const double eps = p.floor[3 * g + c], delta = p.delta[3 * g + c], ceps = map_value(mapping, eps, delta);
   double e = 0;
   double gl[5][5] = {}, rl[5] = {};  // fixed-size accumulators (T <= 5)
   for (int s = p.groups[g].first; s < p.groups[g].second; ++s) {
@@ -141,7 +170,7 @@ double group_pass(const Prepared& p, const std::vector<double>& basis, int g, in
     if (x) {
       double m = 0;
       for (int t = 0; t < T; ++t) m += b[t] * x[t];
-      const double gm = fast_cbrt(m);
+      const double gm = map_value(mapping, m, delta);
       e += w * (gm - gy) * (gm - gy);
       if (!G) continue;
       m0 = m > eps ? m : eps;
@@ -153,8 +182,9 @@ double group_pass(const Prepared& p, const std::vector<double>& basis, int g, in
       cm = std::max(gy, ceps);
       target = p.y[3 * s + c];
     }
-    const double slope = 1.0 / (3.0 * cm * cm);
-    if (!linear_start) target = m0 + (gy - cm) * (3.0 * cm * cm);
+    const double inverse_slope = map_inverse_slope(mapping, m0, cm, delta);
+    const double slope = 1.0 / inverse_slope;
+    if (!linear_start) target = m0 + (gy - cm) * inverse_slope;
     const double v = w * slope * slope;
     for (int i = 0; i < T; ++i) {
       const double vb = v * b[i];
@@ -505,7 +535,7 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
     if (!std::isfinite(a) || a <= 0) throw InvalidArgument("fit_lobes: initial alpha " + std::to_string(a) + " must be > 0");
   if (options.n_alpha_grid < 2) throw InvalidArgument("fit_lobes: n_alpha_grid must be >= 2");
   const FitSampleSet& set = *samples.set;
-  const Prepared p = prepare(samples, K, options.view_dependent);
+  const Prepared p = prepare(samples, K, options.view_dependent, options.mapping);
 
   std::size_t n_valid = 0;
   double energy = 0;

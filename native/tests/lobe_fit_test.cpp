@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -196,6 +197,72 @@ TEST(LobeFit, RecoversModelFromExactSamples) {
   EXPECT_LT(r.relative_error, 1e-5);
   EXPECT_TRUE(r.capped_bins.empty());
   EXPECT_TRUE(r.filled_bins.empty());
+}
+
+// Every mapping has its minimum (zero) at an exact model, so each must recover one; Gauss-Newton
+// for the log and linear mappings runs through the same code as the cube root's.
+class LobeFitMapping : public ::testing::TestWithParam<brdfmix::ErrorMapping> {};
+
+TEST_P(LobeFitMapping, RecoversModelFromExactSamples) {
+  const LobeModel truth = example_model(8);
+  auto set = make_fit_sample_set(8, 32, 16);
+  const FitSamples s = sample_for_fit(truth, set);
+  FitOptions opt;
+  opt.n_lobes = 2;
+  opt.alpha_tolerance = 1e-9;
+  opt.max_evaluations = 2000;
+  opt.mapping = GetParam();
+  const FitResult r = fit_lobes(s, opt);
+  ASSERT_EQ(r.model.alphas.size(), 2u);
+  EXPECT_NEAR(r.model.alphas[0], 0.05, 1e-4 * 0.05);
+  EXPECT_NEAR(r.model.alphas[1], 0.3, 1e-4 * 0.3);
+  for (int t = 0; t < 3; ++t)
+    for (int b = 0; b < 8; ++b)
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.model.term(t, b)[c], truth.term(t, b)[c], 1e-4) << t << " " << b << " " << c;
+  EXPECT_LT(r.relative_error, 1e-5);  // reported in the cube-root measure for every mapping
+}
+
+INSTANTIATE_TEST_SUITE_P(LobeFit, LobeFitMapping,
+                         ::testing::Values(brdfmix::ErrorMapping::CubeRoot, brdfmix::ErrorMapping::Log,
+                                           brdfmix::ErrorMapping::Linear));
+
+// The mapping decides what the fit trades: on a BRDF outside the family, the linear (HDR) objective
+// must fit the peak samples better than the cube root does, and the cube root the dim ones better.
+TEST(LobeFit, LinearMappingFavoursThePeakCubeRootTheTails) {
+  LobeModel truth = example_model(8);
+  auto set = make_fit_sample_set(8, 32, 16);
+  FitSamples s = sample_for_fit(truth, set);
+  // Outside the family: a one-lobe fit of a two-lobe BRDF.
+  FitOptions opt;
+  opt.n_lobes = 1;
+  opt.mapping = brdfmix::ErrorMapping::Linear;
+  const FitResult lin = fit_lobes(s, opt);
+  opt.mapping = brdfmix::ErrorMapping::CubeRoot;
+  const FitResult cbr = fit_lobes(s, opt);
+  // Split the samples at the median of the measured f cos: squared error of each fit in each half.
+  std::vector<double> y;
+  for (std::size_t i = 0; i < set->size(); ++i) y.push_back(s.values[3 * i] * set->wi[3 * i + 2]);
+  std::vector<double> sorted = y;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  auto errors = [&](const LobeModel& m, double& bright, double& dim) {
+    bright = dim = 0;
+    for (int b = 0; b < set->n_bins; ++b)
+      for (int i = set->bin_begin[b]; i < set->bin_begin[b + 1]; ++i) {
+        double rgb[3];
+        m.eval(&set->wi[3 * i], &set->wo[3 * b], rgb);
+        const double d = (rgb[0] - s.values[3 * i]) * set->wi[3 * i + 2];
+        if (y[i] > median)
+          bright += set->weight[i] * d * d;  // absolute
+        else
+          dim += set->weight[i] * (d / std::max(y[i], 1e-12)) * (d / std::max(y[i], 1e-12));  // relative
+      }
+  };
+  double lb, ld, cb, cd;
+  errors(lin.model, lb, ld);
+  errors(cbr.model, cb, cd);
+  EXPECT_LT(lb, cb);  // absolute error where it is bright
+  EXPECT_LT(cd, ld);  // relative error where it is dim
 }
 
 TEST(LobeFit, RecoversModelTabulatedOnMerlGrid) {

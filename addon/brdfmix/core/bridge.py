@@ -91,7 +91,8 @@ def render_reference(values, valid, size=96, lights=(), environment=None, margin
                      env_albedo_nodes=0, supersampling=1):
     """The measured table rendered by brdfmix's renderer: (h, w, 4) float32 linear RGBA.
     lights: [(direction_to_light (3,), irradiance (scalar or RGB)), ...] in the camera frame;
-    environment: None, a uniform radiance or 'sky'."""
+    environment: None, a uniform radiance, 'sky' (sky_lights() as lamps) or 'dome' (the smooth sky world
+    native.sky_dome(), integrated with env_samples quadrature nodes at every pixel)."""
     return native.render_sphere(values, valid, **_render_args(size, lights, environment, margin, env_samples,
                                                               env_albedo_nodes, supersampling))
 

@@ -62,6 +62,14 @@ FitSamples sample_for_fit(const BrdfEvaluator& brdf, std::shared_ptr<const FitSa
 /// Throws InvalidArgument on empty input, mismatched sample sets, or weights < 0 / all zero.
 FitSamples combine_fit_samples(const std::vector<const FitSamples*>& members, const std::vector<double>& weights);
 
+/// The compressive mapping g of the objective sum_s w_s (g(f_model cos_i) - g(f_meas cos_i))^2:
+/// how the fit trades the bright peak against the dim tails the image also shows.
+enum class ErrorMapping {
+  CubeRoot,  ///< g(x) = x^(1/3): the default (the prototype's best; docs/FIDELITY.md "Choosing the fit")
+  Log,       ///< g(x) = log(x + delta), delta = 1e-3 x the node's mean measured f cos_i (per channel)
+  Linear,    ///< g(x) = x: HDR least squares (the peak dominates)
+};
+
 struct FitOptions {
   int n_lobes = 3;              ///< K, 0..4 (3: docs/FIDELITY.md "Choosing the fit")
   bool view_dependent = true;   ///< false: one colour per term for all views (classic baseline)
@@ -80,6 +88,9 @@ struct FitOptions {
   /// fit comes out too dark under an environment; the rescale restores the energy the white-world
   /// image shows. Applied before the energy cap (albedo <= max(1, measured) still holds).
   bool match_albedo = true;
+  /// The objective's mapping. FitResult::objective / relative_error are always reported in the
+  /// cube-root measure, so fits made with different mappings compare on one scale.
+  ErrorMapping mapping = ErrorMapping::CubeRoot;
 };
 
 struct FitResult {
