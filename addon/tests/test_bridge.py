@@ -148,6 +148,27 @@ def test_dome_renders_agree_between_table_and_model_and_with_a_brute_force_lambe
         bridge.render_model(bridge.lambert_model(ALBEDO), size=8, environment="dome", env_albedo_nodes=32)
 
 
+def test_each_mapping_minimises_its_own_objective_on_a_real_material(gold):
+    """The reported error is the cube-root measure: the cube-root fit must have the smallest; a
+    linear (HDR least squares) fit must have the smallest squared error of f cos itself."""
+    fs = native.make_fit_samples(*gold, n_bins=8)
+    fits = {m: native.fit_lobes_from_samples(fs, n_lobes=1, match_albedo=False, mapping=m) for m in ("cbrt", "log", "linear")}
+    assert fits["cbrt"]["error"] <= min(fits["log"]["error"], fits["linear"]["error"]) + 1e-12
+    assert fits["cbrt"]["error"] < fits["linear"]["error"]  # the two objectives really differ here
+
+    wi, wo, weight = np.asarray(fs.wi), np.asarray(fs.wo), np.asarray(fs.weight)
+    values, valid = np.asarray(fs.values, dtype=float), np.asarray(fs.valid).astype(bool)
+
+    def linear_error(model):
+        f = np.asarray(native.evaluate_lobes(model, wi, wo))
+        d = (f - values) * wi[:, 2:3]
+        return float(np.sum(weight[valid, None] * d[valid] ** 2))
+
+    assert linear_error(fits["linear"]) <= min(linear_error(fits["cbrt"]), linear_error(fits["log"])) * (1 + 1e-9)
+    with pytest.raises(brdfmix.InvalidArgument, match="mapping must be 'cbrt' \\(default\\), 'log' or 'linear'"):
+        native.fit_lobes_from_samples(fs, n_lobes=1, mapping="square")
+
+
 def test_fit_beats_constant_colours_on_a_real_material(gold):
     # gold-satin's measured colour changes with the view angle (Fresnel): a per-bin table must fit
     # the cosine-weighted BRDF better than one colour per term (BLENDER.md's prototype table).

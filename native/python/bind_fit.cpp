@@ -136,8 +136,27 @@ void bind_fit(py::module_& m) {
                              [](const FitSamples& s) {
                                return to_numpy(std::vector<float>(s.values), {py::ssize_t(s.set->size()), 3});
                              })
-      .def_property_readonly("valid", [](const FitSamples& s) {
-        return to_numpy(std::vector<uint8_t>(s.valid), {py::ssize_t(s.set->size())});
+      .def_property_readonly("valid",
+                             [](const FitSamples& s) {
+                               return to_numpy(std::vector<uint8_t>(s.valid), {py::ssize_t(s.set->size())});
+                             })
+      // The sample set's geometry, for independent checks of a fit: directions (local frame, z = n)
+      // and quadrature weights (solid angle of wi) of every sample.
+      .def_property_readonly("wi",
+                             [](const FitSamples& s) {
+                               return to_numpy(std::vector<double>(s.set->wi), {py::ssize_t(s.set->size()), 3});
+                             })
+      .def_property_readonly("wo",
+                             [](const FitSamples& s) {
+                               const FitSampleSet& set = *s.set;
+                               std::vector<double> wo(set.size() * 3);
+                               for (int b = 0; b < set.n_bins; ++b)
+                                 for (int i = set.bin_begin[b]; i < set.bin_begin[b + 1]; ++i)
+                                   for (int c = 0; c < 3; ++c) wo[3 * i + c] = set.wo[3 * b + c];
+                               return to_numpy(std::move(wo), {py::ssize_t(set.size()), 3});
+                             })
+      .def_property_readonly("weight", [](const FitSamples& s) {
+        return to_numpy(std::vector<double>(s.set->weight), {py::ssize_t(s.set->size())});
       });
 
   m.def(

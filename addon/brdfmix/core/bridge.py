@@ -32,14 +32,15 @@ N_LOBES = 3  # docs/FIDELITY.md "Choosing the fit": 3 lobes beat 2 clearly, 4 ad
 
 
 def fit_material(values, valid, n_lobes=N_LOBES, n_bins=N_BINS, view_dependent=True, smith_g="height_correlated",
-                 match_albedo=True):
+                 match_albedo=True, mapping="cbrt"):
     """Fits Lambert + n_lobes GGX lobes to a table (values (3, 90, 90, 180) float32 1/sr, valid
     (90, 90, 180)); colours per cos(theta_o) bin (n_bins of them) if view_dependent, else one colour per
     term repeated over the bins. smith_g: 'height_correlated' (Blender >= 3.6) or 'separable' (<= 3.5).
     match_albedo: rescale each bin's colours so the model's directional albedo equals the measured one.
+    mapping: the objective's compressive mapping, 'cbrt' (default, docs/FIDELITY.md), 'log' or 'linear'.
     Returns the model dict (alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, ...)."""
     return native.fit_lobes(values, valid, n_lobes=n_lobes, n_bins=n_bins, view_dependent=view_dependent,
-                            smith_g=smith_g, match_albedo=match_albedo)
+                            smith_g=smith_g, match_albedo=match_albedo, mapping=mapping)
 
 
 def smith_for_blender(version):
