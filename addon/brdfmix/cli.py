@@ -430,7 +430,8 @@ def build_parser():
     sp.add_argument("--samples", type=int, default=32)
     sp.add_argument("--lobes", type=int, default=3)
     sp.add_argument("--bins", type=int, default=32)
-    sp.add_argument("--blender", default="blender", help="Blender executable (default: blender on PATH)")
+    sp.add_argument("--blender", default="blender", help="Blender executable (default: blender on PATH), or a "
+                    "Python interpreter with PyPI's bpy module (e.g. build/venv-bpy-4.5/bin/python)")
     sp.add_argument("-o", "--output", default=None, help="write a Markdown report (e.g. docs/FIDELITY.md)")
     sp.add_argument("--notes", default=None, help="a text file appended to the report's shortcomings section")
     sp.add_argument("--eevee-materials", default=None,

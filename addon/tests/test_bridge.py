@@ -228,6 +228,24 @@ def test_fidelity_metrics_closed_forms():
     assert fidelity.albedo_error(ref * 0.95, ref, mask) == pytest.approx(0.05, rel=1e-6)
 
 
+def test_fidelity_takes_a_python_with_bpy_for_blender(tmp_path):
+    """--blender may name a Python interpreter (PyPI's bpy): it is asked for bpy's version; one
+    without bpy gives a readable error, not a traceback from the job."""
+    assert fidelity._is_bpy_python("/opt/venv/bin/python3.11") and not fidelity._is_bpy_python("/usr/bin/blender")
+    with pytest.raises(brdfmix.BrdfmixError, match="could not read the version of"):
+        fidelity.blender_version(sys.executable)  # this interpreter has no bpy
+
+
+def test_fidelity_setups_are_the_suns_the_dome_and_the_white_world():
+    setups = {s["name"]: s for s in fidelity._setups_for_job()}
+    assert list(setups) == ["sun30", "sun75", "sun120", "env", "white"]
+    assert setups["env"]["dome"] == native.sky_dome() and setups["env"]["lights"] == []
+    assert setups["env"]["skip_kinds"] == ["constant", "principled"]  # their env comes from our renderer
+    assert setups["white"]["world"] == 1.0
+    assert all(setups[n]["sample_factors"]["CYCLES"] == fidelity.SUN_SAMPLE_FACTOR for n in fidelity.SUN_SETUPS)
+    json.dumps(list(setups.values()))  # the job is JSON
+
+
 def test_fidelity_mask_is_theta_o_below_80_degrees_inside_the_footprint():
     mask = fidelity.comparison_mask(SIZE)
     n, inside = own_normals(SIZE, bridge.MARGIN)

@@ -35,6 +35,9 @@ def main():
     ap.add_argument("--no-created", action="store_true")
     ap.add_argument("--output", default=os.path.join(HERE, "..", "FIDELITY.md"))
     ap.add_argument("--json", default=os.path.join(HERE, "fidelity.json"))
+    ap.add_argument("--blender", default="blender", help="Blender, or a Python with PyPI's bpy (see brdfmix fidelity)")
+    ap.add_argument("--eevee-only-subset", action="store_true",
+                    help="benchmark only the EEVEE subset (for a second Blender version's Cycles vs EEVEE)")
     ap.add_argument("--report-only", action="store_true",
                     help="rewrite the report (with notes.md / header.md) from --json, keeping its pictures")
     args = ap.parse_args()
@@ -55,7 +58,9 @@ def main():
     materials = args.materials.split(",") if args.materials else None
     every_third = sorted(db.names)[::3]
     eevee_materials = [m for m in dict.fromkeys(every_third + HARD) if materials is None or m in materials]
-    result = fidelity.run_fidelity(db, materials=materials, size=args.size, samples=args.samples,
+    if args.eevee_only_subset:
+        materials = eevee_materials
+    result = fidelity.run_fidelity(db, materials=materials, size=args.size, samples=args.samples, blender=args.blender,
                                    eevee_samples=args.eevee_samples, created=created,
                                    eevee_materials=eevee_materials,
                                    progress=lambda f, s: print(f"{f:.2f} {s}", flush=True) or True)

@@ -68,11 +68,18 @@ CALIBRATION_ALBEDO = (0.6, 0.4, 0.2)
 JOB_SCRIPT = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "blender", "render_job.py")
 
 
+def _is_bpy_python(blender):
+    """True when `blender` is a Python interpreter (with PyPI's bpy module) rather than Blender."""
+    return os.path.basename(blender).lower().startswith("python")
+
+
 def blender_version(blender="blender"):
-    """(major, minor) of the Blender executable (from `blender --version`)."""
+    """(major, minor) of the Blender executable (from `blender --version`) or of the bpy module of a
+    Python interpreter."""
+    cmd = ([blender, "-c", "import bpy; print('Blender', bpy.app.version_string)"] if _is_bpy_python(blender)
+           else [blender, "--version"])
     try:
-        out = subprocess.run([blender, "--version"], capture_output=True, text=True, timeout=120,
-                             env=blender_environment()).stdout
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=blender_environment()).stdout
     except FileNotFoundError as exc:
         raise BrdfmixError(f"Blender executable '{blender}' not found; pass --blender PATH") from exc
     m = re.search(r"Blender (\d+)\.(\d+)", out)
@@ -197,9 +204,9 @@ def run_blender(job, blender="blender", timeout=3600):
     with os.fdopen(fd, "w") as f:
         json.dump(job, f)
     try:
-        proc = subprocess.run([blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", JOB_SCRIPT,
-                               "--", path], capture_output=True, text=True, timeout=timeout,
-                              env=blender_environment())
+        cmd = ([blender, JOB_SCRIPT, "--", path] if _is_bpy_python(blender) else
+               [blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", JOB_SCRIPT, "--", path])
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=blender_environment())
     finally:
         os.unlink(path)
     if proc.returncode != 0:
