@@ -76,17 +76,18 @@ def build_sync(**params):
     return props.runtime.atlas("builtin")
 
 
-def drive(task, timeout=300.0):
-    """Runs the modal operator's step logic until the build ends -> (result, reports, tick seconds)."""
+def drive(task, timeout=300.0, running=lambda result: "RUNNING_MODAL" in result):
+    """Runs a worker task's tick (the modal operator's step) until its job ends -> (last tick's result,
+    reports, tick seconds)."""
     reports, ticks = Reports(), []
     deadline = time.monotonic() + timeout
     while True:
         start = time.perf_counter()
         result = task.tick(bpy.context, reports)
         ticks.append(time.perf_counter() - start)
-        if "RUNNING_MODAL" not in result:
+        if not running(result):
             return result, reports, ticks
-        assert time.monotonic() < deadline, "build did not end"
+        assert time.monotonic() < deadline, "the task did not end"
         time.sleep(0.02)
 
 
@@ -334,17 +335,8 @@ def _gated_creation_space(atlas):
     return reached, release
 
 
-def drive_space_task(task, timeout=120.0):
-    reports, ticks = Reports(), []
-    deadline = time.monotonic() + timeout
-    while True:
-        start = time.perf_counter()
-        state = task.tick(bpy.context, reports)
-        ticks.append(time.perf_counter() - start)
-        if state != "running":
-            return state, reports, ticks
-        assert time.monotonic() < deadline, "creation space did not end"
-        time.sleep(0.02)
+def drive_space_task(task):
+    return drive(task, timeout=120.0, running=lambda state: state == "running")
 
 
 def test_creation_space_is_prepared_in_a_worker_then_create_is_immediate(registered):

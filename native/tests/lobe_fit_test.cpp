@@ -179,26 +179,6 @@ TEST(LobeModel, InterpolatesLinearlyBetweenNodesAndClampsAtEnds) {
   EXPECT_NEAR(d[2], 21.5, 1e-12);
 }
 
-TEST(LobeFit, RecoversModelFromExactSamples) {
-  const LobeModel truth = example_model(8);
-  auto set = make_fit_sample_set(8, 32, 16);
-  const FitSamples s = sample_for_fit(truth, set);
-  FitOptions opt;
-  opt.n_lobes = 2;
-  opt.alpha_tolerance = 1e-9;
-  opt.max_evaluations = 2000;
-  const FitResult r = fit_lobes(s, opt);
-  ASSERT_EQ(r.model.alphas.size(), 2u);
-  EXPECT_NEAR(r.model.alphas[0], 0.05, 1e-4 * 0.05);
-  EXPECT_NEAR(r.model.alphas[1], 0.3, 1e-4 * 0.3);
-  for (int t = 0; t < 3; ++t)
-    for (int b = 0; b < 8; ++b)
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.model.term(t, b)[c], truth.term(t, b)[c], 1e-4) << t << " " << b << " " << c;
-  EXPECT_LT(r.relative_error, 1e-5);
-  EXPECT_TRUE(r.capped_bins.empty());
-  EXPECT_TRUE(r.filled_bins.empty());
-}
-
 // Every mapping has its minimum (zero) at an exact model, so each must recover one; Gauss-Newton
 // for the log and linear mappings runs through the same code as the cube root's.
 class LobeFitMapping : public ::testing::TestWithParam<brdfmix::ErrorMapping> {};
@@ -220,6 +200,8 @@ TEST_P(LobeFitMapping, RecoversModelFromExactSamples) {
     for (int b = 0; b < 8; ++b)
       for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.model.term(t, b)[c], truth.term(t, b)[c], 1e-4) << t << " " << b << " " << c;
   EXPECT_LT(r.relative_error, 1e-5);  // reported in the cube-root measure for every mapping
+  EXPECT_TRUE(r.capped_bins.empty());
+  EXPECT_TRUE(r.filled_bins.empty());
 }
 
 INSTANTIATE_TEST_SUITE_P(LobeFit, LobeFitMapping,

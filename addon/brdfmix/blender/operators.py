@@ -50,28 +50,19 @@ def open_database_or_report(report, source, cache_dir):
 # --------------------------------------------------------------------------------------------------
 # Build Atlas
 # --------------------------------------------------------------------------------------------------
-class AtlasBuildTask:
-    """One atlas build in a worker thread. The worker opens its own Database object (no object is
-    shared between threads); the result is published on the main thread by tick() only when the
-    build finished: runtime.atlases[source] and the cluster tags of the scene's list."""
+class WorkerTask:
+    """A BackgroundJob watched from the UI thread by a modal operator: registered in
+    props.runtime.<slot> while it runs, with its status text in the area header and status bar."""
 
-    def __init__(self, source, params, cache_dir, scene_name):
-        from ..core.errors import Cancelled
+    runtime_slot = ""
 
-        self.source, self.params, self.cache_dir, self.scene_name = source, dict(params), cache_dir, scene_name
-        self.job = BackgroundJob(self._work, cancelled_types=(Cancelled,), name="brdfmix atlas build")
+    def __init__(self, job):
+        self.job = job
         self.area = None
-        self.ticks = 0
-
-    def _work(self, progress):
-        api = _api()
-        database = api.open_database(self.source, cache_dir=self.cache_dir or None)
-        return api.build_atlas(database, progress=progress, **self.params)
 
     def start(self, context):
-        props.runtime.build = self
+        setattr(props.runtime, self.runtime_slot, self)
         self.area = getattr(context, "area", None)
-        context.window_manager.progress_begin(0, 100)
         self.job.start()
         return self
 
@@ -88,6 +79,37 @@ class AtlasBuildTask:
         if workspace is not None:
             workspace.status_text_set(text)
 
+    def _end(self, context):
+        """Clears the status text and the runtime slot once the job is done."""
+        self._status(context, None)
+        if getattr(props.runtime, self.runtime_slot) is self:
+            setattr(props.runtime, self.runtime_slot, None)
+        props.previews.redraw()
+
+
+class AtlasBuildTask(WorkerTask):
+    """One atlas build in a worker thread. The worker opens its own Database object (no object is
+    shared between threads); the result is published on the main thread by tick() only when the
+    build finished: runtime.atlases[source] and the cluster tags of the scene's list."""
+
+    runtime_slot = "build"
+
+    def __init__(self, source, params, cache_dir, scene_name):
+        from ..core.errors import Cancelled
+
+        self.source, self.params, self.cache_dir, self.scene_name = source, dict(params), cache_dir, scene_name
+        super().__init__(BackgroundJob(self._work, cancelled_types=(Cancelled,), name="brdfmix atlas build"))
+        self.ticks = 0
+
+    def _work(self, progress):
+        api = _api()
+        database = api.open_database(self.source, cache_dir=self.cache_dir or None)
+        return api.build_atlas(database, progress=progress, **self.params)
+
+    def start(self, context):
+        context.window_manager.progress_begin(0, 100)
+        return super().start(context)
+
     def tick(self, context, report):
         """One poll from the UI thread (a few microseconds while the worker runs). -> the modal
         operator's return set."""
@@ -100,10 +122,7 @@ class AtlasBuildTask:
             props.previews.redraw()
             return {"RUNNING_MODAL"}
         wm.progress_end()
-        self._status(context, None)
-        if props.runtime.build is self:
-            props.runtime.build = None
-        props.previews.redraw()
+        self._end(context)
         if snap.state == FINISHED:
             publish_atlas(self.source, snap.result, self.scene_name, self.cache_dir)
             report({"INFO"}, f"atlas of '{props.source_label(self.source)}' built in {snap.elapsed:.1f} s: "
@@ -321,7 +340,7 @@ def assign_to_active_object(context, material):
     return obj
 
 
-class CreationSpaceTask:
+class CreationSpaceTask(WorkerTask):
     """Prepares the creation space of interest points (a, b) in a worker thread: on a large database
     its Delaunay triangulation in the reduced space takes seconds to minutes (MERL-100 in 10-D:
     17-81 s), which the UI must not wait for. Once the space is cached the operator creates its
@@ -329,33 +348,15 @@ class CreationSpaceTask:
     be interrupted, so the worker still finishes and caches the space (invisible, and it makes the
     next Create instant)."""
 
+    runtime_slot = "space_task"
+
     def __init__(self, atlas, a, b):
         self.atlas, self.a, self.b = atlas, a, b
-        self.job = BackgroundJob(self._work, name="brdfmix creation space")
-        self.area = None
+        super().__init__(BackgroundJob(self._work, name="brdfmix creation space"))
 
     def _work(self, progress):
         progress(0.0, "triangulating the creation space")
         return self.atlas.creation_space(self.a, self.b)
-
-    def start(self, context):
-        props.runtime.space_task = self
-        self.area = getattr(context, "area", None)
-        self.job.start()
-        return self
-
-    def cancel(self):
-        self.job.cancel()
-
-    def _status(self, context, text):
-        if self.area is not None:
-            try:
-                self.area.header_text_set(text)
-            except (ReferenceError, AttributeError):
-                self.area = None
-        workspace = getattr(context, "workspace", None)
-        if workspace is not None:
-            workspace.status_text_set(text)
 
     def tick(self, context, report):
         """One poll from the UI thread -> RUNNING, FINISHED (the space is cached), CANCELLED or FAILED."""
@@ -366,10 +367,7 @@ class CreationSpaceTask:
                                   f"{snap.elapsed:.0f} s; Esc cancels")
             props.previews.redraw()  # the panel's waiting line
             return RUNNING
-        self._status(context, None)
-        props.previews.redraw()
-        if props.runtime.space_task is self:
-            props.runtime.space_task = None
+        self._end(context)
         if snap.state == CANCELLED:
             report({"WARNING"}, "cancelled while preparing the creation space; no material was created")
         elif snap.state == FAILED:
