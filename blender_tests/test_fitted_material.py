@@ -59,24 +59,33 @@ def compared_pixels(lights):
     return mask & lit
 
 
+def _gold_satin_material(exr, model):
+    image = node_group.load_lut_image(exr, name="gold-satin lut")
+    return node_group.new_material("gold-satin", node_group.build_node_group("gold-satin", image, model["alphas"]))
+
+
+def _compare(got, want, mask):
+    """(rel RMSE, per-pixel CIEDE2000 after the reference's exposure) over the masked pixels."""
+    g, w = got[mask].astype(float), want[mask].astype(float)
+    rel_rmse = math.sqrt(np.sum((g - w) ** 2) / np.sum(w**2))
+    s = bridge.exposure_scale(w[None])
+    de = np.asarray(native.ciede2000(native.linear_srgb_to_lab(np.clip(g * s, 0, 1)),
+                                     native.linear_srgb_to_lab(np.clip(w * s, 0, 1))))
+    return rel_rmse, de
+
+
 @pytest.mark.parametrize("engine", ["CYCLES", "EEVEE"])
 @pytest.mark.parametrize("setup", list(LIGHTS))
 def test_fitted_gold_satin_matches_our_renderer_of_the_fitted_model(fitted, engine, setup):
     exr, model = fitted
     lights = LIGHTS[setup]
-    image = node_group.load_lut_image(exr, name="gold-satin lut")
-    material = node_group.new_material("gold-satin", node_group.build_node_group("gold-satin", image, model["alphas"]))
-    render_scene.build_scene(material, size=SIZE, lights=lights, engine=engine,
+    render_scene.build_scene(_gold_satin_material(exr, model), size=SIZE, lights=lights, engine=engine,
                              samples=64 * len(lights) ** 2, margin=render_scene.MARGIN, shadows=False)
     got = render_scene.render_pixels()[..., :3].astype(float)
     want = bridge.render_model(model, size=SIZE, lights=lights, margin=render_scene.MARGIN, supersampling=3)[..., :3]
     mask = compared_pixels(lights)
     assert mask.sum() > 0.3 * SIZE * SIZE
-    g, w = got[mask], want[mask].astype(float)
-    rel_rmse = math.sqrt(np.sum((g - w) ** 2) / np.sum(w**2))
-    s = bridge.exposure_scale(w[None])
-    de = np.asarray(native.ciede2000(native.linear_srgb_to_lab(np.clip(g * s, 0, 1)),
-                                     native.linear_srgb_to_lab(np.clip(w * s, 0, 1))))
+    rel_rmse, de = _compare(got, want, mask)
     print(f"{engine} {setup}: rel RMSE {rel_rmse:.4f}, dE mean {de.mean():.3f}, p95 {np.percentile(de, 95):.3f}")
     max_rel, max_de, max_p95 = TOLERANCE[engine]
     assert rel_rmse < max_rel
@@ -102,11 +111,6 @@ def test_camera_framing_is_the_renderers():
     assert abs(alpha.sum() - ours.sum()) < 0.01 * ours.sum()
 
 
-def _gold_satin_material(exr, model):
-    image = node_group.load_lut_image(exr, name="gold-satin lut")
-    return node_group.new_material("gold-satin", node_group.build_node_group("gold-satin", image, model["alphas"]))
-
-
 @pytest.mark.parametrize("engine", ["CYCLES", "EEVEE"])
 def test_fitted_gold_satin_under_the_sky_dome_world_matches_our_renderer(fitted, engine):
     exr, model = fitted
@@ -117,12 +121,8 @@ def test_fitted_gold_satin_under_the_sky_dome_world_matches_our_renderer(fitted,
     want = bridge.render_model(model, size=SIZE, environment="dome", env_samples=2048, margin=render_scene.MARGIN)[..., :3]
     n, inside = bridge.sphere_normals(SIZE, render_scene.MARGIN)
     mask = inside & (n[..., 2] > math.cos(math.radians(80)))
-    g, w = got[mask], want[mask].astype(float)
-    ratio = g.mean() / w.mean()
-    rel_rmse = math.sqrt(np.sum((g - w) ** 2) / np.sum(w**2))
-    s = bridge.exposure_scale(w[None])
-    de = np.asarray(native.ciede2000(native.linear_srgb_to_lab(np.clip(g * s, 0, 1)),
-                                     native.linear_srgb_to_lab(np.clip(w * s, 0, 1))))
+    ratio = got[mask].mean() / want[mask].mean()
+    rel_rmse, de = _compare(got, want, mask)
     print(f"{engine} dome: mean ratio {ratio:.4f}, rel RMSE {rel_rmse:.4f}, dE mean {de.mean():.3f}, "
           f"p95 {np.percentile(de, 95):.3f}")
     assert abs(ratio - 1) < 0.05

@@ -328,6 +328,14 @@ def _interest_points_or_report(op, s):
         return None
 
 
+def _atlas_and_interest_points_or_report(op, context):
+    """(settings, atlas, (A, B)) for the operators that create between A and B; points is None
+    (and the reason reported) when there is no atlas or an interest point is unusable."""
+    s, atlas = _atlas_or_report(op, context)
+    points = _interest_points_or_report(op, s) if atlas is not None else None
+    return s, atlas, points
+
+
 def assign_to_active_object(context, material):
     """Puts `material` in the active object's active slot (adds a slot when it has none)."""
     obj = getattr(context, "object", None)
@@ -384,8 +392,7 @@ class _CreatesBetweenInterestPoints:
     _task = None
 
     def invoke(self, context, event):
-        s, atlas = _atlas_or_report(self, context)
-        points = _interest_points_or_report(self, s) if atlas is not None else None
+        _, atlas, points = _atlas_and_interest_points_or_report(self, context)
         if points is None:
             return {"CANCELLED"}
         try:
@@ -427,8 +434,7 @@ class BRDFMIX_OT_create_material(_CreatesBetweenInterestPoints, bpy.types.Operat
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
-        s, atlas = _atlas_or_report(self, context)
-        points = _interest_points_or_report(self, s) if atlas is not None else None
+        s, atlas, points = _atlas_and_interest_points_or_report(self, context)
         if points is None:
             return {"CANCELLED"}
         try:
@@ -473,8 +479,7 @@ class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operat
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
-        s, atlas = _atlas_or_report(self, context)
-        points = _interest_points_or_report(self, s) if atlas is not None else None
+        s, atlas, points = _atlas_and_interest_points_or_report(self, context)
         if points is None:
             return {"CANCELLED"}
         try:
