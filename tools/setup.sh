@@ -8,7 +8,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-APT_PACKAGES="build-essential pkg-config libeigen3-dev libcgal-dev libopenimageio-dev libhdf5-dev
+APT_PACKAGES="build-essential pkg-config libeigen3-dev libcgal-dev libopenimageio-dev openimageio-tools libhdf5-dev
   nlohmann-json3-dev libgtest-dev fonts-dejavu-core python3-venv"
 if [ "${BRDFMIX_BLENDER:-0}" = "1" ]; then
   APT_PACKAGES="$APT_PACKAGES blender python3-numpy python3-pytest libegl1 libgl1-mesa-dri xvfb xauth"
@@ -38,8 +38,10 @@ fi
 
 echo "setup: building brdfmix (C++ core, unit tests, Python module)" >&2
 rm -rf build/wheels
+launcher=""   # ccache, where present, makes rebuilds in other checkouts cheap
+command -v ccache >/dev/null 2>&1 && launcher="-Ccmake.define.CMAKE_CXX_COMPILER_LAUNCHER=ccache"
 CMAKE_BUILD_PARALLEL_LEVEL="${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}" \
-  "$VPY" -m pip wheel -q --no-deps --no-build-isolation -w build/wheels -Cbuild-dir=build/py \
+  "$VPY" -m pip wheel $launcher -q --no-deps --no-build-isolation -w build/wheels -Cbuild-dir=build/py \
   -Ccmake.define.BRDFMIX_BUILD_TESTS=ON -Ccmake.define.BRDFMIX_BUILD_BENCH=ON . >/dev/null
 WHEEL="$(ls "$ROOT"/build/wheels/brdfmix-*.whl)"
 "$VPY" -m pip install -q --no-deps --force-reinstall "$WHEEL"
