@@ -1,4 +1,4 @@
-"""Presets (core/presets.py): the on-disk format, its validation, re-derivation from the database,
+"""Presets (core/presets/): the on-disk format, its validation, re-derivation from the database,
 packs, the command line and the shipped library (presets/)."""
 import hashlib
 import json
@@ -157,7 +157,7 @@ def test_lut_pixels_back_to_a_model_bake_identical_files(library, tmp_path):
     pixels = native.read_image(str(exr))[::-1]
     model = presets.model_from_lut(pixels, p.sidecar("separable"))
     e2, s2 = bridge.bake(model, tmp_path, "x")
-    presets._fix_exr_date(e2)
+    presets.writing._fix_exr_date(e2)
     assert Path(e2).read_bytes() == exr.read_bytes() and Path(s2).read_bytes() == side.read_bytes()
 
 
@@ -208,7 +208,7 @@ def test_a_failed_write_leaves_nothing(library, tmp_path, monkeypatch):
     def broken(*args, **kwargs):
         raise OSError("disk full")
 
-    monkeypatch.setattr(presets, "render_thumbnail", broken)
+    monkeypatch.setattr(presets.writing, "render_thumbnail", broken)
     with pytest.raises(OSError, match="disk full"):
         presets.write_preset(tmp_path, "Half", {"separable": library[1][0].model("separable")})
     assert list(tmp_path.iterdir()) == []
