@@ -212,7 +212,7 @@ def test_cli_bake_writes_lut_sidecar_preview_and_refuses_to_overwrite(tmp_path):
     assert r2.returncode == 1 and "exists" in r2.stderr and "Traceback" not in r2.stderr
 
 
-# --- the fidelity benchmark's bpy-free side (core/fidelity.py) ----------------------------------
+# --- the fidelity benchmark's bpy-free side (core/fidelity/) -------------------------------------
 from brdfmix.core import fidelity  # noqa: E402
 
 
@@ -231,13 +231,13 @@ def test_fidelity_metrics_closed_forms():
 def test_fidelity_takes_a_python_with_bpy_for_blender(tmp_path):
     """--blender may name a Python interpreter (PyPI's bpy): it is asked for bpy's version; one
     without bpy gives a readable error, not a traceback from the job."""
-    assert fidelity._is_bpy_python("/opt/venv/bin/python3.11") and not fidelity._is_bpy_python("/usr/bin/blender")
+    assert fidelity.run._is_bpy_python("/opt/venv/bin/python3.11") and not fidelity.run._is_bpy_python("/usr/bin/blender")
     with pytest.raises(brdfmix.BrdfmixError, match="could not read the version of"):
         fidelity.blender_version(sys.executable)  # this interpreter has no bpy
 
 
 def test_fidelity_setups_are_the_suns_the_dome_and_the_white_world():
-    setups = {s["name"]: s for s in fidelity._setups_for_job()}
+    setups = {s["name"]: s for s in fidelity.run._setups_for_job()}
     assert list(setups) == ["sun30", "sun75", "sun120", "env", "white"]
     assert setups["env"]["dome"] == native.sky_dome() and setups["env"]["lights"] == []
     assert setups["env"]["skip_kinds"] == ["constant", "principled"]  # their env comes from our renderer

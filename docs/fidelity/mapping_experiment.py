@@ -20,15 +20,15 @@ mask = fidelity.comparison_mask(64)
 rows = {m: [] for m in ("cbrt", "log", "linear")}
 for name in MATS:
     v, ok = db.table(name)
-    ref = fidelity._our_renders(lambda **kw: bridge.render_reference(v, ok, **kw), 64, bridge.MARGIN,
+    ref = fidelity.run._our_renders(lambda **kw: bridge.render_reference(v, ok, **kw), 64, bridge.MARGIN,
                                 env_nodes=fidelity.ENV_NODES_REFERENCE, lamp_sky=True)
     fs = native.make_fit_samples(v, ok, n_bins=32)
     for mapping in rows:
         t = time.process_time()
         fit = native.fit_lobes_from_samples(fs, n_lobes=3, smith_g="separable", match_albedo=True, mapping=mapping)
         t = time.process_time() - t
-        ours = fidelity._our_renders(lambda **kw: bridge.render_model(fit, **kw), 64, bridge.MARGIN, lamp_sky=True)
-        m = fidelity._flat(fidelity.summarize(ours, ref, mask))
+        ours = fidelity.run._our_renders(lambda **kw: bridge.render_model(fit, **kw), 64, bridge.MARGIN, lamp_sky=True)
+        m = fidelity.metrics._flat(fidelity.summarize(ours, ref, mask))
         m["fit_cpu_s"] = t
         rows[mapping].append(m)
         print(name, mapping, f"dE {m['delta_e_mean']:.3f} env {m['env_delta_e_mean']:.3f} lamp {m['lamp_sky_delta_e_mean']:.3f} rel {m['rel_rmse']:.3f} alb {m['albedo_ring_error']:.4f}", flush=True)

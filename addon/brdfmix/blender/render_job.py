@@ -1,4 +1,4 @@
-"""Renders baked LUT materials in background Blender for the fidelity benchmark (core/fidelity.py):
+"""Renders baked LUT materials in background Blender for the fidelity benchmark (core/fidelity/run.py):
 
     blender -b --factory-startup --python-exit-code 1 --python render_job.py -- JOB.json
 
