@@ -1,5 +1,5 @@
 """The built-in database through the Python API (the physics is tested in C++:
-native/tests/builtin_database_test.cpp — reciprocity, positivity, albedo <= 1, determinism)."""
+native/tests/io/builtin_database_test.cpp — reciprocity, positivity, albedo <= 1, determinism)."""
 import numpy as np
 
 import brdfmix

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "brdfmix/builtin_database.h"
-#include "brdfmix/parallel.h"
+#include "brdfmix/io/builtin_database.h"
+#include "brdfmix/base/parallel.h"
 
 using namespace brdfmix;
 

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <vector>
 
-#include "brdfmix/lobe_fit.h"
+#include "brdfmix/fit/lobe_fit.h"
 
 using namespace brdfmix;
 

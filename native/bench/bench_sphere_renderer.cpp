@@ -9,9 +9,9 @@
 #include <memory>
 #include <random>
 
-#include "brdfmix/parallel.h"
-#include "brdfmix/sphere_renderer.h"
-#include "brdfmix/tabular_evaluator.h"
+#include "brdfmix/base/parallel.h"
+#include "brdfmix/render/sphere_renderer.h"
+#include "brdfmix/brdf/tabular_evaluator.h"
 
 namespace {
 

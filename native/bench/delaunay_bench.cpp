@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <random>
 
-#include "brdfmix/delaunay_d.h"
+#include "brdfmix/create/delaunay_d.h"
 
 using namespace brdfmix;
 using Clock = std::chrono::steady_clock;

@@ -5,9 +5,9 @@
 #include <string>
 
 #include "bindings.h"
-#include "brdfmix/blend.h"
-#include "brdfmix/error.h"
-#include "brdfmix/masked_rmse.h"
+#include "brdfmix/create/blend.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/create/masked_rmse.h"
 
 namespace brdfmix {
 namespace python {

@@ -7,13 +7,13 @@
 #include <string>
 
 #include "bindings.h"
-#include "brdfmix/cluster_sweep.h"
-#include "brdfmix/error.h"
-#include "brdfmix/feature_normalization.h"
-#include "brdfmix/kmeans.h"
-#include "brdfmix/kmedoids.h"
-#include "brdfmix/pairwise_distances.h"
-#include "brdfmix/silhouette.h"
+#include "brdfmix/cluster/cluster_sweep.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/slices/feature_normalization.h"
+#include "brdfmix/cluster/kmeans.h"
+#include "brdfmix/cluster/kmedoids.h"
+#include "brdfmix/slices/pairwise_distances.h"
+#include "brdfmix/cluster/silhouette.h"
 
 namespace brdfmix {
 namespace python {

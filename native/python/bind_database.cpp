@@ -5,9 +5,9 @@
 #include <cstring>
 
 #include "bindings.h"
-#include "brdfmix/database.h"
-#include "brdfmix/error.h"
-#include "brdfmix/merl_io.h"
+#include "brdfmix/io/database.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/io/merl_io.h"
 
 namespace brdfmix {
 namespace python {

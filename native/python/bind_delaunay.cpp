@@ -1,9 +1,9 @@
-// d-dimensional Delaunay triangulation (brdfmix/delaunay_d.h): construction, simplices, location.
+// d-dimensional Delaunay triangulation (brdfmix/create/delaunay_d.h): construction, simplices, location.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
 #include "bindings.h"
-#include "brdfmix/delaunay_d.h"
+#include "brdfmix/create/delaunay_d.h"
 
 namespace brdfmix {
 namespace python {

@@ -12,11 +12,11 @@
 #include <string>
 
 #include "bindings.h"
-#include "brdfmix/error.h"
-#include "brdfmix/lobe_fit.h"
-#include "brdfmix/lut.h"
-#include "brdfmix/sphere_renderer.h"
-#include "brdfmix/tabular_brdf.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/fit/lobe_fit.h"
+#include "brdfmix/fit/lut.h"
+#include "brdfmix/render/sphere_renderer.h"
+#include "brdfmix/brdf/tabular_brdf.h"
 
 namespace brdfmix {
 namespace python {

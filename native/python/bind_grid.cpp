@@ -4,7 +4,7 @@
 #include <array>
 
 #include "bindings.h"
-#include "brdfmix/merl_grid.h"
+#include "brdfmix/brdf/merl_grid.h"
 
 namespace brdfmix {
 namespace python {

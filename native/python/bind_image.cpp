@@ -5,8 +5,8 @@
 #include <cstring>
 
 #include "bindings.h"
-#include "brdfmix/error.h"
-#include "brdfmix/image_io.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/io/image_io.h"
 
 namespace brdfmix {
 namespace python {

@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "bindings.h"
-#include "brdfmix/merl_grid.h"
-#include "brdfmix/nbrdf.h"
-#include "brdfmix/nbrdf_kernel.h"
+#include "brdfmix/brdf/merl_grid.h"
+#include "brdfmix/io/nbrdf.h"
+#include "brdfmix/io/nbrdf_kernel.h"
 
 namespace brdfmix {
 namespace python {

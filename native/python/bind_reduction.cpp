@@ -7,14 +7,14 @@
 #include <vector>
 
 #include "bindings.h"
-#include "brdfmix/classical_mds.h"
-#include "brdfmix/error.h"
-#include "brdfmix/isomap.h"
-#include "brdfmix/knn_graph.h"
-#include "brdfmix/lle.h"
-#include "brdfmix/pca.h"
-#include "brdfmix/reduction_error.h"
-#include "brdfmix/reduction_sweep.h"
+#include "brdfmix/reduce/classical_mds.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/reduce/isomap.h"
+#include "brdfmix/reduce/knn_graph.h"
+#include "brdfmix/reduce/lle.h"
+#include "brdfmix/reduce/pca.h"
+#include "brdfmix/reduce/reduction_error.h"
+#include "brdfmix/reduce/reduction_sweep.h"
 
 namespace brdfmix {
 namespace python {

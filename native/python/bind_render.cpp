@@ -9,11 +9,11 @@
 #include <vector>
 
 #include "bindings.h"
-#include "brdfmix/color_difference.h"
-#include "brdfmix/error.h"
-#include "brdfmix/sphere_renderer.h"
-#include "brdfmix/tabular_evaluator.h"
-#include "brdfmix/tone_map.h"
+#include "brdfmix/render/color_difference.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/render/sphere_renderer.h"
+#include "brdfmix/brdf/tabular_evaluator.h"
+#include "brdfmix/render/tone_map.h"
 
 namespace brdfmix {
 namespace python {

@@ -4,7 +4,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
-#include "brdfmix/progress.h"
+#include "brdfmix/base/progress.h"
 
 #include <memory>
 #include <string>

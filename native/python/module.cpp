@@ -4,7 +4,7 @@
 #include <pybind11/pybind11.h>
 
 #include "bindings.h"
-#include "brdfmix/error.h"
+#include "brdfmix/base/error.h"
 
 namespace py = pybind11;
 

@@ -1,8 +1,8 @@
 # ctest avx2_object_defines_only_its_entry_points: lists the external symbols that the *_avx2
-# objects of the core archive define (nm -C) and fails on any but their declared entry points.
+# objects of the io archive (brdfmix_io, which holds the AVX2 kernel) define (nm -C) and fails on any but their declared entry points.
 # A weak symbol (W/V, an inline or template function or a std/Eigen instantiation) compiled with
 # -mavx2 is an ODR hazard: the linker keeps one copy for the whole program, possibly this one.
-# Usage: cmake -DNM=nm -DARCHIVE=libbrdfmix_core.a -P avx2_symbols.cmake
+# Usage: cmake -DNM=nm -DARCHIVE=libbrdfmix_io.a -P avx2_symbols.cmake
 # Names without their parameter lists (std::size_t demangles differently across platforms).
 set(allowed "brdfmix::nbrdf_avx2_built" "brdfmix::nbrdf_forward_avx2" "brdfmix::nbrdf_expm1_avx2")
 execute_process(COMMAND ${NM} -A -C --defined-only --extern-only ${ARCHIVE} OUTPUT_VARIABLE out RESULT_VARIABLE rc)

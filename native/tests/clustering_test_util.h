@@ -3,7 +3,7 @@
 #include <Eigen/Core>
 #include <random>
 
-#include "brdfmix/pairwise_distances.h"
+#include "brdfmix/slices/pairwise_distances.h"
 
 namespace brdfmix_test {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "brdfmix/tabular_brdf.h"
+#include "brdfmix/brdf/tabular_brdf.h"
 
 namespace brdfmix_test {
 

@@ -3,7 +3,7 @@
 texture + JSON sidecar, and render both the measurement and the model with brdfmix's reference
 renderer, so the Blender layer never calls the native module directly.
 
-Renderer conventions (native/include/brdfmix/sphere_renderer.h): orthographic camera along -z, x
+Renderer conventions (native/include/brdfmix/render/sphere_renderer.h): orthographic camera along -z, x
 right, y up, z towards the camera; the unit sphere fills the shorter image side with `margin`
 (fraction of the radius) on each side, so a Blender camera reproduces the framing with
 ortho_scale = 2 * (1 + margin) for a square image (ortho_scale(margin) below)."""

@@ -1,0 +1,127 @@
+#pragma once
+// Fitting the Blender closure model (lobe_model.h) to a measured BRDF (BLENDER.md "The bridge").
+//
+// Sample set: for each colour node b (cos_o = (b + 0.5) / W, wo in the xz-plane) a quadrature over
+// the FULL incident hemisphere, parametrised by the half vector: theta_h on MERL's square-root warp
+// (theta_h = u^2 pi/2, u at n_theta_h midpoints), phi_h at n_phi_h midpoints of [0, pi] (isotropy:
+// the mirror half phi_h in [pi, 2 pi) has the same values, so weights are doubled), wi = reflect(wo, h).
+// Weight = solid angle of wi: 4 (wo.h) sin(theta_h) dtheta_h dphi_h; samples with wi below the horizon
+// are dropped. Values come from the table by trilinear lookup (invalid table samples stay invalid).
+//
+// Objective (the prototype's best): sum_s w_s (cbrt(f_model cos_i) - cbrt(f_meas cos_i))^2 over
+// valid samples and RGB. For fixed alphas the colours of each node (or of all nodes together for
+// the constant-colour baseline) are found by projected Gauss-Newton: linearise the cube root around
+// the current model (weights w / (9 m^(4/3)), NNLS on the normal equations, K + 1 unknowns per
+// channel), starting from the f^(-2/3)-weighted linear problem, with a backtracking line search so
+// the true objective never increases. Alphas are searched outside (log-spaced grid, greedy lobe by
+// lobe, then Nelder-Mead in log alpha), or refined from a warm start.
+//
+// Interactive use: FitSamples holds one material's values on the fixed sample set; the samples of a
+// barycentric combination of materials are the same combination of their FitSamples (the BRDF is
+// linear in the table), so a fit never needs the full tables (combine_fit_samples).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "brdfmix/fit/lobe_model.h"
+#include "brdfmix/base/progress.h"
+#include "brdfmix/brdf/tabular_brdf.h"
+
+namespace brdfmix {
+
+/// The fixed geometry of the fit's samples (shared by every material fitted with it).
+struct FitSampleSet {
+  int n_bins = 0, n_theta_h = 0, n_phi_h = 0;
+  std::vector<int> bin_begin;  ///< #W+1: samples of node b are [bin_begin[b], bin_begin[b + 1])
+  std::vector<double> wi;      ///< #N*3 incident directions (local frame, z = normal)
+  std::vector<double> wo;      ///< #W*3 view direction of each node
+  std::vector<double> cos_h;   ///< #N cosine of the half vector
+  std::vector<double> weight;  ///< #N quadrature weight (solid angle of wi, sr)
+  std::size_t size() const { return weight.size(); }
+};
+
+/// Builds the sample set. Throws InvalidArgument unless n_bins >= 1, n_theta_h >= 4, n_phi_h >= 2.
+std::shared_ptr<const FitSampleSet> make_fit_sample_set(int n_bins = 32, int n_theta_h = 32, int n_phi_h = 16);
+
+/// One material's values on a sample set.
+struct FitSamples {
+  std::shared_ptr<const FitSampleSet> set;
+  std::vector<float> values;   ///< #N*3 BRDF values (1/sr), values[s * 3 + c]; 0 where invalid
+  std::vector<uint8_t> valid;  ///< #N
+};
+
+/// Looks the table up (trilinear) at every sample. Throws InvalidArgument if a valid table value
+/// is negative or not finite (naming the sample), or the table has the wrong size.
+FitSamples sample_for_fit(const TabularBrdf& brdf, std::shared_ptr<const FitSampleSet> set);
+
+/// Evaluates any BrdfEvaluator at the samples (used for analytic materials and tests).
+FitSamples sample_for_fit(const BrdfEvaluator& brdf, std::shared_ptr<const FitSampleSet> set);
+
+/// sum_i weights[i] * members[i]; a sample is valid only where every member with weight > 0 is.
+/// Throws InvalidArgument on empty input, mismatched sample sets, or weights < 0 / all zero.
+FitSamples combine_fit_samples(const std::vector<const FitSamples*>& members, const std::vector<double>& weights);
+
+/// The compressive mapping g of the objective sum_s w_s (g(f_model cos_i) - g(f_meas cos_i))^2:
+/// how the fit trades the bright peak against the dim tails the image also shows.
+enum class ErrorMapping {
+  CubeRoot,  ///< g(x) = x^(1/3): the default (the prototype's best; docs/FIDELITY.md "Choosing the fit")
+  Log,       ///< g(x) = log(x + delta), delta = 1e-3 x the node's mean measured f cos_i (per channel)
+  Linear,    ///< g(x) = x: HDR least squares (the peak dominates)
+};
+
+struct FitOptions {
+  int n_lobes = 3;              ///< K, 0..4 (3: docs/FIDELITY.md "Choosing the fit")
+  bool view_dependent = true;   ///< false: one colour per term for all views (classic baseline)
+  SmithG smith = SmithG::HeightCorrelated;
+  std::vector<double> initial_alphas;  ///< warm start (#K); empty = grid search from scratch
+  int n_alpha_grid = 12;        ///< log-spaced alphas in [kMinAlpha, 1] for the cold search
+  int max_evaluations = 400;    ///< objective evaluations in the Nelder-Mead refinement; 0 with
+                                ///< initial_alphas = keep those alphas, solve colours only
+  double alpha_tolerance = 1e-4;  ///< stop when the simplex spans less than this in log alpha
+  double objective_tolerance = 1e-10;  ///< ... or its objective values agree to this (relative)
+  int gauss_newton_iterations = 1;  ///< per colour solve during the alpha search
+  int final_gauss_newton_iterations = 30;  ///< for the colours at the chosen alphas
+  /// Scale each node's colours (per channel, all terms alike) so that the model's directional
+  /// albedo over the node's valid samples equals the measured one. The cube-root objective
+  /// under-weights narrow peaks (a mirror lobe's energy sits in few samples), so a sharp metal's
+  /// fit comes out too dark under an environment; the rescale restores the energy the white-world
+  /// image shows. Applied before the energy cap (albedo <= max(1, measured) still holds).
+  bool match_albedo = true;
+  /// The objective's mapping. FitResult::objective / relative_error are always reported in the
+  /// cube-root measure, so fits made with different mappings compare on one scale.
+  ErrorMapping mapping = ErrorMapping::CubeRoot;
+};
+
+struct FitResult {
+  LobeModel model;
+  double objective = 0;               ///< sum w (cbrt(model cos) - cbrt(meas cos))^2, RGB summed
+  double relative_error = 0;          ///< sqrt(objective / sum w cbrt(meas cos)^2)
+  std::vector<double> per_bin_error;  ///< #W relative error of each node's samples (NaN if none valid)
+  std::vector<double> model_albedo;   ///< #W*3 directional albedo of the model (after capping)
+  std::vector<double> measured_albedo;///< #W*3 directional albedo of the valid measured samples
+  std::vector<double> albedo_factors; ///< #W*3 match_albedo's factors (1 where off or not applicable)
+  std::vector<int> filled_bins;       ///< nodes with no valid sample, colours copied from the nearest
+  std::vector<int> capped_bins;       ///< nodes whose colours were scaled down to keep albedo <= 1
+  std::vector<double> cap_factors;    ///< #capped_bins, smallest per-channel factor applied
+  std::vector<int> measured_albedo_above_one;  ///< nodes where the measurement itself exceeds 1
+  int evaluations = 0;                ///< objective evaluations used by the alpha search
+};
+
+/// Fits the model to the samples. Throws InvalidArgument when no sample is valid, the BRDF is zero
+/// on every valid sample, or options are out of range.
+FitResult fit_lobes(const FitSamples& samples, const FitOptions& options = {}, const ProgressCallback& progress = {});
+
+/// Convenience: sample the table on make_fit_sample_set(n_bins) and fit.
+FitResult fit_lobes(const TabularBrdf& brdf, const FitOptions& options = {}, int n_bins = 32,
+                    const ProgressCallback& progress = {});
+
+/// The objective and per-node errors of a given model on the samples (no fitting).
+/// @param[out] per_bin_error  #W (may be null)
+double lobe_objective(const LobeModel& model, const FitSamples& samples, std::vector<double>* per_bin_error = nullptr,
+                      double* relative_error = nullptr);
+
+/// Directional albedo of the model at each node (quadrature on the sample set): #W*3.
+std::vector<double> lobe_albedo(const LobeModel& model, const FitSampleSet& set);
+
+}  // namespace brdfmix

@@ -1,0 +1,54 @@
+#pragma once
+// The lookup texture that carries a LobeModel's view-dependent colours into Blender, plus its JSON
+// sidecar (alphas, layout, fit quality, recipe).
+//
+// Image layout (float RGB, linear, load as Non-Color, Linear interpolation, Extend):
+//   width  = W (one column per colour node; node b's texel centre is u = (b + 0.5) / W, so the node
+//            group samples at u = cos(theta_o) = dot(N, Incoming) with no remapping);
+//   height = (K + 1) * P, P = rows_per_term (default 4) identical rows per term, so bilinear
+//            filtering at a block's centre never mixes two terms.
+//   Term t (0 = diffuse colour c_d, the Diffuse BSDF colour; t = k + 1 = lobe k's Glossy (GGX)
+//   colour c_k) covers Blender's v in [t / (K + 1), (t + 1) / (K + 1)); sample it at
+//   v = (t + 0.5) / (K + 1). Blender's v = 0 is the image's bottom row, so in file order (top row
+//   first) term t occupies rows [(K - t) * P, (K - t + 1) * P).
+#include <string>
+#include <vector>
+
+#include "brdfmix/io/image_io.h"
+#include "brdfmix/fit/lobe_fit.h"
+#include "brdfmix/fit/lobe_model.h"
+
+namespace brdfmix {
+
+constexpr int kLutRowsPerTerm = 4;
+
+/// The texture of a model (see the layout above). Throws InvalidArgument for a bad model.
+Image lut_image(const LobeModel& model, int rows_per_term = kLutRowsPerTerm);
+
+/// The model's colours read back from a texture (alphas and Smith form from the caller).
+/// Throws FormatError when the size disagrees with K, W, P or a term's rows differ.
+LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double>& alphas, int n_bins,
+                                    SmithG smith = SmithG::HeightCorrelated, int rows_per_term = kLutRowsPerTerm);
+
+/// What a sidecar holds besides the colours.
+struct LutInfo {
+  LobeModel model;
+  int rows_per_term = kLutRowsPerTerm;
+  std::string recipe_json;             ///< as passed to bake_lut (re-serialised), "" if none
+  double relative_error = -1;          ///< from the fit, -1 if baked without one
+  double objective = -1;
+  std::vector<double> per_bin_error;   ///< #W or empty (NaN entries stored as null)
+  std::vector<int> capped_bins, filled_bins;
+};
+
+/// Writes the EXR texture and the JSON sidecar, each atomically. recipe_json must be empty or
+/// valid JSON (InvalidArgument otherwise); fit (optional) adds its error report to the sidecar.
+void bake_lut(const LobeModel& model, const std::string& exr_path, const std::string& json_path,
+              const std::string& recipe_json = "", const FitResult* fit = nullptr,
+              int rows_per_term = kLutRowsPerTerm);
+
+/// Reads both files back. Throws IoError (missing / unreadable), FormatError (not a brdfmix LUT,
+/// sizes disagree between the two files).
+LutInfo read_lut(const std::string& exr_path, const std::string& json_path);
+
+}  // namespace brdfmix

@@ -1,0 +1,51 @@
+#pragma once
+// MERL .binary files (PIPELINE.md §0): three int32 (90, 90, 180), then 3 x 1,458,000 float64,
+// channel-major, index = phi_d + 180 * (theta_d + 90 * theta_h), stored = physical / channel scale.
+// Negative, NaN or infinite stored values mark missing samples.
+#include <memory>
+#include <string>
+
+#include "brdfmix/base/mapped_file.h"
+#include "brdfmix/io/material.h"
+
+namespace brdfmix {
+
+constexpr std::size_t kMerlHeaderBytes = 3 * sizeof(int32_t);
+constexpr std::size_t kMerlFileBytes = kMerlHeaderBytes + merl::kValues * sizeof(double);
+
+/// A memory-mapped, validated MERL file. Validation reads only the header and the size; the
+/// samples are decoded on demand.
+class MerlFile {
+ public:
+  /// Throws IoError (cannot open) or FormatError (truncated, wrong dims, size mismatch).
+  explicit MerlFile(const std::string& path);
+  const std::string& path() const { return map_.path(); }
+  /// Stored (unscaled) float64 value of channel c at a flat sample index.
+  double stored(int c, std::size_t sample) const;
+  /// Full table in physical units with the validity mask.
+  TabularBrdf table() const;
+  /// The phi_d = 90 deg plane only (8,100 samples).
+  SlicePlane slice_plane() const;
+  /// The file's bytes, unchanged (exporting a MERL material copies them bit-exactly).
+  const unsigned char* bytes() const { return map_.data(); }
+  std::size_t byte_size() const { return map_.size(); }
+
+ private:
+  MappedFile map_;
+};
+
+/// Reads a table (same as MerlFile(path).table()).
+TabularBrdf read_merl(const std::string& path);
+
+/// Writes a table as a MERL .binary (invalid samples written as -1), atomically. A table read from
+/// such a file writes back bit-exactly.
+void write_merl(const std::string& path, const TabularBrdf& table);
+
+/// A Material over a MERL file.
+MaterialPtr open_merl_material(const std::string& path);
+
+/// Writes any material as a MERL .binary, atomically: a MERL-file material is copied byte for byte
+/// (bit-exact), any other is tabulated and written with write_merl.
+void export_merl(const Material& material, const std::string& path);
+
+}  // namespace brdfmix

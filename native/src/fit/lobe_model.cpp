@@ -1,0 +1,94 @@
+#include "brdfmix/fit/lobe_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "brdfmix/base/error.h"
+#include "brdfmix/brdf/merl_grid.h"
+
+namespace brdfmix {
+namespace {
+
+// Smith Lambda for GGX, from cos(theta) (Heitz 2014, eq. 72).
+double ggx_lambda(double alpha2, double c) {
+  const double c2 = c * c;
+  const double tan2 = std::max(1.0 / c2 - 1.0, 0.0);
+  return 0.5 * (std::sqrt(1.0 + alpha2 * tan2) - 1.0);
+}
+
+}  // namespace
+
+double ggx_brdf(double alpha, double cos_i, double cos_o, double cos_h, SmithG g) {
+  if (cos_i <= 0 || cos_o <= 0 || cos_h <= 0) return 0.0;
+  const double a2 = alpha * alpha;
+  const double t = 1.0 + (a2 - 1.0) * cos_h * cos_h;
+  const double d = a2 / (merl::kPi * t * t);
+  const double li = ggx_lambda(a2, cos_i), lo = ggx_lambda(a2, cos_o);
+  const double g2 = g == SmithG::HeightCorrelated ? 1.0 / (1.0 + li + lo) : 1.0 / ((1.0 + li) * (1.0 + lo));
+  return d * g2 / (4.0 * cos_i * cos_o);
+}
+
+double ggx_brdf(double alpha, const double wi[3], const double wo[3], SmithG g) {
+  double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
+  const double len = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+  if (len <= 0) return 0.0;
+  return ggx_brdf(alpha, wi[2], wo[2], h[2] / len, g);
+}
+
+LobeModel::LobeModel(int k, int w, SmithG g) : n_lobes(k), n_bins(w), smith(g) {
+  if (k < 0 || k > 4) throw InvalidArgument("LobeModel: n_lobes must be in 0..4, got " + std::to_string(k));
+  if (w < 1) throw InvalidArgument("LobeModel: n_bins must be >= 1, got " + std::to_string(w));
+  alphas.assign(std::size_t(k), 0.1);
+  diffuse.assign(std::size_t(w) * 3, 0.0);
+  lobes.assign(std::size_t(k) * w * 3, 0.0);
+}
+
+void LobeModel::check() const {
+  if (n_lobes < 0 || n_lobes > 4) throw InvalidArgument("LobeModel: n_lobes must be in 0..4, got " + std::to_string(n_lobes));
+  if (n_bins < 1) throw InvalidArgument("LobeModel: n_bins must be >= 1, got " + std::to_string(n_bins));
+  if (alphas.size() != std::size_t(n_lobes) || diffuse.size() != std::size_t(n_bins) * 3 ||
+      lobes.size() != std::size_t(n_lobes) * n_bins * 3)
+    throw InvalidArgument("LobeModel: expected " + std::to_string(n_lobes) + " alphas, " + std::to_string(n_bins) +
+                          "x3 diffuse and " + std::to_string(n_lobes) + "x" + std::to_string(n_bins) +
+                          "x3 lobe colours; got " + std::to_string(alphas.size()) + ", " +
+                          std::to_string(diffuse.size()) + ", " + std::to_string(lobes.size()) + " values");
+  for (int k = 0; k < n_lobes; ++k)
+    if (!(alphas[k] >= kMinAlpha && alphas[k] <= kMaxAlpha))
+      throw InvalidArgument("LobeModel: alpha " + std::to_string(k) + " = " + std::to_string(alphas[k]) +
+                            " is outside [" + std::to_string(kMinAlpha) + ", 1]");
+  for (const auto* v : {&diffuse, &lobes})
+    for (std::size_t i = 0; i < v->size(); ++i)
+      if (!std::isfinite((*v)[i]) || (*v)[i] < 0)
+        throw InvalidArgument("LobeModel: colour value " + std::to_string(i) + " = " + std::to_string((*v)[i]) +
+                              " must be finite and >= 0");
+}
+
+void LobeModel::colours_at(double cos_o, double diffuse_rgb[3], double* lobe_rgb) const {
+  // Texel coordinate of cos_o; nodes sit at integer coordinates.
+  const double x = std::clamp(cos_o * n_bins - 0.5, 0.0, double(n_bins - 1));
+  const int b0 = std::min(int(x), n_bins - 1);
+  const int b1 = std::min(b0 + 1, n_bins - 1);
+  const double f = x - b0;
+  for (int t = 0; t <= n_lobes; ++t) {
+    const double* c0 = term(t, b0);
+    const double* c1 = term(t, b1);
+    double* out = t == 0 ? diffuse_rgb : lobe_rgb + 3 * (t - 1);
+    for (int c = 0; c < 3; ++c) out[c] = (1 - f) * c0[c] + f * c1[c];
+  }
+}
+
+bool LobeModel::eval(const double wi[3], const double wo[3], double rgb[3]) const {
+  rgb[0] = rgb[1] = rgb[2] = 0;
+  if (wi[2] <= 0 || wo[2] <= 0) return true;
+  double d[3], l[12];
+  colours_at(wo[2], d, l);
+  for (int c = 0; c < 3; ++c) rgb[c] = d[c] / merl::kPi;
+  for (int k = 0; k < n_lobes; ++k) {
+    const double g = ggx_brdf(alphas[k], wi, wo, smith);
+    for (int c = 0; c < 3; ++c) rgb[c] += l[3 * k + c] * g;
+  }
+  return true;
+}
+
+}  // namespace brdfmix

@@ -1,0 +1,172 @@
+#include "brdfmix/fit/lut.h"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "brdfmix/base/atomic_file.h"
+#include "brdfmix/base/error.h"
+
+namespace brdfmix {
+namespace {
+
+using json = nlohmann::json;
+
+const char* smith_name(SmithG g) { return g == SmithG::HeightCorrelated ? "height_correlated" : "separable"; }
+
+int file_row_of_term(int t, int n_lobes, int p) { return (n_lobes - t) * p; }
+
+}  // namespace
+
+Image lut_image(const LobeModel& model, int rows_per_term) {
+  model.check();
+  if (rows_per_term < 1) throw InvalidArgument("lut_image: rows_per_term must be >= 1, got " + std::to_string(rows_per_term));
+  const int T = model.n_lobes + 1;
+  Image img;
+  img.width = model.n_bins;
+  img.height = T * rows_per_term;
+  img.channels = 3;
+  img.pixels.assign(std::size_t(img.width) * img.height * 3, 0.0f);
+  for (int t = 0; t < T; ++t)
+    for (int r = 0; r < rows_per_term; ++r) {
+      const int row = file_row_of_term(t, model.n_lobes, rows_per_term) + r;
+      for (int b = 0; b < model.n_bins; ++b)
+        for (int c = 0; c < 3; ++c)
+          img.pixels[(std::size_t(row) * img.width + b) * 3 + c] = float(model.term(t, b)[c]);
+    }
+  return img;
+}
+
+LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double>& alphas, int n_bins, SmithG smith,
+                                    int rows_per_term) {
+  const int K = int(alphas.size());
+  LobeModel m(K, n_bins, smith);
+  m.alphas = alphas;
+  if (image.width != n_bins || image.height != (K + 1) * rows_per_term || image.channels < 3)
+    throw FormatError("LUT image is " + std::to_string(image.width) + "x" + std::to_string(image.height) + "x" +
+                      std::to_string(image.channels) + "; expected " + std::to_string(n_bins) + "x" +
+                      std::to_string((K + 1) * rows_per_term) + " with >= 3 channels for " + std::to_string(K) +
+                      " lobes, " + std::to_string(n_bins) + " bins, " + std::to_string(rows_per_term) + " rows per term");
+  const int ch = image.channels;
+  for (int t = 0; t <= K; ++t)
+    for (int r = 0; r < rows_per_term; ++r) {
+      const int row = file_row_of_term(t, K, rows_per_term) + r;
+      for (int b = 0; b < n_bins; ++b)
+        for (int c = 0; c < 3; ++c) {
+          const double v = image.pixels[(std::size_t(row) * image.width + b) * ch + c];
+          if (r == 0) {
+            m.term(t, b)[c] = v;
+          } else if (v != m.term(t, b)[c]) {
+            throw FormatError("LUT image row " + std::to_string(row) + " differs from the other rows of term " +
+                              std::to_string(t) + " at column " + std::to_string(b) + ": not a brdfmix LUT layout");
+          }
+        }
+    }
+  m.check();
+  return m;
+}
+
+void bake_lut(const LobeModel& model, const std::string& exr_path, const std::string& json_path,
+              const std::string& recipe_json, const FitResult* fit, int rows_per_term) {
+  model.check();
+  json recipe = nullptr;
+  if (!recipe_json.empty()) {
+    try {
+      recipe = json::parse(recipe_json);
+    } catch (const json::parse_error& e) {
+      throw InvalidArgument(std::string("bake_lut: recipe is not valid JSON: ") + e.what());
+    }
+  }
+  const int T = model.n_lobes + 1;
+  json j;
+  j["format"] = "brdfmix-lut";
+  j["version"] = 1;
+  j["n_lobes"] = model.n_lobes;
+  j["n_bins"] = model.n_bins;
+  j["alphas"] = model.alphas;
+  std::vector<double> roughness;
+  for (double a : model.alphas) roughness.push_back(std::sqrt(a));
+  j["roughness"] = roughness;  // Blender's Roughness socket: alpha = roughness^2
+  j["distribution"] = "GGX";
+  j["smith_g"] = smith_name(model.smith);
+  std::vector<std::string> terms{"diffuse"};
+  std::vector<double> v_centre{0.5 / T};
+  for (int k = 0; k < model.n_lobes; ++k) {
+    terms.push_back("lobe" + std::to_string(k + 1));
+    v_centre.push_back((k + 1.5) / T);
+  }
+  j["layout"] = {{"width", model.n_bins},
+                 {"height", T * rows_per_term},
+                 {"rows_per_term", rows_per_term},
+                 {"terms", terms},
+                 {"v_centre", v_centre},
+                 {"u", "cos_theta_o"},
+                 {"interpolation", "Linear"},
+                 {"extension", "EXTEND"},
+                 {"colorspace", "Non-Color"}};
+  if (fit) {
+    json per_bin = json::array();
+    for (double e : fit->per_bin_error) per_bin.push_back(std::isfinite(e) ? json(e) : json(nullptr));
+    j["fit"] = {{"relative_error", fit->relative_error},
+                {"objective", fit->objective},
+                {"per_bin_error", per_bin},
+                {"capped_bins", fit->capped_bins},
+                {"cap_factors", fit->cap_factors},
+                {"filled_bins", fit->filled_bins},
+                {"measured_albedo_above_one", fit->measured_albedo_above_one}};
+  }
+  j["recipe"] = recipe;
+  write_image(exr_path, lut_image(model, rows_per_term));
+  const std::string text = j.dump(2);
+  write_file_atomically(json_path, [&](std::ostream& os) { os << text << "\n"; });
+}
+
+LutInfo read_lut(const std::string& exr_path, const std::string& json_path) {
+  std::ifstream in(json_path);
+  if (!in) throw IoError("cannot open LUT sidecar '" + json_path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  json j;
+  try {
+    j = json::parse(ss.str());
+  } catch (const json::parse_error& e) {
+    throw FormatError("LUT sidecar '" + json_path + "' is not valid JSON: " + e.what());
+  }
+  LutInfo info;
+  try {
+    if (j.value("format", std::string()) != "brdfmix-lut")
+      throw FormatError("'" + json_path + "' is not a brdfmix LUT sidecar (no \"format\": \"brdfmix-lut\")");
+    const int n_lobes = j.at("n_lobes").get<int>();
+    const int n_bins = j.at("n_bins").get<int>();
+    const auto alphas = j.at("alphas").get<std::vector<double>>();
+    if (int(alphas.size()) != n_lobes)
+      throw FormatError("'" + json_path + "' lists " + std::to_string(alphas.size()) + " alphas for " +
+                        std::to_string(n_lobes) + " lobes");
+    const std::string smith = j.at("smith_g").get<std::string>();
+    if (smith != "height_correlated" && smith != "separable")
+      throw FormatError("'" + json_path + "' has unknown smith_g '" + smith + "'");
+    info.rows_per_term = j.at("layout").at("rows_per_term").get<int>();
+    const SmithG g = smith == "separable" ? SmithG::Separable : SmithG::HeightCorrelated;
+    try {
+      info.model = lobe_model_from_lut_image(read_image(exr_path), alphas, n_bins, g, info.rows_per_term);
+    } catch (const InvalidArgument& e) {
+      throw FormatError("'" + json_path + "' / '" + exr_path + "': " + e.what());
+    }
+    if (j.contains("recipe") && !j["recipe"].is_null()) info.recipe_json = j["recipe"].dump();
+    if (j.contains("fit")) {
+      const json& f = j["fit"];
+      info.relative_error = f.at("relative_error").get<double>();
+      info.objective = f.at("objective").get<double>();
+      for (const auto& e : f.at("per_bin_error"))
+        info.per_bin_error.push_back(e.is_null() ? std::nan("") : e.get<double>());
+      info.capped_bins = f.at("capped_bins").get<std::vector<int>>();
+      info.filled_bins = f.at("filled_bins").get<std::vector<int>>();
+    }
+  } catch (const json::exception& e) {
+    throw FormatError("LUT sidecar '" + json_path + "' misses or mistypes a field: " + e.what());
+  }
+  return info;
+}
+
+}  // namespace brdfmix

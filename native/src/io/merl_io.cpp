@@ -1,0 +1,154 @@
+#include "brdfmix/io/merl_io.h"
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include "brdfmix/base/atomic_file.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/base/parallel.h"
+
+namespace brdfmix {
+namespace {
+
+constexpr std::size_t kDataOffset = kMerlHeaderBytes;
+
+// MERL files are little-endian; doubles start at byte 12, so reads go through memcpy (unaligned).
+inline double load_double(const unsigned char* p) {
+  double v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+inline bool stored_is_valid(double v) { return std::isfinite(v) && v >= 0.0; }
+
+void validate(const MappedFile& map) {
+  const std::string& path = map.path();
+  if (map.size() < kMerlHeaderBytes)
+    throw FormatError("'" + path + "' is not a MERL .binary file: " + std::to_string(map.size()) +
+                      " bytes, shorter than the 12-byte header");
+  int32_t dims[3];
+  std::memcpy(dims, map.data(), sizeof dims);
+  // Check the dimensions before any size arithmetic: a corrupt header must not make us allocate.
+  if (dims[0] != merl::kThetaH || dims[1] != merl::kThetaD || dims[2] != merl::kPhiD)
+    throw FormatError("'" + path + "' has header dimensions (" + std::to_string(dims[0]) + ", " +
+                      std::to_string(dims[1]) + ", " + std::to_string(dims[2]) +
+                      "); a MERL .binary file has (90, 90, 180)");
+  if (map.size() != kMerlFileBytes)
+    throw FormatError("'" + path + "' has " + std::to_string(map.size()) + " bytes; a MERL .binary file has " +
+                      std::to_string(kMerlFileBytes) + " (" +
+                      (map.size() < kMerlFileBytes ? "truncated" : "trailing data") + ")");
+}
+
+class MerlMaterial final : public Material {
+ public:
+  explicit MerlMaterial(const std::string& path)
+      : file_(path), name_(std::filesystem::u8path(path).stem().u8string()) {}
+  const std::string& name() const override { return name_; }
+  std::string source() const override { return file_.path(); }
+  std::string kind() const override { return "merl"; }
+  TabularBrdf table() const override { return file_.table(); }
+  SlicePlane slice_plane() const override { return file_.slice_plane(); }
+  const MerlFile& file() const { return file_; }
+
+ private:
+  MerlFile file_;
+  std::string name_;
+};
+
+}  // namespace
+
+MerlFile::MerlFile(const std::string& path) : map_(path) { validate(map_); }
+
+double MerlFile::stored(int c, std::size_t sample) const {
+  return load_double(map_.data() + kDataOffset + (std::size_t(c) * merl::kSamples + sample) * sizeof(double));
+}
+
+TabularBrdf MerlFile::table() const {
+  TabularBrdf t;
+  const unsigned char* base = map_.data() + kDataOffset;
+  parallel_for(
+      merl::kSamples,
+      [&](std::size_t begin, std::size_t end) {
+        for (int c = 0; c < 3; ++c) {
+          const double scale = merl::kChannelScale[c];
+          const unsigned char* src = base + std::size_t(c) * merl::kSamples * sizeof(double);
+          float* dst = t.values.data() + std::size_t(c) * merl::kSamples;
+          for (std::size_t s = begin; s < end; ++s) {
+            const double v = load_double(src + s * sizeof(double));
+            if (stored_is_valid(v)) {
+              dst[s] = float(v * scale);
+            } else {
+              t.valid[s] = 0;
+            }
+          }
+        }
+        // Invalid in any channel => invalid sample, stored as 0 in every channel.
+        for (std::size_t s = begin; s < end; ++s)
+          if (!t.valid[s])
+            for (int c = 0; c < 3; ++c) t.values[std::size_t(c) * merl::kSamples + s] = 0.0f;
+      },
+      1 << 16);
+  return t;
+}
+
+SlicePlane MerlFile::slice_plane() const {
+  SlicePlane plane;
+  for (int td = 0; td < merl::kThetaD; ++td)
+    for (int th = 0; th < merl::kThetaH; ++th) {
+      const std::size_t s = merl::sample_index(th, td, SlicePlane::kPhiDBin);
+      const std::size_t px = std::size_t(td) * merl::kThetaH + th;
+      double v[3];
+      bool ok = true;
+      for (int c = 0; c < 3; ++c) {
+        v[c] = stored(c, s);
+        ok = ok && stored_is_valid(v[c]);
+      }
+      plane.valid[px] = ok;
+      for (int c = 0; c < 3; ++c) plane.rgb[px * 3 + c] = ok ? float(v[c] * merl::kChannelScale[c]) : 0.0f;
+    }
+  return plane;
+}
+
+TabularBrdf read_merl(const std::string& path) { return MerlFile(path).table(); }
+
+void write_merl(const std::string& path, const TabularBrdf& table) {
+  if (table.values.size() != merl::kValues || table.valid.size() != merl::kSamples)
+    throw InvalidArgument("write_merl: the table does not have the MERL grid's size");
+  std::vector<unsigned char> bytes(kMerlFileBytes);
+  const int32_t dims[3] = {merl::kThetaH, merl::kThetaD, merl::kPhiD};
+  std::memcpy(bytes.data(), dims, sizeof dims);
+  unsigned char* out = bytes.data() + kDataOffset;
+  parallel_for(
+      merl::kSamples,
+      [&](std::size_t begin, std::size_t end) {
+        for (int c = 0; c < 3; ++c) {
+          const double scale = merl::kChannelScale[c];
+          for (std::size_t s = begin; s < end; ++s) {
+            const float f = table.at(c, s);
+            const double v = (table.valid[s] && std::isfinite(f)) ? double(f) / scale : -1.0;
+            std::memcpy(out + (std::size_t(c) * merl::kSamples + s) * sizeof(double), &v, sizeof v);
+          }
+        }
+      },
+      1 << 16);
+  write_file_atomically(path, [&](std::ostream& os) {
+    os.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  });
+}
+
+MaterialPtr open_merl_material(const std::string& path) { return std::make_shared<MerlMaterial>(path); }
+
+void export_merl(const Material& material, const std::string& path) {
+  if (const auto* merl_material = dynamic_cast<const MerlMaterial*>(&material)) {
+    // A MERL source is copied byte for byte: its float64 values survive unchanged.
+    const MerlFile& f = merl_material->file();
+    write_file_atomically(path, [&](std::ostream& os) {
+      os.write(reinterpret_cast<const char*>(f.bytes()), std::streamsize(f.byte_size()));
+    });
+    return;
+  }
+  write_merl(path, material.table());
+}
+
+}  // namespace brdfmix

@@ -1,0 +1,101 @@
+// The lookup texture: layout (rows padded, terms at the documented v), bake + read round trip, and
+// bad files.
+#include "brdfmix/fit/lut.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "brdfmix/base/error.h"
+
+using namespace brdfmix;
+
+namespace {
+
+std::string temp_dir() {
+  const auto d = std::filesystem::temp_directory_path() / ("brdfmix_lut_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+LobeModel model3() {
+  LobeModel m(2, 5, SmithG::Separable);
+  m.alphas = {0.02, 0.4};
+  for (int t = 0; t < 3; ++t)
+    for (int b = 0; b < 5; ++b)
+      for (int c = 0; c < 3; ++c) m.term(t, b)[c] = 0.1 * t + 0.01 * b + 0.001 * c + 1.0 / 3.0;
+  return m;
+}
+
+}  // namespace
+
+TEST(Lut, ImageLayoutPadsRowsAndPutsDiffuseAtTheBottom) {
+  const LobeModel m = model3();
+  const Image img = lut_image(m, 4);
+  ASSERT_EQ(img.width, 5);
+  ASSERT_EQ(img.height, 12);
+  // Bilinear sample at Blender's (u, v) = ((b + 0.5) / W, (t + 0.5) / 3): v measured from the bottom.
+  for (int t = 0; t < 3; ++t)
+    for (int b = 0; b < 5; ++b) {
+      const double v = (t + 0.5) / 3;
+      const double y_from_bottom = v * img.height - 0.5;  // texel-centre coordinate
+      const int y0 = int(std::floor(y_from_bottom));
+      const double f = y_from_bottom - y0;
+      for (int c = 0; c < 3; ++c) {
+        auto at = [&](int yb) { return img.pixels[(std::size_t(img.height - 1 - yb) * img.width + b) * 3 + c]; };
+        const double sample = (1 - f) * at(y0) + f * at(y0 + 1);
+        EXPECT_NEAR(sample, m.term(t, b)[c], 1e-6) << t << " " << b;
+      }
+    }
+}
+
+TEST(Lut, BakeAndReadRoundTrip) {
+  const std::string dir = temp_dir();
+  const LobeModel m = model3();
+  FitResult fit;
+  fit.relative_error = 0.125;
+  fit.objective = 2.5;
+  fit.per_bin_error = {0.1, std::nan(""), 0.2, 0.3, 0.4};
+  fit.filled_bins = {1};
+  fit.capped_bins = {4};
+  fit.cap_factors = {0.9};
+  bake_lut(m, dir + "/a.exr", dir + "/a.json", R"({"method": "barycentric", "t": 0.25})", &fit);
+  const LutInfo info = read_lut(dir + "/a.exr", dir + "/a.json");
+  EXPECT_EQ(info.model.n_lobes, 2);
+  EXPECT_EQ(info.model.n_bins, 5);
+  EXPECT_EQ(info.model.smith, SmithG::Separable);
+  EXPECT_EQ(info.model.alphas, m.alphas);
+  for (std::size_t i = 0; i < m.diffuse.size(); ++i) EXPECT_FLOAT_EQ(float(info.model.diffuse[i]), float(m.diffuse[i]));
+  for (std::size_t i = 0; i < m.lobes.size(); ++i) EXPECT_FLOAT_EQ(float(info.model.lobes[i]), float(m.lobes[i]));
+  EXPECT_EQ(info.recipe_json, R"({"method":"barycentric","t":0.25})");
+  EXPECT_DOUBLE_EQ(info.relative_error, 0.125);
+  ASSERT_EQ(info.per_bin_error.size(), 5u);
+  EXPECT_TRUE(std::isnan(info.per_bin_error[1]));
+  EXPECT_EQ(info.filled_bins, std::vector<int>{1});
+  EXPECT_EQ(info.capped_bins, std::vector<int>{4});
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Lut, RejectsBadRecipeMissingFilesAndMismatchedSidecar) {
+  const std::string dir = temp_dir();
+  const LobeModel m = model3();
+  EXPECT_THROW(bake_lut(m, dir + "/b.exr", dir + "/b.json", "{not json"), InvalidArgument);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/b.exr"));
+  EXPECT_THROW(read_lut(dir + "/none.exr", dir + "/none.json"), IoError);
+  bake_lut(m, dir + "/b.exr", dir + "/b.json");
+  LobeModel other(1, 5);
+  other.alphas = {0.1};
+  bake_lut(other, dir + "/c.exr", dir + "/c.json");
+  EXPECT_THROW(read_lut(dir + "/c.exr", dir + "/b.json"), FormatError);  // 3 terms expected, image has 2
+  { std::ofstream(dir + "/d.json") << R"({"format": "something-else"})"; }
+  EXPECT_THROW(read_lut(dir + "/b.exr", dir + "/d.json"), FormatError);
+  { std::ofstream(dir + "/e.json") << "{"; }
+  EXPECT_THROW(read_lut(dir + "/b.exr", dir + "/e.json"), FormatError);
+  LobeModel bad = m;
+  bad.alphas[0] = 2.0;
+  EXPECT_THROW(bake_lut(bad, dir + "/f.exr", dir + "/f.json"), InvalidArgument);
+  std::filesystem::remove_all(dir);
+}
