@@ -2,21 +2,22 @@
 
 register() checks the native module first: without a usable one only the preferences (which say why)
 are registered, so enabling the add-on never fails. Handlers and timers added by the add-on go
-through add_handler() / add_timer() so unregister() can remove every one of them. register_hooks are
-(register, unregister) pairs run after the classes (e.g. the Scene.brdfmix pointer, the preview
-collection) and undone before them; each unregister must be harmless when its register did not run."""
+through lifecycle.add_handler() / add_timer() (re-exported here) so unregister() can remove every one
+of them. This module collects the classes of every feature (props, operators, panels, presets).
+register_hooks are (register, unregister) pairs run after the classes (e.g. the Scene.brdfmix
+pointer, the preview collection) and undone before them; each unregister must be harmless when its register did not run."""
 import bpy
 
 from ..core.native_status import native_status
-from . import panel, preferences, presets_ui
+from . import lifecycle, operators, panel, preferences, presets_ui, props
+from .lifecycle import add_handler, add_timer
 
-# Classes that need the native core (operators, panels): each feature appends its tuple here.
-feature_classes = panel.classes + presets_ui.classes
-register_hooks = [panel.hooks]
+# Classes that need the native core (properties, operators, panels), in registration order: the
+# property groups first (the panels' and operators' properties point at them).
+feature_classes = props.classes + operators.classes + panel.classes + presets_ui.classes
+register_hooks = [(props.register, props.unregister)]
 
 _registered = []  # classes in registration order
-_handlers = []  # (name of a bpy.app.handlers list, function)
-_timers = []
 _hooks = []  # unregister callables of the hooks that ran
 
 
@@ -44,15 +45,7 @@ def register(addon_name):
 def unregister():
     while _hooks:
         _hooks.pop()()
-    while _timers:
-        fn = _timers.pop()
-        if bpy.app.timers.is_registered(fn):
-            bpy.app.timers.unregister(fn)
-    while _handlers:
-        name, fn = _handlers.pop()
-        handlers = getattr(bpy.app.handlers, name)
-        while fn in handlers:
-            handlers.remove(fn)
+    lifecycle.remove_all()
     while _registered:
         cls = _registered.pop()
         if getattr(cls, "is_registered", True):
@@ -63,17 +56,5 @@ def is_registered():
     return bool(_registered)
 
 
-def add_handler(name, fn):
-    """Append `fn` to bpy.app.handlers.<name> until unregister()."""
-    getattr(bpy.app.handlers, name).append(fn)
-    _handlers.append((name, fn))
-
-
-def add_timer(fn, **kwargs):
-    """bpy.app.timers.register(fn, **kwargs) until unregister() (a timer that is already registered is
-    left as it is, so a callback may re-arm its timer any number of times)."""
-    if bpy.app.timers.is_registered(fn):
-        return
-    bpy.app.timers.register(fn, **kwargs)
-    if fn not in _timers:
-        _timers.append(fn)
+__all__ = ["add_handler", "add_timer", "feature_classes", "is_registered", "register", "register_hooks",
+           "unregister"]

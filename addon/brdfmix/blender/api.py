@@ -38,7 +38,6 @@ from ..core import bridge, live
 from ..core.atlas import Atlas, _check_t, interest_label
 from ..core.database import open_database as _open_database
 from ..core.errors import BrdfmixError, InvalidArgument
-from ..core.native import native
 from . import compat, node_group
 
 RECIPE_KEY = "brdfmix_recipe"
@@ -283,9 +282,7 @@ def export_binary(material, path, overwrite=False):
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise InvalidArgument(f"export_binary: folder '{folder}' does not exist; create it first")
-    atlas = _atlases.for_recipe(recipe)
-    values, valid, _ = atlas.recreate(recipe)
-    native.write_merl(path, values, valid)
+    live.write_binary(_atlases.for_recipe(recipe), recipe, path)
     return path
 
 

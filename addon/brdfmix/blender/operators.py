@@ -1,22 +1,19 @@
 """The panel's operators: thin wrappers over api.py that report every error with what to do.
 
-Build Atlas runs Atlas.fit in a worker thread (AtlasBuildTask); the modal operator polls it on a
-window-manager timer, shows the progress bar and status text, and cancels on Esc (the progress
-callback then returns False and Atlas.fit raises Cancelled). A cancelled or failed build publishes
-nothing: the previous atlas and the list's cluster tags stay as they were. `execute` (scripts,
-background mode) builds synchronously; tests drive the modal path through AtlasBuildTask.tick.
-Create Material / Create Sequence prepare a creation space that is not cached yet the same way
-(CreationSpaceTask: its Delaunay triangulation can take a minute on a large database)."""
+Build Atlas runs its build in a worker thread (tasks.AtlasBuildTask); the modal operator polls it on
+a window-manager timer, shows the progress bar and status text, and cancels on Esc. `execute`
+(scripts, background mode) builds synchronously. Create Material / Create Sequence prepare a
+creation space that is not cached yet the same way (tasks.CreationSpaceTask)."""
 import os
-import traceback
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
 from ..core import panel_model
-from ..core.jobs import CANCELLED, FAILED, FINISHED, RUNNING, BackgroundJob
+from ..core.jobs import FINISHED, RUNNING
 from . import props
+from .tasks import AtlasBuildTask, CreationSpaceTask, describe, publish_atlas
 
 WHICH_ITEMS = [("A", "A", "Interest point A (t = 0)"), ("B", "B", "Interest point B (t = 1)")]
 
@@ -25,17 +22,6 @@ def _api():
     from . import api
 
     return api
-
-
-def describe(exc):
-    """A user-facing message for an exception: brdfmix's own errors already say what to do; anything
-    else is unexpected (its traceback goes to the console)."""
-    from ..core.errors import BrdfmixError
-
-    if isinstance(exc, (BrdfmixError, panel_model.InterestError)):
-        return str(exc)
-    traceback.print_exception(type(exc), exc, exc.__traceback__)
-    return f"unexpected {type(exc).__name__}: {exc} (details in the system console; please report it)"
 
 
 def open_database_or_report(report, source, cache_dir):
@@ -50,104 +36,6 @@ def open_database_or_report(report, source, cache_dir):
 # --------------------------------------------------------------------------------------------------
 # Build Atlas
 # --------------------------------------------------------------------------------------------------
-class WorkerTask:
-    """A BackgroundJob watched from the UI thread by a modal operator: registered in
-    props.runtime.<slot> while it runs, with its status text in the area header and status bar."""
-
-    runtime_slot = ""
-
-    def __init__(self, job):
-        self.job = job
-        self.area = None
-
-    def start(self, context):
-        setattr(props.runtime, self.runtime_slot, self)
-        self.area = getattr(context, "area", None)
-        self.job.start()
-        return self
-
-    def cancel(self):
-        self.job.cancel()
-
-    def _status(self, context, text):
-        if self.area is not None:
-            try:
-                self.area.header_text_set(text)
-            except (ReferenceError, AttributeError):
-                self.area = None
-        workspace = getattr(context, "workspace", None)
-        if workspace is not None:
-            workspace.status_text_set(text)
-
-    def _end(self, context):
-        """Clears the status text and the runtime slot once the job is done."""
-        self._status(context, None)
-        if getattr(props.runtime, self.runtime_slot) is self:
-            setattr(props.runtime, self.runtime_slot, None)
-        props.previews.redraw()
-
-
-class AtlasBuildTask(WorkerTask):
-    """One atlas build in a worker thread. The worker opens its own Database object (no object is
-    shared between threads); the result is published on the main thread by tick() only when the
-    build finished: runtime.atlases[source] and the cluster tags of the scene's list."""
-
-    runtime_slot = "build"
-
-    def __init__(self, source, params, cache_dir, scene_name):
-        from ..core.errors import Cancelled
-
-        self.source, self.params, self.cache_dir, self.scene_name = source, dict(params), cache_dir, scene_name
-        super().__init__(BackgroundJob(self._work, cancelled_types=(Cancelled,), name="brdfmix atlas build"))
-        self.ticks = 0
-
-    def _work(self, progress):
-        api = _api()
-        database = api.open_database(self.source, cache_dir=self.cache_dir or None)
-        return api.build_atlas(database, progress=progress, **self.params)
-
-    def start(self, context):
-        context.window_manager.progress_begin(0, 100)
-        return super().start(context)
-
-    def tick(self, context, report):
-        """One poll from the UI thread (a few microseconds while the worker runs). -> the modal
-        operator's return set."""
-        self.ticks += 1
-        snap = self.job.poll()
-        wm = context.window_manager
-        if not snap.done:
-            wm.progress_update(int(round(100 * snap.fraction)))
-            self._status(context, panel_model.progress_text(snap.fraction, snap.status, snap.elapsed))
-            props.previews.redraw()
-            return {"RUNNING_MODAL"}
-        wm.progress_end()
-        self._end(context)
-        if snap.state == FINISHED:
-            publish_atlas(self.source, snap.result, self.scene_name, self.cache_dir)
-            report({"INFO"}, f"atlas of '{props.source_label(self.source)}' built in {snap.elapsed:.1f} s: "
-                             f"{panel_model.atlas_summary(snap.result)}")
-            return {"FINISHED"}
-        if snap.state == CANCELLED:
-            report({"WARNING"}, "atlas build cancelled; nothing changed (the previous atlas, if any, is kept)")
-            return {"CANCELLED"}
-        assert snap.state == FAILED
-        report({"ERROR"}, f"atlas build failed: {describe(snap.error)}")
-        return {"CANCELLED"}
-
-
-def publish_atlas(source, atlas, scene_name, cache_dir):
-    props.runtime.atlases[source] = atlas
-    scene = bpy.data.scenes.get(scene_name) if scene_name else None
-    s = getattr(scene, "brdfmix", None)
-    if s is None:
-        return
-    if s.listed_source == source:
-        props.set_cluster_tags(s, source)
-    elif props.current_source(s) == source:
-        props.fill_material_list(s, source, cache_dir)
-
-
 def _prepare_build(op, context):
     s = props.settings(context)
     source = op.source or props.current_source(s)
@@ -346,41 +234,6 @@ def assign_to_active_object(context, material):
     else:
         obj.material_slots[obj.active_material_index].material = material
     return obj
-
-
-class CreationSpaceTask(WorkerTask):
-    """Prepares the creation space of interest points (a, b) in a worker thread: on a large database
-    its Delaunay triangulation in the reduced space takes seconds to minutes (MERL-100 in 10-D:
-    17-81 s), which the UI must not wait for. Once the space is cached the operator creates its
-    materials on the UI thread, which is then fast. Esc stops waiting and creates nothing; CGAL cannot
-    be interrupted, so the worker still finishes and caches the space (invisible, and it makes the
-    next Create instant)."""
-
-    runtime_slot = "space_task"
-
-    def __init__(self, atlas, a, b):
-        self.atlas, self.a, self.b = atlas, a, b
-        super().__init__(BackgroundJob(self._work, name="brdfmix creation space"))
-
-    def _work(self, progress):
-        progress(0.0, "triangulating the creation space")
-        return self.atlas.creation_space(self.a, self.b)
-
-    def tick(self, context, report):
-        """One poll from the UI thread -> RUNNING, FINISHED (the space is cached), CANCELLED or FAILED."""
-        snap = self.job.poll()
-        if not snap.done:
-            h = self.atlas.n_components_
-            self._status(context, f"brdfmix: triangulating the creation space of A and B ({h}-D), "
-                                  f"{snap.elapsed:.0f} s; Esc cancels")
-            props.previews.redraw()  # the panel's waiting line
-            return RUNNING
-        self._end(context)
-        if snap.state == CANCELLED:
-            report({"WARNING"}, "cancelled while preparing the creation space; no material was created")
-        elif snap.state == FAILED:
-            report({"ERROR"}, f"could not prepare the creation space of A and B: {describe(snap.error)}")
-        return snap.state
 
 
 class _CreatesBetweenInterestPoints:

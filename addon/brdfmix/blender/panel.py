@@ -264,6 +264,5 @@ class BRDFMIX_PT_material_advanced(bpy.types.Panel):
         draw_advanced(self.layout, context)
 
 
-classes = props.classes + operators.classes + (BRDFMIX_UL_materials, BRDFMIX_PT_main, BRDFMIX_PT_main_advanced,
-                                               BRDFMIX_PT_material, BRDFMIX_PT_material_advanced)
-hooks = (props.register, props.unregister)
+classes = (BRDFMIX_UL_materials, BRDFMIX_PT_main, BRDFMIX_PT_main_advanced, BRDFMIX_PT_material,
+           BRDFMIX_PT_material_advanced)

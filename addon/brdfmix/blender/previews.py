@@ -12,7 +12,7 @@ import queue
 import bpy
 
 from ..core.jobs import BackgroundJob
-from . import addon
+from . import lifecycle
 
 THUMBNAIL_SIZE = 96
 _state = {"collection": None}
@@ -76,7 +76,7 @@ def request(source, cache_dir=None, size=THUMBNAIL_SIZE):
 
     job = BackgroundJob(work, cancelled_types=(Cancelled,), name=f"brdfmix thumbnails {source}")
     _jobs[source] = job.start()
-    addon.add_timer(_tick, first_interval=0.05)
+    lifecycle.add_timer(_tick, first_interval=0.05)
     return job
 
 

@@ -19,7 +19,7 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
 from ..core import panel_model
 from ..core.coalesce import Coalescer
 from ..core.jobs import BackgroundJob
-from . import addon, preferences, previews
+from . import lifecycle, preferences, previews
 
 METHOD_ITEMS = [
     ("mds", "MDS", "Classical multidimensional scaling (linear, fast)"),
@@ -300,7 +300,7 @@ def _on_t(self, context):
     if material is None:
         return
     runtime.live.submit(material.name, float(self.t))
-    addon.add_timer(live_tick, first_interval=0.0)
+    lifecycle.add_timer(live_tick, first_interval=0.0)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -319,7 +319,7 @@ def _database_items(self, context):
 def _on_database(self, context):
     try:
         fill_material_list(self, current_source(self), cache_dir(context))
-    except Exception:  # shown in the panel (runtime.errors); an update callback cannot report
+    except Exception:  # noqa: BLE001 (shown in the panel: runtime.errors; an update callback cannot report)
         self.materials.clear()
         self.listed_source = ""
 
@@ -383,7 +383,7 @@ classes = (BRDFMIX_PG_listed, BRDFMIX_PG_interest, BRDFMIX_PG_scene)
 # --------------------------------------------------------------------------------------------------
 @bpy.app.handlers.persistent
 def _on_load_post(*_args):
-    addon.add_timer(_autoload, first_interval=0.2)
+    lifecycle.add_timer(_autoload, first_interval=0.2)
 
 
 def _autoload():
@@ -408,8 +408,8 @@ def register():
     previews.register()
     if BRDFMIX_PG_scene.is_registered:
         bpy.types.Scene.brdfmix = bpy.props.PointerProperty(type=BRDFMIX_PG_scene)
-        addon.add_handler("load_post", _on_load_post)
-        addon.add_timer(_autoload, first_interval=0.2)
+        lifecycle.add_handler("load_post", _on_load_post)
+        lifecycle.add_timer(_autoload, first_interval=0.2)
 
 
 def unregister():

@@ -296,3 +296,11 @@ def update_state(recipe, record, t, atlas, cache=None, refit_alphas=False):
         model = fit_blend(atlas, weights, n_bins=n_bins, smith_g=record["smith_g"], alphas=alphas, cache=cache)
     new_recipe = atlas.recipe(a, b, t, extrapolate=extrapolate, project_outside=bool(recipe.get("project_outside", False)))
     return LiveState(new_recipe, model_record(model, weights, simplex, record.get("distribution", DISTRIBUTION)), model)
+
+
+def write_binary(atlas, recipe, path):
+    """Writes the full measured table a recipe names (the blend of its database tables, not the fitted
+    model) as a MERL .binary at `path` (atomically, as native write_merl does). -> path"""
+    values, valid, _ = atlas.recreate(recipe)
+    native.write_merl(str(path), values, valid)
+    return path
