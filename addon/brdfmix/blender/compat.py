@@ -38,15 +38,6 @@ def non_color_space():
     return "Non-Color"
 
 
-def linear_color_space(image):
-    """'Linear' (3.x) was renamed 'Linear Rec.709' (4.0)."""
-    names = {item.identifier for item in image.colorspace_settings.bl_rna.properties["name"].enum_items}
-    for candidate in ("Linear Rec.709", "Linear"):
-        if candidate in names:
-            return candidate
-    return "Non-Color"
-
-
 def set_preview_pixels(id_block, width, height, rgba):
     """Sets an ID's preview image from float RGBA pixels (bottom row first, flattened). The same calls
     from 3.4 to 5.0; background Blender cannot render previews, so we provide them."""

@@ -42,10 +42,6 @@ def parse_resolution(resolution):
     return value
 
 
-def resolution_label(resolution):
-    return "native" if resolution == 0 else f"uniform {resolution}"
-
-
 @dataclass(frozen=True)
 class SliceBase:
     """The slice base of PIPELINE.md §1: one image slice per material (row), flattened HWC."""
