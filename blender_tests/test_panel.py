@@ -3,8 +3,9 @@ nothing behind, the operators work on the built-in database and report what to d
 cannot, the Build Atlas modal path (driven tick by tick) publishes only finished atlases, the t
 slider rewrites the active material's LUT pixels (coalesced), thumbnails reach the previews, and
 the draw code only calls UILayout functions, parameters, properties, operators and icons that exist
-in this Blender (checked against its RNA, since panels do not draw in background mode)."""
-import os
+in this Blender (checked against its RNA, since panels do not draw in background mode). One file
+over 600 lines because it tests one thing, the panel as a user meets it, and its tests share the
+helpers that drive it (Reports, settings, mesh_object, the registered fixture)."""
 import struct
 import threading
 import time
@@ -17,7 +18,6 @@ import pytest
 import brdfmix
 from brdfmix.blender import addon, api, operators, panel, previews, props
 from brdfmix.core import panel_model, thumbnails
-from brdfmix.core.jobs import BackgroundJob
 
 BUILTIN_NAMES = None
 

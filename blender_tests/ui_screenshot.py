@@ -134,7 +134,7 @@ def step():
     """One step of the scripted session per timer call; returns the delay until the next."""
     try:
         return _step()
-    except Exception:
+    except Exception:  # noqa: BLE001 (recorded, the run fails)
         state["errors"].append(traceback.format_exc())
         finish(1)
 
@@ -150,7 +150,7 @@ def _next(delay=0.5):
 
 
 def _step():
-    from brdfmix.blender import panel, previews, props
+    from brdfmix.blender import previews, props
 
     if time.monotonic() - state["start"] > TIMEOUT:
         state["errors"].append(f"timed out at step {state['step']} after {TIMEOUT:.0f} s")

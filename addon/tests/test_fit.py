@@ -40,7 +40,10 @@ def numpy_model(model, wi, wo):
     for k, a in enumerate(model["alphas"]):
         a2 = a * a
         D = a2 / (np.pi * (1 + (a2 - 1) * ch**2) ** 2)
-        lam = lambda c: 0.5 * (np.sqrt(1 + a2 * (1 / c**2 - 1)) - 1)
+
+        def lam(c):
+            return 0.5 * (np.sqrt(1 + a2 * (1 / c**2 - 1)) - 1)
+
         if model.get("smith_g", "height_correlated") == "separable":
             G = 1 / ((1 + lam(ci)) * (1 + lam(co)))
         else:

@@ -11,7 +11,6 @@ from pathlib import Path
 
 import brdfmix
 
-import pytest
 
 # The imported package: the source tree in a developer build, site-packages under tools/test.sh.
 PACKAGE_DIR = Path(brdfmix.__file__).resolve().parent

@@ -2,7 +2,6 @@
 cancel, no half result, the UI thread never stalled), the coalescing of t updates, the thumbnail
 cache (closed-form Lambert pixels, keyed by database identity, atomic) and the panel's model."""
 import math
-import os
 import threading
 import time
 

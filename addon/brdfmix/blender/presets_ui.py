@@ -75,7 +75,7 @@ def _preset_items(self, context):
     the strings to outlive the call)."""
     try:
         found = available_presets(context)
-    except Exception as exc:  # a missing native module or an unreadable folder: show nothing, say why
+    except Exception as exc:  # noqa: BLE001 (a missing native module or an unreadable folder: show nothing, say why)
         _cache["errors"] = [str(exc)]
         found = []
     search = self.search.strip()
@@ -155,7 +155,7 @@ class BRDFMIX_OT_preset_apply(bpy.types.Operator):
             return {"CANCELLED"}
         try:
             material = presets_blender.apply_preset(path, objects)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 (_fail reports it)
             return _fail(self, exc)
         self.report({"INFO"}, f"applied '{material.name}' to {len(objects)} object(s)")
         return {"FINISHED"}
@@ -186,7 +186,7 @@ class BRDFMIX_OT_preset_save(bpy.types.Operator):
                                             tags=s.save_tags if s.save_tags.strip() else None,
                                             description=s.save_description.strip() or None, overwrite=s.overwrite)
             available_presets(context, refresh=True)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 (_fail reports it)
             return _fail(self, exc)
         self.report({"INFO"}, f"saved preset '{p.name}' to {p.path}")
         return {"FINISHED"}
@@ -202,7 +202,7 @@ class BRDFMIX_OT_preset_refresh(bpy.types.Operator):
     def execute(self, context):
         try:
             found = available_presets(context, refresh=True)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 (_fail reports it)
             return _fail(self, exc)
         self.report({"INFO"}, f"{len(found)} presets" + (f", {len(_cache['errors'])} damaged (skipped)"
                                                            if _cache["errors"] else ""))
@@ -233,7 +233,7 @@ class BRDFMIX_OT_preset_import(bpy.types.Operator):
         try:
             got = presets.import_pack(bpy.path.abspath(self.filepath), library, overwrite=self.overwrite)
             available_presets(context, refresh=True)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 (_fail reports it)
             return _fail(self, exc)
         self.report({"INFO"}, f"imported {len(got)} presets into {library}")
         return {"FINISHED"}
@@ -262,7 +262,7 @@ class BRDFMIX_OT_preset_export(bpy.types.Operator):
             return {"CANCELLED"}
         try:
             out = presets.export_pack(library, bpy.path.abspath(self.filepath), overwrite=self.overwrite)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 (_fail reports it)
             return _fail(self, exc)
         self.report({"INFO"}, f"wrote {out}")
         return {"FINISHED"}
@@ -297,7 +297,7 @@ class BRDFMIX_OT_preset_asset_library(bpy.types.Operator):
         try:
             out = presets_blender.write_asset_library(library, bpy.path.abspath(self.filepath),
                                                       register=self.register_library, overwrite=self.overwrite)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 (_fail reports it)
             return _fail(self, exc)
         self.report({"INFO"}, f"wrote {len(out['assets'])} material assets to {out['blend']}")
         return {"FINISHED"}

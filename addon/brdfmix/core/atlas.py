@@ -6,7 +6,9 @@
     atlas.save("db.atlas"); Atlas.load("db.atlas", db)
 
 Interest points are a material name or a {name: weight} combination (weights >= 0, normalised to 1).
-bpy-free: numpy and the native core only.
+bpy-free: numpy and the native core only. Over 600 lines because the Atlas is one object with one
+lifetime: the fitted space, its creation spaces and their caches, its recipes and its file format all
+share the fitted state, and splitting them would pass that state around instead.
 """
 import difflib
 import hashlib
@@ -377,7 +379,7 @@ class Atlas:
 
             try:
                 database = open_database(identity["path"])
-            except Exception:  # the atlas still locates points; create() will ask for the database
+            except Exception:  # noqa: BLE001 (the atlas still locates points; create() will ask for the database)
                 database = None
         if database is not None:
             check_database(identity, database)

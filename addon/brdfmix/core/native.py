@@ -1,6 +1,6 @@
 """The one import of the compiled module, with an error that says what to do when it is missing."""
 try:
-    from .. import _native  # noqa: F401  (re-exported)
+    from .. import _native
 except ImportError as exc:  # pragma: no cover - exercised only on broken installs
     import sys
 
