@@ -1,32 +1,34 @@
 # Targets:
 #   brdfmix_core     std + Eigen + HDF5 + nlohmann_json (databases, slices, pipeline numerics)
-#   brdfmix_imageio  OpenImageIO only (image files)
+#   brdfmix_imageio  tinyexr + stb + zlib only (image files)
 #   brdfmix_delaunay CGAL only (d-dimensional Delaunay)
 #   _native          the Python module (thin bindings over the three)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(OpenImageIO REQUIRED)
-# Debian 12's OpenImageIO config lists /usr/include/opencv4 even when OpenCV is not installed;
-# drop include paths that do not exist so the imported target is usable.
-foreach(oiio_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
-  if(TARGET ${oiio_target})
-    get_target_property(oiio_dirs ${oiio_target} INTERFACE_INCLUDE_DIRECTORIES)
-    if(oiio_dirs)
-      set(oiio_existing)
-      foreach(dir ${oiio_dirs})
-        if(EXISTS "${dir}")
-          list(APPEND oiio_existing "${dir}")
-        endif()
-      endforeach()
-      set_target_properties(${oiio_target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${oiio_existing}")
-    endif()
-  endif()
-endforeach()
+# Image files: tinyexr + stb, compiled into src/oiio/image_io.cpp (why: that file's opening comment),
+# over zlib. Debian: libtinyexr-dev, libstb-dev, zlib1g-dev; elsewhere point the two *_INCLUDE_DIR
+# cache entries at the folders holding tinyexr.h and stb/stb_image.h.
+find_path(BRDFMIX_TINYEXR_INCLUDE_DIR tinyexr.h REQUIRED)
+find_path(BRDFMIX_STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
+# A static zlib where one exists (Linux distributions ship libz.a as PIC), so the module needs none.
+set(ZLIB_USE_STATIC_LIBS ON)
+find_package(ZLIB QUIET)
+if(NOT ZLIB_FOUND)
+  set(ZLIB_USE_STATIC_LIBS OFF)
+  find_package(ZLIB REQUIRED)
+endif()
 find_package(CGAL REQUIRED)
 find_package(Threads REQUIRED)
 
-set(BRDFMIX_WARNINGS -Wall -Wextra -Werror)
+if(MSVC)
+  set(BRDFMIX_WARNINGS /W3 /permissive- /utf-8)
+  set(BRDFMIX_WARNINGS_THIRD_PARTY_HEADERS /W3 /permissive- /utf-8)
+else()
+  set(BRDFMIX_WARNINGS -Wall -Wextra -Werror)
+  # CGAL headers trip -Wextra in places we do not own; keep -Wall -Werror on our code.
+  set(BRDFMIX_WARNINGS_THIRD_PARTY_HEADERS -Wall -Werror)
+endif()
 
 file(GLOB BRDFMIX_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(brdfmix_core STATIC ${BRDFMIX_CORE_SOURCES})
@@ -62,15 +64,15 @@ target_compile_options(brdfmix_core PRIVATE ${BRDFMIX_WARNINGS})
 
 file(GLOB BRDFMIX_IMAGEIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/oiio/*.cpp)
 add_library(brdfmix_imageio STATIC ${BRDFMIX_IMAGEIO_SOURCES})
-target_link_libraries(brdfmix_imageio PUBLIC brdfmix_core PRIVATE OpenImageIO::OpenImageIO)
+target_include_directories(brdfmix_imageio SYSTEM PRIVATE ${BRDFMIX_TINYEXR_INCLUDE_DIR} ${BRDFMIX_STB_INCLUDE_DIR})
+target_link_libraries(brdfmix_imageio PUBLIC brdfmix_core PRIVATE ZLIB::ZLIB)
 target_compile_options(brdfmix_imageio PRIVATE ${BRDFMIX_WARNINGS})
 
 file(GLOB BRDFMIX_DELAUNAY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cgal/*.cpp)
 if(BRDFMIX_DELAUNAY_SOURCES)
   add_library(brdfmix_delaunay STATIC ${BRDFMIX_DELAUNAY_SOURCES})
   target_link_libraries(brdfmix_delaunay PUBLIC brdfmix_core PRIVATE CGAL::CGAL)
-  # CGAL headers trip -Wextra in places we do not own; keep -Wall -Werror on our code.
-  target_compile_options(brdfmix_delaunay PRIVATE -Wall -Werror)
+  target_compile_options(brdfmix_delaunay PRIVATE ${BRDFMIX_WARNINGS_THIRD_PARTY_HEADERS})
 else()
   add_library(brdfmix_delaunay INTERFACE)
 endif()
@@ -82,9 +84,37 @@ if(BRDFMIX_BUILD_PYTHON)
   pybind11_add_module(_native MODULE ${BRDFMIX_BINDING_SOURCES})
   target_link_libraries(_native PRIVATE brdfmix_core brdfmix_imageio brdfmix_delaunay)
   target_compile_options(_native PRIVATE ${BRDFMIX_WARNINGS})
+  # A module that loads into any Blender (which brings its own libstdc++, OpenImageIO, OpenEXR, zlib):
+  # libstdc++ linked in, and nothing exported but PyInit__native (exports.map), so nothing of ours
+  # can interpose on Blender's copies or theirs on ours. libgcc stays the system's libgcc_s (in every
+  # manylinux policy; static libgcc_eh would need glibc 2.35's _dl_find_object). glibc_compat.cpp
+  # keeps the glibc floor at what the vendored libraries need. Shared libraries left (HDF5, GMP) are
+  # vendored into the wheel by auditwheel (tools/setup.sh).
+  if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_link_options(_native PRIVATE -static-libstdc++ -Wl,--exclude-libs,ALL -Wl,--as-needed
+                        -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/python/exports.map)
+    if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+      target_link_options(_native PRIVATE -Wl,--wrap=hypot)  # glibc_compat.cpp
+      # its .symver directive is top-level asm, which link-time optimisation (pybind11's default) drops
+      set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/python/glibc_compat.cpp PROPERTIES COMPILE_OPTIONS -fno-lto)
+    endif()
+    set_property(TARGET _native APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/exports.map)
+  endif()
   install(TARGETS _native LIBRARY DESTINATION brdfmix)
   # The shipped preset library travels inside the package (presets_ui.shipped_library looks there).
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/library/ DESTINATION brdfmix/presets)
+  # A label font travels too (core/pictures.py label_font), so labelled pictures look the same on
+  # every machine: DejaVu Sans (fonts-dejavu-core on Debian; free licence, THIRD_PARTY.md).
+  set(brdfmix_font_dirs)
+  foreach(prefix ${CMAKE_SYSTEM_PREFIX_PATH})
+    list(APPEND brdfmix_font_dirs ${prefix}/share/fonts/truetype/dejavu ${prefix}/share/fonts/TTF)
+  endforeach()
+  find_file(BRDFMIX_LABEL_FONT DejaVuSans.ttf PATHS ${brdfmix_font_dirs} NO_DEFAULT_PATH)
+  if(BRDFMIX_LABEL_FONT)
+    install(FILES ${BRDFMIX_LABEL_FONT} DESTINATION brdfmix/fonts)
+  else()
+    message(STATUS "DejaVuSans.ttf not found: the wheel carries no label font (labels use a system font)")
+  endif()
 endif()
 
 if(BRDFMIX_BUILD_TESTS)

@@ -1,12 +1,17 @@
-"""Packages a built brdfmix wheel for Blender, into build/addon/ by default:
+"""Packages built brdfmix wheels (one per Python: cp311, cp313) of one platform for Blender, into
+build/addon/ by default:
 
-  brdfmix-legacy-<version>.zip         folder brdfmix/ = the wheel's package (with the _native module);
-                                       Preferences > Add-ons > Install in Blender 3.4 and later
+  brdfmix-legacy-<version>.zip         folder brdfmix/ = the cp311 wheel's package (with the _native
+                                       module and the libraries auditwheel put in brdfmix/libs/);
+                                       Preferences > Add-ons > Install in Blender 3.4 (Python 3.11)
   brdfmix-<version>-<platform>.zip     an extension (Blender 4.2+): blender_manifest.toml, a thin
-                                       __init__.py and the wheel itself, unmodified, under wheels/
+                                       __init__.py and every wheel, unmodified, under wheels/; Blender
+                                       installs the one whose Python tag matches its Python (4.2-5.0:
+                                       3.11, 5.1+: 3.13) and skips the others
 
-    python tools/build_addon.py --wheel build/wheels/brdfmix-0.1.0-cp311-cp311-linux_x86_64.whl
-(tools/build_addon.sh builds the wheel first.) Zips are written to a temporary file, then renamed.
+    python tools/build_addon.py --wheel build/wheels/brdfmix-0.1.0-cp311-cp311-manylinux_2_35_x86_64.whl \
+                                --wheel build/wheels/brdfmix-0.1.0-cp313-cp313-manylinux_2_35_x86_64.whl
+(tools/build_addon.sh builds the wheels first.) Zips are written to a temporary file, then renamed.
 """
 import argparse
 import email.parser
@@ -23,6 +28,7 @@ MANIFEST_TEMPLATE = ROOT / "addon" / "blender_manifest.toml"
 EXTENSION_INIT = ROOT / "addon" / "extension_init.py"
 PACKAGE = "brdfmix"
 FIXED_TIME = (1980, 1, 1, 0, 0, 0)  # generated entries: the same bytes on every build
+LEGACY_PYTHON_TAG = "cp311"  # Blender 3.4 as Debian ships it runs Python 3.11
 
 # Wheel platform tag (the part after the ABI tag) -> Blender's platform name.
 _PLATFORMS = [
@@ -37,11 +43,21 @@ class BuildError(Exception):
     pass
 
 
-def wheel_platform(wheel_name):
-    """'brdfmix-0.1.0-cp311-cp311-linux_x86_64.whl' -> 'linux-x64'."""
+def _wheel_tags(wheel_name):
     parts = wheel_name[: -len(".whl")].split("-")
     if len(parts) < 5 or not wheel_name.endswith(".whl"):
         raise BuildError(f"{wheel_name} is not a wheel file name (name-version-python-abi-platform.whl)")
+    return parts[-3], parts[-2], parts[-1]
+
+
+def wheel_python(wheel_name):
+    """'brdfmix-0.1.0-cp311-cp311-linux_x86_64.whl' -> 'cp311'."""
+    return _wheel_tags(wheel_name)[0]
+
+
+def wheel_platform(wheel_name):
+    """'brdfmix-0.1.0-cp311-cp311-linux_x86_64.whl' -> 'linux-x64'."""
+    parts = _wheel_tags(wheel_name)
     tags = parts[-1].split(".")
     for tag in tags:
         for pattern, platform in _PLATFORMS:
@@ -76,9 +92,12 @@ def package_entries(wheel):
     return out
 
 
-def render_manifest(version, platform, wheel_name, template=MANIFEST_TEMPLATE):
+def render_manifest(version, platform, wheel_names, template=MANIFEST_TEMPLATE):
+    if isinstance(wheel_names, str):
+        wheel_names = [wheel_names]
+    wheels = ", ".join(f'"./wheels/{name}"' for name in wheel_names)
     text = Path(template).read_text(encoding="utf-8")
-    text = text.replace("@VERSION@", version).replace("@PLATFORM@", platform).replace("@WHEEL@", wheel_name)
+    text = text.replace("@VERSION@", version).replace("@PLATFORM@", platform).replace("@WHEELS@", wheels)
     left = re.findall(r"@[A-Z_]+@", text)
     if left:
         raise BuildError(f"{template}: no value for {', '.join(sorted(set(left)))}")
@@ -112,8 +131,8 @@ def _add_text(z, name, text):
     z.writestr(info, text.encode("utf-8"))
 
 
-def build_addon(wheel_path, out_dir):
-    """Both zips from `wheel_path` into `out_dir`; returns {'legacy': Path, 'extension': Path}."""
+def _read_wheel(wheel_path):
+    """(platform, version, python tag) of one brdfmix wheel, checked."""
     wheel_path = Path(wheel_path)
     if not wheel_path.is_file():
         raise BuildError(f"no wheel at {wheel_path}: run tools/build_addon.sh (it builds one) or pass --wheel")
@@ -122,7 +141,34 @@ def build_addon(wheel_path, out_dir):
         meta = wheel_metadata(wheel)
         if meta["Name"] != PACKAGE:
             raise BuildError(f"{wheel_path.name} is the wheel of {meta['Name']!r}, not {PACKAGE!r}")
-        version = meta["Version"]
+        package_entries(wheel)
+    return platform, meta["Version"], wheel_python(wheel_path.name)
+
+
+def build_addon(wheel_paths, out_dir):
+    """Both zips from the wheels (a path or a list of paths: one platform, one version, one wheel per
+    Python) into `out_dir`; returns {'legacy': Path, 'extension': Path}."""
+    if isinstance(wheel_paths, (str, os.PathLike)):
+        wheel_paths = [wheel_paths]
+    wheel_paths = [Path(w) for w in wheel_paths]
+    if not wheel_paths:
+        raise BuildError("no wheel given: pass --wheel (once per Python)")
+    infos = {w: _read_wheel(w) for w in wheel_paths}
+    platforms = {i[0] for i in infos.values()}
+    versions = {i[1] for i in infos.values()}
+    if len(platforms) != 1 or len(versions) != 1:
+        raise BuildError("the wheels of one extension zip must share one platform and one version; got "
+                         + ", ".join(w.name for w in wheel_paths))
+    pythons = [i[2] for i in infos.values()]
+    if len(set(pythons)) != len(pythons):
+        raise BuildError(f"two wheels for the same Python ({', '.join(w.name for w in wheel_paths)}): pass one per Python")
+    legacy_wheel = next((w for w in wheel_paths if infos[w][2] == LEGACY_PYTHON_TAG), None)
+    if legacy_wheel is None:
+        raise BuildError(f"the legacy zip (Blender 3.4) needs the {LEGACY_PYTHON_TAG} wheel; got "
+                         + ", ".join(w.name for w in wheel_paths))
+    platform, version = platforms.pop(), versions.pop()
+
+    with zipfile.ZipFile(legacy_wheel) as wheel:
         entries = package_entries(wheel)
 
         def fill_legacy(z):
@@ -134,12 +180,14 @@ def build_addon(wheel_path, out_dir):
 
         legacy = write_zip_atomically(Path(out_dir) / f"{PACKAGE}-legacy-{version}.zip", fill_legacy)
 
-    manifest = render_manifest(version, platform, wheel_path.name)
+    ordered = sorted(wheel_paths, key=lambda w: w.name)
+    manifest = render_manifest(version, platform, [w.name for w in ordered])
 
     def fill_extension(z):
         _add_text(z, "blender_manifest.toml", manifest)
         _add_text(z, "__init__.py", EXTENSION_INIT.read_text(encoding="utf-8"))
-        z.write(wheel_path, f"wheels/{wheel_path.name}", compress_type=zipfile.ZIP_STORED)
+        for w in ordered:
+            z.write(w, f"wheels/{w.name}", compress_type=zipfile.ZIP_STORED)
 
     extension = write_zip_atomically(
         Path(out_dir) / f"{PACKAGE}-{version}-{platform.replace('-', '_')}.zip", fill_extension)
@@ -148,11 +196,14 @@ def build_addon(wheel_path, out_dir):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--wheel", default=os.environ.get("BRDFMIX_WHEEL"), help="the brdfmix wheel (default: $BRDFMIX_WHEEL)")
+    parser.add_argument("--wheel", action="append", help="a brdfmix wheel; once per Python (default: $BRDFMIX_WHEELS, "
+                        "space-separated, as tools/setup.sh exports it)")
     parser.add_argument("--out", default=str(ROOT / "build" / "addon"), help="output folder (default: build/addon)")
     args = parser.parse_args(argv)
     if not args.wheel:
-        parser.error("no wheel: pass --wheel or set BRDFMIX_WHEEL (tools/build_addon.sh does)")
+        args.wheel = os.environ.get("BRDFMIX_WHEELS", "").split()
+    if not args.wheel:
+        parser.error("no wheel: pass --wheel (once per Python) or set BRDFMIX_WHEELS (tools/build_addon.sh does)")
     try:
         built = build_addon(args.wheel, args.out)
     except (BuildError, zipfile.BadZipFile, OSError) as exc:

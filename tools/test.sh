@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite (README: "run every test"): installs what it needs, builds, then runs the
 # C++ unit tests (ctest), the Python tests of the bpy-free layer (pytest, on ../shared/data) and the
-# Blender tests in Debian's Blender 3.4 and PyPI bpy 4.5 and 5.0.
+# Blender tests in Debian's Blender 3.4 (Python 3.11) and PyPI bpy 4.5, 5.0 (Python 3.11) and 5.2
+# (Python 3.13, the cp313 wheel).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BRDFMIX_BLENDER=1 source "$ROOT/tools/setup.sh"
@@ -21,7 +22,7 @@ echo "== Python tests (pytest, bpy-free layer)"
 echo "== Blender tests: Debian Blender $(blender --version 2>/dev/null | head -1 | cut -d' ' -f2)"
 BRDFMIX_SITE="$BRDFMIX_BLENDER_SITE" blender -b --factory-startup --python-exit-code 1 \
   --python blender_tests/run.py || status=1
-for v in ${BRDFMIX_BPY_VERSIONS-4.5 5.0}; do
+for v in ${BRDFMIX_BPY_VERSIONS-4.5 5.0 5.2}; do
   echo "== Blender tests: PyPI bpy $v"
   (cd blender_tests && "$ROOT/build/venv-bpy-$v/bin/python" -m pytest -p no:cacheprovider -c pytest.ini \
     --rootdir . .) || status=1

@@ -38,12 +38,13 @@ def package_files():
 
 def make_wheel(folder, files, name=WHEEL_NAME, version="0.1.0", prefix=""):
     dist = f"brdfmix-{version}.dist-info"
+    tag = "-".join(name[: -len(".whl")].split("-")[-3:])
     path = Path(folder) / name
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         for inner, data in files.items():
             z.writestr(prefix + inner, data)
         z.writestr(f"{dist}/METADATA", f"Metadata-Version: 2.1\nName: brdfmix\nVersion: {version}\n\n")
-        z.writestr(f"{dist}/WHEEL", "Wheel-Version: 1.0\nRoot-Is-Purelib: false\nTag: cp311-cp311-linux_x86_64\n")
+        z.writestr(f"{dist}/WHEEL", f"Wheel-Version: 1.0\nRoot-Is-Purelib: false\nTag: {tag}\n")
         z.writestr(f"{dist}/RECORD", "")
     return path
 
@@ -108,12 +109,52 @@ def test_extension_manifest_fields(built):
     assert manifest["name"] == "brdfmix"
     assert manifest["type"] == "add-on"
     assert manifest["blender_version_min"] == "4.2.0"
-    assert manifest["license"] == ["SPDX:MIT"]
+    assert manifest["license"] == ["SPDX:GPL-3.0-or-later"]
     assert manifest["platforms"] == ["linux-x64"]
     assert manifest["wheels"] == [f"./wheels/{WHEEL_NAME}"]
     assert manifest["maintainer"]
     # Blender's validator: tagline at most 64 characters, not ending in punctuation
     assert 0 < len(manifest["tagline"]) <= 64 and manifest["tagline"][-1] not in ".!?,;:"
+
+
+WHEEL_313 = "brdfmix-0.1.0-cp313-cp313-manylinux_2_35_x86_64.whl"
+WHEEL_311 = "brdfmix-0.1.0-cp311-cp311-manylinux_2_35_x86_64.whl"
+
+
+def test_one_extension_zip_carries_the_wheel_of_each_python(tmp_path):
+    """Blender 4.2-5.0 (Python 3.11) and 5.1+ (3.13) install the same zip: both wheels are listed, and
+    the legacy zip is the cp311 wheel's package whatever order the wheels come in."""
+    files = {"brdfmix/__init__.py": b"bl_info = {}\n", "brdfmix/_native.cpython-311-x86_64-linux-gnu.so": b"311",
+             "brdfmix/libs/libgmp-0123abcd.so.10.4.1": b"gmp"}
+    w313 = make_wheel(tmp_path, {**files, "brdfmix/_native.cpython-311-x86_64-linux-gnu.so": b"313"}, name=WHEEL_313)
+    w311 = make_wheel(tmp_path, files, name=WHEEL_311)
+    result = build_addon.build_addon([w313, w311], tmp_path / "out")
+    with zipfile.ZipFile(result["extension"]) as z:
+        manifest = tomllib.loads(z.read("blender_manifest.toml").decode())
+        assert sorted(z.namelist()) == ["__init__.py", "blender_manifest.toml", f"wheels/{WHEEL_311}", f"wheels/{WHEEL_313}"]
+        assert z.read(f"wheels/{WHEEL_313}") == w313.read_bytes()
+    assert manifest["wheels"] == [f"./wheels/{WHEEL_311}", f"./wheels/{WHEEL_313}"]
+    assert manifest["platforms"] == ["linux-x64"]
+    with zipfile.ZipFile(result["legacy"]) as z:
+        assert z.read("brdfmix/_native.cpython-311-x86_64-linux-gnu.so") == b"311"
+        assert z.read("brdfmix/libs/libgmp-0123abcd.so.10.4.1") == b"gmp"
+
+
+def test_wheels_that_do_not_belong_together_are_refused(tmp_path):
+    files = {"brdfmix/__init__.py": b"", "brdfmix/_native.cpython-311-x86_64-linux-gnu.so": b""}
+    w311 = make_wheel(tmp_path, files, name=WHEEL_311)
+    other_version = make_wheel(tmp_path, files, name=WHEEL_313.replace("0.1.0", "0.2.0"), version="0.2.0")
+    with pytest.raises(build_addon.BuildError, match="share one platform and one version"):
+        build_addon.build_addon([w311, other_version], tmp_path / "out")
+    mac = make_wheel(tmp_path, files, name="brdfmix-0.1.0-cp313-cp313-macosx_11_0_arm64.whl")
+    with pytest.raises(build_addon.BuildError, match="share one platform and one version"):
+        build_addon.build_addon([w311, mac], tmp_path / "out")
+    only_313 = make_wheel(tmp_path, files, name=WHEEL_313)
+    with pytest.raises(build_addon.BuildError, match="the legacy zip \\(Blender 3.4\\) needs the cp311 wheel"):
+        build_addon.build_addon([only_313], tmp_path / "out")
+    with pytest.raises(build_addon.BuildError, match="two wheels for the same Python"):
+        build_addon.build_addon([w311, make_wheel(tmp_path, files)], tmp_path / "out")
+    assert not (tmp_path / "out").exists()
 
 
 def test_extension_init_hands_its_package_name_to_brdfmix(built, monkeypatch):

@@ -1,4 +1,4 @@
-// Image files (OpenImageIO) and text drawing for labelled pictures.
+// Image files (tinyexr + stb, src/oiio/image_io.cpp) and text drawing for labelled pictures.
 #include <pybind11/stl.h>
 
 #include <array>

@@ -1,4 +1,4 @@
-"""Pictures people look at: tone-mapped image slices and labelled contact sheets (PNG via OpenImageIO)."""
+"""Pictures people look at: tone-mapped image slices and labelled contact sheets (PNG via the native write_image)."""
 import os
 import textwrap
 from pathlib import Path
@@ -7,7 +7,9 @@ import numpy as np
 
 from .native import native
 
+_BUNDLED_FONT = Path(__file__).resolve().parent.parent / "fonts" / "DejaVuSans.ttf"  # the wheel carries it
 _FONT_CANDIDATES = (
+    _BUNDLED_FONT,
     "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
     "/usr/share/fonts/TTF/DejaVuSans.ttf",
     "/Library/Fonts/Arial.ttf",
@@ -17,13 +19,14 @@ _FONT_CANDIDATES = (
 
 
 def label_font():
-    """A TrueType font for labels: BRDFMIX_FONT, else a common system font, else OIIO's default ("")."""
+    """A TrueType font for labels: BRDFMIX_FONT, else the wheel's DejaVu Sans, else a common system font,
+    else "" (draw_text then says no font was given)."""
     env = os.environ.get("BRDFMIX_FONT")
     if env:
         return env
     for candidate in _FONT_CANDIDATES:
         if Path(candidate).is_file():
-            return candidate
+            return str(candidate)
     return ""
 
 

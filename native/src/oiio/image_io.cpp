@@ -1,35 +1,271 @@
-// Image files through OpenImageIO (the only file that includes it). Writes are atomic.
+// Image files: the only file that includes an image library. Writes are atomic (atomic_file.h).
+//
+// Libraries (both Debian-packaged, compiled into this file, nothing to load at run time):
+//   tinyexr 1.0.1 (libtinyexr-dev, BSD-3-Clause)  float OpenEXR, ZIP-compressed, over zlib (static)
+//   stb (libstb-dev, MIT / public domain)        stb_image (PNG/JPEG read), stb_image_write (PNG/JPEG
+//                                                write), stb_truetype (label text)
+// Why not OpenImageIO (what this file used before): Debian's libOpenImageIO pulls ~250 shared libraries
+// (ffmpeg, GDAL, OpenCV...) into the wheel, and inside Blender a second OpenImageIO/OpenEXR next to
+// Blender's own invites symbol clashes. OpenEXR + libpng + FreeType was the other candidate: nine
+// shared libraries to vendor (OpenEXR, Iex, IlmThread, Imath, libpng, FreeType, Brotli x2, bzip2;
+// 5.4 MB) for the same four functions. tinyexr + stb are compiled in here and need only zlib, linked
+// statically with hidden symbols: no shared library at all. Measured in THIRD_PARTY.md (wheel size,
+// dependency closure; Blender 3.4 / bpy 4.5 / bpy 5.2 read the EXRs, blender_tests/test_native_in_blender.py).
+//
+// EXR conventions kept from the OpenImageIO version, so files written before read the same:
+// channels named R, G, B, A (then channel4, channel5...; one channel is Y), stored in the file in the
+// sorted order OpenEXR requires, read back as R, G, B, A first, then the others in file order.
 #include "brdfmix/image_io.h"
-
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <numeric>
 
 #include "brdfmix/atomic_file.h"
 #include "brdfmix/error.h"
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#pragma GCC diagnostic ignored "-Wimplicit-fallthrough"
+#pragma GCC diagnostic ignored "-Wtype-limits"
+#pragma GCC diagnostic ignored "-Wshadow"
+#if !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wclass-memaccess"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#endif
+#define TINYEXR_USE_MINIZ 0  // zlib
+#define TINYEXR_USE_THREAD 0
+#define TINYEXR_USE_OPENMP 0
+#define TINYEXR_IMPLEMENTATION
+#include <zlib.h>
+#include <tinyexr.h>
+#define STBI_NO_STDIO  // files are read here, so every format goes through the same checks
+#define STBI_ONLY_PNG
+#define STBI_ONLY_JPEG
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb/stb_image.h>
+#define STBI_WRITE_NO_STDIO
+#define STB_IMAGE_WRITE_STATIC
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb/stb_image_write.h>
+#define STBTT_STATIC
+#define STB_TRUETYPE_IMPLEMENTATION
+#include <stb/stb_truetype.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
 
 namespace brdfmix {
 namespace {
 
 std::string extension_of(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
+  std::string ext = std::filesystem::u8path(path).extension().u8string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return ext;
 }
 
-void write_buf(const OIIO::ImageBuf& buf, const std::string& path, OIIO::TypeDesc type) {
-  // OIIO picks the format from the extension, so the temporary keeps it.
-  const std::string tmp = temporary_path_beside(path) + extension_of(path);
-  if (!buf.write(tmp, type)) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw IoError("cannot write image '" + path + "': " + buf.geterror());
+std::vector<unsigned char> file_bytes(const std::string& path, const char* what) {
+  std::ifstream in(std::filesystem::u8path(path), std::ios::binary);
+  if (!in) throw IoError(std::string("cannot read ") + what + " '" + path + "': no such file or not readable");
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw IoError(std::string("cannot read ") + what + " '" + path + "': read error");
+  return bytes;
+}
+
+// tinyexr error strings are malloc'ed; this owns one.
+struct ExrError {
+  const char* msg = nullptr;
+  ~ExrError() {
+    if (msg) FreeEXRErrorMessage(msg);
   }
-  commit_temporary(tmp, path);
+  std::string text() const { return msg ? msg : "unknown tinyexr error"; }
+};
+
+std::string channel_name(int c, int channels) {
+  if (channels == 1) return "Y";
+  static const char* const rgba[] = {"R", "G", "B", "A"};
+  return c < 4 ? rgba[c] : "channel" + std::to_string(c);
+}
+
+void write_exr(const std::string& path, const Image& image) {
+  const int n = image.channels;
+  const std::size_t npix = std::size_t(image.width) * image.height;
+  // File order = names sorted by strcmp (OpenEXR keeps channels in a sorted map).
+  std::vector<std::string> names(n);
+  for (int c = 0; c < n; ++c) names[c] = channel_name(c, n);
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return names[a] < names[b]; });
+
+  std::vector<std::vector<float>> planes(n, std::vector<float>(npix));
+  for (std::size_t p = 0; p < npix; ++p)
+    for (int c = 0; c < n; ++c) planes[c][p] = image.pixels[p * n + c];
+  std::vector<EXRChannelInfo> infos(n);
+  std::vector<int> types(n, TINYEXR_PIXELTYPE_FLOAT);
+  std::vector<unsigned char*> pointers(n);
+  for (int k = 0; k < n; ++k) {
+    std::memset(&infos[k], 0, sizeof(EXRChannelInfo));
+    std::strncpy(infos[k].name, names[order[k]].c_str(), sizeof(infos[k].name) - 1);
+    infos[k].x_sampling = infos[k].y_sampling = 1;
+    pointers[k] = reinterpret_cast<unsigned char*>(planes[order[k]].data());
+  }
+  EXRHeader header;
+  InitEXRHeader(&header);
+  header.num_channels = n;
+  header.channels = infos.data();
+  header.pixel_types = types.data();
+  header.requested_pixel_types = types.data();
+  header.compression_type = TINYEXR_COMPRESSIONTYPE_ZIP;
+  EXRImage exr;
+  InitEXRImage(&exr);
+  exr.num_channels = n;
+  exr.width = image.width;
+  exr.height = image.height;
+  exr.images = pointers.data();
+  unsigned char* memory = nullptr;
+  ExrError err;
+  const std::size_t size = SaveEXRImageToMemory(&exr, &header, &memory, &err.msg);
+  std::unique_ptr<unsigned char, decltype(&std::free)> owned(memory, &std::free);
+  if (size == 0) throw IoError("cannot encode EXR for '" + path + "': " + err.text());
+  write_file_atomically(path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(memory), std::streamsize(size)); });
+}
+
+Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes) {
+  EXRVersion version;
+  if (ParseEXRVersionFromMemory(&version, bytes.data(), bytes.size()) != TINYEXR_SUCCESS)
+    throw FormatError("cannot read image '" + path + "': not an OpenEXR file");
+  if (version.multipart || version.non_image)
+    throw FormatError("cannot read image '" + path + "': multi-part and deep EXR files are not supported (save a single-part scanline or tiled EXR)");
+  EXRHeader header;
+  InitEXRHeader(&header);
+  ExrError err;
+  if (ParseEXRHeaderFromMemory(&header, &version, bytes.data(), bytes.size(), &err.msg) != TINYEXR_SUCCESS)
+    throw FormatError("cannot read image '" + path + "': " + err.text());
+  std::unique_ptr<EXRHeader, int (*)(EXRHeader*)> header_owner(&header, &FreeEXRHeader);
+  for (int c = 0; c < header.num_channels; ++c) header.requested_pixel_types[c] = TINYEXR_PIXELTYPE_FLOAT;
+  EXRImage exr;
+  InitEXRImage(&exr);
+  if (LoadEXRImageFromMemory(&exr, &header, bytes.data(), bytes.size(), &err.msg) != TINYEXR_SUCCESS)
+    throw FormatError("cannot decode image '" + path + "': " + err.text());
+  std::unique_ptr<EXRImage, int (*)(EXRImage*)> image_owner(&exr, &FreeEXRImage);
+
+  // Output order: R, G, B, A when present, then the other channels in file order.
+  const int n = header.num_channels;
+  std::vector<int> order;
+  for (const char* want : {"R", "G", "B", "A"})
+    for (int c = 0; c < n; ++c)
+      if (std::strcmp(header.channels[c].name, want) == 0) order.push_back(c);
+  for (int c = 0; c < n; ++c)
+    if (std::find(order.begin(), order.end(), c) == order.end()) order.push_back(c);
+
+  Image image;
+  image.width = exr.width;
+  image.height = exr.height;
+  image.channels = n;
+  image.pixels.assign(std::size_t(exr.width) * exr.height * n, 0.0f);
+  auto put = [&](float** planes, int src_w, int src_h, int x0, int y0) {
+    for (int y = 0; y < src_h; ++y)
+      for (int x = 0; x < src_w; ++x) {
+        const int X = x0 + x, Y = y0 + y;
+        if (X >= image.width || Y >= image.height) continue;
+        float* dst = &image.pixels[(std::size_t(Y) * image.width + X) * n];
+        for (int k = 0; k < n; ++k) dst[k] = planes[order[k]][std::size_t(y) * src_w + x];
+      }
+  };
+  if (header.tiled) {
+    for (int t = 0; t < exr.num_tiles; ++t) {
+      const EXRTile& tile = exr.tiles[t];
+      // tinyexr stores each tile at the full tile stride; its width/height are the valid part.
+      std::vector<float*> planes(n);
+      for (int c = 0; c < n; ++c) planes[c] = reinterpret_cast<float*>(tile.images[c]);
+      for (int y = 0; y < tile.height; ++y)
+        for (int x = 0; x < tile.width; ++x) {
+          const int X = tile.offset_x * header.tile_size_x + x, Y = tile.offset_y * header.tile_size_y + y;
+          if (X >= image.width || Y >= image.height) continue;
+          float* dst = &image.pixels[(std::size_t(Y) * image.width + X) * n];
+          for (int k = 0; k < n; ++k) dst[k] = planes[order[k]][std::size_t(y) * header.tile_size_x + x];
+        }
+    }
+  } else {
+    put(reinterpret_cast<float**>(exr.images), exr.width, exr.height, 0, 0);
+  }
+  return image;
+}
+
+Image read_8_or_16_bit(const std::string& path, const std::vector<unsigned char>& bytes) {
+  if (bytes.size() > std::size_t(INT32_MAX)) throw FormatError("cannot read image '" + path + "': file too large");
+  const int len = int(bytes.size());
+  int w = 0, h = 0, n = 0;
+  Image image;
+  if (stbi_is_16_bit_from_memory(bytes.data(), len)) {
+    std::unique_ptr<stbi_us, void (*)(void*)> px(stbi_load_16_from_memory(bytes.data(), len, &w, &h, &n, 0), &stbi_image_free);
+    if (!px) throw FormatError("cannot read image '" + path + "': " + stbi_failure_reason());
+    image.pixels.resize(std::size_t(w) * h * n);
+    for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = px.get()[i] / 65535.0f;
+  } else {
+    std::unique_ptr<stbi_uc, void (*)(void*)> px(stbi_load_from_memory(bytes.data(), len, &w, &h, &n, 0), &stbi_image_free);
+    if (!px) throw FormatError("cannot read image '" + path + "': " + stbi_failure_reason() + " (read: .exr, .png, .jpg)");
+    image.pixels.resize(std::size_t(w) * h * n);
+    for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = px.get()[i] / 255.0f;
+  }
+  image.width = w;
+  image.height = h;
+  image.channels = n;
+  return image;
+}
+
+void append_to_stream(void* context, void* data, int size) {
+  static_cast<std::ostream*>(context)->write(static_cast<const char*>(data), size);
+}
+
+void write_8_bit(const std::string& path, const Image& image, bool png) {
+  if (image.channels > 4)
+    throw InvalidArgument("cannot write '" + path + "': " + std::to_string(image.channels) +
+                          " channels; PNG and JPEG hold 1 to 4 (use .exr)");
+  std::vector<unsigned char> bytes(image.pixels.size());
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    const float v = image.pixels[i];
+    bytes[i] = (v >= 1.0f) ? 255 : (v > 0.0f) ? (unsigned char)(v * 255.0f + 0.5f) : 0;  // NaN -> 0
+  }
+  write_file_atomically(path, [&](std::ostream& out) {
+    const int ok = png ? stbi_write_png_to_func(append_to_stream, &out, image.width, image.height, image.channels,
+                                                bytes.data(), image.width * image.channels)
+                       : stbi_write_jpg_to_func(append_to_stream, &out, image.width, image.height, image.channels,
+                                                bytes.data(), 95);
+    if (!ok) throw IoError("cannot encode '" + path + "'");
+  });
+}
+
+// UTF-8 -> code points (invalid bytes become U+FFFD).
+std::vector<int> code_points(const std::string& s) {
+  std::vector<int> out;
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned char c = (unsigned char)s[i];
+    int len = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
+    if (len == 0 || i + len > s.size()) {
+      out.push_back(0xFFFD);
+      ++i;
+      continue;
+    }
+    int cp = len == 1 ? c : c & (0x7F >> len);
+    for (int k = 1; k < len; ++k) cp = (cp << 6) | ((unsigned char)s[i + k] & 0x3F);
+    out.push_back(cp);
+    i += len;
+  }
+  return out;
 }
 
 }  // namespace
@@ -40,41 +276,65 @@ void write_image(const std::string& path, const Image& image) {
     throw InvalidArgument("write_image: pixel buffer does not match " + std::to_string(image.width) + " x " +
                           std::to_string(image.height) + " x " + std::to_string(image.channels));
   const std::string ext = extension_of(path);
-  OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
-  OIIO::ImageBuf buf(spec, const_cast<float*>(image.pixels.data()));
   if (ext == ".exr") {
-    write_buf(buf, path, OIIO::TypeDesc::FLOAT);
-  } else if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" || ext == ".tiff") {
-    write_buf(buf, path, OIIO::TypeDesc::UINT8);
+    write_exr(path, image);
+  } else if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
+    write_8_bit(path, image, ext == ".png");
   } else {
-    throw InvalidArgument("unsupported image extension '" + ext + "' for '" + path + "' (use .exr or .png)");
+    throw InvalidArgument("unsupported image extension '" + ext + "' for '" + path + "' (use .exr, .png or .jpg)");
   }
 }
 
 Image read_image(const std::string& path) {
-  OIIO::ImageBuf buf(path);
-  if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT))
-    throw IoError("cannot read image '" + path + "': " + buf.geterror());
-  const OIIO::ImageSpec& spec = buf.spec();
-  Image image;
-  image.width = spec.width;
-  image.height = spec.height;
-  image.channels = spec.nchannels;
-  image.pixels.resize(std::size_t(spec.width) * spec.height * spec.nchannels);
-  if (!buf.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, image.pixels.data()))
-    throw IoError("cannot decode image '" + path + "': " + buf.geterror());
-  return image;
+  const std::vector<unsigned char> bytes = file_bytes(path, "image");
+  static const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
+  if (bytes.size() >= 4 && std::memcmp(bytes.data(), exr_magic, 4) == 0) return read_exr(path, bytes);
+  return read_8_or_16_bit(path, bytes);
 }
 
 void draw_text(Image& image, int x, int y, const std::string& text, int font_size, const float rgb[3],
                const std::string& font_path) {
   if (image.channels < 3) throw InvalidArgument("draw_text needs an RGB image");
-  OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
-  OIIO::ImageBuf buf(spec, image.pixels.data());  // wraps, draws in place
-  std::vector<float> colour(image.channels, 1.0f);
-  std::copy(rgb, rgb + 3, colour.begin());
-  if (!OIIO::ImageBufAlgo::render_text(buf, x, y, text, font_size, font_path, colour))
-    throw IoError("cannot draw text (font '" + font_path + "'): " + buf.geterror());
+  if (font_size <= 0) throw InvalidArgument("draw_text: font size must be positive, got " + std::to_string(font_size));
+  if (font_path.empty())
+    throw InvalidArgument("draw_text: no font file given; pass a .ttf path (or set BRDFMIX_FONT)");
+  const std::vector<unsigned char> ttf = file_bytes(font_path, "font");
+  stbtt_fontinfo font;
+  const int offset = ttf.empty() ? -1 : stbtt_GetFontOffsetForIndex(ttf.data(), 0);
+  if (offset < 0 || !stbtt_InitFont(&font, ttf.data(), offset))
+    throw FormatError("cannot draw text: '" + font_path + "' is not a TrueType font");
+  // font_size is the em size in pixels (as FreeType's pixel size, which OpenImageIO used).
+  const float scale = stbtt_ScaleForMappingEmToPixels(&font, float(font_size));
+  const std::vector<int> cps = code_points(text);
+  float pen = float(x);
+  std::vector<unsigned char> coverage;
+  for (std::size_t i = 0; i < cps.size(); ++i) {
+    int advance = 0, lsb = 0;
+    stbtt_GetCodepointHMetrics(&font, cps[i], &advance, &lsb);
+    const float shift = pen - std::floor(pen);
+    int x0, y0, x1, y1;
+    stbtt_GetCodepointBitmapBoxSubpixel(&font, cps[i], scale, scale, shift, 0.0f, &x0, &y0, &x1, &y1);
+    const int w = x1 - x0, h = y1 - y0;
+    if (w > 0 && h > 0) {
+      coverage.assign(std::size_t(w) * h, 0);
+      stbtt_MakeCodepointBitmapSubpixel(&font, coverage.data(), w, h, w, scale, scale, shift, 0.0f, cps[i]);
+      const int ox = int(std::floor(pen)) + x0, oy = y + y0;
+      for (int gy = 0; gy < h; ++gy)
+        for (int gx = 0; gx < w; ++gx) {
+          const int px = ox + gx, py = oy + gy;
+          if (px < 0 || py < 0 || px >= image.width || py >= image.height) continue;
+          const float a = coverage[std::size_t(gy) * w + gx] / 255.0f;
+          if (a <= 0.0f) continue;
+          float* dst = &image.pixels[(std::size_t(py) * image.width + px) * image.channels];
+          for (int c = 0; c < image.channels; ++c) {
+            const float target = c < 3 ? rgb[c] : 1.0f;  // extra channels (alpha) become opaque
+            dst[c] = dst[c] * (1.0f - a) + target * a;
+          }
+        }
+    }
+    pen += advance * scale;
+    if (i + 1 < cps.size()) pen += scale * stbtt_GetCodepointKernAdvance(&font, cps[i], cps[i + 1]);
+  }
 }
 
 }  // namespace brdfmix
