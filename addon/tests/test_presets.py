@@ -157,7 +157,6 @@ def test_lut_pixels_back_to_a_model_bake_identical_files(library, tmp_path):
     pixels = native.read_image(str(exr))[::-1]
     model = presets.model_from_lut(pixels, p.sidecar("separable"))
     e2, s2 = bridge.bake(model, tmp_path, "x")
-    presets.writing._fix_exr_date(e2)
     assert Path(e2).read_bytes() == exr.read_bytes() and Path(s2).read_bytes() == side.read_bytes()
 
 

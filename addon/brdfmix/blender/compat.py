@@ -1,5 +1,18 @@
-"""Every Blender-version difference brdfmix depends on, in one place (3.4 through 5.0).
-Feature-detect rather than compare version numbers where the API allows it."""
+"""Every Blender-version difference brdfmix depends on, in one place (3.4 through 5.2).
+Feature-detect rather than compare version numbers where the API allows it.
+
+5.1 / 5.2 (checked on PyPI bpy 5.2.4 against 5.0.1 by diffing the RNA of every type brdfmix touches,
+and by the whole blender_tests suite):
+- Python 3.13 (5.0 ran 3.11): the extension zip carries a cp313 wheel next to the cp311 one
+  (tools/build_addon.py); nothing to do at run time.
+- SceneEEVEE.fast_gi_thickness_far removed, direct/indirect_light_intensity added: brdfmix sets
+  neither (render_scene sets only taa_render_samples).
+- RenderSettings.use_texture_cache (on by default) and use_auto_generate_texture_cache (off): Cycles
+  uses .tx caches only where they exist, so the LUT EXRs are still read as written.
+- UserAssetLibrary.enabled (default True): register_asset_library's new entries are enabled.
+- ImageFormatSettings gains AVIF and the HTJ2K EXR codec; UILayout.prop gains text_align: optional,
+  unused here.
+"""
 import bpy
 
 

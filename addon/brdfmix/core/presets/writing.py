@@ -1,5 +1,5 @@
-"""Writing a preset folder atomically (write_preset), its thumbnail, and the patch of the EXR header
-date that makes equal bakes equal bytes (bpy-free)."""
+"""Writing a preset folder atomically (write_preset) and its thumbnail (bpy-free). Equal bakes are
+equal bytes: the native EXR writer stamps no date or other run-dependent header attribute."""
 import copy
 import json
 import os
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import FormatError, InvalidArgument
+from ..errors import InvalidArgument
 from .format import (PRESET_FILE, PRESET_FORMAT, PRESET_VERSION, SMITH_VARIANTS, THUMBNAIL_FILE, THUMBNAIL_SIZE,
                      _check_recipe, _dumps, _sha256, _tags, _write_text, load_preset, slug)
 
@@ -25,32 +25,6 @@ def render_thumbnail(model, path, size=THUMBNAIL_SIZE):
 
     rgba = thumbnails.render_model_thumbnail(model, size=int(size)).astype(np.float32) / np.float32(255.0)
     native.write_image(os.fspath(path), np.ascontiguousarray(rgba))
-
-
-_FIXED_DATE = b"1980:01:01 00:00:00"
-
-
-def _fix_exr_date(path):
-    """OpenImageIO stamps every EXR with the time of writing (header attribute capDate), which would
-    make equal bakes differ; set it to a fixed date of the same length so bytes depend only on content.
-    Walks the header's attributes (name, type, size, value) up to its terminating empty name."""
-    with open(path, "r+b") as f:
-        data = f.read(1 << 16)
-        if data[:4] != b"\x76\x2f\x31\x01":
-            raise FormatError(f"'{path}' is not an OpenEXR file")
-        pos = 8
-        while pos < len(data) and data[pos] != 0:
-            end = data.index(b"\0", pos)
-            name = data[pos:end]
-            tend = data.index(b"\0", end + 1)
-            kind = data[end + 1:tend]
-            size = int.from_bytes(data[tend + 1:tend + 5], "little")
-            value = tend + 5
-            if name == b"capDate" and kind == b"string":
-                f.seek(value)
-                f.write(_FIXED_DATE[:size].ljust(size, b" "))
-                return
-            pos = value + size
 
 
 def _model_summary(model):
@@ -97,7 +71,6 @@ def write_preset(library, name, models, recipe=None, category="", tags=(), descr
                 continue
             stem = f"lut-{smith}"
             exr, _ = bridge.bake(models[smith], tmp, stem)
-            _fix_exr_date(exr)
             bakes[smith] = {"lut": stem + ".exr", "sidecar": stem + ".json", **_model_summary(models[smith])}
         if thumbnail is None:
             render_thumbnail(first, tmp / THUMBNAIL_FILE, thumbnail_size)
