@@ -5,17 +5,19 @@ tab and saves a screenshot. Exit code 0 only when the panel drew, without any Py
     xvfb-run -a -s "-screen 0 1600x1200x24" blender --factory-startup --enable-event-simulate \\
         --python blender_tests/ui_screenshot.py -- docs/panel.png
 
-BRDFMIX_SITE: the folder holding the brdfmix package (default: the source tree's addon/);
+BRDFMIX_SITE: the folder holding the brdfmix package (default: see tools/blender_site.py);
 BRDFMIX_UI_SHADING: the viewport's shading (SOLID by default; docs/panel.png uses MATERIAL).
-Prints 'brdfmix-ui: ...' lines; addon/tests/test_ui_screenshot.py runs it and checks its output."""
+Prints 'brdfmix-ui: ...' lines; ui_tests/test_ui_screenshot.py runs it and checks its output."""
 import os
 import sys
 import time
 import traceback
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-SITE = os.environ.get("BRDFMIX_SITE") or os.path.join(os.path.dirname(HERE), "addon")
-sys.path.insert(0, SITE)
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "tools"))
+import blender_site  # noqa: E402
+
+blender_site.make_importable()
 
 import addon_utils  # noqa: E402
 import bpy  # noqa: E402
@@ -150,6 +152,7 @@ def _next(delay=0.5):
 
 
 def _step():
+    import brdfmix
     from brdfmix.blender import panel, previews, props
 
     if time.monotonic() - state["start"] > TIMEOUT:
@@ -158,7 +161,7 @@ def _step():
     s = bpy.context.scene.brdfmix
     n = state["step"]
     if n == 0:
-        log(f"Blender {bpy.app.version_string}, brdfmix from {SITE}")
+        log(f"Blender {bpy.app.version_string}, brdfmix from {os.path.dirname(os.path.dirname(brdfmix.__file__))}")
         if "event_simulate" not in bpy.types.Window.bl_rna.functions or not bpy.app.use_event_simulate:
             raise RuntimeError("run Blender with --enable-event-simulate (the script clicks the sidebar tab)")
         window, area, region = view3d()

@@ -6,8 +6,8 @@ every step as a MERL .binary.
             [--steps 7] [--size 128] [--samples 16] [--engine CYCLES|EEVEE] [--source builtin]
             [--blend PATH]
 
-brdfmix must be importable in Blender's Python: installed as an add-on, or in a folder named by the
-environment variable BRDFMIX_SITE (tools/demo.sh sets it), or this source tree's addon/ folder.
+brdfmix is found as tools/blender_site.py says: BRDFMIX_SITE, an installed add-on, or build/blender-site/
+(installed there by the README's set-up).
 Prints the paths it wrote; OUTDIR gets demo.blend, strip.png, binary/STEP.binary, material.binary."""
 import argparse
 import os
@@ -15,12 +15,10 @@ import sys
 
 
 def _make_importable():
-    site = os.environ.get("BRDFMIX_SITE")
-    tree = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "addon")
-    for folder in (site, tree):
-        if folder and os.path.isdir(os.path.join(folder, "brdfmix")) and folder not in sys.path:
-            sys.path.insert(0, folder)
-            return
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
+    import blender_site
+
+    blender_site.make_importable()
 
 
 def parse_args(argv):

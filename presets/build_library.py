@@ -1,9 +1,9 @@
 """Builds brdfmix's shipped preset library from the built-in database (reproducible: the same
 brdfmix gives the same bytes on every run).
 
-    PYTHONPATH=addon python3 presets/build_library.py                 # -> presets/library, contact_sheet.png
-    PYTHONPATH=addon python3 presets/build_library.py --force         # rebuild in place
-    PYTHONPATH=addon python3 presets/build_library.py --database ~/merl --recipes my.json -o my_presets
+    python presets/build_library.py                 # -> presets/library, contact_sheet.png
+    python presets/build_library.py --force         # rebuild in place
+    python presets/build_library.py --database ~/merl --recipes my.json -o my_presets
 
 The same thing for any database: `brdfmix presets build DB --from recipes.json -o DIR`."""
 import argparse

@@ -4,16 +4,15 @@
         [--register [--save-preferences]] [--name "brdfmix presets"] [--force]
 
 One material asset per preset (its thumbnail as preview, tags, description, a catalog per category in
-blender_assets.cats.txt next to the .blend). BRDFMIX_SITE may name the folder holding the brdfmix
-package; default: the installed add-on, else this source tree's addon/ folder."""
+blender_assets.cats.txt next to the .blend). brdfmix is found as tools/blender_site.py says
+(BRDFMIX_SITE, an installed add-on, or build/blender-site/ from the README's set-up)."""
 import os
 import sys
 
-site = os.environ.get("BRDFMIX_SITE") or os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "addon")
-try:
-    import brdfmix  # noqa: F401  (an installed add-on)
-except ImportError:
-    sys.path.insert(0, site)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
+import blender_site  # noqa: E402
+
+blender_site.make_importable()
 
 from brdfmix.blender import presets_blender  # noqa: E402
 

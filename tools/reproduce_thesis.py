@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO / "addon"))
 
 import brdfmix  # noqa: E402
 from brdfmix import _native  # noqa: E402

@@ -2,7 +2,7 @@
 """Objective mapping comparison (cube root / log / linear) in our renderer: fitted model vs measured,
 the fidelity protocol's setups (3 suns + sky dome env + lamp sky + white world), 12 materials, 64 px.
 
-    PYTHONPATH=addon python3 docs/fidelity/mapping_experiment.py [out.json]
+    python docs/fidelity/mapping_experiment.py [out.json]
 
 Prints one line per material and mapping, then the median table of docs/FIDELITY.md."""
 import json

@@ -2,8 +2,8 @@
 created between MERL materials (Atlas.create at t = 0.5), Cycles for all, EEVEE on a subset: every
 third material in name order plus six hard ones (EEVEE on software GL costs ~10 s per material).
 
-    PYTHONPATH=addon python3 docs/fidelity/run_full.py [--size 64] [--samples 16] [--eevee-samples 32]
-    PYTHONPATH=addon python3 docs/fidelity/run_full.py --report-only   # rewrite FIDELITY.md from the JSON
+    python docs/fidelity/run_full.py [--size 64] [--samples 16] [--eevee-samples 32]
+    python docs/fidelity/run_full.py --report-only   # rewrite FIDELITY.md from the JSON
 """
 import argparse
 import json
@@ -12,7 +12,6 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "..", "addon"))
 
 from brdfmix.core import fidelity  # noqa: E402
 from brdfmix.core.atlas import Atlas  # noqa: E402

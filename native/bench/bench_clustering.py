@@ -4,7 +4,7 @@ Ours: brdfmix._native.cluster_sweep (k = 2..N-1, k-means n_init=10 and PAM, silh
 Peer: the same sweep with scikit-learn - KMeans(n_init=10) + silhouette_score per k, and a simple
 vectorised numpy PAM (BUILD + SWAP) on sklearn's pairwise distances + silhouette_score(precomputed).
 
-    PYTHONPATH=addon python3 native/bench/bench_clustering.py [--k-max 99] [--repeat 3]
+    python native/bench/bench_clustering.py [--k-max 99] [--repeat 3]
 
 Needs ../shared/data/merl_nbrdf (decoded with the independent numpy oracle of addon/tests/conftest.py).
 scikit-learn runs with one OpenMP thread (threadpoolctl): on a shared machine its default threads
@@ -18,7 +18,6 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "addon"))
 sys.path.insert(0, str(ROOT / "addon" / "tests"))
 
 import conftest  # noqa: E402  (independent NBRDF decoder)

@@ -1,6 +1,6 @@
 """Latency of fit + LUT bake for interactive material creation (issue 4).
 
-Usage: PYTHONPATH=addon python3 native/bench/bench_fit.py [--repeats 20]
+Usage: python native/bench/bench_fit.py [--repeats 20]
 
 Measures (median of --repeats, wall and process CPU time, load average printed because the
 machine is shared):
@@ -22,7 +22,6 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "addon"))
 sys.path.insert(0, str(ROOT / "addon" / "tests"))
 from brdfmix import _native  # noqa: E402
 from conftest import SHARED_DATA, load_nbrdf_weights, merl_bin_angles, nbrdf_forward  # noqa: E402

@@ -22,10 +22,10 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-for folder in (os.environ.get("BRDFMIX_SITE"), os.path.join(ROOT, "addon")):
-    if folder and os.path.isdir(os.path.join(folder, "brdfmix")):
-        sys.path.insert(0, folder)
-        break
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+import blender_site  # noqa: E402
+
+blender_site.make_importable()
 
 import bpy  # noqa: E402
 import numpy as np  # noqa: E402

@@ -6,7 +6,7 @@ best of --repeat runs each; prints one line per brdfmix kernel with wall-clock t
 CPU times (all threads): on a shared, loaded machine the CPU ratio is the steadier one, the wall
 ratio also credits brdfmix's threads when cores are free.
 
-    PYTHONPATH=addon python3 native/bench/bench_nbrdf.py [--material PATH.h5] [--repeat 3]
+    python native/bench/bench_nbrdf.py [--material PATH.h5] [--repeat 3]
 """
 import argparse
 import os

@@ -1,7 +1,7 @@
 """Benchmark of the `auto` reduction sweep (PIPELINE.md §3) on the 100 MERL native slices:
 brdfmix's native sweep vs the same grids computed with scikit-learn / SciPy, measured in one run.
 
-    PYTHONPATH=addon python3 native/bench/bench_reduction.py [--raw] [--repeat 3]
+    python native/bench/bench_reduction.py [--raw] [--repeat 3]
 
 The reference uses the same shortcuts as the native code (one PCA and one MDS eigen-decomposition,
 the h-dimensional embedding = first h columns; one Isomap fit per k; the original-space geodesics
@@ -22,7 +22,6 @@ from sklearn.manifold import Isomap, LocallyLinearEmbedding
 from sklearn.neighbors import kneighbors_graph
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "addon"))
 sys.path.insert(0, str(ROOT / "addon" / "tests"))
 from brdfmix import _native  # noqa: E402
 import conftest  # noqa: E402  (the independent numpy NBRDF decoder)

@@ -2,7 +2,7 @@
 the same rendering (256 x 256, 3 directional lights, a real MERL material tabulated from its NBRDF
 network, trilinear lookup). Also times the constant-environment render.
 
-    PYTHONPATH=addon python3 native/bench/bench_render.py [--material NAME] [--repeat N]
+    python native/bench/bench_render.py [--material NAME] [--repeat N]
 """
 import argparse
 import os
