@@ -1,6 +1,13 @@
 # brdfmix: measured-BRDF material creation. C++17 core + pybind11 module + tests + benchmarks.
 cmake_minimum_required(VERSION 3.18)
-project(brdfmix VERSION 0.1.0 LANGUAGES CXX)
+# The version comes from its one source, bl_info["version"] in addon/brdfmix/__init__.py.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/addon/brdfmix/__init__.py" BRDFMIX_VERSION_LINE
+     REGEX "^ *\"version\": \\([0-9]+, [0-9]+, [0-9]+\\),")
+string(REGEX REPLACE ".*\\(([0-9]+), ([0-9]+), ([0-9]+)\\).*" "\\1.\\2.\\3" BRDFMIX_VERSION "${BRDFMIX_VERSION_LINE}")
+if(NOT BRDFMIX_VERSION MATCHES "^[0-9]+\\.[0-9]+\\.[0-9]+$")
+  message(FATAL_ERROR "no bl_info \"version\": (X, Y, Z) line in addon/brdfmix/__init__.py")
+endif()
+project(brdfmix VERSION ${BRDFMIX_VERSION} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

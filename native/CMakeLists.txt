@@ -82,6 +82,7 @@ if(BRDFMIX_BUILD_PYTHON)
   pybind11_add_module(_native MODULE ${BRDFMIX_BINDING_SOURCES})
   target_link_libraries(_native PRIVATE brdfmix_core brdfmix_imageio brdfmix_delaunay)
   target_compile_options(_native PRIVATE ${BRDFMIX_WARNINGS})
+  target_compile_definitions(_native PRIVATE BRDFMIX_VERSION="${PROJECT_VERSION}")
   install(TARGETS _native LIBRARY DESTINATION brdfmix)
   # The shipped preset library travels inside the package (presets_ui.shipped_library looks there).
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/library/ DESTINATION brdfmix/presets)

@@ -5,7 +5,7 @@
   brdfmix-<version>-<platform>.zip     an extension (Blender 4.2+): blender_manifest.toml, a thin
                                        __init__.py and the wheel itself, unmodified, under wheels/
 
-    python tools/build_addon.py --wheel build/wheels/brdfmix-0.1.0-cp311-cp311-linux_x86_64.whl
+    python tools/build_addon.py --wheel build/wheels/brdfmix-VERSION-cp311-cp311-linux_x86_64.whl
 (tools/build_addon.sh builds the wheel first.) Zips are written to a temporary file, then renamed.
 """
 import argparse
@@ -38,7 +38,7 @@ class BuildError(Exception):
 
 
 def wheel_platform(wheel_name):
-    """'brdfmix-0.1.0-cp311-cp311-linux_x86_64.whl' -> 'linux-x64'."""
+    """'brdfmix-1.2.3-cp311-cp311-linux_x86_64.whl' -> 'linux-x64'."""
     parts = wheel_name[: -len(".whl")].split("-")
     if len(parts) < 5 or not wheel_name.endswith(".whl"):
         raise BuildError(f"{wheel_name} is not a wheel file name (name-version-python-abi-platform.whl)")

@@ -15,6 +15,10 @@ or built for another Python: the add-on then explains why in its preferences ins
 """
 import importlib
 
+# bl_info["version"] is brdfmix's one version source. Blender reads bl_info without importing the module
+# (ast.literal_eval), so it stays a literal; __version__ below, the wheel's metadata (pyproject.toml's
+# regex provider), CMake's project version (hence _native.__version__) and the extension manifest
+# (tools/build_addon.py, from the wheel) all derive from it. addon/tests/test_version.py checks them.
 bl_info = {
     "name": "brdfmix",
     "author": "brdfmix contributors",
@@ -37,7 +41,7 @@ __all__ = [
     "BrdfmixError", "BrdfmixIOError", "Cancelled", "FormatError", "GeometryError", "InvalidArgument",
     "Atlas", "Database", "SliceBase", "open_database", "parse_resolution",
 ]
-__version__ = "0.1.0"
+__version__ = ".".join(str(part) for part in bl_info["version"])
 
 
 def __getattr__(name):

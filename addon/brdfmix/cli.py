@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .core.errors import BrdfmixError
+from .core.errors import BrdfmixError, worded
 from .core.progress import ProgressBar
 
 
@@ -340,7 +340,10 @@ def cmd_presets_import(args):
 
 
 def build_parser():
+    from . import __version__
+
     p = argparse.ArgumentParser(prog="brdfmix", description="New materials from databases of measured BRDFs.")
+    p.add_argument("--version", action="version", version=f"brdfmix {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def add(name, fn, help_text):
@@ -480,13 +483,43 @@ def build_parser():
     return p
 
 
+# API parameters whose command-line option has another name (the option's dest); the rest are looked
+# up by their own name among the command's options.
+API_TO_DEST = {"overwrite": "force"}
+
+
+def _command_parser(parser, args):
+    """The parser of the command that ran (the presets action for `presets ...`)."""
+    chain = [args.command] + ([args.presets_command] if args.command == "presets" else [])
+    for name in chain:
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        parser = sub.choices[name]
+    return parser
+
+
+def _flag_words(parser, args):
+    """words(name, value) for core.errors.worded: an API parameter as this command's option
+    ('--extrapolate' for extrapolate=True, '--n-components' for n_components), None if it has none."""
+    command = _command_parser(parser, args)
+
+    def words(name, value):
+        dest = API_TO_DEST.get(name, name)
+        for action in command._actions:
+            if action.dest == dest and action.option_strings:
+                flag = action.option_strings[0]
+                return flag if value is None or action.nargs == 0 else f"{flag} {value}"
+        return None
+    return words
+
+
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         args.func(args)
     except (BrdfmixError, OSError, ValueError) as exc:
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else exc.__class__.__name__
+        text = worded(exc, _flag_words(parser, args)).strip()
+        msg = text.splitlines()[0] if text else exc.__class__.__name__
         command = args.command + (f" {args.presets_command}" if args.command == "presets" else "")
         print(f"brdfmix {command}: error: {msg}", file=sys.stderr)
         return 1

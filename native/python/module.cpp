@@ -10,7 +10,7 @@ namespace py = pybind11;
 
 PYBIND11_MODULE(_native, m) {
   m.doc() = "brdfmix native core (C++17): databases, image slices, pipeline numerics";
-  m.attr("__version__") = "0.1.0";
+  m.attr("__version__") = BRDFMIX_VERSION;  // CMake: the project version (bl_info in __init__.py)
 
   // Python exception types; brdfmix/core/errors.py re-exports them.
   static py::exception<brdfmix::Error> base(m, "BrdfmixError", PyExc_Exception);
