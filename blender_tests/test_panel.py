@@ -235,9 +235,10 @@ def test_failed_build_reports_what_to_do(registered):
     result, reports, _ = drive(task)
     assert result == {"CANCELLED"}
     (kind, message), = reports
-    assert kind == "ERROR" and message.startswith("atlas build failed: n_clusters must be between 2 and 77 for 78")
+    # The message names the panel's field, not the API's argument (n_clusters=) or the CLI's flag.
+    assert kind == "ERROR" and message.startswith("atlas build failed: the Clusters field must be between 2 and 77 for 78")
     assert props.runtime.atlas("builtin") is None
-    with pytest.raises(RuntimeError, match="n_clusters must be between 2 and 77"):
+    with pytest.raises(RuntimeError, match="the Clusters field must be between 2 and 77"):
         bpy.ops.brdfmix.build_atlas()
 
 

@@ -308,6 +308,19 @@ def test_parameters_out_of_range(db):
         Atlas().create(A, B, 0.5)
 
 
+def test_errors_name_the_python_arguments(atlas, db, tmp_path):
+    """The API's messages say what to pass in the API's words (the CLI's flags are tested above)."""
+    with pytest.raises(brdfmix.InvalidArgument) as err:
+        atlas.create(A, B, t=1.5)
+    assert "pass extrapolate=True to go beyond" in str(err.value) and "--" not in str(err.value)
+    existing = tmp_path / "x.binary"
+    existing.write_bytes(b"mine")
+    with pytest.raises(brdfmix.InvalidArgument) as err:
+        db.export(A, existing)
+    assert "pass overwrite=True" in str(err.value) and "--force" not in str(err.value)
+    assert existing.read_bytes() == b"mine"
+
+
 # --- CLI ------------------------------------------------------------------------------------
 def test_cli_atlas_create_sequence(merl_nbrdf_dir, tmp_path, capsys):
     from brdfmix.cli import main
@@ -333,6 +346,15 @@ def test_cli_atlas_create_sequence(merl_nbrdf_dir, tmp_path, capsys):
     assert "exists" in capsys.readouterr().err
     assert main(["create", str(atlas_path), "--a", "nylonn", "--b", B, "--t", "0.3", "-o", str(tmp_path / "x.binary")]) == 1
     assert "did you mean" in capsys.readouterr().err
+    # Errors name the command line's own knobs, not the Python API's arguments.
+    assert main(["create", str(atlas_path), "--a", A, "--b", B, "--t", "1.5", "-o", str(tmp_path / "far.binary")]) == 1
+    err = capsys.readouterr().err
+    assert "pass --extrapolate to go beyond" in err and "extrapolate=" not in err
+    assert main(["create", str(atlas_path), "--a", A, "--b", B, "--t", "0.3", "-o", str(binary)]) == 1
+    err = capsys.readouterr().err
+    assert "pass --force" in err and "overwrite" not in err
+    assert main(["sequence", str(atlas_path), "--a", A, "--b", B, "--steps", "1", "-o", str(tmp_path / "s1")]) == 1
+    assert "--steps must be at least 2" in capsys.readouterr().err
 
     folder = tmp_path / "seq"
     assert main(["sequence", str(atlas_path), "--a", A, "--b", B, "--steps", "5", "-q", "-o", str(folder), "--json"]) == 0

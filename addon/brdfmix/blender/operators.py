@@ -28,12 +28,12 @@ def _api():
 
 
 def describe(exc):
-    """A user-facing message for an exception: brdfmix's own errors already say what to do; anything
-    else is unexpected (its traceback goes to the console)."""
-    from ..core.errors import BrdfmixError
+    """A user-facing message for an exception: brdfmix's own errors already say what to do (a parameter
+    they name is worded as the panel's field); anything else is unexpected (its traceback goes to the console)."""
+    from ..core.errors import BrdfmixError, worded
 
     if isinstance(exc, (BrdfmixError, panel_model.InterestError)):
-        return str(exc)
+        return worded(exc, props.field_words)
     traceback.print_exception(type(exc), exc, exc.__traceback__)
     return f"unexpected {type(exc).__name__}: {exc} (details in the system console; please report it)"
 

@@ -160,6 +160,13 @@ def atlas_params(s):
     return params
 
 
+def field_words(name, value):
+    """words(name, value) for core.errors.worded: an API parameter named in an error as the panel field
+    that sets it ('Components' for n_components), None when the panel has no such field."""
+    prop = BRDFMIX_PG_scene.bl_rna.properties.get(name)
+    return None if prop is None else f"the {prop.name} field"
+
+
 def interest_entries(s, which):
     return [(e.material, e.weight) for e in (s.interest_a if which == "A" else s.interest_b)]
 

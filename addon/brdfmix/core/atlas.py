@@ -19,7 +19,7 @@ from collections import OrderedDict
 
 import numpy as np
 
-from .errors import GeometryError, InvalidArgument
+from .errors import KNOB, GeometryError, InvalidArgument, argument_error
 from .native import native
 
 ATLAS_FORMAT = "brdfmix-atlas"
@@ -246,22 +246,23 @@ class Atlas:
         if str(self.normalization).replace("-", "_") not in ("zscore", "log_relative", "none"):
             raise InvalidArgument(f"normalization must be 'zscore', 'log_relative' or 'none', got {self.normalization!r}")
         if self.reduction_input not in ("normalized", "raw"):
-            raise InvalidArgument(f"reduction_input must be 'normalized' or 'raw', got {self.reduction_input!r}")
+            raise argument_error(f"{KNOB} must be 'normalized' or 'raw', got {self.reduction_input!r}", "reduction_input")
         if self.method not in METHODS:
-            raise InvalidArgument(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
+            raise argument_error(f"{KNOB} must be one of {', '.join(METHODS)}, got {self.method!r}", "method")
         if n < 3:
             raise InvalidArgument(f"an atlas needs at least 3 materials, the database has {n}")
         if self.n_clusters is not None and not 2 <= int(self.n_clusters) <= n - 1:
-            raise InvalidArgument(f"n_clusters must be between 2 and {n - 1} for {n} materials, got {self.n_clusters}")
+            raise argument_error(f"{KNOB} must be between 2 and {n - 1} for {n} materials, got {self.n_clusters}",
+                                 "n_clusters")
         if self.n_clusters is None and int(self.k_min) < 2:
-            raise InvalidArgument(f"k_min must be >= 2 (a silhouette needs 2 clusters), got {self.k_min}")
+            raise argument_error(f"{KNOB} must be >= 2 (a silhouette needs 2 clusters), got {self.k_min}", "k_min")
         if not self.auto:
             h = 7 if self.n_components is None else int(self.n_components)
             k = 10 if self.n_neighbors is None else int(self.n_neighbors)
             if not 1 <= h <= n - 1:
-                raise InvalidArgument(f"n_components must be between 1 and {n - 1} for {n} materials, got {h}")
+                raise argument_error(f"{KNOB} must be between 1 and {n - 1} for {n} materials, got {h}", "n_components")
             if not 1 <= k <= n - 1:
-                raise InvalidArgument(f"n_neighbors must be between 1 and {n - 1} for {n} materials, got {k}")
+                raise argument_error(f"{KNOB} must be between 1 and {n - 1} for {n} materials, got {k}", "n_neighbors")
 
     def fit(self, database, progress=None):
         """Clusters (§2) and reduces (§3) the database's slice base. progress(fraction, status) -> bool."""
@@ -567,7 +568,7 @@ class Atlas:
         try:
             if adaptive:
                 if max_rmse is None or not float(max_rmse) > 0:
-                    raise InvalidArgument("adaptive sequences need max_rmse > 0 (the largest RMSE between steps)")
+                    raise argument_error(f"adaptive sequences need {KNOB} > 0 (the largest RMSE between steps)", "max_rmse")
                 located = {0.0: self._weights_at(space, 0.0), 1.0: self._weights_at(space, 1.0)}
                 rmse = {}
                 todo = [(0.0, 1.0)]
@@ -584,7 +585,7 @@ class Atlas:
             else:
                 steps = int(steps)
                 if steps < 2:
-                    raise InvalidArgument(f"a sequence needs at least 2 steps, got {steps}")
+                    raise argument_error(f"{KNOB} must be at least 2 for a sequence, got {steps}", "steps")
                 ts = np.linspace(0.0, 1.0, steps).tolist()
                 located = {t: self._weights_at(space, t, project_outside=project_outside) for t in ts}
                 rmse = self._sequence_rmse(ts, located)
@@ -660,7 +661,8 @@ def _check_t(t, extrapolate):
     except (TypeError, ValueError):
         raise InvalidArgument(f"t must be a number, got {t!r}") from None
     if not np.isfinite(t) or (not extrapolate and not 0.0 <= t <= 1.0):
-        raise InvalidArgument(f"t must be in [0, 1] (got {t}); pass extrapolate=True to go beyond the interest points")
+        raise argument_error(f"t must be in [0, 1] (got {t}); pass {KNOB} to go beyond the interest points",
+                             "extrapolate", "True")
     return t
 
 

@@ -14,7 +14,7 @@ import re
 
 import numpy as np
 
-from .errors import InvalidArgument
+from .errors import KNOB, InvalidArgument, argument_error
 from .native import native
 
 MARGIN = 0.02  # the renderer's default frame border (fraction of the sphere radius)
@@ -69,7 +69,7 @@ def bake(model, out_dir, name, recipe=None, overwrite=False):
     side = os.path.join(out_dir, name + ".json")
     existing = [p for p in (exr, side) if os.path.exists(p)]
     if existing and not overwrite:
-        raise InvalidArgument(f"bake: '{existing[0]}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"bake: '{existing[0]}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     recipe_json = "" if recipe is None else (recipe if isinstance(recipe, str) else json.dumps(recipe))
     native.bake_lut(model, exr, side, recipe_json)
     return exr, side

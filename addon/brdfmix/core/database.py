@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .cache import CACHE_FORMAT, SliceCache, content_key
-from .errors import InvalidArgument
+from .errors import KNOB, InvalidArgument, argument_error
 from .native import native
 
 DEFAULT_UNIFORM_RESOLUTION = 512  # the thesis' slices (ALTA, 512 x 512)
@@ -139,7 +139,7 @@ class Database:
         unless overwrite=True)."""
         path = os.fspath(path)
         if os.path.exists(path) and not overwrite:
-            raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)")
+            raise argument_error(f"'{path}' exists; choose another name or pass {KNOB}", "overwrite", "True")
         native.export_merl(self._db.material(name), path)
         return path
 
