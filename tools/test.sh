@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite (README: "run every test"): installs what it needs, builds, then runs the
 # C++ unit tests (ctest), the Python tests of the bpy-free layer (pytest, on ../shared/data) and the
-# Blender tests in Debian's Blender 3.4 and PyPI bpy 4.5 and 5.0.
+# Blender tests in Debian's Blender 3.4 and PyPI bpy 4.5 and 5.0, the UI test, and every command the
+# README and docs tell a reader to run (tools/check_docs.py).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BRDFMIX_BLENDER=1 source "$ROOT/tools/setup.sh"
@@ -18,6 +19,10 @@ echo "== Python tests (pytest, bpy-free layer)"
 (cd addon/tests && "$ROOT/.venv/bin/python" -m pytest -q -p no:cacheprovider -c "$ROOT/pyproject.toml" \
   --rootdir "$ROOT" "$ROOT/addon/tests") || status=1
 
+echo "== UI test (Debian Blender under Xvfb)"
+(cd ui_tests && "$ROOT/.venv/bin/python" -m pytest -q -p no:cacheprovider -c "$ROOT/pyproject.toml" \
+  --rootdir "$ROOT" "$ROOT/ui_tests") || status=1
+
 echo "== Blender tests: Debian Blender $(blender --version 2>/dev/null | head -1 | cut -d' ' -f2)"
 BRDFMIX_SITE="$BRDFMIX_BLENDER_SITE" blender -b --factory-startup --python-exit-code 1 \
   --python blender_tests/run.py || status=1
@@ -26,4 +31,6 @@ for v in ${BRDFMIX_BPY_VERSIONS-4.5 5.0}; do
   (cd blender_tests && "$ROOT/build/venv-bpy-$v/bin/python" -m pytest -p no:cacheprovider -c pytest.ini \
     --rootdir . .) || status=1
 done
+echo "== Docs as tests (tools/check_docs.py: every command of the README and docs)"
+"$ROOT/.venv/bin/python" tools/check_docs.py || status=1
 exit $status

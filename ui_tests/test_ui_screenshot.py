@@ -12,7 +12,7 @@ from pathlib import Path
 
 import brdfmix
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "blender_tests" / "ui_screenshot.py"
 WIDTH, HEIGHT = 1600, 1200
 
