@@ -11,7 +11,7 @@ Tolerances, and why:
   and 95th percentile < 1.5.
 - EEVEE evaluates GGX under lamps with its LTC fit instead of the BSDF, and its Lambert exactly:
   measured rel RMSE 0.022, dE mean 0.59, p95 1.15 on Blender 3.4; allowed 0.05 / 1.0 / 2.0 (dE < 1 is
-  BLENDER.md's 'excellent' band).
+  docs/BLENDER.md's 'excellent' band).
 Compared pixels: those whose footprint lies on the sphere, theta_o < 80 deg, lit with cos(theta_i) > 0.05.
 
 The sky dome (the fidelity benchmark's environment) built as a world node tree: Cycles samples it by

@@ -1,4 +1,4 @@
-"""UI check (issue 5, "Verified"): Debian's Blender with its interface, under Xvfb, enables the
+"""UI check: Debian's Blender with its interface, under Xvfb, enables the
 add-on, builds an atlas with the modal operator, creates a material, moves t, opens the sidebar's
 brdfmix tab and takes a screenshot (blender_tests/ui_screenshot.py). Fails on any Python error
 printed while drawing, and fails (does not skip) when Blender or xvfb-run is missing: tools/setup.sh

@@ -50,7 +50,7 @@ def nbrdf_forward(weights, theta_h, theta_d, phi_d):
 
 
 def merl_bin_angles():
-    """theta_h, theta_d, phi_d of the MERL bins (bin starts), as in PIPELINE.md §0."""
+    """theta_h, theta_d, phi_d of the MERL bins (bin starts), as in docs/PIPELINE.md §0."""
     i = np.arange(90)
     return (i / 90.0) ** 2 * (np.pi / 2), i / 90.0 * (np.pi / 2), np.arange(180) / 180.0 * np.pi
 

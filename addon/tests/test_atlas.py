@@ -1,4 +1,4 @@
-"""Atlas (PIPELINE.md §4-§7) on the real MERL networks: blends, the masked RMSE, creation spaces,
+"""Atlas (docs/PIPELINE.md §4-§7) on the real MERL networks: blends, the masked RMSE, creation spaces,
 vertex/end-point exactness, sequences, recipes, persistence, errors and the CLI."""
 import json
 import os

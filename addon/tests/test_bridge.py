@@ -171,7 +171,7 @@ def test_each_mapping_minimises_its_own_objective_on_a_real_material(gold):
 
 def test_fit_beats_constant_colours_on_a_real_material(gold):
     # gold-satin's measured colour changes with the view angle (Fresnel): a per-bin table must fit
-    # the cosine-weighted BRDF better than one colour per term (BLENDER.md's prototype table).
+    # the cosine-weighted BRDF better than one colour per term (docs/BLENDER.md's prototype table).
     per_bin = bridge.fit_material(*gold, n_lobes=1, n_bins=16)
     const = bridge.fit_material(*gold, n_lobes=1, n_bins=16, view_dependent=False)
     assert per_bin["error"] < const["error"]

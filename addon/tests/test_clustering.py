@@ -1,4 +1,4 @@
-"""Clustering (PIPELINE.md section 2) on the real MERL-100 native slices, against scikit-learn and
+"""Clustering (docs/PIPELINE.md section 2) on the real MERL-100 native slices, against scikit-learn and
 brute force oracles."""
 import itertools
 

@@ -1,4 +1,4 @@
-"""Dimensionality reduction, kNN graphs and shortest paths (PIPELINE.md §3 and the graph of §4) on
+"""Dimensionality reduction, kNN graphs and shortest paths (docs/PIPELINE.md §3 and the graph of §4) on
 real data: the 100 MERL native image slices, checked against scikit-learn and SciPy."""
 import numpy as np
 import pytest
@@ -13,7 +13,7 @@ from brdfmix import _native
 
 
 def zscore(X):
-    """Per-feature z-score across materials (PIPELINE.md §2); zero-spread features become 0."""
+    """Per-feature z-score across materials (docs/PIPELINE.md §2); zero-spread features become 0."""
     sd = X.std(axis=0)
     return np.where(sd > 0, (X - X.mean(axis=0)) / np.where(sd > 0, sd, 1.0), 0.0)
 
@@ -56,7 +56,7 @@ def test_pca_matches_sklearn_and_classical_mds(data, request):
         s = np.sign(S[:, c] @ Y[:, c])
         assert np.abs(Y[:, c] - s * S[:, c]).max() < 1e-6 * scale, c
     np.testing.assert_allclose(var, ref.explained_variance_, rtol=1e-9)
-    # PCA scores are the classical MDS configuration of the Euclidean distances (PIPELINE.md §3).
+    # PCA scores are the classical MDS configuration of the Euclidean distances (docs/PIPELINE.md §3).
     D = squareform(pdist(X))
     M = _native.classical_mds(D, 10, dissimilarity="precomputed")
     for c in range(10):

@@ -1,4 +1,4 @@
-"""Peer timing of the clustering sweep (PIPELINE.md section 2) on the MERL-100 native slices.
+"""Peer timing of the clustering sweep (docs/PIPELINE.md section 2) on the MERL-100 native slices.
 
 Ours: brdfmix._native.cluster_sweep (k = 2..N-1, k-means n_init=10 and PAM, silhouette per k).
 Peer: the same sweep with scikit-learn - KMeans(n_init=10) + silhouette_score per k, and a simple

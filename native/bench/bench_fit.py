@@ -1,4 +1,4 @@
-"""Latency of fit + LUT bake for interactive material creation (issue 4).
+"""Latency of fit + LUT bake for interactive material creation.
 
 Usage: python native/bench/bench_fit.py [--repeats 20]
 

@@ -1,4 +1,4 @@
-"""Latency of the live t update inside Blender (issue 5, "Performance"): the time from a t change to
+"""Latency of the live t update inside Blender: the time from a t change to
 updated LUT pixels, i.e. one api.set_material_t call (Delaunay locate, combine the cached fit samples,
 colours-only refit, LUT pixels written with foreach_set + image.update() + re-pack, properties).
 
@@ -12,7 +12,7 @@ Per database: build the atlas (auto), create a material between two interest poi
     first time: their tables are loaded and sampled once (reported separately: count, seconds);
   * live: the same number of fresh random t values with every sample cached: median / p95 / max of
     set_material_t, plus a breakdown (locate, combine, refit, pixels) from the core functions.
-Target (issue 5): median <= 50 ms on the built-in database and on MERL-100."""
+Target: median <= 50 ms on the built-in database and on MERL-100."""
 import argparse
 import json
 import os

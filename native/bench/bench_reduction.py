@@ -1,4 +1,4 @@
-"""Benchmark of the `auto` reduction sweep (PIPELINE.md §3) on the 100 MERL native slices:
+"""Benchmark of the `auto` reduction sweep (docs/PIPELINE.md §3) on the 100 MERL native slices:
 brdfmix's native sweep vs the same grids computed with scikit-learn / SciPy, measured in one run.
 
     python native/bench/bench_reduction.py [--raw] [--repeat 3]

@@ -1,4 +1,4 @@
-// New materials as weighted sums of tables, and the masked RMSE smoothness measure (PIPELINE.md §5-§6).
+// New materials as weighted sums of tables, and the masked RMSE smoothness measure (docs/PIPELINE.md §5-§6).
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -93,7 +93,7 @@ void bind_blend(py::module_& m) {
 
   py::class_<MaskedRmse>(m, "MaskedRmse",
                          "RMSE between tables over valid samples, skipping theta_i/theta_o > 80 deg, wi-wo angle < 3 deg\n"
-                         "(retro-reflection) and theta_d > 70 deg; per channel, averaged over RGB (PIPELINE.md §6).")
+                         "(retro-reflection) and theta_d > 70 deg; per channel, averaged over RGB (docs/PIPELINE.md §6).")
       .def(py::init<double, double, double>(), py::arg("max_theta_io_deg") = 80.0, py::arg("retro_deg") = 3.0,
            py::arg("max_theta_d_deg") = 70.0)
       .def_property_readonly("mask",

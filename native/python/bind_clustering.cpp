@@ -1,4 +1,4 @@
-// Clustering (PIPELINE.md section 2): feature normalisation, k-means, k-medoids, silhouette,
+// Clustering (docs/PIPELINE.md section 2): feature normalisation, k-means, k-medoids, silhouette,
 // pairwise distances and the k sweep. Thin: numpy <-> Eigen, GIL released on the numerics.
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>

@@ -1,4 +1,4 @@
-// Dimensionality reduction, kNN graphs and shortest paths (PIPELINE.md §3, graph part of §4).
+// Dimensionality reduction, kNN graphs and shortest paths (docs/PIPELINE.md §3, graph part of §4).
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
@@ -202,7 +202,7 @@ void bind_reduction(py::module_& m) {
       py::arg("components") = std::make_pair(1, 10), py::arg("neighbors") = std::make_pair(1, 30),
       py::arg("lle_components") = std::make_pair(4, 10), py::arg("lle_neighbors") = std::make_pair(4, 10),
       py::arg("reg") = 1e-3, py::arg("progress") = py::none(),
-      "The `auto` selection of PIPELINE.md §3. Ranges are inclusive (min, max). Returns {method: {components, "
+      "The `auto` selection of docs/PIPELINE.md §3. Ranges are inclusive (min, max). Returns {method: {components, "
       "neighbors, error (grid, NaN where disconnected), best_components, best_neighbors, best_error, "
       "disconnected_neighbors, disconnected_cells, criterion}}. progress(fraction, status) is called with the GIL "
       "held; returning False raises Cancelled.");

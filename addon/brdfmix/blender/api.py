@@ -64,7 +64,7 @@ def open_database(source="builtin", cache_dir=None):
 
 
 def build_atlas(database, method="mds", auto=True, progress=None, **atlas_params):
-    """Clusters the database and builds its reduced space (PIPELINE.md §2-§3) -> fitted brdfmix Atlas.
+    """Clusters the database and builds its reduced space (docs/PIPELINE.md §2-§3) -> fitted brdfmix Atlas.
 
     method: 'mds' | 'isomap' | 'lle' | 'pca'; auto: choose n_components / n_neighbors by the error
     sweep. atlas_params: the other Atlas parameters (n_components, n_neighbors, n_clusters, k_min,

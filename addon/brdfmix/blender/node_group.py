@@ -1,5 +1,5 @@
 """The render bridge inside Blender: a node group that evaluates a fitted lobe model
-(BLENDER.md; native/include/brdfmix/lut.h for the texture layout):
+(docs/BLENDER.md; native/include/brdfmix/lut.h for the texture layout):
 
     cos(theta_o) = dot(Normal, Incoming)
     colour_t     = LUT(u = cos(theta_o), v = (t + 0.5) / (K + 1))       t = 0 diffuse, 1..K lobes

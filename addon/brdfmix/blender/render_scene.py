@@ -1,4 +1,4 @@
-"""A measurement scene shared by the Blender tests and the fidelity benchmark (BLENDER.md,
+"""A measurement scene shared by the Blender tests and the fidelity benchmark (docs/BLENDER.md,
 "Measuring fidelity fairly"): a smooth unit sphere, an orthographic camera looking down -z,
 sun lamps of angle 0 (exact directional light, irradiance = strength), a black or uniform world,
 box filter, no denoiser, Standard view transform, float EXR output read back as linear pixels."""

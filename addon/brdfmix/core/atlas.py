@@ -1,4 +1,4 @@
-"""The Atlas of a database: clusters, reduced space, creation spaces and new materials (PIPELINE.md §2-§7).
+"""The Atlas of a database: clusters, reduced space, creation spaces and new materials (docs/PIPELINE.md §2-§7).
 
     atlas = Atlas(method="mds", auto=True).fit(db)          # §2 clusters + §3 reduced space
     values, valid, info = atlas.create("gold-paint", "blue-acrylic", 0.3)    # §4-§5
@@ -159,7 +159,7 @@ class CreationSpace:
         self.names = [atlas.names_[i] for i in self.indices]
         self.anchors = (anchor_a, anchor_b)
         # Fewer than h + 1 points (or points in a flat subspace) are triangulated in their affine hull
-        # (PIPELINE.md §5); DelaunayD reports a clear error when even that is impossible.
+        # (docs/PIPELINE.md §5); DelaunayD reports a clear error when even that is impossible.
         points = np.ascontiguousarray(Y[self.indices])
         self.delaunay = native.Delaunay(points)
         # Points on the hull boundary (e.g. the segment between two interest points that is a hull

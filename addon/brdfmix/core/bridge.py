@@ -1,4 +1,4 @@
-"""The render bridge on the bpy-free side (BLENDER.md "The bridge"): fit the Blender closure model
+"""The render bridge on the bpy-free side (docs/BLENDER.md "The bridge"): fit the Blender closure model
 (Lambert + K GGX lobes with colours per cos(theta_o) bin) to a measured table, bake it as a lookup
 texture + JSON sidecar, and render both the measurement and the model with brdfmix's reference
 renderer, so the Blender layer never calls the native module directly.
@@ -114,7 +114,7 @@ SUN_IRRADIANCE = 3.0
 
 
 def light_setups():
-    """The four directional setups of the fidelity protocol (BLENDER.md): one sun at 30, 75 and
+    """The four directional setups of the fidelity protocol (docs/BLENDER.md): one sun at 30, 75 and
     120 degrees from the view direction, raised 20 degrees, and the sky as sun lamps.
     Returns {name: [(direction_to_light, irradiance_rgb), ...]}."""
     setups = {}

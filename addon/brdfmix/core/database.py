@@ -48,7 +48,7 @@ def resolution_label(resolution):
 
 @dataclass(frozen=True)
 class SliceBase:
-    """The slice base of PIPELINE.md §1: one image slice per material (row), flattened HWC."""
+    """The slice base of docs/PIPELINE.md §1: one image slice per material (row), flattened HWC."""
 
     names: tuple
     X: np.ndarray  # (N, rows * cols * 3) float32

@@ -1,4 +1,4 @@
-"""How faithfully Blender shows a fitted material (BLENDER.md "Measuring fidelity fairly"), bpy-free:
+"""How faithfully Blender shows a fitted material (docs/BLENDER.md "Measuring fidelity fairly"), bpy-free:
 fit and bake each material, launch Blender in background on blender/render_job.py to render the LUT
 materials, and compare the EXRs with brdfmix's renderer.
 
@@ -446,7 +446,7 @@ def write_report(result, path, notes=None, picture_names=None, picture_setup="su
           f"{result['n_lobes']} GGX lobes + Lambert, {result['n_bins']} cos(theta_o) bins, match_albedo "
           f"{result['match_albedo']}, Smith {result['smith_g']} (the form this Blender's GGX uses). "
           f"Blender time {result['blender_seconds']} s, total {result['total_seconds']} s (2 shared cores).", "",
-          "Protocol (BLENDER.md): orthographic camera with brdfmix's renderer's framing (2% margin), sun lamps "
+          "Protocol (docs/BLENDER.md): orthographic camera with brdfmix's renderer's framing (2% margin), sun lamps "
           "of angle 0 without shadows, black world; 4 setups: one sun (irradiance 3) at 30/75/120 degrees from "
           "the view raised 20 degrees, and the env: the renderer's sky dome (a smooth sky, horizon to zenith, "
           "fading into a black ground, with a sun glow; sphere_renderer.h SkyDome) built as a world node tree, "
@@ -562,7 +562,7 @@ def shortcomings(result):
         parts.append(f"EEVEE differs from Cycles by median dE {med['cycles_vs_eevee_delta_e_mean']:.2f} "
                      f"(rel RMSE {med['cycles_vs_eevee_rel_rmse']:.3f}); EEVEE approximates GGX under lamps and "
                      f"the world with precomputed tables (split-sum/LTC) rather than evaluating the BSDF.")
-    parts.append("What no view-angle table can represent (BLENDER.md): back-lit grazing forward scattering, "
+    parts.append("What no view-angle table can represent (docs/BLENDER.md): back-lit grazing forward scattering, "
                  "off-specular and retro-reflective peaks, and theta_d-dependent Fresnel inside broad lobes. "
                  f"Median dE of (a) per sun: 30 deg {med['fit_cycles_vs_measured_sun30_delta_e_mean']:.2f}, "
                  f"75 deg {med['fit_cycles_vs_measured_sun75_delta_e_mean']:.2f}, "

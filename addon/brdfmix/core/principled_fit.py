@@ -1,4 +1,4 @@
-"""The Principled-like baseline of the fidelity benchmark (issue 4 (c)): Lambert + ONE GGX lobe whose
+"""The Principled-like baseline of the fidelity benchmark: Lambert + ONE GGX lobe whose
 colour is Schlick's Fresnel, fitted with the same cube-root objective and sample set as the LUT fit:
 
     f(wi, wo) = base / pi + F(cos_o) * GGX(wi, wo; alpha),   F(c) = F0 + (1 - F0) (1 - c)^5.

@@ -1,5 +1,5 @@
 """Preview thumbnails of a database's materials, rendered by brdfmix's reference renderer and cached
-on disk (Blender cannot render material previews in background mode, BLENDER.md).
+on disk (Blender cannot render material previews in background mode, docs/BLENDER.md).
 
     cache = ThumbnailCache(cache_dir)                  # <cache_dir>/thumbnails/<database hash>/...
     pixels = cache.get(db, "gold-polished")            # (96, 96, 4) uint8 sRGB RGBA, top row first

@@ -1,5 +1,5 @@
 #pragma once
-// A new material as a convex combination of tabulated ones (PIPELINE.md §5): s = sum_i w_i T_i on
+// A new material as a convex combination of tabulated ones (docs/PIPELINE.md §5): s = sum_i w_i T_i on
 // full tables, validity masks intersected (an invalid sample in any member is invalid in the blend).
 #include <cstddef>
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// The choice of the number of clusters (PIPELINE.md section 2): run k-means and k-medoids for
+// The choice of the number of clusters (docs/PIPELINE.md section 2): run k-means and k-medoids for
 // every k in [2, N-1], score each partition by its mean silhouette, and keep the k >= k_min with
 // the highest score; between the two algorithms keep the higher score (ties -> k-means).
 // The pairwise distance matrix is computed once and shared by both algorithms and the silhouette.

@@ -1,5 +1,5 @@
 #pragma once
-// A database: a named, ordered set of materials from one source (PIPELINE.md §0).
+// A database: a named, ordered set of materials from one source (docs/PIPELINE.md §0).
 //   "builtin"                 the procedural database (builtin_database.h)
 //   a folder of *.binary      MERL files, memory-mapped, read on demand
 //   a folder of *.h5 + *.json neural-BRDF networks (nbrdf.h), tabulated on demand

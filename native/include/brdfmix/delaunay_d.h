@@ -1,5 +1,5 @@
 #pragma once
-// d-dimensional Delaunay triangulation of the creation-space points (PIPELINE.md section 5), with
+// d-dimensional Delaunay triangulation of the creation-space points (docs/PIPELINE.md section 5), with
 // point location, barycentric coordinates and optional projection onto the convex hull. The
 // triangulation itself is CGAL's (native/src/cgal/delaunay_d.cpp is the only file that sees CGAL);
 // this header is std + Eigen only, the CGAL state lives behind a pimpl.

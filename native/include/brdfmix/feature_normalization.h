@@ -1,5 +1,5 @@
 #pragma once
-// Normalisation of the per-material feature vectors before clustering (PIPELINE.md section 2).
+// Normalisation of the per-material feature vectors before clustering (docs/PIPELINE.md section 2).
 // Every feature (column) is mapped independently, using statistics across materials (rows).
 #include <Eigen/Core>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// Burley's image slice (PIPELINE.md §1): the BRDF at phi_d = 90 deg over theta_h (columns,
+// Burley's image slice (docs/PIPELINE.md §1): the BRDF at phi_d = 90 deg over theta_h (columns,
 // 0 -> 90 deg left to right) and theta_d (rows, 0 at top -> 90 deg at bottom), RGB.
 // Layout of every slice here: row-major [row = theta_d][col = theta_h][channel] (HWC).
 #include <cstdint>

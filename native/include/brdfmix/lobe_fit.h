@@ -1,5 +1,5 @@
 #pragma once
-// Fitting the Blender closure model (lobe_model.h) to a measured BRDF (BLENDER.md "The bridge").
+// Fitting the Blender closure model (lobe_model.h) to a measured BRDF (docs/BLENDER.md "The bridge").
 //
 // Sample set: for each colour node b (cos_o = (b + 0.5) / W, wo in the xz-plane) a quadrature over
 // the FULL incident hemisphere, parametrised by the half vector: theta_h on MERL's square-root warp

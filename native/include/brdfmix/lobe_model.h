@@ -1,5 +1,5 @@
 #pragma once
-// The closure model that reaches Blender (BLENDER.md "The bridge"): a Lambert term plus K
+// The closure model that reaches Blender (docs/BLENDER.md "The bridge"): a Lambert term plus K
 // single-scatter GGX lobes whose RGB colours depend on the view angle only,
 //   f(wi, wo) = c_d(cos_o) / pi + sum_k c_k(cos_o) * GGX(wi, wo; alpha_k).
 // Colours are tabulated at W nodes uniform in cos(theta_o), node b at cos_o = (b + 0.5) / W (the

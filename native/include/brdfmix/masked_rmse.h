@@ -1,5 +1,5 @@
 #pragma once
-// The smoothness measure of PIPELINE.md §6 (thesis Eq. 2.3): RMSE between two tables over the
+// The smoothness measure of docs/PIPELINE.md §6 (thesis Eq. 2.3): RMSE between two tables over the
 // samples that are valid in both and geometrically meaningful, per channel, averaged over RGB.
 // Geometric exclusions (directions from the bin angles with phi_h = 0): theta_i > 80 deg or
 // theta_o > 80 deg (grazing), the angle between wi and wo below 3 deg (retro-reflection, where

@@ -1,5 +1,5 @@
 #pragma once
-// One interface over every source of measured materials (PIPELINE.md §0): a MERL .binary file,
+// One interface over every source of measured materials (docs/PIPELINE.md §0): a MERL .binary file,
 // a neural-BRDF network, a built-in procedural model, later created materials. Each yields the
 // same full table on the MERL grid and the same phi_d = 90 deg plane for image slices.
 #include <memory>

@@ -1,5 +1,5 @@
 #pragma once
-// The MERL sampling grid in Rusinkiewicz (half/difference) coordinates, as in PIPELINE.md §0:
+// The MERL sampling grid in Rusinkiewicz (half/difference) coordinates, as in docs/PIPELINE.md §0:
 // 90 theta_h bins with theta_h = (i/90)^2 * pi/2 (square-root warp), 90 theta_d bins (j/90 * pi/2),
 // 180 phi_d bins over [0, pi) (reciprocity folds phi_d + pi onto phi_d), 3 channels.
 // Flat sample index = phi_d + 180 * (theta_d + 90 * theta_h), channel-major in files and tables.

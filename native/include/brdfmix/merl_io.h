@@ -1,5 +1,5 @@
 #pragma once
-// MERL .binary files (PIPELINE.md §0): three int32 (90, 90, 180), then 3 x 1,458,000 float64,
+// MERL .binary files (docs/PIPELINE.md §0): three int32 (90, 90, 180), then 3 x 1,458,000 float64,
 // channel-major, index = phi_d + 180 * (theta_d + 90 * theta_h), stored = physical / channel scale.
 // Negative, NaN or infinite stored values mark missing samples.
 #include <memory>

@@ -1,5 +1,5 @@
 #pragma once
-// The distance-preservation error of a reduction (PIPELINE.md §3):
+// The distance-preservation error of a reduction (docs/PIPELINE.md §3):
 // error = ||G - G~||_inf / ||G||_inf (max absolute row sum), G and G~ the all-pairs shortest-path
 // distances of the symmetric kNN graph (k neighbours, Euclidean edges) in the original and the
 // reduced space.

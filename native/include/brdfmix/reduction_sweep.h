@@ -1,5 +1,5 @@
 #pragma once
-// The `auto` parameter selection of PIPELINE.md §3. PCA, classical MDS and Isomap: the
+// The `auto` parameter selection of docs/PIPELINE.md §3. PCA, classical MDS and Isomap: the
 // distance-preservation error (reduction_error.h) over a grid of components h x neighbours k;
 // LLE: its reconstruction error over h x k. The minimum of each grid is the choice; the full grids
 // are returned. A k whose original-space graph is disconnected gives NaN cells and is listed.
