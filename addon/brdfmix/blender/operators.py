@@ -33,7 +33,7 @@ def describe(exc):
     from ..core.errors import BrdfmixError, worded
 
     if isinstance(exc, (BrdfmixError, panel_model.InterestError)):
-        return worded(exc, props.field_words)
+        return worded(exc, props.field_words(props.BRDFMIX_PG_scene))
     traceback.print_exception(type(exc), exc, exc.__traceback__)
     return f"unexpected {type(exc).__name__}: {exc} (details in the system console; please report it)"
 

@@ -129,7 +129,12 @@ def _user_library_or_report(op, context):
 
 
 def _fail(op, exc):
-    op.report({"ERROR"}, str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__)
+    """Reports exc in one line; a parameter it names is worded as the operator's or panel's field."""
+    from ..core.errors import worded
+    from .props import field_words
+
+    text = worded(exc, field_words(op, BRDFMIX_PG_presets)).strip()
+    op.report({"ERROR"}, text.splitlines()[0] if text else type(exc).__name__)
     return {"CANCELLED"}
 
 

@@ -160,11 +160,17 @@ def atlas_params(s):
     return params
 
 
-def field_words(name, value):
-    """words(name, value) for core.errors.worded: an API parameter named in an error as the panel field
-    that sets it ('Components' for n_components), None when the panel has no such field."""
-    prop = BRDFMIX_PG_scene.bl_rna.properties.get(name)
-    return None if prop is None else f"the {prop.name} field"
+def field_words(*owners):
+    """words(name, value) for core.errors.worded: an API parameter named in an error as the UI field that
+    sets it, a property of one of `owners` (property groups or operators): 'the Components field' for
+    n_components; None when no field sets it."""
+    def words(name, value):
+        for owner in owners:
+            prop = owner.bl_rna.properties.get(name)
+            if prop is not None:
+                return f"the {prop.name} field"
+        return None
+    return words
 
 
 def interest_entries(s, which):

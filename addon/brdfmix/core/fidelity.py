@@ -40,7 +40,7 @@ import time
 import numpy as np
 
 from . import bridge, principled_fit
-from .errors import BrdfmixError, InvalidArgument
+from .errors import KNOB, BrdfmixError, InvalidArgument, argument_error
 from .native import native
 
 THETA_O_MAX = 80.0
@@ -81,7 +81,8 @@ def blender_version(blender="blender"):
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=blender_environment()).stdout
     except FileNotFoundError as exc:
-        raise BrdfmixError(f"Blender executable '{blender}' not found; pass --blender PATH") from exc
+        raise argument_error(f"Blender executable '{blender}' not found; pass {KNOB}", "blender", "PATH",
+                             cls=BrdfmixError) from exc
     m = re.search(r"Blender (\d+)\.(\d+)", out)
     if not m:
         raise BrdfmixError(f"could not read the version of '{blender}' from: {out[:200]!r}")

@@ -50,7 +50,7 @@ from pathlib import Path
 import numpy as np
 
 from .bridge import N_BINS, N_LOBES
-from .errors import FormatError, InvalidArgument
+from .errors import KNOB, FormatError, InvalidArgument, argument_error
 
 PRESET_FORMAT = "brdfmix-preset"
 PRESET_VERSION = 1
@@ -387,7 +387,7 @@ def write_preset(library, name, models, recipe=None, category="", tags=(), descr
     library = Path(os.fspath(library))
     target = library / slug(name)
     if target.exists() and not overwrite:
-        raise InvalidArgument(f"preset '{target}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"preset '{target}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     if recipe is not None:
         recipe = json.loads(recipe) if isinstance(recipe, str) else copy.deepcopy(recipe)
         _check_recipe(recipe, f"preset '{name}'")
@@ -623,7 +623,7 @@ def build_library(database, recipes, out_dir, overwrite=False, progress=None):
     if not overwrite:
         existing = [s for s in slugs if (out_dir / s).exists()]
         if existing:
-            raise InvalidArgument(f"preset '{out_dir / existing[0]}' exists; allow overwriting (--force)")
+            raise argument_error(f"preset '{out_dir / existing[0]}' exists; pass {KNOB}", "overwrite", "True")
     deriver = Deriver(database)
     atlas = deriver.fitted_atlas(recipes.get("atlas", {}))
     fit = dict(DEFAULT_FIT, **recipes.get("fit", {}))
@@ -693,7 +693,7 @@ def export_pack(presets, zip_path, overwrite=False):
         raise InvalidArgument("no presets to export")
     zip_path = Path(os.fspath(zip_path))
     if zip_path.exists() and not overwrite:
-        raise InvalidArgument(f"'{zip_path}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"'{zip_path}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     zip_path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=".brdfmix-pack-", suffix=".zip", dir=zip_path.parent)
     os.close(fd)
@@ -761,7 +761,7 @@ def import_pack(zip_path, library, overwrite=False):
         if not overwrite:
             existing = [s for s in sorted(members) if (library / s).exists()]
             if existing:
-                raise InvalidArgument(f"preset '{library / existing[0]}' exists; allow overwriting (--force)")
+                raise argument_error(f"preset '{library / existing[0]}' exists; pass {KNOB}", "overwrite", "True")
         library.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=".brdfmix-import-", dir=library))
         try:
