@@ -231,7 +231,7 @@ def test_adaptive_sequence_respects_the_bound(atlas):
     assert len(steps) < 40  # bisection only where needed: no near-duplicates
     with pytest.raises(brdfmix.InvalidArgument, match="max_rmse"):
         atlas.sequence(A, B, adaptive=True)
-    with pytest.raises(brdfmix.InvalidArgument, match="at least 2 steps"):
+    with pytest.raises(brdfmix.InvalidArgument, match="steps must be at least 2"):
         atlas.sequence(A, B, steps=1)
 
 
