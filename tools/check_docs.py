@@ -52,6 +52,7 @@ SUBSTITUTIONS = [
     (r"steps=7, spheres=True", "steps=3, spheres=True", "3 Blender materials instead of 7"),
     (r'render_strip\(mats, "strip.png"\)', 'render_strip(mats, "strip.png", size=16, samples=1)',
      "a 16-pixel, 1-sample Cycles strip"),
+    (r'db\.slices\("uniform"\)', 'db.slices("uniform 32")', "32 x 32 uniform slices instead of 512 x 512"),
     (r"~/merl\b", "builtin", "the built-in database instead of a MERL download"),
     (r"\bmy_recipes\.json\b", "{fixtures}/recipes.json", "two presets instead of a reader's recipes"),
     (r"(presets/build_library\.py)(?=.*--force)", r"\1 --recipes {fixtures}/recipes.json",
@@ -69,7 +70,7 @@ SUBSTITUTIONS = [
 MERL15 = ["blue-metallic-paint2", "green-metallic-paint2", "pearl-paint", "light-brown-fabric",
           "specular-black-phenolic", "black-soft-plastic", "maroon-plastic", "alum-bronze", "gold-paint", "nylon",
           "teflon", "red-fabric", "chrome", "white-paint", "blue-rubber"]
-RECIPES = """{"format": "brdfmix-recipes", "version": 1, "atlas": {"method": "mds", "auto": true},
+RECIPES = """{"format": "brdfmix-recipes", "version": 1, "atlas": {"method": "mds", "auto": false, "n_components": 3},
  "fit": {"n_lobes": 1, "n_bins": 8}, "smith_g": ["height_correlated"], "thumbnail_size": 16,
  "presets": [{"name": "Satin Copper", "material": "copper-satin", "category": "metals"},
              {"name": "Rose Gold", "a": "gold-polished", "b": "copper-polished", "t": 0.5, "category": "metals"}]}
