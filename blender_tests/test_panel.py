@@ -78,15 +78,13 @@ def build_sync(**params):
 
 def drive(task, timeout=300.0, running=lambda result: "RUNNING_MODAL" in result):
     """Runs a worker task's tick (the modal operator's step) until its job ends -> (last tick's result,
-    reports, tick seconds)."""
-    reports, ticks = Reports(), []
+    reports)."""
+    reports = Reports()
     deadline = time.monotonic() + timeout
     while True:
-        start = time.perf_counter()
         result = task.tick(bpy.context, reports)
-        ticks.append(time.perf_counter() - start)
         if not running(result):
-            return result, reports, ticks
+            return result, reports
         assert time.monotonic() < deadline, "the task did not end"
         time.sleep(0.02)
 
@@ -116,14 +114,38 @@ def test_register_unregister_twenty_times_leaves_no_handlers_timers_or_previews(
     assert len(bpy.utils.previews._uuid_open) == open_previews
 
 
+def _held_at(task, status):
+    """Holds the task's worker at its first progress report with `status` ("" = the first report of
+    all) until released: -> (reached, release)."""
+    reached, release = threading.Event(), threading.Event()
+    inner = task.job._work
+
+    def held(progress):
+        def watched(fraction, text=""):
+            if not status or text == status:
+                reached.set()
+                release.wait(60)
+            return progress(fraction, text)
+
+        return inner(watched)
+
+    task.job._work = held
+    return reached, release
+
+
 def test_unregister_during_a_build_and_thumbnails_stops_their_threads(registered, tmp_path):
+    """Disabling the add-on asks the threads to stop and never waits for them: unregister() returns
+    while the build worker is still held inside its work."""
     task = operators.AtlasBuildTask("builtin", props.atlas_params(settings()), None, bpy.context.scene.name)
+    reached, release = _held_at(task, "")
     task.start(bpy.context)
     previews.request("builtin", str(tmp_path))  # an empty cache: 78 renders, far from done at once
     thumbs = previews.job("builtin")
-    start = time.perf_counter()
+    assert reached.wait(60)
     brdfmix.unregister()
-    assert time.perf_counter() - start < 3.0  # disabling the add-on never hangs Blender for long
+    worker_still_held = task.job._thread.is_alive()  # it waits up to 60 s: alive unless unregister joined it
+    release.set()
+    assert worker_still_held, "unregister() waited for the build worker"
     assert task.job.cancel_requested and thumbs.cancel_requested
     assert task.job.join(300) and thumbs.join(300)  # the threads end (at their next progress call)
     assert task.job.poll().state == "cancelled" and thumbs.poll().state == "cancelled"
@@ -166,23 +188,29 @@ def test_build_atlas_sync_tags_each_listed_material_with_its_cluster(registered,
 
 
 def test_modal_build_progresses_never_blocks_and_publishes(registered):
+    """The modal ticks never wait for the worker: while it is held mid-build (clustering) three ticks
+    return RUNNING_MODAL; then the build finishes and the tick publishes it."""
     bpy.ops.brdfmix.open_database()
     task = operators.AtlasBuildTask("builtin", props.atlas_params(settings()), None, bpy.context.scene.name)
+    reached, release = _held_at(task, "clustering")
     task.start(bpy.context)
     assert props.runtime.build is task
-    fractions = []
-    reports, ticks = Reports(), []
+    fractions, held_ticks = [], []
+    reports = Reports()
     while True:
-        start = time.perf_counter()
         result = task.tick(bpy.context, reports)
-        ticks.append(time.perf_counter() - start)
         fractions.append(task.job.poll().fraction)
+        if reached.is_set() and not release.is_set():
+            held_ticks.append(result)
+            if len(held_ticks) == 3:
+                release.set()
         if "RUNNING_MODAL" not in result:
             break
         time.sleep(0.02)
+    release.set()
+    assert held_ticks == [{"RUNNING_MODAL"}] * 3
     assert result == {"FINISHED"}
     assert fractions == sorted(fractions) and fractions[-1] == 1.0 and len(fractions) > 3
-    assert max(ticks) < 0.1, f"a modal tick took {1000 * max(ticks):.0f} ms"
     kind, message = reports[-1]
     assert kind == "INFO" and "atlas of 'Built-in' built in" in message and "78 materials" in message
     atlas = props.runtime.atlas("builtin")
@@ -212,7 +240,7 @@ def test_cancelled_build_reports_and_keeps_the_previous_atlas(registered):
     assert reached.wait(60)
     task.cancel()  # what Esc and the Cancel button do
     release.set()
-    result, reports, _ = drive(task)
+    result, reports = drive(task)
     assert result == {"CANCELLED"}
     assert reports == [("WARNING", "atlas build cancelled; nothing changed (the previous atlas, if any, is kept)")]
     assert props.runtime.atlas("builtin") is previous and props.runtime.build is None
@@ -223,7 +251,7 @@ def test_build_cancelled_before_any_work_leaves_no_atlas(registered):
     task = operators.AtlasBuildTask("builtin", {"method": "mds", "auto": True}, None, bpy.context.scene.name)
     task.job.cancel()
     task.start(bpy.context)
-    result, reports, _ = drive(task)
+    result, reports = drive(task)
     assert result == {"CANCELLED"} and reports[0][0] == "WARNING"
     assert props.runtime.atlas("builtin") is None
 
@@ -232,7 +260,7 @@ def test_failed_build_reports_what_to_do(registered):
     s = settings()
     s.n_clusters = 500
     task = operators.AtlasBuildTask("builtin", props.atlas_params(s), None, bpy.context.scene.name).start(bpy.context)
-    result, reports, _ = drive(task)
+    result, reports = drive(task)
     assert result == {"CANCELLED"}
     (kind, message), = reports
     assert kind == "ERROR" and message.startswith("atlas build failed: n_clusters must be between 2 and 77 for 78")
@@ -275,7 +303,7 @@ def test_cancel_button_stops_a_running_build(registered):
     task = operators.AtlasBuildTask("builtin", {"method": "mds", "auto": True}, None, bpy.context.scene.name)
     task.start(bpy.context)
     assert bpy.ops.brdfmix.cancel_build() == {"FINISHED"}
-    result, reports, _ = drive(task)
+    result, reports = drive(task)
     assert result == {"CANCELLED"} and reports[0][0] == "WARNING" and props.runtime.atlas("builtin") is None
 
 
@@ -320,56 +348,65 @@ def test_create_material_needs_an_atlas_and_finished_interest_points(registered)
     assert not any(api.is_brdfmix_material(m) for m in bpy.data.materials)  # nothing half-made
 
 
-def _gated_creation_space(atlas):
-    """Holds the worker inside Atlas.creation_space until released (the test's stand-in for a slow
-    Delaunay triangulation): -> (reached, release) events."""
-    reached, release = threading.Event(), threading.Event()
-    inner = atlas.creation_space
+def _held_creation_spaces(monkeypatch):
+    """Records every creation space built (CreationSpace.__init__: the Delaunay triangulation) with the
+    thread that built it, and holds each build until released: -> (builder thread idents, reached,
+    release). The test's stand-in for a slow triangulation, and its witness of where it ran."""
+    from brdfmix.core.atlas import CreationSpace
 
-    def gated(a, b):
+    builders, reached, release = [], threading.Event(), threading.Event()
+    inner = CreationSpace.__init__
+
+    def held(self, *args):
+        builders.append(threading.get_ident())
         reached.set()
         assert release.wait(60)
-        return inner(a, b)
+        inner(self, *args)
 
-    atlas.creation_space = gated
-    return reached, release
+    monkeypatch.setattr(CreationSpace, "__init__", held)
+    return builders, reached, release
 
 
 def drive_space_task(task):
     return drive(task, timeout=120.0, running=lambda state: state == "running")
 
 
-def test_creation_space_is_prepared_in_a_worker_then_create_is_immediate(registered):
+def test_creation_space_is_prepared_in_a_worker_then_create_is_immediate(registered, monkeypatch):
+    """The behaviour, not a wall time: the triangulation runs once, in the task's worker thread; while
+    the worker is held inside it the UI thread's ticks return (they never wait for the worker), and
+    Create then uses the cached space (no triangulation on the UI thread)."""
     atlas = build_sync(method="mds", auto=False, n_components=5)
     set_interest_points()
     a, b = props.interest(settings(), "A"), props.interest(settings(), "B")
     assert not atlas.has_creation_space(a, b)
-    reached, release = _gated_creation_space(atlas)
+    builders, reached, release = _held_creation_spaces(monkeypatch)
     task = operators.CreationSpaceTask(atlas, a, b).start(bpy.context)
     assert props.runtime.space_task is task
     assert reached.wait(30)
-    assert task.tick(bpy.context, Reports()) == "running"  # the UI thread is not held by the worker
+    for _ in range(3):  # the worker is inside the triangulation; the UI thread is not held by it
+        assert task.tick(bpy.context, Reports()) == "running"
+    assert not task.job.poll().done
     release.set()
-    state, reports, ticks = drive_space_task(task)
+    state, reports = drive_space_task(task)
     assert state == "finished" and not reports and props.runtime.space_task is None
-    assert max(ticks) < 0.1, f"a modal tick took {1000 * max(ticks):.0f} ms"
-    del atlas.creation_space  # the instance override: back to the method
+    assert builders == [task.job._thread.ident] and builders[0] != threading.main_thread().ident
     assert atlas.has_creation_space(a, b)
-    start = time.perf_counter()
+    made = sum(api.is_brdfmix_material(m) for m in bpy.data.materials)
     assert bpy.ops.brdfmix.create_material() == {"FINISHED"}
-    assert time.perf_counter() - start < 5.0  # no triangulation left to do
+    assert sum(api.is_brdfmix_material(m) for m in bpy.data.materials) == made + 1
+    assert len(builders) == 1  # no triangulation left to do: Create used the worker's space
 
 
-def test_cancelled_creation_space_creates_no_material(registered):
+def test_cancelled_creation_space_creates_no_material(registered, monkeypatch):
     atlas = build_sync(method="mds", auto=False, n_components=5)
     set_interest_points()
     a, b = props.interest(settings(), "A"), props.interest(settings(), "B")
-    reached, release = _gated_creation_space(atlas)
+    _, reached, release = _held_creation_spaces(monkeypatch)
     task = operators.CreationSpaceTask(atlas, a, b).start(bpy.context)
     assert reached.wait(30)
     task.cancel()  # what Esc does
     release.set()
-    state, reports, _ = drive_space_task(task)
+    state, reports = drive_space_task(task)
     assert state == "cancelled"
     assert reports[-1] == ("WARNING", "cancelled while preparing the creation space; no material was created")
     assert not any(api.is_brdfmix_material(m) for m in bpy.data.materials)
@@ -385,7 +422,7 @@ def test_creation_space_failure_is_reported(registered):
         raise brdfmix.GeometryError("the creation space's points are degenerate")
 
     atlas.creation_space = broken
-    state, reports, _ = drive_space_task(operators.CreationSpaceTask(atlas, a, b).start(bpy.context))
+    state, reports = drive_space_task(operators.CreationSpaceTask(atlas, a, b).start(bpy.context))
     del atlas.creation_space
     assert state == "failed"
     kind, message = reports[-1]
@@ -435,25 +472,38 @@ def test_dragging_t_coalesces_and_rewrites_the_lut_pixels(registered):
     assert not bpy.app.timers.is_registered(props.live_tick)
 
 
-def test_live_t_latency_per_update(registered):
-    """One drag step = property update + the timer's refit; measured over 20 steps (reported; the
-    issue's budget is a median of 50 ms, asserted loosely here because the machine is shared)."""
+def test_live_t_updates_rewrite_the_lut_in_place_per_step(registered, monkeypatch):
+    """One drag step = property update + the timer's refit: every step applies its t to the active
+    material, rewrites the pixels of the same LUT image (no new image, no new material) and builds
+    no creation space (the cached one is used). The time per step is printed, not asserted (the
+    issue's budget, a median of 50 ms, is a benchmark on a quiet machine)."""
+    from brdfmix.core.atlas import CreationSpace
+
     build_sync(method="mds", auto=False, n_components=5)
     set_interest_points()
     obj = mesh_object()
     bpy.ops.brdfmix.create_material()
+    material = obj.active_material
+    image, n_images, n_materials = bpy.data.images[material["brdfmix_lut"]], len(bpy.data.images), len(bpy.data.materials)
+    builds = []
+    inner = CreationSpace.__init__
+    monkeypatch.setattr(CreationSpace, "__init__", lambda self, *args: (builds.append(1), inner(self, *args))[1])
     s = settings()
-    times = []
+    times, previous = [], lut_pixels(material)
     for k in range(20):
         start = time.perf_counter()
         s.t = 0.05 + 0.045 * k
         props.flush_live()
         times.append(time.perf_counter() - start)
-    info = api.material_info(obj.active_material)
-    assert info["t"] == pytest.approx(0.05 + 0.045 * 19)
+        assert api.material_info(obj.active_material)["t"] == pytest.approx(s.t)
+        pixels = lut_pixels(material)
+        assert not np.array_equal(pixels, previous), k
+        previous = pixels
+    assert obj.active_material == material and bpy.data.images[material["brdfmix_lut"]] == image
+    assert (len(bpy.data.images), len(bpy.data.materials)) == (n_images, n_materials)
+    assert builds == []
     median = sorted(times)[len(times) // 2]
     print(f"t update -> LUT pixels: median {1000 * median:.1f} ms, max {1000 * max(times):.1f} ms")
-    assert median < 0.15
 
 
 def test_autoload_keeps_a_saved_list_and_drops_tags_of_atlases_not_in_this_session(registered):

@@ -1,7 +1,6 @@
 """Databases over the three sources, image slices and their on-disk cache."""
 import os
 import shutil
-import time
 
 import numpy as np
 import pytest
@@ -100,13 +99,23 @@ def test_slice_cache_is_used_and_invalidated_when_a_file_changes(merl_folder, tm
     np.testing.assert_array_equal(np.delete(changed.X, i, 0), np.delete(first.X, i, 0))
 
 
-def test_cached_open_costs_milliseconds(merl_folder, tmp_path):
-    db = brdfmix.open_database(merl_folder, cache_dir=tmp_path)
-    db.slices(256)
-    t = time.perf_counter()
-    brdfmix.open_database(merl_folder, cache_dir=tmp_path).slices(256)
-    # Not a benchmark: a generous bound that only a cache miss (three 35 MB files re-read) would break.
-    assert time.perf_counter() - t < 0.5
+def test_cached_open_reads_no_table(merl_folder, tmp_path):
+    """A cached open costs no table reads (the behaviour behind "milliseconds", not a wall time): with
+    every file's values rewritten behind the cache's back (same size, same modification time), the
+    second open still gives the first open's slices, so it read none of them."""
+    folder = tmp_path / "db"
+    shutil.copytree(merl_folder, folder)
+    first = brdfmix.open_database(folder, cache_dir=tmp_path / "cache").slices(256)
+    for path in folder.glob("*.binary"):
+        st = os.stat(path)
+        values, valid = native.read_merl(path)
+        native.write_merl(path, values * 3, valid)
+        assert os.stat(path).st_size == st.st_size
+        os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
+    again = brdfmix.open_database(folder, cache_dir=tmp_path / "cache").slices(256)
+    np.testing.assert_array_equal(again.X, first.X)
+    reread = brdfmix.open_database(folder, cache_dir=tmp_path / "other-cache").slices(256)
+    assert not np.array_equal(reread.X, first.X)  # the files did change: a read would have seen it
 
 
 def test_identity_hash_depends_on_content_not_location(merl_folder, tmp_path):

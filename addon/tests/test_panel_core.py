@@ -14,6 +14,7 @@ from brdfmix.core import panel_model, thumbnails
 from brdfmix.core.coalesce import Coalescer
 from brdfmix.core.errors import Cancelled, InvalidArgument
 from brdfmix.core.jobs import CANCELLED, FAILED, FINISHED, BackgroundJob
+from brdfmix.core.native import native
 
 
 @pytest.fixture(scope="module")
@@ -73,6 +74,29 @@ def test_job_failure_keeps_the_exception_and_no_result():
     assert isinstance(snap.error, InvalidArgument) and "n_clusters" in str(snap.error)
 
 
+def test_at_exit_running_jobs_are_cancelled_and_waited_for():
+    """Blender aborts at quit ("terminate called without an active exception") when a daemon worker is
+    still inside native code while the process tears down: the exit hook cancels every running job and
+    waits for it. Here the hook is called directly on a job that runs until cancelled."""
+    from brdfmix.core import jobs
+
+    entered, finished = threading.Event(), threading.Event()
+
+    def work(progress):
+        entered.set()
+        while progress(0.5, "working"):
+            time.sleep(0.005)
+        finished.set()
+        raise Cancelled()
+
+    job = BackgroundJob(work, cancelled_types=(Cancelled,)).start()
+    done = BackgroundJob(lambda progress: 1).start()
+    assert entered.wait(30) and done.join(30)
+    jobs._stop_at_exit()
+    assert finished.is_set() and job.poll().state == CANCELLED
+    assert done.poll().state == FINISHED  # a job that had ended is left as it was
+
+
 def test_cancelling_a_real_atlas_fit_raises_cancelled_in_the_worker_and_leaves_no_atlas(builtin):
     calls = []
 
@@ -92,37 +116,51 @@ def test_cancelling_a_real_atlas_fit_raises_cancelled_in_the_worker_and_leaves_n
     assert calls == [0.0]
 
 
-def ui_loop_during_fit(database, method):
-    """Ticks a 10 ms 'UI' loop while the worker fits; -> (gaps between ticks, fractions seen, snapshot)."""
-    job = BackgroundJob(lambda progress: brdfmix.Atlas(method=method, auto=True).fit(database, progress=progress),
-                        cancelled_types=(Cancelled,)).start()
-    gaps, last, fractions = [], time.perf_counter(), set()
+def native_calls_seen_by_a_ui_loop(monkeypatch, work):
+    """Runs work() in a worker while a 'UI' loop ticks on this thread, with every function of the native
+    module wrapped: -> [(name, seconds in the call, UI ticks during the call)], snapshot."""
+    ticks = [0]
+    calls = []
+
+    def wrap(name, fn):
+        def wrapped(*args, **kwargs):
+            if threading.current_thread() is threading.main_thread():
+                return fn(*args, **kwargs)
+            before, start = ticks[0], time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                calls.append((name, time.perf_counter() - start, ticks[0] - before))
+
+        return wrapped
+
+    for name in dir(native):
+        fn = getattr(native, name)
+        if type(fn).__name__ == "builtin_function_or_method":
+            monkeypatch.setattr(native, name, wrap(name, fn))
+    job = BackgroundJob(work, cancelled_types=(Cancelled,)).start()
     while not job.poll().done:
-        time.sleep(0.01)
-        now = time.perf_counter()
-        gaps.append(now - last)
-        last = now
-        fractions.add(round(job.poll().fraction, 2))
-    return gaps, fractions, job.poll()
+        ticks[0] += 1
+        time.sleep(0.001)
+    return calls, job.poll()
 
 
 @pytest.mark.parametrize("method", ["isomap", "mds"])
-def test_a_worker_atlas_fit_never_stalls_the_ui_thread_for_100_ms(builtin, method):
-    """The native steps release the GIL: a UI loop ticking every 10 ms keeps ticking during a full
-    fit of the built-in database (auto sweep) in the worker. The machine is shared (2 cores, often
-    loaded), so scheduling noise may delay one tick now and then at a random step; a step holding
-    the GIL would stall every run at the same place, so the best of three runs must stay < 100 ms."""
-    runs = []
-    for _ in range(3):
-        gaps, fractions, snap = ui_loop_during_fit(builtin, method)
-        assert snap.state == FINISHED, snap.error
-        assert len(snap.result.names_) == len(builtin.names)
-        assert len(gaps) > 10 and len(fractions) > 3  # it really ran for a while and reported progress
-        runs.append(max(gaps))
-        if max(gaps) < 0.1:
-            break
-    print(f"{method}: longest UI gap per run {[round(1000 * g) for g in runs]} ms, fit {snap.elapsed:.2f} s")
-    assert min(runs) < 0.1
+def test_a_worker_atlas_fit_leaves_the_ui_thread_running_in_every_native_step(builtin, method, monkeypatch):
+    """The native steps release the GIL: a UI loop on this thread keeps ticking inside every native
+    call of a full fit of the built-in database (auto sweep) in the worker. The behaviour, not a wall
+    time: a call that held the GIL would see no UI tick at all however long it ran. Calls that lasted
+    >= 50 ms are judged (a shorter one may end before the UI thread is scheduled on a loaded machine);
+    the sweeps are the longest, so they always are. Time only selects; nothing asserts a duration."""
+    calls, snap = native_calls_seen_by_a_ui_loop(
+        monkeypatch, lambda progress: brdfmix.Atlas(method=method, auto=True).fit(builtin, progress=progress))
+    assert snap.state == FINISHED, snap.error
+    assert len(snap.result.names_) == len(builtin.names)
+    long_calls = [(name, seconds, seen) for name, seconds, seen in calls if seconds >= 0.05]
+    print(f"{method}: native calls {[c[0] for c in calls]}; >= 50 ms: "
+          + ", ".join(f"{name} {1000 * seconds:.0f} ms ({seen} UI ticks)" for name, seconds, seen in long_calls))
+    assert {name for name, _, _ in long_calls} >= {"reduction_sweep", "cluster_sweep"}
+    assert [c for c in long_calls if c[2] == 0] == []
 
 
 # --------------------------------------------------------------------------------------------------

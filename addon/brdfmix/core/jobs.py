@@ -10,13 +10,21 @@ The worker never touches the UI; it only calls `progress(fraction, status)`, whi
 a lock and returns False once cancel() was asked. The UI thread reads a consistent snapshot. The
 result is published only when the work returns, so a cancelled or failed job leaves no half result.
 bpy-free and native-free (the caller names its cancellation exception type).
+
+At interpreter exit (Blender quitting, a script ending) every job still running is cancelled and
+waited for (up to EXIT_WAIT seconds in all): a daemon worker left inside native code while the process
+tears down its C++ statics aborts the process ("terminate called without an active exception").
 """
+import atexit
 import threading
 import time
+import weakref
 from dataclasses import dataclass
 from typing import Any, Optional
 
 RUNNING, FINISHED, CANCELLED, FAILED = "running", "finished", "cancelled", "failed"
+EXIT_WAIT = 30.0  # seconds: a job stops at its next progress call (one thumbnail render, one sweep step)
+_running = weakref.WeakSet()
 
 
 @dataclass(frozen=True)
@@ -93,6 +101,7 @@ class BackgroundJob:
             self._state = RUNNING
             self._start = self._clock()
         self._thread = threading.Thread(target=self._run, name=self._name, daemon=True)
+        _running.add(self)
         self._thread.start()
         return self
 
@@ -118,3 +127,14 @@ class BackgroundJob:
             self._thread.join(timeout)
             return not self._thread.is_alive()
         return True
+
+
+@atexit.register
+def _stop_at_exit():
+    """Cancels the jobs still running and waits for them (see the module's docstring)."""
+    jobs = list(_running)
+    for job in jobs:
+        job.cancel()
+    deadline = time.monotonic() + EXIT_WAIT
+    for job in jobs:
+        job.join(max(0.0, deadline - time.monotonic()))
