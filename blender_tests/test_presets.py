@@ -102,13 +102,18 @@ def test_preset_without_database_renders_the_live_materials_pixels(atlas):
                                name="live")
     applied = pb.material_from_preset(p)
     m_live, m_applied = api.material_model(live), api.material_model(applied)
-    for key in ("alphas", "diffuse", "lobes"):
-        assert np.array_equal(m_live[key], m_applied[key]), key
+    # The live material is fitted on this CPU, the preset where the library was built: equal in the
+    # units that matter (core/presets/compare.py: alphas and LUT texels to 1e-3 relative, else our
+    # renderer's CIEDE2000 < 0.05), and Blender's renders of the two within CIEDE2000 0.05 at every pixel.
+    check = presets.compare_models(m_applied, m_live)
+    assert check.matches, check.describe()
     for engine in ("CYCLES", compat.eevee_engine_id()):
         a, b = render_pair(live, applied, engine)
         assert a[..., 3].sum() > 0.5 * SIZE * SIZE  # the sphere was rendered
         assert a[..., :3].max() > 0.05
-        assert same_pixels(a, b), (engine, np.abs(a - b).max())
+        sphere = (a[..., 3] > 0.999) & (b[..., 3] > 0.999)
+        de = presets.compare.delta_e_max(presets.compare.display(a), presets.compare.display(b), sphere)
+        assert de < presets.DELTA_E_MAX, (engine, de, check.describe())
 
 
 def test_applied_preset_is_live_with_its_database(atlas):

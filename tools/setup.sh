@@ -8,7 +8,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-APT_PACKAGES="build-essential pkg-config libeigen3-dev libcgal-dev libopenimageio-dev openimageio-tools libhdf5-dev
+APT_PACKAGES="build-essential pkg-config python3-dev libeigen3-dev libcgal-dev libopenimageio-dev openimageio-tools libhdf5-dev
   nlohmann-json3-dev libgtest-dev fonts-dejavu-core python3-venv"
 if [ "${BRDFMIX_BLENDER:-0}" = "1" ]; then
   APT_PACKAGES="$APT_PACKAGES blender python3-numpy python3-pytest libegl1 libgl1-mesa-dri xvfb xauth"

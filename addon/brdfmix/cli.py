@@ -310,14 +310,12 @@ def cmd_presets_show(args):
                      f"fit error {b['fit_error']:.3g}")
     if args.verify:
         db = _open(args.verify)
-        same = presets.verify(p, db)
-        data["verify"] = same
-        bad = [f for f, ok in same.items() if not ok]
-        lines.append("  re-derived from the database: " + ("identical bytes" if not bad else
-                                                            f"DIFFERS in {', '.join(bad)}"))
-        if bad:
+        check = presets.verify(p, db)
+        data["verify"] = check.to_json()
+        lines.append("  re-derived from the database: " + check.describe())
+        if not check.matches:
             _emit(args, data, [x for x in lines if x])
-            raise BrdfmixError(f"preset '{p.name}' re-derived from '{db.path}' differs in {', '.join(bad)}")
+            raise BrdfmixError(f"preset '{p.name}' re-derived from '{db.path}': {check.describe()}")
     _emit(args, data, [x for x in lines if x])
 
 
@@ -466,7 +464,9 @@ def build_parser():
     sp = padd("show", cmd_presets_show, "Describe one preset (a preset folder).")
     sp.add_argument("preset")
     sp.add_argument("--verify", metavar="DATABASE", default=None,
-                    help="re-derive the preset from DATABASE and check the files are identical")
+                    help="re-derive the preset from DATABASE and compare: 'matches' when the bytes are identical or "
+                         "the bakes agree (alphas and LUT texels to 1e-3 relative, else renders to CIEDE2000 "
+                         "0.05), 'DIFFERS' (exit 1) only where the difference is visible")
 
     sp = padd("export", cmd_presets_export, "Write a library folder as a preset pack (zip).")
     sp.add_argument("library")

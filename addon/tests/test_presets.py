@@ -175,10 +175,11 @@ def test_rebuilding_gives_identical_bytes(library, db, tmp_path):
 
 def test_rederivation_reproduces_the_baked_lut_bit_exactly(library, db):
     for p in library[1][:2]:
-        same = presets.verify(p, db)
-        assert set(same) == {"preset.json", "thumbnail.png", "lut-height_correlated.exr", "lut-height_correlated.json",
-                             "lut-separable.exr", "lut-separable.json"}
-        assert all(same.values()), same
+        check = presets.verify(p, db)  # built on this machine in this run: the same CPU paths, the same bytes
+        assert set(check.files) == {"preset.json", "thumbnail.png", "lut-height_correlated.exr",
+                                    "lut-height_correlated.json", "lut-separable.exr", "lut-separable.json"}
+        assert check.identical and check.matches, check.files
+        assert check.describe() == "matches (identical bytes)"
 
 
 def test_rederivation_with_another_database_names_the_one_it_needs(library, tmp_path):
@@ -411,7 +412,7 @@ def test_cli_build_list_show_export_import(library, tmp_path):
 def test_cli_show_verify_rederives(library):
     r = run("presets", "show", library[0] / "satin-gold", "--verify", "builtin")
     assert r.returncode == 0, r.stderr
-    assert "identical bytes" in r.stdout
+    assert "re-derived from the database: matches (identical bytes)" in r.stdout
 
 
 def test_cli_errors_are_one_line(copy_of, tmp_path):
@@ -448,13 +449,60 @@ def test_shipped_library_spans_the_categories():
     assert "contact_sheet.png" in (SHIPPED / "README.md").read_text()
 
 
-def test_rebuilding_shipped_presets_gives_the_committed_bytes(db, tmp_path):
+def test_rebuilding_shipped_presets_matches_the_committed_ones_on_this_cpu(db, tmp_path):
+    """The golden test of the shipped library, on whatever CPU runs it: the committed files were fitted on
+    another machine, and glibc's exp/log/pow (FMA or not), numpy's and OpenBLAS's kernels differ per CPU
+    in the last bit, which the lobe fit may carry much further along a flat direction (rose-gold's
+    near-mirror alpha: 4e-3 relative on an AMD EPYC). The tolerance, in the units a user sees: every
+    bake's alphas and LUT texels within 1e-3 relative (texels relative to their term's channel maximum),
+    or else its render within CIEDE2000 0.05 at every pixel; and the recipe, weights' materials and
+    simplex unchanged (the same blend). Measured here: see the printed worst values."""
     recipes = presets.read_recipes(SHIPPED / "recipes.json")
     picks = ("Satin Copper", "Rose Gold", "Lacquered Bronze", "Marble to Jade")
     sub = dict(recipes, presets=[e for e in recipes["presets"] if e["name"] in picks])
     assert len(sub["presets"]) == len(picks)
     for p in presets.build_library(db, sub, tmp_path):
-        assert snapshot(p.path) == snapshot(SHIPPED / "library" / p.slug), p.slug
+        shipped = presets.load_preset(SHIPPED / "library" / p.slug)
+        assert (p.recipe, p.meta["simplex"], sorted(p.meta["weights"])) == \
+            (shipped.recipe, shipped.meta["simplex"], sorted(shipped.meta["weights"])), p.slug
+        assert p.smith_variants == shipped.smith_variants
+        for smith in shipped.smith_variants:
+            got, want = p.model(smith), shipped.model(smith)
+            alpha_rel = float(np.max(np.abs(got["alphas"] - want["alphas"]) / want["alphas"]))
+            terms = lambda m: np.concatenate([m["diffuse"][None], m["lobes"]])  # noqa: E731
+            scale = np.abs(terms(want)).max(axis=1, keepdims=True)
+            texel_rel = float(np.max(np.abs(terms(got) - terms(want)) / np.where(scale > 0, scale, 1.0)))
+            c = presets.compare_models(want, got)
+            print(f"{p.slug} {smith}: alphas {alpha_rel:.2e}, texels {texel_rel:.2e}, rendered dE00 {c.delta_e:.2e}")
+            assert (alpha_rel <= 1e-3 and texel_rel <= 1e-3) or c.delta_e < 0.05, (p.slug, smith, c.describe())
+            assert c.matches, (p.slug, smith, c.describe())
+
+
+def test_tolerances_tell_an_invisible_refit_from_a_visible_change():
+    """compare_models against known edits of a shipped bake (rose-gold, separable: lobe 1 unlit, lobes 2
+    and 3 lit with alphas ~0.013): the unlit lobe's alpha doubled is not compared (it renders nothing);
+    a lit alpha 0.5 % off is beyond the 1e-3 alpha tolerance but renders within CIEDE2000 0.05; 5 % off
+    is visible (DIFFERS); lobe colours 0.05 % brighter are within the texel tolerance, 1 % brighter is
+    visible (the renders differ by ~0.2 CIEDE2000)."""
+    want = presets.load_preset(SHIPPED / "library" / "rose-gold").model("separable")
+    assert np.abs(want["lobes"][0]).max() == 0 and np.abs(want["lobes"][1:]).max() > 0.5
+
+    def changed(alphas=(1.0, 1.0, 1.0), lobes=1.0):
+        return dict(want, alphas=want["alphas"] * np.array(alphas), lobes=want["lobes"] * lobes)
+
+    same = presets.compare_models(want, changed())
+    assert same.rule == "identical" and same.delta_e == 0.0 and same.describe() == "matches (identical bytes)"
+    unlit = presets.compare_models(want, changed(alphas=(2.0, 1.0, 1.0)))
+    assert unlit.rule == "tolerance" and unlit.alpha_rel == 0.0 and unlit.delta_e == 0.0
+    small = presets.compare_models(want, changed(alphas=(1.0, 1.005, 1.0)))
+    assert small.rule == "render" and small.alpha_rel == pytest.approx(0.005 / 1.005, rel=1e-9)
+    assert 0 < small.delta_e < 0.05 and small.matches
+    large = presets.compare_models(want, changed(alphas=(1.0, 1.05, 1.0)))
+    assert large.rule == "differs" and large.delta_e > 0.05 and not large.matches
+    assert presets.compare_models(want, changed(lobes=1.0005)).rule == "tolerance"
+    brighter = presets.compare_models(want, changed(lobes=1.01))
+    assert brighter.rule == "differs" and brighter.delta_e > 0.1
+    assert brighter.describe().startswith("DIFFERS: rendered CIEDE2000")
 
 
 NIELSEN = "/work/shared/data/nielsen_nbrdf"
@@ -471,6 +519,6 @@ def test_a_users_database_builds_presets_that_rederive_exactly(db, tmp_path):
     built = presets.build_library(nielsen, recipes, tmp_path)
     assert [p.meta["weights"] for p in built][0] == {"yellowpaper": 1.0}
     assert built[0].recipe["database"] == nielsen.identity()
-    assert all(presets.verify(built[1], nielsen).values())
+    assert presets.verify(built[1], nielsen).identical
     with pytest.raises(InvalidArgument, match=f"re-derive needs nbrdf database '{NIELSEN}' \\(8 materials"):
         presets.verify(built[1], db)

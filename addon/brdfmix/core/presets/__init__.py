@@ -31,14 +31,19 @@ reduced space, t = 0, so it re-derives exactly (t = 0 is the interest point itse
 
 Writes are atomic: a preset is assembled in a temporary folder next to its target and renamed into
 place; an existing preset is replaced only with overwrite=True. Re-deriving a preset from its
-database (rederive / verify) repeats the deterministic fit and bake and reproduces the files bit for bit.
+database (rederive / verify) repeats the deterministic fit and bake: on the CPU that made the files it
+reproduces them bit for bit; on another CPU (glibc's exp/log/pow, numpy's and OpenBLAS's kernels are
+chosen per CPU) it matches in the units of compare.py (alphas and LUT texels to 1e-3 relative, else
+the rendered CIEDE2000 below 0.05), which `verify` applies and names.
 Packs are zip files of preset folders (export_pack / import_pack); importing validates every member
 (no absolute paths, no '..', no links, only preset files) and every preset before anything is writt
 
 The package splits these jobs by module: format (the layout, Preset, validation on load), writing
-(atomic writes and the EXR header date), derive (re-derivation and verify), library (recipes files and
+(atomic writes and the EXR header date), derive (re-derivation and verify), compare (the tolerances
+of a re-derived bake), library (recipes files and
 library builds) and packs (zip export and import). Every public name is importable from here.
 """
+from .compare import ALPHA_RTOL, DELTA_E_MAX, TEXEL_RTOL, TOLERANCES, Comparison, Verification, compare_models
 from .derive import Deriver, rederive, verify
 from .format import (DEFAULT_FIT, PRESET_FILE, PRESET_FORMAT, PRESET_VERSION, RECIPES_FORMAT, RECIPES_VERSION,
                      SMITH_VARIANTS, THUMBNAIL_FILE, THUMBNAIL_SIZE, Preset, list_presets, load_preset,
@@ -47,7 +52,8 @@ from .library import build_library, expand_recipes, library_sheet, read_recipes,
 from .packs import export_pack, import_pack
 from .writing import render_thumbnail, write_preset
 
-__all__ = ["DEFAULT_FIT", "PRESET_FILE", "PRESET_FORMAT", "PRESET_VERSION", "RECIPES_FORMAT", "RECIPES_VERSION",
+__all__ = ["ALPHA_RTOL", "DELTA_E_MAX", "TEXEL_RTOL", "TOLERANCES", "Comparison", "Verification", "compare_models",
+           "DEFAULT_FIT", "PRESET_FILE", "PRESET_FORMAT", "PRESET_VERSION", "RECIPES_FORMAT", "RECIPES_VERSION",
            "SMITH_VARIANTS", "THUMBNAIL_FILE", "THUMBNAIL_SIZE", "Deriver", "Preset", "build_library",
            "expand_recipes", "export_pack", "import_pack", "library_sheet", "list_presets", "load_preset",
            "model_from_lut", "read_model", "read_recipes", "read_thumbnail", "rederive", "render_thumbnail",

@@ -1,10 +1,12 @@
 """Re-deriving presets from their database: the deterministic refit of a recipe (Deriver, rederive)
-and the byte-for-byte check of a preset folder against it (verify) (bpy-free)."""
+and the check of a preset folder against it (verify: bytes, then the tolerances of compare.py, since
+another CPU refits to the last bit differently) (bpy-free)."""
 import json
 import os
 import tempfile
 
 from ..errors import InvalidArgument
+from .compare import Verification, compare_models
 from .format import DEFAULT_FIT, PRESET_FILE, SMITH_VARIANTS, load_preset
 from .writing import write_preset
 
@@ -87,8 +89,9 @@ def rederive(preset, database, deriver=None):
 
 
 def verify(preset, database, deriver=None):
-    """Re-derives a preset into a temporary folder and compares bytes: {file name: equal} for every
-    file (preset.json included)."""
+    """Re-derives a preset into a temporary folder and compares it with the preset -> Verification:
+    the bytes of every file (preset.json included) and each bake in the units of compare.py (alphas,
+    LUT texels, rendered CIEDE2000), which decide whether it matches when the bytes do not."""
     if isinstance(preset, (str, os.PathLike)):
         preset = load_preset(preset)
     models, weights, simplex = rederive(preset, database, deriver)
@@ -97,8 +100,11 @@ def verify(preset, database, deriver=None):
         again = write_preset(tmp, m["name"], models, recipe=m["recipe"], category=m["category"], tags=m["tags"],
                              description=m["description"], weights=weights, simplex=simplex,
                              fit=m["fit"], thumbnail_size=_png_size(preset.thumbnail))
-        return {name: (preset.path / name).read_bytes() == (again.path / name).read_bytes()
-                for name in sorted(set(m["files"]) | set(again.meta["files"]) | {PRESET_FILE})}
+        files = {name: (preset.path / name).is_file() and (again.path / name).is_file()
+                 and (preset.path / name).read_bytes() == (again.path / name).read_bytes()
+                 for name in sorted(set(m["files"]) | set(again.meta["files"]) | {PRESET_FILE})}
+    bakes = {} if all(files.values()) else {s: compare_models(preset.model(s), models[s]) for s in preset.smith_variants}
+    return Verification(files, bakes)
 
 
 def _png_size(path):
