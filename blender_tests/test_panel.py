@@ -550,6 +550,44 @@ def test_export_binary_writes_merl_and_never_overwrites_without_confirmation(reg
     assert not bpy.ops.brdfmix.export_binary.poll()  # only a brdfmix material can be exported
 
 
+def test_export_materialx_writes_the_document_or_names_the_missing_package(registered, tmp_path):
+    from brdfmix.core import bridge
+
+    build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    obj = mesh_object()
+    bpy.ops.brdfmix.create_material()
+    path = tmp_path / "mix.mtlx"
+    try:
+        import MaterialX as mx
+        from pxr import Usd, UsdShade
+    except ImportError:  # Debian's Blender 3.4: its Python has neither; the panel says what to install
+        with pytest.raises(RuntimeError, match="needs the Python package '(materialx|usd-core)'"):
+            bpy.ops.brdfmix.export_mtlx(filepath=str(path))
+        assert not path.exists() and not (tmp_path / "mix.exr").exists()
+        return
+    assert bpy.ops.brdfmix.export_mtlx(filepath=str(path)) == {"FINISHED"}
+    doc = mx.createDocument()
+    mx.readFromXmlFile(doc, str(path))
+    name = doc.getMaterialNodes()[0].getName()
+    library = mx.createDocument()
+    mx.loadLibraries(mx.getDefaultDataLibraryFolders(), mx.getDefaultDataSearchPath(), library)
+    doc.setDataLibrary(library)
+    assert doc.validate()[0]
+    baked = bridge.read_baked(tmp_path / "mix.exr", tmp_path / "mix.json")
+    shown = api.material_model(obj.active_material)  # what the node group evaluates
+    np.testing.assert_allclose(baked["lobes"], shown["lobes"], rtol=1e-6, atol=1e-7)
+    np.testing.assert_allclose(baked["alphas"], shown["alphas"], rtol=1e-12)
+    stage = Usd.Stage.Open(str(tmp_path / "mix.usda"))
+    bound, _ = UsdShade.MaterialBindingAPI(stage.GetPrimAtPath("/World/sphere")).ComputeBoundMaterial()
+    assert bound and bound.GetPath().name == name
+    stamp = path.stat().st_mtime_ns
+    with pytest.raises(RuntimeError, match="exists: tick Overwrite in the file browser's options"):
+        bpy.ops.brdfmix.export_mtlx(filepath=str(path))
+    assert path.stat().st_mtime_ns == stamp
+    assert bpy.ops.brdfmix.export_mtlx(filepath=str(path), overwrite=True) == {"FINISHED"}
+
+
 # --------------------------------------------------------------------------------------------------
 # Thumbnails
 # --------------------------------------------------------------------------------------------------

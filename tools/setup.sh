@@ -62,6 +62,10 @@ if [ "${BRDFMIX_BLENDER:-0}" = "1" ]; then
       "$venv/bin/python" -m pip install -q "bpy==$v.*" numpy pytest
       touch "$venv/.ready"
     fi
+    # MaterialX + USD export from the panel (core/mtlx.py), as in tools/requirements-dev.txt
+    if ! "$venv/bin/python" -c "import MaterialX, pxr.Usd" >/dev/null 2>&1; then
+      "$venv/bin/python" -m pip install -q $(grep -E '^(materialx|usd-core)' tools/requirements-dev.txt)
+    fi
     "$venv/bin/python" -m pip install -q --no-deps --force-reinstall "$WHEEL"
   done
 fi

@@ -231,6 +231,55 @@ def cmd_bake(args):
     _emit(args, data, lines)
 
 
+def _mtlx_model(args, db):
+    """(model, recipe, label) of export-mtlx's SOURCE: a material of the database (fitted as `bake` fits
+    it) or a recipe file written by `create` (fitted as the add-on's Create Material fits it)."""
+    from .core import bridge, live
+
+    source = args.source
+    if source in db.names or not (source.lower().endswith(".json") or os.path.isfile(source)):
+        values, valid = db.table(source)  # an unknown name raises "no material named ... did you mean"
+        model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins)
+        return model, {"database": db.path, "material": source, "n_lobes": args.lobes, "n_bins": args.bins}, source
+    try:
+        with open(source, encoding="utf-8") as f:
+            recipe = live.check_recipe(json.load(f))
+    except ValueError as exc:
+        raise BrdfmixError(f"recipe '{source}' is not JSON ({exc}); pass a file written by 'brdfmix create'") from None
+    except BrdfmixError as exc:
+        raise BrdfmixError(f"'{source}': {exc}") from None
+    if args.atlas:
+        from .core.atlas import Atlas, check_database
+
+        atlas = Atlas.load(args.atlas, database=db)
+        check_database(recipe["database"], db)
+    else:
+        from .core.atlas import Atlas
+
+        atlas = Atlas.from_recipe(recipe, db)
+    state = live.create_state(atlas, recipe["interest_points"]["a"], recipe["interest_points"]["b"], recipe["t"],
+                              n_lobes=args.lobes, n_bins=args.bins, extrapolate=bool(recipe.get("extrapolate", False)))
+    return state.model, state.recipe, Path(source).name
+
+
+def cmd_export_mtlx(args):
+    from .core import mtlx
+
+    db = _open(args.database)
+    model, recipe, label = _mtlx_model(args, db)
+    out = mtlx.export(model, args.output, name=args.name, usd_path=args.usd, recipe=recipe, overwrite=args.force)
+    data = {"database": db.path, "source": args.source, "material": out["material"], "mtlx": out["mtlx"],
+            "lut": out["lut"], "sidecar": out["sidecar"], "usd": out["usd"],
+            "alphas": [float(a) for a in model["alphas"]], "relative_error": float(model["error"]),
+            "smith_g": model["smith_g"]}
+    lines = [f"wrote {out['mtlx']} (material '{out['material']}' from {label}) and its LUT {out['lut']}"]
+    if out["usd"]:
+        lines.append(f"wrote {out['usd']} (a sphere bound to the material, referencing the .mtlx)")
+    lines.append(f"  {len(model['alphas'])} GGX lobes, alpha {', '.join(f'{a:.3g}' for a in data['alphas'])}; "
+                 f"relative fit error {data['relative_error']:.3g}")
+    _emit(args, data, lines)
+
+
 def cmd_fidelity(args):
     from .core import fidelity
 
@@ -440,6 +489,19 @@ def build_parser():
     sp.add_argument("--pictures", default=None, help="comma-separated names shown side by side in the report "
                     "(besides the three worst)")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+    sp = add("export-mtlx", cmd_export_mtlx, "A fitted material as a MaterialX 1.39 document (+ its LUT EXR beside it) "
+                                              "and optionally a USD stage that binds it to a sphere.")
+    sp.add_argument("database")
+    sp.add_argument("source", metavar="NAME|RECIPE", help="a material of DATABASE, or a recipe JSON written by 'brdfmix create'")
+    sp.add_argument("-o", "--output", required=True, help="the .mtlx file (the LUT is written beside it as STEM.exr + STEM.json)")
+    sp.add_argument("--usd", default=None, help="also write a USD stage (.usda/.usdc) referencing the document")
+    sp.add_argument("--name", default=None, help="the material's name in the document (default: the output's stem)")
+    sp.add_argument("--atlas", default=None, help="with a recipe: the atlas file it was made from (default: re-derived "
+                                                  "from DATABASE with the recipe's parameters)")
+    sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term (default 3)")
+    sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width, default 32)")
+    sp.add_argument("--force", action="store_true", help="replace existing output files")
 
     pp = sub.add_parser("presets", help="Preset libraries: build, list, show, export and import packs.",
                         description="Preset libraries: build, list, show, export and import packs.")

@@ -9,6 +9,7 @@ with `blender --background --python SCRIPT` (no UI, no operators; the add-on's p
     mats = api.create_sequence(atlas, "gold-polished", "red-fabric-velvet", steps=7, spheres=True)
     api.render_strip(mats, "/tmp/strip.png")
     api.export_binary(mat, "/tmp/mat.binary")               # MERL .binary of the full table
+    api.export_materialx(mat, "/tmp/mat.mtlx", usd_path="/tmp/mat.usda")   # MaterialX 1.39 (+ USD)
 
 A brdfmix material is an ordinary node material: a node group "brdfmix NAME" (Diffuse + K Glossy GGX
 closures whose colours come from a packed float LUT image, one colour per cos(theta_o) node; see
@@ -287,6 +288,18 @@ def export_binary(material, path, overwrite=False):
     values, valid, _ = atlas.recreate(recipe)
     native.write_merl(path, values, valid)
     return path
+
+
+def export_materialx(material, path, usd_path=None, overwrite=False):
+    """Writes the model the material's node group evaluates as a MaterialX 1.39 document `path` (.mtlx),
+    its LUT beside it (STEM.exr + STEM.json) and, with usd_path, a USD stage binding it to a sphere
+    (core/mtlx.py; needs the Python packages 'materialx' and, for USD, 'usd-core' in Blender's Python).
+    Refuses to replace files unless overwrite. -> {mtlx, lut, sidecar, usd, material}"""
+    from ..core import mtlx
+
+    recipe, _ = _read(material)
+    return mtlx.export(material_model(material), path, name=material.name, usd_path=usd_path, recipe=recipe,
+                       overwrite=overwrite)
 
 
 # --------------------------------------------------------------------------------------------------

@@ -539,6 +539,60 @@ class BRDFMIX_OT_export_binary(bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
+class BRDFMIX_OT_export_mtlx(bpy.types.Operator, ExportHelper):
+    """Write the active brdfmix material as a MaterialX 1.39 document (its lookup texture beside it) and
+    optionally a USD stage that binds it to a sphere, for Houdini/Karma, Omniverse, Maya"""
+
+    bl_idname = "brdfmix.export_mtlx"
+    bl_label = "Export MaterialX"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".mtlx"
+    filter_glob: StringProperty(default="*.mtlx", options={"HIDDEN"})
+    write_usd: BoolProperty(name="USD stage", default=True,
+                            description="Also write NAME.usda: a sphere bound to a material referencing the .mtlx")
+    overwrite: BoolProperty(name="Overwrite", default=False,
+                            description="Replace the files if they exist (otherwise existing files are kept)")
+
+    @classmethod
+    def poll(cls, context):
+        return props.active_brdfmix_material(context) is not None
+
+    def invoke(self, context, event):
+        material = props.active_brdfmix_material(context)
+        if material is not None and not self.filepath:
+            safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in material.name)
+            self.filepath = os.path.join(os.path.dirname(bpy.data.filepath) or os.path.expanduser("~"), safe + ".mtlx")
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+    def execute(self, context):
+        material = props.active_brdfmix_material(context)
+        if material is None:
+            self.report({"ERROR"}, "the active object's material is not a brdfmix material: select one made with "
+                                   "Create Material")
+            return {"CANCELLED"}
+        path = bpy.path.abspath(self.filepath)
+        if not path.lower().endswith(".mtlx"):
+            path += ".mtlx"
+        usd = os.path.splitext(path)[0] + ".usda" if self.write_usd else None
+        from ..core.mtlx import output_paths
+
+        existing = [p for p in output_paths(path, usd) if p is not None and os.path.exists(p)]
+        if existing and not self.overwrite:
+            self.report({"ERROR"}, f"'{existing[0]}' exists: tick Overwrite in the file browser's options or choose "
+                                   f"another name")
+            return {"CANCELLED"}
+        try:
+            out = _api().export_materialx(material, path, usd_path=usd, overwrite=self.overwrite)
+        except Exception as exc:  # noqa: BLE001 (reported)
+            self.report({"ERROR"}, f"could not export '{material.name}' as MaterialX: {describe(exc)}")
+            return {"CANCELLED"}
+        extra = f" and '{out['usd']}'" if out["usd"] else ""
+        self.report({"INFO"}, f"wrote '{out['mtlx']}' (LUT '{os.path.basename(out['lut'])}' beside it){extra}")
+        return {"FINISHED"}
+
+
 classes = (BRDFMIX_OT_build_atlas, BRDFMIX_OT_cancel_build, BRDFMIX_OT_open_database, BRDFMIX_OT_interest_add,
            BRDFMIX_OT_interest_remove, BRDFMIX_OT_create_material, BRDFMIX_OT_take_t, BRDFMIX_OT_create_sequence,
-           BRDFMIX_OT_export_binary)
+           BRDFMIX_OT_export_binary, BRDFMIX_OT_export_mtlx)

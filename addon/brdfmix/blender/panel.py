@@ -4,7 +4,7 @@ Material properties. Drawing only reads: every change goes through an operator o
     Database   selector, materials with thumbnails and cluster colour tags, search
     A / B      interest points: one material or a weighted mix (weights shown normalised)
     Atlas      method, Auto, Build Atlas (progress + Cancel while it runs); Advanced sub-panel
-    t          slider (live on the active brdfmix material), Create Material / Sequence, Export
+    t          slider (live on the active brdfmix material), Create Material / Sequence, Export .binary / MaterialX
     Active     the active brdfmix material: t, simplex, contributing materials and weights, fit error"""
 import bpy
 
@@ -141,7 +141,9 @@ def _draw_create(layout, context, s):
     row.prop(s, "spheres", toggle=True, icon="MESH_UVSPHERE")
     col.prop(s, "sequence_name", text="")
     col.operator(operators.BRDFMIX_OT_create_sequence.bl_idname, icon="SEQUENCE")
-    layout.operator(operators.BRDFMIX_OT_export_binary.bl_idname, icon="EXPORT")
+    row = layout.row(align=True)
+    row.operator(operators.BRDFMIX_OT_export_binary.bl_idname, icon="EXPORT")
+    row.operator(operators.BRDFMIX_OT_export_mtlx.bl_idname, icon="EXPORT")
 
 
 def _draw_active(layout, context):

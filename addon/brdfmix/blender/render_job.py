@@ -4,7 +4,9 @@
 
 JOB.json: {"size": N, "margin": m, "engines": ["CYCLES", "EEVEE"], "samples": {"CYCLES": s, "EEVEE": s},
 "materials": [{"name", "exr", "alphas", optional "engines"} or {"name", "principled": {"base", "f0", "roughness"},
-optional "engines"}] (optional "kind" of either: a setup's "skip_kinds" leaves it out), "setups": [{"name", "lights": [[dir, rgb], ...], "world": w, optional "dome": {sky dome parameters} (the world
+optional "engines"} or {"name", "osl": SHADER.osl, "include_dirs": [...], optional "files": {parameter: path}}
+(compiled with Cycles' own OSL compiler and rendered through a Script node with Cycles' OSL shading system;
+Cycles only)] (optional "kind" of either: a setup's "skip_kinds" leaves it out), "setups": [{"name", "lights": [[dir, rgb], ...], "world": w, optional "dome": {sky dome parameters} (the world
 is then render_scene's dome node tree), optional "engines": [...],
 "sample_factor": k or "sample_factors": {engine: k}, "skip_kinds": [...]}],
 "out_dir": DIR}. Writes DIR/<material>__<engine>__<setup>.exr (linear float RGBA, top row first in the
@@ -24,6 +26,60 @@ import bpy  # noqa: E402
 from brdfmix.blender import compat, node_group, principled_like, render_scene  # noqa: E402
 
 
+def _cycles_osl():
+    """Cycles' Python modules for OSL (the compiler, oslquery), or RuntimeError saying why not."""
+    import glob
+
+    if not bpy.app.build_options.cycles_osl:
+        raise RuntimeError(f"Blender {bpy.app.version_string} is built without OSL: render OSL shaders with PyPI's bpy "
+                           f"(4.5+), whose Cycles has it")
+    # oslquery lives in Blender's bundled site-packages, which PyPI's bpy module does not put on sys.path
+    for folder in glob.glob(os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib", "python3*", "site-packages")):
+        if folder not in sys.path:
+            sys.path.append(folder)
+    import _cycles
+    import cycles.osl
+
+    return _cycles, cycles.osl
+
+
+def osl_material(name, osl_path, include_dirs=(), files=None):
+    """A material whose surface is an OSL shader (a Script node): `osl_path` is compiled by Cycles' OSL
+    compiler, which takes no include path, so the headers of `include_dirs` are copied beside a copy of
+    the source first. files: {string parameter: value} set on the node (e.g. absolute texture paths)."""
+    import shutil
+
+    _cycles, cycles_osl = _cycles_osl()
+    work = os.path.join(os.path.dirname(os.path.abspath(osl_path)), "osl-build")
+    os.makedirs(work, exist_ok=True)
+    for folder in include_dirs:
+        for header in os.listdir(folder):
+            shutil.copy(os.path.join(folder, header), work)
+    source = os.path.join(work, os.path.basename(osl_path))
+    shutil.copy(osl_path, source)
+    compiled = os.path.splitext(source)[0] + ".oso"
+    if not _cycles.osl_compile(source, compiled):
+        raise RuntimeError(f"Cycles' OSL compiler (OSL {_cycles.osl_version_string.replace(' ', '')}) rejected "
+                           f"'{osl_path}' (its errors are printed above)")
+    material = bpy.data.materials.new(name)
+    compat.enable_nodes(material)
+    nodes = material.node_tree.nodes
+    for node in list(nodes):
+        nodes.remove(node)
+    script = nodes.new("ShaderNodeScript")
+    script.mode = "EXTERNAL"
+    script.filepath = compiled
+    messages = []
+    cycles_osl.update_script_node(script, lambda kind, text: messages.append(f"{kind}: {text}"))
+    if not script.outputs:
+        raise RuntimeError(f"the Script node read no outputs from '{compiled}': {messages}")
+    for parameter, value in (files or {}).items():
+        script.inputs[parameter].default_value = value
+    output = nodes.new("ShaderNodeOutputMaterial")
+    material.node_tree.links.new(script.outputs[0], output.inputs["Surface"])
+    return material
+
+
 def run(job):
     out_dir = job["out_dir"]
     os.makedirs(out_dir, exist_ok=True)
@@ -31,7 +87,9 @@ def run(job):
     render_scene.reset_scene()
     materials = []
     for m in job["materials"]:
-        if "principled" in m:
+        if "osl" in m:
+            material = osl_material(m["name"], m["osl"], m.get("include_dirs", ()), m.get("files", {}))
+        elif "principled" in m:
             p = m["principled"]
             material = principled_like.new_material(m["name"], p["base"], p["f0"], p["roughness"],
                                                     distribution=m.get("distribution", "GGX"))
@@ -48,6 +106,8 @@ def run(job):
                                              world_strength=setup.get("world", 0.0), engine=engine,
                                              dome=setup.get("dome"),
                                              samples=job["samples"][engine] * setup.get("sample_factors", {}).get(engine, setup.get("sample_factor", 1)), margin=job["margin"], shadows=False)
+            if any("osl" in m for m in job["materials"]):
+                scene.cycles.shading_system = True  # OSL (CPU): Script nodes need it; Blender's nodes run on it too
             sphere = next(o for o in scene.objects if o.type == "MESH")
             for name, material, engines, kind in materials:
                 if engines is not None and engine not in engines:
