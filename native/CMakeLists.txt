@@ -84,6 +84,7 @@ if(BRDFMIX_BUILD_PYTHON)
   pybind11_add_module(_native MODULE ${BRDFMIX_BINDING_SOURCES})
   target_link_libraries(_native PRIVATE brdfmix_core brdfmix_imageio brdfmix_delaunay)
   target_compile_options(_native PRIVATE ${BRDFMIX_WARNINGS})
+  target_compile_definitions(_native PRIVATE BRDFMIX_VERSION="${PROJECT_VERSION}")
   # A module that loads into any Blender (which brings its own libstdc++, OpenImageIO, OpenEXR, zlib):
   # libstdc++ linked in, and nothing exported but PyInit__native (exports.map), so nothing of ours
   # can interpose on Blender's copies or theirs on ours. libgcc stays the system's libgcc_s (in every

@@ -9,8 +9,8 @@ build/addon/ by default:
                                        installs the one whose Python tag matches its Python (4.2-5.0:
                                        3.11, 5.1+: 3.13) and skips the others
 
-    python tools/build_addon.py --wheel build/wheels/brdfmix-0.1.0-cp311-cp311-manylinux_2_35_x86_64.whl \
-                                --wheel build/wheels/brdfmix-0.1.0-cp313-cp313-manylinux_2_35_x86_64.whl
+    python tools/build_addon.py --wheel build/wheels/brdfmix-VERSION-cp311-cp311-manylinux_2_34_x86_64.whl \
+                                --wheel build/wheels/brdfmix-VERSION-cp313-cp313-manylinux_2_34_x86_64.whl
 (tools/build_addon.sh builds the wheels first.) Zips are written to a temporary file, then renamed.
 """
 import argparse
@@ -51,12 +51,12 @@ def _wheel_tags(wheel_name):
 
 
 def wheel_python(wheel_name):
-    """'brdfmix-0.1.0-cp311-cp311-linux_x86_64.whl' -> 'cp311'."""
+    """'brdfmix-1.2.3-cp311-cp311-linux_x86_64.whl' -> 'cp311'."""
     return _wheel_tags(wheel_name)[0]
 
 
 def wheel_platform(wheel_name):
-    """'brdfmix-0.1.0-cp311-cp311-linux_x86_64.whl' -> 'linux-x64'."""
+    """'brdfmix-1.2.3-cp311-cp311-linux_x86_64.whl' -> 'linux-x64'."""
     parts = _wheel_tags(wheel_name)
     tags = parts[-1].split(".")
     for tag in tags:

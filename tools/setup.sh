@@ -14,7 +14,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-APT_PACKAGES="build-essential pkg-config libeigen3-dev libcgal-dev libhdf5-dev libtinyexr-dev libstb-dev zlib1g-dev
+APT_PACKAGES="build-essential pkg-config python3-dev libeigen3-dev libcgal-dev libhdf5-dev libtinyexr-dev libstb-dev zlib1g-dev
   nlohmann-json3-dev libgtest-dev fonts-dejavu-core python3-venv"
 if [ "${BRDFMIX_BLENDER:-0}" = "1" ]; then
   APT_PACKAGES="$APT_PACKAGES blender python3-numpy python3-pytest libegl1 libgl1-mesa-dri xvfb xauth"
@@ -117,6 +117,10 @@ if [ "${BRDFMIX_BLENDER:-0}" = "1" ]; then
       "$vpython" -m venv "$venv"
       "$venv/bin/python" -m pip install -q "bpy==$v.*" numpy pytest
       touch "$venv/.ready"
+    fi
+    # MaterialX + USD export from the panel (core/mtlx.py), as in tools/requirements-dev.txt
+    if ! "$venv/bin/python" -c "import MaterialX, pxr.Usd" >/dev/null 2>&1; then
+      "$venv/bin/python" -m pip install -q $(grep -E '^(materialx|usd-core)' tools/requirements-dev.txt)
     fi
     "$venv/bin/python" -m pip install -q --no-deps --force-reinstall "$vwheel"
   done

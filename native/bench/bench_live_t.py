@@ -1,4 +1,4 @@
-"""Latency of the live t update inside Blender (issue 5, "Performance"): the time from a t change to
+"""Latency of the live t update inside Blender: the time from a t change to
 updated LUT pixels, i.e. one api.set_material_t call (Delaunay locate, combine the cached fit samples,
 colours-only refit, LUT pixels written with foreach_set + image.update() + re-pack, properties).
 
@@ -12,7 +12,7 @@ Per database: build the atlas (auto), create a material between two interest poi
     first time: their tables are loaded and sampled once (reported separately: count, seconds);
   * live: the same number of fresh random t values with every sample cached: median / p95 / max of
     set_material_t, plus a breakdown (locate, combine, refit, pixels) from the core functions.
-Target (issue 5): median <= 50 ms on the built-in database and on MERL-100."""
+Target: median <= 50 ms on the built-in database and on MERL-100."""
 import argparse
 import json
 import os
@@ -22,10 +22,10 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-for folder in (os.environ.get("BRDFMIX_SITE"), os.path.join(ROOT, "addon")):
-    if folder and os.path.isdir(os.path.join(folder, "brdfmix")):
-        sys.path.insert(0, folder)
-        break
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+import blender_site  # noqa: E402
+
+blender_site.make_importable()
 
 import bpy  # noqa: E402
 import numpy as np  # noqa: E402

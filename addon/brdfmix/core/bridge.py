@@ -1,4 +1,4 @@
-"""The render bridge on the bpy-free side (BLENDER.md "The bridge"): fit the Blender closure model
+"""The render bridge on the bpy-free side (docs/BLENDER.md "The bridge"): fit the Blender closure model
 (Lambert + K GGX lobes with colours per cos(theta_o) bin) to a measured table, bake it as a lookup
 texture + JSON sidecar, and render both the measurement and the model with brdfmix's reference
 renderer, so the Blender layer never calls the native module directly.
@@ -14,7 +14,7 @@ import re
 
 import numpy as np
 
-from .errors import InvalidArgument
+from .errors import KNOB, InvalidArgument, argument_error
 from .native import native
 
 MARGIN = 0.02  # the renderer's default frame border (fraction of the sphere radius)
@@ -69,7 +69,7 @@ def bake(model, out_dir, name, recipe=None, overwrite=False):
     side = os.path.join(out_dir, name + ".json")
     existing = [p for p in (exr, side) if os.path.exists(p)]
     if existing and not overwrite:
-        raise InvalidArgument(f"bake: '{existing[0]}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"bake: '{existing[0]}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     recipe_json = "" if recipe is None else (recipe if isinstance(recipe, str) else json.dumps(recipe))
     native.bake_lut(model, exr, side, recipe_json)
     return exr, side
@@ -114,7 +114,7 @@ SUN_IRRADIANCE = 3.0
 
 
 def light_setups():
-    """The four directional setups of the fidelity protocol (BLENDER.md): one sun at 30, 75 and
+    """The four directional setups of the fidelity protocol (docs/BLENDER.md): one sun at 30, 75 and
     120 degrees from the view direction, raised 20 degrees, and the sky as sun lamps.
     Returns {name: [(direction_to_light, irradiance_rgb), ...]}."""
     setups = {}

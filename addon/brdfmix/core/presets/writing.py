@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InvalidArgument
+from ..errors import KNOB, InvalidArgument, argument_error
 from .format import (PRESET_FILE, PRESET_FORMAT, PRESET_VERSION, SMITH_VARIANTS, THUMBNAIL_FILE, THUMBNAIL_SIZE,
                      _check_recipe, _dumps, _sha256, _tags, _write_text, load_preset, slug)
 
@@ -55,7 +55,7 @@ def write_preset(library, name, models, recipe=None, category="", tags=(), descr
     library = Path(os.fspath(library))
     target = library / slug(name)
     if target.exists() and not overwrite:
-        raise InvalidArgument(f"preset '{target}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"preset '{target}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     if recipe is not None:
         recipe = json.loads(recipe) if isinstance(recipe, str) else copy.deepcopy(recipe)
         _check_recipe(recipe, f"preset '{name}'")
