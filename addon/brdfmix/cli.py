@@ -1,5 +1,7 @@
 """The `brdfmix` command line. Every command has --help and --json; errors print one line and
-exit with status 1 (2 for usage errors), never a traceback."""
+exit with status 1 (2 for usage errors), never a traceback. A closed output pipe (`brdfmix list DB |
+head`) ends the command quietly with status 141 (128 + SIGPIPE), as Unix tools do; SIGTERM unwinds
+like Ctrl-C (status 130), so no temp file is left behind."""
 import argparse
 import json
 import os
@@ -8,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .core.errors import BrdfmixError
+from .core import atomic
+from .core.errors import BrdfmixError, InvalidArgument
 from .core.progress import ProgressBar
 
 
@@ -113,7 +116,7 @@ def cmd_atlas(args):
                   reduction_input=args.reduction_input)
     with ProgressBar("atlas", enabled=not args.quiet) as bar:
         atlas.fit(db, progress=bar)
-    atlas.save(args.output)
+    atlas.save(args.output, inputs=[db.path] if db.kind != "builtin" else [])
     data = _atlas_summary(atlas)
     data["output"] = os.path.abspath(args.output)
     p = data["params"]
@@ -132,39 +135,36 @@ def cmd_atlas(args):
 
 
 def _load_atlas(args):
-    from .core.atlas import Atlas
+    """The atlas with its database: --db is required (an atlas names its database by content hash and
+    never makes brdfmix open a path on its own)."""
+    from .core.atlas import Atlas, describe_identity
 
-    db = _open(args.database) if args.database else None
-    return Atlas.load(args.atlas, database=db)
+    atlas = Atlas.load(args.atlas)
+    if not args.database:
+        raise InvalidArgument(f"'{args.atlas}' needs its database: pass --db PATH ({describe_identity(atlas.database_identity_)})")
+    return atlas.attach(_open(args.database))
 
 
 def cmd_create(args):
     from .core.native import native
 
+    recipe_path = args.recipe or str(Path(args.output).with_suffix(".recipe.json"))
+    inputs = [args.atlas, args.database]
+    atomic.check_not_input(args.output, inputs)
+    atomic.check_not_input(recipe_path, inputs + [args.output])
     atlas = _load_atlas(args)
     if os.path.exists(args.output) and not args.force:
         raise BrdfmixError(f"'{args.output}' exists; choose another name or pass --force")
     values, valid, info = atlas.create(args.a, args.b, args.t, extrapolate=args.extrapolate,
                                        project_outside=args.project_outside)
     native.write_merl(args.output, values, valid)
-    recipe_path = args.recipe or str(Path(args.output).with_suffix(".recipe.json"))
-    _write_json(recipe_path, info["recipe"])
+    atomic.write_json(recipe_path, info["recipe"], inputs=inputs)
     data = {"output": os.path.abspath(args.output), "recipe": os.path.abspath(recipe_path), "t": info["t"],
             "simplex": info["simplex"], "weights": info["weights"], "point": info["point"],
             "creation_space": info["creation_space"], "valid_samples": int(valid.astype(bool).sum())}
     lines = [f"wrote {args.output} (t = {args.t:g}, simplex {info['simplex']}) and {recipe_path}"]
     lines += [f"  {w:8.4f}  {n}" for n, w in sorted(info["weights"].items(), key=lambda kv: -kv[1])]
     _emit(args, data, lines)
-
-
-def _write_json(path, data):
-    import tempfile
-
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-", dir=folder)
-    with os.fdopen(fd, "w", encoding="utf-8") as f:
-        json.dump(data, f, indent=2, ensure_ascii=False)
-    os.replace(tmp, path)
 
 
 def _slice_of_table(values, valid):
@@ -177,10 +177,12 @@ def cmd_sequence(args):
     from .core.pictures import contact_sheet, tone_map_slice
     from .core.plots import reduced_map, rmse_plot
 
-    atlas = _load_atlas(args)
     out = Path(args.output)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise InvalidArgument(f"output '{out}' is a file; give a folder")
+    atlas = _load_atlas(args)
     steps = atlas.sequence(args.a, args.b, steps=args.steps, adaptive=args.adaptive, max_rmse=args.max_rmse)
+    out.mkdir(parents=True, exist_ok=True)  # only once the arguments are known to be good
     images, labels = [], []
     with ProgressBar("sequence", enabled=not args.quiet) as bar:
         for k, step in enumerate(steps):
@@ -199,7 +201,7 @@ def cmd_sequence(args):
     summary = {"atlas": os.path.abspath(args.atlas), "a": args.a, "b": args.b, "steps": steps,
                "creation_space": list(space.names), "path": [atlas.names_[i] for i in space.path],
                "recipe": atlas.recipe(args.a, args.b, 0.0)}
-    _write_json(str(out / "sequence.json"), summary)
+    atomic.write_json(out / "sequence.json", summary)
     r = [s["rmse"] for s in steps[1:]]
     data = {"output": os.path.abspath(out), "count": len(steps), "steps": steps,
             "max_rmse": max(r) if r else None, "simplices": len({s["simplex"] for s in steps}),
@@ -212,6 +214,9 @@ def cmd_sequence(args):
 def cmd_bake(args):
     from .core import bridge
 
+    from .core import limits
+
+    limits.integer("preview size", args.preview_size, *limits.PREVIEW_SIZE, knob="--preview-size")  # before any output
     db = _open(args.database)
     values, valid = db.table(args.name)
     model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins, smith_g=args.smith_g)
@@ -364,9 +369,10 @@ def build_parser():
     sp = add("slices", cmd_slices, "Write a labelled contact sheet of the database's image slices (PNG).")
     sp.add_argument("database")
     sp.add_argument("-o", "--output", required=True, help="a .png (or .exr) path")
-    sp.add_argument("--resolution", default="native", help="'native' (90x90 MERL bins, default), 'uniform' (512) or N")
-    sp.add_argument("--columns", type=int, default=None)
-    sp.add_argument("--cell", type=int, default=128, help="pixels per slice in the sheet")
+    sp.add_argument("--resolution", default="native", help="'native' (90x90 MERL bins, default), 'uniform' (512) or "
+                    "'uniform N' (N = 2 .. 4096, within the memory limit BRDFMIX_MEMORY_LIMIT_GB, default 8)")
+    sp.add_argument("--columns", type=int, default=None, help="columns of the sheet, 1 .. 1024")
+    sp.add_argument("--cell", type=int, default=128, help="pixels per slice in the sheet, 8 .. 1024")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
     sp = add("atlas", cmd_atlas, "Cluster and reduce a database; write its atlas (clusters, reduced space, parameters).")
@@ -379,19 +385,21 @@ def build_parser():
     sp.add_argument("--n-components", type=int, default=None)
     sp.add_argument("--n-neighbors", type=int, default=None)
     sp.add_argument("--n-clusters", type=int, default=None, help="fixed number of clusters (default: best silhouette)")
-    sp.add_argument("--k-min", type=int, default=7, help="smallest k the silhouette choice considers")
+    sp.add_argument("--k-min", type=int, default=7,
+                    help="smallest k the silhouette choice considers, >= 2 (default 7; fewer materials: best k of 2 .. N-1)")
     sp.add_argument("--resolution", default="native")
     sp.add_argument("--normalization", default="zscore", choices=["zscore", "log_relative", "none"])
     sp.add_argument("--reduction-input", default="normalized", choices=["normalized", "raw"],
                     help="reduce the normalised features (default) or the raw slices")
-    sp.add_argument("--random-state", type=int, default=0)
+    sp.add_argument("--random-state", type=int, default=0, help="seed of the clustering, 0 .. 2^32-1")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
     def interest_args(sp):
         sp.add_argument("atlas", help="atlas file written by 'brdfmix atlas'")
         sp.add_argument("--a", required=True, help="interest point a: NAME or NAME=w,NAME=w,...")
         sp.add_argument("--b", required=True, help="interest point b")
-        sp.add_argument("--database", default=None, help="the atlas' database (default: the path it remembers)")
+        sp.add_argument("--db", "--database", dest="database", default=None, metavar="PATH",
+                        help="the atlas' database (required; checked against the content hash the atlas records)")
 
     sp = add("create", cmd_create, "Create the material at s(t) = (1 - t) a + t b as a MERL .binary (+ recipe JSON).")
     interest_args(sp)
@@ -404,7 +412,7 @@ def build_parser():
 
     sp = add("sequence", cmd_sequence, "Materials along the segment a -> b: .binary files, slice strip, RMSE plot, map.")
     interest_args(sp)
-    sp.add_argument("--steps", type=int, default=51)
+    sp.add_argument("--steps", type=int, default=51, help="uniform steps, 2 .. 1001 (default 51)")
     sp.add_argument("--adaptive", action="store_true", help="choose t so consecutive RMSE stays <= --max-rmse")
     sp.add_argument("--max-rmse", type=float, default=None)
     sp.add_argument("-o", "--output", required=True, help="output folder")
@@ -414,11 +422,12 @@ def build_parser():
     sp.add_argument("database")
     sp.add_argument("name")
     sp.add_argument("-o", "--output", required=True, help="output folder")
-    sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term (default 3, see docs/FIDELITY.md)")
-    sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width, default 32)")
+    sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term, 1 .. 8 (default 3, "
+                    "see docs/FIDELITY.md)")
+    sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width), 2 .. 256 (default 32)")
     sp.add_argument("--smith-g", default="height_correlated", choices=["height_correlated", "separable"],
                     help="Smith masking of the target Blender's GGX: height_correlated (>= 3.6), separable (<= 3.5)")
-    sp.add_argument("--preview-size", type=int, default=128)
+    sp.add_argument("--preview-size", type=int, default=128, help="pixels per sphere of the preview, 16 .. 2048")
     sp.add_argument("--force", action="store_true", help="replace existing output files")
 
     sp = add("fidelity", cmd_fidelity, "Render fitted materials in background Blender and measure them against "
@@ -480,12 +489,27 @@ def build_parser():
     return p
 
 
+def _quiet_stdout():
+    """After a closed pipe: later writes (and the interpreter's final flush) go nowhere."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
+
+
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
+    atomic.handle_termination()
     try:
         args.func(args)
-    except (BrdfmixError, OSError, ValueError) as exc:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 141
+    except (BrdfmixError, OSError, ValueError, MemoryError) as exc:
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else exc.__class__.__name__
         command = args.command + (f" {args.presets_command}" if args.command == "presets" else "")
         print(f"brdfmix {command}: error: {msg}", file=sys.stderr)

@@ -231,7 +231,7 @@ def test_adaptive_sequence_respects_the_bound(atlas):
     assert len(steps) < 40  # bisection only where needed: no near-duplicates
     with pytest.raises(brdfmix.InvalidArgument, match="max_rmse"):
         atlas.sequence(A, B, adaptive=True)
-    with pytest.raises(brdfmix.InvalidArgument, match="at least 2 steps"):
+    with pytest.raises(brdfmix.InvalidArgument, match=r"steps \(--steps\) must be between 2 and 1001"):
         atlas.sequence(A, B, steps=1)
 
 
@@ -239,7 +239,7 @@ def test_adaptive_sequence_respects_the_bound(atlas):
 def test_save_load_round_trip(atlas, db, tmp_path):
     path = tmp_path / "m.atlas.npz"
     atlas.save(path)
-    assert not [p for p in os.listdir(tmp_path) if p.startswith(".atlas-")]  # no temp file left
+    assert os.listdir(tmp_path) == ["m.atlas.npz"]  # no temp file left
     loaded = Atlas.load(path, database=db)
     np.testing.assert_array_equal(loaded.embedding_, atlas.embedding_)
     np.testing.assert_array_equal(loaded.labels_, atlas.labels_)
@@ -249,15 +249,15 @@ def test_save_load_round_trip(atlas, db, tmp_path):
     _, _, i1 = atlas.create(A, B, 0.3)
     _, _, i2 = loaded.create(A, B, 0.3)
     assert i1["weights"] == i2["weights"]
-    # Without a database the atlas opens the path it remembers.
-    assert Atlas.load(path)._database is not None
+    # Without a database the atlas opens nothing (it names its database by content hash only).
+    assert Atlas.load(path)._database is None
 
 
 def test_load_with_another_database_is_refused(atlas, nielsen_nbrdf_dir, tmp_path):
     path = tmp_path / "m.atlas.npz"
     atlas.save(path)
     other = brdfmix.open_database(nielsen_nbrdf_dir)
-    with pytest.raises(brdfmix.InvalidArgument, match=r"atlas was built from .*hash .*this database is"):
+    with pytest.raises(brdfmix.InvalidArgument, match=r"is not this atlas' database: it was built from .*content hash"):
         Atlas.load(path, database=other)
     (tmp_path / "junk.npz").write_bytes(b"not an atlas")
     with pytest.raises(brdfmix.FormatError, match="not a brdfmix atlas"):
@@ -296,12 +296,12 @@ def test_too_few_and_identical_materials(tmp_path, merl_nbrdf_dir):
 
 
 def test_parameters_out_of_range(db):
-    for kwargs, pattern in ((dict(PARAMS, n_clusters=100), "n_clusters must be between 2 and 99"),
+    for kwargs, pattern in ((dict(PARAMS, n_clusters=100), r"n_clusters \(--n-clusters\) must be between 2 and 99"),
                             (dict(PARAMS, n_clusters=1), "n_clusters"),
                             (dict(PARAMS, n_components=0), "n_components"),
                             (dict(PARAMS, n_neighbors=100), "n_neighbors"),
                             (dict(PARAMS, method="tsne"), "method must be one of"),
-                            (dict(PARAMS, n_clusters=None, k_min=1), "k_min must be >= 2")):
+                            (dict(PARAMS, n_clusters=None, k_min=1), r"k_min \(--k-min\) must be between 2")):
         with pytest.raises(brdfmix.InvalidArgument, match=pattern):
             Atlas(**kwargs).fit(db)
     with pytest.raises(brdfmix.InvalidArgument, match="not fitted"):
@@ -322,20 +322,20 @@ def test_cli_atlas_create_sequence(merl_nbrdf_dir, tmp_path, capsys):
     assert out["params"]["n_components"] == 3
 
     binary = tmp_path / "new.binary"
-    assert main(["create", str(atlas_path), "--a", A, "--b", f"{B}=0.5,nylon=0.5", "--t", "0.3", "-o", str(binary),
+    assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", f"{B}=0.5,nylon=0.5", "--t", "0.3", "-o", str(binary),
                  "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert sum(out["weights"].values()) == pytest.approx(1.0)
     values, valid = _native.read_merl(str(binary))
     assert values.shape == (3, 90, 90, 180)
     assert json.loads((tmp_path / "new.recipe.json").read_text())["t"] == 0.3
-    assert main(["create", str(atlas_path), "--a", A, "--b", B, "--t", "0.3", "-o", str(binary)]) == 1  # exists
+    assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--t", "0.3", "-o", str(binary)]) == 1  # exists
     assert "exists" in capsys.readouterr().err
-    assert main(["create", str(atlas_path), "--a", "nylonn", "--b", B, "--t", "0.3", "-o", str(tmp_path / "x.binary")]) == 1
+    assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", "nylonn", "--b", B, "--t", "0.3", "-o", str(tmp_path / "x.binary")]) == 1
     assert "did you mean" in capsys.readouterr().err
 
     folder = tmp_path / "seq"
-    assert main(["sequence", str(atlas_path), "--a", A, "--b", B, "--steps", "5", "-q", "-o", str(folder), "--json"]) == 0
+    assert main(["sequence", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--steps", "5", "-q", "-o", str(folder), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["count"] == 5 and len(out["steps"]) == 5
     for k in range(5):

@@ -29,12 +29,11 @@ from 3.6; core/bridge.py smith_for_blender). The logic without bpy is core/live.
 import json
 import math
 import os
-import tempfile
 
 import bpy
 import numpy as np
 
-from ..core import bridge, live
+from ..core import atomic, bridge, live
 from ..core.atlas import Atlas, _check_t, interest_label
 from ..core.database import open_database as _open_database
 from ..core.errors import BrdfmixError, InvalidArgument
@@ -311,8 +310,6 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
     made = {"objects": [], "meshes": [], "cameras": [], "lights": [], "worlds": []}
     results_before = {im.name for im in bpy.data.images if im.type == "RENDER_RESULT"}
     scene = bpy.data.scenes.new("brdfmix strip")
-    fd, tmp = tempfile.mkstemp(suffix=".png", prefix=".brdfmix-strip-", dir=folder)
-    os.close(fd)
     try:
         n = len(materials)
         for k, material in enumerate(materials):
@@ -359,17 +356,12 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
                 scene.cycles.use_preview_denoising = False
         else:
             scene.eevee.taa_render_samples = samples
-        render.filepath = tmp
-        bpy.ops.render.render(write_still=True, scene=scene.name)
-        if not os.path.getsize(tmp):
-            raise BrdfmixError(f"render_strip: Blender wrote no image to '{tmp}'")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make the picture private
-        os.replace(tmp, path)
+        with atomic.atomic_path(path) as tmp:
+            render.filepath = tmp
+            bpy.ops.render.render(write_still=True, scene=scene.name)
+            if not os.path.getsize(tmp):
+                raise BrdfmixError(f"render_strip: Blender wrote no image to '{tmp}'")
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
         bpy.data.scenes.remove(scene)
         for obj in made["objects"]:
             bpy.data.objects.remove(obj)

@@ -22,14 +22,13 @@ import base64
 import hashlib
 import json
 import os
-import tempfile
 import uuid
 from pathlib import Path
 
 import bpy
 import numpy as np
 
-from ..core import bridge, presets
+from ..core import atomic, bridge, presets
 from ..core.errors import InvalidArgument
 from . import api, compat
 
@@ -207,11 +206,7 @@ def _write_catalogs(folder, paths):
              '# Other lines are of the format "UUID:catalog/path/for/assets:simple catalog name"', "",
              "VERSION 1", ""]
     lines += [f"{u}:{p}:{s}" for u, (p, s) in sorted(cats.items(), key=lambda kv: kv[1][0])]
-    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-cats-", dir=folder)
-    with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-        f.write("\n".join(lines) + "\n")
-    os.chmod(tmp, 0o644)  # mkstemp makes it private; the catalog file is as readable as the .blend
-    os.replace(tmp, Path(folder) / CATALOG_FILE)
+    atomic.write_text(Path(folder) / CATALOG_FILE, "\n".join(lines) + "\n")
 
 
 def _set_preview(material, png):
@@ -253,14 +248,8 @@ def write_asset_library(library, blend_path, register=False, library_name="brdfm
             data.catalog_id = catalog_uuid(path)
             _set_preview(material, p.thumbnail)
         blend_path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".brdfmix-assets-", suffix=".blend", dir=blend_path.parent)
-        os.close(fd)
-        try:
+        with atomic.atomic_path(blend_path, suffix=".tmp.blend") as tmp:
             bpy.data.libraries.write(str(tmp), set(made), fake_user=True, compress=False)
-            os.replace(tmp, blend_path)
-        finally:
-            if os.path.exists(tmp):
-                os.remove(tmp)
         _write_catalogs(blend_path.parent, sorted(paths))
     finally:
         for kind in ("materials", "node_groups", "images"):

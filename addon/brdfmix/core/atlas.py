@@ -13,17 +13,16 @@ import hashlib
 import io
 import json
 import os
-import tempfile
 import threading
 from collections import OrderedDict
 
 import numpy as np
 
+from . import atomic, limits
+from .atlas_file import ATLAS_FORMAT, ATLAS_VERSION, read_atlas
 from .errors import GeometryError, InvalidArgument
 from .native import native
 
-ATLAS_FORMAT = "brdfmix-atlas"
-ATLAS_VERSION = 1
 RECIPE_FORMAT = "brdfmix-recipe"
 RECIPE_VERSION = 1
 METHODS = ("mds", "isomap", "lle", "pca")
@@ -113,11 +112,23 @@ def _cluster(Z, n_clusters, k_min, random_state, progress=None):
     return np.asarray(sweep[f"{alg}_labels"][row], dtype=np.int64), k, curves, alg
 
 
+# The thesis' sweep ranges (inclusive); a database of fewer materials sweeps what it allows (h, k <= N - 1).
+SWEEP_RANGES = {"components": (1, 10), "neighbors": (1, 30), "lle_components": (4, 10), "lle_neighbors": (4, 10)}
+
+
+def _sweep_ranges(n):
+    out = {}
+    for key, (lo, hi) in SWEEP_RANGES.items():
+        hi = min(hi, n - 1)
+        out[key] = (min(lo, hi), hi)
+    return out
+
+
 def _reduce(X, method, n_components, n_neighbors, auto, progress=None):
     """-> embedding (N, h), h, k, error grids {method: (components, neighbors) array} (empty unless auto)."""
     grids = {}
     if auto:
-        sweep = _require("reduction_sweep")(X, methods=[method], progress=progress)[method]
+        sweep = _require("reduction_sweep")(X, methods=[method], progress=progress, **_sweep_ranges(len(X)))[method]
         grids[method] = np.asarray(sweep["error"], dtype=np.float64)
         n_components, n_neighbors = int(sweep["best_components"]), int(sweep["best_neighbors"])
     if method == "pca":
@@ -203,15 +214,17 @@ class Atlas:
       n_components   h (used when auto=False; default 7)
       n_neighbors    k of the kNN graphs (used when auto=False; default 10)
       n_clusters     fixed k for clustering; None = best silhouette with k >= k_min (§2)
-      k_min          smallest k the silhouette choice considers (default 7)
+      k_min          smallest k the silhouette choice considers, >= 2 (default 7; a database of at most
+                     k_min materials takes the best k of 2 .. N-1)
       resolution     slice resolution of the features ('native', 'uniform N', N)
       normalization  'zscore' | 'log_relative' | 'none' (clustering features, §2)
       reduction_input  'normalized' (default: the same normalised features as clustering) or 'raw'
                      slices (§3 "option: normalised"). Raw slices are dominated by the specular peaks
                      of a few polished metals; normalised ones give an evenly populated space and
                      reproduce the thesis' error minima (docs/REPRODUCTION.md).
-      random_state   seed of the clustering (deterministic)
-      max_cached_tables  full tables kept in memory (LRU; one table is ~19 MB)
+      random_state   seed of the clustering (deterministic), 0 .. 2**32 - 1
+      max_cached_tables  full tables kept in memory (LRU; one table is ~19 MB), 1 .. 1024
+    n_clusters, n_components and n_neighbors are 1 .. N-1 (n_clusters 2 .. N-1) for N materials.
     """
 
     def __init__(self, method="mds", auto=True, n_components=None, n_neighbors=None, n_clusters=None, k_min=7,
@@ -243,25 +256,29 @@ class Atlas:
 
     # --- fitting ----------------------------------------------------------------------------
     def _check_params(self, n):
+        """The documented ranges (limits.py), checked before any work; InvalidArgument names the knob."""
         if str(self.normalization).replace("-", "_") not in ("zscore", "log_relative", "none"):
             raise InvalidArgument(f"normalization must be 'zscore', 'log_relative' or 'none', got {self.normalization!r}")
         if self.reduction_input not in ("normalized", "raw"):
             raise InvalidArgument(f"reduction_input must be 'normalized' or 'raw', got {self.reduction_input!r}")
         if self.method not in METHODS:
             raise InvalidArgument(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
+        if not isinstance(self.auto, (bool, np.bool_)):
+            raise InvalidArgument(f"auto must be True or False, got {self.auto!r}")
+        limits.integer("random_state", self.random_state, *limits.RANDOM_STATE, knob="--random-state")
+        limits.integer("max_cached_tables", self.max_cached_tables, *limits.CACHED_TABLES)
         if n < 3:
             raise InvalidArgument(f"an atlas needs at least 3 materials, the database has {n}")
-        if self.n_clusters is not None and not 2 <= int(self.n_clusters) <= n - 1:
-            raise InvalidArgument(f"n_clusters must be between 2 and {n - 1} for {n} materials, got {self.n_clusters}")
-        if self.n_clusters is None and int(self.k_min) < 2:
-            raise InvalidArgument(f"k_min must be >= 2 (a silhouette needs 2 clusters), got {self.k_min}")
-        if not self.auto:
-            h = 7 if self.n_components is None else int(self.n_components)
-            k = 10 if self.n_neighbors is None else int(self.n_neighbors)
-            if not 1 <= h <= n - 1:
-                raise InvalidArgument(f"n_components must be between 1 and {n - 1} for {n} materials, got {h}")
-            if not 1 <= k <= n - 1:
-                raise InvalidArgument(f"n_neighbors must be between 1 and {n - 1} for {n} materials, got {k}")
+        if self.n_clusters is not None:
+            limits.integer("n_clusters", self.n_clusters, 2, n - 1, knob="--n-clusters")
+        else:
+            limits.integer("k_min", self.k_min, 2, limits.NEIGHBORS_MAX, knob="--k-min")
+        for name, value, default in (("n_components", self.n_components, 7), ("n_neighbors", self.n_neighbors, 10)):
+            if value is not None:
+                limits.integer(name, value, 1, n - 1, knob="--" + name.replace("_", "-"))
+            elif not self.auto and default > n - 1:
+                raise InvalidArgument(f"{name} defaults to {default}, more than the {n - 1} a database of {n} materials "
+                                      f"allows; give --{name.replace('_', '-')} between 1 and {n - 1} (or use --auto)")
 
     def fit(self, database, progress=None):
         """Clusters (§2) and reduces (§3) the database's slice base. progress(fraction, status) -> bool."""
@@ -271,6 +288,10 @@ class Atlas:
 
         names = tuple(database.names)
         self._check_params(len(names))
+        from .database import check_slices_memory, parse_resolution
+
+        copies = 1 if self.normalization.replace("-", "_") == "zscore" and self.reduction_input == "normalized" else 2
+        check_slices_memory(parse_resolution(self.resolution), len(names), 8, copies + 1)  # + the reduction's work
         report(0.0, "slices")
         base = database.slices(self.resolution, dtype=np.float64)
         keep = base.common_valid_features()
@@ -328,8 +349,9 @@ class Atlas:
             raise InvalidArgument("this Atlas is not fitted; call fit(database) or Atlas.load(path)")
 
     # --- persistence ------------------------------------------------------------------------
-    def save(self, path):
-        """Writes a versioned .npz (arrays + JSON metadata) atomically (temp file + os.replace)."""
+    def save(self, path, overwrite=True, inputs=()):
+        """Writes a versioned .npz (arrays + JSON metadata) atomically (core/atomic.py); `inputs`:
+        paths the output must not be (refused with InvalidArgument)."""
         self._check_fitted()
         path = os.fspath(path)
         meta = {"format": ATLAS_FORMAT, "version": ATLAS_VERSION, "params": _jsonable(self.get_params()),
@@ -343,53 +365,29 @@ class Atlas:
         arrays.update({f"grid_{m}": g for m, g in self.error_grids_.items()})
         buf = io.BytesIO()
         np.savez(buf, **arrays)
-        folder = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(prefix=".atlas-", dir=folder)
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(buf.getvalue())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-        return path
+        return atomic.write_bytes(path, buf.getvalue(), overwrite=overwrite, inputs=inputs)
 
     @classmethod
     def load(cls, path, database=None):
-        """Reads an atlas written by save(). With `database`, checks it is the one the atlas was built
-        from (content hash); without, opens the recorded database path when it is there."""
-        path = os.fspath(path)
-        try:
-            z = np.load(path, allow_pickle=False)
-            meta = json.loads(bytes(z["meta"]).decode("utf-8"))
-        except (OSError, ValueError, KeyError) as exc:
-            raise native.FormatError(f"'{path}' is not a brdfmix atlas ({exc})") from None
-        if meta.get("format") != ATLAS_FORMAT:
-            raise native.FormatError(f"'{path}' is not a brdfmix atlas")
-        if meta.get("version") != ATLAS_VERSION:
-            raise native.FormatError(f"atlas '{path}' has format version {meta.get('version')}; this brdfmix reads "
-                                     f"version {ATLAS_VERSION} (rebuild it with 'brdfmix atlas')")
+        """Reads an atlas written by save(), validated first (atlas_file.read_atlas: every field's type,
+        range and size; FormatError naming the file and the field). The atlas names its database by
+        content hash and never opens a path itself: pass `database` (checked against the hash), or
+        attach() one later; without, the atlas locates points and create() asks for the database."""
+        meta, arrays = read_atlas(path)
         atlas = cls(**meta["params"])
         identity = meta["database"]
-        if database is None:
-            from .database import open_database
-
-            try:
-                database = open_database(identity["path"])
-            except Exception:  # the atlas still locates points; create() will ask for the database
-                database = None
         if database is not None:
-            check_database(identity, database)
-        atlas._set_fitted(meta["names"], z["labels"], meta["n_clusters"], meta["cluster_algorithm"],
-                          {a: z[f"curve_{a}"] for a in meta["curves"]}, z["embedding"], meta["n_components"],
-                          meta["n_neighbors"], {m: z[f"grid_{m}"] for m in meta["grids"]}, identity, database)
+            check_database(identity, database, names=meta["names"])
+        atlas._set_fitted(meta["names"], arrays["labels"], meta["n_clusters"], meta["cluster_algorithm"],
+                          {a: arrays[f"curve_{a}"] for a in meta["curves"]}, arrays["embedding"],
+                          meta["n_components"], meta["n_neighbors"], {m: arrays[f"grid_{m}"] for m in meta["grids"]},
+                          identity, database)
         return atlas
 
     def attach(self, database):
         """Uses `database` for full tables after checking it is the atlas' own."""
         self._check_fitted()
-        check_database(self.database_identity_, database)
+        check_database(self.database_identity_, database, names=self.names_)
         self._database = database
         self._tables.clear()
         return self
@@ -487,8 +485,8 @@ class Atlas:
     def _table(self, index):
         """Full table of material `index` (LRU cache of at most max_cached_tables)."""
         if self._database is None:
-            raise InvalidArgument(f"this atlas has no database for full tables; open '{self.database_identity_['path']}' "
-                                  f"and pass it (Atlas.load(path, database) or atlas.attach(database))")
+            raise InvalidArgument(f"this atlas needs its database for full tables: {describe_identity(self.database_identity_)}; "
+                                  f"give it (brdfmix: --db PATH; Python: Atlas.load(path, database) or atlas.attach(database))")
         if index in self._tables:
             self._tables.move_to_end(index)
             return self._tables[index]
@@ -558,16 +556,21 @@ class Atlas:
         return {t1: float(x) for t1, x in zip(ts[1:], r)}
 
     def sequence(self, a, b, steps=51, adaptive=False, max_rmse=None, min_dt=1e-3, project_outside=False):
-        """Materials along s(t), t in [0, 1] (§6). Uniform: `steps` values of t. Adaptive: bisects
+        """Materials along s(t), t in [0, 1] (§6). Uniform: `steps` values of t (2 .. 1001). Adaptive: bisects
         [0, 1] until every consecutive RMSE <= max_rmse (or the interval is below min_dt), so no two
         steps are closer than needed. -> list of {t, simplex, vertices, weights, rmse} (rmse to the
         previous step; None for the first)."""
+        if adaptive:
+            if max_rmse is None:
+                raise InvalidArgument("adaptive sequences need max_rmse > 0 (the largest RMSE between steps, --max-rmse)")
+            max_rmse = limits.real("max_rmse", max_rmse, 0.0, knob="--max-rmse", open_lo=True)
+            min_dt = limits.real("min_dt", min_dt, *limits.STEP_MIN_DT)
+        else:
+            steps = limits.integer("steps", steps, *limits.STEPS, knob="--steps")
         space = self.creation_space(a, b)
         self._gram_cache = {}
         try:
             if adaptive:
-                if max_rmse is None or not float(max_rmse) > 0:
-                    raise InvalidArgument("adaptive sequences need max_rmse > 0 (the largest RMSE between steps)")
                 located = {0.0: self._weights_at(space, 0.0), 1.0: self._weights_at(space, 1.0)}
                 rmse = {}
                 todo = [(0.0, 1.0)]
@@ -582,9 +585,6 @@ class Atlas:
                         rmse[t1] = r
                 ts = sorted(located)
             else:
-                steps = int(steps)
-                if steps < 2:
-                    raise InvalidArgument(f"a sequence needs at least 2 steps, got {steps}")
                 ts = np.linspace(0.0, 1.0, steps).tolist()
                 located = {t: self._weights_at(space, t, project_outside=project_outside) for t in ts}
                 rmse = self._sequence_rmse(ts, located)
@@ -635,13 +635,23 @@ class Atlas:
                            project_outside=recipe.get("project_outside", False))
 
 
-def check_database(identity, database):
-    """InvalidArgument unless `database` has the content hash recorded in `identity`."""
+def describe_identity(identity):
+    """'the mds database of 100 materials with content hash H (last seen at PATH)'."""
+    seen = f" (last seen at '{identity['path']}')" if identity.get("path") else ""
+    return (f"it was built from a {identity.get('kind')} database of {identity.get('materials')} materials with "
+            f"content hash {identity.get('content_hash')}{seen}")
+
+
+def check_database(identity, database, names=None):
+    """InvalidArgument unless `database` has the content hash recorded in `identity` (and, given
+    `names`, exactly these material names in this order)."""
     mine = database.identity()
     if mine["content_hash"] != identity["content_hash"]:
-        raise InvalidArgument(f"atlas was built from {identity.get('kind')} database '{identity.get('path')}' "
-                              f"({identity.get('materials')} materials, hash {identity['content_hash']}), this "
-                              f"database is '{mine['path']}' ({mine['materials']} materials, hash {mine['content_hash']})")
+        raise InvalidArgument(f"database '{mine['path']}' ({mine['materials']} materials, hash {mine['content_hash']}) "
+                              f"is not this atlas' database: {describe_identity(identity)}")
+    if names is not None and tuple(names) != tuple(database.names):
+        raise InvalidArgument(f"database '{mine['path']}' has the atlas' content hash but other material names; "
+                              f"the atlas is damaged (rebuild it with 'brdfmix atlas')")
 
 
 def _check_distinct(X, names):

@@ -14,6 +14,7 @@ import re
 
 import numpy as np
 
+from . import limits
 from .errors import InvalidArgument
 from .native import native
 
@@ -38,7 +39,10 @@ def fit_material(values, valid, n_lobes=N_LOBES, n_bins=N_BINS, view_dependent=T
     term repeated over the bins. smith_g: 'height_correlated' (Blender >= 3.6) or 'separable' (<= 3.5).
     match_albedo: rescale each bin's colours so the model's directional albedo equals the measured one.
     mapping: the objective's compressive mapping, 'cbrt' (default, docs/FIDELITY.md), 'log' or 'linear'.
+    n_lobes: 1 .. 8; n_bins: 2 .. 256 (limits.py).
     Returns the model dict (alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, ...)."""
+    n_lobes = limits.integer("n_lobes", n_lobes, *limits.LOBES, knob="--lobes")
+    n_bins = limits.integer("n_bins", n_bins, *limits.LUT_BINS, knob="--bins")
     return native.fit_lobes(values, valid, n_lobes=n_lobes, n_bins=n_bins, view_dependent=view_dependent,
                             smith_g=smith_g, match_albedo=match_albedo, mapping=mapping)
 
@@ -141,9 +145,10 @@ def sphere_normals(size, margin=MARGIN):
 
 def preview(model, values, valid, path, size=128, margin=MARGIN, title=None):
     """A PNG: the measured material and the fitted model under the sky, side by side (our renderer,
-    one exposure set from the measurement)."""
+    one exposure set from the measurement). size: 16 .. 2048 pixels per sphere."""
     from .pictures import contact_sheet
 
+    size = limits.integer("preview size", size, *limits.PREVIEW_SIZE, knob="--preview-size")
     sky = light_setups()["sky"]
     ref = render_reference(values, valid, size=size, lights=sky, margin=margin)[..., :3]
     fit = render_model(model, size=size, lights=sky, margin=margin)[..., :3]

@@ -8,10 +8,11 @@ import hashlib
 import json
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from . import atomic
 
 CACHE_FORMAT = 1
 
@@ -36,17 +37,9 @@ def content_key(*parts):
 def save_array_atomically(path, array):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
+    with atomic.atomic_path(path) as tmp:
+        with open(tmp, "wb") as f:
             np.save(f, np.ascontiguousarray(array))
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 class SliceCache:

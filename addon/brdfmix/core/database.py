@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import limits
 from .cache import CACHE_FORMAT, SliceCache, content_key
 from .errors import InvalidArgument
 from .native import native
@@ -40,6 +41,21 @@ def parse_resolution(resolution):
     if value != 0 and not 2 <= value <= 4096:
         raise InvalidArgument(f"uniform slice resolution must be between 2 and 4096, got {value}")
     return value
+
+
+def slices_bytes(resolution, n_materials, itemsize=4, copies=1):
+    """Bytes of a slice base at `resolution` (parse_resolution's value) for n_materials: `copies`
+    feature arrays of `itemsize` bytes per value plus the validity mask (one while it is built)."""
+    side = 90 if resolution == 0 else int(resolution)
+    per = side * side
+    return n_materials * per * (3 * itemsize * copies + 1) + per * 3 * 4 * 2
+
+
+def check_slices_memory(resolution, n_materials, itemsize=4, copies=1):
+    """InvalidArgument (with the estimate) when the slices would exceed limits.memory_limit()."""
+    need = slices_bytes(resolution, n_materials, itemsize, copies)
+    limits.check_memory(f"{resolution_label(resolution)} slices of {n_materials} materials", need,
+                        "choose a smaller resolution ('native' or 'uniform N' with a smaller N)")
 
 
 def resolution_label(resolution):
@@ -152,6 +168,7 @@ class Database:
         res = parse_resolution(resolution)
         if not self._names:
             raise InvalidArgument(f"database '{self.path}' has no materials")
+        check_slices_memory(res, len(self._names), np.dtype(dtype).itemsize)
         stamps = self._material_stamps()
         keys = [content_key(CACHE_FORMAT, "slice", res, self.kind, n, stamps[n]) for n in self._names]
         cached = [self._cache.load(k) if use_cache else None for k in keys]

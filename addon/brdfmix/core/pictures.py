@@ -5,6 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import limits
+from .errors import InvalidArgument
 from .native import native
 
 _FONT_CANDIDATES = (
@@ -44,13 +46,20 @@ def tone_map_slice(rgb, valid=None):
 
 
 def contact_sheet(images, labels, path, columns=None, cell=128, label_height=18, title=None):
-    """Writes a labelled grid of (h, w, 3) display-ready images (values in [0, 1]) to `path` (PNG/EXR)."""
+    """Writes a labelled grid of (h, w, 3) display-ready images (values in [0, 1]) to `path` (PNG/EXR).
+    cell: 8 .. 1024 pixels; columns: 1 .. 1024 (more columns than images: one row)."""
     n = len(images)
     if n == 0:
-        raise ValueError("contact_sheet needs at least one image")
-    columns = columns or int(np.ceil(np.sqrt(n * 1.6)))
+        raise InvalidArgument("contact_sheet needs at least one image")
+    cell = limits.integer("cell", cell, *limits.SHEET_CELL, knob="--cell")
+    if columns is not None:
+        columns = limits.integer("columns", columns, *limits.SHEET_COLUMNS, knob="--columns")
+    columns = min(columns or int(np.ceil(np.sqrt(n * 1.6))), n)
     rows = int(np.ceil(n / columns))
     pad = 4
+    limits.check_memory(f"a contact sheet of {rows} x {columns} cells of {cell} px",
+                        (columns * (cell + pad) + pad) * (rows * (cell + label_height + pad) + 200) * 3 * 4 * 2,
+                        "choose a smaller --cell")
     title_lines = textwrap.wrap(title, max(20, (columns * (cell + pad)) // 9)) if title else []
     title_h = 22 * len(title_lines) + (6 if title_lines else 0)
     width = columns * (cell + pad) + pad
