@@ -293,7 +293,7 @@ def cmd_presets_list(args):
     _emit(args, {"library": os.path.abspath(args.library), "count": len(found),
                  "presets": [p.summary() for p in found], "errors": errors},
           [f"{len(found)} presets in {args.library}"] + [_preset_lines(p) for p in found] +
-          [f"  skipped: {e}" for e in errors])
+          [f"  broken: {e}" for e in errors])
 
 
 def cmd_presets_show(args):
