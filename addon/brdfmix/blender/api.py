@@ -33,7 +33,7 @@ import os
 import bpy
 import numpy as np
 
-from ..core import atomic, bridge, live
+from ..core import atomic, bridge, limits, live
 from ..core.atlas import Atlas, _check_t, interest_label
 from ..core.database import open_database as _open_database
 from ..core.errors import BrdfmixError, InvalidArgument
@@ -228,12 +228,7 @@ def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, coll
     NAME in the active scene). -> [bpy.types.Material]"""
     _check_atlas(atlas)
     name = _check_name(name)
-    try:
-        steps = int(steps)
-    except (TypeError, ValueError):
-        raise InvalidArgument(f"steps must be an integer >= 2, got {steps!r}") from None
-    if steps < 2:
-        raise InvalidArgument(f"a sequence needs at least 2 steps, got {steps}")
+    steps = limits.integer("steps", steps, *limits.STEPS)
     if collection is not None and not isinstance(collection, bpy.types.Collection):
         raise InvalidArgument(f"collection must be a bpy.types.Collection or None, got {type(collection).__name__}")
     smith = _smith()
@@ -300,9 +295,9 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
         raise InvalidArgument("render_strip needs a non-empty list of bpy.types.Material")
     if engine not in ("CYCLES", "EEVEE"):
         raise InvalidArgument(f"engine must be 'CYCLES' or 'EEVEE', got {engine!r}")
-    size, samples = int(size), int(samples)
-    if size < 8 or samples < 1:
-        raise InvalidArgument(f"render_strip: size must be >= 8 and samples >= 1, got {size}, {samples}")
+    size = limits.integer("render_strip size", size, *limits.RENDER_SIZE)
+    samples = limits.integer("render_strip samples", samples, *limits.RENDER_SAMPLES)
+    limits.check_memory(f"a strip of {len(materials)} spheres of {size} px", len(materials) * size * size * 4 * 4 * 3)
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):

@@ -370,7 +370,7 @@ class BRDFMIX_PG_scene(bpy.types.PropertyGroup):
                      description="Position between interest point A (0) and B (1); dragging updates the "
                                  "active brdfmix material live")
     material_name: StringProperty(name="Name", description="Name of the new material (empty: from A, B and t)")
-    steps: IntProperty(name="Steps", default=7, min=2, soft_max=51, description="Materials in the sequence")
+    steps: IntProperty(name="Steps", default=7, min=2, max=1001, soft_max=51, description="Materials in the sequence")
     spheres: BoolProperty(name="Spheres", default=False, description="Also add a row of spheres with the materials")
     sequence_name: StringProperty(name="Sequence", default="transition", description="Name of the sequence")
 
