@@ -18,6 +18,9 @@ echo "== Python tests (pytest, bpy-free layer)"
 (cd addon/tests && "$ROOT/.venv/bin/python" -m pytest -q -p no:cacheprovider -c "$ROOT/pyproject.toml" \
   --rootdir "$ROOT" "$ROOT/addon/tests") || status=1
 
+echo "== Fuzz smoke of the Python loaders (atheris: atlas, preset, pack; 30 s each)"
+tools/fuzz_py.sh 30 || status=1
+
 echo "== Blender tests: Debian Blender $(blender --version 2>/dev/null | head -1 | cut -d' ' -f2)"
 BRDFMIX_SITE="$BRDFMIX_BLENDER_SITE" blender -b --factory-startup --python-exit-code 1 \
   --python blender_tests/run.py || status=1

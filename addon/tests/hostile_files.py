@@ -119,3 +119,47 @@ def bit_flips(data, count, seed=0):
         b[i] ^= 1 << int(rng.integers(8))
         out.append(bytes(b))
     return out
+
+
+# --------------------------------------------------------------------------------------------------
+# Presets and packs
+# --------------------------------------------------------------------------------------------------
+def raw_zip(members):
+    """Zip bytes built by hand from [(name, compressed bytes, method, crc, declared size)], so a
+    member's header can state any size (zipfile would write the true one)."""
+    import struct
+
+    local, central = bytearray(), bytearray()
+    for name, data, method, crc, size in members:
+        n = name.encode()
+        offset = len(local)
+        local += struct.pack("<IHHHHHIIIHH", 0x04034B50, 20, 0, method, 0, 0x21, crc, len(data), size, len(n), 0) + n
+        local += data
+        central += struct.pack("<IHHHHHHIIIHHHHHII", 0x02014B50, 20, 20, 0, method, 0, 0x21, crc, len(data), size,
+                               len(n), 0, 0, 0, 0, 0o100644 << 16, offset) + n
+    eocd = struct.pack("<IHHHHIIH", 0x06054B50, 0, 0, len(members), len(members), len(central), len(local), 0)
+    return bytes(local + central + eocd)
+
+
+def deflate_zeros(n_bytes, chunk=1 << 24):
+    """(raw deflate stream of n_bytes zeros, crc32) without holding them in memory."""
+    import zlib
+
+    comp = zlib.compressobj(9, zlib.DEFLATED, -15)
+    out, crc, block = [], 0, bytes(chunk)
+    left = n_bytes
+    while left:
+        part = block[:min(chunk, left)]
+        out.append(comp.compress(part))
+        crc = zlib.crc32(part, crc)
+        left -= len(part)
+    out.append(comp.flush())
+    return b"".join(out), crc
+
+
+def preset_members(folder):
+    """{"SLUG/FILE": bytes} of a preset folder (what export_pack writes)."""
+    from pathlib import Path
+
+    folder = Path(folder)
+    return {f"{folder.name}/{p.name}": p.read_bytes() for p in sorted(folder.iterdir())}

@@ -138,31 +138,38 @@ def atomic_dir(path, overwrite=False, inputs=(), create_parent=True):
             head = os.path.dirname(head)
         os.makedirs(parent, exist_ok=True)
     tmp = tempfile.mkdtemp(prefix=f".{os.path.basename(path)}.", suffix=".tmp", dir=parent)
-    old = None
     try:
         yield tmp
         os.chmod(tmp, 0o777 & ~current_umask())
-        if os.path.lexists(path):
-            if not overwrite:
-                raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)")
-            old = tempfile.mkdtemp(prefix=f".{os.path.basename(path)}.old.", suffix=".tmp", dir=parent)
-            os.rename(path, os.path.join(old, "x"))
-            try:
-                os.rename(tmp, path)
-            except BaseException:
-                os.rename(os.path.join(old, "x"), path)
-                raise
-        else:
-            os.rename(tmp, path)
+        if os.path.lexists(path) and not overwrite:
+            raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)")
+        replace_dir(tmp, path)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         for folder in made:  # parents this call created: a failed write leaves nothing behind
             with contextlib.suppress(OSError):
                 os.rmdir(folder)
         raise
+
+
+def replace_dir(src, target):
+    """Renames folder src onto target; an existing target is moved aside first (into a temp folder
+    next to it), restored if the rename fails, and removed afterwards."""
+    src, target = os.fspath(src), os.fspath(target)
+    if not os.path.lexists(target):
+        os.rename(src, target)
+        return
+    old = tempfile.mkdtemp(prefix=f".{os.path.basename(target)}.old.", suffix=".tmp",
+                           dir=os.path.dirname(os.path.abspath(target)))
+    try:
+        os.rename(target, os.path.join(old, "x"))
+        try:
+            os.rename(src, target)
+        except BaseException:
+            os.rename(os.path.join(old, "x"), target)
+            raise
     finally:
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+        shutil.rmtree(old, ignore_errors=True)
 
 
 class Terminated(KeyboardInterrupt):

@@ -1,18 +1,27 @@
 """The preset format: the folder layout, its constants, the Preset class and validation on load
 (load_preset, list_presets), and the model <-> LUT conversions a preset's bakes need (bpy-free).
-The format itself is described in this package's __init__ (brdfmix.core.presets)."""
+The format itself is described in this package's __init__ (brdfmix.core.presets).
+
+Validation (issue 13): preset.json is read as a regular file of at most MAX_PRESET_JSON bytes and
+every field is checked for its type and range (check_preset_meta) before it is used; a wrong type is
+FormatError "preset 'FOLDER': preset.json: FIELD must be ...", never a TypeError. The files it
+lists must be regular files (a FIFO would hang the checksum) of at most MAX_FILE_BYTES."""
 import copy
 import hashlib
 import json
+import math
 import os
 import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .. import limits
 from ..bridge import N_BINS, N_LOBES
 from ..errors import FormatError, InvalidArgument
+from ..untrusted import open_regular, parse_json, read_bounded
 
 PRESET_FORMAT = "brdfmix-preset"
 PRESET_VERSION = 1
@@ -24,6 +33,15 @@ SMITH_VARIANTS = ("height_correlated", "separable")
 DEFAULT_FIT = {"n_lobes": N_LOBES, "n_bins": N_BINS}  # the live materials' (core/live.py)
 THUMBNAIL_SIZE = 96
 _FILE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
+# Limits of what load_preset reads (a preset of the shipped library is ~40 kB in all).
+MAX_PRESET_JSON = 1 << 20       # bytes of preset.json
+MAX_PRESET_FILES = 16           # entries of "files"
+MAX_FILE_BYTES = 16 << 20       # bytes of any other file of a preset (also the limit per pack member)
+_HEX64 = re.compile(r"^[0-9a-f]{64}$")
+_HASH = re.compile(r"^[0-9a-f]{8,128}$")
+_KEYS = {"format", "version", "name", "category", "tags", "description", "recipe", "weights", "simplex", "fit",
+         "bakes", "thumbnail", "files"}
+_BAKE_KEYS = {"lut", "sidecar", "alphas", "roughness", "fit_error", "distribution"}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -191,8 +209,9 @@ def model_from_lut(pixels, sidecar):
 
 
 def load_preset(path):
-    """Reads and validates a preset folder (or its preset.json). FormatError names the folder and what
-    is wrong: not a preset, corrupt JSON, unknown version, missing or corrupt files."""
+    """Reads and validates a preset folder (or its preset.json). FormatError names the folder, the
+    file and the field: not a preset, corrupt JSON, unknown version, a field of the wrong type or
+    range (check_preset_meta), a file that is missing, not a regular file, too large or corrupt."""
     path = Path(os.fspath(path))
     if path.name == PRESET_FILE and path.is_file():
         path = path.parent
@@ -200,65 +219,208 @@ def load_preset(path):
     if not path.is_dir():
         raise FormatError(f"{where}: no such folder (a preset is a folder with {PRESET_FILE})")
     jpath = path / PRESET_FILE
-    if not jpath.is_file():
+    if not os.path.lexists(jpath):
         raise FormatError(f"{where}: no {PRESET_FILE}; this folder is not a brdfmix preset")
-    try:
-        with open(jpath, encoding="utf-8") as f:
-            meta = json.load(f)
-    except (ValueError, UnicodeDecodeError) as exc:
-        raise FormatError(f"{where}: {PRESET_FILE} is not valid JSON ({exc}); re-download or rebuild it") from None
-    if not isinstance(meta, dict) or meta.get("format") != PRESET_FORMAT:
-        raise FormatError(f"{where}: {PRESET_FILE} is not a brdfmix preset (format {meta.get('format')!r}"
-                          f" instead of '{PRESET_FORMAT}')" if isinstance(meta, dict) else
-                          f"{where}: {PRESET_FILE} is not a brdfmix preset")
-    version = meta.get("version")
-    if version != PRESET_VERSION:
-        raise FormatError(f"{where}: preset format version {version!r}; this brdfmix reads version "
-                          f"{PRESET_VERSION} (update brdfmix, or rebuild the preset with this one)")
-    for key, kind in (("name", str), ("category", str), ("description", str), ("tags", list), ("bakes", dict),
-                      ("files", dict), ("thumbnail", str), ("fit", dict), ("weights", dict)):
-        if not isinstance(meta.get(key), kind):
-            raise FormatError(f"{where}: {PRESET_FILE} lacks '{key}' ({kind.__name__})")
-    if "recipe" not in meta or not (meta["recipe"] is None or isinstance(meta["recipe"], dict)):
-        raise FormatError(f"{where}: {PRESET_FILE} lacks 'recipe' (a recipe object or null)")
-    if meta["recipe"] is not None:
-        _check_recipe(meta["recipe"], where)
-    if not meta["bakes"]:
-        raise FormatError(f"{where}: {PRESET_FILE} lists no bakes")
-    files = meta["files"]
-    referenced = {meta["thumbnail"]}
-    for smith, b in meta["bakes"].items():
-        if smith not in SMITH_VARIANTS:
-            raise FormatError(f"{where}: unknown Smith masking '{smith}' (known: {', '.join(SMITH_VARIANTS)})")
-        for key in ("lut", "sidecar", "alphas", "roughness", "fit_error", "distribution"):
-            if key not in b:
-                raise FormatError(f"{where}: bake '{smith}' lacks '{key}'")
-        referenced.update((b["lut"], b["sidecar"]))
-    unlisted = sorted(referenced - set(files))
-    if unlisted:
-        raise FormatError(f"{where}: '{unlisted[0]}' has no checksum in {PRESET_FILE}")
-    for name, digest in sorted(files.items()):
-        if not isinstance(name, str) or not _FILE_NAME.match(name) or name == PRESET_FILE:
-            raise FormatError(f"{where}: file entry {name!r} is not a plain file name")
-        fpath = path / name
-        if not fpath.is_file():
-            raise FormatError(f"{where}: missing file '{name}' (the preset is incomplete; re-download or rebuild it)")
-        if _sha256(fpath) != digest:
+    meta = read_preset_json(jpath, where)
+    for name, digest in sorted(meta["files"].items()):
+        check_preset_file(path / name, where)
+        if _sha256(path / name) != digest:
             raise FormatError(f"{where}: '{name}' does not match its checksum (the file is corrupt or was "
                               f"edited; re-download the preset or re-derive it from its database)")
     return Preset(path, meta)
 
 
 def _check_recipe(recipe, where):
+    """FormatError unless `recipe` is a valid recipe (the schema of preset.json's "recipe")."""
+    check_recipe(recipe, _Check(where))
+
+
+class _Check:
+    def __init__(self, where):
+        self.where = where
+
+    def fail(self, field, message):
+        raise FormatError(f"{self.where}: {PRESET_FILE}: {field} {message}")
+
+    def of(self, value, field, kind, label):
+        if isinstance(value, bool) and kind is not bool:
+            self.fail(field, f"must be {label}, got {value!r}")
+        if not isinstance(value, kind):
+            self.fail(field, f"must be {label}, got {type(value).__name__} {_short(value)}")
+        return value
+
+    def text(self, value, field, max_len=10000):
+        self.of(value, field, str, "a string")
+        if len(value) > max_len:
+            self.fail(field, f"is longer than {max_len} characters")
+        return value
+
+    def number(self, value, field, lo=None, hi=None):
+        self.of(value, field, (int, float), "a number")
+        if not math.isfinite(value) or (lo is not None and value < lo) or (hi is not None and value > hi):
+            rng = f" in [{lo}, {hi}]" if lo is not None and hi is not None else (f" >= {lo}" if lo is not None else "")
+            self.fail(field, f"must be a finite number{rng}, got {_short(value)}")
+        return value
+
+    def integer(self, value, field, lo, hi):
+        self.of(value, field, int, "an integer")
+        if not lo <= value <= hi:
+            self.fail(field, f"must be between {lo} and {hi}, got {_short(value)}")
+        return value
+
+    def file_name(self, value, field):
+        self.text(value, field, 255)
+        if not _FILE_NAME.match(value) or value == PRESET_FILE:
+            self.fail(field, f"must be a plain file name, got {_short(value)}")
+        return value
+
+    def numbers(self, value, field, max_len=64):
+        self.of(value, field, list, "a list of numbers")
+        if len(value) > max_len:
+            self.fail(field, f"has more than {max_len} values")
+        for i, x in enumerate(value):
+            self.number(x, f"{field}[{i}]")
+        return value
+
+    def weights(self, value, field, max_len=100000):
+        self.of(value, field, dict, "an object {material: weight}")
+        if len(value) > max_len:
+            self.fail(field, f"has more than {max_len} entries")
+        for k, w in value.items():
+            self.number(w, f"{field}.{_key(k)}", 0.0)
+        return value
+
+
+def _key(key):
+    text = str(key)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _short(value):
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def check_recipe(recipe, c):
     from ..atlas import RECIPE_FORMAT, RECIPE_VERSION
 
+    c.of(recipe, "recipe", dict, "a recipe object or null")
     if recipe.get("format") != RECIPE_FORMAT or recipe.get("version") != RECIPE_VERSION:
-        raise FormatError(f"{where}: its recipe is not a brdfmix recipe of version {RECIPE_VERSION}")
+        c.fail("recipe", f"is not a brdfmix recipe of version {RECIPE_VERSION}")
     for key in ("database", "atlas", "interest_points", "t"):
         if key not in recipe:
-            raise FormatError(f"{where}: its recipe lacks '{key}'")
-    if "content_hash" not in recipe["database"]:
-        raise FormatError(f"{where}: its recipe's database has no content hash")
+            c.fail("recipe", f"lacks '{key}'")
+    db = c.of(recipe["database"], "recipe.database", dict, "an object (the database identity)")
+    if not isinstance(db.get("content_hash"), str) or not _HASH.match(db["content_hash"]):
+        c.fail("recipe.database.content_hash", f"must be a hex digest, got {_short(db.get('content_hash'))}")
+    for key in ("kind", "path"):
+        if db.get(key) is not None:
+            c.text(db[key], f"recipe.database.{key}", 4096)
+    if db.get("materials") is not None:
+        c.integer(db["materials"], "recipe.database.materials", 1, 10 ** 6)
+    c.of(recipe["atlas"], "recipe.atlas", dict, "an object (the atlas parameters)")
+    ip = c.of(recipe["interest_points"], "recipe.interest_points", dict, "an object {a, b}")
+    for end in ("a", "b"):
+        if end not in ip:
+            c.fail("recipe.interest_points", f"lacks '{end}'")
+        c.weights(ip[end], f"recipe.interest_points.{end}")
+    c.number(recipe["t"], "recipe.t")
+    for key in ("extrapolate", "project_outside"):
+        if key in recipe:
+            c.of(recipe[key], f"recipe.{key}", bool, "true or false")
+
+
+def check_preset_meta(meta, where):
+    """Raises FormatError naming `where` and the field unless `meta` is a valid preset.json."""
+    c = _Check(where)
+    if not isinstance(meta, dict):
+        raise FormatError(f"{where}: {PRESET_FILE} is not a brdfmix preset (a JSON object)")
+    if meta.get("format") != PRESET_FORMAT:
+        raise FormatError(f"{where}: {PRESET_FILE} is not a brdfmix preset (format {_short(meta.get('format'))}"
+                          f" instead of '{PRESET_FORMAT}')")
+    if meta.get("version") != PRESET_VERSION:
+        raise FormatError(f"{where}: preset format version {_short(meta.get('version'))}; this brdfmix reads version "
+                          f"{PRESET_VERSION} (update brdfmix, or rebuild the preset with this one)")
+    for key in meta:
+        if key not in _KEYS:
+            c.fail(f"field '{_key(key)}'", "is unknown")
+    for key in sorted(_KEYS - set(meta) - {"simplex"}):
+        c.fail(f"'{key}'", "is missing")
+    name = c.text(meta["name"], "name", 200)
+    if not name.strip():
+        c.fail("name", "is empty")
+    c.text(meta["category"], "category", 200)
+    c.text(meta["description"], "description")
+    tags = c.of(meta["tags"], "tags", list, "a list of strings")
+    if len(tags) > 100:
+        c.fail("tags", "has more than 100 entries")
+    for i, t in enumerate(tags):
+        c.text(t, f"tags[{i}]", 100)
+    if meta["recipe"] is not None:
+        check_recipe(meta["recipe"], c)
+    c.weights(meta["weights"], "weights")
+    if meta.get("simplex") is not None:
+        c.integer(meta["simplex"], "simplex", 0, 2 ** 62)
+    fit = c.of(meta["fit"], "fit", dict, "an object {n_lobes, n_bins}")
+    for key in ("n_lobes", "n_bins"):
+        if key not in fit:
+            c.fail("fit", f"lacks '{key}'")
+    c.integer(fit["n_lobes"], "fit.n_lobes", *limits.LOBES)
+    c.integer(fit["n_bins"], "fit.n_bins", *limits.LUT_BINS)
+    bakes = c.of(meta["bakes"], "bakes", dict, "an object {smith_g: bake}")
+    if not bakes:
+        c.fail("bakes", "lists no bakes")
+    for smith, b in bakes.items():
+        if smith not in SMITH_VARIANTS:
+            c.fail(f"bakes.{_key(smith)}", f"is not a Smith masking (known: {', '.join(SMITH_VARIANTS)})")
+        c.of(b, f"bakes.{smith}", dict, "an object")
+        for key in sorted(_BAKE_KEYS - set(b)):
+            c.fail(f"bakes.{smith}", f"lacks '{key}'")
+        for key in sorted(set(b) - _BAKE_KEYS):
+            c.fail(f"bakes.{smith}.{_key(key)}", "is unknown")
+        c.file_name(b["lut"], f"bakes.{smith}.lut")
+        c.file_name(b["sidecar"], f"bakes.{smith}.sidecar")
+        c.numbers(b["alphas"], f"bakes.{smith}.alphas")
+        c.numbers(b["roughness"], f"bakes.{smith}.roughness")
+        c.number(b["fit_error"], f"bakes.{smith}.fit_error")
+        c.text(b["distribution"], f"bakes.{smith}.distribution", 100)
+    c.file_name(meta["thumbnail"], "thumbnail")
+    files = c.of(meta["files"], "files", dict, "an object {file name: sha256}")
+    if len(files) > MAX_PRESET_FILES:
+        c.fail("files", f"lists {len(files)} files; a preset has at most {MAX_PRESET_FILES}")
+    for fname, digest in files.items():
+        c.file_name(fname, f"files.{_key(fname)}")
+        if not isinstance(digest, str) or not _HEX64.match(digest):
+            c.fail(f"files.{_key(fname)}", f"must be a sha256 hex digest, got {_short(digest)}")
+    referenced = {meta["thumbnail"]} | {b[k] for b in bakes.values() for k in ("lut", "sidecar")}
+    unlisted = sorted(referenced - set(files))
+    if unlisted:
+        raise FormatError(f"{where}: '{unlisted[0]}' has no checksum in {PRESET_FILE}")
+    return meta
+
+
+def read_preset_json(path, where):
+    """The checked content of a preset.json file (regular file, at most MAX_PRESET_JSON bytes)."""
+    with open_regular(path, MAX_PRESET_JSON, f"{where}: {PRESET_FILE}") as f:
+        data = read_bounded(f, MAX_PRESET_JSON, f"{where}: {PRESET_FILE}")
+    try:
+        meta = parse_json(data, f"{where}: {PRESET_FILE}")
+    except FormatError as exc:
+        raise FormatError(f"{exc}; re-download or rebuild it") from None
+    return check_preset_meta(meta, where)
+
+
+def check_preset_file(path, where, max_bytes=MAX_FILE_BYTES):
+    """FormatError unless `path` is a regular file of at most max_bytes (a FIFO would hang a read)."""
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        raise FormatError(f"{where}: missing file '{os.path.basename(path)}' (the preset is incomplete; "
+                          f"re-download or rebuild it)") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise FormatError(f"{where}: '{os.path.basename(path)}' is not a regular file")
+    if st.st_size > max_bytes:
+        raise FormatError(f"{where}: '{os.path.basename(path)}' has {st.st_size} bytes; the limit is {max_bytes}")
 
 
 def list_presets(folder, errors=None):

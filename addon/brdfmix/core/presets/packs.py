@@ -1,5 +1,16 @@
 """Preset packs: deterministic zip files of preset folders (export_pack) and their validated import
-(import_pack), which writes nothing unless every member and every preset is sound (bpy-free)."""
+(import_pack), which writes nothing unless every member and every preset is sound (bpy-free).
+
+A pack (zip of SLUG/FILE members) is checked in two passes before anything is written:
+  1. the central directory: at most MAX_PACK_MEMBERS members (refused before any per-member work), a
+     declared size of at most format.MAX_FILE_BYTES (16 MiB) per member and MAX_PACK_BYTES (256 MiB)
+     in all, plain SLUG/FILE names of preset files, no links, devices or encryption;
+  2. each preset's preset.json (bounded read, format.check_preset_meta): a member the preset does not
+     list is refused; every listed file is inflated in 64 kB chunks that count the TRUE bytes against
+     the same limits (a member whose header understates its size stops at the stated size and fails
+     its CRC), into a staging folder in the nearest existing folder of the target; only a sound pack
+     is moved into the library (whose folder is created only then).
+The zip file itself is a regular file of at most MAX_PACK_FILE_BYTES (256 MiB)."""
 import os
 import shutil
 import stat
@@ -7,11 +18,16 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from ..errors import FormatError, InvalidArgument
-from .format import _FILE_NAME, PRESET_FILE, Preset, list_presets, load_preset, slug
-from .writing import _replace_dir
+from .. import atomic
+from ..errors import BrdfmixError, FormatError, InvalidArgument
+from ..untrusted import open_regular, parse_json
+from .format import (_FILE_NAME, MAX_FILE_BYTES, MAX_PRESET_JSON, PRESET_FILE, Preset, check_preset_meta,
+                     list_presets, load_preset, slug)
 
-_MAX_MEMBER_BYTES = 64 << 20  # a foreign zip member larger than this is not a preset file
+# Pack limits (checked before per-member work; the inflated bytes are counted as they inflate):
+MAX_PACK_FILE_BYTES = 256 << 20   # the zip file
+MAX_PACK_MEMBERS = 4096           # members (a preset has 5 or 6)
+MAX_PACK_BYTES = 256 << 20        # inflated bytes of all members; per member: format.MAX_FILE_BYTES (16 MiB)
 _PACK_SUFFIXES = (".json", ".exr", ".png")
 
 
@@ -34,9 +50,7 @@ def export_pack(presets, zip_path, overwrite=False):
     if zip_path.exists() and not overwrite:
         raise InvalidArgument(f"'{zip_path}' exists; choose another name or allow overwriting (--force)")
     zip_path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-pack-", suffix=".zip", dir=zip_path.parent)
-    os.close(fd)
-    try:
+    with atomic.atomic_path(zip_path, overwrite=overwrite) as tmp:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
             for p in sorted(presets, key=lambda p: p.slug):
                 for name in sorted([PRESET_FILE, *p.meta["files"]]):
@@ -44,21 +58,30 @@ def export_pack(presets, zip_path, overwrite=False):
                     info.compress_type = zipfile.ZIP_DEFLATED
                     info.external_attr = (stat.S_IFREG | 0o644) << 16
                     z.writestr(info, (p.path / name).read_bytes())
-        os.chmod(tmp, 0o644)  # mkstemp makes it private
-        os.replace(tmp, zip_path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
     return zip_path
 
 
-def _pack_members(z, zip_path):
-    """{slug: [file names]} of a zip, refusing anything that is not a plain preset file."""
+def open_pack(zip_path):
+    """(open file, ZipFile) of a pack: a regular file of at most MAX_PACK_FILE_BYTES that is a zip."""
     where = f"pack '{zip_path}'"
+    f = open_regular(zip_path, MAX_PACK_FILE_BYTES, "pack")
+    try:
+        z = zipfile.ZipFile(f)
+    except Exception as exc:
+        f.close()
+        raise FormatError(f"{where} is not a zip file ({exc})") from None
+    return f, z
+
+
+def pack_members(z, zip_path):
+    """{slug: {file name: ZipInfo}} of a pack, after the central-directory checks (pass 1)."""
+    where = f"pack '{zip_path}'"
+    infos = z.infolist()
+    if len(infos) > MAX_PACK_MEMBERS:
+        raise FormatError(f"{where}: {len(infos)} members; a pack has at most {MAX_PACK_MEMBERS}; refusing the pack")
     out = {}
     total = 0
-    for info in z.infolist():
+    for info in infos:
         name = info.filename
         if info.is_dir():
             continue
@@ -73,45 +96,112 @@ def _pack_members(z, zip_path):
         folder, fname = parts
         if not _FILE_NAME.match(folder) or not _FILE_NAME.match(fname) or not fname.endswith(_PACK_SUFFIXES):
             raise FormatError(f"{where}: member '{name}' is not a preset file; refusing the pack")
-        if info.file_size > _MAX_MEMBER_BYTES:
-            raise FormatError(f"{where}: member '{name}' is {info.file_size} bytes, too large for a preset file")
+        if info.flag_bits & 0x1:
+            raise FormatError(f"{where}: member '{name}' is encrypted; refusing the pack")
+        if info.compress_type not in (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED):
+            raise FormatError(f"{where}: member '{name}' uses an unsupported compression; refusing the pack")
+        if info.file_size > MAX_FILE_BYTES:
+            raise FormatError(f"{where}: member '{name}' is {info.file_size} bytes; the limit per member is "
+                              f"{MAX_FILE_BYTES}")
         total += info.file_size
-        out.setdefault(folder, []).append(fname)
+        if total > MAX_PACK_BYTES:
+            raise FormatError(f"{where}: its members hold more than {MAX_PACK_BYTES} bytes (the limit of a pack)")
+        if fname in out.setdefault(folder, {}):
+            raise FormatError(f"{where}: member '{name}' is repeated; refusing the pack")
+        out[folder][fname] = info
     if not out:
         raise FormatError(f"{where}: no presets in it")
     return out
 
 
-def import_pack(zip_path, library, overwrite=False):
-    """Extracts a pack into folder `library` after validating every member and every preset in a
-    temporary folder; on any error nothing in `library` changes. Existing presets are refused unless
-    overwrite=True. -> [Preset] (the imported ones)."""
-    zip_path = Path(os.fspath(zip_path))
+class _Budget:
+    def __init__(self, where):
+        self.where = where
+        self.total = 0
+
+    def read(self, z, info):
+        """The member's bytes, inflated in bounded chunks: its TRUE size counts against the limits."""
+        name = info.filename
+        data = bytearray()
+        try:
+            with z.open(info) as f:
+                while True:
+                    chunk = f.read(1 << 16)
+                    if not chunk:
+                        break
+                    data += chunk
+                    self.total += len(chunk)
+                    if len(data) > MAX_FILE_BYTES:
+                        raise FormatError(f"{self.where}: member '{name}' inflates beyond the limit of "
+                                          f"{MAX_FILE_BYTES} bytes per member; refusing the pack")
+                    if self.total > MAX_PACK_BYTES:
+                        raise FormatError(f"{self.where}: its members inflate beyond {MAX_PACK_BYTES} bytes "
+                                          f"(the limit of a pack); refusing the pack")
+        except BrdfmixError:
+            raise
+        except Exception as exc:
+            raise FormatError(f"{self.where}: member '{name}' is corrupt ({exc})") from None
+        if len(data) != info.file_size:
+            raise FormatError(f"{self.where}: member '{name}' inflates to {len(data)} bytes, not the {info.file_size} "
+                              f"its header states; refusing the pack")
+        return bytes(data)
+
+
+def extract_pack(z, zip_path, members, staging):
+    """Pass 2: for each preset, its preset.json (schema-checked), then the files it lists, into
+    staging/SLUG/. A member the preset does not list is refused. -> {slug: checked meta}."""
     where = f"pack '{zip_path}'"
-    if not zip_path.is_file():
-        raise InvalidArgument(f"{where}: no such file")
-    try:
-        z = zipfile.ZipFile(zip_path)
-    except zipfile.BadZipFile as exc:
-        raise FormatError(f"{where} is not a zip file ({exc})") from None
+    budget = _Budget(where)
+    metas = {}
+    for folder in sorted(members):
+        files = members[folder]
+        if PRESET_FILE not in files:
+            raise FormatError(f"{where}: folder '{folder}' has no {PRESET_FILE}")
+        data = budget.read(z, files[PRESET_FILE])
+        if len(data) > MAX_PRESET_JSON:
+            raise FormatError(f"{where}: {folder}/{PRESET_FILE} has {len(data)} bytes; the limit is {MAX_PRESET_JSON}")
+        meta = check_preset_meta(parse_json(data, f"{where}: {folder}/{PRESET_FILE}"), f"{where}: preset '{folder}'")
+        listed = set(meta["files"]) | {PRESET_FILE}
+        extra = sorted(set(files) - listed)
+        if extra:
+            raise FormatError(f"{where}: member '{folder}/{extra[0]}' is not listed by {folder}/{PRESET_FILE}; "
+                              f"refusing the pack")
+        os.mkdir(os.path.join(staging, folder))
+        with open(os.path.join(staging, folder, PRESET_FILE), "wb") as f:
+            f.write(data)
+        for fname in sorted(files):
+            if fname == PRESET_FILE:
+                continue
+            content = budget.read(z, files[fname])
+            with open(os.path.join(staging, folder, fname), "wb") as f:
+                f.write(content)
+        metas[folder] = meta
+    return metas
+
+
+def import_pack(zip_path, library, overwrite=False):
+    """Extracts a pack into folder `library` after validating every member (pass 1: the zip's
+    directory; pass 2: each preset's preset.json, then its listed files through a bounded stream)
+    and every preset in a staging folder; on any error nothing changes on disk, not even a missing
+    `library` appears. Existing presets are refused unless overwrite=True. -> [Preset] imported."""
+    zip_path = Path(os.fspath(zip_path))
     library = Path(os.fspath(library))
-    with z:
-        members = _pack_members(z, zip_path)
+    where = f"pack '{zip_path}'"
+    if os.path.lexists(library) and not library.is_dir():
+        raise InvalidArgument(f"preset library '{library}' is not a folder")
+    f, z = open_pack(zip_path)
+    with f, z:
+        members = pack_members(z, zip_path)
         if not overwrite:
             existing = [s for s in sorted(members) if (library / s).exists()]
             if existing:
                 raise InvalidArgument(f"preset '{library / existing[0]}' exists; allow overwriting (--force)")
-        library.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".brdfmix-import-", dir=library))
+        anchor = library.absolute()
+        while not anchor.is_dir():  # the staging folder lives in the nearest existing folder
+            anchor = anchor.parent
+        staging = Path(tempfile.mkdtemp(prefix=".brdfmix-import-", suffix=".tmp", dir=anchor))
         try:
-            for folder, names in members.items():
-                (staging / folder).mkdir()
-                for fname in names:
-                    try:
-                        data = z.read(f"{folder}/{fname}")
-                    except (zipfile.BadZipFile, OSError, EOFError) as exc:
-                        raise FormatError(f"{where}: member '{folder}/{fname}' is corrupt ({exc})") from None
-                    (staging / folder / fname).write_bytes(data)
+            extract_pack(z, zip_path, members, staging)
             for folder in sorted(members):
                 try:
                     p = load_preset(staging / folder)
@@ -120,9 +210,10 @@ def import_pack(zip_path, library, overwrite=False):
                 if slug(p.name) != folder:
                     raise FormatError(f"{where}: folder '{folder}' holds preset '{p.name}' (expected folder "
                                       f"'{slug(p.name)}')")
+            library.mkdir(parents=True, exist_ok=True)  # only now that the pack is known to be sound
             for folder in sorted(members):
-                os.chmod(staging / folder, 0o755)
-                _replace_dir(staging / folder, library / folder)
+                os.chmod(staging / folder, 0o777 & ~atomic.current_umask())
+                atomic.replace_dir(staging / folder, library / folder)
         finally:
             shutil.rmtree(staging, ignore_errors=True)
     return [load_preset(library / f) for f in sorted(members)]

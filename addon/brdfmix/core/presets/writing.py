@@ -3,12 +3,11 @@ date that makes equal bakes equal bytes (bpy-free)."""
 import copy
 import json
 import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from .. import atomic
 from ..errors import FormatError, InvalidArgument
 from .format import (PRESET_FILE, PRESET_FORMAT, PRESET_VERSION, SMITH_VARIANTS, THUMBNAIL_FILE, THUMBNAIL_SIZE,
                      _check_recipe, _dumps, _sha256, _tags, _write_text, load_preset, slug)
@@ -88,9 +87,8 @@ def write_preset(library, name, models, recipe=None, category="", tags=(), descr
     first = models[next(s for s in SMITH_VARIANTS if s in models)]
     if fit is None:
         fit = {"n_lobes": int(len(first["alphas"])), "n_bins": int(np.asarray(first["diffuse"]).shape[0])}
-    library.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=library))
-    try:
+    with atomic.atomic_dir(target, overwrite=overwrite) as tmp:
+        tmp = Path(tmp)
         bakes = {}
         for smith in SMITH_VARIANTS:
             if smith not in models:
@@ -111,24 +109,4 @@ def write_preset(library, name, models, recipe=None, category="", tags=(), descr
                 "fit": {"n_lobes": int(fit["n_lobes"]), "n_bins": int(fit["n_bins"])},
                 "bakes": bakes, "thumbnail": THUMBNAIL_FILE, "files": files}
         _write_text(tmp / PRESET_FILE, _dumps(meta))
-        os.chmod(tmp, 0o755)
-        _replace_dir(tmp, target)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return load_preset(target)
-
-
-def _replace_dir(src, target):
-    """Renames folder src to target; an existing target is moved aside first and removed afterwards."""
-    if target.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
-        os.rename(target, old / "x")
-        try:
-            os.rename(src, target)
-        except BaseException:
-            os.rename(old / "x", target)
-            raise
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.rename(src, target)
