@@ -19,7 +19,7 @@ brdfmix list builtin
 brdfmix slices builtin -o out/builtin-slices.png --columns 10
 brdfmix atlas builtin -o out/builtin.atlas
 rm -rf out/transition
-brdfmix sequence out/builtin.atlas --a gold-polished --b red-fabric-velvet --steps 7 -o out/transition
+brdfmix sequence out/builtin.atlas --db builtin --a gold-polished --b red-fabric-velvet --steps 7 -o out/transition
 
 echo "demo: Blender $(blender --version 2>/dev/null | head -1 | cut -d' ' -f2) (headless): atlas, 7 materials, Cycles strip"
 rm -rf out/blender out/demo.blend out/demo.blend1

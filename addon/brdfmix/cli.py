@@ -435,8 +435,8 @@ def build_parser():
     sp.add_argument("database")
     sp.add_argument("--materials", default=None, help="comma-separated names (default: all)")
     sp.add_argument("--engines", default="cycles,eevee")
-    sp.add_argument("--size", type=int, default=96)
-    sp.add_argument("--samples", type=int, default=32)
+    sp.add_argument("--size", type=int, default=96, help="render size in pixels, 8 .. 4096")
+    sp.add_argument("--samples", type=int, default=32, help="samples per pixel, 1 .. 65536")
     sp.add_argument("--lobes", type=int, default=3)
     sp.add_argument("--bins", type=int, default=32)
     sp.add_argument("--blender", default="blender", help="Blender executable (default: blender on PATH), or a "

@@ -354,3 +354,24 @@ def test_closed_pipe_exits_quietly(merl_nbrdf_dir):
         err = p.stderr.read().decode()
         p.wait()
     assert err == "" and p.returncode == 141
+
+
+def test_other_numeric_parameters_have_ranges(monkeypatch):
+    """Checked before any work (no database is opened, no Blender started)."""
+    from brdfmix.core import bridge, fidelity
+    from brdfmix.core.pictures import contact_sheet
+
+    for kwargs, pattern in ((dict(size=10 ** 6), r"size \(--size\) must be between 8 and 4096"),
+                            (dict(samples=0), r"samples \(--samples\) must be between 1 and 65536"),
+                            (dict(eevee_samples=10 ** 9), r"eevee_samples \(--eevee-samples\) must be between"),
+                            (dict(n_lobes=100), r"n_lobes \(--lobes\) must be between 1 and 8"),
+                            (dict(n_bins=10 ** 6), r"n_bins \(--bins\) must be between 2 and 256")):
+        with pytest.raises(brdfmix.InvalidArgument, match=pattern):
+            fidelity.run_fidelity("/nonexistent", **kwargs)
+    with pytest.raises(brdfmix.InvalidArgument, match=r"n_bins \(--bins\) must be an integer"):
+        bridge.fit_material(None, None, n_bins=2.5)
+    with pytest.raises(brdfmix.InvalidArgument, match=r"cell \(--cell\) must be between 8 and 1024"):
+        contact_sheet([np.zeros((4, 4, 3))], ["x"], "/nonexistent/x.png", cell=10 ** 5)
+    monkeypatch.setenv("BRDFMIX_MEMORY_LIMIT_GB", "0.001")
+    with pytest.raises(brdfmix.InvalidArgument, match=r"contact sheet of 1 x 1 cells of 1024 px needs .* the limit is"):
+        contact_sheet([np.zeros((4, 4, 3))], ["x"], "/nonexistent/x.png", cell=1024)

@@ -5,7 +5,7 @@ import os
 
 import numpy as np
 
-from .. import bridge
+from .. import atomic, bridge
 from ..native import native
 from .metrics import ALBEDO_RINGS, SUN_SETUPS
 from .run import ENV_NODES_MODEL, ENV_NODES_REFERENCE
@@ -156,10 +156,7 @@ def write_report(result, path, notes=None, picture_names=None, picture_setup="su
     if notes:
         L += ["", notes.strip()]
     L.append("")
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write("\n".join(L))
-    os.replace(tmp, path)
+    atomic.write_text(path, "\n".join(L))
     return path
 
 

@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from .. import bridge, principled_fit
+from .. import bridge, limits, principled_fit
 from ..errors import BrdfmixError, InvalidArgument
 from ..native import native
 from .metrics import ALBEDO_SETUP, ENV_SETUP, LAMP_SKY, SUN_SETUPS, _flat, comparison_mask, summarize
@@ -128,6 +128,12 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
     eevee_samples: EEVEE's TAA samples (default `samples`)."""
     from ..database import open_database
 
+    size = limits.integer("size", size, *limits.RENDER_SIZE, knob="--size")
+    samples = limits.integer("samples", samples, *limits.RENDER_SAMPLES, knob="--samples")
+    if eevee_samples is not None:
+        eevee_samples = limits.integer("eevee_samples", eevee_samples, *limits.RENDER_SAMPLES, knob="--eevee-samples")
+    n_lobes = limits.integer("n_lobes", n_lobes, *limits.LOBES, knob="--lobes")
+    n_bins = limits.integer("n_bins", n_bins, *limits.LUT_BINS, knob="--bins")
     engines = [e.lower() for e in engines]
     for e in engines:
         if e not in ENGINES:
