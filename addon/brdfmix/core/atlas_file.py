@@ -21,7 +21,7 @@ import numpy as np
 
 from . import limits
 from .errors import BrdfmixError, FormatError
-from .untrusted import format_error_from, open_regular, parse_json, read_npy
+from .untrusted import Schema, format_error_from, key_text, open_regular, parse_json, read_npy, value_text
 
 ATLAS_FORMAT = "brdfmix-atlas"
 ATLAS_VERSION = 1
@@ -34,57 +34,25 @@ _ALGORITHMS = ("kmeans", "kmedoids")
 _HASH = re.compile(r"^[0-9a-f]{8,128}$")
 
 
-class _Schema:
+class _Schema(Schema):
     def __init__(self, path):
+        super().__init__(f"atlas '{path}': ", " (rebuild it with 'brdfmix atlas')")
         self.path = path
-
-    def fail(self, field, message):
-        raise FormatError(f"atlas '{self.path}': {field} {message} (rebuild it with 'brdfmix atlas')")
-
-    def typed(self, value, field, types, label):
-        if isinstance(value, bool) and bool not in types:
-            self.fail(field, f"must be {label}, got {value!r}")
-        if not isinstance(value, types):
-            self.fail(field, f"must be {label}, got {type(value).__name__} {_short(value)}")
-        return value
-
-    def integer(self, value, field, lo, hi, optional=False):
-        if optional and value is None:
-            return None
-        self.typed(value, field, (int,), "an integer")
-        if not lo <= value <= hi:
-            self.fail(field, f"must be between {lo} and {hi}, got {_short(value)}")
-        return value
-
-    def choice(self, value, field, choices):
-        if not isinstance(value, str) or value not in choices:
-            self.fail(field, f"must be one of {', '.join(choices)}, got {_short(value)}")
-        return value
-
-
-def _key(key):
-    text = str(key)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _short(value):
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _check_meta(meta, s):
     if not isinstance(meta, dict):
         s.fail("metadata", f"must be a JSON object, got {type(meta).__name__}")
     if meta.get("format") != ATLAS_FORMAT:
-        raise FormatError(f"'{s.path}' is not a brdfmix atlas (format {_short(meta.get('format'))})")
+        raise FormatError(f"'{s.path}' is not a brdfmix atlas (format {value_text(meta.get('format'))})")
     if meta.get("version") != ATLAS_VERSION:
-        raise FormatError(f"atlas '{s.path}' has format version {_short(meta.get('version'))}; this brdfmix reads "
+        raise FormatError(f"atlas '{s.path}' has format version {value_text(meta.get('version'))}; this brdfmix reads "
                           f"version {ATLAS_VERSION} (rebuild it with 'brdfmix atlas')")
     known = {"format", "version", "params", "names", "n_clusters", "cluster_algorithm", "n_components",
              "n_neighbors", "database", "curves", "grids"}
     for key in meta:
         if key not in known:
-            s.fail(f"field '{_key(key)}'", "is unknown")
+            s.fail(f"field '{key_text(key)}'", "is unknown")
     for key in sorted(known - set(meta)):
         s.fail(f"field '{key}'", "is missing")
     names = s.typed(meta["names"], "names", (list,), "a list of material names")
@@ -92,19 +60,19 @@ def _check_meta(meta, s):
         s.fail("names", f"must list 3 to {MAX_MATERIALS} materials, got {len(names)}")
     for i, n in enumerate(names):
         if not isinstance(n, str) or not n.strip() or len(n) > 4096:
-            s.fail(f"names[{i}]", f"must be a non-empty material name, got {_short(n)}")
+            s.fail(f"names[{i}]", f"must be a non-empty material name, got {value_text(n)}")
     if len(set(names)) != len(names):
         s.fail("names", "has duplicates")
     n = len(names)
     db = s.typed(meta["database"], "database", (dict,), "an object naming the database")
     for key in db:
         if key not in ("kind", "path", "materials", "content_hash"):
-            s.fail(f"database.{_key(key)}", "is unknown")
+            s.fail(f"database.{key_text(key)}", "is unknown")
     if not isinstance(db.get("content_hash"), str) or not _HASH.match(db["content_hash"]):
-        s.fail("database.content_hash", f"must be a hex digest, got {_short(db.get('content_hash'))}")
+        s.fail("database.content_hash", f"must be a hex digest, got {value_text(db.get('content_hash'))}")
     s.typed(db.get("kind"), "database.kind", (str,), "a database kind")
     if db.get("materials") != n or isinstance(db.get("materials"), bool):
-        s.fail("database.materials", f"must be {n} (the number of names), got {_short(db.get('materials'))}")
+        s.fail("database.materials", f"must be {n} (the number of names), got {value_text(db.get('materials'))}")
     if db.get("path") is not None:
         s.typed(db["path"], "database.path", (str,), "a path")
     s.integer(meta["n_clusters"], "n_clusters", 2, n - 1)
@@ -126,7 +94,7 @@ def _check_params(p, s, n):
     for key in p:
         if key not in ("method", "auto", "n_components", "n_neighbors", "n_clusters", "k_min", "resolution",
                        "normalization", "random_state", "reduction_input"):
-            s.fail(f"params.{_key(key)}", "is unknown")
+            s.fail(f"params.{key_text(key)}", "is unknown")
     s.choice(p.get("method"), "params.method", _METHODS)
     s.typed(p.get("auto"), "params.auto", (bool,), "true or false")
     for key in ("n_components", "n_neighbors"):
@@ -176,7 +144,7 @@ def _read_members(zf, s):
     members = {}
     for info in infos:
         if not info.filename.endswith(".npy") or info.filename[:-4] in members:
-            s.fail(f"member '{_key(info.filename)}'", "is not an atlas array (or is repeated)")
+            s.fail(f"member '{key_text(info.filename)}'", "is not an atlas array (or is repeated)")
         if info.compress_type not in (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED):
             s.fail(f"member '{info.filename}'", "uses an unsupported compression")
         members[info.filename[:-4]] = info
@@ -191,7 +159,7 @@ def _read_members(zf, s):
     shapes = _member_shapes(meta)
     for name in members:
         if name != "meta" and name not in shapes:
-            s.fail(f"member '{_key(name)}'", "is not listed by the metadata")
+            s.fail(f"member '{key_text(name)}'", "is not listed by the metadata")
     n = len(meta["names"])
     arrays = {}
     for name, (kind, shape) in shapes.items():

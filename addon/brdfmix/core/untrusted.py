@@ -142,6 +142,77 @@ def read_npy(f, where, max_bytes):
     return a.reshape(shape, order="F" if fortran else "C")
 
 
+def key_text(key):
+    """A field name fit for a message (a hostile key may be long or not a string)."""
+    text = str(key)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def value_text(value):
+    """repr(value), cut to 60 characters for a message."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+class Schema:
+    """Field checks of a parsed file: each failure is FormatError "<prefix><field> <what><suffix>"."""
+
+    def __init__(self, prefix, suffix=""):
+        self.prefix, self.suffix = prefix, suffix
+
+    def fail(self, field, message):
+        raise FormatError(f"{self.prefix}{field} {message}{self.suffix}")
+
+    def typed(self, value, field, types, label):
+        if isinstance(value, bool) and not (types is bool or (isinstance(types, tuple) and bool in types)):
+            self.fail(field, f"must be {label}, got {value!r}")
+        if not isinstance(value, types):
+            self.fail(field, f"must be {label}, got {type(value).__name__} {value_text(value)}")
+        return value
+
+    def integer(self, value, field, lo, hi, optional=False):
+        if optional and value is None:
+            return None
+        self.typed(value, field, int, "an integer")
+        if not lo <= value <= hi:
+            self.fail(field, f"must be between {lo} and {hi}, got {value_text(value)}")
+        return value
+
+    def number(self, value, field, lo=None, hi=None):
+        self.typed(value, field, (int, float), "a number")
+        if not math.isfinite(value) or (lo is not None and value < lo) or (hi is not None and value > hi):
+            rng = f" in [{lo}, {hi}]" if lo is not None and hi is not None else (f" >= {lo}" if lo is not None else "")
+            self.fail(field, f"must be a finite number{rng}, got {value_text(value)}")
+        return value
+
+    def choice(self, value, field, choices):
+        if not isinstance(value, str) or value not in choices:
+            self.fail(field, f"must be one of {', '.join(choices)}, got {value_text(value)}")
+        return value
+
+    def text(self, value, field, max_len=10000):
+        self.typed(value, field, str, "a string")
+        if len(value) > max_len:
+            self.fail(field, f"is longer than {max_len} characters")
+        return value
+
+    def numbers(self, value, field, max_len=64):
+        self.typed(value, field, list, "a list of numbers")
+        if len(value) > max_len:
+            self.fail(field, f"has more than {max_len} values")
+        for i, x in enumerate(value):
+            self.number(x, f"{field}[{i}]")
+        return value
+
+    def weights(self, value, field, max_len=100000):
+        self.typed(value, field, dict, "an object {material: weight}")
+        if len(value) > max_len:
+            self.fail(field, f"has more than {max_len} entries")
+        for k, w in value.items():
+            self.number(w, f"{field}.{key_text(k)}", 0.0)
+        return value
+
+
 def format_error_from(exc, where):
     """A FormatError for any exception raised while parsing `where` (brdfmix errors pass through)."""
     if isinstance(exc, BrdfmixError):
@@ -151,4 +222,4 @@ def format_error_from(exc, where):
 
 
 __all__ = ["open_regular", "read_bounded", "read_json_file", "parse_json", "read_npy_header", "read_npy",
-           "format_error_from", "describe_mode"]
+           "format_error_from", "describe_mode", "Schema", "key_text", "value_text"]

@@ -9,7 +9,6 @@ lists must be regular files (a FIFO would hang the checksum) of at most MAX_FILE
 import copy
 import hashlib
 import json
-import math
 import os
 import re
 import stat
@@ -21,7 +20,7 @@ import numpy as np
 from .. import limits
 from ..bridge import N_BINS, N_LOBES
 from ..errors import FormatError, InvalidArgument
-from ..untrusted import open_regular, parse_json, read_bounded
+from ..untrusted import Schema, key_text, open_regular, parse_json, read_bounded, value_text
 
 PRESET_FORMAT = "brdfmix-preset"
 PRESET_VERSION = 1
@@ -235,91 +234,36 @@ def _check_recipe(recipe, where):
     check_recipe(recipe, _Check(where))
 
 
-class _Check:
+class _Check(Schema):
     def __init__(self, where):
-        self.where = where
-
-    def fail(self, field, message):
-        raise FormatError(f"{self.where}: {PRESET_FILE}: {field} {message}")
-
-    def of(self, value, field, kind, label):
-        if isinstance(value, bool) and kind is not bool:
-            self.fail(field, f"must be {label}, got {value!r}")
-        if not isinstance(value, kind):
-            self.fail(field, f"must be {label}, got {type(value).__name__} {_short(value)}")
-        return value
-
-    def text(self, value, field, max_len=10000):
-        self.of(value, field, str, "a string")
-        if len(value) > max_len:
-            self.fail(field, f"is longer than {max_len} characters")
-        return value
-
-    def number(self, value, field, lo=None, hi=None):
-        self.of(value, field, (int, float), "a number")
-        if not math.isfinite(value) or (lo is not None and value < lo) or (hi is not None and value > hi):
-            rng = f" in [{lo}, {hi}]" if lo is not None and hi is not None else (f" >= {lo}" if lo is not None else "")
-            self.fail(field, f"must be a finite number{rng}, got {_short(value)}")
-        return value
-
-    def integer(self, value, field, lo, hi):
-        self.of(value, field, int, "an integer")
-        if not lo <= value <= hi:
-            self.fail(field, f"must be between {lo} and {hi}, got {_short(value)}")
-        return value
+        super().__init__(f"{where}: {PRESET_FILE}: ")
 
     def file_name(self, value, field):
         self.text(value, field, 255)
         if not _FILE_NAME.match(value) or value == PRESET_FILE:
-            self.fail(field, f"must be a plain file name, got {_short(value)}")
+            self.fail(field, f"must be a plain file name, got {value_text(value)}")
         return value
-
-    def numbers(self, value, field, max_len=64):
-        self.of(value, field, list, "a list of numbers")
-        if len(value) > max_len:
-            self.fail(field, f"has more than {max_len} values")
-        for i, x in enumerate(value):
-            self.number(x, f"{field}[{i}]")
-        return value
-
-    def weights(self, value, field, max_len=100000):
-        self.of(value, field, dict, "an object {material: weight}")
-        if len(value) > max_len:
-            self.fail(field, f"has more than {max_len} entries")
-        for k, w in value.items():
-            self.number(w, f"{field}.{_key(k)}", 0.0)
-        return value
-
-
-def _key(key):
-    text = str(key)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _short(value):
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def check_recipe(recipe, c):
     from ..atlas import RECIPE_FORMAT, RECIPE_VERSION
 
-    c.of(recipe, "recipe", dict, "a recipe object or null")
+    c.typed(recipe, "recipe", dict, "a recipe object or null")
     if recipe.get("format") != RECIPE_FORMAT or recipe.get("version") != RECIPE_VERSION:
         c.fail("recipe", f"is not a brdfmix recipe of version {RECIPE_VERSION}")
     for key in ("database", "atlas", "interest_points", "t"):
         if key not in recipe:
             c.fail("recipe", f"lacks '{key}'")
-    db = c.of(recipe["database"], "recipe.database", dict, "an object (the database identity)")
+    db = c.typed(recipe["database"], "recipe.database", dict, "an object (the database identity)")
     if not isinstance(db.get("content_hash"), str) or not _HASH.match(db["content_hash"]):
-        c.fail("recipe.database.content_hash", f"must be a hex digest, got {_short(db.get('content_hash'))}")
+        c.fail("recipe.database.content_hash", f"must be a hex digest, got {value_text(db.get('content_hash'))}")
     for key in ("kind", "path"):
         if db.get(key) is not None:
             c.text(db[key], f"recipe.database.{key}", 4096)
     if db.get("materials") is not None:
         c.integer(db["materials"], "recipe.database.materials", 1, 10 ** 6)
-    c.of(recipe["atlas"], "recipe.atlas", dict, "an object (the atlas parameters)")
-    ip = c.of(recipe["interest_points"], "recipe.interest_points", dict, "an object {a, b}")
+    c.typed(recipe["atlas"], "recipe.atlas", dict, "an object (the atlas parameters)")
+    ip = c.typed(recipe["interest_points"], "recipe.interest_points", dict, "an object {a, b}")
     for end in ("a", "b"):
         if end not in ip:
             c.fail("recipe.interest_points", f"lacks '{end}'")
@@ -327,7 +271,7 @@ def check_recipe(recipe, c):
     c.number(recipe["t"], "recipe.t")
     for key in ("extrapolate", "project_outside"):
         if key in recipe:
-            c.of(recipe[key], f"recipe.{key}", bool, "true or false")
+            c.typed(recipe[key], f"recipe.{key}", bool, "true or false")
 
 
 def check_preset_meta(meta, where):
@@ -336,14 +280,14 @@ def check_preset_meta(meta, where):
     if not isinstance(meta, dict):
         raise FormatError(f"{where}: {PRESET_FILE} is not a brdfmix preset (a JSON object)")
     if meta.get("format") != PRESET_FORMAT:
-        raise FormatError(f"{where}: {PRESET_FILE} is not a brdfmix preset (format {_short(meta.get('format'))}"
+        raise FormatError(f"{where}: {PRESET_FILE} is not a brdfmix preset (format {value_text(meta.get('format'))}"
                           f" instead of '{PRESET_FORMAT}')")
     if meta.get("version") != PRESET_VERSION:
-        raise FormatError(f"{where}: preset format version {_short(meta.get('version'))}; this brdfmix reads version "
+        raise FormatError(f"{where}: preset format version {value_text(meta.get('version'))}; this brdfmix reads version "
                           f"{PRESET_VERSION} (update brdfmix, or rebuild the preset with this one)")
     for key in meta:
         if key not in _KEYS:
-            c.fail(f"field '{_key(key)}'", "is unknown")
+            c.fail(f"field '{key_text(key)}'", "is unknown")
     for key in sorted(_KEYS - set(meta) - {"simplex"}):
         c.fail(f"'{key}'", "is missing")
     name = c.text(meta["name"], "name", 200)
@@ -351,7 +295,7 @@ def check_preset_meta(meta, where):
         c.fail("name", "is empty")
     c.text(meta["category"], "category", 200)
     c.text(meta["description"], "description")
-    tags = c.of(meta["tags"], "tags", list, "a list of strings")
+    tags = c.typed(meta["tags"], "tags", list, "a list of strings")
     if len(tags) > 100:
         c.fail("tags", "has more than 100 entries")
     for i, t in enumerate(tags):
@@ -361,23 +305,23 @@ def check_preset_meta(meta, where):
     c.weights(meta["weights"], "weights")
     if meta.get("simplex") is not None:
         c.integer(meta["simplex"], "simplex", 0, 2 ** 62)
-    fit = c.of(meta["fit"], "fit", dict, "an object {n_lobes, n_bins}")
+    fit = c.typed(meta["fit"], "fit", dict, "an object {n_lobes, n_bins}")
     for key in ("n_lobes", "n_bins"):
         if key not in fit:
             c.fail("fit", f"lacks '{key}'")
     c.integer(fit["n_lobes"], "fit.n_lobes", *limits.LOBES)
     c.integer(fit["n_bins"], "fit.n_bins", *limits.LUT_BINS)
-    bakes = c.of(meta["bakes"], "bakes", dict, "an object {smith_g: bake}")
+    bakes = c.typed(meta["bakes"], "bakes", dict, "an object {smith_g: bake}")
     if not bakes:
         c.fail("bakes", "lists no bakes")
     for smith, b in bakes.items():
         if smith not in SMITH_VARIANTS:
-            c.fail(f"bakes.{_key(smith)}", f"is not a Smith masking (known: {', '.join(SMITH_VARIANTS)})")
-        c.of(b, f"bakes.{smith}", dict, "an object")
+            c.fail(f"bakes.{key_text(smith)}", f"is not a Smith masking (known: {', '.join(SMITH_VARIANTS)})")
+        c.typed(b, f"bakes.{smith}", dict, "an object")
         for key in sorted(_BAKE_KEYS - set(b)):
             c.fail(f"bakes.{smith}", f"lacks '{key}'")
         for key in sorted(set(b) - _BAKE_KEYS):
-            c.fail(f"bakes.{smith}.{_key(key)}", "is unknown")
+            c.fail(f"bakes.{smith}.{key_text(key)}", "is unknown")
         c.file_name(b["lut"], f"bakes.{smith}.lut")
         c.file_name(b["sidecar"], f"bakes.{smith}.sidecar")
         c.numbers(b["alphas"], f"bakes.{smith}.alphas")
@@ -385,13 +329,13 @@ def check_preset_meta(meta, where):
         c.number(b["fit_error"], f"bakes.{smith}.fit_error")
         c.text(b["distribution"], f"bakes.{smith}.distribution", 100)
     c.file_name(meta["thumbnail"], "thumbnail")
-    files = c.of(meta["files"], "files", dict, "an object {file name: sha256}")
+    files = c.typed(meta["files"], "files", dict, "an object {file name: sha256}")
     if len(files) > MAX_PRESET_FILES:
         c.fail("files", f"lists {len(files)} files; a preset has at most {MAX_PRESET_FILES}")
     for fname, digest in files.items():
-        c.file_name(fname, f"files.{_key(fname)}")
+        c.file_name(fname, f"files.{key_text(fname)}")
         if not isinstance(digest, str) or not _HEX64.match(digest):
-            c.fail(f"files.{_key(fname)}", f"must be a sha256 hex digest, got {_short(digest)}")
+            c.fail(f"files.{key_text(fname)}", f"must be a sha256 hex digest, got {value_text(digest)}")
     referenced = {meta["thumbnail"]} | {b[k] for b in bakes.values() for k in ("lut", "sidecar")}
     unlisted = sorted(referenced - set(files))
     if unlisted:
