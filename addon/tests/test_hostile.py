@@ -142,7 +142,7 @@ def test_atlas_that_is_a_fifo_is_refused(tmp_path):
     os.mkfifo(fifo)
     with pytest.raises(brdfmix.FormatError, match="is a FIFO, not a regular file"):
         Atlas.load(fifo)
-    with pytest.raises(brdfmix.BrdfmixIOError, match="does not exist"):
+    with pytest.raises(brdfmix.BrdfmixIOError, match="no such file"):
         Atlas.load(tmp_path / "missing.atlas")
 
 

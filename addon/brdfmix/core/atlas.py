@@ -22,6 +22,7 @@ from . import atomic, limits
 from .atlas_file import ATLAS_FORMAT, ATLAS_VERSION, read_atlas
 from .errors import GeometryError, InvalidArgument
 from .native import native
+from .untrusted import read_json_file
 
 RECIPE_FORMAT = "brdfmix-recipe"
 RECIPE_VERSION = 1
@@ -617,9 +618,8 @@ class Atlas:
     def from_recipe(cls, recipe, database, progress=None):
         """The fitted Atlas a recipe names (same database, method and chosen parameters)."""
         if isinstance(recipe, (str, os.PathLike)):
-            with open(recipe, encoding="utf-8") as f:
-                recipe = json.load(f)
-        if recipe.get("format") != RECIPE_FORMAT or recipe.get("version") != RECIPE_VERSION:
+            recipe = read_json_file(recipe, 1 << 20, "recipe")  # a regular file of at most 1 MiB
+        if not isinstance(recipe, dict) or recipe.get("format") != RECIPE_FORMAT or recipe.get("version") != RECIPE_VERSION:
             raise InvalidArgument(f"not a brdfmix recipe of version {RECIPE_VERSION}")
         check_database(recipe["database"], database)
         p = recipe["atlas"]

@@ -32,7 +32,7 @@ def open_regular(path, max_bytes, what="file"):
     try:
         fd = os.open(path, flags)
     except FileNotFoundError:
-        raise BrdfmixIOError(f"{what} '{path}' does not exist") from None
+        raise BrdfmixIOError(f"{what} '{path}': no such file") from None
     except OSError as exc:
         raise BrdfmixIOError(f"cannot open {what} '{path}': {exc.strerror or exc}") from None
     try:

@@ -241,7 +241,7 @@ class _Check(Schema):
     def file_name(self, value, field):
         self.text(value, field, 255)
         if not _FILE_NAME.match(value) or value == PRESET_FILE:
-            self.fail(field, f"must be a plain file name, got {value_text(value)}")
+            self.fail(field, f"is not a plain file name ({value_text(value)})")
         return value
 
 
