@@ -332,18 +332,24 @@ def test_atomic_writer_cleans_up_on_failure_and_refuses_inputs(tmp_path):
     assert sorted(os.listdir(tmp_path)) == ["out.json"]
 
 
-def test_sigterm_removes_the_temp_file(tmp_path):
-    """A writer killed with SIGTERM (the CLI's handle_termination) leaves no temp entry and no target."""
+@pytest.mark.parametrize("writer", ["atomic_path", "atomic_dir"])
+def test_sigterm_removes_the_temp_entry(writer, tmp_path):
+    """A writer killed with SIGTERM (the CLI's handle_termination) leaves no temp entry and no target:
+    a file (atlas, recipe) or a folder (a preset being built by `presets build`)."""
     code = ("import sys, time\nfrom brdfmix.core import atomic\natomic.handle_termination()\n"
-            "with atomic.atomic_path(sys.argv[1]) as tmp:\n    open(tmp, 'w').write('x')\n"
-            "    print('ready', flush=True)\n    time.sleep(60)\n")
-    with subprocess.Popen([sys.executable, "-c", code, str(tmp_path / "out.txt")], stdout=subprocess.PIPE,
+            f"with atomic.{writer}(sys.argv[1]) as tmp:\n    print('ready', flush=True)\n    time.sleep(60)\n")
+    if writer == "atomic_path":
+        (tmp_path / "lib").mkdir()
+    with subprocess.Popen([sys.executable, "-c", code, str(tmp_path / "lib" / "out")], stdout=subprocess.PIPE,
                           stderr=subprocess.DEVNULL, text=True) as p:
         assert p.stdout.readline().strip() == "ready"
-        assert len(os.listdir(tmp_path)) == 1  # the temp file exists while writing
+        assert len(os.listdir(tmp_path / "lib")) == 1  # the temp entry exists while writing
         p.send_signal(signal.SIGTERM)
         p.wait()
-    assert p.returncode != 0 and os.listdir(tmp_path) == []
+    assert p.returncode != 0
+    assert os.listdir(tmp_path) == (["lib"] if writer == "atomic_path" else [])  # atomic_dir made 'lib': gone too
+    if writer == "atomic_path":
+        assert os.listdir(tmp_path / "lib") == []
 
 
 # --- CLI minor items -------------------------------------------------------------------------
