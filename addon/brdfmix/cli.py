@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .core import atomic
-from .core.errors import BrdfmixError, InvalidArgument
+from .core.errors import BrdfmixError, InvalidArgument, worded
 from .core.progress import ProgressBar
 
 
@@ -216,7 +216,7 @@ def cmd_bake(args):
 
     from .core import limits
 
-    limits.integer("preview size", args.preview_size, *limits.PREVIEW_SIZE, knob="--preview-size")  # before any output
+    limits.integer("preview_size", args.preview_size, *limits.PREVIEW_SIZE)  # before any output
     db = _open(args.database)
     values, valid = db.table(args.name)
     model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins, smith_g=args.smith_g)
@@ -233,6 +233,55 @@ def cmd_bake(args):
     lines = [f"wrote {exr}, {side} and {png}",
              f"  {args.lobes} lobes, roughness {', '.join(f'{r:.3g}' for r in data['roughness'])}; "
              f"relative fit error {data['relative_error']:.3g}"]
+    _emit(args, data, lines)
+
+
+def _mtlx_model(args, db):
+    """(model, recipe, label) of export-mtlx's SOURCE: a material of the database (fitted as `bake` fits
+    it) or a recipe file written by `create` (fitted as the add-on's Create Material fits it)."""
+    from .core import bridge, live
+
+    source = args.source
+    if source in db.names or not (source.lower().endswith(".json") or os.path.isfile(source)):
+        values, valid = db.table(source)  # an unknown name raises "no material named ... did you mean"
+        model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins)
+        return model, {"database": db.path, "material": source, "n_lobes": args.lobes, "n_bins": args.bins}, source
+    try:
+        with open(source, encoding="utf-8") as f:
+            recipe = live.check_recipe(json.load(f))
+    except ValueError as exc:
+        raise BrdfmixError(f"recipe '{source}' is not JSON ({exc}); pass a file written by 'brdfmix create'") from None
+    except BrdfmixError as exc:
+        raise BrdfmixError(f"'{source}': {exc}") from None
+    if args.atlas:
+        from .core.atlas import Atlas, check_database
+
+        atlas = Atlas.load(args.atlas, database=db)
+        check_database(recipe["database"], db)
+    else:
+        from .core.atlas import Atlas
+
+        atlas = Atlas.from_recipe(recipe, db)
+    state = live.create_state(atlas, recipe["interest_points"]["a"], recipe["interest_points"]["b"], recipe["t"],
+                              n_lobes=args.lobes, n_bins=args.bins, extrapolate=bool(recipe.get("extrapolate", False)))
+    return state.model, state.recipe, Path(source).name
+
+
+def cmd_export_mtlx(args):
+    from .core import mtlx
+
+    db = _open(args.database)
+    model, recipe, label = _mtlx_model(args, db)
+    out = mtlx.export(model, args.output, name=args.name, usd_path=args.usd, recipe=recipe, overwrite=args.force)
+    data = {"database": db.path, "source": args.source, "material": out["material"], "mtlx": out["mtlx"],
+            "lut": out["lut"], "sidecar": out["sidecar"], "usd": out["usd"],
+            "alphas": [float(a) for a in model["alphas"]], "relative_error": float(model["error"]),
+            "smith_g": model["smith_g"]}
+    lines = [f"wrote {out['mtlx']} (material '{out['material']}' from {label}) and its LUT {out['lut']}"]
+    if out["usd"]:
+        lines.append(f"wrote {out['usd']} (a sphere bound to the material, referencing the .mtlx)")
+    lines.append(f"  {len(model['alphas'])} GGX lobes, alpha {', '.join(f'{a:.3g}' for a in data['alphas'])}; "
+                 f"relative fit error {data['relative_error']:.3g}")
     _emit(args, data, lines)
 
 
@@ -315,14 +364,12 @@ def cmd_presets_show(args):
                      f"fit error {b['fit_error']:.3g}")
     if args.verify:
         db = _open(args.verify)
-        same = presets.verify(p, db)
-        data["verify"] = same
-        bad = [f for f, ok in same.items() if not ok]
-        lines.append("  re-derived from the database: " + ("identical bytes" if not bad else
-                                                            f"DIFFERS in {', '.join(bad)}"))
-        if bad:
+        check = presets.verify(p, db)
+        data["verify"] = check.to_json()
+        lines.append("  re-derived from the database: " + check.describe())
+        if not check.matches:
             _emit(args, data, [x for x in lines if x])
-            raise BrdfmixError(f"preset '{p.name}' re-derived from '{db.path}' differs in {', '.join(bad)}")
+            raise BrdfmixError(f"preset '{p.name}' re-derived from '{db.path}': {check.describe()}")
     _emit(args, data, [x for x in lines if x])
 
 
@@ -345,7 +392,10 @@ def cmd_presets_import(args):
 
 
 def build_parser():
+    from . import __version__
+
     p = argparse.ArgumentParser(prog="brdfmix", description="New materials from databases of measured BRDFs.")
+    p.add_argument("--version", action="version", version=f"brdfmix {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def add(name, fn, help_text):
@@ -450,6 +500,19 @@ def build_parser():
                     "(besides the three worst)")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
+    sp = add("export-mtlx", cmd_export_mtlx, "A fitted material as a MaterialX 1.39 document (+ its LUT EXR beside it) "
+                                              "and optionally a USD stage that binds it to a sphere.")
+    sp.add_argument("database")
+    sp.add_argument("source", metavar="NAME|RECIPE", help="a material of DATABASE, or a recipe JSON written by 'brdfmix create'")
+    sp.add_argument("-o", "--output", required=True, help="the .mtlx file (the LUT is written beside it as STEM.exr + STEM.json)")
+    sp.add_argument("--usd", default=None, help="also write a USD stage (.usda/.usdc) referencing the document")
+    sp.add_argument("--name", default=None, help="the material's name in the document (default: the output's stem)")
+    sp.add_argument("--atlas", default=None, help="with a recipe: the atlas file it was made from (default: re-derived "
+                                                  "from DATABASE with the recipe's parameters)")
+    sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term (default 3)")
+    sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width, default 32)")
+    sp.add_argument("--force", action="store_true", help="replace existing output files")
+
     pp = sub.add_parser("presets", help="Preset libraries: build, list, show, export and import packs.",
                         description="Preset libraries: build, list, show, export and import packs.")
     psub = pp.add_subparsers(dest="presets_command", required=True, metavar="ACTION")
@@ -475,7 +538,9 @@ def build_parser():
     sp = padd("show", cmd_presets_show, "Describe one preset (a preset folder).")
     sp.add_argument("preset")
     sp.add_argument("--verify", metavar="DATABASE", default=None,
-                    help="re-derive the preset from DATABASE and check the files are identical")
+                    help="re-derive the preset from DATABASE and compare: 'matches' when the bytes are identical or "
+                         "the bakes agree (alphas and LUT texels to 1e-3 relative, else renders to CIEDE2000 "
+                         "0.05), 'DIFFERS' (exit 1) only where the difference is visible")
 
     sp = padd("export", cmd_presets_export, "Write a library folder as a preset pack (zip).")
     sp.add_argument("library")
@@ -487,6 +552,35 @@ def build_parser():
     sp.add_argument("-o", "--output", required=True, help="library folder")
     sp.add_argument("--force", action="store_true", help="replace presets that exist")
     return p
+
+
+# API parameters whose command-line option has another name (the option's dest); the rest are looked
+# up by their own name among the command's options.
+API_TO_DEST = {"overwrite": "force", "n_bins": "bins", "n_lobes": "lobes"}
+
+
+def _command_parser(parser, args):
+    """The parser of the command that ran (the presets action for `presets ...`)."""
+    chain = [args.command] + ([args.presets_command] if args.command == "presets" else [])
+    for name in chain:
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        parser = sub.choices[name]
+    return parser
+
+
+def _flag_words(parser, args):
+    """words(name, value) for core.errors.worded: an API parameter as this command's option
+    ('--extrapolate' for extrapolate=True, '--n-components' for n_components), None if it has none."""
+    command = _command_parser(parser, args)
+
+    def words(name, value):
+        dest = API_TO_DEST.get(name, name)
+        for action in command._actions:
+            if action.dest == dest and action.option_strings:
+                flag = action.option_strings[0]
+                return flag if value is None or action.nargs == 0 else f"{flag} {value}"
+        return None
+    return words
 
 
 def _quiet_stdout():
@@ -510,7 +604,8 @@ def main(argv=None):
         _quiet_stdout()
         return 141
     except (BrdfmixError, OSError, ValueError, MemoryError) as exc:
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else exc.__class__.__name__
+        text = worded(exc, _flag_words(parser, args)).strip()
+        msg = text.splitlines()[0] if text else exc.__class__.__name__
         command = args.command + (f" {args.presets_command}" if args.command == "presets" else "")
         print(f"brdfmix {command}: error: {msg}", file=sys.stderr)
         return 1

@@ -1,4 +1,4 @@
-"""Atlas (PIPELINE.md §4-§7) on the real MERL networks: blends, the masked RMSE, creation spaces,
+"""Atlas (docs/PIPELINE.md §4-§7) on the real MERL networks: blends, the masked RMSE, creation spaces,
 vertex/end-point exactness, sequences, recipes, persistence, errors and the CLI."""
 import json
 import os
@@ -231,7 +231,7 @@ def test_adaptive_sequence_respects_the_bound(atlas):
     assert len(steps) < 40  # bisection only where needed: no near-duplicates
     with pytest.raises(brdfmix.InvalidArgument, match="max_rmse"):
         atlas.sequence(A, B, adaptive=True)
-    with pytest.raises(brdfmix.InvalidArgument, match=r"steps \(--steps\) must be between 2 and 1001"):
+    with pytest.raises(brdfmix.InvalidArgument, match="steps must be between 2 and 1001"):
         atlas.sequence(A, B, steps=1)
 
 
@@ -296,16 +296,29 @@ def test_too_few_and_identical_materials(tmp_path, merl_nbrdf_dir):
 
 
 def test_parameters_out_of_range(db):
-    for kwargs, pattern in ((dict(PARAMS, n_clusters=100), r"n_clusters \(--n-clusters\) must be between 2 and 99"),
+    for kwargs, pattern in ((dict(PARAMS, n_clusters=100), "n_clusters must be between 2 and 99"),
                             (dict(PARAMS, n_clusters=1), "n_clusters"),
                             (dict(PARAMS, n_components=0), "n_components"),
                             (dict(PARAMS, n_neighbors=100), "n_neighbors"),
                             (dict(PARAMS, method="tsne"), "method must be one of"),
-                            (dict(PARAMS, n_clusters=None, k_min=1), r"k_min \(--k-min\) must be between 2")):
+                            (dict(PARAMS, n_clusters=None, k_min=1), "k_min must be between 2")):
         with pytest.raises(brdfmix.InvalidArgument, match=pattern):
             Atlas(**kwargs).fit(db)
     with pytest.raises(brdfmix.InvalidArgument, match="not fitted"):
         Atlas().create(A, B, 0.5)
+
+
+def test_errors_name_the_python_arguments(atlas, db, tmp_path):
+    """The API's messages say what to pass in the API's words (the CLI's flags are tested above)."""
+    with pytest.raises(brdfmix.InvalidArgument) as err:
+        atlas.create(A, B, t=1.5)
+    assert "pass extrapolate=True to go beyond" in str(err.value) and "--" not in str(err.value)
+    existing = tmp_path / "x.binary"
+    existing.write_bytes(b"mine")
+    with pytest.raises(brdfmix.InvalidArgument) as err:
+        db.export(A, existing)
+    assert "pass overwrite=True" in str(err.value) and "--force" not in str(err.value)
+    assert existing.read_bytes() == b"mine"
 
 
 # --- CLI ------------------------------------------------------------------------------------
@@ -333,6 +346,15 @@ def test_cli_atlas_create_sequence(merl_nbrdf_dir, tmp_path, capsys):
     assert "exists" in capsys.readouterr().err
     assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", "nylonn", "--b", B, "--t", "0.3", "-o", str(tmp_path / "x.binary")]) == 1
     assert "did you mean" in capsys.readouterr().err
+    # Errors name the command line's own knobs, not the Python API's arguments.
+    assert main(["create", str(atlas_path), "--a", A, "--b", B, "--t", "1.5", "-o", str(tmp_path / "far.binary")]) == 1
+    err = capsys.readouterr().err
+    assert "pass --extrapolate to go beyond" in err and "extrapolate=" not in err
+    assert main(["create", str(atlas_path), "--a", A, "--b", B, "--t", "0.3", "-o", str(binary)]) == 1
+    err = capsys.readouterr().err
+    assert "pass --force" in err and "overwrite" not in err
+    assert main(["sequence", str(atlas_path), "--a", A, "--b", B, "--steps", "1", "-o", str(tmp_path / "s1")]) == 1
+    assert "--steps must be between 2 and 1001" in capsys.readouterr().err
 
     folder = tmp_path / "seq"
     assert main(["sequence", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--steps", "5", "-q", "-o", str(folder), "--json"]) == 0

@@ -202,12 +202,12 @@ def test_tiny_database_atlas_with_default_auto(small_atlas, small_db_dir, tmp_pa
 
 # --- arguments -------------------------------------------------------------------------------
 @pytest.mark.parametrize("args, pattern", [
-    (["atlas", "{db}", "--random-state", "-1"], r"random_state \(--random-state\) must be between 0 and 4294967295"),
-    (["atlas", "{db}", "--random-state", str(2 ** 70)], r"random_state \(--random-state\) must be between 0"),
-    (["atlas", "{db}", "--k-min", "1"], r"k_min \(--k-min\) must be between 2"),
-    (["atlas", "{db}", "--n-clusters", "1000000"], r"n_clusters \(--n-clusters\) must be between 2 and 3"),
-    (["atlas", "{db}", "--no-auto", "--n-components", "1", "--n-neighbors", str(10 ** 12)], r"n_neighbors \(--n-neighbors\) must be between 1 and 3"),
-    (["atlas", "{db}", "--no-auto"], r"n_components defaults to 7.*give --n-components between 1 and 3"),
+    (["atlas", "{db}", "--random-state", "-1"], r"--random-state must be between 0 and 4294967295"),
+    (["atlas", "{db}", "--random-state", str(2 ** 70)], r"--random-state must be between 0"),
+    (["atlas", "{db}", "--k-min", "1"], r"--k-min must be between 2"),
+    (["atlas", "{db}", "--n-clusters", "1000000"], r"--n-clusters must be between 2 and 3"),
+    (["atlas", "{db}", "--no-auto", "--n-components", "1", "--n-neighbors", str(10 ** 12)], r"--n-neighbors must be between 1 and 3"),
+    (["atlas", "{db}", "--no-auto"], r"--n-components defaults to 7.*give --n-components between 1 and 3"),
     (["atlas", "{db}", "--resolution", "uniform 100000"], "uniform slice resolution must be between 2 and 4096"),
 ])
 def test_atlas_arguments_out_of_range(args, pattern, small_db_dir, tmp_path):
@@ -230,10 +230,10 @@ def test_slice_memory_is_estimated_before_allocating(merl_nbrdf_dir, tmp_path):
 
 
 @pytest.mark.parametrize("args, pattern", [
-    (["--cell", "100000"], r"cell \(--cell\) must be between 8 and 1024"),
-    (["--cell", "0"], r"cell \(--cell\) must be between 8 and 1024"),
-    (["--columns", "1000000"], r"columns \(--columns\) must be between 1 and 1024"),
-    (["--columns", "0"], r"columns \(--columns\) must be between 1 and 1024"),
+    (["--cell", "100000"], r"--cell must be between 8 and 1024"),
+    (["--cell", "0"], r"--cell must be between 8 and 1024"),
+    (["--columns", "1000000"], r"--columns must be between 1 and 1024"),
+    (["--columns", "0"], r"--columns must be between 1 and 1024"),
 ])
 def test_slices_sheet_arguments(args, pattern, small_db_dir, tmp_path):
     out = tmp_path / "s.png"
@@ -242,11 +242,11 @@ def test_slices_sheet_arguments(args, pattern, small_db_dir, tmp_path):
 
 
 @pytest.mark.parametrize("args, pattern", [
-    (["--bins", "1000000"], r"n_bins \(--bins\) must be between 2 and 256"),
-    (["--bins", "1"], r"n_bins \(--bins\) must be between 2 and 256"),
-    (["--lobes", "0"], r"n_lobes \(--lobes\) must be between 1 and 8"),
-    (["--lobes", "1000"], r"n_lobes \(--lobes\) must be between 1 and 8"),
-    (["--preview-size", "100000"], r"preview size \(--preview-size\) must be between 16 and 2048"),
+    (["--bins", "1000000"], r"--bins must be between 2 and 256"),
+    (["--bins", "1"], r"--bins must be between 2 and 256"),
+    (["--lobes", "0"], r"--lobes must be between 1 and 8"),
+    (["--lobes", "1000"], r"--lobes must be between 1 and 8"),
+    (["--preview-size", "100000"], r"--preview-size must be between 16 and 2048"),
 ])
 def test_bake_arguments(args, pattern, small_db_dir, tmp_path):
     out = tmp_path / "bake"
@@ -255,11 +255,11 @@ def test_bake_arguments(args, pattern, small_db_dir, tmp_path):
 
 
 @pytest.mark.parametrize("args, pattern", [
-    (["--steps", "1000000000"], r"steps \(--steps\) must be between 2 and 1001"),
-    (["--steps", "1"], r"steps \(--steps\) must be between 2 and 1001"),
-    (["--adaptive", "--max-rmse", "-1"], r"max_rmse \(--max-rmse\) must be a finite number > 0"),
-    (["--adaptive", "--max-rmse", "nan"], r"max_rmse \(--max-rmse\) must be a finite number > 0"),
-    (["--adaptive"], "adaptive sequences need max_rmse"),
+    (["--steps", "1000000000"], r"--steps must be between 2 and 1001"),
+    (["--steps", "1"], r"--steps must be between 2 and 1001"),
+    (["--adaptive", "--max-rmse", "-1"], r"--max-rmse must be a finite number > 0"),
+    (["--adaptive", "--max-rmse", "nan"], r"--max-rmse must be a finite number > 0"),
+    (["--adaptive"], "adaptive sequences need --max-rmse > 0"),
 ])
 def test_sequence_arguments_checked_before_the_folder_is_made(args, pattern, small_atlas, small_db_dir, tmp_path):
     out = tmp_path / "seq"
@@ -271,7 +271,7 @@ def test_sequence_arguments_checked_before_the_folder_is_made(args, pattern, sma
 def test_api_ranges_match_the_cli(small_atlas):
     atlas = Atlas.load(small_atlas)
     for kwargs, pattern in ((dict(random_state=-1), "random_state"), (dict(random_state=2 ** 70), "random_state"),
-                            (dict(random_state=1.5), "random_state .* must be an integer"),
+                            (dict(random_state=1.5), "random_state must be an integer"),
                             (dict(max_cached_tables=0), "max_cached_tables"), (dict(auto="yes"), "auto must be")):
         with pytest.raises(brdfmix.InvalidArgument, match=pattern):
             Atlas(**kwargs)._check_params(10)
@@ -367,16 +367,16 @@ def test_other_numeric_parameters_have_ranges(monkeypatch):
     from brdfmix.core import bridge, fidelity
     from brdfmix.core.pictures import contact_sheet
 
-    for kwargs, pattern in ((dict(size=10 ** 6), r"size \(--size\) must be between 8 and 4096"),
-                            (dict(samples=0), r"samples \(--samples\) must be between 1 and 65536"),
-                            (dict(eevee_samples=10 ** 9), r"eevee_samples \(--eevee-samples\) must be between"),
-                            (dict(n_lobes=100), r"n_lobes \(--lobes\) must be between 1 and 8"),
-                            (dict(n_bins=10 ** 6), r"n_bins \(--bins\) must be between 2 and 256")):
+    for kwargs, pattern in ((dict(size=10 ** 6), r"size must be between 8 and 4096"),
+                            (dict(samples=0), r"samples must be between 1 and 65536"),
+                            (dict(eevee_samples=10 ** 9), r"eevee_samples must be between"),
+                            (dict(n_lobes=100), r"n_lobes must be between 1 and 8"),
+                            (dict(n_bins=10 ** 6), r"n_bins must be between 2 and 256")):
         with pytest.raises(brdfmix.InvalidArgument, match=pattern):
             fidelity.run_fidelity("/nonexistent", **kwargs)
-    with pytest.raises(brdfmix.InvalidArgument, match=r"n_bins \(--bins\) must be an integer"):
+    with pytest.raises(brdfmix.InvalidArgument, match=r"n_bins must be an integer"):
         bridge.fit_material(None, None, n_bins=2.5)
-    with pytest.raises(brdfmix.InvalidArgument, match=r"cell \(--cell\) must be between 8 and 1024"):
+    with pytest.raises(brdfmix.InvalidArgument, match=r"cell must be between 8 and 1024"):
         contact_sheet([np.zeros((4, 4, 3))], ["x"], "/nonexistent/x.png", cell=10 ** 5)
     monkeypatch.setenv("BRDFMIX_MEMORY_LIMIT_GB", "0.001")
     with pytest.raises(brdfmix.InvalidArgument, match=r"contact sheet of 1 x 1 cells of 1024 px needs .* the limit is"):

@@ -9,6 +9,7 @@ with `blender --background --python SCRIPT` (no UI, no operators; the add-on's p
     mats = api.create_sequence(atlas, "gold-polished", "red-fabric-velvet", steps=7, spheres=True)
     api.render_strip(mats, "/tmp/strip.png")
     api.export_binary(mat, "/tmp/mat.binary")               # MERL .binary of the full table
+    api.export_materialx(mat, "/tmp/mat.mtlx", usd_path="/tmp/mat.usda")   # MaterialX 1.39 (+ USD)
 
 A brdfmix material is an ordinary node material: a node group "brdfmix NAME" (Diffuse + K Glossy GGX
 closures whose colours come from a packed float LUT image, one colour per cos(theta_o) node; see
@@ -63,7 +64,7 @@ def open_database(source="builtin", cache_dir=None):
 
 
 def build_atlas(database, method="mds", auto=True, progress=None, **atlas_params):
-    """Clusters the database and builds its reduced space (PIPELINE.md §2-§3) -> fitted brdfmix Atlas.
+    """Clusters the database and builds its reduced space (docs/PIPELINE.md §2-§3) -> fitted brdfmix Atlas.
 
     method: 'mds' | 'isomap' | 'lle' | 'pca'; auto: choose n_components / n_neighbors by the error
     sweep. atlas_params: the other Atlas parameters (n_components, n_neighbors, n_clusters, k_min,
@@ -283,6 +284,18 @@ def export_binary(material, path, overwrite=False):
     return path
 
 
+def export_materialx(material, path, usd_path=None, overwrite=False):
+    """Writes the model the material's node group evaluates as a MaterialX 1.39 document `path` (.mtlx),
+    its LUT beside it (STEM.exr + STEM.json) and, with usd_path, a USD stage binding it to a sphere
+    (core/mtlx.py; needs the Python packages 'materialx' and, for USD, 'usd-core' in Blender's Python).
+    Refuses to replace files unless overwrite. -> {mtlx, lut, sidecar, usd, material}"""
+    from ..core import mtlx
+
+    recipe, _ = _read(material)
+    return mtlx.export(material_model(material), path, name=material.name, usd_path=usd_path, recipe=recipe,
+                       overwrite=overwrite)
+
+
 # --------------------------------------------------------------------------------------------------
 # A picture of materials
 # --------------------------------------------------------------------------------------------------
@@ -295,8 +308,8 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
         raise InvalidArgument("render_strip needs a non-empty list of bpy.types.Material")
     if engine not in ("CYCLES", "EEVEE"):
         raise InvalidArgument(f"engine must be 'CYCLES' or 'EEVEE', got {engine!r}")
-    size = limits.integer("render_strip size", size, *limits.RENDER_SIZE)
-    samples = limits.integer("render_strip samples", samples, *limits.RENDER_SAMPLES)
+    size = limits.integer("size", size, *limits.RENDER_SIZE)
+    samples = limits.integer("samples", samples, *limits.RENDER_SAMPLES)
     limits.check_memory(f"a strip of {len(materials)} spheres of {size} px", len(materials) * size * size * 4 * 4 * 3)
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))

@@ -1,4 +1,4 @@
-"""The Atlas of a database: clusters, reduced space, creation spaces and new materials (PIPELINE.md §2-§7).
+"""The Atlas of a database: clusters, reduced space, creation spaces and new materials (docs/PIPELINE.md §2-§7).
 
     atlas = Atlas(method="mds", auto=True).fit(db)          # §2 clusters + §3 reduced space
     values, valid, info = atlas.create("gold-paint", "blue-acrylic", 0.3)    # §4-§5
@@ -20,7 +20,7 @@ import numpy as np
 
 from . import atomic, limits
 from .atlas_file import ATLAS_FORMAT, ATLAS_VERSION, read_atlas
-from .errors import GeometryError, InvalidArgument
+from .errors import KNOB, GeometryError, InvalidArgument, argument_error
 from .native import native
 from .untrusted import read_json_file
 
@@ -171,7 +171,7 @@ class CreationSpace:
         self.names = [atlas.names_[i] for i in self.indices]
         self.anchors = (anchor_a, anchor_b)
         # Fewer than h + 1 points (or points in a flat subspace) are triangulated in their affine hull
-        # (PIPELINE.md §5); DelaunayD reports a clear error when even that is impossible.
+        # (docs/PIPELINE.md §5); DelaunayD reports a clear error when even that is impossible.
         points = np.ascontiguousarray(Y[self.indices])
         self.delaunay = native.Delaunay(points)
         # Points on the hull boundary (e.g. the segment between two interest points that is a hull
@@ -261,25 +261,25 @@ class Atlas:
         if str(self.normalization).replace("-", "_") not in ("zscore", "log_relative", "none"):
             raise InvalidArgument(f"normalization must be 'zscore', 'log_relative' or 'none', got {self.normalization!r}")
         if self.reduction_input not in ("normalized", "raw"):
-            raise InvalidArgument(f"reduction_input must be 'normalized' or 'raw', got {self.reduction_input!r}")
+            raise argument_error(f"{KNOB} must be 'normalized' or 'raw', got {self.reduction_input!r}", "reduction_input")
         if self.method not in METHODS:
-            raise InvalidArgument(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
+            raise argument_error(f"{KNOB} must be one of {', '.join(METHODS)}, got {self.method!r}", "method")
         if not isinstance(self.auto, (bool, np.bool_)):
-            raise InvalidArgument(f"auto must be True or False, got {self.auto!r}")
-        limits.integer("random_state", self.random_state, *limits.RANDOM_STATE, knob="--random-state")
+            raise argument_error(f"{KNOB} must be True or False, got {self.auto!r}", "auto")
+        limits.integer("random_state", self.random_state, *limits.RANDOM_STATE)
         limits.integer("max_cached_tables", self.max_cached_tables, *limits.CACHED_TABLES)
         if n < 3:
             raise InvalidArgument(f"an atlas needs at least 3 materials, the database has {n}")
         if self.n_clusters is not None:
-            limits.integer("n_clusters", self.n_clusters, 2, n - 1, knob="--n-clusters")
+            limits.integer("n_clusters", self.n_clusters, 2, n - 1)
         else:
-            limits.integer("k_min", self.k_min, 2, limits.NEIGHBORS_MAX, knob="--k-min")
+            limits.integer("k_min", self.k_min, 2, limits.NEIGHBORS_MAX)
         for name, value, default in (("n_components", self.n_components, 7), ("n_neighbors", self.n_neighbors, 10)):
             if value is not None:
-                limits.integer(name, value, 1, n - 1, knob="--" + name.replace("_", "-"))
+                limits.integer(name, value, 1, n - 1)
             elif not self.auto and default > n - 1:
-                raise InvalidArgument(f"{name} defaults to {default}, more than the {n - 1} a database of {n} materials "
-                                      f"allows; give --{name.replace('_', '-')} between 1 and {n - 1} (or use --auto)")
+                raise argument_error(f"{KNOB} defaults to {default}, more than the {n - 1} a database of {n} materials "
+                                     f"allows; give {KNOB} between 1 and {n - 1} (or use the auto sweep)", name)
 
     def fit(self, database, progress=None):
         """Clusters (§2) and reduces (§3) the database's slice base. progress(fraction, status) -> bool."""
@@ -563,11 +563,11 @@ class Atlas:
         previous step; None for the first)."""
         if adaptive:
             if max_rmse is None:
-                raise InvalidArgument("adaptive sequences need max_rmse > 0 (the largest RMSE between steps, --max-rmse)")
-            max_rmse = limits.real("max_rmse", max_rmse, 0.0, knob="--max-rmse", open_lo=True)
+                raise argument_error(f"adaptive sequences need {KNOB} > 0 (the largest RMSE between steps)", "max_rmse")
+            max_rmse = limits.real("max_rmse", max_rmse, 0.0, open_lo=True)
             min_dt = limits.real("min_dt", min_dt, *limits.STEP_MIN_DT)
         else:
-            steps = limits.integer("steps", steps, *limits.STEPS, knob="--steps")
+            steps = limits.integer("steps", steps, *limits.STEPS)
         space = self.creation_space(a, b)
         self._gram_cache = {}
         try:
@@ -670,7 +670,8 @@ def _check_t(t, extrapolate):
     except (TypeError, ValueError):
         raise InvalidArgument(f"t must be a number, got {t!r}") from None
     if not np.isfinite(t) or (not extrapolate and not 0.0 <= t <= 1.0):
-        raise InvalidArgument(f"t must be in [0, 1] (got {t}); pass extrapolate=True to go beyond the interest points")
+        raise argument_error(f"t must be in [0, 1] (got {t}); pass {KNOB} to go beyond the interest points",
+                             "extrapolate", "True")
     return t
 
 

@@ -26,7 +26,7 @@ import signal
 import tempfile
 import threading
 
-from .errors import InvalidArgument
+from .errors import KNOB, InvalidArgument, argument_error
 
 _umask_lock = threading.Lock()
 
@@ -55,12 +55,16 @@ def check_not_input(path, inputs):
                                   f"(the input would be overwritten)")
 
 
+def _exists(path):
+    return argument_error(f"'{path}' exists; choose another name or pass {KNOB}", "overwrite", "True")
+
+
 def _check_target(path, overwrite, inputs):
     check_not_input(path, inputs)
     if os.path.isdir(path) and not os.path.islink(path):
         raise InvalidArgument(f"output '{path}' is a folder; give a file path")
     if not overwrite and os.path.lexists(path):
-        raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)")
+        raise _exists(path)
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise InvalidArgument(f"the folder of '{path}' does not exist; create '{folder}' first")
@@ -74,10 +78,10 @@ def _commit(tmp, path, overwrite):
     try:  # no-clobber rename: fails if the target appeared since the check
         os.link(tmp, path)
     except FileExistsError:
-        raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)") from None
+        raise _exists(path) from None
     except OSError:  # file systems without hard links: the check above is the best we can do
         if os.path.lexists(path):
-            raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)") from None
+            raise _exists(path) from None
         os.replace(tmp, path)
         return
     os.unlink(tmp)
@@ -126,7 +130,7 @@ def atomic_dir(path, overwrite=False, inputs=(), create_parent=True):
     path = os.fspath(path)
     check_not_input(path, inputs)
     if not overwrite and os.path.lexists(path):
-        raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)")
+        raise _exists(path)
     parent = os.path.dirname(os.path.abspath(path))
     made = []
     if not os.path.isdir(parent):
@@ -142,7 +146,7 @@ def atomic_dir(path, overwrite=False, inputs=(), create_parent=True):
         yield tmp
         os.chmod(tmp, 0o777 & ~current_umask())
         if os.path.lexists(path) and not overwrite:
-            raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)")
+            raise _exists(path)
         replace_dir(tmp, path)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

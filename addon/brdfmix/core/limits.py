@@ -11,7 +11,7 @@ import math
 import numbers
 import os
 
-from .errors import InvalidArgument
+from .errors import KNOB, InvalidArgument, argument_error
 
 GiB = 1 << 30
 
@@ -60,33 +60,31 @@ def check_memory(what, nbytes, hint=""):
                               f"(BRDFMIX_MEMORY_LIMIT_GB){'; ' + hint if hint else ''}")
 
 
-def integer(name, value, lo, hi=None, knob=None):
+def integer(name, value, lo, hi=None):
     """int(value) when it is an integer in [lo, hi] (hi None: no upper bound), else InvalidArgument
-    naming the parameter (`knob`: its CLI spelling, for the message)."""
-    label = f"{name} ({knob})" if knob else name
+    naming the parameter (errors.argument_error: the CLI says it as its option, e.g. --steps)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        if isinstance(value, numbers.Real) and float(value).is_integer() and math.isfinite(value):
+        if isinstance(value, numbers.Real) and math.isfinite(value) and float(value).is_integer():
             value = int(value)
         else:
-            raise InvalidArgument(f"{label} must be an integer, got {value!r}")
+            raise argument_error(f"{KNOB} must be an integer, got {value!r}", name)
     value = int(value)
     if value < lo or (hi is not None and value > hi):
         rng = f"between {lo} and {hi}" if hi is not None else f">= {lo}"
-        raise InvalidArgument(f"{label} must be {rng}, got {value}")
+        raise argument_error(f"{KNOB} must be {rng}, got {value}", name)
     return value
 
 
-def real(name, value, lo=None, hi=None, knob=None, open_lo=False):
+def real(name, value, lo=None, hi=None, open_lo=False):
     """float(value) when finite and in [lo, hi] (lo excluded with open_lo), else InvalidArgument."""
-    label = f"{name} ({knob})" if knob else name
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise InvalidArgument(f"{label} must be a number, got {value!r}") from None
+        raise argument_error(f"{KNOB} must be a number, got {value!r}", name) from None
     if isinstance(value, bool) or not math.isfinite(x) or (lo is not None and (x < lo or (open_lo and x == lo))) \
             or (hi is not None and x > hi):
         lo_text = "" if lo is None else (f"> {lo}" if open_lo else f">= {lo}")
         hi_text = "" if hi is None else f"<= {hi}"
         rng = " and ".join(t for t in (lo_text, hi_text) if t) or "finite"
-        raise InvalidArgument(f"{label} must be a finite number {rng}, got {value!r}")
+        raise argument_error(f"{KNOB} must be a finite number {rng}, got {value!r}", name)
     return x

@@ -51,9 +51,9 @@ def contact_sheet(images, labels, path, columns=None, cell=128, label_height=18,
     n = len(images)
     if n == 0:
         raise InvalidArgument("contact_sheet needs at least one image")
-    cell = limits.integer("cell", cell, *limits.SHEET_CELL, knob="--cell")
+    cell = limits.integer("cell", cell, *limits.SHEET_CELL)
     if columns is not None:
-        columns = limits.integer("columns", columns, *limits.SHEET_COLUMNS, knob="--columns")
+        columns = limits.integer("columns", columns, *limits.SHEET_COLUMNS)
     columns = min(columns or int(np.ceil(np.sqrt(n * 1.6))), n)
     rows = int(np.ceil(n / columns))
     pad = 4

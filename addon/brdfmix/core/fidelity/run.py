@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from .. import bridge, limits, principled_fit
-from ..errors import BrdfmixError, InvalidArgument
+from ..errors import KNOB, BrdfmixError, InvalidArgument, argument_error
 from ..native import native
 from .metrics import ALBEDO_SETUP, ENV_SETUP, LAMP_SKY, SUN_SETUPS, _flat, comparison_mask, summarize
 
@@ -48,7 +48,8 @@ def blender_version(blender="blender"):
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=blender_environment()).stdout
     except FileNotFoundError as exc:
-        raise BrdfmixError(f"Blender executable '{blender}' not found; pass --blender PATH") from exc
+        raise argument_error(f"Blender executable '{blender}' not found; pass {KNOB}", "blender", "PATH",
+                             cls=BrdfmixError) from exc
     m = re.search(r"Blender (\d+)\.(\d+)", out)
     if not m:
         raise BrdfmixError(f"could not read the version of '{blender}' from: {out[:200]!r}")
@@ -128,12 +129,12 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
     eevee_samples: EEVEE's TAA samples (default `samples`)."""
     from ..database import open_database
 
-    size = limits.integer("size", size, *limits.RENDER_SIZE, knob="--size")
-    samples = limits.integer("samples", samples, *limits.RENDER_SAMPLES, knob="--samples")
+    size = limits.integer("size", size, *limits.RENDER_SIZE)
+    samples = limits.integer("samples", samples, *limits.RENDER_SAMPLES)
     if eevee_samples is not None:
-        eevee_samples = limits.integer("eevee_samples", eevee_samples, *limits.RENDER_SAMPLES, knob="--eevee-samples")
-    n_lobes = limits.integer("n_lobes", n_lobes, *limits.LOBES, knob="--lobes")
-    n_bins = limits.integer("n_bins", n_bins, *limits.LUT_BINS, knob="--bins")
+        eevee_samples = limits.integer("eevee_samples", eevee_samples, *limits.RENDER_SAMPLES)
+    n_lobes = limits.integer("n_lobes", n_lobes, *limits.LOBES)
+    n_bins = limits.integer("n_bins", n_bins, *limits.LUT_BINS)
     engines = [e.lower() for e in engines]
     for e in engines:
         if e not in ENGINES:

@@ -19,7 +19,7 @@ import zipfile
 from pathlib import Path
 
 from .. import atomic
-from ..errors import BrdfmixError, FormatError, InvalidArgument
+from ..errors import KNOB, BrdfmixError, FormatError, InvalidArgument, argument_error
 from ..untrusted import open_regular, parse_json
 from .format import (_FILE_NAME, MAX_FILE_BYTES, MAX_PRESET_JSON, PRESET_FILE, Preset, check_preset_meta,
                      list_presets, load_preset, slug)
@@ -48,7 +48,7 @@ def export_pack(presets, zip_path, overwrite=False):
         raise InvalidArgument("no presets to export")
     zip_path = Path(os.fspath(zip_path))
     if zip_path.exists() and not overwrite:
-        raise InvalidArgument(f"'{zip_path}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"'{zip_path}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     zip_path.parent.mkdir(parents=True, exist_ok=True)
     with atomic.atomic_path(zip_path, overwrite=overwrite) as tmp:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
@@ -195,7 +195,7 @@ def import_pack(zip_path, library, overwrite=False):
         if not overwrite:
             existing = [s for s in sorted(members) if (library / s).exists()]
             if existing:
-                raise InvalidArgument(f"preset '{library / existing[0]}' exists; allow overwriting (--force)")
+                raise argument_error(f"preset '{library / existing[0]}' exists; pass {KNOB}", "overwrite", "True")
         anchor = library.absolute()
         while not anchor.is_dir():  # the staging folder lives in the nearest existing folder
             anchor = anchor.parent
