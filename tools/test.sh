@@ -20,6 +20,9 @@ echo "== Python tests (pytest, bpy-free layer)"
 (cd addon/tests && "$ROOT/.venv/bin/python" -m pytest -q -p no:cacheprovider -c "$ROOT/pyproject.toml" \
   --rootdir "$ROOT" "$ROOT/addon/tests") || status=1
 
+echo "== Fuzz smoke of the Python loaders (atheris: atlas, preset, pack; 30 s each)"
+tools/fuzz_py.sh 30 || status=1
+
 echo "== UI test (Debian Blender under Xvfb)"
 (cd ui_tests && "$ROOT/.venv/bin/python" -m pytest -q -p no:cacheprovider -c "$ROOT/pyproject.toml" \
   --rootdir "$ROOT" "$ROOT/ui_tests") || status=1

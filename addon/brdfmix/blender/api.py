@@ -30,12 +30,11 @@ from 3.6; core/bridge.py smith_for_blender). The logic without bpy is core/live.
 import json
 import math
 import os
-import tempfile
 
 import bpy
 import numpy as np
 
-from ..core import bridge, live
+from ..core import atomic, bridge, limits, live
 from ..core.atlas import Atlas, _check_t, interest_label
 from ..core.database import open_database as _open_database
 from ..core.errors import BrdfmixError, InvalidArgument
@@ -230,12 +229,7 @@ def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, coll
     NAME in the active scene). -> [bpy.types.Material]"""
     _check_atlas(atlas)
     name = _check_name(name)
-    try:
-        steps = int(steps)
-    except (TypeError, ValueError):
-        raise InvalidArgument(f"steps must be an integer >= 2, got {steps!r}") from None
-    if steps < 2:
-        raise InvalidArgument(f"a sequence needs at least 2 steps, got {steps}")
+    steps = limits.integer("steps", steps, *limits.STEPS)
     if collection is not None and not isinstance(collection, bpy.types.Collection):
         raise InvalidArgument(f"collection must be a bpy.types.Collection or None, got {type(collection).__name__}")
     smith = _smith()
@@ -314,9 +308,9 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
         raise InvalidArgument("render_strip needs a non-empty list of bpy.types.Material")
     if engine not in ("CYCLES", "EEVEE"):
         raise InvalidArgument(f"engine must be 'CYCLES' or 'EEVEE', got {engine!r}")
-    size, samples = int(size), int(samples)
-    if size < 8 or samples < 1:
-        raise InvalidArgument(f"render_strip: size must be >= 8 and samples >= 1, got {size}, {samples}")
+    size = limits.integer("size", size, *limits.RENDER_SIZE)
+    samples = limits.integer("samples", samples, *limits.RENDER_SAMPLES)
+    limits.check_memory(f"a strip of {len(materials)} spheres of {size} px", len(materials) * size * size * 4 * 4 * 3)
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
@@ -324,8 +318,6 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
     made = {"objects": [], "meshes": [], "cameras": [], "lights": [], "worlds": []}
     results_before = {im.name for im in bpy.data.images if im.type == "RENDER_RESULT"}
     scene = bpy.data.scenes.new("brdfmix strip")
-    fd, tmp = tempfile.mkstemp(suffix=".png", prefix=".brdfmix-strip-", dir=folder)
-    os.close(fd)
     try:
         n = len(materials)
         for k, material in enumerate(materials):
@@ -372,17 +364,12 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
                 scene.cycles.use_preview_denoising = False
         else:
             scene.eevee.taa_render_samples = samples
-        render.filepath = tmp
-        bpy.ops.render.render(write_still=True, scene=scene.name)
-        if not os.path.getsize(tmp):
-            raise BrdfmixError(f"render_strip: Blender wrote no image to '{tmp}'")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make the picture private
-        os.replace(tmp, path)
+        with atomic.atomic_path(path) as tmp:
+            render.filepath = tmp
+            bpy.ops.render.render(write_still=True, scene=scene.name)
+            if not os.path.getsize(tmp):
+                raise BrdfmixError(f"render_strip: Blender wrote no image to '{tmp}'")
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
         bpy.data.scenes.remove(scene)
         for obj in made["objects"]:
             bpy.data.objects.remove(obj)
