@@ -349,8 +349,9 @@ def build_parser():
         sp.set_defaults(func=fn)
         return sp
 
-    sp = add("list", cmd_list, "List the materials of a database ('builtin', a MERL folder or an NBRDF folder).")
-    sp.add_argument("database", help="'builtin', a folder, or a single .binary/.h5 file")
+    sp = add("list", cmd_list, "List the materials of a database ('builtin', 'builtin:N', a MERL folder or an NBRDF folder).")
+    sp.add_argument("database", help="'builtin', 'builtin:N' (N deterministic random built-in materials), a folder, "
+                                     "or a single .binary/.h5 file")
 
     sp = add("info", cmd_info, "Describe one material file (.binary or .h5).")
     sp.add_argument("file")

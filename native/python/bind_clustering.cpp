@@ -142,11 +142,14 @@ void bind_clustering(py::module_& m) {
       py::arg("X"), py::arg("labels"), py::arg("metric") = "euclidean",
       "Mean silhouette (as sklearn.metrics.silhouette_score).");
 
+  m.def("cluster_sweep_k_max", [](Eigen::Index n) { return cluster_sweep_k_max(n); }, py::arg("n"),
+        "the largest k cluster_sweep sweeps by default for n materials: min(n - 1, max(100, floor(2 sqrt n)))");
   m.def(
       "cluster_sweep",
       [](const FeaturesIn& X, int k_min, int n_init, int max_iter, double tol, std::uint64_t random_state,
-         bool refine, const py::object& progress) {
+         bool refine, const py::object& progress, int k_max) {
         ClusterSweepOptions o;
+        o.k_max = k_max;
         o.refine = refine;
         o.k_min = k_min;
         o.n_init = n_init;
@@ -183,14 +186,16 @@ void bind_clustering(py::module_& m) {
         d["silhouette"] = r.silhouette;
         d["labels"] = py::cast(r.labels);
         d["k_min_applied"] = r.k_min_applied;
+        d["silhouette_sample_size"] = r.silhouette_sample_size;
         return d;
       },
       py::arg("X"), py::arg("k_min") = 7, py::arg("n_init") = 10, py::arg("max_iter") = 300, py::arg("tol") = 1e-6,
-      py::arg("random_state") = 0, py::arg("refine") = true, py::arg("progress") = py::none(),
-      "Sweep k = 2..N-1 with k-means and k-medoids on X (#materials by #features, already normalised); "
+      py::arg("random_state") = 0, py::arg("refine") = true, py::arg("progress") = py::none(), py::arg("k_max") = 0,
+      "Sweep k = 2..k_max (0: min(N - 1, max(100, 2 sqrt N)); silhouettes sampled on 1000 materials when N > 1000, "
+      "silhouette_sample_size says so) with k-means and k-medoids on X (#materials by #features, already normalised); "
       "choose the k >= k_min with the highest mean silhouette, the better algorithm (ties -> kmeans). "
       "progress(fraction, status) may return False to cancel (raises Cancelled). k_min_applied is False "
-      "when N - 1 < k_min and the best k over the whole range was taken.");
+      "when k_max < k_min and the best k over the whole range was taken.");
 }
 
 }  // namespace python

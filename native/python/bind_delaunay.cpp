@@ -2,6 +2,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "bindings.h"
 #include "brdfmix/delaunay_d.h"
 
@@ -58,6 +60,52 @@ void bind_delaunay(py::module_& m) {
           py::arg("Q"), py::arg("project_outside") = false,
           "locate() for each row of Q: (simplex_ids #M, vertices #M by d+1, barycentric #M by d+1, "
           "projection_distance #M)");
+
+  py::class_<DelaunayLP>(m, "DelaunayLP",
+                         "Delaunay point location without the triangulation (exact LP over the lifted "
+                         "points, CGAL's QP solver): the same simplices and weights as Delaunay.")
+      .def(py::init<const RowMatrixXd&, double>(), py::arg("points"), py::arg("rank_tolerance") = 1e-10,
+           py::call_guard<py::gil_scoped_release>())
+      .def_property_readonly("dimension", &DelaunayLP::dimension, "affine dimension d of the points")
+      .def_property_readonly("ambient_dimension", &DelaunayLP::ambient_dimension)
+      .def_property_readonly("n_points", &DelaunayLP::num_points)
+      .def_property_readonly(
+          "duplicates",
+          [](const DelaunayLP& t) {
+            std::vector<std::pair<int, int>> out;
+            for (const auto& d : t.duplicates()) out.emplace_back(d.index, d.kept);
+            return out;
+          },
+          "list of (dropped index, kept index) for points that coincide with an earlier one")
+      .def(
+          "locate",
+          [](const DelaunayLP& t, const Eigen::VectorXd& q, bool project_outside,
+             std::optional<Eigen::VectorXi> hint) {
+            DelaunayLocation r;
+            {
+              py::gil_scoped_release release;
+              r = t.locate(q, project_outside, hint ? &*hint : nullptr);
+            }
+            return py::make_tuple(Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>(r.vertices.cast<std::int64_t>()),
+                                  r.barycentric, r.projection_distance);
+          },
+          py::arg("q"), py::arg("project_outside") = false, py::arg("hint") = py::none(),
+          "(vertex_indices sorted, barycentric, projection_distance) of the Delaunay simplex containing q; "
+          "hint: a previous result's vertex_indices (skips the LP when q is well inside that simplex)")
+      .def(
+          "locate_many",
+          [](const DelaunayLP& t, const RowMatrixXd& Q, bool project_outside) {
+            DelaunayLocations r;
+            {
+              py::gil_scoped_release release;
+              r = t.locate_many(Q, project_outside);
+            }
+            return py::make_tuple(Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>(r.vertices.cast<std::int64_t>()),
+                                  r.barycentric, r.projection_distance);
+          },
+          py::arg("Q"), py::arg("project_outside") = false,
+          "locate() for each row of Q, each hinted by the previous row: (vertices #M by d+1, "
+          "barycentric #M by d+1, projection_distance #M)");
 }
 
 }  // namespace python

@@ -157,7 +157,33 @@ void bind_fit(py::module_& m) {
                              })
       .def_property_readonly("weight", [](const FitSamples& s) {
         return to_numpy(std::vector<double>(s.set->weight), {py::ssize_t(s.set->size())});
-      });
+      })
+      .def_property_readonly("n_theta_h", [](const FitSamples& s) { return s.set->n_theta_h; })
+      .def_property_readonly("n_phi_h", [](const FitSamples& s) { return s.set->n_phi_h; });
+
+  // The inverse of (values, valid): FitSamples stored on disk (core/live.py's sample cache).
+  m.def(
+      "fit_samples_from_arrays",
+      [](const py::array_t<float, py::array::c_style | py::array::forcecast>& values,
+         const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& valid, int n_bins, int n_theta_h,
+         int n_phi_h) {
+        FitSamples s;
+        s.set = make_fit_sample_set(n_bins, n_theta_h, n_phi_h);
+        const auto n = py::ssize_t(s.set->size());
+        if (values.ndim() != 2 || values.shape(0) != n || values.shape(1) != 3 || valid.ndim() != 1 ||
+            valid.shape(0) != n)
+          throw InvalidArgument("fit samples: expected values (" + std::to_string(n) + ", 3) and valid (" +
+                                std::to_string(n) + ",) for this sample set");
+        s.values.assign(values.data(), values.data() + 3 * n);
+        s.valid.assign(valid.data(), valid.data() + n);
+        for (py::ssize_t i = 0; i < n; ++i)
+          if (s.valid[std::size_t(i)] > 1 || !std::isfinite(s.values[std::size_t(3 * i)]) ||
+              !std::isfinite(s.values[std::size_t(3 * i + 1)]) || !std::isfinite(s.values[std::size_t(3 * i + 2)]))
+            throw InvalidArgument("fit samples: sample " + std::to_string(i) + " is not finite or its flag is not 0/1");
+        return s;
+      },
+      py::arg("values"), py::arg("valid"), py::arg("n_bins") = 32, py::arg("n_theta_h") = 32, py::arg("n_phi_h") = 16,
+      "FitSamples from the arrays FitSamples.values / .valid return (on make_fit_sample_set(n_bins, ...)).");
 
   m.def(
       "make_fit_samples",

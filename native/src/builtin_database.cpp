@@ -1,6 +1,9 @@
 #include "brdfmix/builtin_database.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
 
 #include "brdfmix/diffuse.h"
 #include "brdfmix/error.h"
@@ -209,7 +212,153 @@ std::vector<Entry> catalogue() {
   return e;
 }
 
+// --- builtin:N ---------------------------------------------------------------------------------
+// Counter-based randomness: value j of material i is splitmix64(i, j) mapped to [0, 1), so every
+// material's parameters depend only on its index (no shared generator state).
+double unit(std::uint64_t i, std::uint64_t j) {
+  std::uint64_t z = i * 0x9E3779B97F4A7C15ull + (j + 1) * 0xD1B54A32D192ED03ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return double(z >> 11) * (1.0 / 9007199254740992.0);
+}
+double between(double a, double b, double u) { return a + (b - a) * u; }
+
+// A pigment albedo: hue, saturation and value drawn per material; the name is the nearest colour word.
+struct Pigment {
+  Rgb rho;
+  std::string word;
+};
+Pigment pigment(std::uint64_t i, std::uint64_t j, double max_value) {
+  const double h = unit(i, j) * 6.0, sat = unit(i, j + 1), val = between(0.02, max_value, unit(i, j + 2));
+  const double c = val * sat, x = c * (1 - std::fabs(std::fmod(h, 2.0) - 1)), m = val - c;
+  const int sector = int(h) % 6;
+  const Rgb base = sector == 0 ? Rgb{c, x, 0} : sector == 1 ? Rgb{x, c, 0} : sector == 2 ? Rgb{0, c, x}
+                   : sector == 3 ? Rgb{0, x, c} : sector == 4 ? Rgb{x, 0, c} : Rgb{c, 0, x};
+  const Rgb rho{base[0] + m, base[1] + m, base[2] + m};
+  std::string word;
+  if (val < 0.08) word = "black";
+  else if (sat < 0.18) word = val > 0.6 ? "white" : "gray";
+  else {
+    static const char* const hues[] = {"red", "orange", "yellow", "lime", "green", "teal",
+                                       "cyan", "azure", "blue", "violet", "magenta", "pink"};
+    word = hues[int(h * 2.0) % 12];
+    if (val < 0.25) word = "dark-" + word;
+  }
+  return {rho, word};
+}
+
+std::string finish(double roughness) {
+  return roughness < 0.12 ? "polished" : roughness < 0.25 ? "glossy" : roughness < 0.45 ? "satin" : roughness < 0.65 ? "matte" : "rough";
+}
+
+std::string numbered(const std::string& stem, int i) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "-%04d", i);
+  return stem + buf;
+}
+
+Entry random_entry(int index) {
+  const auto i = std::uint64_t(index);
+  struct Named {
+    const char* name;
+    const Ior* ior;
+  };
+  static const Named metals[] = {{"gold", &kGold},         {"silver", &kSilver},   {"copper", &kCopper},
+                                 {"aluminium", &kAluminium}, {"chrome", &kChrome}, {"iron", &kIron},
+                                 {"platinum", &kPlatinum}, {"lead", &kLead},       {"nickel", &kNickel},
+                                 {"titanium", &kTitanium}, {"brass", &kBrass},     {"bronze", &kBronze}};
+  const auto pick_metal = [&](std::uint64_t j) { return metals[int(unit(i, j) * 12) % 12]; };
+  const double r = between(0.05, 0.8, unit(i, 0));  // surface roughness (GGX alpha = r^2)
+  const double eta = between(1.45, 1.65, unit(i, 1));
+  switch (index % 9) {
+    case 0: {
+      const Named m = pick_metal(2);
+      const Ior ior = *m.ior;
+      return {numbered(std::string(m.name) + "-metal-" + finish(r), index), "metal", [ior, r] { return metal(ior, r); }};
+    }
+    case 1: {
+      const Pigment p = pigment(i, 3, 0.85);
+      const double rc = between(0.08, 0.7, unit(i, 0));
+      return {numbered(p.word + "-paint-" + finish(rc), index), "paint",
+              [p, rc, eta] { return coated_lambert(p.rho, rc, eta); }};
+    }
+    case 2: {
+      const Named m = pick_metal(2);
+      const Pigment p = pigment(i, 3, 0.6);
+      const double tint = between(0.1, 0.7, unit(i, 6)), flake_r = between(0.3, 0.6, unit(i, 7));
+      const double coat_r = between(0.04, 0.15, unit(i, 0));
+      const Ior ior = *m.ior;
+      Rgb flake{tint * (0.3 + 0.7 * p.rho[0]), tint * (0.3 + 0.7 * p.rho[1]), tint * (0.3 + 0.7 * p.rho[2])};
+      return {numbered(p.word + "-" + m.name + "-metallic-paint", index), "metallic-paint",
+              [ior, flake_r, flake, p, coat_r] { return metallic_paint(ior, flake_r, flake, p.rho, coat_r); }};
+    }
+    case 3: {
+      const Pigment p = pigment(i, 3, 0.85);
+      return {numbered(p.word + "-plastic-" + finish(r), index), "plastic",
+              [p, r, eta] { return coated_lambert(p.rho, r, eta); }};
+    }
+    case 4: {
+      const Pigment p = pigment(i, 3, 0.7);
+      const double rc = between(0.08, 0.3, unit(i, 0));
+      return {numbered(p.word + "-phenolic-" + finish(rc), index), "phenolic",
+              [p, rc] { return coated_oren_nayar(p.rho, 0.3, rc, 1.6); }};
+    }
+    case 5: {
+      const Pigment p = pigment(i, 3, 0.8);
+      const double sigma = between(0.3, 0.9, unit(i, 6)), sheen = between(0.1, 0.6, unit(i, 7));
+      const double sheen_alpha = between(0.2, 0.7, unit(i, 8)), retro = between(0.05, 0.3, unit(i, 9));
+      const double exponent = between(3, 10, unit(i, 10));
+      const Rgb sh{sheen * (0.5 + 0.5 * p.rho[0]), sheen * (0.5 + 0.5 * p.rho[1]), sheen * (0.5 + 0.5 * p.rho[2])};
+      const char* weave = sheen_alpha < 0.35 ? "velvet" : sheen_alpha < 0.5 ? "satin" : "cotton";
+      return {numbered(p.word + "-fabric-" + weave, index), "fabric",
+              [p, sigma, sh, sheen_alpha, retro, exponent] { return fabric(p.rho, sigma, sh, sheen_alpha, retro, exponent); }};
+    }
+    case 6: {
+      const Pigment p = pigment(i, 3, 0.45);
+      const double rc = between(0.35, 0.7, unit(i, 0));
+      return {numbered(p.word + "-rubber-" + finish(rc), index), "rubber",
+              [p, rc] { return coated_oren_nayar(p.rho, 0.3, rc, 1.52); }};
+    }
+    case 7: {
+      // Wood: browns (hue 15-40 degrees), varnished (smooth coat) or raw (rough Oren-Nayar).
+      const double v = between(0.08, 0.65, unit(i, 3)), s2 = between(0.45, 0.8, unit(i, 4));
+      const Rgb rho{v, v * (1 - s2 * 0.55), v * (1 - s2 * 0.85)};
+      const bool varnished = unit(i, 5) < 0.5;
+      const double rc = varnished ? between(0.05, 0.3, unit(i, 0)) : between(0.5, 0.85, unit(i, 0));
+      const std::string tone = v < 0.2 ? "dark" : v < 0.4 ? "brown" : "light";
+      if (varnished)
+        return {numbered(tone + "-wood-varnished-" + finish(rc), index), "wood",
+                [rho, rc] { return coated_lambert(rho, rc, 1.5); }};
+      return {numbered(tone + "-wood-raw-" + finish(rc), index), "wood",
+              [rho, rc] { return coated_oren_nayar(rho, 0.5, rc, 1.5); }};
+    }
+    default: {
+      const Pigment p = pigment(i, 3, 0.8);
+      const bool polished = unit(i, 11) < 0.5;
+      const double rc = polished ? between(0.04, 0.2, unit(i, 0)) : between(0.4, 0.85, unit(i, 0));
+      if (polished)
+        return {numbered(p.word + "-stone-" + finish(rc), index), "stone",
+                [p, rc, eta] { return coated_lambert(p.rho, rc, eta); }};
+      return {numbered(p.word + "-stone-" + finish(rc), index), "stone",
+              [p, rc, eta] { return coated_oren_nayar(p.rho, 0.7, rc, eta); }};
+    }
+  }
+}
+
 }  // namespace
+
+std::vector<MaterialPtr> builtin_random_materials(int n) {
+  if (n < 1 || n > 100000)
+    throw InvalidArgument("builtin:N needs 1 <= N <= 100000 materials, got " + std::to_string(n));
+  std::vector<MaterialPtr> out;
+  out.reserve(std::size_t(n));
+  for (int i = 0; i < n; ++i) {
+    Entry e = random_entry(i);
+    out.push_back(std::make_shared<BuiltinMaterial>(e.name, e.category, std::move(e.build)));
+  }
+  return out;
+}
 
 std::vector<MaterialPtr> builtin_materials() {
   std::vector<MaterialPtr> out;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 #include <string>
 
 #include "brdfmix/error.h"
@@ -24,6 +26,11 @@ Eigen::Index best_index(const Eigen::VectorXd& score, const Eigen::VectorXi& ks,
 }
 }  // namespace
 
+int cluster_sweep_k_max(Eigen::Index n) {
+  const auto bound = std::max<Eigen::Index>(100, static_cast<Eigen::Index>(std::floor(2.0 * std::sqrt(double(n)))));
+  return static_cast<int>(std::min<Eigen::Index>(n - 1, bound));
+}
+
 ClusterSweepResult cluster_sweep(const Eigen::Ref<const RowMatrixXd>& X, const ClusterSweepOptions& options,
                                  const ProgressCallback& progress) {
   const Eigen::Index n = X.rows();
@@ -44,9 +51,30 @@ ClusterSweepResult cluster_sweep(const Eigen::Ref<const RowMatrixXd>& X, const C
   const Eigen::MatrixXd D2 = pairwise_squared_distances(X);
   const Eigen::MatrixXd D = D2.array().sqrt().matrix();
 
-  const Eigen::Index K = n - 2;
+  if (options.k_max < 0 || options.k_max == 1)
+    throw InvalidArgument("k_max must be 0 (automatic) or >= 2, got " + std::to_string(options.k_max));
+  const int k_max = options.k_max == 0 ? cluster_sweep_k_max(n)
+                                       : static_cast<int>(std::min<Eigen::Index>(n - 1, options.k_max));
+  const Eigen::Index K = k_max - 1;
   ClusterSweepResult r;
-  r.k_values = Eigen::VectorXi::LinSpaced(K, 2, static_cast<int>(n - 1));
+  r.k_values = Eigen::VectorXi::LinSpaced(K, 2, k_max);
+  // Large N: one deterministic sample of rows scores every partition (the same rows for every k).
+  std::vector<Eigen::Index> rows;
+  if (n > kExactSilhouetteMax) {
+    std::vector<Eigen::Index> all(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+    std::mt19937_64 rng(options.random_state ^ 0x5157u);
+    for (std::size_t i = 0; i < std::size_t(kExactSilhouetteMax); ++i) {
+      std::uniform_int_distribution<std::size_t> pick(i, all.size() - 1);
+      std::swap(all[i], all[pick(rng)]);
+    }
+    rows.assign(all.begin(), all.begin() + kExactSilhouetteMax);
+    std::sort(rows.begin(), rows.end());
+    r.silhouette_sample_size = kExactSilhouetteMax;
+  }
+  const auto score = [&](const Eigen::VectorXi& labels) {
+    return rows.empty() ? silhouette_score(D, labels) : silhouette_score_of_rows(D, labels, rows);
+  };
   r.kmeans_silhouette.resize(K);
   r.kmedoids_silhouette.resize(K);
   r.kmeans_inertia.resize(K);
@@ -74,19 +102,19 @@ ClusterSweepResult cluster_sweep(const Eigen::Ref<const RowMatrixXd>& X, const C
             const KMeansPartition p = kmeans_from_squared_distances(D2, X.cols(), k, km, false);
             r.kmeans_labels.row(t) = p.labels.transpose();
             r.kmeans_inertia(t) = p.inertia;
-            r.kmeans_silhouette(t) = silhouette_score(D, p.labels);
+            r.kmeans_silhouette(t) = score(p.labels);
             const KMedoidsResult m = kmedoids(D, k);
             r.kmedoids_labels.row(t) = m.labels.transpose();
             r.kmedoids_cost(t) = m.total_cost;
-            r.kmedoids_silhouette(t) = silhouette_score(D, m.labels);
+            r.kmedoids_silhouette(t) = score(m.labels);
           }
         },
         1);
     report_progress(progress, static_cast<double>(t1) / static_cast<double>(K),
-                    "clustering k = " + std::to_string(r.k_values(t1 - 1)) + " of " + std::to_string(n - 1));
+                    "clustering k = " + std::to_string(r.k_values(t1 - 1)) + " of " + std::to_string(k_max));
   }
 
-  r.k_min_applied = options.k_min <= n - 1;
+  r.k_min_applied = options.k_min <= k_max;
   const int k_lo = r.k_min_applied ? options.k_min : 2;
   const Eigen::Index bm = best_index(r.kmeans_silhouette, r.k_values, k_lo);
   const Eigen::Index bd = best_index(r.kmedoids_silhouette, r.k_values, k_lo);

@@ -86,6 +86,22 @@ Database Database::open(const std::string& path_or_builtin) {
     for (const auto& m : materials) stamps.push_back(FileStamp{"builtin:" + m->name(), 0, 0});
     return Database("builtin", "builtin", std::move(materials), std::move(stamps));
   }
+  if (path_or_builtin.rfind("builtin:", 0) == 0) {
+    const std::string count = path_or_builtin.substr(8);
+    std::size_t used = 0;
+    int n = 0;
+    try {
+      n = std::stoi(count, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (count.empty() || used != count.size())
+      throw InvalidArgument("database '" + path_or_builtin + "': 'builtin:N' needs a whole number of materials N, e.g. 'builtin:1000'");
+    auto materials = builtin_random_materials(n);
+    std::vector<FileStamp> stamps;
+    for (const auto& m : materials) stamps.push_back(FileStamp{path_or_builtin + ":" + m->name(), 0, 0});
+    return Database("builtin", path_or_builtin, std::move(materials), std::move(stamps));
+  }
   const fs::path p = fs::u8path(path_or_builtin);
   std::error_code ec;
   const auto status = fs::status(p, ec);

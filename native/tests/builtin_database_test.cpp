@@ -11,6 +11,7 @@
 #include <set>
 
 #include "brdfmix/albedo.h"
+#include "brdfmix/error.h"
 #include "brdfmix/parallel.h"
 #include "brdfmix/tabulate.h"
 
@@ -180,4 +181,57 @@ TEST(BuiltinDatabase, FullTabulationTime) {
   std::printf("tabulating red-metallic-paint (1,458,000 samples) took %.3f s on %u threads\n", s, worker_count());
   EXPECT_GT(t.valid_count(), merl::kSamples / 2);
   EXPECT_LT(s, 5.0);  // loose: a shared machine; the bench reports the real figure
+}
+
+// --- builtin:N ----------------------------------------------------------------------------------
+TEST(BuiltinRandom, NamesAreUniqueKebabCaseAndSayTheFamily) {
+  const auto mats = builtin_random_materials(180);
+  ASSERT_EQ(mats.size(), 180u);
+  std::set<std::string> names;
+  std::map<std::string, int> per_category;
+  for (const auto& m : mats) {
+    const std::string& n = m->name();
+    EXPECT_TRUE(names.insert(n).second) << "duplicate " << n;
+    EXPECT_EQ(n.find("--"), std::string::npos) << n;
+    for (char c : n) EXPECT_TRUE((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-') << n;
+    const std::string category = builtin(m).category();
+    ++per_category[category];
+    // The family is in the name ("metallic-paint" contains "paint"; metals say "metal").
+    const std::string word = category == "metallic-paint" ? "metallic-paint" : category;
+    EXPECT_NE(n.find(word), std::string::npos) << n << " is a " << category;
+  }
+  for (const auto& c : builtin_categories()) EXPECT_EQ(per_category[c], 20) << c;
+  EXPECT_THROW(builtin_random_materials(0), InvalidArgument);
+}
+
+TEST(BuiltinRandom, DeterministicAndPrefixStable) {
+  const auto small = builtin_random_materials(27), big = builtin_random_materials(90);
+  for (std::size_t i = 0; i < small.size(); ++i) ASSERT_EQ(small[i]->name(), big[i]->name());
+  for (std::size_t i : {0, 5, 22}) {  // a metal, a fabric, a phenolic: the same bits from either list
+    const TabularBrdf a = small[i]->table(), b = big[i]->table();
+    EXPECT_EQ(0, std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(float))) << small[i]->name();
+  }
+}
+
+TEST(BuiltinRandom, EveryMaterialIsReciprocalNonNegativeWithAlbedoAtMostOne) {
+  const auto mats = builtin_random_materials(45);  // five of each family
+  std::mt19937_64 rng(7);
+  for (const auto& m : mats) {
+    const BrdfEvaluator& f = builtin(m).evaluator();
+    for (int n = 0; n < 300; ++n) {
+      double wi[3], wo[3], a[3], b[3];
+      random_direction(rng, wi);
+      random_direction(rng, wo);
+      ASSERT_TRUE(f.eval(wi, wo, a) && f.eval(wo, wi, b)) << m->name();
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_TRUE(std::isfinite(a[c]) && a[c] >= 0.0) << m->name();
+        EXPECT_LE(std::abs(a[c] - b[c]), 1e-6 * std::max(1e-300, std::max(a[c], b[c]))) << m->name();
+      }
+    }
+    for (double deg : {0.0, 45.0, 80.0, 89.5})
+      for (double v : directional_albedo(f, deg * kPi / 180, 32)) {
+        EXPECT_LE(v, 1.0) << m->name() << " at " << deg;
+        EXPECT_GT(v, 0.0) << m->name() << " at " << deg;
+      }
+  }
 }

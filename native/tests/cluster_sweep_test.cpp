@@ -104,3 +104,31 @@ TEST(ClusterSweep, BadInputThrowsInvalidArgument) {
   bad(7, 0) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(cluster_sweep(bad), InvalidArgument);
 }
+
+TEST(ClusterSweep, BoundedRangeForLargeNAndSampledSilhouettesBeyondAThousand) {
+  EXPECT_EQ(cluster_sweep_k_max(40), 39);
+  EXPECT_EQ(cluster_sweep_k_max(100), 99);
+  EXPECT_EQ(cluster_sweep_k_max(1000), 100);
+  EXPECT_EQ(cluster_sweep_k_max(40000), 400);
+  // 1050 materials in 3 blobs, k = 2..4 only: every silhouette is the mean over 1000 sampled rows,
+  // close to the exact one, and the same in every run.
+  const RowMatrixXd X = brdfmix_test::uniform(1050, 3, 0, 1, 5);
+  RowMatrixXd Y = X;
+  for (Eigen::Index i = 0; i < Y.rows(); ++i) Y(i, 0) += 5.0 * double(i % 3);
+  ClusterSweepOptions o;
+  o.k_max = 4;
+  o.k_min = 2;
+  o.n_init = 2;
+  const ClusterSweepResult a = cluster_sweep(Y, o), b = cluster_sweep(Y, o);
+  ASSERT_EQ(a.k_values.size(), 3);
+  EXPECT_EQ(a.silhouette_sample_size, kExactSilhouetteMax);
+  EXPECT_EQ(a.kmeans_silhouette, b.kmeans_silhouette);
+  const Eigen::MatrixXd D = pairwise_distances(Y);
+  for (Eigen::Index t = 0; t < 3; ++t) {
+    const double exact = silhouette_score(D, a.kmeans_labels.row(t).transpose());
+    EXPECT_NEAR(a.kmeans_silhouette(t), exact, 0.02) << "k " << a.k_values(t);
+  }
+  EXPECT_EQ(a.n_clusters, 3);
+  o.k_max = 1;
+  EXPECT_THROW(cluster_sweep(Y, o), InvalidArgument);
+}

@@ -99,3 +99,19 @@ TEST(Silhouette, DefinedOnlyFor2ToNMinus1Clusters) {
   EXPECT_THROW(silhouette_score(D, all), InvalidArgument);
   EXPECT_THROW(silhouette_samples(D, wrong), InvalidArgument);
 }
+
+TEST(Silhouette, ScoreOfRowsIsTheNaiveMeanOverThoseRows) {
+  const Eigen::MatrixXd D = pairwise_distances(brdfmix_test::uniform(41, 5, 0, 1, 21));
+  Eigen::VectorXi labels(41);
+  for (Eigen::Index i = 0; i < 41; ++i) labels(i) = static_cast<int>((i * 7) % 6);
+  const Eigen::VectorXd r = naive_silhouette(D, labels);
+  const std::vector<Eigen::Index> rows{0, 3, 4, 17, 29, 40};
+  double want = 0;
+  for (Eigen::Index i : rows) want += r(i);
+  EXPECT_NEAR(silhouette_score_of_rows(D, labels, rows), want / double(rows.size()), 1e-14);
+  std::vector<Eigen::Index> all(41);
+  for (Eigen::Index i = 0; i < 41; ++i) all[std::size_t(i)] = i;
+  EXPECT_NEAR(silhouette_score_of_rows(D, labels, all), silhouette_score(D, labels), 1e-15);
+  EXPECT_THROW(silhouette_score_of_rows(D, labels, {}), InvalidArgument);
+  EXPECT_THROW(silhouette_score_of_rows(D, labels, {41}), InvalidArgument);
+}

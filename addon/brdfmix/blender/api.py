@@ -37,7 +37,7 @@ import numpy as np
 from ..core import bridge, live
 from ..core.atlas import Atlas, _check_t, interest_label
 from ..core.database import open_database as _open_database
-from ..core.errors import BrdfmixError, InvalidArgument
+from ..core.errors import BrdfmixError, Cancelled, InvalidArgument
 from ..core.native import native
 from . import compat, node_group
 
@@ -80,8 +80,30 @@ def build_atlas(database, method="mds", auto=True, progress=None, **atlas_params
     return _atlases.register(atlas)
 
 
+def prepare_atlas(atlas, progress=None, workers=None):
+    """Samples every database material of the atlas for the live fit, in parallel, and stores the
+    samples on disk (the user cache, BRDFMIX_CACHE_DIR): after this no drag of t meets an unsampled
+    material, in this session or a later one. progress(fraction, status) -> False cancels (raises
+    brdfmix.Cancelled; what was sampled stays stored). -> number of materials sampled now."""
+    _check_atlas(atlas)
+    stop = []
+
+    def cancelled():
+        return bool(stop)
+
+    def report(fraction, status):
+        if progress is not None and progress(fraction, status) is False:
+            stop.append(True)
+
+    done = _samples.precompute(atlas, workers=workers, progress=report, cancelled=cancelled)
+    if stop:
+        raise Cancelled("preparation cancelled")
+    return done
+
+
 def clear_caches():
-    """Forgets the cached fit samples and atlases (the next update samples / re-derives again)."""
+    """Forgets the fit samples and atlases held in memory (the next update reads the samples from
+    the disk cache, or samples again, and re-derives atlases)."""
     _samples.clear()
     _atlases.clear()
 

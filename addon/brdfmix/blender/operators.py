@@ -87,6 +87,9 @@ class WorkerTask:
         props.previews.redraw()
 
 
+PREPARE_SHARE = 0.7  # share of the progress bar for the atlas build; the rest is the preparation
+
+
 class AtlasBuildTask(WorkerTask):
     """One atlas build in a worker thread. The worker opens its own Database object (no object is
     shared between threads); the result is published on the main thread by tick() only when the
@@ -104,7 +107,11 @@ class AtlasBuildTask(WorkerTask):
     def _work(self, progress):
         api = _api()
         database = api.open_database(self.source, cache_dir=self.cache_dir or None)
-        return api.build_atlas(database, progress=progress, **self.params)
+        # The build, then the preparation of the live fit (every material sampled once, stored on
+        # disk), so that the first drag of t meets no unsampled material.
+        atlas = api.build_atlas(database, progress=lambda f, s: progress(PREPARE_SHARE * f, s), **self.params)
+        api.prepare_atlas(atlas, progress=lambda f, s: progress(PREPARE_SHARE + (1 - PREPARE_SHARE) * f, s))
+        return atlas
 
     def start(self, context):
         context.window_manager.progress_begin(0, 100)

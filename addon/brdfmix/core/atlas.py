@@ -101,7 +101,10 @@ def _require(name):
 
 def _cluster(Z, n_clusters, k_min, random_state, progress=None):
     """Z: normalised features -> labels (N,), chosen k, {algorithm: silhouette over k = 2..N-1}, algorithm."""
-    sweep = _require("cluster_sweep")(Z, k_min=k_min, random_state=random_state, progress=progress)
+    # k is swept over 2..min(N - 1, max(100, 2 sqrt N)) (cluster_sweep.h); a fixed n_clusters beyond
+    # that bound widens the sweep to reach it.
+    k_max = 0 if n_clusters is None else max(int(n_clusters), _require("cluster_sweep_k_max")(len(Z)))
+    sweep = _require("cluster_sweep")(Z, k_min=k_min, random_state=random_state, progress=progress, k_max=k_max)
     ks = [int(k) for k in sweep["k"]]
     curves = {alg: np.asarray(sweep[f"{alg}_silhouette"], dtype=np.float64) for alg in ("kmeans", "kmedoids")}
     if n_clusters is None:
@@ -158,10 +161,10 @@ class CreationSpace:
         self.indices = np.array(sorted(members), dtype=np.int64)
         self.names = [atlas.names_[i] for i in self.indices]
         self.anchors = (anchor_a, anchor_b)
-        # Fewer than h + 1 points (or points in a flat subspace) are triangulated in their affine hull
-        # (PIPELINE.md §5); DelaunayD reports a clear error when even that is impossible.
+        # Fewer than h + 1 points (or points in a flat subspace) are located in their affine hull
+        # (PIPELINE.md §5); the native locators report a clear error when even that is impossible.
         points = np.ascontiguousarray(Y[self.indices])
-        self.delaunay = native.Delaunay(points)
+        _set_locator(self, points)
         # Points on the hull boundary (e.g. the segment between two interest points that is a hull
         # edge) may land a rounding error outside; such a point is on the hull, not outside it.
         self.boundary_tolerance = 1e-9 * max(1.0, float(np.ptp(points, axis=0).max()))
@@ -170,14 +173,52 @@ class CreationSpace:
         """-> (simplex id, database indices of its vertices, barycentric weights, projection distance)."""
         point = np.asarray(point, dtype=np.float64)
         try:
-            simplex, verts, bary, dist = self.delaunay.locate(point, project_outside)
+            simplex, verts, bary, dist = self._locate(point, project_outside)
         except GeometryError:
-            simplex, verts, bary, dist = self.delaunay.locate(point, True)
+            simplex, verts, bary, dist = self._locate(point, True)
             if dist > self.boundary_tolerance:
                 raise
         verts = self.indices[np.asarray(verts, dtype=np.int64)]
         bary = np.asarray(bary, dtype=np.float64)
         return int(simplex), verts, bary, float(dist)
+
+    def _locate(self, point, project_outside):
+        if self.delaunay is not None:
+            return self.delaunay.locate(point, project_outside)
+        # The LP locator has no simplex ids: a simplex is numbered when this space first meets it
+        # (ids colour a sequence's steps; they are labels, not rows of a triangulation). The
+        # previous result hints the next (a sequence's steps mostly stay in one simplex).
+        verts, bary, dist = self.locator.locate(point, project_outside, self._hint)
+        key = tuple(int(v) for v in verts)
+        with self._ids_lock:
+            simplex = self._simplex_ids.setdefault(key, len(self._simplex_ids))
+        self._hint = np.asarray(verts, dtype=np.int32)
+        return simplex, verts, bary, dist
+
+
+# Full triangulation or LP (measured, docs/BENCHMARKS.md "Instant creation"): an exact LP locate
+# costs 2-40 ms (h = 3..10, 10-40 members; a sequence reuses the previous simplex), the triangulation
+# ~0.2-2 ms to build up to h + 7 members and in 3-D, but 0.1 s at 17 members in 10-D, 3 s at 28 and
+# 11 s at 40 (108,293 simplices). A space is triangulated when that is cheap, else located by LP.
+FULL_TRIANGULATION_EXTRA = 7
+
+
+def _full_triangulation_pays(n_points, dim):
+    return dim <= 3 or n_points <= dim + FULL_TRIANGULATION_EXTRA
+
+
+def _set_locator(space, points, method=None):
+    """Gives `space` its Delaunay locator: the full triangulation (space.delaunay) or the LP locator
+    (space.locator, space.delaunay None). method: None (by size), 'triangulation' or 'lp'."""
+    if method is None:
+        method = "triangulation" if _full_triangulation_pays(*points.shape) else "lp"
+    space.delaunay, space.locator = None, None
+    if method == "triangulation":
+        space.delaunay = native.Delaunay(points)
+    else:
+        space.locator = native.DelaunayLP(points)
+        space._simplex_ids, space._ids_lock, space._hint = {}, threading.Lock(), None
+    space.locate_method = method
 
 
 def _snap_weights(indices, weights):
@@ -480,7 +521,8 @@ class Atlas:
         space = CreationSpace.__new__(CreationSpace)
         space.indices = np.arange(len(self.names_))
         space.names = list(self.names_)
-        space.delaunay = native.Delaunay(np.ascontiguousarray(self.embedding_))
+        _set_locator(space, np.ascontiguousarray(self.embedding_))
+        space.boundary_tolerance = 1e-9 * max(1.0, float(np.ptp(self.embedding_, axis=0).max()))
         return self._cache_space(key, space)
 
     # --- materials --------------------------------------------------------------------------

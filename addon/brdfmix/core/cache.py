@@ -49,14 +49,21 @@ def save_array_atomically(path, array):
         raise
 
 
-class SliceCache:
-    """Per-material slice arrays under `root/slices/<key>.npy`."""
+class ArrayPairCache:
+    """Pairs of arrays (data, valid) under `root/<folder>/<key>.<what>.npy`."""
 
-    def __init__(self, root=None):
+    folder = "slices"
+
+    def __init__(self, root=None, folder=None):
         self.root = Path(root) if root is not None else default_cache_dir()
+        if folder is not None:
+            self.folder = folder
 
     def _path(self, key, what):
-        return self.root / "slices" / f"{key}.{what}.npy"
+        return self.root / self.folder / f"{key}.{what}.npy"
+
+    def contains(self, key):
+        return self._path(key, "rgb").is_file() and self._path(key, "valid").is_file()
 
     def load(self, key):
         """(rgb, valid) memory-mapped read-only, or None when absent or unreadable."""
@@ -74,3 +81,9 @@ class SliceCache:
             save_array_atomically(self._path(key, "rgb"), rgb)
         except OSError:
             pass
+
+
+class SliceCache(ArrayPairCache):
+    """Per-material slice arrays under `root/slices/<key>.npy`."""
+
+    folder = "slices"

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cache import CACHE_FORMAT, SliceCache, content_key
+from .cache import CACHE_FORMAT, ArrayPairCache, SliceCache, content_key
 from .errors import InvalidArgument
 from .native import native
 
@@ -73,6 +73,7 @@ class Database:
     def __init__(self, native_db, cache_dir=None):
         self._db = native_db
         self._cache = SliceCache(cache_dir)
+        self._tables = ArrayPairCache(cache_dir, folder="tables")
         self._names = tuple(native_db.names)
 
     # --- identity -------------------------------------------------------------------------
@@ -130,9 +131,24 @@ class Database:
         """The native Material; an unknown name raises InvalidArgument suggesting the closest one."""
         return self._db.material(name)
 
-    def table(self, name):
-        """(values (3, 90, 90, 180) float32 in 1/sr, valid (90, 90, 180) uint8) on the MERL grid."""
-        return self._db.material(name).table()
+    def table(self, name, cache=True):
+        """(values (3, 90, 90, 180) float32 in 1/sr, valid (90, 90, 180) uint8) on the MERL grid.
+
+        Tables that are computed (NBRDF networks evaluated on the whole grid, built-in models
+        tabulated: 0.1-1 s each) are cached on disk beside the slices (19 MB each), keyed by the
+        material's content, when `cache` (the materials a user blends; a pass over the whole
+        database passes cache=False). MERL .binary files are read directly (the file is the table)."""
+        material = self._db.material(name)
+        if self.kind not in ("nbrdf", "builtin"):
+            return material.table()
+        key = content_key(CACHE_FORMAT, "table", self.kind, name, self._material_stamps()[name])
+        cached = self._tables.load(key)
+        if cached is not None:
+            return np.array(cached[0]), np.array(cached[1])  # writable copies, the map released
+        values, valid = material.table()
+        if cache:
+            self._tables.store(key, values, valid)
+        return values, valid
 
     def export(self, name, path, overwrite=False):
         """Writes material `name` as a MERL .binary at `path` (atomically; refuses to replace a file
@@ -182,5 +198,7 @@ class Database:
 
 
 def open_database(path_or_builtin="builtin", cache_dir=None):
-    """Opens 'builtin', a folder of MERL .binary files, a folder of NBRDF networks, or one file."""
+    """Opens 'builtin', 'builtin:N' (N deterministic, physically based random materials of the built-in
+    families, named by what they are, e.g. 'red-plastic-glossy-0012'), a folder of MERL .binary files,
+    a folder of NBRDF networks, or one file."""
     return Database(native.Database.open(path_or_builtin), cache_dir=cache_dir)

@@ -17,6 +17,8 @@ The LUT layout is lut.h's: width W (node b at u = (b + 0.5) / W), height (K + 1)
 image.pixels order), i.e. file rows [(K - t) P, (K - t + 1) P) from the top.
 bpy-free: numpy and the native core only."""
 import json
+import os
+import threading
 import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -25,12 +27,14 @@ import numpy as np
 
 from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database
 from .bridge import N_BINS, N_LOBES
+from .cache import CACHE_FORMAT, ArrayPairCache, content_key
 from .errors import BrdfmixError, BrdfmixIOError, InvalidArgument
 from .native import native
 
 ROWS_PER_TERM = 4  # lut.h kLutRowsPerTerm
 DISTRIBUTION = "GGX"
 MODEL_FORMAT = "brdfmix-model"
+SAMPLES_FORMAT = 1  # on-disk FitSamples (SampleCache): bump when the sample set or sampling changes
 
 
 # --------------------------------------------------------------------------------------------------
@@ -75,40 +79,112 @@ def model_from_lut_pixels(pixels, alphas, smith_g, rows_per_term=ROWS_PER_TERM):
 # --------------------------------------------------------------------------------------------------
 class SampleCache:
     """FitSamples of database materials, keyed by (database content hash, material name, n_bins); LRU
-    bounded by max_items (one entry is ~130 KB for 32 nodes). first_use_seconds: time spent loading
-    tables and sampling them (the one-off cost of a material), reported separately from the refits."""
+    bounded by max_items (one entry is ~130 KB for 32 nodes), backed by a folder on disk
+    (`disk`: a folder, True = the default cache folder of core/cache.py (BRDFMIX_CACHE_DIR), False =
+    memory only) so a material is sampled once per machine, not once per process: a reopened .blend
+    or a second CLI call loads ~130 KB instead of tabulating and sampling the full table.
+    first_use_seconds: time spent loading tables and sampling them or reading them from disk (the
+    one-off cost of a material), reported separately from the refits. Thread-safe (precompute fills it
+    from worker threads while the UI reads it)."""
 
-    def __init__(self, max_items=512):
+    def __init__(self, max_items=512, disk=True):
         self.max_items = int(max_items)
         self._items = OrderedDict()
+        self._lock = threading.Lock()
+        self.disk = None if disk is False or disk is None else \
+            ArrayPairCache(None if disk is True else disk, folder="fit_samples")
         self.first_use_seconds = 0.0
         self.misses = 0
         self.hits = 0
+        self.disk_hits = 0
 
     def __len__(self):
         return len(self._items)
 
     def clear(self):
-        self._items.clear()
+        with self._lock:
+            self._items.clear()
+
+    @staticmethod
+    def _key(atlas, name, n_bins):
+        return (atlas.database_identity_["content_hash"], str(name), int(n_bins))
+
+    @staticmethod
+    def _disk_key(key):
+        return content_key(CACHE_FORMAT, "fit-samples", SAMPLES_FORMAT, *key)
+
+    def _load(self, key):
+        if self.disk is None:
+            return None
+        pair = self.disk.load(self._disk_key(key))
+        if pair is None:
+            return None
+        try:
+            return native.fit_samples_from_arrays(pair[0], pair[1], n_bins=key[2])
+        except InvalidArgument:
+            return None  # damaged: recomputed and rewritten
+
+    def is_stored(self, atlas, name, n_bins=N_BINS):
+        """True when the material's samples are in memory or on disk (get() costs no sampling)."""
+        key = self._key(atlas, name, n_bins)
+        with self._lock:
+            if key in self._items:
+                return True
+        return self.disk is not None and self.disk.contains(self._disk_key(key))
 
     def get(self, atlas, name, n_bins=N_BINS):
-        key = (atlas.database_identity_["content_hash"], str(name), int(n_bins))
-        hit = self._items.get(key)
-        if hit is not None:
-            self._items.move_to_end(key)
-            self.hits += 1
-            return hit
-        database = database_of(atlas)
+        key = self._key(atlas, name, n_bins)
+        with self._lock:
+            hit = self._items.get(key)
+            if hit is not None:
+                self._items.move_to_end(key)
+                self.hits += 1
+                return hit
         start = time.perf_counter()
-        values, valid = database.table(name)
-        samples = native.make_fit_samples(values, valid, n_bins=int(n_bins))
-        del values, valid
-        self.first_use_seconds += time.perf_counter() - start
-        self.misses += 1
-        self._items[key] = samples
-        while len(self._items) > max(1, self.max_items):
-            self._items.popitem(last=False)
+        samples = self._load(key)
+        if samples is None:
+            database = database_of(atlas)
+            values, valid = database.table(name, cache=False)
+            samples = native.make_fit_samples(values, valid, n_bins=int(n_bins))
+            del values, valid
+            if self.disk is not None:
+                self.disk.store(self._disk_key(key), samples.values, samples.valid)
+        else:
+            self.disk_hits += 1
+        with self._lock:
+            self.first_use_seconds += time.perf_counter() - start
+            self.misses += 1
+            samples = self._items.setdefault(key, samples)
+            self._items.move_to_end(key)
+            while len(self._items) > max(1, self.max_items):
+                self._items.popitem(last=False)
         return samples
+
+    def precompute(self, atlas, names=None, n_bins=N_BINS, workers=None, progress=None, cancelled=None):
+        """Samples every material of `names` (default: the atlas' database) that is not stored yet, in
+        parallel (worker threads; the native table and sampling code release the GIL), and stores
+        them on disk: the background preparation after an atlas build, so the first drag of t meets
+        no unsampled material. progress(fraction, status) after each material; cancelled() -> True
+        stops early. -> number of materials sampled."""
+        from concurrent.futures import ThreadPoolExecutor
+
+        names = list(atlas.names_ if names is None else names)
+        todo = [n for n in names if not self.is_stored(atlas, n, n_bins)]
+        workers = max(1, int(workers or min(4, os.cpu_count() or 1)))
+        done = 0
+
+        def one(name):
+            if cancelled is not None and cancelled():
+                return False
+            self.get(atlas, name, n_bins)  # stored on disk; memory keeps what fits the LRU
+            return True
+
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            for ok in pool.map(one, todo):
+                done += bool(ok)
+                if progress is not None:
+                    progress(done / max(1, len(todo)), f"sampled {done} of {len(todo)} materials for the live fit")
+        return done
 
     def combined(self, atlas, weights, n_bins=N_BINS):
         """FitSamples of sum_i w_i * material_i for weights {name: w} (names of the atlas' database)."""

@@ -46,6 +46,15 @@ class BuiltinMaterial : public Material {
 /// All built-in materials, in a fixed order (each a BuiltinMaterial).
 std::vector<MaterialPtr> builtin_materials();
 
+/// N deterministic, physically based random materials from the built-in families (the database
+/// "builtin:N"): material i draws its family (metal, paint, metallic paint, plastic, phenolic, fabric,
+/// rubber, wood, stone; in turn) and its parameters (conductor index among the built-in metals'
+/// measured ones, albedos, roughness, coat index of refraction, sheen) from a counter-based hash of
+/// i, so the first M materials of builtin:N are those of builtin:M. Names say what they are:
+/// "<colour>-<family>-<finish>-<i>", e.g. "red-plastic-glossy-0012", "gold-metal-satin-0000".
+/// @throws InvalidArgument  n < 1 or n > 100000
+std::vector<MaterialPtr> builtin_random_materials(int n);
+
 /// The categories used, in a fixed order: "metal", "paint", "metallic-paint", "plastic",
 /// "phenolic", "fabric", "rubber", "wood", "stone".
 std::vector<std::string> builtin_categories();

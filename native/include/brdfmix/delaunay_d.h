@@ -6,6 +6,11 @@
 //
 // Points that span fewer than h dimensions are triangulated in their affine hull: they are
 // expressed in an orthonormal basis of it (rank by SVD), and queries are mapped with the same basis.
+//
+// DelaunayLP answers the same locate() without building the triangulation (its size grows about
+// as m^4.5 in 10-D): a linear program over the lifted points, solved exactly by CGAL's QP solver.
+// It gives the same simplices and weights as DelaunayD (the tests compare them); DelaunayD stays
+// the oracle and the cheaper choice for small spaces with many queries.
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -107,6 +112,65 @@ class DelaunayD {
 
   /// The query expressed in the affine-hull frame (#d) and the distance from the query to that
   /// affine hull.
+  std::pair<Eigen::VectorXd, double> to_hull_frame(const Eigen::VectorXd& query) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Delaunay point location without the triangulation. For the points y_i (in the affine-hull frame,
+/// as DelaunayD) and a query x, the linear program
+///     min sum_i l_i |y_i|^2   s.t.   sum_i l_i y_i = x,  sum_i l_i = 1,  l >= 0
+/// (solved exactly by CGAL's QP solver, CGAL::Gmpzf arithmetic on the double input, |y_i|^2 exact)
+/// has an optimal basis whose points span the Delaunay simplex containing x, and l is x's
+/// barycentric coordinates in it: the lower hull of the lifted points (y_i, |y_i|^2) projects to the
+/// Delaunay triangulation, and the LP finds the point of that lower hull above x. The dual solution
+/// is the hyperplane of that lower facet; the points on it (exact zero reduced cost) are the
+/// vertices of the Delaunay cell containing x.
+///
+/// Deterministic rules (this is their documentation; tests: delaunay_lp_test.cpp, test_delaunay_lp.py):
+///  - cell with more than d+1 vertices (cospherical points, e.g. a grid): the cell's points are
+///    triangulated by CGAL's Delaunay_triangulation, whose symbolic perturbation depends only on
+///    the points' lexicographic order, so this is the subdivision DelaunayD builds for all points;
+///    x is located in it (same walk/exact locate as DelaunayD).
+///  - x on a face shared by several simplices: the weights are unique (zero off the face); the
+///    simplex is the LP's final basis when it has d+1 points, otherwise the simplex containing x
+///    pulled 1e-9 of the way towards the centroid of the points. DelaunayD may report another
+///    simplex of the same face there: only the vertices with non-zero weight are guaranteed equal.
+///  - x outside the hull (project_outside): the nearest hull point z (Wolfe's method on all points,
+///    as DelaunayD's facet QP) located as above (pulled towards the centroid so that it is inside).
+class DelaunayLP {
+ public:
+  using RowMatrixXd = DelaunayD::RowMatrixXd;
+
+  /// @param[in] points, rank_tolerance  as DelaunayD (same frame, same duplicate handling)
+  /// @throws InvalidArgument, GeometryError  as DelaunayD
+  explicit DelaunayLP(const RowMatrixXd& points, double rank_tolerance = 1e-10);
+  ~DelaunayLP();
+  DelaunayLP(DelaunayLP&&) noexcept;
+  DelaunayLP& operator=(DelaunayLP&&) noexcept;
+  DelaunayLP(const DelaunayLP&) = delete;
+  DelaunayLP& operator=(const DelaunayLP&) = delete;
+
+  int dimension() const;
+  int ambient_dimension() const;
+  int num_points() const;
+  const std::vector<DelaunayDuplicate>& duplicates() const;
+
+  /// As DelaunayD::locate, with `simplex` always -1 (there are no simplex ids) and `vertices`
+  /// sorted ascending. `hint`: the vertices of a previous result (a sequence's previous step):
+  /// when that simplex is Delaunay (checked) and contains the query (barycentric >= -1e-12) it is
+  /// the answer, without an LP. Inside it that is the only Delaunay simplex containing x, so
+  /// the result is the unhinted one; on a face it shares with other simplices the weights are the
+  /// same (unique) but the simplex is the hinted one.
+  DelaunayLocation locate(const Eigen::VectorXd& query, bool project_outside = false,
+                          const Eigen::VectorXi* hint = nullptr) const;
+
+  /// locate() for each row of Q, each row hinted by the previous one's simplex (sequences), in
+  /// parallel over contiguous chunks; results do not depend on threads.
+  DelaunayLocations locate_many(const RowMatrixXd& queries, bool project_outside = false) const;
+
   std::pair<Eigen::VectorXd, double> to_hull_frame(const Eigen::VectorXd& query) const;
 
  private:

@@ -4,6 +4,7 @@
 // mean distance to the members of another cluster, s = (b - a) / max(a, b); s = 0 when C has one
 // member, and s = 0 when a = b = 0.
 #include <Eigen/Core>
+#include <vector>
 
 namespace brdfmix {
 
@@ -16,5 +17,10 @@ Eigen::VectorXd silhouette_samples(const Eigen::MatrixXd& D, const Eigen::Vector
 
 /// Mean of silhouette_samples.
 double silhouette_score(const Eigen::MatrixXd& D, const Eigen::VectorXi& labels);
+
+/// The mean silhouette over the given rows only (each row's a and b still use every material):
+/// the sampled score of large sweeps (cluster_sweep.h). Equals silhouette_score when rows = 0..N-1.
+double silhouette_score_of_rows(const Eigen::MatrixXd& D, const Eigen::VectorXi& labels,
+                                const std::vector<Eigen::Index>& rows);
 
 }  // namespace brdfmix

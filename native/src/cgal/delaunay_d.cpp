@@ -3,7 +3,15 @@
 // copied into plain arrays with canonical simplex ids so point location (a visibility walk with
 // barycentric coordinates in double) is deterministic and thread-safe. CGAL's exact locate is
 // kept as the fallback when roundoff stops the walk from terminating.
+//
+// DelaunayLP: the same point location without the triangulation, by CGAL's exact LP solver on the
+// lifted points (see delaunay_d.h). It lives in this file so that CGAL stays in one place and the
+// cospherical-cell rule can use the very triangulation class DelaunayD uses.
 #include "brdfmix/delaunay_d.h"
+
+#include <CGAL/Gmpzf.h>
+#include <CGAL/QP_functions.h>
+#include <CGAL/QP_models.h>
 
 #include <CGAL/Delaunay_triangulation.h>
 #include <CGAL/Epick_d.h>
@@ -15,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <numeric>
 #include <sstream>
@@ -122,17 +131,137 @@ Eigen::VectorXd min_norm_point(const Eigen::MatrixXd& P) {
   return weights;
 }
 
-}  // namespace
+using RowMatrixXd = DelaunayD::RowMatrixXd;
 
-struct DelaunayD::Impl {
+// The points in an orthonormal frame of their affine hull (shared by DelaunayD and DelaunayLP).
+struct Frame {
   int h = 0, d = 0, n = 0;
   Eigen::VectorXd mean;    // #h centre of the distinct points
   Eigen::MatrixXd basis;   // #h by d orthonormal basis of their affine hull
   RowMatrixXd coords;      // #N by d point coordinates in that basis (rows contiguous for CGAL)
   double off_tolerance = 0.0;
-  RowMatrixXi simplices, neighbours;
   std::vector<DelaunayDuplicate> duplicates;
-  std::vector<int> kept;            // indices of the points that are vertices
+  std::vector<int> kept;   // indices of the points that are vertices
+
+  // Validates the points, drops exact duplicates (first occurrence kept) and sets up the frame.
+  Frame(const RowMatrixXd& points, double rank_tolerance) {
+    n = int(points.rows());
+    h = int(points.cols());
+    if (n == 0 || h == 0)
+      throw InvalidArgument("Delaunay: expected a #N by #h point matrix with N >= 2 and h >= 1, got " +
+                            std::to_string(n) + " by " + std::to_string(h));
+    if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0))
+      throw InvalidArgument("Delaunay: rank_tolerance must be in (0, 1), got " + fmt(rank_tolerance));
+    for (int i = 0; i < n; ++i)
+      if (!points.row(i).allFinite())
+        throw InvalidArgument("Delaunay: point " + std::to_string(i) + " has a non-finite coordinate");
+
+    // Exact duplicates: sort rows lexicographically (ties by index), keep each group's first index.
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    auto row_less = [&](int a, int b) {
+      for (int j = 0; j < h; ++j)
+        if (points(a, j) != points(b, j)) return points(a, j) < points(b, j);
+      return a < b;
+    };
+    std::sort(order.begin(), order.end(), row_less);
+    std::vector<int> kept_of(n, -1);
+    for (int t = 0; t < n; ++t) {
+      const int i = order[t];
+      if (t > 0 && points.row(i) == points.row(order[t - 1]))
+        kept_of[i] = kept_of[order[t - 1]];
+      else
+        kept_of[i] = i;
+    }
+    for (int i = 0; i < n; ++i)
+      if (kept_of[i] == i) kept.push_back(i);
+      else duplicates.push_back({i, kept_of[i]});
+    const int distinct = int(kept.size());
+    if (distinct < 2)
+      throw GeometryError("Delaunay: needs at least 2 distinct points (and d+1 to span d dimensions), got " +
+                          std::to_string(n) + " point(s) of which " + std::to_string(distinct) + " distinct");
+
+    // Affine hull: SVD of the centred distinct points.
+    Eigen::MatrixXd X(distinct, h);
+    for (int t = 0; t < distinct; ++t) X.row(t) = points.row(kept[t]);
+    mean = X.colwise().mean().transpose();
+    X.rowwise() -= mean.transpose();
+    Eigen::BDCSVD<Eigen::MatrixXd> svd(X, Eigen::ComputeThinV);
+    const Eigen::VectorXd sigma = svd.singularValues();
+    int rank = 0;
+    for (int i = 0; i < sigma.size(); ++i)
+      if (sigma[i] > rank_tolerance * sigma[0]) ++rank;
+    d = rank;
+    basis = svd.matrixV().leftCols(rank);
+    Eigen::MatrixXd centred = points;
+    centred.rowwise() -= mean.transpose();
+    coords = centred * basis;
+    const double radius = centred.rowwise().norm().maxCoeff();
+    const double residual = (centred - coords * basis.transpose()).rowwise().norm().maxCoeff();
+    off_tolerance = std::max(1e-9 * radius, 4.0 * residual);
+  }
+
+  // Drops point i as a duplicate of `of` (it coincides with it in the frame).
+  void drop(int i, int of) {
+    duplicates.push_back({i, of});
+    kept.erase(std::find(kept.begin(), kept.end(), i));
+  }
+  void sort_duplicates() {
+    std::sort(duplicates.begin(), duplicates.end(),
+              [](const DelaunayDuplicate& a, const DelaunayDuplicate& b) { return a.index < b.index; });
+  }
+
+  std::pair<Eigen::VectorXd, double> to_frame(const Eigen::VectorXd& query) const {
+    if (query.size() != h)
+      throw InvalidArgument("Delaunay: query has " + std::to_string(query.size()) + " coordinates, expected " +
+                            std::to_string(h));
+    if (!query.allFinite()) throw InvalidArgument("Delaunay: query has a non-finite coordinate");
+    const Eigen::VectorXd c = query - mean;
+    Eigen::VectorXd x = basis.transpose() * c;
+    return {x, (c - basis * x).norm()};
+  }
+
+  // Barycentric coordinates of x (#d) in the simplex with vertices v (d+1 point indices), by
+  // solving the d-by-d system of the edge vectors from vertex 0.
+  template <class Vertices>
+  Eigen::VectorXd barycentric_in(const Vertices& v, const Eigen::VectorXd& x) const {
+    const Eigen::RowVectorXd v0 = coords.row(v[0]);
+    Eigen::MatrixXd T(d, d);
+    for (int j = 0; j < d; ++j) T.col(j) = (coords.row(v[j + 1]) - v0).transpose();
+    const Eigen::VectorXd mu = T.partialPivLu().solve(x - v0.transpose());
+    Eigen::VectorXd l(d + 1);
+    l[0] = 1.0 - mu.sum();
+    l.tail(d) = mu;
+    return l;
+  }
+
+  std::string outside_message(double distance) const {
+    return "query is outside the hull of the creation space (distance " + fmt(distance) +
+           " from it); pass project_outside=True to use the nearest hull point";
+  }
+  std::string off_hull_message(double off) const {
+    return "query is off the " + std::to_string(d) +
+           "-dimensional affine hull of the creation-space points (distance " + fmt(off) +
+           "), so outside the hull of the creation space; pass project_outside=True "
+           "to use the nearest hull point";
+  }
+};
+
+DelaunayLocation clamped_location(Eigen::VectorXd l, Eigen::VectorXi vertices) {
+  for (int i = 0; i < l.size(); ++i)
+    if (l[i] < 0.0) l[i] = 0.0;
+  l /= l.sum();
+  DelaunayLocation r;
+  r.vertices = std::move(vertices);
+  r.barycentric = std::move(l);
+  return r;
+}
+
+}  // namespace
+
+struct DelaunayD::Impl : Frame {
+  using Frame::Frame;
+  RowMatrixXi simplices, neighbours;
   std::vector<int> vertex_simplex;  // #N: smallest simplex id incident to the point (-1 dropped)
   // Hull facets (simplex, opposite local vertex) and their unit hyperplanes (a.x + b = 0, the hull
   // on the side a.x + b >= 0), for a lower bound on the distance from a query to each facet.
@@ -145,24 +274,12 @@ struct DelaunayD::Impl {
   // Barycentric coordinates of x (#d) in simplex s, by solving the d-by-d system of the edge
   // vectors from vertex 0 (the (d+1) system [V; 1] l = [x; 1] with the row of ones eliminated).
   Eigen::VectorXd barycentric(int s, const Eigen::VectorXd& x) const {
-    const Eigen::RowVectorXd v0 = coords.row(simplices(s, 0));
-    Eigen::MatrixXd T(d, d);
-    for (int j = 0; j < d; ++j) T.col(j) = (coords.row(simplices(s, j + 1)) - v0).transpose();
-    const Eigen::VectorXd mu = T.partialPivLu().solve(x - v0.transpose());
-    Eigen::VectorXd l(d + 1);
-    l[0] = 1.0 - mu.sum();
-    l.tail(d) = mu;
-    return l;
+    return barycentric_in(simplices.row(s), x);
   }
 
   DelaunayLocation make_location(int s, Eigen::VectorXd l) const {
-    for (int i = 0; i <= d; ++i)
-      if (l[i] < 0.0) l[i] = 0.0;
-    l /= l.sum();
-    DelaunayLocation r;
+    DelaunayLocation r = clamped_location(std::move(l), simplices.row(s).transpose());
     r.simplex = s;
-    r.vertices = simplices.row(s).transpose();
-    r.barycentric = std::move(l);
     return r;
   }
 
@@ -257,70 +374,11 @@ struct DelaunayD::Impl {
     }
     return {make_location(best_s, best_l), best};
   }
-
-  std::string outside_message(double distance) const {
-    return "query is outside the hull of the creation space (distance " + fmt(distance) +
-           " from it); pass project_outside=True to use the nearest hull point";
-  }
 };
 
-DelaunayD::DelaunayD(const RowMatrixXd& points, double rank_tolerance) : impl_(std::make_unique<Impl>()) {
+DelaunayD::DelaunayD(const RowMatrixXd& points, double rank_tolerance)
+    : impl_(std::make_unique<Impl>(points, rank_tolerance)) {
   Impl& m = *impl_;
-  m.n = int(points.rows());
-  m.h = int(points.cols());
-  if (m.n == 0 || m.h == 0)
-    throw InvalidArgument("Delaunay: expected a #N by #h point matrix with N >= 2 and h >= 1, got " +
-                          std::to_string(m.n) + " by " + std::to_string(m.h));
-  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0))
-    throw InvalidArgument("Delaunay: rank_tolerance must be in (0, 1), got " + fmt(rank_tolerance));
-  for (int i = 0; i < m.n; ++i)
-    if (!points.row(i).allFinite())
-      throw InvalidArgument("Delaunay: point " + std::to_string(i) + " has a non-finite coordinate");
-
-  // Exact duplicates: sort rows lexicographically (ties by index), keep each group's first index.
-  std::vector<int> order(m.n);
-  std::iota(order.begin(), order.end(), 0);
-  auto row_less = [&](int a, int b) {
-    for (int j = 0; j < m.h; ++j)
-      if (points(a, j) != points(b, j)) return points(a, j) < points(b, j);
-    return a < b;
-  };
-  std::sort(order.begin(), order.end(), row_less);
-  std::vector<int> kept_of(m.n, -1);
-  for (int t = 0; t < m.n; ++t) {
-    const int i = order[t];
-    if (t > 0 && points.row(i) == points.row(order[t - 1]))
-      kept_of[i] = kept_of[order[t - 1]];
-    else
-      kept_of[i] = i;
-  }
-  for (int i = 0; i < m.n; ++i)
-    if (kept_of[i] == i) m.kept.push_back(i);
-    else m.duplicates.push_back({i, kept_of[i]});
-  const int distinct = int(m.kept.size());
-  if (distinct < 2)
-    throw GeometryError("Delaunay: needs at least 2 distinct points (and d+1 to span d dimensions), got " +
-                        std::to_string(m.n) + " point(s) of which " + std::to_string(distinct) + " distinct");
-
-  // Affine hull: SVD of the centred distinct points.
-  Eigen::MatrixXd X(distinct, m.h);
-  for (int t = 0; t < distinct; ++t) X.row(t) = points.row(m.kept[t]);
-  m.mean = X.colwise().mean().transpose();
-  X.rowwise() -= m.mean.transpose();
-  Eigen::BDCSVD<Eigen::MatrixXd> svd(X, Eigen::ComputeThinV);
-  const Eigen::VectorXd sigma = svd.singularValues();
-  int rank = 0;
-  for (int i = 0; i < sigma.size(); ++i)
-    if (sigma[i] > rank_tolerance * sigma[0]) ++rank;
-  m.d = rank;
-  m.basis = svd.matrixV().leftCols(rank);
-  Eigen::MatrixXd centred = points;
-  centred.rowwise() -= m.mean.transpose();
-  m.coords = centred * m.basis;
-  const double radius = centred.rowwise().norm().maxCoeff();
-  const double residual = (centred - m.coords * m.basis.transpose()).rowwise().norm().maxCoeff();
-  m.off_tolerance = std::max(1e-9 * radius, 4.0 * residual);
-
   // CGAL triangulation, one insertion at a time (N is small) so points that coincide after the
   // projection onto the affine hull are caught and reported like exact duplicates.
   m.dt = std::make_unique<Dt>(m.d);
@@ -330,15 +388,13 @@ DelaunayD::DelaunayD(const RowMatrixXd& points, double rank_tolerance) : impl_(s
     const auto before = m.dt->number_of_vertices();
     const auto v = m.dt->insert(p, hint);
     if (m.dt->number_of_vertices() == before) {
-      m.duplicates.push_back({i, v->data()});
-      m.kept.erase(std::find(m.kept.begin(), m.kept.end(), i));
+      m.drop(i, v->data());
     } else {
       v->data() = i;
     }
     hint = v->full_cell();
   }
-  std::sort(m.duplicates.begin(), m.duplicates.end(),
-            [](const DelaunayDuplicate& a, const DelaunayDuplicate& b) { return a.index < b.index; });
+  m.sort_duplicates();
   if (m.dt->current_dimension() != m.d)
     throw GeometryError("Delaunay: the " + std::to_string(m.kept.size()) + " distinct points span " +
                         std::to_string(m.d) + " dimensions by SVD but CGAL triangulated them in " +
@@ -409,14 +465,7 @@ const DelaunayD::RowMatrixXi& DelaunayD::neighbours() const { return impl_->neig
 const std::vector<DelaunayDuplicate>& DelaunayD::duplicates() const { return impl_->duplicates; }
 
 std::pair<Eigen::VectorXd, double> DelaunayD::to_hull_frame(const Eigen::VectorXd& query) const {
-  const Impl& m = *impl_;
-  if (query.size() != m.h)
-    throw InvalidArgument("Delaunay: query has " + std::to_string(query.size()) + " coordinates, expected " +
-                          std::to_string(m.h));
-  if (!query.allFinite()) throw InvalidArgument("Delaunay: query has a non-finite coordinate");
-  const Eigen::VectorXd c = query - m.mean;
-  Eigen::VectorXd x = m.basis.transpose() * c;
-  return {x, (c - m.basis * x).norm()};
+  return impl_->to_frame(query);
 }
 
 DelaunayLocation DelaunayD::locate(const Eigen::VectorXd& query, bool project_outside) const {
@@ -432,11 +481,7 @@ DelaunayLocation DelaunayD::locate(const Eigen::VectorXd& query, bool project_ou
   // (Pythagoras), so the two distances combine.
   const double total = off_hull ? std::hypot(off, dist) : dist;
   if (!project_outside) {
-    if (inside)
-      throw GeometryError("query is off the " + std::to_string(m.d) +
-                          "-dimensional affine hull of the creation-space points (distance " + fmt(off) +
-                          "), so outside the hull of the creation space; pass project_outside=True "
-                          "to use the nearest hull point");
+    if (inside) throw GeometryError(m.off_hull_message(off));
     throw GeometryError(m.outside_message(total));
   }
   r.projection_distance = total;
@@ -489,6 +534,295 @@ DelaunayLocation DelaunayD::locate_by_scan(const Eigen::VectorXd& query, double 
     if (l.minCoeff() >= -tolerance) return m.make_location(s, l);
   }
   return DelaunayLocation{};
+}
+
+
+// --------------------------------------------------------------------------------------------------
+// DelaunayLP
+// --------------------------------------------------------------------------------------------------
+namespace {
+using ET = CGAL::Gmpzf;  // exact: every double is a Gmpzf, and so are sums of their products
+using Exact = CGAL::Quotient<ET>;
+using LP = CGAL::Nonnegative_linear_program_from_iterators<const ET* const*, const ET*,
+                                                           const CGAL::Comparison_result*, const ET*>;
+// A query deeper than this inside a hinted simplex skips the LP (see DelaunayLP::locate).
+constexpr double kHintMargin = 1e-9;
+// How far (relative to the distance to the centroid) a query on a lower face is pulled inwards to
+// pick one full simplex containing it.
+constexpr double kPull = 1e-9;
+}  // namespace
+
+struct DelaunayLP::Impl : Frame {
+  std::vector<int> var;                  // LP variable -> original point index (the kept points)
+  std::vector<std::vector<ET>> columns;  // per variable: its d coordinates and a 1
+  std::vector<const ET*> column_ptr;
+  std::vector<ET> cost;                  // |y_i|^2, exact
+  std::vector<CGAL::Comparison_result> equal;
+  Eigen::VectorXd centroid;              // #d mean of the kept points (inside the hull)
+  double scale = 1.0;                    // 1 + the largest coordinate magnitude (roundoff scale)
+
+  Impl(const RowMatrixXd& points, double rank_tolerance) : Frame(points, rank_tolerance) {
+    // Points that coincide only after the projection onto the affine hull are dropped as
+    // DelaunayD drops them (CGAL's insert finds the earlier, identical point).
+    std::map<std::vector<double>, int> seen;
+    for (int i : std::vector<int>(kept)) {
+      std::vector<double> key(coords.row(i).data(), coords.row(i).data() + d);
+      const auto [it, fresh] = seen.emplace(std::move(key), i);
+      if (!fresh) drop(i, it->second);
+    }
+    sort_duplicates();
+    if (int(kept.size()) < d + 1)
+      throw GeometryError("Delaunay: the " + std::to_string(kept.size()) + " distinct points span " +
+                          std::to_string(d) + " dimensions by SVD but need " + std::to_string(d + 1) +
+                          " distinct points in their frame; pass a larger rank_tolerance");
+    var = kept;
+    columns.resize(var.size());
+    cost.resize(var.size());
+    centroid = Eigen::VectorXd::Zero(d);
+    for (std::size_t v = 0; v < var.size(); ++v) {
+      ET c(0);
+      columns[v].resize(d + 1);
+      for (int j = 0; j < d; ++j) {
+        const double y = coords(var[v], j);
+        columns[v][j] = ET(y);
+        c = c + ET(y) * ET(y);
+      }
+      columns[v][d] = ET(1);
+      cost[v] = c;
+      column_ptr.push_back(columns[v].data());
+      centroid += coords.row(var[v]).transpose();
+    }
+    centroid /= double(var.size());
+    scale = 1.0 + coords.cwiseAbs().maxCoeff();
+    equal.assign(d + 1, CGAL::EQUAL);
+  }
+
+  // The Delaunay LP at x: false when x is outside the hull (infeasible). Otherwise the points of
+  // the lower facet (exact zero reduced cost) as variables, and the primal weights per variable.
+  bool solve(const Eigen::VectorXd& x, std::vector<int>& cell, std::vector<double>& weight) const {
+    std::vector<ET> b(d + 1);
+    for (int j = 0; j < d; ++j) b[j] = ET(x[j]);
+    b[d] = ET(1);
+    const LP lp(int(var.size()), d + 1, column_ptr.data(), b.data(), equal.data(), cost.data());
+    const auto sol = CGAL::solve_nonnegative_linear_program(lp, ET());
+    if (sol.is_infeasible()) return false;
+    if (!sol.is_optimal())
+      throw GeometryError("Delaunay LP: CGAL's solver ended without an optimum (status " +
+                          std::to_string(int(sol.status())) + ")");
+    const std::vector<Exact> dual(sol.optimality_certificate_begin(), sol.optimality_certificate_end());
+    cell.clear();
+    for (std::size_t v = 0; v < var.size(); ++v) {
+      Exact r(cost[v]);
+      for (int j = 0; j <= d; ++j) r += dual[j] * columns[v][j];  // c_v + dual . A_v >= 0
+      if (CGAL::is_zero(r)) cell.push_back(int(v));
+    }
+    weight.assign(var.size(), 0.0);
+    auto value = sol.variable_values_begin();
+    for (std::size_t v = 0; v < var.size(); ++v, ++value) weight[v] = CGAL::to_double(*value);
+    return true;
+  }
+
+  Eigen::VectorXi sorted_vertices(std::vector<int> v) const {
+    std::sort(v.begin(), v.end());
+    return Eigen::Map<const Eigen::VectorXi>(v.data(), Eigen::Index(v.size()));
+  }
+
+  // Whether the simplex with these vertices (point indices) is one of the Delaunay triangulation's
+  // (no point strictly inside its circumsphere, tested in double with a relative margin): guards
+  // the hint, which callers pass back from an earlier result.
+  bool is_delaunay(const Eigen::VectorXi& v) const {
+    for (int i = 0; i <= d; ++i)
+      if (v[i] < 0 || v[i] >= n || std::find(var.begin(), var.end(), v[i]) == var.end()) return false;
+    // Lifted hyperplane through the vertices: |y|^2 = a.y + b.
+    Eigen::MatrixXd A(d + 1, d + 1);
+    Eigen::VectorXd rhs(d + 1);
+    for (int i = 0; i <= d; ++i) {
+      A.row(i).head(d) = coords.row(v[i]);
+      A(i, d) = 1.0;
+      rhs[i] = coords.row(v[i]).squaredNorm();
+    }
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+    if (lu.rank() < d + 1) return false;
+    const Eigen::VectorXd ab = lu.solve(rhs);
+    const double margin = 1e-9 * scale * scale;
+    for (int p : var) {
+      const double r = coords.row(p).squaredNorm() - coords.row(p).dot(ab.head(d)) - ab[d];
+      if (r < -margin) return false;
+    }
+    return true;
+  }
+
+  bool affinely_independent(const std::vector<int>& vertices) const {
+    Eigen::MatrixXd E(d, d);
+    for (int j = 0; j < d; ++j) E.col(j) = (coords.row(vertices[j + 1]) - coords.row(vertices[0])).transpose();
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(E);
+    return lu.rank() == d;
+  }
+
+  // The simplex of a cospherical cell containing x: CGAL's Delaunay triangulation of the cell's
+  // points (symbolic perturbation by lexicographic order, as DelaunayD's of all the points).
+  // Empty when the cell's points span fewer than d dimensions.
+  std::vector<int> cell_simplex(const std::vector<int>& cell_points, const Eigen::VectorXd& x) const {
+    std::vector<int> pts(cell_points);
+    std::sort(pts.begin(), pts.end());
+    Dt dt(d);
+    for (int i : pts) {
+      const Point p(coords.row(i).data(), coords.row(i).data() + d);
+      dt.insert(p)->data() = i;
+    }
+    if (dt.current_dimension() != d) return {};
+    const Point p(x.data(), x.data() + d);
+    Dt::Locate_type lt;
+    Dt::Face face(dt.maximal_dimension());
+    Dt::Facet facet;
+    auto c = dt.locate(p, lt, face, facet);
+    if (lt == Dt::OUTSIDE_CONVEX_HULL || lt == Dt::OUTSIDE_AFFINE_HULL || dt.is_infinite(c)) {
+      // On the cell's boundary by roundoff of x: the finite cell nearest to x instead.
+      double best = std::numeric_limits<double>::infinity();
+      for (auto f = dt.full_cells_begin(); f != dt.full_cells_end(); ++f) {
+        if (dt.is_infinite(f)) continue;
+        std::vector<int> v(d + 1);
+        for (int i = 0; i <= d; ++i) v[i] = f->vertex(i)->data();
+        const double m = -barycentric_in(v, x).minCoeff();
+        if (m < best) best = m, c = f;
+      }
+    }
+    std::vector<int> v(d + 1);
+    for (int i = 0; i <= d; ++i) v[i] = c->vertex(i)->data();
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+
+  // Location of x (#d, in the frame) or an empty location (no vertices) when x is outside the hull.
+  DelaunayLocation locate_in_frame(const Eigen::VectorXd& x, const Eigen::VectorXi* hint, int pulls = 0) const {
+    if (hint && hint->size() == d + 1 && is_delaunay(*hint)) {
+      const Eigen::VectorXd l = barycentric_in(*hint, x);
+      // Deep inside: the only Delaunay simplex containing x. On its boundary (a face shared with
+      // other simplices, e.g. a sequence along a hull edge): one of those containing x, with the
+      // same (unique) weights as any other.
+      if (l.allFinite() && l.minCoeff() >= -kRoundoff) return clamped_location(l, *hint);
+    }
+    std::vector<int> cell;
+    std::vector<double> weight;
+    if (!solve(x, cell, weight)) return DelaunayLocation{};
+    std::vector<int> vertices;
+    for (int v : cell) vertices.push_back(var[v]);
+    if (int(vertices.size()) == d + 1 && affinely_independent(vertices)) {
+      // The Delaunay simplex; its weights are the LP's (exact, rounded once).
+      std::vector<std::pair<int, double>> vw;
+      for (int v : cell) vw.emplace_back(var[v], weight[v]);
+      std::sort(vw.begin(), vw.end());
+      Eigen::VectorXi vs(d + 1);
+      Eigen::VectorXd l(d + 1);
+      for (int i = 0; i <= d; ++i) vs[i] = vw[i].first, l[i] = vw[i].second;
+      return clamped_location(l, vs);
+    }
+    if (int(vertices.size()) > d + 1) {
+      const std::vector<int> simplex = cell_simplex(vertices, x);
+      if (!simplex.empty()) return clamped_location(barycentric_in(simplex, x), sorted_vertices(simplex));
+    }
+    // x on a lower-dimensional face and the LP's dual touches only that face: pull x inwards.
+    if (pulls >= 3)
+      throw GeometryError("Delaunay LP: no full simplex found around the query (degenerate input)");
+    const Eigen::VectorXd inner = x + std::pow(1e3, pulls) * kPull * (centroid - x);
+    DelaunayLocation r = locate_in_frame(inner, nullptr, pulls + 1);
+    if (r.vertices.size() == 0) return r;
+    return clamped_location(barycentric_in(r.vertices, x), r.vertices);
+  }
+
+  // Nearest hull point of x (Wolfe's method on all points) located as an inside point, and the
+  // distance to it.
+  std::pair<DelaunayLocation, double> nearest_hull_point(const Eigen::VectorXd& x) const {
+    Eigen::MatrixXd P(d, Eigen::Index(var.size()));
+    for (std::size_t v = 0; v < var.size(); ++v) P.col(Eigen::Index(v)) = coords.row(var[v]).transpose() - x;
+    const Eigen::VectorXd w = min_norm_point(P);
+    const Eigen::VectorXd z = x + P * w;
+    // z lies on the hull boundary up to roundoff: locate it pulled inwards, weigh z in that simplex.
+    for (int pulls = 0; pulls < 3; ++pulls) {
+      const Eigen::VectorXd inner = z + std::pow(1e3, pulls) * kPull * (centroid - z);
+      DelaunayLocation r = locate_in_frame(inner, nullptr, 1);
+      if (r.vertices.size() == 0) continue;
+      return {clamped_location(barycentric_in(r.vertices, z), r.vertices), (P * w).norm()};
+    }
+    throw GeometryError("Delaunay LP: the nearest hull point could not be located (degenerate input)");
+  }
+};
+
+DelaunayLP::DelaunayLP(const RowMatrixXd& points, double rank_tolerance)
+    : impl_(std::make_unique<Impl>(points, rank_tolerance)) {}
+DelaunayLP::~DelaunayLP() = default;
+DelaunayLP::DelaunayLP(DelaunayLP&&) noexcept = default;
+DelaunayLP& DelaunayLP::operator=(DelaunayLP&&) noexcept = default;
+
+int DelaunayLP::dimension() const { return impl_->d; }
+int DelaunayLP::ambient_dimension() const { return impl_->h; }
+int DelaunayLP::num_points() const { return impl_->n; }
+const std::vector<DelaunayDuplicate>& DelaunayLP::duplicates() const { return impl_->duplicates; }
+
+std::pair<Eigen::VectorXd, double> DelaunayLP::to_hull_frame(const Eigen::VectorXd& query) const {
+  return impl_->to_frame(query);
+}
+
+DelaunayLocation DelaunayLP::locate(const Eigen::VectorXd& query, bool project_outside,
+                                    const Eigen::VectorXi* hint) const {
+  const Impl& m = *impl_;
+  const auto [x, off] = m.to_frame(query);
+  const bool off_hull = off > m.off_tolerance;
+  DelaunayLocation r = m.locate_in_frame(x, hint);
+  const bool inside = r.vertices.size() > 0;
+  if (inside && !off_hull) return r;
+  double dist = 0.0;
+  if (!inside) {
+    std::tie(r, dist) = m.nearest_hull_point(x);
+    // Within roundoff of the hull (a query on a hull facet computed in double) is inside, as
+    // DelaunayD's walk accepts barycentric coordinates down to -1e-12.
+    if (dist <= kRoundoff * m.scale) {
+      dist = 0.0;
+      if (!off_hull) return r;
+    }
+  }
+  const double total = off_hull ? std::hypot(off, dist) : dist;  // Pythagoras, as DelaunayD
+  if (!project_outside) {
+    if (inside) throw GeometryError(m.off_hull_message(off));
+    throw GeometryError(m.outside_message(total));
+  }
+  r.projection_distance = total;
+  return r;
+}
+
+DelaunayLocations DelaunayLP::locate_many(const RowMatrixXd& queries, bool project_outside) const {
+  const Impl& m = *impl_;
+  if (queries.cols() != m.h)
+    throw InvalidArgument("Delaunay: queries must be #M by " + std::to_string(m.h) + ", got " +
+                          std::to_string(queries.rows()) + " by " + std::to_string(queries.cols()));
+  const Eigen::Index M = queries.rows();
+  DelaunayLocations out;
+  out.simplex = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>::Constant(M, -1);
+  out.vertices.resize(M, m.d + 1);
+  out.barycentric.resize(M, m.d + 1);
+  out.projection_distance.resize(M);
+  parallel_for(
+      std::size_t(M),
+      [&](std::size_t begin, std::size_t end) {
+        Eigen::VectorXi previous;
+        for (std::size_t i = begin; i < end; ++i) {
+          DelaunayLocation r;
+          try {
+            r = locate(queries.row(Eigen::Index(i)).transpose(), project_outside,
+                       previous.size() ? &previous : nullptr);
+          } catch (const GeometryError& e) {
+            throw GeometryError("query row " + std::to_string(i) + ": " + e.what());
+          } catch (const InvalidArgument& e) {
+            throw InvalidArgument("query row " + std::to_string(i) + ": " + e.what());
+          }
+          previous = r.vertices;
+          out.vertices.row(Eigen::Index(i)) = r.vertices.transpose();
+          out.barycentric.row(Eigen::Index(i)) = r.barycentric.transpose();
+          out.projection_distance[Eigen::Index(i)] = r.projection_distance;
+        }
+      },
+      8);
+  return out;
 }
 
 }  // namespace brdfmix
