@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .cache import CACHE_FORMAT, ArrayPairCache, SliceCache, content_key
-from .errors import InvalidArgument
+from .errors import KNOB, InvalidArgument, argument_error
 from .native import native
 
 DEFAULT_UNIFORM_RESOLUTION = 512  # the thesis' slices (ALTA, 512 x 512)
@@ -48,7 +48,7 @@ def resolution_label(resolution):
 
 @dataclass(frozen=True)
 class SliceBase:
-    """The slice base of PIPELINE.md §1: one image slice per material (row), flattened HWC."""
+    """The slice base of docs/PIPELINE.md §1: one image slice per material (row), flattened HWC."""
 
     names: tuple
     X: np.ndarray  # (N, rows * cols * 3) float32
@@ -155,7 +155,7 @@ class Database:
         unless overwrite=True)."""
         path = os.fspath(path)
         if os.path.exists(path) and not overwrite:
-            raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)")
+            raise argument_error(f"'{path}' exists; choose another name or pass {KNOB}", "overwrite", "True")
         native.export_merl(self._db.material(name), path)
         return path
 

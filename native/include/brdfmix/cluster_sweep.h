@@ -1,7 +1,8 @@
 #pragma once
-// The choice of the number of clusters (PIPELINE.md section 2): run k-means and k-medoids for
+// The choice of the number of clusters (docs/PIPELINE.md section 2): run k-means and k-medoids for
 // every k in [2, k_max] (k_max = N-1 up to N = 100, the thesis' sweep; beyond, bounded by
-// max(100, 2 sqrt N), see cluster_sweep_k_max), score each partition by its mean silhouette, and keep the k >= k_min with
+// max(100, 2 sqrt N), see cluster_sweep_k_max), score each partition by its mean silhouette, and
+// keep the k >= k_min with
 // the highest score; between the two algorithms keep the higher score (ties -> k-means).
 // The pairwise distance matrix is computed once and shared by both algorithms and the silhouette.
 #include <Eigen/Core>
