@@ -529,11 +529,17 @@ def test_create_sequence_with_spheres(registered):
     assert ts == pytest.approx([0, 1 / 3, 2 / 3, 1])
 
 
-def test_export_binary_writes_merl_and_never_overwrites_without_confirmation(registered, tmp_path):
+def brdfmix_material_on_object():
+    """An object whose active material Create Material made (atlas built, A and B set)."""
     build_sync(method="mds", auto=False, n_components=5)
     set_interest_points()
     obj = mesh_object()
     bpy.ops.brdfmix.create_material()
+    return obj
+
+
+def test_export_binary_writes_merl_and_never_overwrites_without_confirmation(registered, tmp_path):
+    obj = brdfmix_material_on_object()
     path = tmp_path / "mix.binary"
     assert bpy.ops.brdfmix.export_binary(filepath=str(path)) == {"FINISHED"}
     data = path.read_bytes()
@@ -553,10 +559,7 @@ def test_export_binary_writes_merl_and_never_overwrites_without_confirmation(reg
 def test_export_materialx_writes_the_document_or_names_the_missing_package(registered, tmp_path):
     from brdfmix.core import bridge
 
-    build_sync(method="mds", auto=False, n_components=5)
-    set_interest_points()
-    obj = mesh_object()
-    bpy.ops.brdfmix.create_material()
+    obj = brdfmix_material_on_object()
     path = tmp_path / "mix.mtlx"
     try:
         import MaterialX as mx

@@ -83,17 +83,32 @@ def build_node_group(name, image, alphas, distribution="GGX"):
     return tree
 
 
-def new_material(name, group):
-    """A material whose surface is the node group."""
+def surface_material(name, node_type):
+    """A new material whose surface is one new node of `node_type` -> (material, that node); the node's
+    first output is linked to the Material Output's Surface once it has one (see link_surface)."""
     material = bpy.data.materials.new(name)
     compat.enable_nodes(material)
     nodes = material.node_tree.nodes
     for node in list(nodes):
         nodes.remove(node)
-    group_node = nodes.new("ShaderNodeGroup")
-    group_node.node_tree = group
-    group_node.location = (0, 0)
+    node = nodes.new(node_type)
+    node.location = (0, 0)
     output = nodes.new("ShaderNodeOutputMaterial")
     output.location = (300, 0)
-    material.node_tree.links.new(group_node.outputs["BSDF"], output.inputs["Surface"])
+    link_surface(material, node)
+    return material, node
+
+
+def link_surface(material, node):
+    """Links the node's first output (if any) to the material's output Surface."""
+    output = next(n for n in material.node_tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial")
+    if node.outputs:
+        material.node_tree.links.new(node.outputs[0], output.inputs["Surface"])
+
+
+def new_material(name, group):
+    """A material whose surface is the node group."""
+    material, group_node = surface_material(name, "ShaderNodeGroup")
+    group_node.node_tree = group
+    link_surface(material, group_node)
     return material

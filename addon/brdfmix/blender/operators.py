@@ -493,64 +493,10 @@ class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operat
         return {"FINISHED"}
 
 
-class BRDFMIX_OT_export_binary(bpy.types.Operator, ExportHelper):
-    """Write the active brdfmix material's full measured table as a MERL .binary file"""
+class _ExportsActiveMaterial(ExportHelper):
+    """Shared by the export operators: the active brdfmix material, a file browser that proposes
+    MATERIAL.ext beside the .blend, and the checks before writing (reported, never raised)."""
 
-    bl_idname = "brdfmix.export_binary"
-    bl_label = "Export .binary"
-    bl_options = {"REGISTER"}
-
-    filename_ext = ".binary"
-    filter_glob: StringProperty(default="*.binary", options={"HIDDEN"})
-    overwrite: BoolProperty(name="Overwrite", default=False,
-                            description="Replace the file if it exists (otherwise an existing file is kept)")
-
-    @classmethod
-    def poll(cls, context):
-        return props.active_brdfmix_material(context) is not None
-
-    def invoke(self, context, event):
-        material = props.active_brdfmix_material(context)
-        if material is not None and not self.filepath:
-            safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in material.name)
-            self.filepath = os.path.join(os.path.dirname(bpy.data.filepath) or os.path.expanduser("~"), safe + ".binary")
-        context.window_manager.fileselect_add(self)
-        return {"RUNNING_MODAL"}
-
-    def execute(self, context):
-        material = props.active_brdfmix_material(context)
-        if material is None:
-            self.report({"ERROR"}, "the active object's material is not a brdfmix material: select one made with "
-                                   "Create Material")
-            return {"CANCELLED"}
-        path = bpy.path.abspath(self.filepath)
-        if not path.lower().endswith(".binary"):
-            path += ".binary"
-        if os.path.exists(path) and not self.overwrite:
-            self.report({"ERROR"}, f"'{path}' exists: tick Overwrite in the file browser's options or choose "
-                                   f"another name")
-            return {"CANCELLED"}
-        try:
-            _api().export_binary(material, path, overwrite=self.overwrite)
-        except Exception as exc:  # noqa: BLE001 (reported)
-            self.report({"ERROR"}, f"could not export '{material.name}': {describe(exc)}")
-            return {"CANCELLED"}
-        self.report({"INFO"}, f"wrote '{path}'")
-        return {"FINISHED"}
-
-
-class BRDFMIX_OT_export_mtlx(bpy.types.Operator, ExportHelper):
-    """Write the active brdfmix material as a MaterialX 1.39 document (its lookup texture beside it) and
-    optionally a USD stage that binds it to a sphere, for Houdini/Karma, Omniverse, Maya"""
-
-    bl_idname = "brdfmix.export_mtlx"
-    bl_label = "Export MaterialX"
-    bl_options = {"REGISTER"}
-
-    filename_ext = ".mtlx"
-    filter_glob: StringProperty(default="*.mtlx", options={"HIDDEN"})
-    write_usd: BoolProperty(name="USD stage", default=True,
-                            description="Also write NAME.usda: a sphere bound to a material referencing the .mtlx")
     overwrite: BoolProperty(name="Overwrite", default=False,
                             description="Replace the files if they exist (otherwise existing files are kept)")
 
@@ -562,26 +508,77 @@ class BRDFMIX_OT_export_mtlx(bpy.types.Operator, ExportHelper):
         material = props.active_brdfmix_material(context)
         if material is not None and not self.filepath:
             safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in material.name)
-            self.filepath = os.path.join(os.path.dirname(bpy.data.filepath) or os.path.expanduser("~"), safe + ".mtlx")
+            folder = os.path.dirname(bpy.data.filepath) or os.path.expanduser("~")
+            self.filepath = os.path.join(folder, safe + self.filename_ext)
         context.window_manager.fileselect_add(self)
         return {"RUNNING_MODAL"}
 
-    def execute(self, context):
+    def _material_and_path(self, context):
+        """(material, path with the extension) or (None, None) after reporting why not."""
         material = props.active_brdfmix_material(context)
         if material is None:
             self.report({"ERROR"}, "the active object's material is not a brdfmix material: select one made with "
                                    "Create Material")
-            return {"CANCELLED"}
+            return None, None
         path = bpy.path.abspath(self.filepath)
-        if not path.lower().endswith(".mtlx"):
-            path += ".mtlx"
-        usd = os.path.splitext(path)[0] + ".usda" if self.write_usd else None
-        from ..core.mtlx import output_paths
+        if not path.lower().endswith(self.filename_ext):
+            path += self.filename_ext
+        return material, path
 
-        existing = [p for p in output_paths(path, usd) if p is not None and os.path.exists(p)]
+    def _refuse_existing(self, paths):
+        """True (after reporting) when one of `paths` exists and Overwrite is off."""
+        existing = [p for p in paths if p is not None and os.path.exists(p)]
         if existing and not self.overwrite:
             self.report({"ERROR"}, f"'{existing[0]}' exists: tick Overwrite in the file browser's options or choose "
                                    f"another name")
+            return True
+        return False
+
+
+class BRDFMIX_OT_export_binary(_ExportsActiveMaterial, bpy.types.Operator):
+    """Write the active brdfmix material's full measured table as a MERL .binary file"""
+
+    bl_idname = "brdfmix.export_binary"
+    bl_label = "Export .binary"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".binary"
+    filter_glob: StringProperty(default="*.binary", options={"HIDDEN"})
+
+    def execute(self, context):
+        material, path = self._material_and_path(context)
+        if material is None or self._refuse_existing([path]):
+            return {"CANCELLED"}
+        try:
+            _api().export_binary(material, path, overwrite=self.overwrite)
+        except Exception as exc:  # noqa: BLE001 (reported)
+            self.report({"ERROR"}, f"could not export '{material.name}': {describe(exc)}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"wrote '{path}'")
+        return {"FINISHED"}
+
+
+class BRDFMIX_OT_export_mtlx(_ExportsActiveMaterial, bpy.types.Operator):
+    """Write the active brdfmix material as a MaterialX 1.39 document (its lookup texture beside it) and
+    optionally a USD stage that binds it to a sphere, for Houdini/Karma, Omniverse, Maya"""
+
+    bl_idname = "brdfmix.export_mtlx"
+    bl_label = "Export MaterialX"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".mtlx"
+    filter_glob: StringProperty(default="*.mtlx", options={"HIDDEN"})
+    write_usd: BoolProperty(name="USD stage", default=True,
+                            description="Also write NAME.usda: a sphere bound to a material referencing the .mtlx")
+
+    def execute(self, context):
+        from ..core.mtlx import output_paths
+
+        material, path = self._material_and_path(context)
+        if material is None:
+            return {"CANCELLED"}
+        usd = os.path.splitext(path)[0] + ".usda" if self.write_usd else None
+        if self._refuse_existing(output_paths(path, usd)):
             return {"CANCELLED"}
         try:
             out = _api().export_materialx(material, path, usd_path=usd, overwrite=self.overwrite)

@@ -61,12 +61,7 @@ def osl_material(name, osl_path, include_dirs=(), files=None):
     if not _cycles.osl_compile(source, compiled):
         raise RuntimeError(f"Cycles' OSL compiler (OSL {_cycles.osl_version_string.replace(' ', '')}) rejected "
                            f"'{osl_path}' (its errors are printed above)")
-    material = bpy.data.materials.new(name)
-    compat.enable_nodes(material)
-    nodes = material.node_tree.nodes
-    for node in list(nodes):
-        nodes.remove(node)
-    script = nodes.new("ShaderNodeScript")
+    material, script = node_group.surface_material(name, "ShaderNodeScript")
     script.mode = "EXTERNAL"
     script.filepath = compiled
     messages = []
@@ -75,8 +70,7 @@ def osl_material(name, osl_path, include_dirs=(), files=None):
         raise RuntimeError(f"the Script node read no outputs from '{compiled}': {messages}")
     for parameter, value in (files or {}).items():
         script.inputs[parameter].default_value = value
-    output = nodes.new("ShaderNodeOutputMaterial")
-    material.node_tree.links.new(script.outputs[0], output.inputs["Surface"])
+    node_group.link_surface(material, script)
     return material
 
 

@@ -199,12 +199,13 @@ def check_document(doc):
     return bool(ok), message
 
 
-def _write_text(path, text):
+def _write_atomically(path, write):
+    """write(temporary path in the same folder), then rename it onto `path`; removed on failure."""
     folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-", dir=folder)
+    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-", suffix=os.path.splitext(path)[1], dir=folder)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
+        write(tmp)
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -212,6 +213,14 @@ def _write_text(path, text):
         except OSError:
             pass
         raise
+
+
+def _write_text(path, text):
+    def write(tmp):
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+
+    _write_atomically(path, write)
 
 
 def output_paths(mtlx_path, usd_path=None):
@@ -298,20 +307,11 @@ def write_usd(usd_path, mtlx_path, material, model):
     rel = os.path.relpath(mtlx_path, os.path.dirname(usd_path)).replace(os.sep, "/")
     layer.GetPrimAtPath(look.GetPath()).referenceList.Prepend(
         Sdf.Reference(rel if rel.startswith(".") else "./" + rel, Sdf.Path(f"{MTLX_ROOT}/{material}")))
-    if usd_path.lower().endswith(".usda") or usd_path.lower().endswith(".usd"):
-        _write_text(usd_path, layer.ExportToString())
-    else:  # binary crate: Sdf writes it; go through a temporary name in the same folder
-        fd, tmp = tempfile.mkstemp(prefix=".brdfmix-", suffix=".usdc", dir=os.path.dirname(usd_path))
-        os.close(fd)
-        try:
-            layer.Export(tmp)
-            os.replace(tmp, usd_path)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
+    def export_layer(tmp):  # the extension picks the format (.usda text, .usdc/.usd crate)
+        if not layer.Export(tmp):
+            raise BrdfmixError(f"export-mtlx: USD could not write '{usd_path}'")
+
+    _write_atomically(usd_path, export_layer)
     return usd_path
 
 
