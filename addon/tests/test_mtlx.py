@@ -162,6 +162,7 @@ def renders(exported, tmp_path_factory):
     files = {f"{n}_file": lut for n in ("diffuse_colour", "lobe1_colour", "lobe2_colour", "lobe3_colour")}
     model = bridge.read_baked(exported / "gold.exr", exported / "gold.json")
     size, setups = 64, {k: v for k, v in bridge.light_setups().items() if k.startswith("sun")}
+    setups["white"] = []  # a uniform white world: the image is the directional albedo (BSDF sampling)
     jobs = {"osl": {"name": "gold-osl", "osl": str(doc_osl), "include_dirs": mtlx.osl_include_dirs(), "files": files},
             "nodes": {"name": "gold-nodes", "exr": lut, "alphas": [float(a) for a in model["alphas"]]}}
     images = {}
@@ -169,12 +170,14 @@ def renders(exported, tmp_path_factory):
         out = work / kind
         fidelity.run_blender({"size": size, "margin": bridge.MARGIN, "engines": ["CYCLES"], "samples": {"CYCLES": 16},
                               "materials": [material], "out_dir": str(out),
-                              "setups": [{"name": k, "lights": [[list(d), list(e)] for d, e in v], "world": 0.0}
+                              "setups": [{"name": k, "lights": [[list(d), list(e)] for d, e in v],
+                                          "world": 1.0 if k == "white" else 0.0, "sample_factor": 4 if k == "white" else 1}
                                          for k, v in setups.items()]}, blender=python, timeout=1800)
         for setup in setups:
             images[kind, setup] = bridge.native.read_image(str(out / f"{material['name']}__CYCLES__{setup}.exr"))
     for setup, lights in setups.items():
-        images["ours", setup] = bridge.render_model(model, size=size, lights=lights, supersampling=2)
+        images["ours", setup] = bridge.render_model(model, size=size, lights=lights, supersampling=2,
+                                                    environment=1.0 if setup == "white" else None)
     return images, size, setups
 
 
@@ -195,6 +198,12 @@ def test_generated_osl_renders_like_blenders_node_group(renders):
 
 def test_generated_osl_renders_like_brdfmix_renderer(renders):
     images, size, setups = renders
+    from brdfmix.core import fidelity
+
     de = _mean_delta_e(images, size, setups, "osl", "ours")
     print("mean dE00, Cycles OSL (MaterialX) vs brdfmix renderer:", {k: f"{v:.2g}" for k, v in de.items()})
-    assert max(de.values()) < 0.2, de  # measured 0.016-0.027 (Cycles' nodes vs brdfmix: the same)
+    assert max(v for k, v in de.items() if k != "white") < 0.2, de  # measured 0.016-0.027 (= Cycles' nodes)
+    # the white world: 64 samples of Monte Carlo noise per pixel (dE00 0.24), but the albedo matches
+    mask = fidelity.comparison_mask(size)
+    assert de["white"] < 0.5, de
+    assert fidelity.albedo_ring_error(images["osl", "white"], images["ours", "white"], mask) < 0.01
