@@ -1,4 +1,4 @@
-"""How faithfully Blender shows a fitted material (BLENDER.md "Measuring fidelity fairly"), bpy-free:
+"""How faithfully Blender shows a fitted material (docs/BLENDER.md "Measuring fidelity fairly"), bpy-free:
 fit and bake each material, launch Blender in background on blender/render_job.py to render the LUT
 materials, and compare the EXRs with brdfmix's renderer.
 

@@ -7,7 +7,7 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from ..errors import FormatError, InvalidArgument
+from ..errors import KNOB, FormatError, InvalidArgument, argument_error
 from .format import _FILE_NAME, PRESET_FILE, Preset, list_presets, load_preset, slug
 from .writing import _replace_dir
 
@@ -32,7 +32,7 @@ def export_pack(presets, zip_path, overwrite=False):
         raise InvalidArgument("no presets to export")
     zip_path = Path(os.fspath(zip_path))
     if zip_path.exists() and not overwrite:
-        raise InvalidArgument(f"'{zip_path}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"'{zip_path}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     zip_path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=".brdfmix-pack-", suffix=".zip", dir=zip_path.parent)
     os.close(fd)
@@ -100,7 +100,7 @@ def import_pack(zip_path, library, overwrite=False):
         if not overwrite:
             existing = [s for s in sorted(members) if (library / s).exists()]
             if existing:
-                raise InvalidArgument(f"preset '{library / existing[0]}' exists; allow overwriting (--force)")
+                raise argument_error(f"preset '{library / existing[0]}' exists; pass {KNOB}", "overwrite", "True")
         library.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=".brdfmix-import-", dir=library))
         try:
