@@ -557,7 +557,7 @@ def build_parser():
 
 # API parameters whose command-line option has another name (the option's dest); the rest are looked
 # up by their own name among the command's options.
-API_TO_DEST = {"overwrite": "force", "n_bins": "bins", "n_lobes": "lobes"}
+API_TO_DEST = {"overwrite": "force", "n_bins": "bins", "n_lobes": "lobes", "usd_path": "usd"}
 
 
 def _command_parser(parser, args):

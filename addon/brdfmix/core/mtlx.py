@@ -64,7 +64,7 @@ import tempfile
 
 import numpy as np
 
-from .errors import BrdfmixError, InvalidArgument
+from .errors import KNOB, BrdfmixError, InvalidArgument, argument_error
 
 MATERIALX_VERSION = "1.39"
 MTLX_ROOT = "/MaterialX/Materials"  # where usdMtlx puts a document's materials
@@ -252,14 +252,14 @@ def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=Fa
     if usd_path is not None:
         usd_path = os.path.abspath(os.fspath(usd_path))
         if os.path.splitext(usd_path)[1].lower() not in (".usda", ".usdc", ".usd"):
-            raise InvalidArgument(f"export-mtlx: --usd '{usd_path}' must end in .usda, .usdc or .usd")
+            raise argument_error(f"export-mtlx: {KNOB} '{usd_path}' must end in .usda, .usdc or .usd", "usd_path")
         if not os.path.isdir(os.path.dirname(usd_path)):
             raise InvalidArgument(f"export-mtlx: folder '{os.path.dirname(usd_path)}' does not exist; create it first")
         _usd()
     _, lut, sidecar, _ = paths = output_paths(mtlx_path, usd_path)
     existing = [p for p in paths if p is not None and os.path.exists(p)]
     if existing and not overwrite:
-        raise InvalidArgument(f"export-mtlx: '{existing[0]}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"export-mtlx: '{existing[0]}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     material = element_name(name if name is not None else stem)
     _model_arrays(model)
     doc = build_document(model, material, os.path.basename(lut))
