@@ -305,3 +305,4 @@ def test_the_headless_command_writes_the_library_and_fails_in_one_line(tmp_path,
     assert pb.main([str(LIBRARY), str(tmp_path / "a" / "lib.blend")]) == 1
     err = capsys.readouterr().err
     assert err.startswith("write_asset_library: error: ") and "exists" in err and err.count("\n") == 1
+    assert "pass --force" in err  # the script's flag, not the API's overwrite=True

@@ -29,7 +29,7 @@ import bpy
 import numpy as np
 
 from ..core import atomic, bridge, presets
-from ..core.errors import InvalidArgument
+from ..core.errors import KNOB, InvalidArgument, argument_error
 from . import api, compat
 
 PRESET_KEY = "brdfmix_preset"
@@ -227,7 +227,7 @@ def write_asset_library(library, blend_path, register=False, library_name="brdfm
     if blend_path.suffix != ".blend":
         raise InvalidArgument(f"'{blend_path}' must end in .blend")
     if blend_path.exists() and not overwrite:
-        raise InvalidArgument(f"'{blend_path}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"'{blend_path}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     found = presets.list_presets(os.path.expanduser(os.fspath(library)))  # raises on any damaged preset
     if not found:
         raise InvalidArgument(f"no presets in '{library}'")
@@ -272,7 +272,7 @@ def main(argv=None):
     import argparse
     import sys
 
-    from ..core.errors import BrdfmixError
+    from ..core.errors import BrdfmixError, worded
 
     p = argparse.ArgumentParser(prog="write_asset_library", description="Write a Blender asset library (.blend + "
                                 "catalogs) from a brdfmix preset folder.")
@@ -289,7 +289,8 @@ def main(argv=None):
         if args.register and args.save_preferences:
             bpy.ops.wm.save_userpref()
     except (BrdfmixError, OSError, ValueError) as exc:
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        text = worded(exc, lambda name, value: "--force" if name == "overwrite" else None).strip()
+        msg = text.splitlines()[0] if text else type(exc).__name__
         print(f"write_asset_library: error: {msg}", file=sys.stderr)
         return 1
     print(f"wrote {len(out['assets'])} material assets in {len(out['catalogs'])} catalogs to {out['blend']}")
