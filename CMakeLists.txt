@@ -13,6 +13,7 @@ endif()
 option(BRDFMIX_BUILD_PYTHON "Build the pybind11 module brdfmix._native" ON)
 option(BRDFMIX_BUILD_TESTS "Build the C++ unit tests (GoogleTest, ctest)" OFF)
 option(BRDFMIX_BUILD_BENCH "Build the C++ benchmarks" OFF)
+option(BRDFMIX_BUILD_FUZZ "Build the libFuzzer harnesses (clang only; tools/fuzz.sh)" OFF)
 
 if(BRDFMIX_BUILD_TESTS)
   enable_testing()

@@ -26,7 +26,11 @@ endforeach()
 find_package(CGAL REQUIRED)
 find_package(Threads REQUIRED)
 
-set(BRDFMIX_WARNINGS -Wall -Wextra -Werror)
+option(BRDFMIX_WERROR "Treat warnings as errors (the sanitizer build with clang turns it off)" ON)
+set(BRDFMIX_WARNINGS -Wall -Wextra)
+if(BRDFMIX_WERROR)
+  list(APPEND BRDFMIX_WARNINGS -Werror)
+endif()
 
 file(GLOB BRDFMIX_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(brdfmix_core STATIC ${BRDFMIX_CORE_SOURCES})
@@ -95,6 +99,9 @@ if(BRDFMIX_BUILD_TESTS)
   target_link_libraries(brdfmix_tests PRIVATE brdfmix_core brdfmix_imageio brdfmix_delaunay
                         GTest::gtest GTest::gtest_main)
   target_compile_options(brdfmix_tests PRIVATE ${BRDFMIX_WARNINGS})
+  # hostile_files_test.cpp builds hostile .h5 files with the HDF5 C API.
+  target_include_directories(brdfmix_tests SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+  target_link_libraries(brdfmix_tests PRIVATE ${HDF5_C_LIBRARIES})
   target_compile_definitions(brdfmix_tests PRIVATE
     BRDFMIX_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
   include(GoogleTest)
@@ -105,6 +112,23 @@ if(BRDFMIX_BUILD_TESTS)
     add_test(NAME avx2_object_defines_only_its_entry_points
              COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:brdfmix_core>
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/avx2_symbols.cmake)
+  endif()
+endif()
+
+if(BRDFMIX_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+  if(BRDFMIX_BUILD_TESTS)
+    # The readers' unit tests alone (tests named readers.*), for the sanitizer run in CI
+    # (tools/sanitize.sh readers): they build from the fuzz harnesses' reader library in minutes.
+    add_executable(brdfmix_reader_tests ${CMAKE_CURRENT_SOURCE_DIR}/tests/hostile_files_test.cpp
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/merl_io_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tests/nbrdf_test.cpp
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/lut_test.cpp)
+    target_link_libraries(brdfmix_reader_tests PRIVATE brdfmix_fuzz_readers ${HDF5_C_LIBRARIES}
+                          GTest::gtest GTest::gtest_main)
+    target_include_directories(brdfmix_reader_tests SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+    target_compile_definitions(brdfmix_reader_tests PRIVATE
+      BRDFMIX_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+    gtest_discover_tests(brdfmix_reader_tests TEST_PREFIX "readers." DISCOVERY_TIMEOUT 120)
   endif()
 endif()
 

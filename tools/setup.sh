@@ -2,6 +2,9 @@
 # Installs everything brdfmix needs on Debian 12, idempotently, builds the brdfmix wheel (C++ core,
 # its unit tests and the Python module; incremental in build/py) and installs it into ./.venv.
 # Sourced by tools/demo.sh and tools/test.sh (the README's two commands).
+#   BRDFMIX_SANITIZE=1 also install clang and its sanitizer / libFuzzer runtimes (tools/fuzz.sh,
+#                      tools/sanitize.sh; tools/test.sh sets it).
+#   BRDFMIX_PACKAGES_ONLY=1  install the Debian packages and stop (no venv, no build).
 #   BRDFMIX_BLENDER=1  also set up the Blender test targets: Debian's Blender 3.4 (package installed
 #                      into build/blender-site for its Python) and PyPI bpy 4.5 / 5.0 venvs.
 set -euo pipefail
@@ -10,6 +13,9 @@ cd "$ROOT"
 
 APT_PACKAGES="build-essential pkg-config libeigen3-dev libcgal-dev libopenimageio-dev openimageio-tools libhdf5-dev
   nlohmann-json3-dev libgtest-dev fonts-dejavu-core python3-venv"
+if [ "${BRDFMIX_SANITIZE:-0}" = "1" ]; then   # tools/fuzz.sh, tools/sanitize.sh: clang + libFuzzer/ASan/UBSan runtimes
+  APT_PACKAGES="$APT_PACKAGES clang libclang-rt-14-dev llvm"
+fi
 if [ "${BRDFMIX_BLENDER:-0}" = "1" ]; then
   APT_PACKAGES="$APT_PACKAGES blender python3-numpy python3-pytest libegl1 libgl1-mesa-dri xvfb xauth"
 fi
@@ -21,6 +27,9 @@ if [ -n "$missing" ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing >/dev/null
 fi
+
+# tools/sanitize_build.sh needs only the packages: it stops here.
+if [ "${BRDFMIX_PACKAGES_ONLY:-0}" = "1" ]; then return 0 2>/dev/null || exit 0; fi
 
 PYTHON="${PYTHON:-python3}"
 if [ ! -x .venv/bin/python ]; then

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The whole test suite (README: "run every test"): installs what it needs, builds, then runs the
-# C++ unit tests (ctest), the Python tests of the bpy-free layer (pytest, on ../shared/data) and the
+# C++ unit tests (ctest; again under ASan + UBSan, tools/sanitize.sh), a 30-second smoke of each
+# libFuzzer harness (tools/fuzz.sh 30), the Python tests of the bpy-free layer (pytest, on ../shared/data) and the
 # Blender tests in Debian's Blender 3.4 and PyPI bpy 4.5 and 5.0.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-BRDFMIX_BLENDER=1 source "$ROOT/tools/setup.sh"
+BRDFMIX_BLENDER=1 BRDFMIX_SANITIZE=1 source "$ROOT/tools/setup.sh"
 cd "$ROOT"
 export BRDFMIX_CACHE_DIR="$(mktemp -d)"   # tests never touch the user's cache
 trap 'rm -rf "$BRDFMIX_CACHE_DIR"' EXIT
@@ -12,6 +13,12 @@ status=0
 
 echo "== C++ unit tests (ctest)"
 ctest --test-dir build/py --output-on-failure -j 2 || status=1
+
+echo "== C++ reader tests under ASan + UBSan (tools/sanitize.sh readers, build/sanitize)"
+bash tools/sanitize.sh readers || status=1
+
+echo "== Fuzz smoke: each libFuzzer harness for 30 s under ASan + UBSan (tools/fuzz.sh 30)"
+bash tools/fuzz.sh "${BRDFMIX_FUZZ_SMOKE_SECONDS:-30}" || status=1
 
 echo "== Python tests (pytest, bpy-free layer)"
 # Run from the tests folder so `import brdfmix` is the installed package, not the source tree.

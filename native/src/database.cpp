@@ -146,7 +146,15 @@ void Database::slice_base(const SliceSpec& spec, float* out, uint8_t* valid, con
         [&](std::size_t b, std::size_t e) {
           for (std::size_t k = b; k < e; ++k) {
             const std::size_t i = first + k;
-            const ImageSlice s = make_image_slice(materials_[i]->slice_plane(), spec);
+            const SlicePlane plane = materials_[i]->slice_plane();
+            // A material with no valid sample in the plane would enter the atlas as a black slice
+            // (and two of them as "identical slices"): name it instead.
+            if (std::none_of(plane.valid.begin(), plane.valid.end(), [](uint8_t v) { return v != 0; }))
+              throw FormatError("material '" + materials_[i]->name() + "' ('" + materials_[i]->source() +
+                                "') has no valid sample in the phi_d = 90 deg plane the slices are cut from "
+                                "(every value negative, NaN, infinite or beyond float32's range): it is not a "
+                                "usable measurement; remove it from the database");
+            const ImageSlice s = make_image_slice(plane, spec);
             std::copy(s.rgb.begin(), s.rgb.end(), out + i * h);
             if (valid) std::copy(s.valid.begin(), s.valid.end(), valid + i * pixels);
           }

@@ -1,12 +1,11 @@
 #include "brdfmix/lut.h"
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "brdfmix/atomic_file.h"
 #include "brdfmix/error.h"
+#include "brdfmix/regular_file.h"
 
 namespace brdfmix {
 namespace {
@@ -41,13 +40,17 @@ Image lut_image(const LobeModel& model, int rows_per_term) {
 LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double>& alphas, int n_bins, SmithG smith,
                                     int rows_per_term) {
   const int K = int(alphas.size());
-  LobeModel m(K, n_bins, smith);
-  m.alphas = alphas;
-  if (image.width != n_bins || image.height != (K + 1) * rows_per_term || image.channels < 3)
+  // Sizes first (64-bit, so no product overflows), then the model's allocation.
+  if (K > 4 || n_bins < 1 || rows_per_term < 1 || image.width != n_bins ||
+      (long long)image.height != (long long)(K + 1) * rows_per_term || image.channels < 3)
     throw FormatError("LUT image is " + std::to_string(image.width) + "x" + std::to_string(image.height) + "x" +
                       std::to_string(image.channels) + "; expected " + std::to_string(n_bins) + "x" +
-                      std::to_string((K + 1) * rows_per_term) + " with >= 3 channels for " + std::to_string(K) +
+                      std::to_string((long long)(K + 1) * rows_per_term) + " with >= 3 channels for " + std::to_string(K) +
                       " lobes, " + std::to_string(n_bins) + " bins, " + std::to_string(rows_per_term) + " rows per term");
+  if (image.pixels.size() != std::size_t(image.width) * std::size_t(image.height) * std::size_t(image.channels))
+    throw FormatError("LUT image holds " + std::to_string(image.pixels.size()) + " values, not width x height x channels");
+  LobeModel m(K, n_bins, smith);
+  m.alphas = alphas;
   const int ch = image.channels;
   for (int t = 0; t <= K; ++t)
     for (int r = 0; r < rows_per_term; ++r) {
@@ -122,36 +125,45 @@ void bake_lut(const LobeModel& model, const std::string& exr_path, const std::st
   write_file_atomically(json_path, [&](std::ostream& os) { os << text << "\n"; });
 }
 
-LutInfo read_lut(const std::string& exr_path, const std::string& json_path) {
-  std::ifstream in(json_path);
-  if (!in) throw IoError("cannot open LUT sidecar '" + json_path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
+LutInfo lut_from_sidecar(const std::string& sidecar_text, const std::string& json_name,
+                         const std::function<Image(std::size_t max_values)>& load_image) {
   json j;
   try {
-    j = json::parse(ss.str());
+    j = json::parse(sidecar_text);
   } catch (const json::parse_error& e) {
-    throw FormatError("LUT sidecar '" + json_path + "' is not valid JSON: " + e.what());
+    throw FormatError("LUT sidecar '" + json_name + "' is not valid JSON: " + e.what());
   }
   LutInfo info;
   try {
-    if (j.value("format", std::string()) != "brdfmix-lut")
-      throw FormatError("'" + json_path + "' is not a brdfmix LUT sidecar (no \"format\": \"brdfmix-lut\")");
+    if (!j.is_object() || j.value("format", std::string()) != "brdfmix-lut")
+      throw FormatError("'" + json_name + "' is not a brdfmix LUT sidecar (no \"format\": \"brdfmix-lut\")");
     const int n_lobes = j.at("n_lobes").get<int>();
     const int n_bins = j.at("n_bins").get<int>();
+    // Ranges before any allocation sized by them.
+    if (n_lobes < 0 || n_lobes > 4)
+      throw FormatError("'" + json_name + "' has n_lobes = " + std::to_string(n_lobes) + "; brdfmix LUTs have 0..4 lobes");
+    if (n_bins < 1 || n_bins > kMaxLutBins)
+      throw FormatError("'" + json_name + "' has n_bins = " + std::to_string(n_bins) + "; expected 1.." +
+                        std::to_string(kMaxLutBins));
     const auto alphas = j.at("alphas").get<std::vector<double>>();
     if (int(alphas.size()) != n_lobes)
-      throw FormatError("'" + json_path + "' lists " + std::to_string(alphas.size()) + " alphas for " +
+      throw FormatError("'" + json_name + "' lists " + std::to_string(alphas.size()) + " alphas for " +
                         std::to_string(n_lobes) + " lobes");
     const std::string smith = j.at("smith_g").get<std::string>();
     if (smith != "height_correlated" && smith != "separable")
-      throw FormatError("'" + json_path + "' has unknown smith_g '" + smith + "'");
+      throw FormatError("'" + json_name + "' has unknown smith_g '" + smith + "'");
     info.rows_per_term = j.at("layout").at("rows_per_term").get<int>();
+    if (info.rows_per_term < 1 || info.rows_per_term > kMaxLutRowsPerTerm)
+      throw FormatError("'" + json_name + "' has layout.rows_per_term = " + std::to_string(info.rows_per_term) +
+                        "; expected 1.." + std::to_string(kMaxLutRowsPerTerm));
     const SmithG g = smith == "separable" ? SmithG::Separable : SmithG::HeightCorrelated;
+    // RGBA at most: the texture may not hold more values than the layout needs.
+    const std::size_t max_values =
+        std::size_t(n_bins) * std::size_t(n_lobes + 1) * std::size_t(info.rows_per_term) * 4;
     try {
-      info.model = lobe_model_from_lut_image(read_image(exr_path), alphas, n_bins, g, info.rows_per_term);
+      info.model = lobe_model_from_lut_image(load_image(max_values), alphas, n_bins, g, info.rows_per_term);
     } catch (const InvalidArgument& e) {
-      throw FormatError("'" + json_path + "' / '" + exr_path + "': " + e.what());
+      throw FormatError("'" + json_name + "': " + e.what());
     }
     if (j.contains("recipe") && !j["recipe"].is_null()) info.recipe_json = j["recipe"].dump();
     if (j.contains("fit")) {
@@ -164,9 +176,14 @@ LutInfo read_lut(const std::string& exr_path, const std::string& json_path) {
       info.filled_bins = f.at("filled_bins").get<std::vector<int>>();
     }
   } catch (const json::exception& e) {
-    throw FormatError("LUT sidecar '" + json_path + "' misses or mistypes a field: " + e.what());
+    throw FormatError("LUT sidecar '" + json_name + "' misses or mistypes a field: " + e.what());
   }
   return info;
+}
+
+LutInfo read_lut(const std::string& exr_path, const std::string& json_path) {
+  const std::string text = read_regular_file(json_path, kMaxLutSidecarBytes);
+  return lut_from_sidecar(text, json_path, [&](std::size_t max_values) { return read_image(exr_path, max_values); });
 }
 
 }  // namespace brdfmix

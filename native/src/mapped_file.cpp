@@ -1,18 +1,17 @@
-// The only platform-specific file of the core: read-only whole-file memory mapping.
+// Read-only whole-file memory mapping (one of the two platform-specific files of the core, with
+// regular_file.cpp, whose RegularFile opens the file).
 #include "brdfmix/mapped_file.h"
 
-#include <filesystem>
+#include <cstdint>
 
 #include "brdfmix/error.h"
+#include "brdfmix/regular_file.h"
 
 #if defined(_WIN32)
 #define WIN32_LEAN_AND_MEAN
 #include <windows.h>
 #else
-#include <fcntl.h>
 #include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -21,55 +20,25 @@
 namespace brdfmix {
 
 MappedFile::MappedFile(const std::string& path) : path_(path) {
+  const RegularFile file(path);  // refuses FIFOs, devices, sockets and folders without blocking
+  size_ = file.size();
+  if (size_ == 0) return;
 #if defined(_WIN32)
-  const std::wstring wide = std::filesystem::u8path(path).wstring();
-  HANDLE file = CreateFileW(wide.c_str(), GENERIC_READ, FILE_SHARE_READ, nullptr, OPEN_EXISTING,
-                            FILE_ATTRIBUTE_NORMAL, nullptr);
-  if (file == INVALID_HANDLE_VALUE) throw IoError("cannot open '" + path + "'");
-  LARGE_INTEGER size;
-  if (!GetFileSizeEx(file, &size)) {
-    CloseHandle(file);
-    throw IoError("cannot read the size of '" + path + "'");
+  HANDLE mapping = CreateFileMappingW(reinterpret_cast<HANDLE>(file.native_handle()), nullptr, PAGE_READONLY, 0, 0, nullptr);
+  if (!mapping) throw IoError("cannot map '" + path + "'");
+  data_ = static_cast<const unsigned char*>(MapViewOfFile(mapping, FILE_MAP_READ, 0, 0, 0));
+  if (!data_) {
+    CloseHandle(mapping);
+    throw IoError("cannot map '" + path + "'");
   }
-  size_ = std::size_t(size.QuadPart);
-  if (size_ > 0) {
-    HANDLE mapping = CreateFileMappingW(file, nullptr, PAGE_READONLY, 0, 0, nullptr);
-    CloseHandle(file);
-    if (!mapping) throw IoError("cannot map '" + path + "'");
-    data_ = static_cast<const unsigned char*>(MapViewOfFile(mapping, FILE_MAP_READ, 0, 0, 0));
-    if (!data_) {
-      CloseHandle(mapping);
-      throw IoError("cannot map '" + path + "'");
-    }
-    handle_ = mapping;
-  } else {
-    CloseHandle(file);
-  }
+  handle_ = mapping;
 #else
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) throw IoError("cannot open '" + path + "': " + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) {
-    const int err = errno;
-    ::close(fd);
-    throw IoError("cannot read the size of '" + path + "': " + std::strerror(err));
-  }
-  if (S_ISDIR(st.st_mode)) {
-    ::close(fd);
-    throw IoError("'" + path + "' is a folder, not a file");
-  }
-  size_ = std::size_t(st.st_size);
-  if (size_ > 0) {
-    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
-    if (p == MAP_FAILED) {
-      const int err = errno;
-      ::close(fd);
-      throw IoError("cannot map '" + path + "': " + std::strerror(err));
-    }
-    data_ = static_cast<const unsigned char*>(p);
-  }
-  ::close(fd);  // the mapping keeps the file alive
+  const int fd = int(file.native_handle());
+  void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+  if (p == MAP_FAILED) throw IoError("cannot map '" + path + "': " + std::strerror(errno));
+  data_ = static_cast<const unsigned char*>(p);
 #endif
+  // `file` closes its handle here; the mapping keeps the file alive.
 }
 
 void MappedFile::release() noexcept {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 
 #include "brdfmix/atomic_file.h"
 #include "brdfmix/error.h"
@@ -20,25 +21,38 @@ inline double load_double(const unsigned char* p) {
   return v;
 }
 
-inline bool stored_is_valid(double v) { return std::isfinite(v) && v >= 0.0; }
+}  // namespace
 
-void validate(const MappedFile& map) {
-  const std::string& path = map.path();
-  if (map.size() < kMerlHeaderBytes)
-    throw FormatError("'" + path + "' is not a MERL .binary file: " + std::to_string(map.size()) +
+bool decode_merl_value(double stored, int channel, float& physical) {
+  // Valid: finite, not negative and, in physical units, within float32's range (beyond FLT_MAX the
+  // table's float would be +inf, and the double-to-float conversion undefined).
+  const double v = stored * merl::kChannelScale[channel];
+  if (!(std::isfinite(stored) && stored >= 0.0 && v <= double(std::numeric_limits<float>::max()))) {
+    physical = 0.0f;
+    return false;
+  }
+  physical = float(v);
+  return true;
+}
+
+void validate_merl(const unsigned char* data, std::size_t size, const std::string& path) {
+  if (size < kMerlHeaderBytes)
+    throw FormatError("'" + path + "' is not a MERL .binary file: " + std::to_string(size) +
                       " bytes, shorter than the 12-byte header");
   int32_t dims[3];
-  std::memcpy(dims, map.data(), sizeof dims);
+  std::memcpy(dims, data, sizeof dims);
   // Check the dimensions before any size arithmetic: a corrupt header must not make us allocate.
   if (dims[0] != merl::kThetaH || dims[1] != merl::kThetaD || dims[2] != merl::kPhiD)
     throw FormatError("'" + path + "' has header dimensions (" + std::to_string(dims[0]) + ", " +
                       std::to_string(dims[1]) + ", " + std::to_string(dims[2]) +
                       "); a MERL .binary file has (90, 90, 180)");
-  if (map.size() != kMerlFileBytes)
-    throw FormatError("'" + path + "' has " + std::to_string(map.size()) + " bytes; a MERL .binary file has " +
-                      std::to_string(kMerlFileBytes) + " (" +
-                      (map.size() < kMerlFileBytes ? "truncated" : "trailing data") + ")");
+  if (size != kMerlFileBytes)
+    throw FormatError("'" + path + "' has " + std::to_string(size) + " bytes; a MERL .binary file has " +
+                      std::to_string(kMerlFileBytes) + " (" + (size < kMerlFileBytes ? "truncated" : "trailing data") +
+                      ")");
 }
+
+namespace {
 
 class MerlMaterial final : public Material {
  public:
@@ -58,7 +72,7 @@ class MerlMaterial final : public Material {
 
 }  // namespace
 
-MerlFile::MerlFile(const std::string& path) : map_(path) { validate(map_); }
+MerlFile::MerlFile(const std::string& path) : map_(path) { validate_merl(map_.data(), map_.size(), map_.path()); }
 
 double MerlFile::stored(int c, std::size_t sample) const {
   return load_double(map_.data() + kDataOffset + (std::size_t(c) * merl::kSamples + sample) * sizeof(double));
@@ -71,17 +85,10 @@ TabularBrdf MerlFile::table() const {
       merl::kSamples,
       [&](std::size_t begin, std::size_t end) {
         for (int c = 0; c < 3; ++c) {
-          const double scale = merl::kChannelScale[c];
           const unsigned char* src = base + std::size_t(c) * merl::kSamples * sizeof(double);
           float* dst = t.values.data() + std::size_t(c) * merl::kSamples;
-          for (std::size_t s = begin; s < end; ++s) {
-            const double v = load_double(src + s * sizeof(double));
-            if (stored_is_valid(v)) {
-              dst[s] = float(v * scale);
-            } else {
-              t.valid[s] = 0;
-            }
-          }
+          for (std::size_t s = begin; s < end; ++s)
+            if (!decode_merl_value(load_double(src + s * sizeof(double)), c, dst[s])) t.valid[s] = 0;
         }
         // Invalid in any channel => invalid sample, stored as 0 in every channel.
         for (std::size_t s = begin; s < end; ++s)
@@ -98,14 +105,11 @@ SlicePlane MerlFile::slice_plane() const {
     for (int th = 0; th < merl::kThetaH; ++th) {
       const std::size_t s = merl::sample_index(th, td, SlicePlane::kPhiDBin);
       const std::size_t px = std::size_t(td) * merl::kThetaH + th;
-      double v[3];
+      float v[3];
       bool ok = true;
-      for (int c = 0; c < 3; ++c) {
-        v[c] = stored(c, s);
-        ok = ok && stored_is_valid(v[c]);
-      }
+      for (int c = 0; c < 3; ++c) ok = decode_merl_value(stored(c, s), c, v[c]) && ok;
       plane.valid[px] = ok;
-      for (int c = 0; c < 3; ++c) plane.rgb[px * 3 + c] = ok ? float(v[c] * merl::kChannelScale[c]) : 0.0f;
+      for (int c = 0; c < 3; ++c) plane.rgb[px * 3 + c] = ok ? v[c] : 0.0f;
     }
   return plane;
 }
@@ -143,9 +147,9 @@ void export_merl(const Material& material, const std::string& path) {
   if (const auto* merl_material = dynamic_cast<const MerlMaterial*>(&material)) {
     // A MERL source is copied byte for byte: its float64 values survive unchanged.
     const MerlFile& f = merl_material->file();
-    write_file_atomically(path, [&](std::ostream& os) {
-      os.write(reinterpret_cast<const char*>(f.bytes()), std::streamsize(f.byte_size()));
-    });
+    write_file_atomically(
+        path, [&](std::ostream& os) { os.write(reinterpret_cast<const char*>(f.bytes()), std::streamsize(f.byte_size())); },
+        {f.path()});
     return;
   }
   write_merl(path, material.table());

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -17,6 +17,7 @@
 #include "brdfmix/merl_grid.h"
 #include "brdfmix/nbrdf_kernel.h"
 #include "brdfmix/parallel.h"
+#include "brdfmix/regular_file.h"
 
 namespace brdfmix {
 namespace fs = std::filesystem;
@@ -182,7 +183,10 @@ struct DenseSpec {
 // Minimal base64 decoder for the marshalled Lambda body (only to confirm it is the exp layer).
 std::string base64_decode(const std::string& in) {
   std::string out;
-  int value = 0, bits = -8;
+  // Unsigned and masked: only the last 14 bits are ever used, and a signed shift would overflow
+  // on any input longer than five characters (undefined; found by the fuzz harness).
+  uint32_t value = 0;
+  int bits = -8;
   for (unsigned char ch : in) {
     int v;
     if (ch >= 'A' && ch <= 'Z') v = ch - 'A';
@@ -191,7 +195,7 @@ std::string base64_decode(const std::string& in) {
     else if (ch == '+') v = 62;
     else if (ch == '/') v = 63;
     else continue;  // '=' padding and line breaks
-    value = (value << 6) + v;
+    value = ((value << 6) | uint32_t(v)) & 0xFFFFFFu;
     bits += 6;
     if (bits >= 0) {
       out.push_back(char((value >> bits) & 0xFF));
@@ -202,16 +206,8 @@ std::string base64_decode(const std::string& in) {
 }
 
 // The Dense layers of a Keras Sequential model: Dense relu, Dense relu, Dense linear, Lambda exp.
-std::vector<DenseSpec> parse_architecture(const fs::path& json_path, long long& input_dim) {
-  std::string text;
-  {
-    std::ifstream in(json_path, std::ios::binary);
-    if (!in) throw IoError("cannot open the NBRDF architecture file " + quoted(json_path));
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
-  const std::string where = "NBRDF architecture file " + quoted(json_path);
+std::vector<DenseSpec> parse_architecture(const std::string& text, const std::string& json_name, long long& input_dim) {
+  const std::string where = "NBRDF architecture file '" + json_name + "'";
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -272,22 +268,76 @@ struct Dataset {
   std::vector<float> values;
 };
 
-// Opens `path` in `file`, checking each link so a missing one is reported as missing.
-Dataset read_dataset(hid_t file, const std::string& path, const std::string& where) {
+// A dataset's values must be in the file itself: no external storage (raw data in other files),
+// no virtual dataset (a view of datasets in other files), no filter HDF5 would load as a plugin
+// (a shared library found on a search path). Checked before any value or shape is read.
+void check_storage(hid_t ds, const std::string& path, const std::string& where) {
+  Hid dcpl(H5Dget_create_plist(ds), H5Pclose);
+  if (!dcpl.ok()) throw FormatError(where + ": cannot read the storage of dataset '" + path + "'" + hdf5_error_text());
+  const H5D_layout_t layout = H5Pget_layout(dcpl.get());
+  if (layout == H5D_VIRTUAL)
+    throw FormatError(where + ": dataset '" + path +
+                      "' is a virtual dataset (its values live in other files); brdfmix reads only values stored in the file");
+  if (layout != H5D_CONTIGUOUS && layout != H5D_COMPACT && layout != H5D_CHUNKED)
+    throw FormatError(where + ": dataset '" + path + "' has an unknown storage layout (" + std::to_string(int(layout)) + ")");
+  const int external = H5Pget_external_count(dcpl.get());
+  if (external != 0)
+    throw FormatError(where + ": dataset '" + path + "' uses external storage (" +
+                      (external < 0 ? std::string("unreadable") : std::to_string(external) + " other file(s)") +
+                      "); brdfmix reads only values stored in the file");
+  const int filters = H5Pget_nfilters(dcpl.get());
+  if (filters < 0) throw FormatError(where + ": cannot read the filters of dataset '" + path + "'" + hdf5_error_text());
+  for (int f = 0; f < filters; ++f) {
+    unsigned flags = 0, config = 0;
+    std::size_t n_values = 0;
+    char name[64] = {0};
+    const H5Z_filter_t id = H5Pget_filter2(dcpl.get(), unsigned(f), &flags, &n_values, nullptr, sizeof name, name, &config);
+    const bool builtin = id == H5Z_FILTER_DEFLATE || id == H5Z_FILTER_SHUFFLE || id == H5Z_FILTER_FLETCHER32 ||
+                         id == H5Z_FILTER_NBIT || id == H5Z_FILTER_SCALEOFFSET;
+    if (!builtin)
+      throw FormatError(where + ": dataset '" + path + "' uses HDF5 filter " + std::to_string(int(id)) +
+                        " ('" + std::string(name) + "'), which is not built into HDF5; brdfmix loads no filter plugins");
+  }
+}
+
+// External links are never followed: HDF5 calls this before opening the target file.
+herr_t refuse_external_link(const char*, const char*, const char*, const char*, unsigned*, hid_t, void*) {
+  return -1;
+}
+
+// The HDF5 signature at offset 0, 512, 1024, 2048, ... (where HDF5 looks for a superblock).
+bool has_hdf5_signature(const std::string& bytes) {
+  static const char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+  for (std::size_t at = 0; at + 8 <= bytes.size(); at = at ? at * 2 : 512)
+    if (std::memcmp(bytes.data() + at, kSignature, 8) == 0) return true;
+  return false;
+}
+
+// Opens `path` in `file`, checking each link: a missing one is reported as missing, and every
+// component must be a hard link (soft and external links could lead anywhere: refused).
+Dataset read_dataset(hid_t file, hid_t dapl, const std::string& path, const std::string& where) {
   std::size_t pos = 0;
   while (true) {
     pos = path.find('/', pos + 1);
     const std::string prefix = path.substr(0, pos);
-    const htri_t exists = H5Lexists(file, prefix.c_str(), H5P_DEFAULT);
+    const htri_t exists = H5Lexists(file, prefix.c_str(), dapl);
     if (exists < 0)
       throw FormatError(where + " is corrupt: cannot look up '" + prefix + "'" + hdf5_error_text());
     if (exists == 0)
       throw FormatError(where + " has no dataset '" + path +
                         "' (a weights file holds dense_N/dense_N/kernel:0 and bias:0 for each Dense layer)");
+    H5L_info_t info;
+    if (H5Lget_info(file, prefix.c_str(), &info, dapl) < 0)
+      throw FormatError(where + " is corrupt: cannot look up '" + prefix + "'" + hdf5_error_text());
+    if (info.type != H5L_TYPE_HARD)
+      throw FormatError(where + ": '" + prefix + "' is " +
+                        (info.type == H5L_TYPE_SOFT ? "a soft link" : info.type == H5L_TYPE_EXTERNAL ? "an external link" : "a user-defined link") +
+                        "; brdfmix reads only datasets stored in the file itself (hard links)");
     if (pos == std::string::npos) break;
   }
-  Hid ds(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
+  Hid ds(H5Dopen2(file, path.c_str(), dapl), H5Dclose);
   if (!ds.ok()) throw FormatError(where + ": '" + path + "' is not a readable dataset" + hdf5_error_text());
+  check_storage(ds.get(), path, where);
   Hid type(H5Dget_type(ds.get()), H5Tclose);
   if (!type.ok() || H5Tget_class(type.get()) != H5T_FLOAT)
     throw FormatError(where + ": dataset '" + path + "' is not floating point");
@@ -301,11 +351,11 @@ Dataset read_dataset(hid_t file, const std::string& path, const std::string& whe
   return out;
 }
 
-void read_values(hid_t file, const std::string& path, const std::string& where, Dataset& d) {
+void read_values(hid_t file, hid_t dapl, const std::string& path, const std::string& where, Dataset& d) {
   std::size_t n = 1;
   for (hsize_t v : d.dims) n *= std::size_t(v);
   d.values.assign(n, 0.0f);
-  Hid ds(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
+  Hid ds(H5Dopen2(file, path.c_str(), dapl), H5Dclose);
   if (!ds.ok() || H5Dread(ds.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.values.data()) < 0)
     throw FormatError(where + " is truncated or corrupt: cannot read dataset '" + path + "'" + hdf5_error_text());
   for (std::size_t i = 0; i < n; ++i)
@@ -348,29 +398,44 @@ NbrdfNetwork NbrdfNetwork::load(const std::string& h5_path) {
   fs::path json = h5;
   json.replace_extension(".json");
   std::error_code ec;
-  if (!fs::is_regular_file(h5, ec))
+  if (!fs::exists(h5, ec))
     throw IoError("NBRDF weights file " + quoted(h5) + " does not exist or is not a file");
-  if (!fs::is_regular_file(json, ec))
+  if (!fs::exists(json, ec))
     throw IoError("NBRDF weights file " + quoted(h5) + " needs its architecture file " + quoted(json) +
                   " beside it; it is missing (copy NAME.json along with NAME.h5)");
+  // Both files are read whole (the published networks are a few KB) through the regular-file
+  // check, and HDF5 parses the bytes in memory: it opens no file by name, this one included.
+  const std::string json_text = read_regular_file(json.u8string(), kMaxNbrdfFileBytes);
+  const std::string h5_bytes = read_regular_file(h5_path, kMaxNbrdfFileBytes);
+  return from_bytes(h5_bytes, json_text, h5.u8string(), json.u8string());
+}
 
-  if (!std::ifstream(h5, std::ios::binary))
-    throw IoError("NBRDF weights file " + quoted(h5) + " cannot be opened for reading (check its permissions)");
-
+NbrdfNetwork NbrdfNetwork::from_bytes(const std::string& h5_bytes, const std::string& json_text,
+                                      const std::string& h5_name, const std::string& json_name) {
+  const fs::path json = fs::u8path(json_name);
   long long input_dim = 0;
-  const std::vector<DenseSpec> dense = parse_architecture(json, input_dim);
+  const std::vector<DenseSpec> dense = parse_architecture(json_text, json_name, input_dim);
 
-  const std::string where = "NBRDF weights file " + quoted(h5);
+  const std::string where = "NBRDF weights file '" + h5_name + "'";
   Dataset kernel[3], bias[3];
   std::string kernel_path[3], bias_path[3];
   {
     std::lock_guard<std::mutex> lock(hdf5_mutex());
     Hdf5Quiet quiet;
-    const htri_t is_hdf5 = H5Fis_hdf5(h5_path.c_str());
-    if (is_hdf5 == 0)
+    if (!has_hdf5_signature(h5_bytes))
       throw FormatError(where + " is not an HDF5 file (no HDF5 signature: another format, or cut short)");
-    if (is_hdf5 < 0) throw FormatError(where + " cannot be read as HDF5" + hdf5_error_text());
-    Hid file(H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    // The core driver over a copy of the bytes, no backing store. Every link lookup and dataset
+    // open below goes through `dapl`, whose external-link callback refuses to open the target.
+    Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    Hid dapl(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
+    if (!fapl.ok() || !dapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 16, 0) < 0 ||
+        H5Pset_file_image(fapl.get(), const_cast<char*>(h5_bytes.data()), h5_bytes.size()) < 0 ||
+        H5Pset_elink_cb(dapl.get(), refuse_external_link, nullptr) < 0)
+      throw IoError(where + ": cannot set up HDF5 to read it" + hdf5_error_text());
+    // A name no file has: with a file image, the core driver never opens it.
+    static std::atomic<unsigned long> image_counter{0};
+    const std::string image_name = "brdfmix-nbrdf-image-" + std::to_string(image_counter++);
+    Hid file(H5Fopen(image_name.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
     if (!file.ok())
       throw FormatError(where + " is a truncated or corrupt HDF5 file" + hdf5_error_text() +
                         "; download it again");
@@ -378,8 +443,8 @@ NbrdfNetwork NbrdfNetwork::load(const std::string& h5_path) {
       const std::string group = dense[std::size_t(l)].name + "/" + dense[std::size_t(l)].name + "/";
       kernel_path[l] = group + "kernel:0";
       bias_path[l] = group + "bias:0";
-      kernel[l] = read_dataset(file.get(), kernel_path[l], where);
-      bias[l] = read_dataset(file.get(), bias_path[l], where);
+      kernel[l] = read_dataset(file.get(), dapl.get(), kernel_path[l], where);
+      bias[l] = read_dataset(file.get(), dapl.get(), bias_path[l], where);
     }
     // Shapes against the .json before reading any value: a mismatched pair is the likelier mistake.
     long long fan_in = input_dim;
@@ -399,8 +464,8 @@ NbrdfNetwork NbrdfNetwork::load(const std::string& h5_path) {
                         std::to_string(dense[1].units) + "-" + std::to_string(dense[2].units) +
                         " network; brdfmix reads the published 6-21-21-3 NBRDF networks");
     for (int l = 0; l < 3; ++l) {
-      read_values(file.get(), kernel_path[l], where, kernel[l]);
-      read_values(file.get(), bias_path[l], where, bias[l]);
+      read_values(file.get(), dapl.get(), kernel_path[l], where, kernel[l]);
+      read_values(file.get(), dapl.get(), bias_path[l], where, bias[l]);
     }
   }
   auto matrix = [](const Dataset& d) {

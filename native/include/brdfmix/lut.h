@@ -11,6 +11,7 @@
 //   colour c_k) covers Blender's v in [t / (K + 1), (t + 1) / (K + 1)); sample it at
 //   v = (t + 0.5) / (K + 1). Blender's v = 0 is the image's bottom row, so in file order (top row
 //   first) term t occupies rows [(K - t) * P, (K - t + 1) * P).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@
 namespace brdfmix {
 
 constexpr int kLutRowsPerTerm = 4;
+constexpr int kMaxLutBins = 1 << 16;         ///< largest n_bins a sidecar may declare
+constexpr int kMaxLutRowsPerTerm = 1 << 10;  ///< largest layout.rows_per_term
+constexpr std::size_t kMaxLutSidecarBytes = std::size_t(16) << 20;
 
 /// The texture of a model (see the layout above). Throws InvalidArgument for a bad model.
 Image lut_image(const LobeModel& model, int rows_per_term = kLutRowsPerTerm);
@@ -50,5 +54,10 @@ void bake_lut(const LobeModel& model, const std::string& exr_path, const std::st
 /// Reads both files back. Throws IoError (missing / unreadable), FormatError (not a brdfmix LUT,
 /// sizes disagree between the two files).
 LutInfo read_lut(const std::string& exr_path, const std::string& json_path);
+
+/// read_lut on a sidecar's text (json_name names it in errors): every size is range-checked before
+/// load_image(max_values) is asked for the texture, which must hold at most max_values floats.
+LutInfo lut_from_sidecar(const std::string& sidecar_text, const std::string& json_name,
+                         const std::function<Image(std::size_t max_values)>& load_image);
 
 }  // namespace brdfmix

@@ -1,7 +1,7 @@
 #pragma once
 // MERL .binary files (PIPELINE.md §0): three int32 (90, 90, 180), then 3 x 1,458,000 float64,
 // channel-major, index = phi_d + 180 * (theta_d + 90 * theta_h), stored = physical / channel scale.
-// Negative, NaN or infinite stored values mark missing samples.
+// Negative, NaN or infinite stored values, and values beyond float32 once scaled, mark missing samples.
 #include <memory>
 #include <string>
 
@@ -12,6 +12,13 @@ namespace brdfmix {
 
 constexpr std::size_t kMerlHeaderBytes = 3 * sizeof(int32_t);
 constexpr std::size_t kMerlFileBytes = kMerlHeaderBytes + merl::kValues * sizeof(double);
+
+/// Checks a MERL file's header and size (FormatError naming `path`); reads no sample.
+void validate_merl(const unsigned char* data, std::size_t size, const std::string& path);
+
+/// A stored value of channel c in physical units; false (physical = 0) when it marks a missing
+/// sample: negative, NaN, infinite, or beyond float32's range once scaled.
+bool decode_merl_value(double stored, int channel, float& physical);
 
 /// A memory-mapped, validated MERL file. Validation reads only the header and the size; the
 /// samples are decoded on demand.

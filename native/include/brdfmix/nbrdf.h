@@ -22,6 +22,9 @@
 
 namespace brdfmix {
 
+/// The largest .h5 or .json NBRDF file read (the published 6-21-21-3 networks take about 10 KB).
+constexpr std::size_t kMaxNbrdfFileBytes = std::size_t(16) << 20;
+
 /// BRDF values at a list of angle triples (NbrdfNetwork::evaluate).
 struct NbrdfEvaluation {
   std::vector<float> rgb;      ///< #N * 3, row-major (sample, channel); max(output, 0), NaN where invalid
@@ -72,7 +75,16 @@ class NbrdfNetwork {
   /// FormatError (naming the file) for: not an HDF5 file, a truncated or corrupt HDF5 file, a
   /// missing dataset, wrong dataset shapes, non-finite weights, unparsable JSON, a JSON that is not
   /// the published architecture, and a JSON whose units disagree with the .h5 shapes.
+  /// Only regular files are read (FIFOs, devices refused: IoError), each at most
+  /// kMaxNbrdfFileBytes, and the .h5 only for what it holds itself: external links, soft links,
+  /// external storage, virtual datasets and plugin filters are refused (FormatError naming the
+  /// file and the dataset), so no other file is ever opened.
   static NbrdfNetwork load(const std::string& h5_path);
+
+  /// load() on bytes already in memory: h5_bytes is the .h5 file's content, json_text the
+  /// .json's; the two names only name them in errors (the fuzz harness calls this).
+  static NbrdfNetwork from_bytes(const std::string& h5_bytes, const std::string& json_text,
+                                 const std::string& h5_name, const std::string& json_name);
 
   const Matrix& W1() const { return W1_; }
   const Vector& b1() const { return b1_; }

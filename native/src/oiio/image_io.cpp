@@ -7,10 +7,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 
 #include "brdfmix/atomic_file.h"
 #include "brdfmix/error.h"
+#include "brdfmix/regular_file.h"
 
 namespace brdfmix {
 namespace {
@@ -23,13 +25,63 @@ std::string extension_of(const std::string& path) {
 
 void write_buf(const OIIO::ImageBuf& buf, const std::string& path, OIIO::TypeDesc type) {
   // OIIO picks the format from the extension, so the temporary keeps it.
-  const std::string tmp = temporary_path_beside(path) + extension_of(path);
-  if (!buf.write(tmp, type)) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw IoError("cannot write image '" + path + "': " + buf.geterror());
+  write_path_atomically(path, extension_of(path), [&](const std::string& tmp) {
+    if (!buf.write(tmp, type)) throw IoError("cannot write image '" + path + "': " + buf.geterror());
+  });
+}
+
+// OpenEXR allocates what a header claims before OpenImageIO reports the image size: an attribute
+// of "2 GB" or a data window of 2^31 lines in a file of a few hundred bytes. So the header of an
+// EXR file is walked here first: every attribute must fit in the file, and the data window times
+// the channel count must be within max_values. Single-part scan-line or tiled files only (what
+// brdfmix writes); multi-part and deep files are refused.
+void check_exr_header(const RegularFile& file, const std::string& path, std::size_t max_values) {
+  const std::string head = file.read_prefix(std::size_t(1) << 20);
+  auto bad = [&](const std::string& why) { throw FormatError("image '" + path + "' is not a readable EXR file: " + why); };
+  auto i32 = [&](std::size_t at) {
+    uint32_t v = 0;
+    for (int b = 3; b >= 0; --b) v = (v << 8) | uint8_t(head[at + std::size_t(b)]);
+    return int32_t(v);
+  };
+  if (head.size() < 8) bad("shorter than its 8-byte signature");
+  const uint32_t flags = uint32_t(i32(4));
+  if (flags & (0x1000u | 0x800u)) bad("multi-part and deep EXR files are not read");
+  std::size_t at = 8;
+  long long width = -1, height = -1, channels = -1;
+  auto cstring = [&]() {
+    const std::size_t end = head.find('\0', at);
+    if (end == std::string::npos || end - at > 255) bad("a header name runs past the header");
+    std::string out = head.substr(at, end - at);
+    at = end + 1;
+    return out;
+  };
+  while (true) {
+    if (at >= head.size()) bad("the header is cut short (or longer than 1 MB)");
+    if (head[at] == '\0') break;  // end of the header
+    const std::string name = cstring(), type = cstring();
+    if (at + 4 > head.size()) bad("the header is cut short");
+    const int32_t size = i32(at);
+    at += 4;
+    if (size < 0 || std::size_t(size) > file.size() - std::min(file.size(), at) || at + std::size_t(size) > head.size())
+      bad("header attribute '" + name + "' claims " + std::to_string(size) + " bytes; the file has " +
+          std::to_string(file.size()));
+    if (name == "dataWindow" && type == "box2i" && size == 16) {
+      width = (long long)i32(at + 8) - i32(at) + 1;
+      height = (long long)i32(at + 12) - i32(at + 4) + 1;
+    } else if (name == "channels" && type == "chlist") {
+      channels = 0;  // entries: name\0 then 16 bytes, ended by a NUL
+      for (std::size_t c = at; c < at + std::size_t(size) && head[c] != '\0'; ++channels) {
+        const std::size_t end = head.find('\0', c);
+        if (end == std::string::npos || end + 17 > at + std::size_t(size)) bad("the channel list is malformed");
+        c = end + 17;
+      }
+    }
+    at += std::size_t(size);
   }
-  commit_temporary(tmp, path);
+  if (width < 1 || height < 1 || channels < 1) bad("no data window or channel list");
+  if (double(width) * double(height) * double(channels) > double(max_values))
+    throw FormatError("image '" + path + "' is " + std::to_string(width) + " x " + std::to_string(height) + " x " +
+                      std::to_string(channels) + "; the limit here is " + std::to_string(max_values) + " values");
 }
 
 }  // namespace
@@ -51,18 +103,35 @@ void write_image(const std::string& path, const Image& image) {
   }
 }
 
-Image read_image(const std::string& path) {
-  OIIO::ImageBuf buf(path);
-  if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT))
-    throw IoError("cannot read image '" + path + "': " + buf.geterror());
-  const OIIO::ImageSpec& spec = buf.spec();
+Image read_image(const std::string& path, std::size_t max_values) {
+  {
+    // OpenImageIO opens by name: refuse FIFOs and devices first, and vet an EXR header.
+    const RegularFile file(path);
+    const std::string magic = file.read_prefix(4);
+    if (magic == std::string("\x76\x2f\x31\x01", 4)) check_exr_header(file, path, max_values);
+  }
+  // ImageInput, not ImageBuf: ImageBuf goes through OpenImageIO's shared ImageCache, which keeps
+  // a file's first spec and pixels by name (a file rewritten in the same process would read stale).
+  // The reader of the file's extension only: ImageInput::open would try every format OpenImageIO
+  // knows on a damaged file (DICOM's loads a dictionary: seconds per file).
+  auto in = OIIO::ImageInput::create(path);
+  if (!in) throw IoError("cannot read image '" + path + "': " + OIIO::geterror());
+  OIIO::ImageSpec spec;
+  if (!in->open(path, spec)) throw IoError("cannot read image '" + path + "': " + in->geterror());
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+    throw FormatError("image '" + path + "' has an empty size");
+  const double values = double(spec.width) * double(spec.height) * double(spec.nchannels);
+  if (values > double(max_values))
+    throw FormatError("image '" + path + "' is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) +
+                      " x " + std::to_string(spec.nchannels) + "; the limit here is " + std::to_string(max_values) +
+                      " values");
   Image image;
   image.width = spec.width;
   image.height = spec.height;
   image.channels = spec.nchannels;
   image.pixels.resize(std::size_t(spec.width) * spec.height * spec.nchannels);
-  if (!buf.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, image.pixels.data()))
-    throw IoError("cannot decode image '" + path + "': " + buf.geterror());
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
+    throw IoError("cannot decode image '" + path + "': " + in->geterror());
   return image;
 }
 

@@ -1,0 +1,36 @@
+// libFuzzer harness: the LUT texture reader (read_image: OpenImageIO + OpenEXR). OpenImageIO opens
+// by name, so each input is written to one file in a private temporary folder and read from there
+// with the LUT reader's limit for the largest layout.
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "brdfmix/error.h"
+#include "brdfmix/image_io.h"
+
+namespace {
+const std::string& scratch() {
+  static const std::string path = [] {
+    const auto dir = std::filesystem::temp_directory_path() / ("brdfmix-fuzz-exr-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    return (dir / "lut.exr").string();
+  }();
+  return path;
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  {
+    std::ofstream out(scratch(), std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
+  }
+  try {
+    brdfmix::read_image(scratch(), std::size_t(1) << 20);
+  } catch (const brdfmix::Error&) {
+  }
+  return 0;
+}
