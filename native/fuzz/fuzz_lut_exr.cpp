@@ -1,6 +1,6 @@
-// libFuzzer harness: the LUT texture reader (read_image: OpenImageIO + OpenEXR). OpenImageIO opens
-// by name, so each input is written to one file in a private temporary folder and read from there
-// with the LUT reader's limit for the largest layout.
+// libFuzzer harness: the LUT texture reader (read_image: the regular-file check, the size limit,
+// tinyexr / stb). read_image takes a path, so each input is written to one file in a private
+// temporary folder and read from there with a limit of 2^20 values.
 #include <unistd.h>
 
 #include <cstdint>

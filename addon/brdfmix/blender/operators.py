@@ -28,12 +28,12 @@ def _api():
 
 
 def describe(exc):
-    """A user-facing message for an exception: brdfmix's own errors already say what to do; anything
-    else is unexpected (its traceback goes to the console)."""
-    from ..core.errors import BrdfmixError
+    """A user-facing message for an exception: brdfmix's own errors already say what to do (a parameter
+    they name is worded as the panel's field); anything else is unexpected (its traceback goes to the console)."""
+    from ..core.errors import BrdfmixError, worded
 
     if isinstance(exc, (BrdfmixError, panel_model.InterestError)):
-        return str(exc)
+        return worded(exc, props.field_words(props.BRDFMIX_PG_scene))
     traceback.print_exception(type(exc), exc, exc.__traceback__)
     return f"unexpected {type(exc).__name__}: {exc} (details in the system console; please report it)"
 
@@ -87,6 +87,9 @@ class WorkerTask:
         props.previews.redraw()
 
 
+PREPARE_SHARE = 0.7  # share of the progress bar for the atlas build; the rest is the preparation
+
+
 class AtlasBuildTask(WorkerTask):
     """One atlas build in a worker thread. The worker opens its own Database object (no object is
     shared between threads); the result is published on the main thread by tick() only when the
@@ -104,7 +107,11 @@ class AtlasBuildTask(WorkerTask):
     def _work(self, progress):
         api = _api()
         database = api.open_database(self.source, cache_dir=self.cache_dir or None)
-        return api.build_atlas(database, progress=progress, **self.params)
+        # The build, then the preparation of the live fit (every material sampled once, stored on
+        # disk), so that the first drag of t meets no unsampled material.
+        atlas = api.build_atlas(database, progress=lambda f, s: progress(PREPARE_SHARE * f, s), **self.params)
+        api.prepare_atlas(atlas, progress=lambda f, s: progress(PREPARE_SHARE + (1 - PREPARE_SHARE) * f, s))
+        return atlas
 
     def start(self, context):
         context.window_manager.progress_begin(0, 100)
@@ -493,17 +500,12 @@ class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operat
         return {"FINISHED"}
 
 
-class BRDFMIX_OT_export_binary(bpy.types.Operator, ExportHelper):
-    """Write the active brdfmix material's full measured table as a MERL .binary file"""
+class _ExportsActiveMaterial(ExportHelper):
+    """Shared by the export operators: the active brdfmix material, a file browser that proposes
+    MATERIAL.ext beside the .blend, and the checks before writing (reported, never raised)."""
 
-    bl_idname = "brdfmix.export_binary"
-    bl_label = "Export .binary"
-    bl_options = {"REGISTER"}
-
-    filename_ext = ".binary"
-    filter_glob: StringProperty(default="*.binary", options={"HIDDEN"})
     overwrite: BoolProperty(name="Overwrite", default=False,
-                            description="Replace the file if it exists (otherwise an existing file is kept)")
+                            description="Replace the files if they exist (otherwise existing files are kept)")
 
     @classmethod
     def poll(cls, context):
@@ -513,22 +515,46 @@ class BRDFMIX_OT_export_binary(bpy.types.Operator, ExportHelper):
         material = props.active_brdfmix_material(context)
         if material is not None and not self.filepath:
             safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in material.name)
-            self.filepath = os.path.join(os.path.dirname(bpy.data.filepath) or os.path.expanduser("~"), safe + ".binary")
+            folder = os.path.dirname(bpy.data.filepath) or os.path.expanduser("~")
+            self.filepath = os.path.join(folder, safe + self.filename_ext)
         context.window_manager.fileselect_add(self)
         return {"RUNNING_MODAL"}
 
-    def execute(self, context):
+    def _material_and_path(self, context):
+        """(material, path with the extension) or (None, None) after reporting why not."""
         material = props.active_brdfmix_material(context)
         if material is None:
             self.report({"ERROR"}, "the active object's material is not a brdfmix material: select one made with "
                                    "Create Material")
-            return {"CANCELLED"}
+            return None, None
         path = bpy.path.abspath(self.filepath)
-        if not path.lower().endswith(".binary"):
-            path += ".binary"
-        if os.path.exists(path) and not self.overwrite:
-            self.report({"ERROR"}, f"'{path}' exists: tick Overwrite in the file browser's options or choose "
+        if not path.lower().endswith(self.filename_ext):
+            path += self.filename_ext
+        return material, path
+
+    def _refuse_existing(self, paths):
+        """True (after reporting) when one of `paths` exists and Overwrite is off."""
+        existing = [p for p in paths if p is not None and os.path.exists(p)]
+        if existing and not self.overwrite:
+            self.report({"ERROR"}, f"'{existing[0]}' exists: tick Overwrite in the file browser's options or choose "
                                    f"another name")
+            return True
+        return False
+
+
+class BRDFMIX_OT_export_binary(_ExportsActiveMaterial, bpy.types.Operator):
+    """Write the active brdfmix material's full measured table as a MERL .binary file"""
+
+    bl_idname = "brdfmix.export_binary"
+    bl_label = "Export .binary"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".binary"
+    filter_glob: StringProperty(default="*.binary", options={"HIDDEN"})
+
+    def execute(self, context):
+        material, path = self._material_and_path(context)
+        if material is None or self._refuse_existing([path]):
             return {"CANCELLED"}
         try:
             _api().export_binary(material, path, overwrite=self.overwrite)
@@ -539,6 +565,38 @@ class BRDFMIX_OT_export_binary(bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
+class BRDFMIX_OT_export_mtlx(_ExportsActiveMaterial, bpy.types.Operator):
+    """Write the active brdfmix material as a MaterialX 1.39 document (its lookup texture beside it) and
+    optionally a USD stage that binds it to a sphere, for Houdini/Karma, Omniverse, Maya"""
+
+    bl_idname = "brdfmix.export_mtlx"
+    bl_label = "Export MaterialX"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".mtlx"
+    filter_glob: StringProperty(default="*.mtlx", options={"HIDDEN"})
+    write_usd: BoolProperty(name="USD stage", default=True,
+                            description="Also write NAME.usda: a sphere bound to a material referencing the .mtlx")
+
+    def execute(self, context):
+        from ..core.mtlx import output_paths
+
+        material, path = self._material_and_path(context)
+        if material is None:
+            return {"CANCELLED"}
+        usd = os.path.splitext(path)[0] + ".usda" if self.write_usd else None
+        if self._refuse_existing(output_paths(path, usd)):
+            return {"CANCELLED"}
+        try:
+            out = _api().export_materialx(material, path, usd_path=usd, overwrite=self.overwrite)
+        except Exception as exc:  # noqa: BLE001 (reported)
+            self.report({"ERROR"}, f"could not export '{material.name}' as MaterialX: {describe(exc)}")
+            return {"CANCELLED"}
+        extra = f" and '{out['usd']}'" if out["usd"] else ""
+        self.report({"INFO"}, f"wrote '{out['mtlx']}' (LUT '{os.path.basename(out['lut'])}' beside it){extra}")
+        return {"FINISHED"}
+
+
 classes = (BRDFMIX_OT_build_atlas, BRDFMIX_OT_cancel_build, BRDFMIX_OT_open_database, BRDFMIX_OT_interest_add,
            BRDFMIX_OT_interest_remove, BRDFMIX_OT_create_material, BRDFMIX_OT_take_t, BRDFMIX_OT_create_sequence,
-           BRDFMIX_OT_export_binary)
+           BRDFMIX_OT_export_binary, BRDFMIX_OT_export_mtlx)

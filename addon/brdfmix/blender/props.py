@@ -160,6 +160,19 @@ def atlas_params(s):
     return params
 
 
+def field_words(*owners):
+    """words(name, value) for core.errors.worded: an API parameter named in an error as the UI field that
+    sets it, a property of one of `owners` (property groups or operators): 'the Components field' for
+    n_components; None when no field sets it."""
+    def words(name, value):
+        for owner in owners:
+            prop = owner.bl_rna.properties.get(name)
+            if prop is not None:
+                return f"the {prop.name} field"
+        return None
+    return words
+
+
 def interest_entries(s, which):
     return [(e.material, e.weight) for e in (s.interest_a if which == "A" else s.interest_b)]
 
@@ -370,7 +383,7 @@ class BRDFMIX_PG_scene(bpy.types.PropertyGroup):
                      description="Position between interest point A (0) and B (1); dragging updates the "
                                  "active brdfmix material live")
     material_name: StringProperty(name="Name", description="Name of the new material (empty: from A, B and t)")
-    steps: IntProperty(name="Steps", default=7, min=2, soft_max=51, description="Materials in the sequence")
+    steps: IntProperty(name="Steps", default=7, min=2, max=1001, soft_max=51, description="Materials in the sequence")
     spheres: BoolProperty(name="Spheres", default=False, description="Also add a row of spheres with the materials")
     sequence_name: StringProperty(name="Sequence", default="transition", description="Name of the sequence")
 

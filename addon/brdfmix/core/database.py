@@ -11,8 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .cache import CACHE_FORMAT, SliceCache, content_key
-from .errors import InvalidArgument
+from . import limits
+from .cache import CACHE_FORMAT, ArrayPairCache, SliceCache, content_key
+from .errors import KNOB, InvalidArgument, argument_error
 from .native import native
 
 DEFAULT_UNIFORM_RESOLUTION = 512  # the thesis' slices (ALTA, 512 x 512)
@@ -42,13 +43,28 @@ def parse_resolution(resolution):
     return value
 
 
+def slices_bytes(resolution, n_materials, itemsize=4, copies=1):
+    """Bytes of a slice base at `resolution` (parse_resolution's value) for n_materials: `copies`
+    feature arrays of `itemsize` bytes per value plus the validity mask (one while it is built)."""
+    side = 90 if resolution == 0 else int(resolution)
+    per = side * side
+    return n_materials * per * (3 * itemsize * copies + 1) + per * 3 * 4 * 2
+
+
+def check_slices_memory(resolution, n_materials, itemsize=4, copies=1):
+    """InvalidArgument (with the estimate) when the slices would exceed limits.memory_limit()."""
+    need = slices_bytes(resolution, n_materials, itemsize, copies)
+    limits.check_memory(f"{resolution_label(resolution)} slices of {n_materials} materials", need,
+                        "choose a smaller resolution ('native' or 'uniform N' with a smaller N)")
+
+
 def resolution_label(resolution):
     return "native" if resolution == 0 else f"uniform {resolution}"
 
 
 @dataclass(frozen=True)
 class SliceBase:
-    """The slice base of PIPELINE.md §1: one image slice per material (row), flattened HWC."""
+    """The slice base of docs/PIPELINE.md §1: one image slice per material (row), flattened HWC."""
 
     names: tuple
     X: np.ndarray  # (N, rows * cols * 3) float32
@@ -73,6 +89,7 @@ class Database:
     def __init__(self, native_db, cache_dir=None):
         self._db = native_db
         self._cache = SliceCache(cache_dir)
+        self._tables = ArrayPairCache(cache_dir, folder="tables")
         self._names = tuple(native_db.names)
 
     # --- identity -------------------------------------------------------------------------
@@ -130,16 +147,31 @@ class Database:
         """The native Material; an unknown name raises InvalidArgument suggesting the closest one."""
         return self._db.material(name)
 
-    def table(self, name):
-        """(values (3, 90, 90, 180) float32 in 1/sr, valid (90, 90, 180) uint8) on the MERL grid."""
-        return self._db.material(name).table()
+    def table(self, name, cache=True):
+        """(values (3, 90, 90, 180) float32 in 1/sr, valid (90, 90, 180) uint8) on the MERL grid.
+
+        Tables that are computed (NBRDF networks evaluated on the whole grid, built-in models
+        tabulated: 0.1-1 s each) are cached on disk beside the slices (19 MB each), keyed by the
+        material's content, when `cache` (the materials a user blends; a pass over the whole
+        database passes cache=False). MERL .binary files are read directly (the file is the table)."""
+        material = self._db.material(name)
+        if self.kind not in ("nbrdf", "builtin"):
+            return material.table()
+        key = content_key(CACHE_FORMAT, "table", self.kind, name, self._material_stamps()[name])
+        cached = self._tables.load(key)
+        if cached is not None:
+            return np.array(cached[0]), np.array(cached[1])  # writable copies, the map released
+        values, valid = material.table()
+        if cache:
+            self._tables.store(key, values, valid)
+        return values, valid
 
     def export(self, name, path, overwrite=False):
         """Writes material `name` as a MERL .binary at `path` (atomically; refuses to replace a file
         unless overwrite=True)."""
         path = os.fspath(path)
         if os.path.exists(path) and not overwrite:
-            raise InvalidArgument(f"'{path}' exists; choose another name or allow overwriting (--force)")
+            raise argument_error(f"'{path}' exists; choose another name or pass {KNOB}", "overwrite", "True")
         native.export_merl(self._db.material(name), path)
         return path
 
@@ -152,6 +184,7 @@ class Database:
         res = parse_resolution(resolution)
         if not self._names:
             raise InvalidArgument(f"database '{self.path}' has no materials")
+        check_slices_memory(res, len(self._names), np.dtype(dtype).itemsize)
         stamps = self._material_stamps()
         keys = [content_key(CACHE_FORMAT, "slice", res, self.kind, n, stamps[n]) for n in self._names]
         cached = [self._cache.load(k) if use_cache else None for k in keys]
@@ -182,5 +215,7 @@ class Database:
 
 
 def open_database(path_or_builtin="builtin", cache_dir=None):
-    """Opens 'builtin', a folder of MERL .binary files, a folder of NBRDF networks, or one file."""
+    """Opens 'builtin', 'builtin:N' (N deterministic, physically based random materials of the built-in
+    families, named by what they are, e.g. 'red-plastic-glossy-0012'), a folder of MERL .binary files,
+    a folder of NBRDF networks, or one file."""
     return Database(native.Database.open(path_or_builtin), cache_dir=cache_dir)
