@@ -347,13 +347,13 @@ def test_cli_atlas_create_sequence(merl_nbrdf_dir, tmp_path, capsys):
     assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", "nylonn", "--b", B, "--t", "0.3", "-o", str(tmp_path / "x.binary")]) == 1
     assert "did you mean" in capsys.readouterr().err
     # Errors name the command line's own knobs, not the Python API's arguments.
-    assert main(["create", str(atlas_path), "--a", A, "--b", B, "--t", "1.5", "-o", str(tmp_path / "far.binary")]) == 1
+    assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--t", "1.5", "-o", str(tmp_path / "far.binary")]) == 1
     err = capsys.readouterr().err
     assert "pass --extrapolate to go beyond" in err and "extrapolate=" not in err
-    assert main(["create", str(atlas_path), "--a", A, "--b", B, "--t", "0.3", "-o", str(binary)]) == 1
+    assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--t", "0.3", "-o", str(binary)]) == 1
     err = capsys.readouterr().err
     assert "pass --force" in err and "overwrite" not in err
-    assert main(["sequence", str(atlas_path), "--a", A, "--b", B, "--steps", "1", "-o", str(tmp_path / "s1")]) == 1
+    assert main(["sequence", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--steps", "1", "-o", str(tmp_path / "s1")]) == 1
     assert "--steps must be between 2 and 1001" in capsys.readouterr().err
 
     folder = tmp_path / "seq"
