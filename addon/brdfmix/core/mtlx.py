@@ -60,10 +60,10 @@ fallback (mean diffuse colour, the lobes' colours at normal view incidence, the 
 roughness) for viewers without it;
 /World/sphere is a unit sphere bound to it."""
 import os
-import tempfile
 
 import numpy as np
 
+from . import atomic
 from .errors import BrdfmixError, InvalidArgument
 
 MATERIALX_VERSION = "1.39"
@@ -200,27 +200,14 @@ def check_document(doc):
 
 
 def _write_atomically(path, write):
-    """write(temporary path in the same folder), then rename it onto `path`; removed on failure."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-", suffix=os.path.splitext(path)[1], dir=folder)
-    os.close(fd)
-    try:
+    """write(temporary path in the same folder, with the target's extension: the USD and MaterialX
+    writers choose the format by it), then rename it onto `path` (core/atomic.py)."""
+    with atomic.atomic_path(path, suffix=".tmp" + os.path.splitext(path)[1]) as tmp:
         write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def _write_text(path, text):
-    def write(tmp):
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
-
-    _write_atomically(path, write)
+    atomic.write_text(path, text)
 
 
 def output_paths(mtlx_path, usd_path=None):
