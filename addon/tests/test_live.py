@@ -266,4 +266,4 @@ def test_atlas_without_database_explains_how_to_attach(atlas, tmp_path):
     bare = Atlas.load(path)
     bare._database = None
     with pytest.raises(brdfmix.InvalidArgument, match="attach"):
-        live.SampleCache().get(bare, "gold-satin")
+        live.SampleCache(disk=False).get(bare, "gold-satin")  # (a disk hit needs no database)

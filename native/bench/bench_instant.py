@@ -75,7 +75,7 @@ def section_cli(tmp):
     for k in range(2):
         out = tmp / f"create{k}.binary"
         t, _ = timed(lambda: subprocess.run(cli + ["create", str(atlas_path), "--a", PAIR[0], "--b", PAIR[1], "--t", "0.3",
-                                                   "-o", str(out), "--quiet"], check=True, env=env, stdout=subprocess.DEVNULL))
+                                                   "-o", str(out)], check=True, env=env, stdout=subprocess.DEVNULL))
         times.append(t)
     size = (tmp / "create1.binary").stat().st_size / 1e6
     print(f"| `brdfmix create` same pair, second call | {times[1]:.2f} s | first call (cold cache) {times[0]:.2f} s | "
@@ -170,6 +170,7 @@ def main():
     ap.add_argument("--builtin", type=int, default=1000)
     ap.add_argument("--skip-builtin", action="store_true")
     ap.add_argument("--full-old-sweep", action="store_true", help="also time the previous k = 2..N-1 sweep")
+    ap.add_argument("--sections", default="create,300,cli,live,builtin", help="comma-separated subset to run")
     args = ap.parse_args()
     import brdfmix
     from brdfmix.core.native import native
@@ -180,11 +181,16 @@ def main():
     print("|---|---|---|---|")
     db = brdfmix.open_database(str(MERL))
     atlas = brdfmix.Atlas(auto=True).fit(db)
-    section_create(atlas, native)
-    section_300(native)
-    section_cli(tmp)
-    section_live(atlas, tmp)
-    if not args.skip_builtin:
+    sections = set(args.sections.split(","))
+    if "create" in sections:
+        section_create(atlas, native)
+    if "300" in sections:
+        section_300(native)
+    if "cli" in sections:
+        section_cli(tmp)
+    if "live" in sections:
+        section_live(atlas, tmp)
+    if "builtin" in sections and not args.skip_builtin:
         section_builtin(args.builtin, args.full_old_sweep)
 
 
