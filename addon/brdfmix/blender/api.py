@@ -99,6 +99,7 @@ def prepare_atlas(atlas, progress=None, workers=None):
     done = _samples.precompute(atlas, workers=workers, progress=report, cancelled=cancelled)
     if stop:
         raise Cancelled("preparation cancelled")
+    report(1.0, "live fit ready")  # also when every material was stored already (no step reported)
     return done
 
 
