@@ -3,7 +3,7 @@
 #   brdfmix_base     errors, progress, threads, CPU features, mapped and atomic files (std only)
 #   brdfmix_brdf     the MERL grid, tables and the analytic BRDF models
 #   brdfmix_slices   image slices and the distances between them
-#   brdfmix_io       material sources and databases (HDF5, JSON), image files (OpenImageIO, one file)
+#   brdfmix_io       material sources and databases (HDF5, JSON), image files (tinyexr + stb, one file)
 #   brdfmix_cluster  clustering of the slices          brdfmix_reduce  dimensionality reduction
 #   brdfmix_create   creation space (CGAL, one file) and blending
 #   brdfmix_fit      lobe fits and the LUT they bake   brdfmix_render  sphere renders and colour science
@@ -11,27 +11,34 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(OpenImageIO REQUIRED)
-# Debian 12's OpenImageIO config lists /usr/include/opencv4 even when OpenCV is not installed;
-# drop include paths that do not exist so the imported target is usable.
-foreach(oiio_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
-  if(TARGET ${oiio_target})
-    get_target_property(oiio_dirs ${oiio_target} INTERFACE_INCLUDE_DIRECTORIES)
-    if(oiio_dirs)
-      set(oiio_existing)
-      foreach(dir ${oiio_dirs})
-        if(EXISTS "${dir}")
-          list(APPEND oiio_existing "${dir}")
-        endif()
-      endforeach()
-      set_target_properties(${oiio_target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${oiio_existing}")
-    endif()
-  endif()
-endforeach()
+# Image files: tinyexr + stb, compiled into src/io/image_io.cpp (why: that file's opening comment),
+# over zlib. Debian: libtinyexr-dev, libstb-dev, zlib1g-dev; elsewhere point the two *_INCLUDE_DIR
+# cache entries at the folders holding tinyexr.h and stb/stb_image.h.
+find_path(BRDFMIX_TINYEXR_INCLUDE_DIR tinyexr.h REQUIRED)
+find_path(BRDFMIX_STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
+# A static zlib where one exists (Linux distributions ship libz.a as PIC), so the module needs none.
+set(ZLIB_USE_STATIC_LIBS ON)
+find_package(ZLIB QUIET)
+if(NOT ZLIB_FOUND)
+  set(ZLIB_USE_STATIC_LIBS OFF)
+  find_package(ZLIB REQUIRED)
+endif()
 find_package(CGAL REQUIRED)
 find_package(Threads REQUIRED)
 
-set(BRDFMIX_WARNINGS -Wall -Wextra -Werror)
+if(MSVC)
+  set(BRDFMIX_WARNINGS /W3 /permissive- /utf-8)
+  set(BRDFMIX_WARNINGS_THIRD_PARTY_HEADERS /W3 /permissive- /utf-8)
+else()
+  # BRDFMIX_WERROR=OFF: the clang sanitizer build (tools/sanitize_build.sh) keeps warnings as warnings.
+  option(BRDFMIX_WERROR "Treat warnings as errors" ON)
+  set(BRDFMIX_WARNINGS -Wall -Wextra)
+  if(BRDFMIX_WERROR)
+    list(APPEND BRDFMIX_WARNINGS -Werror)
+  endif()
+  # CGAL headers trip -Wextra in places we do not own; keep -Wall -Werror on our code.
+  set(BRDFMIX_WARNINGS_THIRD_PARTY_HEADERS -Wall -Werror)
+endif()
 set(BRDFMIX_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 # Run-time dispatched kernels (cpu_features.h): the portable build stays baseline (SSE2 on x86-64,
@@ -104,9 +111,38 @@ if(BRDFMIX_BUILD_PYTHON)
   pybind11_add_module(_native MODULE ${BRDFMIX_BINDING_SOURCES})
   target_link_libraries(_native PRIVATE brdfmix_all)
   target_compile_options(_native PRIVATE ${BRDFMIX_WARNINGS})
+  target_compile_definitions(_native PRIVATE BRDFMIX_VERSION="${PROJECT_VERSION}")
+  # A module that loads into any Blender (which brings its own libstdc++, OpenImageIO, OpenEXR, zlib):
+  # libstdc++ linked in, and nothing exported but PyInit__native (exports.map), so nothing of ours
+  # can interpose on Blender's copies or theirs on ours. libgcc stays the system's libgcc_s (in every
+  # manylinux policy; static libgcc_eh would need glibc 2.35's _dl_find_object). glibc_compat.cpp
+  # keeps the glibc floor at what the vendored libraries need. Shared libraries left (HDF5, GMP) are
+  # vendored into the wheel by auditwheel (tools/setup.sh).
+  if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_link_options(_native PRIVATE -static-libstdc++ -Wl,--exclude-libs,ALL -Wl,--as-needed
+                        -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/python/exports.map)
+    if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+      target_link_options(_native PRIVATE -Wl,--wrap=hypot)  # glibc_compat.cpp
+      # its .symver directive is top-level asm, which link-time optimisation (pybind11's default) drops
+      set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/python/glibc_compat.cpp PROPERTIES COMPILE_OPTIONS -fno-lto)
+    endif()
+    set_property(TARGET _native APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/exports.map)
+  endif()
   install(TARGETS _native LIBRARY DESTINATION brdfmix)
   # The shipped preset library travels inside the package (presets_ui.shipped_library looks there).
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/library/ DESTINATION brdfmix/presets)
+  # A label font travels too (core/pictures.py label_font), so labelled pictures look the same on
+  # every machine: DejaVu Sans (fonts-dejavu-core on Debian; free licence, THIRD_PARTY.md).
+  set(brdfmix_font_dirs)
+  foreach(prefix ${CMAKE_SYSTEM_PREFIX_PATH})
+    list(APPEND brdfmix_font_dirs ${prefix}/share/fonts/truetype/dejavu ${prefix}/share/fonts/TTF)
+  endforeach()
+  find_file(BRDFMIX_LABEL_FONT DejaVuSans.ttf PATHS ${brdfmix_font_dirs} NO_DEFAULT_PATH)
+  if(BRDFMIX_LABEL_FONT)
+    install(FILES ${BRDFMIX_LABEL_FONT} DESTINATION brdfmix/fonts)
+  else()
+    message(STATUS "DejaVuSans.ttf not found: the wheel carries no label font (labels use a system font)")
+  endif()
 endif()
 
 if(BRDFMIX_BUILD_TESTS)
@@ -118,6 +154,9 @@ if(BRDFMIX_BUILD_TESTS)
   target_include_directories(brdfmix_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   target_link_libraries(brdfmix_tests PRIVATE brdfmix_all GTest::gtest GTest::gtest_main)
   target_compile_options(brdfmix_tests PRIVATE ${BRDFMIX_WARNINGS})
+  # hostile_files_test.cpp builds hostile .h5 files with the HDF5 C API.
+  target_include_directories(brdfmix_tests SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+  target_link_libraries(brdfmix_tests PRIVATE ${HDF5_C_LIBRARIES})
   target_compile_definitions(brdfmix_tests PRIVATE
     BRDFMIX_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
   include(GoogleTest)
@@ -128,6 +167,24 @@ if(BRDFMIX_BUILD_TESTS)
     add_test(NAME avx2_object_defines_only_its_entry_points
              COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:brdfmix_io>
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/avx2_symbols.cmake)
+  endif()
+endif()
+
+if(BRDFMIX_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+  if(BRDFMIX_BUILD_TESTS)
+    # The readers' unit tests alone (tests named readers.*), for the sanitizer run in CI
+    # (tools/sanitize.sh readers): they build from the fuzz harnesses' reader library in minutes.
+    add_executable(brdfmix_reader_tests ${CMAKE_CURRENT_SOURCE_DIR}/tests/io/hostile_files_test.cpp
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/io/merl_io_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tests/io/nbrdf_test.cpp
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/fit/lut_test.cpp)
+    target_link_libraries(brdfmix_reader_tests PRIVATE brdfmix_fuzz_readers ${HDF5_C_LIBRARIES}
+                          GTest::gtest GTest::gtest_main)
+    target_include_directories(brdfmix_reader_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    target_include_directories(brdfmix_reader_tests SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+    target_compile_definitions(brdfmix_reader_tests PRIVATE
+      BRDFMIX_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+    gtest_discover_tests(brdfmix_reader_tests TEST_PREFIX "readers." DISCOVERY_TIMEOUT 120)
   endif()
 endif()
 

@@ -22,15 +22,14 @@ import base64
 import hashlib
 import json
 import os
-import tempfile
 import uuid
 from pathlib import Path
 
 import bpy
 import numpy as np
 
-from ..core import bridge, presets
-from ..core.errors import InvalidArgument
+from ..core import atomic, bridge, presets
+from ..core.errors import KNOB, InvalidArgument, argument_error
 from . import api, compat
 
 PRESET_KEY = "brdfmix_preset"
@@ -207,11 +206,7 @@ def _write_catalogs(folder, paths):
              '# Other lines are of the format "UUID:catalog/path/for/assets:simple catalog name"', "",
              "VERSION 1", ""]
     lines += [f"{u}:{p}:{s}" for u, (p, s) in sorted(cats.items(), key=lambda kv: kv[1][0])]
-    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-cats-", dir=folder)
-    with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-        f.write("\n".join(lines) + "\n")
-    os.chmod(tmp, 0o644)  # mkstemp makes it private; the catalog file is as readable as the .blend
-    os.replace(tmp, Path(folder) / CATALOG_FILE)
+    atomic.write_text(Path(folder) / CATALOG_FILE, "\n".join(lines) + "\n")
 
 
 def _set_preview(material, png):
@@ -232,7 +227,7 @@ def write_asset_library(library, blend_path, register=False, library_name="brdfm
     if blend_path.suffix != ".blend":
         raise InvalidArgument(f"'{blend_path}' must end in .blend")
     if blend_path.exists() and not overwrite:
-        raise InvalidArgument(f"'{blend_path}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"'{blend_path}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     found = presets.list_presets(os.path.expanduser(os.fspath(library)))  # raises on any damaged preset
     if not found:
         raise InvalidArgument(f"no presets in '{library}'")
@@ -253,14 +248,8 @@ def write_asset_library(library, blend_path, register=False, library_name="brdfm
             data.catalog_id = catalog_uuid(path)
             _set_preview(material, p.thumbnail)
         blend_path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".brdfmix-assets-", suffix=".blend", dir=blend_path.parent)
-        os.close(fd)
-        try:
+        with atomic.atomic_path(blend_path, suffix=".tmp.blend") as tmp:
             bpy.data.libraries.write(str(tmp), set(made), fake_user=True, compress=False)
-            os.replace(tmp, blend_path)
-        finally:
-            if os.path.exists(tmp):
-                os.remove(tmp)
         _write_catalogs(blend_path.parent, sorted(paths))
     finally:
         for kind in ("materials", "node_groups", "images"):
@@ -283,7 +272,7 @@ def main(argv=None):
     import argparse
     import sys
 
-    from ..core.errors import BrdfmixError
+    from ..core.errors import BrdfmixError, worded
 
     p = argparse.ArgumentParser(prog="write_asset_library", description="Write a Blender asset library (.blend + "
                                 "catalogs) from a brdfmix preset folder.")
@@ -300,7 +289,8 @@ def main(argv=None):
         if args.register and args.save_preferences:
             bpy.ops.wm.save_userpref()
     except (BrdfmixError, OSError, ValueError) as exc:
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        text = worded(exc, lambda name, value: "--force" if name == "overwrite" else None).strip()
+        msg = text.splitlines()[0] if text else type(exc).__name__
         print(f"write_asset_library: error: {msg}", file=sys.stderr)
         return 1
     print(f"wrote {len(out['assets'])} material assets in {len(out['catalogs'])} catalogs to {out['blend']}")

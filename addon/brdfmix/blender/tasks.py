@@ -23,12 +23,12 @@ def _api():
 
 
 def describe(exc):
-    """A user-facing message for an exception: brdfmix's own errors already say what to do; anything
-    else is unexpected (its traceback goes to the console)."""
-    from ..core.errors import BrdfmixError
+    """A user-facing message for an exception: brdfmix's own errors already say what to do (a parameter
+    they name is worded as the panel's field); anything else is unexpected (its traceback goes to the console)."""
+    from ..core.errors import BrdfmixError, worded
 
     if isinstance(exc, (BrdfmixError, panel_model.InterestError)):
-        return str(exc)
+        return worded(exc, props.field_words(props.BRDFMIX_PG_scene))
     traceback.print_exception(type(exc), exc, exc.__traceback__)
     return f"unexpected {type(exc).__name__}: {exc} (details in the system console; please report it)"
 
@@ -70,6 +70,9 @@ class WorkerTask:
         previews.redraw()
 
 
+PREPARE_SHARE = 0.7  # share of the progress bar for the atlas build; the rest is the preparation
+
+
 class AtlasBuildTask(WorkerTask):
     """One atlas build in a worker thread. The worker opens its own Database object (no object is
     shared between threads); the result is published on the main thread by tick() only when the
@@ -87,7 +90,11 @@ class AtlasBuildTask(WorkerTask):
     def _work(self, progress):
         api = _api()
         database = api.open_database(self.source, cache_dir=self.cache_dir or None)
-        return api.build_atlas(database, progress=progress, **self.params)
+        # The build, then the preparation of the live fit (every material sampled once, stored on
+        # disk), so that the first drag of t meets no unsampled material.
+        atlas = api.build_atlas(database, progress=lambda f, s: progress(PREPARE_SHARE * f, s), **self.params)
+        api.prepare_atlas(atlas, progress=lambda f, s: progress(PREPARE_SHARE + (1 - PREPARE_SHARE) * f, s))
+        return atlas
 
     def start(self, context):
         context.window_manager.progress_begin(0, 100)

@@ -1,4 +1,4 @@
-"""The render bridge on the bpy-free side (BLENDER.md "The bridge"): fit the Blender closure model
+"""The render bridge on the bpy-free side (docs/BLENDER.md "The bridge"): fit the Blender closure model
 (Lambert + K GGX lobes with colours per cos(theta_o) bin) to a measured table, bake it as a lookup
 texture + JSON sidecar, and render both the measurement and the model with brdfmix's reference
 renderer, so the Blender layer never calls the native module directly.
@@ -14,7 +14,8 @@ import re
 
 import numpy as np
 
-from .errors import InvalidArgument
+from . import limits
+from .errors import KNOB, InvalidArgument, argument_error
 from .native import native
 
 MARGIN = 0.02  # the renderer's default frame border (fraction of the sphere radius)
@@ -38,7 +39,10 @@ def fit_material(values, valid, n_lobes=N_LOBES, n_bins=N_BINS, view_dependent=T
     term repeated over the bins. smith_g: 'height_correlated' (Blender >= 3.6) or 'separable' (<= 3.5).
     match_albedo: rescale each bin's colours so the model's directional albedo equals the measured one.
     mapping: the objective's compressive mapping, 'cbrt' (default, docs/FIDELITY.md), 'log' or 'linear'.
+    n_lobes: 1 .. 8; n_bins: 2 .. 256 (limits.py).
     Returns the model dict (alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, ...)."""
+    n_lobes = limits.integer("n_lobes", n_lobes, *limits.LOBES)
+    n_bins = limits.integer("n_bins", n_bins, *limits.LUT_BINS)
     return native.fit_lobes(values, valid, n_lobes=n_lobes, n_bins=n_bins, view_dependent=view_dependent,
                             smith_g=smith_g, match_albedo=match_albedo, mapping=mapping)
 
@@ -69,7 +73,7 @@ def bake(model, out_dir, name, recipe=None, overwrite=False):
     side = os.path.join(out_dir, name + ".json")
     existing = [p for p in (exr, side) if os.path.exists(p)]
     if existing and not overwrite:
-        raise InvalidArgument(f"bake: '{existing[0]}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"bake: '{existing[0]}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     recipe_json = "" if recipe is None else (recipe if isinstance(recipe, str) else json.dumps(recipe))
     native.bake_lut(model, exr, side, recipe_json)
     return exr, side
@@ -114,7 +118,7 @@ SUN_IRRADIANCE = 3.0
 
 
 def light_setups():
-    """The four directional setups of the fidelity protocol (BLENDER.md): one sun at 30, 75 and
+    """The four directional setups of the fidelity protocol (docs/BLENDER.md): one sun at 30, 75 and
     120 degrees from the view direction, raised 20 degrees, and the sky as sun lamps.
     Returns {name: [(direction_to_light, irradiance_rgb), ...]}."""
     setups = {}
@@ -141,9 +145,10 @@ def sphere_normals(size, margin=MARGIN):
 
 def preview(model, values, valid, path, size=128, margin=MARGIN, title=None):
     """A PNG: the measured material and the fitted model under the sky, side by side (our renderer,
-    one exposure set from the measurement)."""
+    one exposure set from the measurement). size: 16 .. 2048 pixels per sphere."""
     from .pictures import contact_sheet
 
+    size = limits.integer("size", size, *limits.PREVIEW_SIZE)
     sky = light_setups()["sky"]
     ref = render_reference(values, valid, size=size, lights=sky, margin=margin)[..., :3]
     fit = render_model(model, size=size, lights=sky, margin=margin)[..., :3]

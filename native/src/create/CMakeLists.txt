@@ -6,7 +6,7 @@
 add_library(brdfmix_create_cgal OBJECT delaunay_d.cpp)
 target_include_directories(brdfmix_create_cgal PRIVATE ${BRDFMIX_INCLUDE_DIR})
 target_link_libraries(brdfmix_create_cgal PRIVATE brdfmix_base Eigen3::Eigen CGAL::CGAL)
-target_compile_options(brdfmix_create_cgal PRIVATE -Wall -Werror)
+target_compile_options(brdfmix_create_cgal PRIVATE ${BRDFMIX_WARNINGS_THIRD_PARTY_HEADERS})
 
 brdfmix_folder(create SOURCES blend.cpp masked_rmse.cpp
                DEPENDS base brdf)

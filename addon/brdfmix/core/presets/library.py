@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import FormatError, InvalidArgument
+from ..errors import KNOB, FormatError, InvalidArgument, argument_error
 from .derive import Deriver
 from .format import DEFAULT_FIT, RECIPES_FORMAT, RECIPES_VERSION, SMITH_VARIANTS, THUMBNAIL_SIZE, slug
 from .writing import write_preset
@@ -97,7 +97,7 @@ def build_library(database, recipes, out_dir, overwrite=False, progress=None):
     if not overwrite:
         existing = [s for s in slugs if (out_dir / s).exists()]
         if existing:
-            raise InvalidArgument(f"preset '{out_dir / existing[0]}' exists; allow overwriting (--force)")
+            raise argument_error(f"preset '{out_dir / existing[0]}' exists; pass {KNOB}", "overwrite", "True")
     deriver = Deriver(database)
     atlas = deriver.fitted_atlas(recipes.get("atlas", {}))
     fit = dict(DEFAULT_FIT, **recipes.get("fit", {}))
