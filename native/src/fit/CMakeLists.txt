@@ -1,5 +1,6 @@
-# Lobe models fitted to a table (non-negative least squares inside) and the LUT texture they bake
-# to, written and read as image files (hence io).
-brdfmix_folder(fit SOURCES lobe_fit.cpp lobe_model.cpp lut.cpp nnls.cpp
+# Lobe models fitted to a material's samples (fit_samples: the fixed sample set and its values), the
+# roughness search (nelder_mead) and colour solve (nnls inside) of lobe_fit, and the LUT texture a
+# fit bakes to, written and read as image files (hence io).
+brdfmix_folder(fit SOURCES fit_samples.cpp lobe_fit.cpp lobe_model.cpp lut.cpp nelder_mead.cpp nnls.cpp
                DEPENDS base brdf io)
 target_link_libraries(brdfmix_fit PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)

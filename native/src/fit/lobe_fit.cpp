@@ -1,3 +1,6 @@
+// The lobe fit (lobe_fit.h): the colour solve (projected Gauss-Newton per node and channel), the
+// alpha search and the stages of fit_lobes after it. Over 600 lines because the colour solve's inner
+// loops and the stages share one prepared sample set (Prepared) that no other file needs.
 #include "brdfmix/fit/lobe_fit.h"
 
 #include <Eigen/Core>
@@ -11,22 +14,16 @@
 #include <string>
 
 #include "brdfmix/base/error.h"
-#include "brdfmix/brdf/merl_grid.h"
-#include "brdfmix/fit/nnls.h"
 #include "brdfmix/base/parallel.h"
+#include "brdfmix/brdf/merl_grid.h"
+#include "brdfmix/fit/nelder_mead.h"
+#include "brdfmix/fit/nnls.h"
 
 namespace brdfmix {
 namespace {
 
 constexpr double kPi = merl::kPi;
 
-void check_set(const FitSamples& s, const char* what) {
-  if (!s.set) throw InvalidArgument(std::string(what) + ": FitSamples has no sample set");
-  if (s.values.size() != s.set->size() * 3 || s.valid.size() != s.set->size())
-    throw InvalidArgument(std::string(what) + ": FitSamples holds " + std::to_string(s.valid.size()) + " samples and " +
-                          std::to_string(s.values.size()) + " values; its sample set has " +
-                          std::to_string(s.set->size()) + " samples (x3 values)");
-}
 
 // Cube root for x >= 0: exponent-bit initial guess (a few percent), then two Halley steps (cubic
 // convergence, relative error ~1e-13); cheaper than std::cbrt in the colour solve's inner loop.
@@ -273,209 +270,302 @@ std::vector<double> sorted_clamped(std::vector<double> alphas) {
   return alphas;
 }
 
-// Nelder-Mead in log alpha (coordinates clamped to the allowed range).
-std::vector<double> nelder_mead(const std::function<double(const std::vector<double>&)>& f, std::vector<double> x0,
-                                double step, double tolerance, double f_tolerance, int max_evaluations) {
-  const int n = int(x0.size());
+// ------------------------------------------------------------------------------------------------
+// The stages of fit_lobes, in order.
+// ------------------------------------------------------------------------------------------------
+
+void check_options(const FitOptions& options) {
+  const int K = options.n_lobes;
+  if (K < 0 || K > 4) throw InvalidArgument("fit_lobes: n_lobes must be in 0..4, got " + std::to_string(K));
+  if (!options.initial_alphas.empty() && int(options.initial_alphas.size()) != K)
+    throw InvalidArgument("fit_lobes: initial_alphas has " + std::to_string(options.initial_alphas.size()) +
+                          " values for " + std::to_string(K) + " lobes");
+  for (double a : options.initial_alphas)
+    if (!std::isfinite(a) || a <= 0) throw InvalidArgument("fit_lobes: initial alpha " + std::to_string(a) + " must be > 0");
+  if (options.n_alpha_grid < 2) throw InvalidArgument("fit_lobes: n_alpha_grid must be >= 2");
+}
+
+// Throws unless some sample is valid and the BRDF is not zero on all of them.
+void check_signal(const Prepared& p) {
+  const FitSampleSet& set = *p.set;
+  std::size_t n_valid = 0;
+  double energy = 0;
+  for (std::size_t s = 0; s < set.size(); ++s)
+    if (p.valid[s]) {
+      ++n_valid;
+      energy += p.y[3 * s] + p.y[3 * s + 1] + p.y[3 * s + 2];
+    }
+  if (n_valid == 0)
+    throw InvalidArgument("fit_lobes: none of the " + std::to_string(set.size()) +
+                          " fit samples is valid; the table's valid mask excludes every direction used by the fit");
+  if (!(energy > 0))
+    throw InvalidArgument("fit_lobes: the BRDF is zero on all " + std::to_string(n_valid) +
+                          " valid fit samples; a black material has no lobes to fit");
+}
+
+// The objective of the alpha search: log alphas -> the colour solve's objective at those alphas
+// (sorted and clamped), counting its evaluations.
+class AlphaObjective {
+ public:
+  AlphaObjective(const Prepared& p, const FitOptions& options) : p_(p), options_(options) {}
+
+  double operator()(const std::vector<double>& log_alphas) {
+    std::vector<double> alphas(log_alphas.size());
+    for (std::size_t k = 0; k < alphas.size(); ++k) alphas[k] = std::exp(log_alphas[k]);
+    fill_basis(p_, sorted_clamped(alphas), options_.smith, basis_);
+    ++evaluations_;
+    return solve_colours(p_, basis_, options_.gauss_newton_iterations, colours_);
+  }
+  int evaluations() const { return evaluations_; }
+
+ private:
+  const Prepared& p_;
+  const FitOptions& options_;
+  std::vector<double> basis_, colours_;
+  int evaluations_ = 0;
+};
+
+std::vector<double> refine(AlphaObjective& objective, const std::vector<double>& start, double step,
+                           const FitOptions& options) {
+  NelderMeadOptions nm;
+  nm.step = step;
+  nm.lo = std::log(kMinAlpha);
+  nm.hi = std::log(kMaxAlpha);
+  nm.x_tolerance = options.alpha_tolerance;
+  nm.f_tolerance = options.objective_tolerance;
+  nm.max_evaluations = options.max_evaluations;
+  return nelder_mead(std::ref(objective), start, nm);
+}
+
+// Warm start: the given alphas, refined (max_evaluations == 0: kept as they are, so only the
+// colours are re-solved: the fastest preview).
+std::vector<double> search_from_warm_start(AlphaObjective& objective, const FitOptions& options,
+                                           const ProgressCallback& progress) {
+  std::vector<double> log_alphas;
+  for (double a : sorted_clamped(options.initial_alphas)) log_alphas.push_back(std::log(a));
+  report_progress(progress, 0.1, "refining lobe roughness from the previous fit");
+  if (options.max_evaluations > 0) log_alphas = refine(objective, log_alphas, 0.05, options);
+  return log_alphas;
+}
+
+// Greedy: add one lobe at a time, its alpha the best of a log-spaced grid. -> log alphas; the first
+// lobe's in *first_lobe.
+std::vector<double> place_greedily(AlphaObjective& objective, const FitOptions& options, const ProgressCallback& progress,
+                                   double* first_lobe) {
+  const int K = options.n_lobes;
   const double lo = std::log(kMinAlpha), hi = std::log(kMaxAlpha);
-  auto clamp_point = [&](std::vector<double> x) {
-    for (double& v : x) v = std::clamp(v, lo, hi);
-    return x;
-  };
-  std::vector<std::vector<double>> pts(n + 1, clamp_point(x0));
-  for (int i = 0; i < n; ++i) {
-    pts[i + 1][i] += (pts[i + 1][i] + step <= hi) ? step : -step;
-    pts[i + 1] = clamp_point(pts[i + 1]);
-  }
-  std::vector<double> fv(n + 1);
-  int evals = 0;
-  for (int i = 0; i <= n; ++i, ++evals) fv[i] = f(pts[i]);
-  while (evals < max_evaluations) {
-    std::vector<int> order(n + 1);
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return fv[a] < fv[b]; });
-    std::vector<std::vector<double>> sp(n + 1);
-    std::vector<double> sf(n + 1);
-    for (int i = 0; i <= n; ++i) {
-      sp[i] = pts[order[i]];
-      sf[i] = fv[order[i]];
-    }
-    pts = sp;
-    fv = sf;
-    double size = 0;
-    for (int i = 1; i <= n; ++i)
-      for (int d = 0; d < n; ++d) size = std::max(size, std::abs(pts[i][d] - pts[0][d]));
-    if (size < tolerance) break;
-    if (fv[0] > 0 && fv[n] - fv[0] <= f_tolerance * fv[0]) break;
-    std::vector<double> centroid(n, 0.0);
-    for (int i = 0; i < n; ++i)
-      for (int d = 0; d < n; ++d) centroid[d] += pts[i][d] / n;
-    auto along = [&](double t) {
-      std::vector<double> x(n);
-      for (int d = 0; d < n; ++d) x[d] = centroid[d] + t * (pts[n][d] - centroid[d]);
-      return clamp_point(x);
-    };
-    const auto xr = along(-1.0);
-    const double fr = f(xr);
-    ++evals;
-    if (fr < fv[0]) {
-      const auto xe = along(-2.0);
-      const double fe = f(xe);
-      ++evals;
-      if (fe < fr) {
-        pts[n] = xe;
-        fv[n] = fe;
-      } else {
-        pts[n] = xr;
-        fv[n] = fr;
+  std::vector<double> log_alphas;
+  *first_lobe = lo;
+  for (int k = 0; k < K; ++k) {
+    double best = std::numeric_limits<double>::infinity(), best_a = lo;
+    for (int i = 0; i < options.n_alpha_grid; ++i) {
+      const double la = lo + (hi - lo) * i / (options.n_alpha_grid - 1);
+      auto trial = log_alphas;
+      trial.push_back(la);
+      const double e = objective(trial);
+      if (e < best) {
+        best = e;
+        best_a = la;
       }
-    } else if (fr < fv[n - 1]) {
-      pts[n] = xr;
-      fv[n] = fr;
+    }
+    log_alphas.push_back(best_a);
+    if (k == 0) *first_lobe = best_a;
+    report_progress(progress, 0.1 + 0.4 * (k + 1) / K, "lobe " + std::to_string(k + 1) + " placed");
+  }
+  return log_alphas;
+}
+
+// One coordinate sweep: re-place each lobe on the grid with the others fixed (the greedy order can
+// trap the first lobe in a poor basin once the second exists).
+void sweep_coordinates(AlphaObjective& objective, const FitOptions& options, const ProgressCallback& progress,
+                       std::vector<double>& log_alphas) {
+  const int K = options.n_lobes;
+  const double lo = std::log(kMinAlpha), spacing = (std::log(kMaxAlpha) - lo) / (options.n_alpha_grid - 1);
+  double current = objective(log_alphas);
+  for (int k = 0; k < K; ++k) {
+    for (int i = 0; i < options.n_alpha_grid; ++i) {
+      auto trial = log_alphas;
+      trial[k] = lo + spacing * i;
+      if (trial[k] == log_alphas[k]) continue;
+      const double e = objective(trial);
+      if (e < current) {
+        current = e;
+        log_alphas = trial;
+      }
+    }
+  }
+  report_progress(progress, 0.6, "lobes re-placed");
+}
+
+// Two starts for the refinement: the greedy placement, and the single-lobe optimum split into K lobes
+// a factor 2 apart (close lobes that together shape one highlight are a basin the greedy grid cannot
+// reach). Keeps the better.
+std::vector<double> refine_best_start(AlphaObjective& objective, const FitOptions& options,
+                                      const std::vector<double>& placed, double first_lobe) {
+  const int K = options.n_lobes;
+  const double spacing = (std::log(kMaxAlpha) - std::log(kMinAlpha)) / (options.n_alpha_grid - 1);
+  std::vector<std::vector<double>> starts{placed};
+  if (K > 1) {
+    std::vector<double> split;
+    for (int k = 0; k < K; ++k) split.push_back(first_lobe + std::log(2.0) * (k - 0.5 * (K - 1)));
+    starts.push_back(split);
+  }
+  std::vector<double> log_alphas = placed;
+  double best_e = std::numeric_limits<double>::infinity();
+  for (const auto& start : starts) {
+    auto la = refine(objective, start, 0.5 * spacing, options);
+    const double e = objective(la);
+    if (e < best_e) {
+      best_e = e;
+      log_alphas = la;
+    }
+  }
+  return log_alphas;
+}
+
+// The alpha search: warm start, or greedy placement + coordinate sweep + refinement. -> alphas,
+// sorted and clamped.
+std::vector<double> search_alphas(AlphaObjective& objective, const FitOptions& options,
+                                  const ProgressCallback& progress) {
+  std::vector<double> log_alphas;
+  if (options.n_lobes > 0) {
+    if (!options.initial_alphas.empty()) {
+      log_alphas = search_from_warm_start(objective, options, progress);
     } else {
-      const bool outside = fr < fv[n];
-      const auto xc = along(outside ? -0.5 : 0.5);
-      const double fc = f(xc);
-      ++evals;
-      if (fc < (outside ? fr : fv[n])) {
-        pts[n] = xc;
-        fv[n] = fc;
-      } else {  // shrink towards the best vertex
-        for (int i = 1; i <= n; ++i) {
-          for (int d = 0; d < n; ++d) pts[i][d] = pts[0][d] + 0.5 * (pts[i][d] - pts[0][d]);
-          fv[i] = f(pts[i]);
-          ++evals;
-        }
-      }
+      double first_lobe;
+      log_alphas = place_greedily(objective, options, progress, &first_lobe);
+      if (options.n_lobes > 1) sweep_coordinates(objective, options, progress, log_alphas);
+      log_alphas = refine_best_start(objective, options, log_alphas, first_lobe);
     }
   }
-  const int best = int(std::min_element(fv.begin(), fv.end()) - fv.begin());
-  return pts[best];
+  std::vector<double> alphas;
+  for (double la : log_alphas) alphas.push_back(std::exp(la));
+  return sorted_clamped(alphas);
+}
+
+// bin_has[b]: node b has a valid sample.
+std::vector<int> bins_with_samples(const Prepared& p) {
+  const FitSampleSet& set = *p.set;
+  std::vector<int> bin_has(std::size_t(set.n_bins), 0);
+  for (int b = 0; b < set.n_bins; ++b)
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) bin_has[b] |= p.valid[s];
+  return bin_has;
+}
+
+// Node b (without a valid sample) takes the colours of the nearest node that has one (the lower on
+// a tie).
+void copy_nearest_node(const std::vector<int>& bin_has, int b, LobeModel& model) {
+  const int n_bins = int(bin_has.size());
+  int src = -1;
+  for (int d = 1; d < n_bins && src < 0; ++d) {
+    if (b - d >= 0 && bin_has[b - d]) src = b - d;
+    else if (b + d < n_bins && bin_has[b + d]) src = b + d;
+  }
+  for (int t = 0; t < model.n_lobes + 1; ++t)
+    for (int c = 0; c < 3; ++c) model.term(t, b)[c] = model.term(t, src)[c];
+}
+
+// The model at the chosen alphas: final colours with more Gauss-Newton iterations; nodes without a
+// valid sample (listed in result.filled_bins) copy the nearest node that has one.
+LobeModel solve_model(const Prepared& p, const FitOptions& options, const std::vector<double>& alphas,
+                      const std::vector<int>& bin_has, FitResult& result) {
+  const FitSampleSet& set = *p.set;
+  const int K = options.n_lobes, T = K + 1;
+  std::vector<double> basis, colours;
+  fill_basis(p, alphas, options.smith, basis);
+  solve_colours(p, basis, options.final_gauss_newton_iterations, colours);
+  LobeModel model(K, set.n_bins, options.smith);
+  model.alphas = alphas;
+  for (int b = 0; b < set.n_bins; ++b) {
+    const int g = options.view_dependent ? b : 0;
+    for (int t = 0; t < T; ++t)
+      for (int c = 0; c < 3; ++c) model.term(t, b)[c] = colours[(std::size_t(g) * 3 + c) * T + t];
+  }
+  for (int b = 0; b < set.n_bins; ++b) {
+    if (bin_has[b]) continue;
+    result.filled_bins.push_back(b);
+    if (options.view_dependent) copy_nearest_node(bin_has, b, model);
+  }
+  return model;
+}
+
+// result.measured_albedo: the directional albedo of the valid measured samples of each node.
+void measure_albedo(const Prepared& p, FitResult& result) {
+  const FitSampleSet& set = *p.set;
+  result.measured_albedo.assign(std::size_t(set.n_bins) * 3, 0.0);
+  for (int b = 0; b < set.n_bins; ++b)
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s)
+      if (p.valid[s])
+        for (int c = 0; c < 3; ++c) result.measured_albedo[3 * b + c] += set.weight[s] * p.y[3 * s + c];
+}
+
+// FitOptions::match_albedo: scale each node's colours (per channel) so that the model's albedo over
+// the node's valid samples equals the measured one (result.albedo_factors).
+void match_measured_albedo(const Prepared& p, const FitOptions& options, const std::vector<int>& bin_has,
+                           LobeModel& model, FitResult& result) {
+  const FitSampleSet& set = *p.set;
+  const int T = options.n_lobes + 1;
+  // Model albedo over the same valid samples as the measured one, so a partly masked node is
+  // compared like with like.
+  std::vector<double> valid_albedo(std::size_t(set.n_bins) * 3, 0.0);
+  for (int b = 0; b < set.n_bins; ++b)
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
+      if (!p.valid[s]) continue;
+      double rgb[3];
+      model.eval(&set.wi[3 * s], &set.wo[3 * b], rgb);
+      for (int c = 0; c < 3; ++c) valid_albedo[3 * b + c] += set.weight[s] * p.cos_i[s] * rgb[c];
+    }
+  // The constant-colour fit keeps one colour per term: one factor per channel from the albedo
+  // summed over all nodes.
+  std::vector<double> have(valid_albedo), want(result.measured_albedo);
+  if (!options.view_dependent)
+    for (int b = 1; b < set.n_bins; ++b)
+      for (int c = 0; c < 3; ++c) {
+        have[c] += have[3 * b + c];
+        want[c] += want[3 * b + c];
+      }
+  for (int b = 0; b < set.n_bins; ++b) {
+    if (!bin_has[b]) continue;
+    const int src = options.view_dependent ? b : 0;
+    for (int c = 0; c < 3; ++c) {
+      if (!(have[3 * src + c] > 0) || !(want[3 * src + c] > 0)) continue;
+      const double f = want[3 * src + c] / have[3 * src + c];
+      result.albedo_factors[3 * b + c] = f;
+      for (int t = 0; t < T; ++t) model.term(t, b)[c] *= f;
+    }
+  }
+  // Nodes without valid samples copy their (now rescaled) nearest neighbour again.
+  if (options.view_dependent)
+    for (int b : result.filled_bins) copy_nearest_node(bin_has, b, model);
+}
+
+// Energy: the model's directional albedo may not exceed 1 (or the measurement, where that does);
+// scales the offending channels down (result.capped_bins, cap_factors, measured_albedo_above_one).
+void cap_albedo(const FitSampleSet& set, LobeModel& model, FitResult& result) {
+  const int T = model.n_lobes + 1;
+  std::vector<double> albedo = lobe_albedo(model, set);
+  for (int b = 0; b < set.n_bins; ++b) {
+    double factor = 1.0;
+    bool above = false;
+    for (int c = 0; c < 3; ++c) {
+      const double meas = result.measured_albedo[3 * b + c];
+      if (meas > 1) above = true;
+      const double limit = std::max(1.0, meas);
+      if (albedo[3 * b + c] > limit) {
+        const double f = limit / albedo[3 * b + c];
+        factor = std::min(factor, f);
+        for (int t = 0; t < T; ++t) model.term(t, b)[c] *= f;
+      }
+    }
+    if (above) result.measured_albedo_above_one.push_back(b);
+    if (factor < 1.0) {
+      result.capped_bins.push_back(b);
+      result.cap_factors.push_back(factor);
+    }
+  }
 }
 
 }  // namespace
-
-std::shared_ptr<const FitSampleSet> make_fit_sample_set(int n_bins, int n_theta_h, int n_phi_h) {
-  if (n_bins < 1 || n_theta_h < 4 || n_phi_h < 2)
-    throw InvalidArgument("make_fit_sample_set: need n_bins >= 1, n_theta_h >= 4, n_phi_h >= 2; got " +
-                          std::to_string(n_bins) + ", " + std::to_string(n_theta_h) + ", " + std::to_string(n_phi_h));
-  auto set = std::make_shared<FitSampleSet>();
-  set->n_bins = n_bins;
-  set->n_theta_h = n_theta_h;
-  set->n_phi_h = n_phi_h;
-  set->bin_begin.push_back(0);
-  for (int b = 0; b < n_bins; ++b) {
-    const double co = lobe_bin_centre(b, n_bins), so = std::sqrt(std::max(0.0, 1 - co * co));
-    const double wo[3] = {so, 0, co};
-    set->wo.insert(set->wo.end(), wo, wo + 3);
-    for (int j = 0; j < n_theta_h; ++j) {
-      const double u = (j + 0.5) / n_theta_h;
-      const double th = u * u * (kPi / 2), dth = kPi * u / n_theta_h;
-      for (int l = 0; l < n_phi_h; ++l) {
-        const double ph = (l + 0.5) / n_phi_h * kPi, dph = kPi / n_phi_h;
-        const double h[3] = {std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
-        const double d = wo[0] * h[0] + wo[1] * h[1] + wo[2] * h[2];
-        if (d <= 0) continue;
-        const double wi[3] = {2 * d * h[0] - wo[0], 2 * d * h[1] - wo[1], 2 * d * h[2] - wo[2]};
-        if (wi[2] <= 1e-9) continue;
-        set->wi.insert(set->wi.end(), wi, wi + 3);
-        set->cos_h.push_back(h[2]);
-        // d(omega_i) = 4 (wo.h) d(omega_h); x2 for the mirrored phi_h half.
-        set->weight.push_back(2.0 * 4.0 * d * std::sin(th) * dth * dph);
-      }
-    }
-    set->bin_begin.push_back(int(set->weight.size()));
-  }
-  return set;
-}
-
-FitSamples sample_for_fit(const TabularBrdf& brdf, std::shared_ptr<const FitSampleSet> set) {
-  if (!set) throw InvalidArgument("sample_for_fit: no sample set");
-  if (brdf.values.size() != merl::kValues || brdf.valid.size() != merl::kSamples)
-    throw InvalidArgument("sample_for_fit: table has " + std::to_string(brdf.values.size()) + " values and " +
-                          std::to_string(brdf.valid.size()) + " mask entries; expected " +
-                          std::to_string(merl::kValues) + " and " + std::to_string(merl::kSamples));
-  for (int c = 0; c < 3; ++c)
-    for (std::size_t s = 0; s < merl::kSamples; ++s) {
-      if (!brdf.valid[s]) continue;
-      const float v = brdf.at(c, s);
-      if (!std::isfinite(v) || v < 0)
-        throw InvalidArgument("sample_for_fit: table value at channel " + std::to_string(c) + ", sample " +
-                              std::to_string(s) + " is " + std::to_string(v) +
-                              " but marked valid; BRDF values must be finite and >= 0 (mark it invalid)");
-    }
-  FitSamples out;
-  out.set = set;
-  const std::size_t n = set->size();
-  out.values.assign(n * 3, 0.0f);
-  out.valid.assign(n, 0);
-  parallel_for(n, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t s = begin; s < end; ++s) {
-      int b = 0;
-      while (set->bin_begin[b + 1] <= int(s)) ++b;
-      float rgb[3];
-      if (brdf.lookup(&set->wi[3 * s], &set->wo[3 * b], TabularBrdf::Lookup::Trilinear, rgb)) {
-        out.valid[s] = 1;
-        for (int c = 0; c < 3; ++c) out.values[3 * s + c] = rgb[c];
-      }
-    }
-  });
-  return out;
-}
-
-FitSamples sample_for_fit(const BrdfEvaluator& brdf, std::shared_ptr<const FitSampleSet> set) {
-  if (!set) throw InvalidArgument("sample_for_fit: no sample set");
-  FitSamples out;
-  out.set = set;
-  const std::size_t n = set->size();
-  out.values.assign(n * 3, 0.0f);
-  out.valid.assign(n, 0);
-  for (int b = 0; b < set->n_bins; ++b)
-    for (int s = set->bin_begin[b]; s < set->bin_begin[b + 1]; ++s) {
-      double rgb[3];
-      if (!brdf.eval(&set->wi[3 * s], &set->wo[3 * b], rgb)) continue;
-      out.valid[s] = 1;
-      for (int c = 0; c < 3; ++c) out.values[3 * s + c] = float(rgb[c]);
-    }
-  return out;
-}
-
-FitSamples combine_fit_samples(const std::vector<const FitSamples*>& members, const std::vector<double>& weights) {
-  if (members.empty()) throw InvalidArgument("combine_fit_samples: no members given");
-  if (members.size() != weights.size())
-    throw InvalidArgument("combine_fit_samples: " + std::to_string(members.size()) + " members but " +
-                          std::to_string(weights.size()) + " weights");
-  double total = 0;
-  for (std::size_t i = 0; i < members.size(); ++i) {
-    if (!members[i]) throw InvalidArgument("combine_fit_samples: member " + std::to_string(i) + " is null");
-    check_set(*members[i], "combine_fit_samples");
-    const FitSampleSet &a = *members[i]->set, &b = *members[0]->set;
-    if (a.n_bins != b.n_bins || a.n_theta_h != b.n_theta_h || a.n_phi_h != b.n_phi_h || a.size() != b.size())
-      throw InvalidArgument("combine_fit_samples: member " + std::to_string(i) + " uses a different sample set");
-    if (!std::isfinite(weights[i]) || weights[i] < 0)
-      throw InvalidArgument("combine_fit_samples: weight " + std::to_string(i) + " = " + std::to_string(weights[i]) +
-                            " must be finite and >= 0");
-    total += weights[i];
-  }
-  if (total <= 0) throw InvalidArgument("combine_fit_samples: all weights are zero");
-  FitSamples out;
-  out.set = members[0]->set;
-  const std::size_t n = out.set->size();
-  std::vector<double> acc(n * 3, 0.0);
-  out.valid.assign(n, 1);
-  for (std::size_t i = 0; i < members.size(); ++i) {
-    if (weights[i] == 0) continue;
-    const FitSamples& m = *members[i];
-    for (std::size_t s = 0; s < n; ++s) {
-      out.valid[s] &= m.valid[s];
-      for (int c = 0; c < 3; ++c) acc[3 * s + c] += weights[i] * double(m.values[3 * s + c]);
-    }
-  }
-  out.values.resize(n * 3);
-  for (std::size_t s = 0; s < n; ++s)
-    for (int c = 0; c < 3; ++c) out.values[3 * s + c] = out.valid[s] ? float(acc[3 * s + c]) : 0.0f;
-  return out;
-}
 
 std::vector<double> lobe_albedo(const LobeModel& model, const FitSampleSet& set) {
   if (model.n_bins != set.n_bins)
@@ -493,7 +583,7 @@ std::vector<double> lobe_albedo(const LobeModel& model, const FitSampleSet& set)
 
 double lobe_objective(const LobeModel& model, const FitSamples& samples, std::vector<double>* per_bin_error,
                       double* relative_error) {
-  check_set(samples, "lobe_objective");
+  check_fit_samples(samples, "lobe_objective");
   const FitSampleSet& set = *samples.set;
   if (model.n_bins != set.n_bins)
     throw InvalidArgument("lobe_objective: model has " + std::to_string(model.n_bins) + " bins, samples " +
@@ -525,215 +615,24 @@ double lobe_objective(const LobeModel& model, const FitSamples& samples, std::ve
 }
 
 FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const ProgressCallback& progress) {
-  check_set(samples, "fit_lobes");
-  const int K = options.n_lobes;
-  if (K < 0 || K > 4) throw InvalidArgument("fit_lobes: n_lobes must be in 0..4, got " + std::to_string(K));
-  if (!options.initial_alphas.empty() && int(options.initial_alphas.size()) != K)
-    throw InvalidArgument("fit_lobes: initial_alphas has " + std::to_string(options.initial_alphas.size()) +
-                          " values for " + std::to_string(K) + " lobes");
-  for (double a : options.initial_alphas)
-    if (!std::isfinite(a) || a <= 0) throw InvalidArgument("fit_lobes: initial alpha " + std::to_string(a) + " must be > 0");
-  if (options.n_alpha_grid < 2) throw InvalidArgument("fit_lobes: n_alpha_grid must be >= 2");
+  check_fit_samples(samples, "fit_lobes");
+  check_options(options);
   const FitSampleSet& set = *samples.set;
-  const Prepared p = prepare(samples, K, options.view_dependent, options.mapping);
-
-  std::size_t n_valid = 0;
-  double energy = 0;
-  for (std::size_t s = 0; s < set.size(); ++s)
-    if (p.valid[s]) {
-      ++n_valid;
-      energy += p.y[3 * s] + p.y[3 * s + 1] + p.y[3 * s + 2];
-    }
-  if (n_valid == 0)
-    throw InvalidArgument("fit_lobes: none of the " + std::to_string(set.size()) +
-                          " fit samples is valid; the table's valid mask excludes every direction used by the fit");
-  if (!(energy > 0))
-    throw InvalidArgument("fit_lobes: the BRDF is zero on all " + std::to_string(n_valid) +
-                          " valid fit samples; a black material has no lobes to fit");
+  const Prepared p = prepare(samples, options.n_lobes, options.view_dependent, options.mapping);
+  check_signal(p);
 
   FitResult result;
-  std::vector<double> basis, colours;
-  int evaluations = 0;
-  auto objective = [&](const std::vector<double>& log_alphas) {
-    std::vector<double> alphas(log_alphas.size());
-    for (std::size_t k = 0; k < alphas.size(); ++k) alphas[k] = std::exp(log_alphas[k]);
-    fill_basis(p, sorted_clamped(alphas), options.smith, basis);
-    ++evaluations;
-    return solve_colours(p, basis, options.gauss_newton_iterations, colours);
-  };
-
-  std::vector<double> log_alphas;
-  if (K > 0) {
-    if (!options.initial_alphas.empty()) {
-      for (double a : sorted_clamped(options.initial_alphas)) log_alphas.push_back(std::log(a));
-      report_progress(progress, 0.1, "refining lobe roughness from the previous fit");
-      // max_evaluations == 0: keep the given alphas and only re-solve the colours (fastest preview).
-      if (options.max_evaluations > 0)
-        log_alphas = nelder_mead(objective, log_alphas, 0.05, options.alpha_tolerance, options.objective_tolerance,
-                                 options.max_evaluations);
-    } else {
-      // Greedy: add one lobe at a time, its alpha the best of a log-spaced grid.
-      const double lo = std::log(kMinAlpha), hi = std::log(kMaxAlpha);
-      double first_lobe = lo;
-      for (int k = 0; k < K; ++k) {
-        double best = std::numeric_limits<double>::infinity(), best_a = lo;
-        for (int i = 0; i < options.n_alpha_grid; ++i) {
-          const double la = lo + (hi - lo) * i / (options.n_alpha_grid - 1);
-          auto trial = log_alphas;
-          trial.push_back(la);
-          const double e = objective(trial);
-          if (e < best) {
-            best = e;
-            best_a = la;
-          }
-        }
-        log_alphas.push_back(best_a);
-        if (k == 0) first_lobe = best_a;
-        report_progress(progress, 0.1 + 0.4 * (k + 1) / K, "lobe " + std::to_string(k + 1) + " placed");
-      }
-      // One coordinate sweep: re-place each lobe on the grid with the others fixed (the greedy
-      // order can trap the first lobe in a poor basin once the second exists).
-      const double spacing = (hi - lo) / (options.n_alpha_grid - 1);
-      if (K > 1) {
-        double current = objective(log_alphas);
-        for (int k = 0; k < K; ++k) {
-          for (int i = 0; i < options.n_alpha_grid; ++i) {
-            auto trial = log_alphas;
-            trial[k] = lo + spacing * i;
-            if (trial[k] == log_alphas[k]) continue;
-            const double e = objective(trial);
-            if (e < current) {
-              current = e;
-              log_alphas = trial;
-            }
-          }
-        }
-        report_progress(progress, 0.6, "lobes re-placed");
-      }
-      // Two starts for the refinement: the greedy placement, and the single-lobe optimum split into K
-      // lobes a factor 2 apart (close lobes that together shape one highlight are a basin the
-      // greedy grid cannot reach). Keep the better.
-      std::vector<std::vector<double>> starts{log_alphas};
-      if (K > 1) {
-        std::vector<double> split;
-        for (int k = 0; k < K; ++k) split.push_back(first_lobe + std::log(2.0) * (k - 0.5 * (K - 1)));
-        starts.push_back(split);
-      }
-      double best_e = std::numeric_limits<double>::infinity();
-      for (const auto& start : starts) {
-        auto la = nelder_mead(objective, start, 0.5 * spacing, options.alpha_tolerance, options.objective_tolerance, options.max_evaluations);
-        const double e = objective(la);
-        if (e < best_e) {
-          best_e = e;
-          log_alphas = la;
-        }
-      }
-    }
-  }
+  AlphaObjective objective(p, options);
+  const std::vector<double> alphas = search_alphas(objective, options, progress);
+  result.evaluations = objective.evaluations();
   report_progress(progress, 0.9, "solving colours");
 
-  // Final colours at the chosen (sorted) alphas, with more Gauss-Newton iterations.
-  std::vector<double> alphas;
-  for (double la : log_alphas) alphas.push_back(std::exp(la));
-  alphas = sorted_clamped(alphas);
-  fill_basis(p, alphas, options.smith, basis);
-  solve_colours(p, basis, options.final_gauss_newton_iterations, colours);
-  result.evaluations = evaluations;
-
-  LobeModel model(K, set.n_bins, options.smith);
-  model.alphas = alphas;
-  const int T = K + 1;
-  std::vector<int> bin_has(std::size_t(set.n_bins), 0);
-  for (int b = 0; b < set.n_bins; ++b)
-    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) bin_has[b] |= p.valid[s];
-  for (int b = 0; b < set.n_bins; ++b) {
-    const int g = options.view_dependent ? b : 0;
-    for (int t = 0; t < T; ++t)
-      for (int c = 0; c < 3; ++c) model.term(t, b)[c] = colours[(std::size_t(g) * 3 + c) * T + t];
-  }
-  // Nodes without a valid sample: copy the nearest node that has one.
-  for (int b = 0; b < set.n_bins; ++b) {
-    if (bin_has[b]) continue;
-    result.filled_bins.push_back(b);
-    if (!options.view_dependent) continue;
-    int src = -1;
-    for (int d = 1; d < set.n_bins && src < 0; ++d) {
-      if (b - d >= 0 && bin_has[b - d]) src = b - d;
-      else if (b + d < set.n_bins && bin_has[b + d]) src = b + d;
-    }
-    for (int t = 0; t < T; ++t)
-      for (int c = 0; c < 3; ++c) model.term(t, b)[c] = model.term(t, src)[c];
-  }
-
-  // Energy: the model's directional albedo may not exceed 1 (or the measurement, where that does).
-  result.measured_albedo.assign(std::size_t(set.n_bins) * 3, 0.0);
-  for (int b = 0; b < set.n_bins; ++b)
-    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s)
-      if (p.valid[s])
-        for (int c = 0; c < 3; ++c) result.measured_albedo[3 * b + c] += set.weight[s] * p.y[3 * s + c];
+  const std::vector<int> bin_has = bins_with_samples(p);
+  LobeModel model = solve_model(p, options, alphas, bin_has, result);
+  measure_albedo(p, result);
   result.albedo_factors.assign(std::size_t(set.n_bins) * 3, 1.0);
-  if (options.match_albedo) {
-    // Model albedo over the same valid samples as the measured one, so a partly masked node is
-    // compared like with like.
-    std::vector<double> valid_albedo(std::size_t(set.n_bins) * 3, 0.0);
-    for (int b = 0; b < set.n_bins; ++b)
-      for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
-        if (!p.valid[s]) continue;
-        double rgb[3];
-        model.eval(&set.wi[3 * s], &set.wo[3 * b], rgb);
-        for (int c = 0; c < 3; ++c) valid_albedo[3 * b + c] += set.weight[s] * p.cos_i[s] * rgb[c];
-      }
-    // The constant-colour fit keeps one colour per term: one factor per channel from the albedo
-    // summed over all nodes.
-    std::vector<double> have(valid_albedo), want(result.measured_albedo);
-    if (!options.view_dependent)
-      for (int b = 1; b < set.n_bins; ++b)
-        for (int c = 0; c < 3; ++c) {
-          have[c] += have[3 * b + c];
-          want[c] += want[3 * b + c];
-        }
-    for (int b = 0; b < set.n_bins; ++b) {
-      if (!bin_has[b]) continue;
-      const int src = options.view_dependent ? b : 0;
-      for (int c = 0; c < 3; ++c) {
-        if (!(have[3 * src + c] > 0) || !(want[3 * src + c] > 0)) continue;
-        const double f = want[3 * src + c] / have[3 * src + c];
-        result.albedo_factors[3 * b + c] = f;
-        for (int t = 0; t < T; ++t) model.term(t, b)[c] *= f;
-      }
-    }
-    // Nodes without valid samples copy their (now rescaled) nearest neighbour again.
-    for (int b : result.filled_bins) {
-      if (!options.view_dependent) break;
-      int src = -1;
-      for (int d = 1; d < set.n_bins && src < 0; ++d) {
-        if (b - d >= 0 && bin_has[b - d]) src = b - d;
-        else if (b + d < set.n_bins && bin_has[b + d]) src = b + d;
-      }
-      for (int t = 0; t < T; ++t)
-        for (int c = 0; c < 3; ++c) model.term(t, b)[c] = model.term(t, src)[c];
-    }
-  }
-  std::vector<double> albedo = lobe_albedo(model, set);
-  for (int b = 0; b < set.n_bins; ++b) {
-    double factor = 1.0;
-    bool above = false;
-    for (int c = 0; c < 3; ++c) {
-      const double meas = result.measured_albedo[3 * b + c];
-      if (meas > 1) above = true;
-      const double limit = std::max(1.0, meas);
-      if (albedo[3 * b + c] > limit) {
-        const double f = limit / albedo[3 * b + c];
-        factor = std::min(factor, f);
-        for (int t = 0; t < T; ++t) model.term(t, b)[c] *= f;
-      }
-    }
-    if (above) result.measured_albedo_above_one.push_back(b);
-    if (factor < 1.0) {
-      result.capped_bins.push_back(b);
-      result.cap_factors.push_back(factor);
-    }
-  }
+  if (options.match_albedo) match_measured_albedo(p, options, bin_has, model, result);
+  cap_albedo(set, model, result);
   result.model_albedo = lobe_albedo(model, set);
   result.model = std::move(model);
   result.objective = lobe_objective(result.model, samples, &result.per_bin_error, &result.relative_error);
