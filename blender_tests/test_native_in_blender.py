@@ -25,17 +25,15 @@ pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="re
 
 def test_the_module_uses_the_libraries_its_wheel_carries():
     module = os.path.realpath(native.__file__)
-    package = os.path.dirname(module)
-    maps = loaded_libraries()
-    assert module in {os.path.realpath(p) for p in maps}
+    libs = os.path.join(os.path.dirname(module), "libs")
+    mapped = {os.path.realpath(p) for p in loaded_libraries()}
+    assert module in mapped
     for name in ("hdf5", "gmp"):
-        ours = [p for p in maps if os.path.basename(p).startswith("lib" + name)]
-        assert ours, f"lib{name} is not loaded"
-        # auditwheel's copies (brdfmix/libs/lib<name>-<hash>.so.N), never the system's
-        assert all(os.path.dirname(os.path.realpath(p)) == os.path.join(package, "libs") for p in ours), ours
-    # libstdc++ and zlib are linked in, so Blender's copies (or none) are what the process has
-    assert not [p for p in maps if os.path.dirname(os.path.realpath(p)) == os.path.join(package, "libs")
-                and ("libstdc++" in p or "libz" in os.path.basename(p))]
+        # auditwheel's copies (brdfmix/libs/lib<name>-<hash>.so.N), whatever copies Blender has mapped itself
+        ours = [p for p in mapped if os.path.dirname(p) == libs and os.path.basename(p).startswith("lib" + name)]
+        assert ours, f"the wheel's lib{name} is not loaded; mapped: {sorted(p for p in mapped if name in p)}"
+    # libstdc++ and zlib are linked in, so the wheel carries no copy of either
+    assert not [p for p in os.listdir(libs) if p.startswith(("libstdc++", "libz-", "libz."))]
 
 
 @pytest.mark.skipif(shutil.which("nm") is None, reason="needs binutils' nm")
