@@ -146,7 +146,7 @@ packaged_tarball() {  # packaged_tarball NAME PACKAGES -> TAR, a cached tarball 
     echo "fresh_machine_check: the '$1' root: base + $2 (apt-get, once)" >&2
     base_tarball
     new_root "$TAR"
-    in_root "$LOGS/root-$1.log" "apt-get update -qq && apt-get install -y -qq --no-install-recommends $2 && apt-get clean" \
+    in_root "$LOGS/root-$1.log" "apt-get update -qq && apt-get install -y -qq --no-install-recommends $(echo $2) && apt-get clean" \
       || { tail -20 "$LOGS/root-$1.log" >&2; exit 1; }
     local i
     for ((i = ${#MOUNTS[@]} - 1; i >= 0; i--)); do umount -R "${MOUNTS[$i]}"; done

@@ -171,13 +171,12 @@ TEST(BuiltinDatabase, DiffuseMaterialsLookDiffuseAndMetalsDoNot) {
   EXPECT_GT(ratio("red-plastic-glossy"), 10.0);
 }
 
-TEST(BuiltinDatabase, FullTabulationTime) {
+TEST(BuiltinDatabase, FullTabulationFillsTheGrid) {
   const BuiltinMaterial& m = by_name("red-metallic-paint");
   m.evaluator();
   const auto t0 = std::chrono::steady_clock::now();
   const TabularBrdf t = m.table();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("tabulating red-metallic-paint (1,458,000 samples) took %.3f s on %u threads\n", s, worker_count());
-  EXPECT_GT(t.valid_count(), merl::kSamples / 2);
-  EXPECT_LT(s, 5.0);  // loose: a shared machine; the bench reports the real figure
+  EXPECT_GT(t.valid_count(), merl::kSamples / 2);  // the time is printed, not asserted (the bench measures it)
 }
