@@ -1,5 +1,7 @@
 """The `brdfmix` command line. Every command has --help and --json; errors print one line and
-exit with status 1 (2 for usage errors), never a traceback."""
+exit with status 1 (2 for usage errors), never a traceback. A closed output pipe (`brdfmix list DB |
+head`) ends the command quietly with status 141 (128 + SIGPIPE), as Unix tools do; SIGTERM unwinds
+like Ctrl-C (status 130), so no temp file is left behind."""
 import argparse
 import json
 import os
@@ -8,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .core.errors import BrdfmixError
+from .core import atomic
+from .core.errors import BrdfmixError, InvalidArgument, worded
 from .core.progress import ProgressBar
 
 
@@ -113,7 +116,7 @@ def cmd_atlas(args):
                   reduction_input=args.reduction_input)
     with ProgressBar("atlas", enabled=not args.quiet) as bar:
         atlas.fit(db, progress=bar)
-    atlas.save(args.output)
+    atlas.save(args.output, inputs=[db.path] if db.kind != "builtin" else [])
     data = _atlas_summary(atlas)
     data["output"] = os.path.abspath(args.output)
     p = data["params"]
@@ -132,39 +135,36 @@ def cmd_atlas(args):
 
 
 def _load_atlas(args):
-    from .core.atlas import Atlas
+    """The atlas with its database: --db is required (an atlas names its database by content hash and
+    never makes brdfmix open a path on its own)."""
+    from .core.atlas import Atlas, describe_identity
 
-    db = _open(args.database) if args.database else None
-    return Atlas.load(args.atlas, database=db)
+    atlas = Atlas.load(args.atlas)
+    if not args.database:
+        raise InvalidArgument(f"'{args.atlas}' needs its database: pass --db PATH ({describe_identity(atlas.database_identity_)})")
+    return atlas.attach(_open(args.database))
 
 
 def cmd_create(args):
     from .core.native import native
 
+    recipe_path = args.recipe or str(Path(args.output).with_suffix(".recipe.json"))
+    inputs = [args.atlas, args.database]
+    atomic.check_not_input(args.output, inputs)
+    atomic.check_not_input(recipe_path, inputs + [args.output])
     atlas = _load_atlas(args)
     if os.path.exists(args.output) and not args.force:
         raise BrdfmixError(f"'{args.output}' exists; choose another name or pass --force")
     values, valid, info = atlas.create(args.a, args.b, args.t, extrapolate=args.extrapolate,
                                        project_outside=args.project_outside)
     native.write_merl(args.output, values, valid)
-    recipe_path = args.recipe or str(Path(args.output).with_suffix(".recipe.json"))
-    _write_json(recipe_path, info["recipe"])
+    atomic.write_json(recipe_path, info["recipe"], inputs=inputs)
     data = {"output": os.path.abspath(args.output), "recipe": os.path.abspath(recipe_path), "t": info["t"],
             "simplex": info["simplex"], "weights": info["weights"], "point": info["point"],
             "creation_space": info["creation_space"], "valid_samples": int(valid.astype(bool).sum())}
     lines = [f"wrote {args.output} (t = {args.t:g}, simplex {info['simplex']}) and {recipe_path}"]
     lines += [f"  {w:8.4f}  {n}" for n, w in sorted(info["weights"].items(), key=lambda kv: -kv[1])]
     _emit(args, data, lines)
-
-
-def _write_json(path, data):
-    import tempfile
-
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-", dir=folder)
-    with os.fdopen(fd, "w", encoding="utf-8") as f:
-        json.dump(data, f, indent=2, ensure_ascii=False)
-    os.replace(tmp, path)
 
 
 def _slice_of_table(values, valid):
@@ -177,10 +177,12 @@ def cmd_sequence(args):
     from .core.pictures import contact_sheet, tone_map_slice
     from .core.plots import reduced_map, rmse_plot
 
-    atlas = _load_atlas(args)
     out = Path(args.output)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise InvalidArgument(f"output '{out}' is a file; give a folder")
+    atlas = _load_atlas(args)
     steps = atlas.sequence(args.a, args.b, steps=args.steps, adaptive=args.adaptive, max_rmse=args.max_rmse)
+    out.mkdir(parents=True, exist_ok=True)  # only once the arguments are known to be good
     images, labels = [], []
     with ProgressBar("sequence", enabled=not args.quiet) as bar:
         for k, step in enumerate(steps):
@@ -199,7 +201,7 @@ def cmd_sequence(args):
     summary = {"atlas": os.path.abspath(args.atlas), "a": args.a, "b": args.b, "steps": steps,
                "creation_space": list(space.names), "path": [atlas.names_[i] for i in space.path],
                "recipe": atlas.recipe(args.a, args.b, 0.0)}
-    _write_json(str(out / "sequence.json"), summary)
+    atomic.write_json(out / "sequence.json", summary)
     r = [s["rmse"] for s in steps[1:]]
     data = {"output": os.path.abspath(out), "count": len(steps), "steps": steps,
             "max_rmse": max(r) if r else None, "simplices": len({s["simplex"] for s in steps}),
@@ -212,6 +214,9 @@ def cmd_sequence(args):
 def cmd_bake(args):
     from .core import bridge
 
+    from .core import limits
+
+    limits.integer("preview_size", args.preview_size, *limits.PREVIEW_SIZE)  # before any output
     db = _open(args.database)
     values, valid = db.table(args.name)
     model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins, smith_g=args.smith_g)
@@ -228,6 +233,55 @@ def cmd_bake(args):
     lines = [f"wrote {exr}, {side} and {png}",
              f"  {args.lobes} lobes, roughness {', '.join(f'{r:.3g}' for r in data['roughness'])}; "
              f"relative fit error {data['relative_error']:.3g}"]
+    _emit(args, data, lines)
+
+
+def _mtlx_model(args, db):
+    """(model, recipe, label) of export-mtlx's SOURCE: a material of the database (fitted as `bake` fits
+    it) or a recipe file written by `create` (fitted as the add-on's Create Material fits it)."""
+    from .core import bridge, live
+
+    source = args.source
+    if source in db.names or not (source.lower().endswith(".json") or os.path.isfile(source)):
+        values, valid = db.table(source)  # an unknown name raises "no material named ... did you mean"
+        model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins)
+        return model, {"database": db.path, "material": source, "n_lobes": args.lobes, "n_bins": args.bins}, source
+    try:
+        with open(source, encoding="utf-8") as f:
+            recipe = live.check_recipe(json.load(f))
+    except ValueError as exc:
+        raise BrdfmixError(f"recipe '{source}' is not JSON ({exc}); pass a file written by 'brdfmix create'") from None
+    except BrdfmixError as exc:
+        raise BrdfmixError(f"'{source}': {exc}") from None
+    if args.atlas:
+        from .core.atlas import Atlas, check_database
+
+        atlas = Atlas.load(args.atlas, database=db)
+        check_database(recipe["database"], db)
+    else:
+        from .core.atlas import Atlas
+
+        atlas = Atlas.from_recipe(recipe, db)
+    state = live.create_state(atlas, recipe["interest_points"]["a"], recipe["interest_points"]["b"], recipe["t"],
+                              n_lobes=args.lobes, n_bins=args.bins, extrapolate=bool(recipe.get("extrapolate", False)))
+    return state.model, state.recipe, Path(source).name
+
+
+def cmd_export_mtlx(args):
+    from .core import mtlx
+
+    db = _open(args.database)
+    model, recipe, label = _mtlx_model(args, db)
+    out = mtlx.export(model, args.output, name=args.name, usd_path=args.usd, recipe=recipe, overwrite=args.force)
+    data = {"database": db.path, "source": args.source, "material": out["material"], "mtlx": out["mtlx"],
+            "lut": out["lut"], "sidecar": out["sidecar"], "usd": out["usd"],
+            "alphas": [float(a) for a in model["alphas"]], "relative_error": float(model["error"]),
+            "smith_g": model["smith_g"]}
+    lines = [f"wrote {out['mtlx']} (material '{out['material']}' from {label}) and its LUT {out['lut']}"]
+    if out["usd"]:
+        lines.append(f"wrote {out['usd']} (a sphere bound to the material, referencing the .mtlx)")
+    lines.append(f"  {len(model['alphas'])} GGX lobes, alpha {', '.join(f'{a:.3g}' for a in data['alphas'])}; "
+                 f"relative fit error {data['relative_error']:.3g}")
     _emit(args, data, lines)
 
 
@@ -288,7 +342,7 @@ def cmd_presets_list(args):
     _emit(args, {"library": os.path.abspath(args.library), "count": len(found),
                  "presets": [p.summary() for p in found], "errors": errors},
           [f"{len(found)} presets in {args.library}"] + [_preset_lines(p) for p in found] +
-          [f"  skipped: {e}" for e in errors])
+          [f"  broken: {e}" for e in errors])
 
 
 def cmd_presets_show(args):
@@ -338,7 +392,10 @@ def cmd_presets_import(args):
 
 
 def build_parser():
+    from . import __version__
+
     p = argparse.ArgumentParser(prog="brdfmix", description="New materials from databases of measured BRDFs.")
+    p.add_argument("--version", action="version", version=f"brdfmix {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def add(name, fn, help_text):
@@ -347,8 +404,9 @@ def build_parser():
         sp.set_defaults(func=fn)
         return sp
 
-    sp = add("list", cmd_list, "List the materials of a database ('builtin', a MERL folder or an NBRDF folder).")
-    sp.add_argument("database", help="'builtin', a folder, or a single .binary/.h5 file")
+    sp = add("list", cmd_list, "List the materials of a database ('builtin', 'builtin:N', a MERL folder or an NBRDF folder).")
+    sp.add_argument("database", help="'builtin', 'builtin:N' (N deterministic random built-in materials), a folder, "
+                                     "or a single .binary/.h5 file")
 
     sp = add("info", cmd_info, "Describe one material file (.binary or .h5).")
     sp.add_argument("file")
@@ -362,9 +420,10 @@ def build_parser():
     sp = add("slices", cmd_slices, "Write a labelled contact sheet of the database's image slices (PNG).")
     sp.add_argument("database")
     sp.add_argument("-o", "--output", required=True, help="a .png (or .exr) path")
-    sp.add_argument("--resolution", default="native", help="'native' (90x90 MERL bins, default), 'uniform' (512) or N")
-    sp.add_argument("--columns", type=int, default=None)
-    sp.add_argument("--cell", type=int, default=128, help="pixels per slice in the sheet")
+    sp.add_argument("--resolution", default="native", help="'native' (90x90 MERL bins, default), 'uniform' (512) or "
+                    "'uniform N' (N = 2 .. 4096, within the memory limit BRDFMIX_MEMORY_LIMIT_GB, default 8)")
+    sp.add_argument("--columns", type=int, default=None, help="columns of the sheet, 1 .. 1024")
+    sp.add_argument("--cell", type=int, default=128, help="pixels per slice in the sheet, 8 .. 1024")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
     sp = add("atlas", cmd_atlas, "Cluster and reduce a database; write its atlas (clusters, reduced space, parameters).")
@@ -377,19 +436,21 @@ def build_parser():
     sp.add_argument("--n-components", type=int, default=None)
     sp.add_argument("--n-neighbors", type=int, default=None)
     sp.add_argument("--n-clusters", type=int, default=None, help="fixed number of clusters (default: best silhouette)")
-    sp.add_argument("--k-min", type=int, default=7, help="smallest k the silhouette choice considers")
+    sp.add_argument("--k-min", type=int, default=7,
+                    help="smallest k the silhouette choice considers, >= 2 (default 7; fewer materials: best k of 2 .. N-1)")
     sp.add_argument("--resolution", default="native")
     sp.add_argument("--normalization", default="zscore", choices=["zscore", "log_relative", "none"])
     sp.add_argument("--reduction-input", default="normalized", choices=["normalized", "raw"],
                     help="reduce the normalised features (default) or the raw slices")
-    sp.add_argument("--random-state", type=int, default=0)
+    sp.add_argument("--random-state", type=int, default=0, help="seed of the clustering, 0 .. 2^32-1")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
     def interest_args(sp):
         sp.add_argument("atlas", help="atlas file written by 'brdfmix atlas'")
         sp.add_argument("--a", required=True, help="interest point a: NAME or NAME=w,NAME=w,...")
         sp.add_argument("--b", required=True, help="interest point b")
-        sp.add_argument("--database", default=None, help="the atlas' database (default: the path it remembers)")
+        sp.add_argument("--db", "--database", dest="database", default=None, metavar="PATH",
+                        help="the atlas' database (required; checked against the content hash the atlas records)")
 
     sp = add("create", cmd_create, "Create the material at s(t) = (1 - t) a + t b as a MERL .binary (+ recipe JSON).")
     interest_args(sp)
@@ -402,7 +463,7 @@ def build_parser():
 
     sp = add("sequence", cmd_sequence, "Materials along the segment a -> b: .binary files, slice strip, RMSE plot, map.")
     interest_args(sp)
-    sp.add_argument("--steps", type=int, default=51)
+    sp.add_argument("--steps", type=int, default=51, help="uniform steps, 2 .. 1001 (default 51)")
     sp.add_argument("--adaptive", action="store_true", help="choose t so consecutive RMSE stays <= --max-rmse")
     sp.add_argument("--max-rmse", type=float, default=None)
     sp.add_argument("-o", "--output", required=True, help="output folder")
@@ -412,11 +473,12 @@ def build_parser():
     sp.add_argument("database")
     sp.add_argument("name")
     sp.add_argument("-o", "--output", required=True, help="output folder")
-    sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term (default 3, see docs/FIDELITY.md)")
-    sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width, default 32)")
+    sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term, 1 .. 8 (default 3, "
+                    "see docs/FIDELITY.md)")
+    sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width), 2 .. 256 (default 32)")
     sp.add_argument("--smith-g", default="height_correlated", choices=["height_correlated", "separable"],
                     help="Smith masking of the target Blender's GGX: height_correlated (>= 3.6), separable (<= 3.5)")
-    sp.add_argument("--preview-size", type=int, default=128)
+    sp.add_argument("--preview-size", type=int, default=128, help="pixels per sphere of the preview, 16 .. 2048")
     sp.add_argument("--force", action="store_true", help="replace existing output files")
 
     sp = add("fidelity", cmd_fidelity, "Render fitted materials in background Blender and measure them against "
@@ -424,8 +486,8 @@ def build_parser():
     sp.add_argument("database")
     sp.add_argument("--materials", default=None, help="comma-separated names (default: all)")
     sp.add_argument("--engines", default="cycles,eevee")
-    sp.add_argument("--size", type=int, default=96)
-    sp.add_argument("--samples", type=int, default=32)
+    sp.add_argument("--size", type=int, default=96, help="render size in pixels, 8 .. 4096")
+    sp.add_argument("--samples", type=int, default=32, help="samples per pixel, 1 .. 65536")
     sp.add_argument("--lobes", type=int, default=3)
     sp.add_argument("--bins", type=int, default=32)
     sp.add_argument("--blender", default="blender", help="Blender executable (default: blender on PATH), or a "
@@ -438,6 +500,19 @@ def build_parser():
     sp.add_argument("--pictures", default=None, help="comma-separated names shown side by side in the report "
                     "(besides the three worst)")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+    sp = add("export-mtlx", cmd_export_mtlx, "A fitted material as a MaterialX 1.39 document (+ its LUT EXR beside it) "
+                                              "and optionally a USD stage that binds it to a sphere.")
+    sp.add_argument("database")
+    sp.add_argument("source", metavar="NAME|RECIPE", help="a material of DATABASE, or a recipe JSON written by 'brdfmix create'")
+    sp.add_argument("-o", "--output", required=True, help="the .mtlx file (the LUT is written beside it as STEM.exr + STEM.json)")
+    sp.add_argument("--usd", default=None, help="also write a USD stage (.usda/.usdc) referencing the document")
+    sp.add_argument("--name", default=None, help="the material's name in the document (default: the output's stem)")
+    sp.add_argument("--atlas", default=None, help="with a recipe: the atlas file it was made from (default: re-derived "
+                                                  "from DATABASE with the recipe's parameters)")
+    sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term (default 3)")
+    sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width, default 32)")
+    sp.add_argument("--force", action="store_true", help="replace existing output files")
 
     pp = sub.add_parser("presets", help="Preset libraries: build, list, show, export and import packs.",
                         description="Preset libraries: build, list, show, export and import packs.")
@@ -480,13 +555,58 @@ def build_parser():
     return p
 
 
+# API parameters whose command-line option has another name (the option's dest); the rest are looked
+# up by their own name among the command's options.
+API_TO_DEST = {"overwrite": "force", "n_bins": "bins", "n_lobes": "lobes", "usd_path": "usd"}
+
+
+def _command_parser(parser, args):
+    """The parser of the command that ran (the presets action for `presets ...`)."""
+    chain = [args.command] + ([args.presets_command] if args.command == "presets" else [])
+    for name in chain:
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        parser = sub.choices[name]
+    return parser
+
+
+def _flag_words(parser, args):
+    """words(name, value) for core.errors.worded: an API parameter as this command's option
+    ('--extrapolate' for extrapolate=True, '--n-components' for n_components), None if it has none."""
+    command = _command_parser(parser, args)
+
+    def words(name, value):
+        dest = API_TO_DEST.get(name, name)
+        for action in command._actions:
+            if action.dest == dest and action.option_strings:
+                flag = action.option_strings[0]
+                return flag if value is None or action.nargs == 0 else f"{flag} {value}"
+        return None
+    return words
+
+
+def _quiet_stdout():
+    """After a closed pipe: later writes (and the interpreter's final flush) go nowhere."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
+
+
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
+    atomic.handle_termination()
     try:
         args.func(args)
-    except (BrdfmixError, OSError, ValueError) as exc:
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else exc.__class__.__name__
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 141
+    except (BrdfmixError, OSError, ValueError, MemoryError) as exc:
+        text = worded(exc, _flag_words(parser, args)).strip()
+        msg = text.splitlines()[0] if text else exc.__class__.__name__
         command = args.command + (f" {args.presets_command}" if args.command == "presets" else "")
         print(f"brdfmix {command}: error: {msg}", file=sys.stderr)
         return 1

@@ -86,6 +86,22 @@ Database Database::open(const std::string& path_or_builtin) {
     for (const auto& m : materials) stamps.push_back(FileStamp{"builtin:" + m->name(), 0, 0});
     return Database("builtin", "builtin", std::move(materials), std::move(stamps));
   }
+  if (path_or_builtin.rfind("builtin:", 0) == 0) {
+    const std::string count = path_or_builtin.substr(8);
+    std::size_t used = 0;
+    int n = 0;
+    try {
+      n = std::stoi(count, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (count.empty() || used != count.size())
+      throw InvalidArgument("database '" + path_or_builtin + "': 'builtin:N' needs a whole number of materials N, e.g. 'builtin:1000'");
+    auto materials = builtin_random_materials(n);
+    std::vector<FileStamp> stamps;
+    for (const auto& m : materials) stamps.push_back(FileStamp{path_or_builtin + ":" + m->name(), 0, 0});
+    return Database("builtin", path_or_builtin, std::move(materials), std::move(stamps));
+  }
   const fs::path p = fs::u8path(path_or_builtin);
   std::error_code ec;
   const auto status = fs::status(p, ec);
@@ -146,7 +162,15 @@ void Database::slice_base(const SliceSpec& spec, float* out, uint8_t* valid, con
         [&](std::size_t b, std::size_t e) {
           for (std::size_t k = b; k < e; ++k) {
             const std::size_t i = first + k;
-            const ImageSlice s = make_image_slice(materials_[i]->slice_plane(), spec);
+            const SlicePlane plane = materials_[i]->slice_plane();
+            // A material with no valid sample in the plane would enter the atlas as a black slice
+            // (and two of them as "identical slices"): name it instead.
+            if (std::none_of(plane.valid.begin(), plane.valid.end(), [](uint8_t v) { return v != 0; }))
+              throw FormatError("material '" + materials_[i]->name() + "' ('" + materials_[i]->source() +
+                                "') has no valid sample in the phi_d = 90 deg plane the slices are cut from "
+                                "(every value negative, NaN, infinite or beyond float32's range): it is not a "
+                                "usable measurement; remove it from the database");
+            const ImageSlice s = make_image_slice(plane, spec);
             std::copy(s.rgb.begin(), s.rgb.end(), out + i * h);
             if (valid) std::copy(s.valid.begin(), s.valid.end(), valid + i * pixels);
           }

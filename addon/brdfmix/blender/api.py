@@ -9,6 +9,7 @@ with `blender --background --python SCRIPT` (no UI, no operators; the add-on's p
     mats = api.create_sequence(atlas, "gold-polished", "red-fabric-velvet", steps=7, spheres=True)
     api.render_strip(mats, "/tmp/strip.png")
     api.export_binary(mat, "/tmp/mat.binary")               # MERL .binary of the full table
+    api.export_materialx(mat, "/tmp/mat.mtlx", usd_path="/tmp/mat.usda")   # MaterialX 1.39 (+ USD)
 
 A brdfmix material is an ordinary node material: a node group "brdfmix NAME" (Diffuse + K Glossy GGX
 closures whose colours come from a packed float LUT image, one colour per cos(theta_o) node; see
@@ -29,15 +30,14 @@ from 3.6; core/bridge.py smith_for_blender). The logic without bpy is core/live.
 import json
 import math
 import os
-import tempfile
 
 import bpy
 import numpy as np
 
-from ..core import bridge, live
+from ..core import atomic, bridge, limits, live
 from ..core.atlas import Atlas, _check_t, interest_label
 from ..core.database import open_database as _open_database
-from ..core.errors import BrdfmixError, InvalidArgument
+from ..core.errors import BrdfmixError, Cancelled, InvalidArgument
 from ..core.native import native
 from . import compat, node_group
 
@@ -64,7 +64,7 @@ def open_database(source="builtin", cache_dir=None):
 
 
 def build_atlas(database, method="mds", auto=True, progress=None, **atlas_params):
-    """Clusters the database and builds its reduced space (PIPELINE.md §2-§3) -> fitted brdfmix Atlas.
+    """Clusters the database and builds its reduced space (docs/PIPELINE.md §2-§3) -> fitted brdfmix Atlas.
 
     method: 'mds' | 'isomap' | 'lle' | 'pca'; auto: choose n_components / n_neighbors by the error
     sweep. atlas_params: the other Atlas parameters (n_components, n_neighbors, n_clusters, k_min,
@@ -80,8 +80,31 @@ def build_atlas(database, method="mds", auto=True, progress=None, **atlas_params
     return _atlases.register(atlas)
 
 
+def prepare_atlas(atlas, progress=None, workers=None):
+    """Samples every database material of the atlas for the live fit, in parallel, and stores the
+    samples on disk (the user cache, BRDFMIX_CACHE_DIR): after this no drag of t meets an unsampled
+    material, in this session or a later one. progress(fraction, status) -> False cancels (raises
+    brdfmix.Cancelled; what was sampled stays stored). -> number of materials sampled now."""
+    _check_atlas(atlas)
+    stop = []
+
+    def cancelled():
+        return bool(stop)
+
+    def report(fraction, status):
+        if progress is not None and progress(fraction, status) is False:
+            stop.append(True)
+
+    done = _samples.precompute(atlas, workers=workers, progress=report, cancelled=cancelled)
+    if stop:
+        raise Cancelled("preparation cancelled")
+    report(1.0, "live fit ready")  # also when every material was stored already (no step reported)
+    return done
+
+
 def clear_caches():
-    """Forgets the cached fit samples and atlases (the next update samples / re-derives again)."""
+    """Forgets the fit samples and atlases held in memory (the next update reads the samples from
+    the disk cache, or samples again, and re-derives atlases)."""
     _samples.clear()
     _atlases.clear()
 
@@ -229,12 +252,7 @@ def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, coll
     NAME in the active scene). -> [bpy.types.Material]"""
     _check_atlas(atlas)
     name = _check_name(name)
-    try:
-        steps = int(steps)
-    except (TypeError, ValueError):
-        raise InvalidArgument(f"steps must be an integer >= 2, got {steps!r}") from None
-    if steps < 2:
-        raise InvalidArgument(f"a sequence needs at least 2 steps, got {steps}")
+    steps = limits.integer("steps", steps, *limits.STEPS)
     if collection is not None and not isinstance(collection, bpy.types.Collection):
         raise InvalidArgument(f"collection must be a bpy.types.Collection or None, got {type(collection).__name__}")
     smith = _smith()
@@ -289,6 +307,18 @@ def export_binary(material, path, overwrite=False):
     return path
 
 
+def export_materialx(material, path, usd_path=None, overwrite=False):
+    """Writes the model the material's node group evaluates as a MaterialX 1.39 document `path` (.mtlx),
+    its LUT beside it (STEM.exr + STEM.json) and, with usd_path, a USD stage binding it to a sphere
+    (core/mtlx.py; needs the Python packages 'materialx' and, for USD, 'usd-core' in Blender's Python).
+    Refuses to replace files unless overwrite. -> {mtlx, lut, sidecar, usd, material}"""
+    from ..core import mtlx
+
+    recipe, _ = _read(material)
+    return mtlx.export(material_model(material), path, name=material.name, usd_path=usd_path, recipe=recipe,
+                       overwrite=overwrite)
+
+
 # --------------------------------------------------------------------------------------------------
 # A picture of materials
 # --------------------------------------------------------------------------------------------------
@@ -301,9 +331,9 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
         raise InvalidArgument("render_strip needs a non-empty list of bpy.types.Material")
     if engine not in ("CYCLES", "EEVEE"):
         raise InvalidArgument(f"engine must be 'CYCLES' or 'EEVEE', got {engine!r}")
-    size, samples = int(size), int(samples)
-    if size < 8 or samples < 1:
-        raise InvalidArgument(f"render_strip: size must be >= 8 and samples >= 1, got {size}, {samples}")
+    size = limits.integer("size", size, *limits.RENDER_SIZE)
+    samples = limits.integer("samples", samples, *limits.RENDER_SAMPLES)
+    limits.check_memory(f"a strip of {len(materials)} spheres of {size} px", len(materials) * size * size * 4 * 4 * 3)
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
@@ -311,8 +341,6 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
     made = {"objects": [], "meshes": [], "cameras": [], "lights": [], "worlds": []}
     results_before = {im.name for im in bpy.data.images if im.type == "RENDER_RESULT"}
     scene = bpy.data.scenes.new("brdfmix strip")
-    fd, tmp = tempfile.mkstemp(suffix=".png", prefix=".brdfmix-strip-", dir=folder)
-    os.close(fd)
     try:
         n = len(materials)
         for k, material in enumerate(materials):
@@ -359,17 +387,12 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
                 scene.cycles.use_preview_denoising = False
         else:
             scene.eevee.taa_render_samples = samples
-        render.filepath = tmp
-        bpy.ops.render.render(write_still=True, scene=scene.name)
-        if not os.path.getsize(tmp):
-            raise BrdfmixError(f"render_strip: Blender wrote no image to '{tmp}'")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make the picture private
-        os.replace(tmp, path)
+        with atomic.atomic_path(path) as tmp:
+            render.filepath = tmp
+            bpy.ops.render.render(write_still=True, scene=scene.name)
+            if not os.path.getsize(tmp):
+                raise BrdfmixError(f"render_strip: Blender wrote no image to '{tmp}'")
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
         bpy.data.scenes.remove(scene)
         for obj in made["objects"]:
             bpy.data.objects.remove(obj)

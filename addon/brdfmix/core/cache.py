@@ -8,10 +8,11 @@ import hashlib
 import json
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from . import atomic
 
 CACHE_FORMAT = 1
 
@@ -36,27 +37,26 @@ def content_key(*parts):
 def save_array_atomically(path, array):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
+    with atomic.atomic_path(path) as tmp:
+        with open(tmp, "wb") as f:
             np.save(f, np.ascontiguousarray(array))
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
-class SliceCache:
-    """Per-material slice arrays under `root/slices/<key>.npy`."""
+class ArrayPairCache:
+    """Pairs of arrays (data, valid) under `root/<folder>/<key>.<what>.npy`."""
 
-    def __init__(self, root=None):
+    folder = "slices"
+
+    def __init__(self, root=None, folder=None):
         self.root = Path(root) if root is not None else default_cache_dir()
+        if folder is not None:
+            self.folder = folder
 
     def _path(self, key, what):
-        return self.root / "slices" / f"{key}.{what}.npy"
+        return self.root / self.folder / f"{key}.{what}.npy"
+
+    def contains(self, key):
+        return self._path(key, "rgb").is_file() and self._path(key, "valid").is_file()
 
     def load(self, key):
         """(rgb, valid) memory-mapped read-only, or None when absent or unreadable."""
@@ -74,3 +74,9 @@ class SliceCache:
             save_array_atomically(self._path(key, "rgb"), rgb)
         except OSError:
             pass
+
+
+class SliceCache(ArrayPairCache):
+    """Per-material slice arrays under `root/slices/<key>.npy`."""
+
+    folder = "slices"
