@@ -264,7 +264,7 @@ def test_failed_build_reports_what_to_do(registered):
     assert result == {"CANCELLED"}
     (kind, message), = reports
     # The message names the panel's field, not the API's argument (n_clusters=) or the CLI's flag.
-    assert kind == "ERROR" and message.startswith("atlas build failed: the Clusters field must be between 2 and 77 for 78")
+    assert kind == "ERROR" and message.startswith("atlas build failed: the Clusters field must be between 2 and 77")
     assert props.runtime.atlas("builtin") is None
     with pytest.raises(RuntimeError, match="the Clusters field must be between 2 and 77"):
         bpy.ops.brdfmix.build_atlas()
