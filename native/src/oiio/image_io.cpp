@@ -30,6 +30,7 @@
 
 #include "brdfmix/atomic_file.h"
 #include "brdfmix/error.h"
+#include "brdfmix/regular_file.h"
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
@@ -77,12 +78,21 @@ std::string extension_of(const std::string& path) {
   return ext;
 }
 
+// The whole file, through the regular-file check (a FIFO, device or folder is refused, never
+// waited on), at most 1 GiB.
 std::vector<unsigned char> file_bytes(const std::string& path, const char* what) {
-  std::ifstream in(std::filesystem::u8path(path), std::ios::binary);
-  if (!in) throw IoError(std::string("cannot read ") + what + " '" + path + "': no such file or not readable");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw IoError(std::string("cannot read ") + what + " '" + path + "': read error");
-  return bytes;
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::u8path(path), ec))
+    throw IoError(std::string("cannot read ") + what + " '" + path + "': no such file or not readable");
+  const std::string text = read_regular_file(path, std::size_t(1) << 30);
+  return std::vector<unsigned char>(text.begin(), text.end());
+}
+
+void check_size(const std::string& path, long long w, long long h, long long channels, std::size_t max_values) {
+  if (w < 1 || h < 1 || channels < 1) throw FormatError("cannot read image '" + path + "': it has an empty size");
+  if (double(w) * double(h) * double(channels) > double(max_values))
+    throw FormatError("image '" + path + "' is " + std::to_string(w) + " x " + std::to_string(h) + " x " +
+                      std::to_string(channels) + "; the limit here is " + std::to_string(max_values) + " values");
 }
 
 // tinyexr error strings are malloc'ed; this owns one.
@@ -143,7 +153,7 @@ void write_exr(const std::string& path, const Image& image) {
   write_file_atomically(path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(memory), std::streamsize(size)); });
 }
 
-Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes) {
+Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes, std::size_t max_values) {
   EXRVersion version;
   if (ParseEXRVersionFromMemory(&version, bytes.data(), bytes.size()) != TINYEXR_SUCCESS)
     throw FormatError("cannot read image '" + path + "': not an OpenEXR file");
@@ -155,6 +165,9 @@ Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes)
   if (ParseEXRHeaderFromMemory(&header, &version, bytes.data(), bytes.size(), &err.msg) != TINYEXR_SUCCESS)
     throw FormatError("cannot read image '" + path + "': " + err.text());
   std::unique_ptr<EXRHeader, int (*)(EXRHeader*)> header_owner(&header, &FreeEXRHeader);
+  // The size from the header, before tinyexr allocates the pixels.
+  check_size(path, (long long)header.data_window.max_x - header.data_window.min_x + 1,
+             (long long)header.data_window.max_y - header.data_window.min_y + 1, header.num_channels, max_values);
   for (int c = 0; c < header.num_channels; ++c) header.requested_pixel_types[c] = TINYEXR_PIXELTYPE_FLOAT;
   EXRImage exr;
   InitEXRImage(&exr);
@@ -205,10 +218,11 @@ Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes)
   return image;
 }
 
-Image read_8_or_16_bit(const std::string& path, const std::vector<unsigned char>& bytes) {
+Image read_8_or_16_bit(const std::string& path, const std::vector<unsigned char>& bytes, std::size_t max_values) {
   if (bytes.size() > std::size_t(INT32_MAX)) throw FormatError("cannot read image '" + path + "': file too large");
   const int len = int(bytes.size());
   int w = 0, h = 0, n = 0;
+  if (stbi_info_from_memory(bytes.data(), len, &w, &h, &n)) check_size(path, w, h, n, max_values);
   Image image;
   if (stbi_is_16_bit_from_memory(bytes.data(), len)) {
     std::unique_ptr<stbi_us, void (*)(void*)> px(stbi_load_16_from_memory(bytes.data(), len, &w, &h, &n, 0), &stbi_image_free);
@@ -285,11 +299,11 @@ void write_image(const std::string& path, const Image& image) {
   }
 }
 
-Image read_image(const std::string& path) {
+Image read_image(const std::string& path, std::size_t max_values) {
   const std::vector<unsigned char> bytes = file_bytes(path, "image");
   static const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
-  if (bytes.size() >= 4 && std::memcmp(bytes.data(), exr_magic, 4) == 0) return read_exr(path, bytes);
-  return read_8_or_16_bit(path, bytes);
+  if (bytes.size() >= 4 && std::memcmp(bytes.data(), exr_magic, 4) == 0) return read_exr(path, bytes, max_values);
+  return read_8_or_16_bit(path, bytes, max_values);
 }
 
 void draw_text(Image& image, int x, int y, const std::string& text, int font_size, const float rgb[3],
