@@ -1,4 +1,4 @@
-"""Hostile and damaged files opened through the add-on's operators (issue 13): a preset with wrong
+"""Hostile and damaged files opened through the add-on's operators: a preset with wrong
 types (apply, refresh), hostile packs (import: an inflation bomb, 20,000 entries, an unlisted member)
 and a database folder with a damaged file (open database). Each gives an ERROR report (bpy.ops
 raises RuntimeError carrying it in background mode), not a hang or a traceback, and changes nothing

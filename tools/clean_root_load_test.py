@@ -1,4 +1,4 @@
-"""The clean-root load test (issue 11), run by `tools/fresh_machine_check.sh --load-test` inside a root
+"""The clean-root load test, run by `tools/fresh_machine_check.sh --load-test` inside a root
 without any -dev package, with the Python of a PyPI `bpy` venv:
 
     python clean_root_load_test.py EXTENSION.zip OUT_DIR

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The fresh-machine check (issue 11): runs the README's two commands from nothing in a minimal
+# The fresh-machine check: runs the README's two commands from nothing in a minimal
 # Debian 12 root (debootstrap), in a chroot, and prints what failed and the wall time of each.
 #
 #   sudo bash tools/fresh_machine_check.sh            both commands: tools/demo.sh, then tools/test.sh

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every libFuzzer harness of native/fuzz/ under ASan + UBSan for SECONDS each (default 60),
-# starting from its seed corpus native/fuzz/corpus/<reader>/ (seeds and issue 13's reproducers;
+# starting from its seed corpus native/fuzz/corpus/<reader>/ (seeds and the bad-input reproducers;
 # never written to: new inputs go to build/sanitize/fuzz-corpus/<reader>/). Prints one line per
 # harness (executions, peak RSS); exit 1 on any crash, leak, sanitizer report or timeout (the
 # crashing input is kept in build/sanitize/fuzz-artifacts/).

@@ -1,4 +1,4 @@
-"""Hand-made damaged and hostile files (issue 13), shared by the bad-input tests, the Blender test and
+"""Hand-made damaged and hostile files, shared by the bad-input tests, the Blender test and
 the fuzz seed corpora (tools/fuzz_py.sh). Each maker writes one file and returns its path."""
 import io
 import json

@@ -1,4 +1,4 @@
-"""Hostile and damaged files and arguments (issue 13, Python side): every one is refused with
+"""Hostile and damaged files and arguments: every one is refused with
 brdfmix's typed error naming the file and the field, nothing changes on disk, and from the CLI each
 gives one line and exit status 1 in a process that stays under 300 MB resident (measured with
 resource.getrusage in a wrapper process; no wall-time asserts)."""
@@ -71,7 +71,7 @@ def small_db_dir(tmp_path_factory, merl_nbrdf_dir):
 
 @pytest.fixture(scope="module")
 def small_atlas(small_db_dir, tmp_path_factory):
-    """A 4-material atlas made with the CLI's defaults (--auto): the tiny-database case of issue 13."""
+    """A 4-material atlas made with the CLI's defaults (--auto): the tiny-database case."""
     from brdfmix.cli import main
 
     path = tmp_path_factory.mktemp("atlas") / "db4.atlas"

@@ -1,4 +1,4 @@
-"""Issue 13's reproducers on the C++ readers, end to end through the CLI and the Python API: a FIFO
+"""The bad-input reproducers on the C++ readers, end to end through the CLI and the Python API: a FIFO
 in a database folder, .h5 files whose datasets live elsewhere (external storage, external link,
 virtual dataset; built here with h5py), MERL values beyond float32 and an all-invalid MERL file.
 Each gives one error line and exit status 1. The subprocess timeout only turns a hang into a

@@ -1,4 +1,4 @@
-"""Hostile preset.json files and preset packs (issue 13): wrong types are FormatErrors naming the
+"""Hostile preset.json files and preset packs: wrong types are FormatErrors naming the
 file and the field, one broken preset does not stop a listing, packs are capped (member count,
 declared AND inflated sizes), carry nothing their presets do not list, and a refused import changes
 nothing on disk (not even a missing target folder appears). CLI runs: one line, status 1, < 300 MB."""

@@ -1,4 +1,4 @@
-"""Issue 12 beyond point location (tests of the LP itself: test_delaunay_lp.py): caches that outlive a
+"""Instant creation beyond point location (tests of the LP itself: test_delaunay_lp.py): caches that outlive a
 process (fit samples and computed tables on disk), builtin:N, and the bounded cluster sweep."""
 import json
 import subprocess

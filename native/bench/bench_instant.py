@@ -1,4 +1,4 @@
-"""Instant creation at any database size (issue 12), each figure beside the previous method, one run:
+"""Instant creation at any database size, each figure beside the previous method, one run:
 
   1. first atlas.create on MERL-100 for light-brown-fabric -> specular-black-phenolic: LP point
      location (DelaunayLP) vs building the full triangulation (Delaunay), and the two along a 51-step

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes the seed corpora of the libFuzzer harnesses into native/fuzz/corpus/<reader>/ (small files
-only): valid inputs, near misses and the reproducers of issue 13. Run from the repository root with
+only): valid inputs, near misses and the bad-input reproducers. Run from the repository root with
 the project's venv (numpy, h5py) and oiiotool on PATH:  .venv/bin/python native/fuzz/make_corpus.py
 The harness input formats are described at the top of each fuzz_*.cpp."""
 import base64
@@ -17,7 +17,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 OUT = ROOT / "native" / "fuzz" / "corpus"
-SCALE = (1.0 / 1500, 1.15 / 1500, 1.66 / 1500)   # MERL channel scales (PIPELINE.md section 0)
+SCALE = (1.0 / 1500, 1.15 / 1500, 1.66 / 1500)   # MERL channel scales (docs/PIPELINE.md section 0)
 FLT_MAX = float(np.finfo(np.float32).max)
 
 
@@ -34,7 +34,7 @@ def merl():
     put("merl", "negative_dims", struct.pack("<3i", -1, 90, 180))
     put("merl", "short", dims[:7])
     # Stored values as the decoder sees them: valid, missing (-1, NaN, inf), and beyond float32 once
-    # scaled (issue 13: finite in float64, +inf in float32).
+    # scaled (finite in float64, +inf in float32).
     values = [0.0, 0.5, 1500.0, -1.0, float("nan"), float("inf"), -float("inf"), 1e300, 5e-324,
               FLT_MAX / SCALE[0], FLT_MAX / SCALE[0] * 1.0000001, FLT_MAX / SCALE[1], 1e39, -0.0]
     put("merl", "values", dims + struct.pack(f"<{len(values)}d", *values))

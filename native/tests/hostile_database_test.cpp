@@ -1,4 +1,4 @@
-// Hostile database folders (issue 13): a FIFO among the materials is named instead of hanging the
+// Hostile database folders: a FIFO among the materials is named instead of hanging the
 // listing, and a material without one valid sample is named instead of entering the atlas.
 #include <gtest/gtest.h>
 

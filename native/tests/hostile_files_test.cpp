@@ -1,4 +1,4 @@
-// Hostile and damaged files (issue 13): only regular files are opened, an NBRDF .h5 is read only
+// Hostile and damaged files: only regular files are opened, an NBRDF .h5 is read only
 // for what it holds itself, MERL values beyond float32 are invalid, writes are atomic and never
 // replace their input. The hostile .h5 files are built with the HDF5 C API in the test's folder;
 // the FIFO cases would hang the test (ctest's timeout) if anything opened the FIFO.

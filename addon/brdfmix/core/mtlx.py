@@ -1,5 +1,5 @@
 """A fitted material as a MaterialX 1.39 document (and a USD stage that references it), for studio
-pipelines: Houdini/Karma, Omniverse, Maya/Arnold, any renderer with MaterialX (issue 15, part 2).
+pipelines: Houdini/Karma, Omniverse, Maya/Arnold, any renderer with MaterialX.
 
 What is written (the model of bridge.py / lut.h: Lambert + K Fresnel-free GGX lobes whose colours
 come from a cos(theta_o) lookup texture):

@@ -1,4 +1,4 @@
-"""Comparing two bakes of the same preset in the units that matter, not bytes (issue 11).
+"""Comparing two bakes of the same preset in the units that matter, not bytes.
 
 A preset re-derived on another CPU is rarely bit-identical to the shipped one: glibc picks its
 exp/log/pow code per CPU (with FMA or without; they differ in the last bit for ~1 input in 1500),

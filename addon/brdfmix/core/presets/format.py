@@ -2,7 +2,7 @@
 (load_preset, list_presets), and the model <-> LUT conversions a preset's bakes need (bpy-free).
 The format itself is described in this package's __init__ (brdfmix.core.presets).
 
-Validation (issue 13): preset.json is read as a regular file of at most MAX_PRESET_JSON bytes and
+Validation: preset.json is read as a regular file of at most MAX_PRESET_JSON bytes and
 every field is checked for its type and range (check_preset_meta) before it is used; a wrong type is
 FormatError "preset 'FOLDER': preset.json: FIELD must be ...", never a TypeError. The files it
 lists must be regular files (a FIFO would hang the checksum) of at most MAX_FILE_BYTES."""
