@@ -125,7 +125,7 @@ def test_recipe_of_create_exports_the_blend(tmp_path, capsys):
     atlas = tmp_path / "builtin.atlas.npz"
     assert main(["atlas", "builtin", "--no-auto", "--n-components", "3", "--n-neighbors", "15", "--n-clusters", "5",
                  "-q", "-o", str(atlas)]) == 0
-    assert main(["create", str(atlas), "--a", "gold-polished", "--b", "red-fabric-velvet", "--t", "0.4",
+    assert main(["create", str(atlas), "--db", "builtin", "--a", "gold-polished", "--b", "red-fabric-velvet", "--t", "0.4",
                  "-o", str(tmp_path / "mix.binary")]) == 0
     capsys.readouterr()
     recipe = tmp_path / "mix.recipe.json"

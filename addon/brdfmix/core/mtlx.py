@@ -60,10 +60,10 @@ fallback (mean diffuse colour, the lobes' colours at normal view incidence, the 
 roughness) for viewers without it;
 /World/sphere is a unit sphere bound to it."""
 import os
-import tempfile
 
 import numpy as np
 
+from . import atomic
 from .errors import BrdfmixError, InvalidArgument
 
 MATERIALX_VERSION = "1.39"
@@ -199,30 +199,6 @@ def check_document(doc):
     return bool(ok), message
 
 
-def _write_atomically(path, write):
-    """write(temporary path in the same folder), then rename it onto `path`; removed on failure."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-", suffix=os.path.splitext(path)[1], dir=folder)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
-def _write_text(path, text):
-    def write(tmp):
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
-
-    _write_atomically(path, write)
-
-
 def output_paths(mtlx_path, usd_path=None):
     """The files export() writes: (document, LUT .exr, LUT sidecar .json, USD stage or None)."""
     mtlx_path = os.path.abspath(os.fspath(mtlx_path))
@@ -267,13 +243,13 @@ def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=Fa
     if not ok:  # a bug of this module, never the user's input
         raise BrdfmixError(f"export-mtlx: the MaterialX document does not validate: {message.strip()}")
     bridge.bake(model, folder, stem, recipe=recipe, overwrite=overwrite)
-    _write_text(mtlx_path, mx.writeToXmlString(doc))
+    atomic.write_text(mtlx_path, mx.writeToXmlString(doc), overwrite=overwrite)
     if usd_path is not None:
-        write_usd(usd_path, mtlx_path, material, model)
+        write_usd(usd_path, mtlx_path, material, model, overwrite=overwrite)
     return {"mtlx": mtlx_path, "lut": lut, "sidecar": sidecar, "usd": usd_path, "material": material}
 
 
-def write_usd(usd_path, mtlx_path, material, model):
+def write_usd(usd_path, mtlx_path, material, model, overwrite=True):
     """A USD stage: /World/Looks/MATERIAL referencing the MaterialX document's material, a
     UsdPreviewSurface fallback, and /World/sphere bound to it. Written atomically."""
     Sdf, Usd, UsdGeom, UsdShade = _usd()
@@ -307,11 +283,10 @@ def write_usd(usd_path, mtlx_path, material, model):
     rel = os.path.relpath(mtlx_path, os.path.dirname(usd_path)).replace(os.sep, "/")
     layer.GetPrimAtPath(look.GetPath()).referenceList.Prepend(
         Sdf.Reference(rel if rel.startswith(".") else "./" + rel, Sdf.Path(f"{MTLX_ROOT}/{material}")))
-    def export_layer(tmp):  # the extension picks the format (.usda text, .usdc/.usd crate)
+    # the temp name keeps the extension: it picks the format (.usda text, .usdc/.usd crate)
+    with atomic.atomic_path(usd_path, overwrite=overwrite, suffix=".tmp" + os.path.splitext(usd_path)[1]) as tmp:
         if not layer.Export(tmp):
             raise BrdfmixError(f"export-mtlx: USD could not write '{usd_path}'")
-
-    _write_atomically(usd_path, export_layer)
     return usd_path
 
 
