@@ -10,12 +10,18 @@
 #   BRDFMIX_BLENDER=1  also set up the Blender test targets: Debian's Blender 3.4 (package installed
 #                      into build/blender-site for its Python) and PyPI bpy 4.5 / 5.0 (Python 3.11)
 #                      and 5.2 (Python 3.13) venvs in build/venv-bpy-*; BRDFMIX_BPY_VERSIONS picks.
+#   BRDFMIX_SANITIZE=1 also install clang and its sanitizer / libFuzzer runtimes (tools/fuzz.sh,
+#                      tools/sanitize.sh; tools/test.sh sets it).
+#   BRDFMIX_PACKAGES_ONLY=1  install the Debian packages and stop (no venv, no build).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
 APT_PACKAGES="build-essential pkg-config python3-dev libeigen3-dev libcgal-dev libhdf5-dev libtinyexr-dev libstb-dev zlib1g-dev
   nlohmann-json3-dev libgtest-dev fonts-dejavu-core python3-venv"
+if [ "${BRDFMIX_SANITIZE:-0}" = "1" ]; then   # tools/fuzz.sh, tools/sanitize.sh: clang + libFuzzer/ASan/UBSan runtimes
+  APT_PACKAGES="$APT_PACKAGES clang libclang-rt-14-dev llvm"
+fi
 if [ "${BRDFMIX_BLENDER:-0}" = "1" ]; then
   APT_PACKAGES="$APT_PACKAGES blender python3-numpy python3-pytest libegl1 libgl1-mesa-dri xvfb xauth"
 fi
@@ -27,6 +33,9 @@ if [ -n "$missing" ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing >/dev/null
 fi
+
+# tools/sanitize_build.sh needs only the packages: it stops here.
+if [ "${BRDFMIX_PACKAGES_ONLY:-0}" = "1" ]; then return 0 2>/dev/null || exit 0; fi
 
 PYTHON="${PYTHON:-python3}"
 if [ ! -x .venv/bin/python ]; then

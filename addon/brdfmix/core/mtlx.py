@@ -64,7 +64,7 @@ import os
 import numpy as np
 
 from . import atomic
-from .errors import BrdfmixError, InvalidArgument
+from .errors import KNOB, BrdfmixError, InvalidArgument, argument_error
 
 MATERIALX_VERSION = "1.39"
 MTLX_ROOT = "/MaterialX/Materials"  # where usdMtlx puts a document's materials
@@ -199,6 +199,17 @@ def check_document(doc):
     return bool(ok), message
 
 
+def _write_atomically(path, write):
+    """write(temporary path in the same folder, with the target's extension: the USD and MaterialX
+    writers choose the format by it), then rename it onto `path` (core/atomic.py)."""
+    with atomic.atomic_path(path, suffix=".tmp" + os.path.splitext(path)[1]) as tmp:
+        write(tmp)
+
+
+def _write_text(path, text):
+    atomic.write_text(path, text)
+
+
 def output_paths(mtlx_path, usd_path=None):
     """The files export() writes: (document, LUT .exr, LUT sidecar .json, USD stage or None)."""
     mtlx_path = os.path.abspath(os.fspath(mtlx_path))
@@ -228,14 +239,14 @@ def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=Fa
     if usd_path is not None:
         usd_path = os.path.abspath(os.fspath(usd_path))
         if os.path.splitext(usd_path)[1].lower() not in (".usda", ".usdc", ".usd"):
-            raise InvalidArgument(f"export-mtlx: --usd '{usd_path}' must end in .usda, .usdc or .usd")
+            raise argument_error(f"export-mtlx: {KNOB} '{usd_path}' must end in .usda, .usdc or .usd", "usd_path")
         if not os.path.isdir(os.path.dirname(usd_path)):
             raise InvalidArgument(f"export-mtlx: folder '{os.path.dirname(usd_path)}' does not exist; create it first")
         _usd()
     _, lut, sidecar, _ = paths = output_paths(mtlx_path, usd_path)
     existing = [p for p in paths if p is not None and os.path.exists(p)]
     if existing and not overwrite:
-        raise InvalidArgument(f"export-mtlx: '{existing[0]}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"export-mtlx: '{existing[0]}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     material = element_name(name if name is not None else stem)
     _model_arrays(model)
     doc = build_document(model, material, os.path.basename(lut))
@@ -243,13 +254,13 @@ def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=Fa
     if not ok:  # a bug of this module, never the user's input
         raise BrdfmixError(f"export-mtlx: the MaterialX document does not validate: {message.strip()}")
     bridge.bake(model, folder, stem, recipe=recipe, overwrite=overwrite)
-    atomic.write_text(mtlx_path, mx.writeToXmlString(doc), overwrite=overwrite)
+    _write_text(mtlx_path, mx.writeToXmlString(doc))
     if usd_path is not None:
-        write_usd(usd_path, mtlx_path, material, model, overwrite=overwrite)
+        write_usd(usd_path, mtlx_path, material, model)
     return {"mtlx": mtlx_path, "lut": lut, "sidecar": sidecar, "usd": usd_path, "material": material}
 
 
-def write_usd(usd_path, mtlx_path, material, model, overwrite=True):
+def write_usd(usd_path, mtlx_path, material, model):
     """A USD stage: /World/Looks/MATERIAL referencing the MaterialX document's material, a
     UsdPreviewSurface fallback, and /World/sphere bound to it. Written atomically."""
     Sdf, Usd, UsdGeom, UsdShade = _usd()
@@ -283,10 +294,11 @@ def write_usd(usd_path, mtlx_path, material, model, overwrite=True):
     rel = os.path.relpath(mtlx_path, os.path.dirname(usd_path)).replace(os.sep, "/")
     layer.GetPrimAtPath(look.GetPath()).referenceList.Prepend(
         Sdf.Reference(rel if rel.startswith(".") else "./" + rel, Sdf.Path(f"{MTLX_ROOT}/{material}")))
-    # the temp name keeps the extension: it picks the format (.usda text, .usdc/.usd crate)
-    with atomic.atomic_path(usd_path, overwrite=overwrite, suffix=".tmp" + os.path.splitext(usd_path)[1]) as tmp:
+    def export_layer(tmp):  # the extension picks the format (.usda text, .usdc/.usd crate)
         if not layer.Export(tmp):
             raise BrdfmixError(f"export-mtlx: USD could not write '{usd_path}'")
+
+    _write_atomically(usd_path, export_layer)
     return usd_path
 
 
