@@ -9,8 +9,9 @@ without any -dev package, with the Python of a PyPI `bpy` venv:
 2. checks that Blender enabled it and that brdfmix's native module loaded in this Python;
 3. creates a material headless through brdfmix.blender.api on the built-in database (atlas, then
    gold-polished -> red-fabric-velvet at t = 0.3), renders it in Cycles (api.render_strip) and checks
-   the picture is not flat: pixel standard deviation over the sphere > 0.02 and the sphere's centre
-   brighter than the background.
+   the picture is not flat: pixel standard deviation over the sphere > 0.02, and the sphere stands
+   out from render_strip's grey backdrop (its centre differs from the backdrop by > 0.05; a sphere
+   that did not render at all shows the backdrop through).
 
 Every line it prints for the report starts with 'load-test:'; exit status 0 only if all passed. A
 failure to load the native module is reported as such (with Blender's and the add-on's own reasons),
@@ -95,8 +96,8 @@ def main():
     say(f"Cycles {w}x{h}: sphere pixel std {std:.4f} (> {STD_MIN}), centre {centre:.4f} vs background {bg:.4f}")
     if not std > STD_MIN:
         fail(f"the rendered sphere is flat (std {std:.4f})")
-    if not centre > bg:
-        fail("the sphere's centre is not brighter than the background")
+    if not abs(centre - bg) > 0.05:
+        fail("the sphere's centre shows the backdrop: the material did not render")
     say("OK")
 
 
