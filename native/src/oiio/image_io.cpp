@@ -162,9 +162,10 @@ Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes,
   EXRHeader header;
   InitEXRHeader(&header);
   ExrError err;
+  // Owned before parsing: a header that fails half-way has allocated already (LeakSanitizer, fuzz_lut_exr).
+  std::unique_ptr<EXRHeader, int (*)(EXRHeader*)> header_owner(&header, &FreeEXRHeader);
   if (ParseEXRHeaderFromMemory(&header, &version, bytes.data(), bytes.size(), &err.msg) != TINYEXR_SUCCESS)
     throw FormatError("cannot read image '" + path + "': " + err.text());
-  std::unique_ptr<EXRHeader, int (*)(EXRHeader*)> header_owner(&header, &FreeEXRHeader);
   // The size from the header, before tinyexr allocates the pixels.
   check_size(path, (long long)header.data_window.max_x - header.data_window.min_x + 1,
              (long long)header.data_window.max_y - header.data_window.min_y + 1, header.num_channels, max_values);
