@@ -10,7 +10,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tools"))
-import blender_site  # noqa: E402
+import blender_site
 
 blender_site.make_importable()
 

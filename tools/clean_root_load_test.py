@@ -1,4 +1,4 @@
-"""The clean-root load test (issue 11), run by `tools/fresh_machine_check.sh --load-test` inside a root
+"""The clean-root load test, run by `tools/fresh_machine_check.sh --load-test` inside a root
 without any -dev package, with the Python of a PyPI `bpy` venv:
 
     python clean_root_load_test.py EXTENSION.zip OUT_DIR
@@ -17,13 +17,12 @@ failure to load the native module is reported as such (with Blender's and the ad
 not as a traceback."""
 import os
 import sys
-import tempfile
 import traceback
 
 import bpy  # first: it puts Blender's scripts/modules (addon_utils) on sys.path
 import numpy as np
 
-import addon_utils  # noqa: E402
+import addon_utils
 
 STD_MIN = 0.02  # a flat (unlit, black or failed-shader) sphere has std ~0; a lit GGX sphere ~0.1-0.3
 
@@ -58,7 +57,7 @@ def main():
     messages = []
     try:
         install(zip_path)
-    except Exception as exc:  # Blender reports refusals (e.g. an incompatible Python) as RuntimeError
+    except Exception as exc:  # noqa: BLE001 (reported or recorded below)  # Blender reports refusals (e.g. an incompatible Python) as RuntimeError
         messages.append(f"{type(exc).__name__}: {exc}".strip())
     module = "bl_ext.user_default.brdfmix"
     enabled = addon_utils.check(module)[1]
@@ -67,7 +66,7 @@ def main():
         fail(f"Blender did not enable the extension: {' | '.join(messages) or 'no message'}")
     try:
         from brdfmix.core.native_status import native_status
-    except Exception as exc:
+    except Exception as exc:  # noqa: BLE001 (reported or recorded below)
         fail(f"the brdfmix package does not import: {type(exc).__name__}: {exc}")
     ok, why = native_status()
     say(f"native module: {why}")
@@ -106,6 +105,6 @@ if __name__ == "__main__":
         main()
     except SystemExit:
         raise
-    except Exception:
+    except Exception:  # noqa: BLE001 (reported or recorded below)
         traceback.print_exc()
         fail("unexpected error (traceback above)")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The fresh-machine check (issue 11): runs the README's two commands from nothing in a minimal
+# The fresh-machine check: runs the README's two commands from nothing in a minimal
 # Debian 12 root (debootstrap), in a chroot, and prints what failed and the wall time of each.
 #
 #   sudo bash tools/fresh_machine_check.sh            both commands: tools/demo.sh, then tools/test.sh
@@ -146,7 +146,7 @@ packaged_tarball() {  # packaged_tarball NAME PACKAGES -> TAR, a cached tarball 
     echo "fresh_machine_check: the '$1' root: base + $2 (apt-get, once)" >&2
     base_tarball
     new_root "$TAR"
-    in_root "$LOGS/root-$1.log" "apt-get update -qq && apt-get install -y -qq --no-install-recommends $2 && apt-get clean" \
+    in_root "$LOGS/root-$1.log" "apt-get update -qq && apt-get install -y -qq --no-install-recommends $(echo $2) && apt-get clean" \
       || { tail -20 "$LOGS/root-$1.log" >&2; exit 1; }
     local i
     for ((i = ${#MOUNTS[@]} - 1; i >= 0; i--)); do umount -R "${MOUNTS[$i]}"; done

@@ -8,7 +8,6 @@ third material in name order plus six hard ones (EEVEE on software GL costs ~10 
 import argparse
 import json
 import os
-import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))

@@ -4,16 +4,16 @@
 # core's (same flags), so ccache compiles each once.
 set(BRDFMIX_SRC ${CMAKE_CURRENT_SOURCE_DIR}/../src)
 add_library(brdfmix_fuzz_readers STATIC
-  ${BRDFMIX_SRC}/regular_file.cpp ${BRDFMIX_SRC}/mapped_file.cpp ${BRDFMIX_SRC}/atomic_file.cpp
-  ${BRDFMIX_SRC}/merl_io.cpp ${BRDFMIX_SRC}/merl_grid.cpp ${BRDFMIX_SRC}/material.cpp
-  ${BRDFMIX_SRC}/tabular_brdf.cpp ${BRDFMIX_SRC}/image_slice.cpp
-  ${BRDFMIX_SRC}/nbrdf.cpp ${BRDFMIX_SRC}/nbrdf_kernel.cpp ${BRDFMIX_SRC}/nbrdf_kernel_avx2.cpp
-  ${BRDFMIX_SRC}/cpu_features.cpp ${BRDFMIX_SRC}/lut.cpp ${BRDFMIX_SRC}/lobe_model.cpp
-  ${BRDFMIX_SRC}/oiio/image_io.cpp)
-# The same per-file options as the core's (source properties are per directory).
-set_source_files_properties(${BRDFMIX_SRC}/nbrdf_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+  ${BRDFMIX_SRC}/base/regular_file.cpp ${BRDFMIX_SRC}/base/mapped_file.cpp ${BRDFMIX_SRC}/base/atomic_file.cpp
+  ${BRDFMIX_SRC}/io/merl_io.cpp ${BRDFMIX_SRC}/brdf/merl_grid.cpp ${BRDFMIX_SRC}/io/material.cpp
+  ${BRDFMIX_SRC}/brdf/tabular_brdf.cpp ${BRDFMIX_SRC}/slices/image_slice.cpp
+  ${BRDFMIX_SRC}/io/nbrdf.cpp ${BRDFMIX_SRC}/io/nbrdf_kernel.cpp ${BRDFMIX_SRC}/io/nbrdf_kernel_avx2.cpp
+  ${BRDFMIX_SRC}/base/cpu_features.cpp ${BRDFMIX_SRC}/fit/lut.cpp ${BRDFMIX_SRC}/fit/lobe_model.cpp
+  ${BRDFMIX_SRC}/io/image_io.cpp)
+# The same per-file options as the io target's (source properties are per directory).
+set_source_files_properties(${BRDFMIX_SRC}/io/nbrdf_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
 if(BRDFMIX_AVX2_TARGET)
-  set_source_files_properties(${BRDFMIX_SRC}/nbrdf_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  set_source_files_properties(${BRDFMIX_SRC}/io/nbrdf_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 endif()
 target_compile_options(brdfmix_fuzz_readers PRIVATE ${BRDFMIX_WARNINGS})
 target_include_directories(brdfmix_fuzz_readers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)

@@ -6,8 +6,8 @@
 #include <cstring>
 #include <string>
 
-#include "brdfmix/error.h"
-#include "brdfmix/lut.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/fit/lut.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const uint8_t* nul = static_cast<const uint8_t*>(std::memchr(data, 0, size));

@@ -9,8 +9,8 @@
 #include <fstream>
 #include <string>
 
-#include "brdfmix/error.h"
-#include "brdfmix/image_io.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/io/image_io.h"
 
 namespace {
 const std::string& scratch() {

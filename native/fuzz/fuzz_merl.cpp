@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <cstring>
 
-#include "brdfmix/error.h"
-#include "brdfmix/merl_io.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/io/merl_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <string>
 
-#include "brdfmix/error.h"
-#include "brdfmix/nbrdf.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/io/nbrdf.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 4) return 0;

@@ -1,12 +1,12 @@
-// Image files (tinyexr + stb, src/oiio/image_io.cpp) and text drawing for labelled pictures.
+// Image files (tinyexr + stb, src/io/image_io.cpp) and text drawing for labelled pictures.
 #include <pybind11/stl.h>
 
 #include <array>
 #include <cstring>
 
 #include "bindings.h"
-#include "brdfmix/error.h"
-#include "brdfmix/image_io.h"
+#include "brdfmix/base/error.h"
+#include "brdfmix/io/image_io.h"
 
 namespace brdfmix {
 namespace python {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "brdfmix/merl_io.h"
+#include "brdfmix/io/merl_io.h"
 #include "test_util.h"
 
 namespace brdfmix_test {

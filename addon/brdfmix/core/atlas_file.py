@@ -128,12 +128,12 @@ def read_atlas(path):
     with open_regular(path, MAX_BYTES, "atlas") as f:
         try:
             zf = zipfile.ZipFile(f)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 (reported or recorded below)
             raise FormatError(f"'{path}' is not a brdfmix atlas (not a readable .npz: {exc})") from None
         try:
             with zf:
                 return _read_members(zf, s)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 (reported or recorded below)
             raise format_error_from(exc, f"atlas '{path}'") from None
 
 

@@ -1,5 +1,5 @@
 """A fitted material as a MaterialX 1.39 document (and a USD stage that references it), for studio
-pipelines: Houdini/Karma, Omniverse, Maya/Arnold, any renderer with MaterialX (issue 15, part 2).
+pipelines: Houdini/Karma, Omniverse, Maya/Arnold, any renderer with MaterialX.
 
 What is written (the model of bridge.py / lut.h: Lambert + K Fresnel-free GGX lobes whose colours
 come from a cos(theta_o) lookup texture):
@@ -60,11 +60,11 @@ fallback (mean diffuse colour, the lobes' colours at normal view incidence, the 
 roughness) for viewers without it;
 /World/sphere is a unit sphere bound to it."""
 import os
-import tempfile
 
 import numpy as np
 
-from .errors import BrdfmixError, InvalidArgument
+from . import atomic
+from .errors import KNOB, BrdfmixError, InvalidArgument, argument_error
 
 MATERIALX_VERSION = "1.39"
 MTLX_ROOT = "/MaterialX/Materials"  # where usdMtlx puts a document's materials
@@ -200,27 +200,14 @@ def check_document(doc):
 
 
 def _write_atomically(path, write):
-    """write(temporary path in the same folder), then rename it onto `path`; removed on failure."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".brdfmix-", suffix=os.path.splitext(path)[1], dir=folder)
-    os.close(fd)
-    try:
+    """write(temporary path in the same folder, with the target's extension: the USD and MaterialX
+    writers choose the format by it), then rename it onto `path` (core/atomic.py)."""
+    with atomic.atomic_path(path, suffix=".tmp" + os.path.splitext(path)[1]) as tmp:
         write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def _write_text(path, text):
-    def write(tmp):
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
-
-    _write_atomically(path, write)
+    atomic.write_text(path, text)
 
 
 def output_paths(mtlx_path, usd_path=None):
@@ -252,14 +239,14 @@ def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=Fa
     if usd_path is not None:
         usd_path = os.path.abspath(os.fspath(usd_path))
         if os.path.splitext(usd_path)[1].lower() not in (".usda", ".usdc", ".usd"):
-            raise InvalidArgument(f"export-mtlx: --usd '{usd_path}' must end in .usda, .usdc or .usd")
+            raise argument_error(f"export-mtlx: {KNOB} '{usd_path}' must end in .usda, .usdc or .usd", "usd_path")
         if not os.path.isdir(os.path.dirname(usd_path)):
             raise InvalidArgument(f"export-mtlx: folder '{os.path.dirname(usd_path)}' does not exist; create it first")
         _usd()
     _, lut, sidecar, _ = paths = output_paths(mtlx_path, usd_path)
     existing = [p for p in paths if p is not None and os.path.exists(p)]
     if existing and not overwrite:
-        raise InvalidArgument(f"export-mtlx: '{existing[0]}' exists; choose another name or allow overwriting (--force)")
+        raise argument_error(f"export-mtlx: '{existing[0]}' exists; choose another name or pass {KNOB}", "overwrite", "True")
     material = element_name(name if name is not None else stem)
     _model_arrays(model)
     doc = build_document(model, material, os.path.basename(lut))

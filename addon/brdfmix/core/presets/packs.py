@@ -67,7 +67,7 @@ def open_pack(zip_path):
     f = open_regular(zip_path, MAX_PACK_FILE_BYTES, "pack")
     try:
         z = zipfile.ZipFile(f)
-    except Exception as exc:
+    except Exception as exc:  # noqa: BLE001 (reported or recorded below)
         f.close()
         raise FormatError(f"{where} is not a zip file ({exc})") from None
     return f, z
@@ -139,7 +139,7 @@ class _Budget:
                                           f"(the limit of a pack); refusing the pack")
         except BrdfmixError:
             raise
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 (reported or recorded below)
             raise FormatError(f"{self.where}: member '{name}' is corrupt ({exc})") from None
         if len(data) != info.file_size:
             raise FormatError(f"{self.where}: member '{name}' inflates to {len(data)} bytes, not the {info.file_size} "

@@ -1,0 +1,647 @@
+// The lobe fit (lobe_fit.h): the colour solve (projected Gauss-Newton per node and channel), the
+// alpha search and the stages of fit_lobes after it. Over 600 lines because the colour solve's inner
+// loops and the stages share one prepared sample set (Prepared) that no other file needs.
+#include "brdfmix/fit/lobe_fit.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include "brdfmix/base/error.h"
+#include "brdfmix/base/parallel.h"
+#include "brdfmix/brdf/merl_grid.h"
+#include "brdfmix/fit/nelder_mead.h"
+#include "brdfmix/fit/nnls.h"
+
+namespace brdfmix {
+namespace {
+
+constexpr double kPi = merl::kPi;
+
+
+// Cube root for x >= 0: exponent-bit initial guess (a few percent), then two Halley steps (cubic
+// convergence, relative error ~1e-13); cheaper than std::cbrt in the colour solve's inner loop.
+inline double fast_cbrt(double x) {
+  if (x <= 0) return 0.0;
+  uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  bits = bits / 3 + (uint64_t(0x2A9F7893) << 32);
+  double y;
+  std::memcpy(&y, &bits, sizeof y);
+  for (int i = 0; i < 2; ++i) {
+    const double y3 = y * y * y;
+    y = y * (y3 + 2 * x) / (2 * y3 + x);
+  }
+  return y;
+}
+
+// The objective's mapping g and its slope g' (ErrorMapping); delta only matters for Log.
+inline double map_value(ErrorMapping m, double x, double delta) {
+  switch (m) {
+    case ErrorMapping::CubeRoot: return fast_cbrt(x);
+    case ErrorMapping::Log: return std::log(std::max(x, 0.0) + delta);
+    case ErrorMapping::Linear: break;
+  }
+  return x;
+}
+// 1 / g'(x) (gx = g(x)).
+inline double map_inverse_slope(ErrorMapping m, double x, double gx, double delta) {
+  switch (m) {
+    case ErrorMapping::CubeRoot: return 3.0 * gx * gx;
+    case ErrorMapping::Log: return x + delta;
+    case ErrorMapping::Linear: break;
+  }
+  return 1.0;
+}
+
+// Everything one fit needs per sample, computed once per fit.
+struct Prepared {
+  ErrorMapping mapping = ErrorMapping::CubeRoot;
+  const FitSampleSet* set = nullptr;
+  int n_terms = 1;                          // K + 1
+  std::vector<int> bin_of;                  // #N
+  std::vector<double> cos_i;                // #N
+  std::vector<double> y, gy;                // #N*3: f cos_i and its mapped value g(f cos_i) (0 where invalid)
+  std::vector<uint8_t> valid;               // #N
+  std::vector<std::pair<int, int>> groups;  // sample ranges sharing one set of colours
+  std::vector<double> floor;                // #groups*3: smallest model value used in the linearisation
+  std::vector<double> delta;                // #groups*3: the Log mapping's offset
+};
+
+Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent, ErrorMapping mapping) {
+  const FitSampleSet& set = *samples.set;
+  Prepared p;
+  p.mapping = mapping;
+  p.set = &set;
+  p.n_terms = n_lobes + 1;
+  const std::size_t n = set.size();
+  p.bin_of.resize(n);
+  p.cos_i.resize(n);
+  p.y.assign(n * 3, 0.0);
+  p.gy.assign(n * 3, 0.0);
+  p.valid = samples.valid;
+  for (int b = 0; b < set.n_bins; ++b)
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) p.bin_of[s] = b;
+  for (std::size_t s = 0; s < n; ++s) {
+    p.cos_i[s] = set.wi[3 * s + 2];
+    if (!p.valid[s]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double v = double(samples.values[3 * s + c]);
+      if (!std::isfinite(v) || v < 0)
+        throw InvalidArgument("fit_lobes: sample " + std::to_string(s) + " channel " + std::to_string(c) + " is " +
+                              std::to_string(v) + "; BRDF values must be finite and >= 0 (mark bad samples invalid)");
+      p.y[3 * s + c] = v * p.cos_i[s];
+    }
+  }
+  if (view_dependent) {
+    for (int b = 0; b < set.n_bins; ++b) p.groups.emplace_back(set.bin_begin[b], set.bin_begin[b + 1]);
+  } else {
+    p.groups.emplace_back(0, int(n));
+  }
+  p.floor.assign(p.groups.size() * 3, 1e-12);
+  p.delta.assign(p.groups.size() * 3, 1e-12);
+  for (std::size_t g = 0; g < p.groups.size(); ++g) {
+    double sum[3] = {0, 0, 0};
+    int count = 0;
+    for (int s = p.groups[g].first; s < p.groups[g].second; ++s) {
+      if (!p.valid[s]) continue;
+      ++count;
+      for (int c = 0; c < 3; ++c) sum[c] += p.y[3 * s + c];
+    }
+    // The cube root's slope is infinite at 0: linearise no closer to 0 than a small fraction of
+    // the group's mean value (affects the weights of the early iterations, not the fixed point).
+    for (int c = 0; c < 3; ++c)
+      if (count > 0) {
+        p.floor[3 * g + c] = std::max(1e-4 * sum[c] / count, 1e-12);
+        p.delta[3 * g + c] = std::max(1e-3 * sum[c] / count, 1e-12);
+      }
+    for (int s = p.groups[g].first; s < p.groups[g].second; ++s)
+      if (p.valid[s])
+        for (int c = 0; c < 3; ++c) p.gy[3 * s + c] = map_value(mapping, p.y[3 * s + c], p.delta[3 * g + c]);
+  }
+  return p;
+}
+
+// basis[s * T + t] = cos_i * (term t's BRDF without colour) at sample s. Fewer alphas than lobes
+// (the greedy search placing lobe k + 1 of K): the missing lobes' columns are zero, so their colours
+// come out zero and the fit is that of the lobes placed so far.
+void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smith, std::vector<double>& basis) {
+  const FitSampleSet& set = *p.set;
+  const int T = p.n_terms;
+  const int n_placed = std::min(int(alphas.size()), T - 1);
+  basis.resize(set.size() * T);
+  parallel_for(
+      set.size(),
+      [&](std::size_t begin, std::size_t end) {
+        for (std::size_t s = begin; s < end; ++s) {
+          const double ci = p.cos_i[s], co = set.wo[3 * p.bin_of[s] + 2], ch = set.cos_h[s];
+          basis[s * T] = ci / kPi;
+          for (int k = 0; k + 1 < T; ++k)
+            basis[s * T + 1 + k] = k < n_placed ? ci * ggx_brdf(alphas[k], ci, co, ch, smith) : 0.0;
+        }
+      },
+      4096);
+}
+
+// One pass over a group's samples for channel c at colours x (#T): returns the objective there and,
+// when G / r are given, the normal equations of the mapping g linearised at x (Gauss-Newton). With
+// linear_start, instead the g'(f)^2-weighted linear problem (linearised at the measurement).
+double group_pass(const Prepared& p, const std::vector<double>& basis, int g, int c, const double* x,
+                  Eigen::MatrixXd* G, Eigen::VectorXd* r, bool linear_start) {
+  const int T = p.n_terms;
+  const ErrorMapping mapping = p.mapping;
+  const double eps = p.floor[3 * g + c], delta = p.delta[3 * g + c], ceps = map_value(mapping, eps, delta);
+  double e = 0;
+  double gl[5][5] = {}, rl[5] = {};  // fixed-size accumulators (T <= 5)
+  for (int s = p.groups[g].first; s < p.groups[g].second; ++s) {
+    if (!p.valid[s]) continue;
+    const double* b = &basis[std::size_t(s) * T];
+    const double w = p.set->weight[s], gy = p.gy[3 * s + c];
+    double m0, cm, target;
+    if (x) {
+      double m = 0;
+      for (int t = 0; t < T; ++t) m += b[t] * x[t];
+      const double gm = map_value(mapping, m, delta);
+      e += w * (gm - gy) * (gm - gy);
+      if (!G) continue;
+      m0 = m > eps ? m : eps;
+      cm = m > eps ? gm : ceps;
+      target = 0;  // set below
+    } else {
+      if (!G) continue;
+      m0 = std::max(p.y[3 * s + c], eps);
+      cm = std::max(gy, ceps);
+      target = p.y[3 * s + c];
+    }
+    const double inverse_slope = map_inverse_slope(mapping, m0, cm, delta);
+    const double slope = 1.0 / inverse_slope;
+    if (!linear_start) target = m0 + (gy - cm) * inverse_slope;
+    const double v = w * slope * slope;
+    for (int i = 0; i < T; ++i) {
+      const double vb = v * b[i];
+      rl[i] += vb * target;
+      for (int j = 0; j <= i; ++j) gl[i][j] += vb * b[j];
+    }
+  }
+  if (G) {
+    G->resize(T, T);
+    r->resize(T);
+    for (int i = 0; i < T; ++i) {
+      (*r)[i] = rl[i];
+      for (int j = 0; j <= i; ++j) (*G)(i, j) = (*G)(j, i) = gl[i][j];
+    }
+  }
+  return e;
+}
+
+// Projected Gauss-Newton for one group and channel; returns the objective, colours in x_out (#T).
+double solve_group_channel(const Prepared& p, const std::vector<double>& basis, int g, int c, int iterations,
+                           double* x_out) {
+  const int T = p.n_terms;
+  Eigen::MatrixXd G(T, T);
+  Eigen::VectorXd r(T), xn(T), xt(T);
+  bool any = false;
+  for (int s = p.groups[g].first; s < p.groups[g].second && !any; ++s) any = p.valid[s];
+  if (!any) {
+    for (int t = 0; t < T; ++t) x_out[t] = 0;
+    return 0;
+  }
+  group_pass(p, basis, g, c, nullptr, &G, &r, true);
+  Eigen::VectorXd x = nnls_normal(G, r);
+  // Objective at x and the linearisation there, in one pass.
+  double e = group_pass(p, basis, g, c, x.data(), &G, &r, false);
+  for (int it = 0; it < iterations && e > 0; ++it) {
+    xn = nnls_normal(G, r);
+    Eigen::MatrixXd Gn(T, T);
+    Eigen::VectorXd rn(T);
+    const bool last = it + 1 == iterations;  // the last pass needs the objective only
+    double en = group_pass(p, basis, g, c, xn.data(), last ? nullptr : &Gn, last ? nullptr : &rn, false);
+    if (!(en < e)) {  // backtrack along the segment (convex combinations stay non-negative)
+      bool improved = false;
+      double step = 0.5;
+      for (int ls = 0; ls < 5; ++ls, step *= 0.5) {
+        xt = x + step * (xn - x);
+        en = group_pass(p, basis, g, c, xt.data(), nullptr, nullptr, false);
+        if (en < e) {
+          improved = true;
+          break;
+        }
+      }
+      if (!improved) break;
+      xn = xt;
+      if (!last) en = group_pass(p, basis, g, c, xn.data(), &Gn, &rn, false);
+    }
+    const double gain = (e - en) / e;
+    x = xn;
+    e = en;
+    if (last || gain < 1e-12) break;
+    G = Gn;
+    r = rn;
+  }
+  for (int t = 0; t < T; ++t) x_out[t] = x[t];
+  return e;
+}
+
+// Colours of every group for the given basis: colours[(g * 3 + c) * T + t]; returns the objective.
+double solve_colours(const Prepared& p, const std::vector<double>& basis, int iterations, std::vector<double>& colours) {
+  const int T = p.n_terms;
+  const int n_jobs = int(p.groups.size()) * 3;
+  colours.assign(std::size_t(n_jobs) * T, 0.0);
+  std::vector<double> e(n_jobs, 0.0);
+  parallel_for(
+      std::size_t(n_jobs),
+      [&](std::size_t begin, std::size_t end) {
+        for (std::size_t j = begin; j < end; ++j)
+          e[j] = solve_group_channel(p, basis, int(j / 3), int(j % 3), iterations, &colours[j * T]);
+      },
+      1);
+  return std::accumulate(e.begin(), e.end(), 0.0);
+}
+
+std::vector<double> sorted_clamped(std::vector<double> alphas) {
+  for (double& a : alphas) a = std::clamp(a, kMinAlpha, kMaxAlpha);
+  std::sort(alphas.begin(), alphas.end());
+  return alphas;
+}
+
+// ------------------------------------------------------------------------------------------------
+// The stages of fit_lobes, in order.
+// ------------------------------------------------------------------------------------------------
+
+void check_options(const FitOptions& options) {
+  const int K = options.n_lobes;
+  if (K < 0 || K > 4) throw InvalidArgument("fit_lobes: n_lobes must be in 0..4, got " + std::to_string(K));
+  if (!options.initial_alphas.empty() && int(options.initial_alphas.size()) != K)
+    throw InvalidArgument("fit_lobes: initial_alphas has " + std::to_string(options.initial_alphas.size()) +
+                          " values for " + std::to_string(K) + " lobes");
+  for (double a : options.initial_alphas)
+    if (!std::isfinite(a) || a <= 0) throw InvalidArgument("fit_lobes: initial alpha " + std::to_string(a) + " must be > 0");
+  if (options.n_alpha_grid < 2) throw InvalidArgument("fit_lobes: n_alpha_grid must be >= 2");
+}
+
+// Throws unless some sample is valid and the BRDF is not zero on all of them.
+void check_signal(const Prepared& p) {
+  const FitSampleSet& set = *p.set;
+  std::size_t n_valid = 0;
+  double energy = 0;
+  for (std::size_t s = 0; s < set.size(); ++s)
+    if (p.valid[s]) {
+      ++n_valid;
+      energy += p.y[3 * s] + p.y[3 * s + 1] + p.y[3 * s + 2];
+    }
+  if (n_valid == 0)
+    throw InvalidArgument("fit_lobes: none of the " + std::to_string(set.size()) +
+                          " fit samples is valid; the table's valid mask excludes every direction used by the fit");
+  if (!(energy > 0))
+    throw InvalidArgument("fit_lobes: the BRDF is zero on all " + std::to_string(n_valid) +
+                          " valid fit samples; a black material has no lobes to fit");
+}
+
+// The objective of the alpha search: log alphas -> the colour solve's objective at those alphas
+// (sorted and clamped), counting its evaluations.
+class AlphaObjective {
+ public:
+  AlphaObjective(const Prepared& p, const FitOptions& options) : p_(p), options_(options) {}
+
+  double operator()(const std::vector<double>& log_alphas) {
+    std::vector<double> alphas(log_alphas.size());
+    for (std::size_t k = 0; k < alphas.size(); ++k) alphas[k] = std::exp(log_alphas[k]);
+    fill_basis(p_, sorted_clamped(alphas), options_.smith, basis_);
+    ++evaluations_;
+    return solve_colours(p_, basis_, options_.gauss_newton_iterations, colours_);
+  }
+  int evaluations() const { return evaluations_; }
+
+ private:
+  const Prepared& p_;
+  const FitOptions& options_;
+  std::vector<double> basis_, colours_;
+  int evaluations_ = 0;
+};
+
+std::vector<double> refine(AlphaObjective& objective, const std::vector<double>& start, double step,
+                           const FitOptions& options) {
+  NelderMeadOptions nm;
+  nm.step = step;
+  nm.lo = std::log(kMinAlpha);
+  nm.hi = std::log(kMaxAlpha);
+  nm.x_tolerance = options.alpha_tolerance;
+  nm.f_tolerance = options.objective_tolerance;
+  nm.max_evaluations = options.max_evaluations;
+  return nelder_mead(std::ref(objective), start, nm);
+}
+
+// Warm start: the given alphas, refined (max_evaluations == 0: kept as they are, so only the
+// colours are re-solved: the fastest preview).
+std::vector<double> search_from_warm_start(AlphaObjective& objective, const FitOptions& options,
+                                           const ProgressCallback& progress) {
+  std::vector<double> log_alphas;
+  for (double a : sorted_clamped(options.initial_alphas)) log_alphas.push_back(std::log(a));
+  report_progress(progress, 0.1, "refining lobe roughness from the previous fit");
+  if (options.max_evaluations > 0) log_alphas = refine(objective, log_alphas, 0.05, options);
+  return log_alphas;
+}
+
+// Greedy: add one lobe at a time, its alpha the best of a log-spaced grid. -> log alphas; the first
+// lobe's in *first_lobe.
+std::vector<double> place_greedily(AlphaObjective& objective, const FitOptions& options, const ProgressCallback& progress,
+                                   double* first_lobe) {
+  const int K = options.n_lobes;
+  const double lo = std::log(kMinAlpha), hi = std::log(kMaxAlpha);
+  std::vector<double> log_alphas;
+  *first_lobe = lo;
+  for (int k = 0; k < K; ++k) {
+    double best = std::numeric_limits<double>::infinity(), best_a = lo;
+    for (int i = 0; i < options.n_alpha_grid; ++i) {
+      const double la = lo + (hi - lo) * i / (options.n_alpha_grid - 1);
+      auto trial = log_alphas;
+      trial.push_back(la);
+      const double e = objective(trial);
+      if (e < best) {
+        best = e;
+        best_a = la;
+      }
+    }
+    log_alphas.push_back(best_a);
+    if (k == 0) *first_lobe = best_a;
+    report_progress(progress, 0.1 + 0.4 * (k + 1) / K, "lobe " + std::to_string(k + 1) + " placed");
+  }
+  return log_alphas;
+}
+
+// One coordinate sweep: re-place each lobe on the grid with the others fixed (the greedy order can
+// trap the first lobe in a poor basin once the second exists).
+void sweep_coordinates(AlphaObjective& objective, const FitOptions& options, const ProgressCallback& progress,
+                       std::vector<double>& log_alphas) {
+  const int K = options.n_lobes;
+  const double lo = std::log(kMinAlpha), spacing = (std::log(kMaxAlpha) - lo) / (options.n_alpha_grid - 1);
+  double current = objective(log_alphas);
+  for (int k = 0; k < K; ++k) {
+    for (int i = 0; i < options.n_alpha_grid; ++i) {
+      auto trial = log_alphas;
+      trial[k] = lo + spacing * i;
+      if (trial[k] == log_alphas[k]) continue;
+      const double e = objective(trial);
+      if (e < current) {
+        current = e;
+        log_alphas = trial;
+      }
+    }
+  }
+  report_progress(progress, 0.6, "lobes re-placed");
+}
+
+// Two starts for the refinement: the greedy placement, and the single-lobe optimum split into K lobes
+// a factor 2 apart (close lobes that together shape one highlight are a basin the greedy grid cannot
+// reach). Keeps the better.
+std::vector<double> refine_best_start(AlphaObjective& objective, const FitOptions& options,
+                                      const std::vector<double>& placed, double first_lobe) {
+  const int K = options.n_lobes;
+  const double spacing = (std::log(kMaxAlpha) - std::log(kMinAlpha)) / (options.n_alpha_grid - 1);
+  std::vector<std::vector<double>> starts{placed};
+  if (K > 1) {
+    std::vector<double> split;
+    for (int k = 0; k < K; ++k) split.push_back(first_lobe + std::log(2.0) * (k - 0.5 * (K - 1)));
+    starts.push_back(split);
+  }
+  std::vector<double> log_alphas = placed;
+  double best_e = std::numeric_limits<double>::infinity();
+  for (const auto& start : starts) {
+    auto la = refine(objective, start, 0.5 * spacing, options);
+    const double e = objective(la);
+    if (e < best_e) {
+      best_e = e;
+      log_alphas = la;
+    }
+  }
+  return log_alphas;
+}
+
+// The alpha search: warm start, or greedy placement + coordinate sweep + refinement. -> alphas,
+// sorted and clamped.
+std::vector<double> search_alphas(AlphaObjective& objective, const FitOptions& options,
+                                  const ProgressCallback& progress) {
+  std::vector<double> log_alphas;
+  if (options.n_lobes > 0) {
+    if (!options.initial_alphas.empty()) {
+      log_alphas = search_from_warm_start(objective, options, progress);
+    } else {
+      double first_lobe;
+      log_alphas = place_greedily(objective, options, progress, &first_lobe);
+      if (options.n_lobes > 1) sweep_coordinates(objective, options, progress, log_alphas);
+      log_alphas = refine_best_start(objective, options, log_alphas, first_lobe);
+    }
+  }
+  std::vector<double> alphas;
+  for (double la : log_alphas) alphas.push_back(std::exp(la));
+  return sorted_clamped(alphas);
+}
+
+// bin_has[b]: node b has a valid sample.
+std::vector<int> bins_with_samples(const Prepared& p) {
+  const FitSampleSet& set = *p.set;
+  std::vector<int> bin_has(std::size_t(set.n_bins), 0);
+  for (int b = 0; b < set.n_bins; ++b)
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) bin_has[b] |= p.valid[s];
+  return bin_has;
+}
+
+// Node b (without a valid sample) takes the colours of the nearest node that has one (the lower on
+// a tie).
+void copy_nearest_node(const std::vector<int>& bin_has, int b, LobeModel& model) {
+  const int n_bins = int(bin_has.size());
+  int src = -1;
+  for (int d = 1; d < n_bins && src < 0; ++d) {
+    if (b - d >= 0 && bin_has[b - d]) src = b - d;
+    else if (b + d < n_bins && bin_has[b + d]) src = b + d;
+  }
+  for (int t = 0; t < model.n_lobes + 1; ++t)
+    for (int c = 0; c < 3; ++c) model.term(t, b)[c] = model.term(t, src)[c];
+}
+
+// The model at the chosen alphas: final colours with more Gauss-Newton iterations; nodes without a
+// valid sample (listed in result.filled_bins) copy the nearest node that has one.
+LobeModel solve_model(const Prepared& p, const FitOptions& options, const std::vector<double>& alphas,
+                      const std::vector<int>& bin_has, FitResult& result) {
+  const FitSampleSet& set = *p.set;
+  const int K = options.n_lobes, T = K + 1;
+  std::vector<double> basis, colours;
+  fill_basis(p, alphas, options.smith, basis);
+  solve_colours(p, basis, options.final_gauss_newton_iterations, colours);
+  LobeModel model(K, set.n_bins, options.smith);
+  model.alphas = alphas;
+  for (int b = 0; b < set.n_bins; ++b) {
+    const int g = options.view_dependent ? b : 0;
+    for (int t = 0; t < T; ++t)
+      for (int c = 0; c < 3; ++c) model.term(t, b)[c] = colours[(std::size_t(g) * 3 + c) * T + t];
+  }
+  for (int b = 0; b < set.n_bins; ++b) {
+    if (bin_has[b]) continue;
+    result.filled_bins.push_back(b);
+    if (options.view_dependent) copy_nearest_node(bin_has, b, model);
+  }
+  return model;
+}
+
+// result.measured_albedo: the directional albedo of the valid measured samples of each node.
+void measure_albedo(const Prepared& p, FitResult& result) {
+  const FitSampleSet& set = *p.set;
+  result.measured_albedo.assign(std::size_t(set.n_bins) * 3, 0.0);
+  for (int b = 0; b < set.n_bins; ++b)
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s)
+      if (p.valid[s])
+        for (int c = 0; c < 3; ++c) result.measured_albedo[3 * b + c] += set.weight[s] * p.y[3 * s + c];
+}
+
+// FitOptions::match_albedo: scale each node's colours (per channel) so that the model's albedo over
+// the node's valid samples equals the measured one (result.albedo_factors).
+void match_measured_albedo(const Prepared& p, const FitOptions& options, const std::vector<int>& bin_has,
+                           LobeModel& model, FitResult& result) {
+  const FitSampleSet& set = *p.set;
+  const int T = options.n_lobes + 1;
+  // Model albedo over the same valid samples as the measured one, so a partly masked node is
+  // compared like with like.
+  std::vector<double> valid_albedo(std::size_t(set.n_bins) * 3, 0.0);
+  for (int b = 0; b < set.n_bins; ++b)
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
+      if (!p.valid[s]) continue;
+      double rgb[3];
+      model.eval(&set.wi[3 * s], &set.wo[3 * b], rgb);
+      for (int c = 0; c < 3; ++c) valid_albedo[3 * b + c] += set.weight[s] * p.cos_i[s] * rgb[c];
+    }
+  // The constant-colour fit keeps one colour per term: one factor per channel from the albedo
+  // summed over all nodes.
+  std::vector<double> have(valid_albedo), want(result.measured_albedo);
+  if (!options.view_dependent)
+    for (int b = 1; b < set.n_bins; ++b)
+      for (int c = 0; c < 3; ++c) {
+        have[c] += have[3 * b + c];
+        want[c] += want[3 * b + c];
+      }
+  for (int b = 0; b < set.n_bins; ++b) {
+    if (!bin_has[b]) continue;
+    const int src = options.view_dependent ? b : 0;
+    for (int c = 0; c < 3; ++c) {
+      if (!(have[3 * src + c] > 0) || !(want[3 * src + c] > 0)) continue;
+      const double f = want[3 * src + c] / have[3 * src + c];
+      result.albedo_factors[3 * b + c] = f;
+      for (int t = 0; t < T; ++t) model.term(t, b)[c] *= f;
+    }
+  }
+  // Nodes without valid samples copy their (now rescaled) nearest neighbour again.
+  if (options.view_dependent)
+    for (int b : result.filled_bins) copy_nearest_node(bin_has, b, model);
+}
+
+// Energy: the model's directional albedo may not exceed 1 (or the measurement, where that does);
+// scales the offending channels down (result.capped_bins, cap_factors, measured_albedo_above_one).
+void cap_albedo(const FitSampleSet& set, LobeModel& model, FitResult& result) {
+  const int T = model.n_lobes + 1;
+  std::vector<double> albedo = lobe_albedo(model, set);
+  for (int b = 0; b < set.n_bins; ++b) {
+    double factor = 1.0;
+    bool above = false;
+    for (int c = 0; c < 3; ++c) {
+      const double meas = result.measured_albedo[3 * b + c];
+      if (meas > 1) above = true;
+      const double limit = std::max(1.0, meas);
+      if (albedo[3 * b + c] > limit) {
+        const double f = limit / albedo[3 * b + c];
+        factor = std::min(factor, f);
+        for (int t = 0; t < T; ++t) model.term(t, b)[c] *= f;
+      }
+    }
+    if (above) result.measured_albedo_above_one.push_back(b);
+    if (factor < 1.0) {
+      result.capped_bins.push_back(b);
+      result.cap_factors.push_back(factor);
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<double> lobe_albedo(const LobeModel& model, const FitSampleSet& set) {
+  if (model.n_bins != set.n_bins)
+    throw InvalidArgument("lobe_albedo: model has " + std::to_string(model.n_bins) + " bins, sample set " +
+                          std::to_string(set.n_bins));
+  std::vector<double> a(std::size_t(set.n_bins) * 3, 0.0);
+  for (int b = 0; b < set.n_bins; ++b)
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
+      double rgb[3];
+      model.eval(&set.wi[3 * s], &set.wo[3 * b], rgb);
+      for (int c = 0; c < 3; ++c) a[3 * b + c] += set.weight[s] * set.wi[3 * s + 2] * rgb[c];
+    }
+  return a;
+}
+
+double lobe_objective(const LobeModel& model, const FitSamples& samples, std::vector<double>* per_bin_error,
+                      double* relative_error) {
+  check_fit_samples(samples, "lobe_objective");
+  const FitSampleSet& set = *samples.set;
+  if (model.n_bins != set.n_bins)
+    throw InvalidArgument("lobe_objective: model has " + std::to_string(model.n_bins) + " bins, samples " +
+                          std::to_string(set.n_bins));
+  double total = 0, total_ref = 0;
+  if (per_bin_error) per_bin_error->assign(std::size_t(set.n_bins), std::numeric_limits<double>::quiet_NaN());
+  for (int b = 0; b < set.n_bins; ++b) {
+    double e = 0, ref = 0;
+    bool any = false;
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
+      if (!samples.valid[s]) continue;
+      any = true;
+      const double ci = set.wi[3 * s + 2];
+      double rgb[3];
+      model.eval(&set.wi[3 * s], &set.wo[3 * b], rgb);
+      for (int c = 0; c < 3; ++c) {
+        const double gm = std::cbrt(std::max(rgb[c] * ci, 0.0));
+        const double gy = std::cbrt(std::max(double(samples.values[3 * s + c]) * ci, 0.0));
+        e += set.weight[s] * (gm - gy) * (gm - gy);
+        ref += set.weight[s] * gy * gy;
+      }
+    }
+    total += e;
+    total_ref += ref;
+    if (per_bin_error && any) (*per_bin_error)[b] = ref > 0 ? std::sqrt(e / ref) : (e > 0 ? 1.0 : 0.0);
+  }
+  if (relative_error) *relative_error = total_ref > 0 ? std::sqrt(total / total_ref) : 0.0;
+  return total;
+}
+
+FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const ProgressCallback& progress) {
+  check_fit_samples(samples, "fit_lobes");
+  check_options(options);
+  const FitSampleSet& set = *samples.set;
+  const Prepared p = prepare(samples, options.n_lobes, options.view_dependent, options.mapping);
+  check_signal(p);
+
+  FitResult result;
+  AlphaObjective objective(p, options);
+  const std::vector<double> alphas = search_alphas(objective, options, progress);
+  result.evaluations = objective.evaluations();
+  report_progress(progress, 0.9, "solving colours");
+
+  const std::vector<int> bin_has = bins_with_samples(p);
+  LobeModel model = solve_model(p, options, alphas, bin_has, result);
+  measure_albedo(p, result);
+  result.albedo_factors.assign(std::size_t(set.n_bins) * 3, 1.0);
+  if (options.match_albedo) match_measured_albedo(p, options, bin_has, model, result);
+  cap_albedo(set, model, result);
+  result.model_albedo = lobe_albedo(model, set);
+  result.model = std::move(model);
+  result.objective = lobe_objective(result.model, samples, &result.per_bin_error, &result.relative_error);
+  report_progress(progress, 1.0, "fit done");
+  return result;
+}
+
+FitResult fit_lobes(const TabularBrdf& brdf, const FitOptions& options, int n_bins, const ProgressCallback& progress) {
+  return fit_lobes(sample_for_fit(brdf, make_fit_sample_set(n_bins)), options, progress);
+}
+
+}  // namespace brdfmix
