@@ -51,7 +51,8 @@ def _rewrite(src, dst, hostile, other):
         v = weights[k1]
         if hostile == "external storage":
             if not os.path.exists(other):
-                open(other, "wb").write(v.astype("<f4").tobytes())
+                with open(other, "wb") as out:
+                    out.write(v.astype("<f4").tobytes())
             f.create_dataset(k1, shape=v.shape, dtype="<f4", external=[(str(other), 0, v.nbytes)])
         elif hostile == "external link":
             f["dense_1/dense_1"]["kernel:0"] = h5py.ExternalLink(str(other), "/w")
@@ -59,6 +60,8 @@ def _rewrite(src, dst, hostile, other):
             layout = h5py.VirtualLayout(shape=v.shape, dtype="<f4")
             layout[...] = h5py.VirtualSource(str(other), "/w", shape=v.shape)
             f.create_virtual_dataset(k1, layout)
+        else:
+            f.create_dataset(k1, data=v)
     shutil.copy(src.with_suffix(".json"), dst.with_suffix(".json"))
 
 
