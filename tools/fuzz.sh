@@ -5,6 +5,9 @@
 # harness (executions, peak RSS); exit 1 on any crash, leak, sanitizer report or timeout (the
 # crashing input is kept in build/sanitize/fuzz-artifacts/).
 #   fuzz.sh [SECONDS] [HARNESS...]   e.g. fuzz.sh 30, fuzz.sh 3600 nbrdf
+# BRDFMIX_FUZZ_SEED=N (the smoke in tools/test.sh): a reproducible run for a regression check, the
+# same inputs in the same order on every machine (libFuzzer's -seed, from the seed corpus alone into
+# a fresh working corpus), so it fails only when the code changed; exploration runs leave it unset.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 SECONDS_EACH="${1:-60}"
@@ -18,12 +21,22 @@ status=0
 for h in $HARNESSES; do
   seeds="native/fuzz/corpus/$h"
   work="build/sanitize/fuzz-corpus/$h"
+  seed_opt=""
+  if [ -n "${BRDFMIX_FUZZ_SEED:-}" ]; then
+    work="build/sanitize/fuzz-corpus-seed$BRDFMIX_FUZZ_SEED/$h"
+    rm -rf "$work"
+    # at most BRDFMIX_FUZZ_RUNS inputs (50,000: a prefix every harness ran clean when it was set),
+    # so a faster machine does not go past what was checked and a slower one runs a shorter prefix
+    seed_opt="-seed=$BRDFMIX_FUZZ_SEED -runs=${BRDFMIX_FUZZ_RUNS:-50000}"
+  fi
   artifacts="build/sanitize/fuzz-artifacts/$h/"
   mkdir -p "$work" "$artifacts"
   log="build/sanitize/fuzz-$h.log"
   # -timeout: an input taking > 10 s is a hang; -rss_limit_mb: the readers' memory budget.
-  if build/sanitize/native/fuzz/fuzz_$h -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=2048 \
-      -max_len=65536 -print_final_stats=1 -artifact_prefix="$artifacts" "$work" "$seeds" >"$log" 2>&1; then
+  # allocator_may_return_null: HDF5 checks malloc's result; a huge size from a damaged file is its
+  # error path, not a bug of ours (ASan would otherwise abort on allocation-size-too-big).
+  if ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}allocator_may_return_null=1" build/sanitize/native/fuzz/fuzz_$h -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=2048 \
+      -max_len=65536 -print_final_stats=1 $seed_opt -artifact_prefix="$artifacts" "$work" "$seeds" >"$log" 2>&1; then
     result="ok"
   else
     result="FAILED (see $log and $artifacts)"

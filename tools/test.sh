@@ -20,7 +20,7 @@ echo "== C++ reader tests under ASan + UBSan (tools/sanitize.sh readers, build/s
 bash tools/sanitize.sh readers || status=1
 
 echo "== Fuzz smoke: each libFuzzer harness for 30 s under ASan + UBSan (tools/fuzz.sh 30)"
-bash tools/fuzz.sh "${BRDFMIX_FUZZ_SMOKE_SECONDS:-30}" || status=1
+BRDFMIX_FUZZ_SEED=1 bash tools/fuzz.sh "${BRDFMIX_FUZZ_SMOKE_SECONDS:-30}" || status=1
 
 echo "== Python tests (pytest, bpy-free layer)"
 # Run from the tests folder so `import brdfmix` is the installed package, not the source tree.

@@ -77,7 +77,7 @@ void bake_lut(const LobeModel& model, const std::string& exr_path, const std::st
   if (!recipe_json.empty()) {
     try {
       recipe = json::parse(recipe_json);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
       throw InvalidArgument(std::string("bake_lut: recipe is not valid JSON: ") + e.what());
     }
   }
@@ -130,7 +130,7 @@ LutInfo lut_from_sidecar(const std::string& sidecar_text, const std::string& jso
   json j;
   try {
     j = json::parse(sidecar_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw FormatError("LUT sidecar '" + json_name + "' is not valid JSON: " + e.what());
   }
   LutInfo info;

@@ -169,9 +169,18 @@ Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes,
   // The size from the header, before tinyexr allocates the pixels.
   check_size(path, (long long)header.data_window.max_x - header.data_window.min_x + 1,
              (long long)header.data_window.max_y - header.data_window.min_y + 1, header.num_channels, max_values);
-  for (int c = 0; c < header.num_channels; ++c) header.requested_pixel_types[c] = TINYEXR_PIXELTYPE_FLOAT;
+  // Half and float channels are read as float; tinyexr cannot convert UINT channels (it asserts).
+  for (int c = 0; c < header.num_channels; ++c) {
+    if (header.pixel_types[c] != TINYEXR_PIXELTYPE_HALF && header.pixel_types[c] != TINYEXR_PIXELTYPE_FLOAT)
+      throw FormatError("cannot read image '" + path + "': channel '" + header.channels[c].name +
+                        "' is not half or float (brdfmix reads colour data: save it as half or float)");
+    header.requested_pixel_types[c] = TINYEXR_PIXELTYPE_FLOAT;
+  }
   EXRImage exr;
   InitEXRImage(&exr);
+  // tinyexr 1.0.1 frees a failed decode's channel planes only up to exr.num_channels, which it sets
+  // on success alone: set it first, or a damaged file leaks its planes (LeakSanitizer, fuzz_lut_exr).
+  exr.num_channels = header.num_channels;
   if (LoadEXRImageFromMemory(&exr, &header, bytes.data(), bytes.size(), &err.msg) != TINYEXR_SUCCESS)
     throw FormatError("cannot decode image '" + path + "': " + err.text());
   std::unique_ptr<EXRImage, int (*)(EXRImage*)> image_owner(&exr, &FreeEXRImage);
