@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Style that checks itself.
 #   tools/lint.sh           ruff's lint rules on every Python file (pyproject.toml [tool.ruff.lint]);
-#                           .ci/run runs this and fails on any finding
+#                           tools/test.sh runs this (first) and fails on any finding
 #   tools/lint.sh --format  also the formatting: ruff format (pyproject.toml [tool.ruff], 120 columns)
 #                           and clang-format (.clang-format: Google style, 120 columns) on every file
 #   tools/lint.sh --fix     rewrite in place: ruff check --fix, ruff format, clang-format -i
