@@ -29,6 +29,9 @@ from .untrusted import read_json_file
 RECIPE_FORMAT = "brdfmix-recipe"
 RECIPE_VERSION = 1
 METHODS = ("mds", "isomap", "lle", "pca")
+# The route s(t) follows from a to b (§6): the straight segment, or the kNN shortest path of §4
+# through the intermediate database materials (piecewise linear, t by arc length).
+ROUTES = ("segment", "path")
 _SNAP = 1e-9  # barycentric weights this close to 0 / 1 are exactly 0 / 1 (vertices reproduce exactly)
 
 
@@ -175,6 +178,7 @@ class CreationSpace:
         self.indices = np.array(sorted(members), dtype=np.int64)
         self.names = [atlas.names_[i] for i in self.indices]
         self.anchors = (anchor_a, anchor_b)
+        self._embedding = Y
         # Fewer than h + 1 points (or points in a flat subspace) are located in their affine hull
         # (docs/PIPELINE.md §5); the native locators report a clear error when even that is impossible.
         points = np.ascontiguousarray(Y[self.indices])
@@ -182,6 +186,35 @@ class CreationSpace:
         # Points on the hull boundary (e.g. the segment between two interest points that is a hull
         # edge) may land a rounding error outside; such a point is on the hull, not outside it.
         self.boundary_tolerance = 1e-9 * max(1.0, float(np.ptp(points, axis=0).max()))
+
+    def waypoints(self, route):
+        """The route's corners in reduced space (pieces + 1, h): a and b for 'segment'; for 'path' a, the
+        intermediate materials of the §4 shortest path (its anchors excluded: the interest points
+        replace them) and b. Every corner is a member, so each piece lies inside the creation space."""
+        route = check_route(route)
+        inner = self.path[1:-1] if route == "path" else []
+        Y = self._embedding
+        return np.vstack([self.p] + [Y[i] for i in inner] + [self.q])
+
+    def breakpoints(self, route):
+        """t of each corner (arc length along the route, normalised: 0 at a, 1 at b)."""
+        W = self.waypoints(route)
+        cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(W, axis=0), axis=1))])
+        return cum / cum[-1] if cum[-1] > 0 else np.linspace(0.0, 1.0, len(W))
+
+    def route_point(self, t, route="segment"):
+        """-> (point s(t), index of the piece it is on). Beyond [0, 1] the first / last piece extends."""
+        if check_route(route) == "segment":
+            return (1.0 - t) * self.p + t * self.q, 0
+        W, ts = self.waypoints(route), self.breakpoints(route)
+        k = int(np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(W) - 2))
+        # Corners are exact (a breakpoint gives exactly its material; t = 1 exactly b).
+        if t == ts[k + 1]:
+            return W[k + 1].copy(), k
+        if t == ts[k] or ts[k + 1] == ts[k]:
+            return W[k].copy(), k
+        u = (t - ts[k]) / (ts[k + 1] - ts[k])
+        return (1.0 - u) * W[k] + u * W[k + 1], k
 
     def locate(self, point, project_outside=False):
         """-> (simplex id, database indices of its vertices, barycentric weights, projection distance)."""
@@ -477,19 +510,30 @@ class Atlas:
                 self._spaces.popitem(last=False)
             return space
 
-    def point(self, a, b, t, extrapolate=False):
-        """s(t) = (1 - t) p + t q in reduced space (§6); t in [0, 1] unless extrapolate=True."""
+    def point(self, a, b, t, extrapolate=False, route="segment"):
+        """s(t) in reduced space (§6): (1 - t) p + t q on the 'segment' route, the point at arc-length
+        fraction t of the graph path on the 'path' route; t in [0, 1] unless extrapolate=True."""
         self._check_fitted()
         t = _check_t(t, extrapolate)
-        p, q = self._coords(self.interest(a)), self._coords(self.interest(b))
-        return (1.0 - t) * p + t * q
+        if check_route(route) == "segment":
+            p, q = self._coords(self.interest(a)), self._coords(self.interest(b))
+            return (1.0 - t) * p + t * q
+        return self.creation_space(a, b).route_point(t, route)[0]
 
-    def _weights_at(self, space, t, extrapolate=False, project_outside=False):
+    def route(self, a, b, route="segment"):
+        """The route's corners (pieces + 1, h), their t and database index (-1 for an interest point):
+        {"points", "t", "materials"}."""
+        space = self.creation_space(a, b)
+        inner = list(space.path[1:-1]) if check_route(route) == "path" else []
+        return {"points": space.waypoints(route), "t": space.breakpoints(route),
+                "materials": [-1] + [int(i) for i in inner] + [-1]}
+
+    def _weights_at(self, space, t, extrapolate=False, project_outside=False, route="segment"):
         """(simplex, database indices, weights, projection distance) of the material at t."""
         t = _check_t(t, extrapolate)
         # At the ends the material is the interest point itself (§4: a combination's BRDF is the same
         # combination of full tables), whichever simplex of the creation space contains its point.
-        point = (1.0 - t) * space.p + t * space.q
+        point, _ = space.route_point(t, route)
         simplex, verts, bary, dist = space.locate(point, project_outside)
         if t in (0.0, 1.0):
             interest = space.a if t == 0.0 else space.b
@@ -549,17 +593,19 @@ class Atlas:
             return values.copy(), valid.copy()
         return native.blend_tables([t[0] for t in tables], [t[1] for t in tables], [float(w) for w in weights])
 
-    def create(self, a, b, t, extrapolate=False, project_outside=False):
-        """The new material at s(t) (§5): -> (values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8,
-        info {simplex, vertices, weights by name, point, recipe})."""
+    def create(self, a, b, t, extrapolate=False, project_outside=False, route="segment"):
+        """The new material at s(t) (§5) on `route` ('segment' | 'path'): -> (values (3, 90, 90, 180)
+        float32, valid (90, 90, 180) uint8, info {simplex, vertices, weights by name, point, piece, recipe})."""
+        check_route(route)
         space = self.creation_space(a, b)
-        simplex, idx, w, dist = self._weights_at(space, t, extrapolate, project_outside)
+        simplex, idx, w, dist = self._weights_at(space, t, extrapolate, project_outside, route)
         values, valid = self.blend(idx, w)
+        point, piece = space.route_point(float(t), route)
         info = {"t": float(t), "simplex": simplex, "vertices": [self.names_[i] for i in idx],
                 "weights": {self.names_[i]: float(x) for i, x in zip(idx, w)},
-                "point": ((1.0 - float(t)) * space.p + float(t) * space.q).tolist(),
+                "point": point.tolist(), "route": route, "piece": piece,
                 "projection_distance": dist, "creation_space": list(space.names),
-                "recipe": self.recipe(a, b, t, extrapolate=extrapolate, project_outside=project_outside)}
+                "recipe": self.recipe(a, b, t, extrapolate=extrapolate, project_outside=project_outside, route=route)}
         return values, valid, info
 
     # --- navigation (§6) ----------------------------------------------------------------------
@@ -600,11 +646,15 @@ class Atlas:
         r = native.MaskedRmse.consecutive_rmse(G, count, W)
         return {t1: float(x) for t1, x in zip(ts[1:], r)}
 
-    def sequence(self, a, b, steps=51, adaptive=False, max_rmse=None, min_dt=1e-3, project_outside=False):
-        """Materials along s(t), t in [0, 1] (§6). Uniform: `steps` values of t (2 .. 1001). Adaptive: bisects
-        [0, 1] until every consecutive RMSE <= max_rmse (or the interval is below min_dt), so no two
-        steps are closer than needed. -> list of {t, simplex, vertices, weights, rmse} (rmse to the
-        previous step; None for the first)."""
+    def sequence(self, a, b, steps=51, adaptive=False, max_rmse=None, min_dt=1e-3, project_outside=False,
+                 route="segment"):
+        """Materials along s(t), t in [0, 1] (§6), on `route`: 'segment' (the straight segment a -> b) or
+        'path' (the kNN shortest path through the intermediate materials, t by arc length). Uniform:
+        `steps` values of t (2 .. 1001). Adaptive: bisects [0, 1] until every consecutive RMSE <=
+        max_rmse (or the interval is below min_dt), so no two steps are closer than needed. -> list of
+        {t, simplex, vertices, weights, rmse, piece} (rmse to the previous step, None for the first;
+        piece: index of the route's piece the step is on, 0 on the segment)."""
+        check_route(route)
         if adaptive:
             if max_rmse is None:
                 raise argument_error(f"adaptive sequences need {KNOB} > 0 (the largest RMSE between steps)", "max_rmse")
@@ -616,7 +666,7 @@ class Atlas:
         self._gram_cache = {}
         try:
             if adaptive:
-                located = {0.0: self._weights_at(space, 0.0), 1.0: self._weights_at(space, 1.0)}
+                located = {0.0: self._weights_at(space, 0.0, route=route), 1.0: self._weights_at(space, 1.0, route=route)}
                 rmse = {}
                 todo = [(0.0, 1.0)]
                 while todo:
@@ -624,14 +674,14 @@ class Atlas:
                     r = self._pair_rmse(located[t0], located[t1])
                     if r > float(max_rmse) and t1 - t0 > 2 * float(min_dt):
                         tm = 0.5 * (t0 + t1)
-                        located[tm] = self._weights_at(space, tm, project_outside=project_outside)
+                        located[tm] = self._weights_at(space, tm, project_outside=project_outside, route=route)
                         todo += [(tm, t1), (t0, tm)]
                     else:
                         rmse[t1] = r
                 ts = sorted(located)
             else:
                 ts = np.linspace(0.0, 1.0, steps).tolist()
-                located = {t: self._weights_at(space, t, project_outside=project_outside) for t in ts}
+                located = {t: self._weights_at(space, t, project_outside=project_outside, route=route) for t in ts}
                 rmse = self._sequence_rmse(ts, located)
         finally:
             self._gram_cache = {}
@@ -640,7 +690,7 @@ class Atlas:
             simplex, idx, w, _ = located[t]
             out.append({"t": float(t), "simplex": int(simplex), "vertices": [self.names_[i] for i in idx],
                         "weights": {self.names_[i]: float(x) for i, x in zip(idx, w)},
-                        "rmse": rmse.get(t) if t != ts[0] else None})
+                        "rmse": rmse.get(t) if t != ts[0] else None, "piece": int(space.route_point(t, route)[1])})
         return out
 
     def sequence_material(self, step):
@@ -649,14 +699,18 @@ class Atlas:
         return self.blend(idx, np.array(list(step["weights"].values())))
 
     # --- recipes (§7) ---------------------------------------------------------------------------
-    def recipe(self, a, b, t, extrapolate=False, project_outside=False):
-        """JSON-ready dict that recreates the material at t (see from_recipe)."""
+    def recipe(self, a, b, t, extrapolate=False, project_outside=False, route="segment"):
+        """JSON-ready dict that recreates the material at t on `route` (see from_recipe; a recipe without
+        'route' is on the segment)."""
         self._check_fitted()
         a, b = self.interest(a), self.interest(b)
-        return {"format": RECIPE_FORMAT, "version": RECIPE_VERSION, "database": dict(self.database_identity_),
+        recipe = {"format": RECIPE_FORMAT, "version": RECIPE_VERSION, "database": dict(self.database_identity_),
                 "atlas": _jsonable(self.chosen_params_()),
                 "interest_points": {"a": dict(a), "b": dict(b)}, "t": float(t),
                 "extrapolate": bool(extrapolate), "project_outside": bool(project_outside)}
+        if check_route(route) != "segment":  # a recipe without 'route' is on the segment (older recipes too)
+            recipe["route"] = route
+        return recipe
 
     @classmethod
     def from_recipe(cls, recipe, database, progress=None):
@@ -676,7 +730,8 @@ class Atlas:
         """create() with a recipe's interest points and t -> (values, valid, info)."""
         return self.create(recipe["interest_points"]["a"], recipe["interest_points"]["b"], recipe["t"],
                            extrapolate=recipe.get("extrapolate", False),
-                           project_outside=recipe.get("project_outside", False))
+                           project_outside=recipe.get("project_outside", False),
+                           route=recipe.get("route", "segment"))
 
 
 def describe_identity(identity):
@@ -706,6 +761,13 @@ def _check_distinct(X, names):
             raise InvalidArgument(f"materials '{names[digests[d]]}' and '{names[i]}' have identical slices; "
                                   f"remove one (identical points have no Delaunay triangulation)")
         digests[d] = i
+
+
+def check_route(route):
+    """`route` if it is one of ROUTES, else InvalidArgument naming the argument."""
+    if not isinstance(route, str) or route not in ROUTES:
+        raise argument_error(f"{KNOB} must be one of {', '.join(repr(r) for r in ROUTES)}, got {route!r}", "route")
+    return route
 
 
 def _check_t(t, extrapolate):
