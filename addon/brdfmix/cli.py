@@ -156,11 +156,12 @@ def cmd_create(args):
     if os.path.exists(args.output) and not args.force:
         raise BrdfmixError(f"'{args.output}' exists; choose another name or pass --force")
     values, valid, info = atlas.create(args.a, args.b, args.t, extrapolate=args.extrapolate,
-                                       project_outside=args.project_outside)
+                                       project_outside=args.project_outside, route=args.route)
     native.write_merl(args.output, values, valid)
     atomic.write_json(recipe_path, info["recipe"], inputs=inputs)
     data = {"output": os.path.abspath(args.output), "recipe": os.path.abspath(recipe_path), "t": info["t"],
             "simplex": info["simplex"], "weights": info["weights"], "point": info["point"],
+            "route": info["route"], "piece": info["piece"],
             "creation_space": info["creation_space"], "valid_samples": int(valid.astype(bool).sum())}
     lines = [f"wrote {args.output} (t = {args.t:g}, simplex {info['simplex']}) and {recipe_path}"]
     lines += [f"  {w:8.4f}  {n}" for n, w in sorted(info["weights"].items(), key=lambda kv: -kv[1])]
@@ -181,7 +182,8 @@ def cmd_sequence(args):
     if out.exists() and not out.is_dir():
         raise InvalidArgument(f"output '{out}' is a file; give a folder")
     atlas = _load_atlas(args)
-    steps = atlas.sequence(args.a, args.b, steps=args.steps, adaptive=args.adaptive, max_rmse=args.max_rmse)
+    steps = atlas.sequence(args.a, args.b, steps=args.steps, adaptive=args.adaptive, max_rmse=args.max_rmse,
+                           route=args.route)
     out.mkdir(parents=True, exist_ok=True)  # only once the arguments are known to be good
     images, labels = [], []
     with ProgressBar("sequence", enabled=not args.quiet) as bar:
@@ -195,15 +197,17 @@ def cmd_sequence(args):
             bar((k + 1) / len(steps), step["file"])
     space = atlas.creation_space(args.a, args.b)
     contact_sheet(images, labels, out / "strip.png", columns=min(len(images), 17), cell=72,
-                  title=f"{len(steps)} materials from {args.a} (t = 0) to {args.b} (t = 1)")
+                  title=f"{len(steps)} materials from {args.a} (t = 0) to {args.b} (t = 1) along the {args.route}")
     rmse_plot(steps, out / "rmse.png")
-    reduced_map(atlas, space, out / "map.png")
+    reduced_map(atlas, space, out / "map.png", route=args.route)
+    route = atlas.route(args.a, args.b, args.route)
     summary = {"atlas": os.path.abspath(args.atlas), "a": args.a, "b": args.b, "steps": steps,
                "creation_space": list(space.names), "path": [atlas.names_[i] for i in space.path],
-               "recipe": atlas.recipe(args.a, args.b, 0.0)}
+               "route": args.route, "breakpoints": [float(t) for t in route["t"]],
+               "recipe": atlas.recipe(args.a, args.b, 0.0, route=args.route)}
     atomic.write_json(out / "sequence.json", summary)
     r = [s["rmse"] for s in steps[1:]]
-    data = {"output": os.path.abspath(out), "count": len(steps), "steps": steps,
+    data = {"output": os.path.abspath(out), "count": len(steps), "steps": steps, "route": args.route,
             "max_rmse": max(r) if r else None, "simplices": len({s["simplex"] for s in steps}),
             "files": {"strip": "strip.png", "rmse": "rmse.png", "map": "map.png", "summary": "sequence.json"}}
     lines = [f"wrote {len(steps)} materials to {out} (strip.png, rmse.png, map.png, sequence.json)",
@@ -452,17 +456,25 @@ def build_parser():
         sp.add_argument("--db", "--database", dest="database", default=None, metavar="PATH",
                         help="the atlas' database (required; checked against the content hash the atlas records)")
 
+    def route_arg(sp):
+        sp.add_argument("--route", default="segment", metavar="ROUTE",
+                        help="segment (default: the straight segment a -> b) or path (the kNN shortest path through "
+                             "the intermediate database materials; t by arc length along it)")
+
     sp = add("create", cmd_create, "Create the material at s(t) = (1 - t) a + t b as a MERL .binary (+ recipe JSON).")
     interest_args(sp)
     sp.add_argument("--t", type=float, required=True)
     sp.add_argument("-o", "--output", required=True)
     sp.add_argument("--recipe", default=None, help="recipe path (default: OUTPUT with .recipe.json)")
     sp.add_argument("--extrapolate", action="store_true", help="allow t outside [0, 1]")
+    route_arg(sp)
     sp.add_argument("--project-outside", action="store_true", help="project points outside the hull onto it")
     sp.add_argument("--force", action="store_true", help="replace the output file if it exists")
 
-    sp = add("sequence", cmd_sequence, "Materials along the segment a -> b: .binary files, slice strip, RMSE plot, map.")
+    sp = add("sequence", cmd_sequence, "Materials along the segment (or graph path) a -> b: .binary files, slice strip, "
+             "RMSE plot, map.")
     interest_args(sp)
+    route_arg(sp)
     sp.add_argument("--steps", type=int, default=51, help="uniform steps, 2 .. 1001 (default 51)")
     sp.add_argument("--adaptive", action="store_true", help="choose t so consecutive RMSE stays <= --max-rmse")
     sp.add_argument("--max-rmse", type=float, default=None)

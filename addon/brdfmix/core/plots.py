@@ -133,9 +133,11 @@ def rmse_plot(steps, path, title="RMSE between consecutive materials"):
     return c.save(path)
 
 
-def reduced_map(atlas, space, path, title=None):
+def reduced_map(atlas, space, path, title=None, route="segment"):
     """First two reduced coordinates: every material coloured by cluster, the creation space ringed,
-    the graph path (dark line) and the interest segment (red)."""
+    the graph path between the anchors (dark line), the interest segment (red) and, for
+    route='path', the route a -> intermediate materials -> b that the sequence follows (blue, its
+    corners marked)."""
     Y = atlas.embedding_
     if Y.shape[1] == 1:
         Y = np.column_stack([Y[:, 0], np.zeros(len(Y))])
@@ -149,6 +151,12 @@ def reduced_map(atlas, space, path, title=None):
         c.disc(x[i], y[i], 5 if i in members else 3.5, colour(atlas.labels_[i]), ring=ring)
     p, q = space.p, space.q
     c.line([p[0], q[0]], [p[1], q[1] if len(q) > 1 else 0.0], (0.85, 0.05, 0.05), width=3)
+    if route == "path":
+        W = space.waypoints("path")
+        wy = W[:, 1] if W.shape[1] > 1 else np.zeros(len(W))
+        c.line(W[:, 0], wy, (0.1, 0.35, 0.9), width=3)
+        for k in range(1, len(W) - 1):
+            c.disc(W[k, 0], wy[k], 5, (0.1, 0.35, 0.9), ring=(1.0, 1.0, 1.0))
     for point, label in ((p, "a"), (q, "b")):
         py_ = point[1] if len(point) > 1 else 0.0
         c.disc(point[0], py_, 6, (0.85, 0.05, 0.05), ring=(1.0, 1.0, 1.0))
@@ -159,5 +167,5 @@ def reduced_map(atlas, space, path, title=None):
         c.text(u + 6, v + 12, atlas.names_[i][:18], 10, (0.2, 0.2, 0.2))
     c.axes("reduced coordinate 1", "reduced coordinate 2",
            title or f"{atlas.method.upper()} space: {atlas.n_clusters_} clusters (colours), creation space ringed, "
-                    f"path dark, segment red")
+                    f"path dark, segment red" + (", route blue" if route == "path" else ""))
     return c.save(path)
