@@ -117,8 +117,9 @@ def cache_stats():
 # --------------------------------------------------------------------------------------------------
 # Materials
 # --------------------------------------------------------------------------------------------------
-def create_material(atlas, a, b, t, name=None, n_lobes=N_LOBES, extrapolate=False):
-    """The new material at s(t) = (1 - t) a + t b of `atlas` as a Blender material.
+def create_material(atlas, a, b, t, name=None, n_lobes=N_LOBES, extrapolate=False, route="segment"):
+    """The new material at s(t) = (1 - t) a + t b of `atlas` as a Blender material (route="path": at t
+    along the kNN shortest path through the intermediate materials, Atlas.sequence; the recipe keeps it).
 
     a, b: a database material name, or a {name: weight} mix (weights >= 0 summing to 1);
     t: in [0, 1] (beyond with extrapolate=True); name: the material's name (default "A to B t=..");
@@ -128,7 +129,7 @@ def create_material(atlas, a, b, t, name=None, n_lobes=N_LOBES, extrapolate=Fals
     _check_atlas(atlas)
     n_lobes = _check_lobes(n_lobes)
     state = live.create_state(atlas, a, b, t, n_lobes=n_lobes, n_bins=N_BINS, smith_g=_smith(),
-                              extrapolate=extrapolate, cache=_samples)
+                              extrapolate=extrapolate, cache=_samples, route=route)
     _atlases.register(atlas)
     if name is None:
         ia, ib = atlas.interest(a), atlas.interest(b)
@@ -172,7 +173,7 @@ def material_from_model(model, name, recipe=None):
     return _build_material(name, full, record, recipe)
 
 
-def set_material_t(material, t, atlas=None, refit_alphas=False):
+def set_material_t(material, t, atlas=None, refit_alphas=False, route=None):
     """Moves a brdfmix material to t along its recipe's segment, live: the blend's colours are refitted
     at the material's roughnesses (~10 ms; the fit samples of each database material are cached), the
     LUT pixels are rewritten in place (image.pixels.foreach_set) and re-packed, the recipe updated.
@@ -180,7 +181,8 @@ def set_material_t(material, t, atlas=None, refit_alphas=False):
     atlas: the atlas to use (its database must be the recipe's); None = the atlas the recipe names,
     from this session's cache, or re-derived once from its database (a reopened .blend; that takes as
     long as build_atlas). refit_alphas=True also searches the roughnesses again (~0.5 s) and updates
-    the node group's Glossy roughness. -> {t, weights, simplex, fit_error}"""
+    the node group's Glossy roughness. route: 'segment' | 'path' to move on (None: the material's
+    own, from its recipe). -> {t, weights, simplex, fit_error}"""
     recipe, record = _read(material)
     if recipe is None:
         raise InvalidArgument(f"material '{material.name}' has no brdfmix recipe (it was applied from a model "
@@ -197,7 +199,7 @@ def set_material_t(material, t, atlas=None, refit_alphas=False):
                                   f"(hash {want}); this atlas is of '{atlas.database_identity_.get('path')}' (hash {have}); "
                                   f"pass an atlas built from the material's database")
         _atlases.register(atlas)
-    state = live.update_state(recipe, record, t, atlas, cache=_samples, refit_alphas=bool(refit_alphas))
+    state = live.update_state(recipe, record, t, atlas, cache=_samples, refit_alphas=bool(refit_alphas), route=route)
     pixels = live.lut_pixels(state.model)
     if tuple(image.size) != (pixels.shape[1], pixels.shape[0]):
         raise InvalidArgument(f"LUT image '{image.name}' of material '{material.name}' is {tuple(image.size)} pixels, "
@@ -244,8 +246,9 @@ def material_model(material):
     return model
 
 
-def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, collection=None):
+def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, collection=None, route="segment"):
     """`steps` materials at evenly spaced t from a (t = 0) to b (t = 1), named "NAME 00", "NAME 01", ...
+    on `route` ('segment', or 'path': the kNN shortest path through the intermediate materials).
     Each is fitted with its own roughness search. spheres=True also adds a row of UV spheres (one per
     step, 2.5 units apart along x) with those materials, in `collection` (default: a new collection
     NAME in the active scene). -> [bpy.types.Material]"""
@@ -256,9 +259,9 @@ def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, coll
         raise InvalidArgument(f"collection must be a bpy.types.Collection or None, got {type(collection).__name__}")
     smith = _smith()
     states = []
-    for step in atlas.sequence(a, b, steps=steps):  # every fit before anything is created
+    for step in atlas.sequence(a, b, steps=steps, route=route):  # every fit before anything is created
         model = live.fit_blend(atlas, step["weights"], n_lobes=N_LOBES, n_bins=N_BINS, smith_g=smith, cache=_samples)
-        states.append(live.LiveState(atlas.recipe(a, b, step["t"]),
+        states.append(live.LiveState(atlas.recipe(a, b, step["t"], route=route),
                                      live.model_record(model, step["weights"], step["simplex"]), model))
     _atlases.register(atlas)
     created, objects = [], []

@@ -293,7 +293,7 @@ class BRDFMIX_OT_create_material(_CreatesBetweenInterestPoints, bpy.types.Operat
             return {"CANCELLED"}
         try:
             name = s.material_name.strip() or panel_model.material_name(points[0], points[1], s.t)
-            material = _api().create_material(atlas, points[0], points[1], s.t, name=name)
+            material = _api().create_material(atlas, points[0], points[1], s.t, name=name, route=s.route)
         except Exception as exc:  # noqa: BLE001 (reported)
             self.report({"ERROR"}, f"could not create the material: {describe(exc)}")
             return {"CANCELLED"}
@@ -338,7 +338,8 @@ class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operat
             return {"CANCELLED"}
         try:
             materials = _api().create_sequence(atlas, points[0], points[1], steps=s.steps,
-                                               name=s.sequence_name.strip() or "transition", spheres=s.spheres)
+                                               name=s.sequence_name.strip() or "transition", spheres=s.spheres,
+                                               route=s.route)
         except Exception as exc:  # noqa: BLE001 (reported)
             self.report({"ERROR"}, f"could not create the sequence: {describe(exc)}")
             return {"CANCELLED"}

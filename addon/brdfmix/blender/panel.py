@@ -127,6 +127,7 @@ def _draw_atlas(layout, s):
 
 
 def _draw_create(layout, context, s):
+    layout.row(align=True).prop(s, "route", expand=True)
     layout.prop(s, "t", slider=True)
     task = props.runtime.space_task
     if task is not None and not task.job.poll().done:

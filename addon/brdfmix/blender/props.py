@@ -225,7 +225,7 @@ def _apply_t(name, t):
         return
     start = time.perf_counter()
     try:
-        api.set_material_t(material, t, atlas=atlas)
+        api.set_material_t(material, t, atlas=atlas, route=settings().route)
     except Exception as exc:
         runtime.live_error = f"t of '{name}': {exc}"
         raise
@@ -383,6 +383,11 @@ class BRDFMIX_PG_scene(bpy.types.PropertyGroup):
                      description="Position between interest point A (0) and B (1); dragging updates the "
                                  "active brdfmix material live")
     material_name: StringProperty(name="Name", description="Name of the new material (empty: from A, B and t)")
+    route: EnumProperty(name="Route", items=[
+        ("segment", "Segment", "The straight segment from A to B in the reduced space"),
+        ("path", "Graph path", "The shortest path of the nearest-neighbour graph through the database materials "
+                               "between A and B (t by length along it)")], default="segment",
+        description="The route t follows from A to B (Create Material, Create Sequence and the live t)")
     steps: IntProperty(name="Steps", default=7, min=2, max=1001, soft_max=51, description="Materials in the sequence")
     spheres: BoolProperty(name="Spheres", default=False, description="Also add a row of spheres with the materials")
     sequence_name: StringProperty(name="Sequence", default="transition", description="Name of the sequence")

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database
+from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database, check_route
 from .bridge import N_BINS, N_LOBES
 from .cache import CACHE_FORMAT, ArrayPairCache, content_key
 from .errors import BrdfmixError, BrdfmixIOError, InvalidArgument
@@ -223,6 +223,8 @@ def check_recipe(recipe):
     for key in ("database", "atlas", "interest_points", "t"):
         if key not in recipe:
             raise InvalidArgument(f"brdfmix recipe has no '{key}' entry; recreate the material with api.create_material")
+    if "route" in recipe:
+        check_route(recipe["route"])
     return recipe
 
 
@@ -300,10 +302,11 @@ class AtlasRegistry:
 # --------------------------------------------------------------------------------------------------
 # Fitting a blend
 # --------------------------------------------------------------------------------------------------
-def weights_at(atlas, a, b, t, extrapolate=False, project_outside=False):
-    """(simplex, OrderedDict name -> weight) of the material at s(t) between interest points a and b."""
+def weights_at(atlas, a, b, t, extrapolate=False, project_outside=False, route="segment"):
+    """(simplex, OrderedDict name -> weight) of the material at s(t) between interest points a and b
+    on `route` ('segment' | 'path', Atlas.sequence)."""
     space = atlas.creation_space(a, b)
-    simplex, idx, w, _ = atlas._weights_at(space, t, extrapolate, project_outside)
+    simplex, idx, w, _ = atlas._weights_at(space, t, extrapolate, project_outside, check_route(route))
     return int(simplex), OrderedDict((atlas.names_[int(i)], float(x)) for i, x in zip(idx, w))
 
 
@@ -346,21 +349,23 @@ class LiveState:
 
 
 def create_state(atlas, a, b, t, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="height_correlated", extrapolate=False,
-                 cache=None):
-    """The material at s(t): weights, full fit and recipe."""
-    simplex, weights = weights_at(atlas, a, b, t, extrapolate)
+                 cache=None, route="segment"):
+    """The material at s(t) on `route`: weights, full fit and recipe."""
+    simplex, weights = weights_at(atlas, a, b, t, extrapolate, route=route)
     model = fit_blend(atlas, weights, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith_g, cache=cache)
-    recipe = atlas.recipe(a, b, t, extrapolate=extrapolate)
+    recipe = atlas.recipe(a, b, t, extrapolate=extrapolate, route=route)
     return LiveState(recipe, model_record(model, weights, simplex), model)
 
 
-def update_state(recipe, record, t, atlas, cache=None, refit_alphas=False):
+def update_state(recipe, record, t, atlas, cache=None, refit_alphas=False, route=None):
     """The material of `recipe` moved to t, fitted at the record's alphas (colours only) unless
-    refit_alphas (then the alphas are searched again, warm-started at the current ones)."""
+    refit_alphas (then the alphas are searched again, warm-started at the current ones). route: the
+    route to move on ('segment' | 'path'; None: the recipe's own); the new recipe records it."""
     check_recipe(recipe)
     a, b = recipe["interest_points"]["a"], recipe["interest_points"]["b"]
     extrapolate = bool(recipe.get("extrapolate", False))
-    simplex, weights = weights_at(atlas, a, b, t, extrapolate, bool(recipe.get("project_outside", False)))
+    route = check_route(recipe.get("route", "segment") if route is None else route)
+    simplex, weights = weights_at(atlas, a, b, t, extrapolate, bool(recipe.get("project_outside", False)), route)
     n_bins = int(record["n_bins"])
     alphas = record["alphas"]
     if refit_alphas:
@@ -370,7 +375,8 @@ def update_state(recipe, record, t, atlas, cache=None, refit_alphas=False):
                                               initial_alphas=[float(x) for x in alphas])
     else:
         model = fit_blend(atlas, weights, n_bins=n_bins, smith_g=record["smith_g"], alphas=alphas, cache=cache)
-    new_recipe = atlas.recipe(a, b, t, extrapolate=extrapolate, project_outside=bool(recipe.get("project_outside", False)))
+    new_recipe = atlas.recipe(a, b, t, extrapolate=extrapolate, project_outside=bool(recipe.get("project_outside", False)),
+                              route=route)
     return LiveState(new_recipe, model_record(model, weights, simplex, record.get("distribution", DISTRIBUTION)), model)
 
 
