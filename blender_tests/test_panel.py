@@ -580,6 +580,34 @@ def test_create_sequence_with_spheres(registered):
     assert ts == pytest.approx([0, 1 / 3, 2 / 3, 1])
 
 
+def test_route_toggle_drives_create_sequence_and_live_t(registered):
+    """Graph path in the panel: Create Sequence makes the path route's steps (recipes say so), and
+    the live t moves the active material along the route the toggle shows."""
+    atlas = build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    s = settings()
+    a = {"gold-polished": 1.0}
+    b = {"red-plastic-glossy": 0.75, "blue-plastic-glossy": 0.25}
+    s.route, s.steps, s.spheres, s.sequence_name = "path", 5, False, "route"
+    assert bpy.ops.brdfmix.create_sequence() == {"FINISHED"}
+    want = atlas.sequence(a, b, steps=5, route="path")
+    for k, step in enumerate(want):
+        info = api.material_info(bpy.data.materials[f"route {k:02d}"])
+        assert info["recipe"]["route"] == "path" and info["t"] == pytest.approx(step["t"])
+        assert info["weights"] == pytest.approx(step["weights"])
+    obj = mesh_object()
+    s.route = "segment"
+    bpy.ops.brdfmix.create_material()
+    material = obj.active_material
+    assert "route" not in api.material_info(material)["recipe"]
+    s.route = "path"
+    s.t = 0.3
+    props.flush_live()
+    info = api.material_info(obj.active_material)
+    assert info["recipe"]["route"] == "path"
+    assert info["weights"] == pytest.approx(atlas.create(a, b, 0.3, route="path")[2]["weights"])
+
+
 def brdfmix_material_on_object():
     """An object whose active material Create Material made (atlas built, A and B set)."""
     build_sync(method="mds", auto=False, n_components=5)
