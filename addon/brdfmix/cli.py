@@ -267,7 +267,8 @@ def _mtlx_model(args, db):
 
         atlas = Atlas.from_recipe(recipe, db)
     state = live.create_state(atlas, recipe["interest_points"]["a"], recipe["interest_points"]["b"], recipe["t"],
-                              n_lobes=args.lobes, n_bins=args.bins, extrapolate=bool(recipe.get("extrapolate", False)))
+                              n_lobes=args.lobes, n_bins=args.bins, extrapolate=bool(recipe.get("extrapolate", False)),
+                              route=recipe.get("route", "segment"))
     return state.model, state.recipe, Path(source).name
 
 

@@ -51,6 +51,7 @@ WRONG_TYPES = {  # case -> (edit, the field the message names)
     "name-a-list": (lambda m: m.update(name=["x"]), "name must be a string"),
     "fit-huge": (lambda m: m["fit"].update(n_bins=10 ** 9), "fit.n_bins must be between 2 and 256"),
     "t-a-string": (lambda m: m["recipe"].update(t="0.5"), "recipe.t must be a number"),
+    "unknown-route": (lambda m: m["recipe"].update(route="graph"), "recipe.route must be one of segment, path"),
     "files-digest-number": (lambda m: m["files"].update({"thumbnail.png": 3}),
                             "files.thumbnail.png must be a sha256 hex digest"),
     "unknown-field": (lambda m: m.update(evil=1), "field 'evil' is unknown"),

@@ -212,3 +212,21 @@ def test_cli_route_flag(atlas, merl_nbrdf_dir, tmp_path, capsys):
     assert main(["sequence", *common, "--route", "graph", "-q", "-o", str(tmp_path / "bad")]) == 1
     err = capsys.readouterr().err
     assert "--route must be one of" in err and not (tmp_path / "bad").exists()
+
+
+def test_a_path_recipe_rederives_its_step_in_live_and_presets(atlas, db):
+    from brdfmix.core import live
+    from brdfmix.core.presets.derive import Deriver
+
+    a, b = PAIRS[1]
+    t = float(atlas.route(a, b, "path")["t"][1]) / 2  # on the first piece, off the segment
+    recipe = atlas.create(a, b, t, route="path")[2]["recipe"]
+    want = atlas.create(a, b, t, route="path")[2]["weights"]
+    assert want != atlas.create(a, b, t)[2]["weights"]
+    _, weights, _ = Deriver(db).models(recipe, smith_variants=("height_correlated",))
+    assert weights == pytest.approx(want)
+    state = live.create_state(atlas, a, b, 0.9, route="path")
+    moved = live.update_state(state.recipe, state.record, t, atlas)  # the recipe's route
+    assert moved.record["weights"] == pytest.approx(want) and moved.recipe["route"] == "path"
+    back = live.update_state(state.recipe, state.record, t, atlas, route="segment")
+    assert back.record["weights"] == pytest.approx(atlas.create(a, b, t)[2]["weights"]) and "route" not in back.recipe

@@ -71,7 +71,7 @@ class Deriver:
         for smith in smith_variants:
             state = live.create_state(atlas, a, b, recipe["t"], n_lobes=int(fit["n_lobes"]), n_bins=int(fit["n_bins"]),
                                       smith_g=smith, extrapolate=bool(recipe.get("extrapolate", False)),
-                                      cache=self.samples)
+                                      cache=self.samples, route=recipe.get("route", "segment"))
             out[smith] = state.model
         return out, state.record["weights"], state.record["simplex"][0]
 

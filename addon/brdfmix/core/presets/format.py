@@ -246,7 +246,7 @@ class _Check(Schema):
 
 
 def check_recipe(recipe, c):
-    from ..atlas import RECIPE_FORMAT, RECIPE_VERSION
+    from ..atlas import RECIPE_FORMAT, RECIPE_VERSION, ROUTES
 
     c.typed(recipe, "recipe", dict, "a recipe object or null")
     if recipe.get("format") != RECIPE_FORMAT or recipe.get("version") != RECIPE_VERSION:
@@ -272,6 +272,8 @@ def check_recipe(recipe, c):
     for key in ("extrapolate", "project_outside"):
         if key in recipe:
             c.typed(recipe[key], f"recipe.{key}", bool, "true or false")
+    if "route" in recipe and recipe["route"] not in ROUTES:
+        c.fail("recipe.route", f"must be one of {', '.join(ROUTES)}, got {value_text(recipe['route'])}")
 
 
 def check_preset_meta(meta, where):
