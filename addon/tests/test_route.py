@@ -1,32 +1,22 @@
 """The 'path' route of atlas.sequence / create (docs/PIPELINE.md §6): the kNN shortest path of §4
 through the intermediate database materials, piecewise linear, t by arc length. Checked against a
 brute-force Dijkstra on a numpy kNN graph, against the segment route, and through the CLI."""
+# ruff: noqa: F811  (the db / atlas fixtures are test_atlas.py's, imported: tests take them as arguments)
 import heapq
 import json
 
 import numpy as np
 import pytest
 
-import brdfmix
 from brdfmix import _native
 from brdfmix.core.atlas import Atlas
 from brdfmix.core.errors import InvalidArgument
 
-PARAMS = dict(method="mds", auto=False, n_components=3, n_neighbors=10, n_clusters=7)
+from test_atlas import atlas, db  # noqa: F401 (the fixtures: MERL-100, MDS h = 3, k = 10, 7 clusters)
 # The thesis' three transitions (tools/reproduce_thesis.py) and the pair of test_atlas.py.
 PAIRS = [("alum-bronze", "blue-acrylic"), ("black-soft-plastic", "maroon-plastic"),
          ("light-brown-fabric", "specular-black-phenolic"),
          ({"blue-metallic-paint2": 0.5, "green-metallic-paint2": 0.5}, "pearl-paint")]
-
-
-@pytest.fixture(scope="module")
-def db(merl_nbrdf_dir):
-    return brdfmix.open_database(merl_nbrdf_dir)
-
-
-@pytest.fixture(scope="module")
-def atlas(db):
-    return Atlas(**PARAMS).fit(db)
 
 
 def dijkstra_oracle(Y, k, source, target):
@@ -200,7 +190,8 @@ def test_cli_route_flag(atlas, merl_nbrdf_dir, tmp_path, capsys):
     seg_folder = tmp_path / "seg"
     assert main(["sequence", *common, "--steps", "3", "-q", "-o", str(seg_folder)]) == 0
     capsys.readouterr()
-    blue = lambda im: int(((im[..., 2] > 0.7) & (im[..., 0] < 0.3) & (im[..., 1] < 0.5)).sum())
+    def blue(im):
+        return int(((im[..., 2] > 0.7) & (im[..., 0] < 0.3) & (im[..., 1] < 0.5)).sum())
     assert blue(img) > blue(_native.read_image(str(seg_folder / "map.png"))) + 100
 
     binary = tmp_path / "p.binary"
