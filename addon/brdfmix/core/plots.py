@@ -156,7 +156,7 @@ def reduced_map(atlas, space, path, title=None, route="segment"):
         wy = W[:, 1] if W.shape[1] > 1 else np.zeros(len(W))
         c.line(W[:, 0], wy, (0.1, 0.35, 0.9), width=3)
         for k in range(1, len(W) - 1):
-            c.disc(W[k, 0], wy[k], 5, (0.1, 0.35, 0.9), ring=(1.0, 1.0, 1.0))
+            c.disc(W[k, 0], wy[k], 3, (0.1, 0.35, 0.9))  # inside the member ring
     for point, label in ((p, "a"), (q, "b")):
         py_ = point[1] if len(point) > 1 else 0.0
         c.disc(point[0], py_, 6, (0.85, 0.05, 0.05), ring=(1.0, 1.0, 1.0))
