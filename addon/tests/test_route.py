@@ -135,6 +135,10 @@ def test_adaptive_spacing_on_the_path_route(atlas):
     assert ts[0] == 0.0 and ts[-1] == 1.0 and ts == sorted(ts)
     assert all(s["rmse"] <= bound * (1 + 1e-9) for s in steps[1:])
     assert len(steps) < 60  # bisection only where needed
+    # The intermediate materials are steps of their own: the corners of the route.
+    route = atlas.route(a, b, "path")
+    for tc, i in zip(route["t"][1:-1], route["materials"][1:-1]):
+        assert [s["weights"] for s in steps if s["t"] == tc] == [{atlas.names_[i]: 1.0}]
     # Each step is the path route's material at its t, and its RMSE is the direct masked RMSE.
     for s in steps:
         assert s["weights"] == atlas.create(a, b, s["t"], route="path")[2]["weights"]

@@ -651,7 +651,8 @@ class Atlas:
         """Materials along s(t), t in [0, 1] (§6), on `route`: 'segment' (the straight segment a -> b) or
         'path' (the kNN shortest path through the intermediate materials, t by arc length). Uniform:
         `steps` values of t (2 .. 1001). Adaptive: bisects [0, 1] until every consecutive RMSE <=
-        max_rmse (or the interval is below min_dt), so no two steps are closer than needed. -> list of
+        max_rmse (or the interval is below min_dt), so no two steps are closer than needed; on the path
+        it starts from the route's corners, so the intermediate materials are steps. -> list of
         {t, simplex, vertices, weights, rmse, piece} (rmse to the previous step, None for the first;
         piece: index of the route's piece the step is on, 0 on the segment)."""
         check_route(route)
@@ -666,9 +667,12 @@ class Atlas:
         self._gram_cache = {}
         try:
             if adaptive:
-                located = {0.0: self._weights_at(space, 0.0, route=route), 1.0: self._weights_at(space, 1.0, route=route)}
+                # The route's corners are steps (on the path: the intermediate materials themselves).
+                corners = [float(t) for t in space.breakpoints(route)]
+                located = {t: self._weights_at(space, t, project_outside=project_outside and t not in (0.0, 1.0),
+                                               route=route) for t in corners}
                 rmse = {}
-                todo = [(0.0, 1.0)]
+                todo = list(zip(corners[:-1], corners[1:]))[::-1]
                 while todo:
                     t0, t1 = todo.pop()
                     r = self._pair_rmse(located[t0], located[t1])
