@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "brdfmix/brdf/tabular_brdf.h"
 
 namespace brdfmix_test {
@@ -41,6 +43,17 @@ inline brdfmix::TabularBrdf random_table(unsigned seed) {
     for (int c = 0; c < 3; ++c) t.at(c, s) = 0.0f;
   }
   return t;
+}
+
+/// #n by #d points with independent standard normal coordinates (the same for a given seed).
+inline Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> random_points(int n, int d,
+                                                                                          std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> P(n, d);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < d; ++j) P(i, j) = g(rng);
+  return P;
 }
 
 inline std::vector<char> file_bytes(const std::string& path) {

@@ -12,20 +12,14 @@
 
 #include "brdfmix/create/delaunay_d.h"
 #include "brdfmix/base/error.h"
+#include "test_util.h"
 
 using namespace brdfmix;
 using RowMatrixXd = DelaunayD::RowMatrixXd;
 
 namespace {
 
-RowMatrixXd random_points(int n, int d, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
-  RowMatrixXd P(n, d);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < d; ++j) P(i, j) = g(rng);
-  return P;
-}
+using brdfmix_test::random_points;
 
 // Vertices with weight > tol, sorted, and their weights (the part of a location that is unique
 // even on a face shared by several simplices).
