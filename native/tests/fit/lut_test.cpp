@@ -94,6 +94,11 @@ TEST(Lut, RejectsBadRecipeMissingFilesAndMismatchedSidecar) {
   EXPECT_THROW(read_lut(dir + "/b.exr", dir + "/d.json"), FormatError);
   { std::ofstream(dir + "/e.json") << "{"; }
   EXPECT_THROW(read_lut(dir + "/b.exr", dir + "/e.json"), FormatError);
+  // A number beyond double is nlohmann's out_of_range, not a parse_error: still the sidecar's error.
+  { std::ofstream(dir + "/g.json") << R"({"format": 1e100000})"; }
+  EXPECT_THROW(read_lut(dir + "/b.exr", dir + "/g.json"), FormatError);
+  EXPECT_THROW(bake_lut(m, dir + "/h.exr", dir + "/h.json", R"({"t": 1e100000})"), InvalidArgument);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/h.exr"));
   LobeModel bad = m;
   bad.alphas[0] = 2.0;
   EXPECT_THROW(bake_lut(bad, dir + "/f.exr", dir + "/f.json"), InvalidArgument);
