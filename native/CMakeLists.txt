@@ -43,8 +43,8 @@ set(BRDFMIX_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 # Run-time dispatched kernels (cpu_features.h): the portable build stays baseline (SSE2 on x86-64,
 # so one wheel runs everywhere) and only the *_avx2.cpp files get AVX2 + FMA (src/io/CMakeLists.txt).
-# Elsewhere (arm64, macOS universal builds, other compilers) those files compile to stubs and the
-# portable path runs.
+# Elsewhere (arm64, macOS universal builds, other compilers) those files compile only their
+# fallback entry points (reporting "not built") and the portable path runs.
 set(BRDFMIX_AVX2_TARGET OFF)
 if(CMAKE_OSX_ARCHITECTURES)
   if(CMAKE_OSX_ARCHITECTURES STREQUAL "x86_64")
