@@ -1,6 +1,7 @@
 // The AVX2 + FMA build of the NBRDF forward pass (nbrdf_kernel.h). native/CMakeLists.txt compiles
 // this file alone with -mavx2 -mfma (MSVC: /arch:AVX2) on x86; elsewhere, or when the compiler
-// was not given those flags, it builds only the fallback entry points at the end and nbrdf_avx2_built() is false.
+// was not given those flags, it builds only the fallback entry points at the end and
+// nbrdf_avx2_built() is false.
 //
 // ODR: code here may use AVX instructions, so nothing here may be an inline or template entity
 // also instantiated by other files (the linker keeps one copy of each, possibly this one, and a
