@@ -1,4 +1,5 @@
 """Blender test fixtures: a fresh scene before each test, and what this Blender is."""
+
 import os
 import sys
 

@@ -1,5 +1,6 @@
 """Enabling, disabling and re-enabling the add-on: classes come and go, nothing is left behind, and a
 missing native module degrades to the preferences (with the reason) instead of an error."""
+
 import sys
 
 import addon_utils
@@ -88,14 +89,26 @@ def test_native_module_loaded_is_reported():
 
 def test_missing_native_module_registers_only_the_preferences(monkeypatch):
     preferences_only = {cls.__name__ for cls in preferences.classes}
-    monkeypatch.setattr(addon, "feature_classes", probe := (type("BRDFMIX_OT_probe", (bpy.types.Operator,), {
-        "bl_idname": "brdfmix.probe", "bl_label": "Probe", "execute": lambda self, context: {"FINISHED"}}),))
+    monkeypatch.setattr(
+        addon,
+        "feature_classes",
+        probe := (
+            type(
+                "BRDFMIX_OT_probe",
+                (bpy.types.Operator,),
+                {"bl_idname": "brdfmix.probe", "bl_label": "Probe", "execute": lambda self, context: {"FINISHED"}},
+            ),
+        ),
+    )
     monkeypatch.setitem(sys.modules, "brdfmix.core.native", None)  # importing it now raises ImportError
     brdfmix.register()
     assert preferences.state["native_ok"] is False
     message = preferences.state["native_message"]
     assert "import of brdfmix.core.native halted" in message, message
-    assert message.startswith("brdfmix's native module is not usable: ") and "Install the brdfmix build made for Python" in message
+    assert (
+        message.startswith("brdfmix's native module is not usable: ")
+        and "Install the brdfmix build made for Python" in message
+    )
     assert {cls.__name__ for cls in addon._registered} == preferences_only
     assert registered_type("BRDFMIX_AddonPreferences") is not None
     assert not probe[0].is_registered

@@ -5,6 +5,7 @@ render; a saved .blend reopens with a packed LUT and keeps editing; bad input le
 The oracle model is fitted in the test with core/live.py on its own sample cache (not the API's),
 rendered by bridge.render_model; tolerances are test_fitted_material.py's (one sun lamp: no Monte
 Carlo noise in Cycles; EEVEE's LTC GGX is an approximation)."""
+
 import json
 import math
 import os
@@ -66,14 +67,19 @@ def compare(got, model):
     g, w = got[mask], want[mask].astype(float)
     rel = math.sqrt(np.sum((g - w) ** 2) / np.sum(w**2))
     s = bridge.exposure_scale(w[None])
-    de = np.asarray(native.ciede2000(native.linear_srgb_to_lab(np.clip(g * s, 0, 1)),
-                                     native.linear_srgb_to_lab(np.clip(w * s, 0, 1))))
+    de = np.asarray(
+        native.ciede2000(
+            native.linear_srgb_to_lab(np.clip(g * s, 0, 1)), native.linear_srgb_to_lab(np.clip(w * s, 0, 1))
+        )
+    )
     return rel, float(de.mean()), float(np.percentile(de, 95))
 
 
 def data_counts():
-    return {k: len(getattr(bpy.data, k)) for k in ("materials", "images", "node_groups", "objects", "meshes",
-                                                   "collections", "scenes")}
+    return {
+        k: len(getattr(bpy.data, k))
+        for k in ("materials", "images", "node_groups", "objects", "meshes", "collections", "scenes")
+    }
 
 
 # --------------------------------------------------------------------------------------------------
@@ -196,8 +202,9 @@ def test_material_from_model_without_recipe(atlas):
 
 def test_material_from_model_with_a_recipe_can_move(atlas):
     state = oracle_state(atlas, 0.5)
-    material = api.material_from_model(dict(state.model, weights=state.record["weights"]), "with recipe",
-                                       recipe=json.dumps(state.recipe))
+    material = api.material_from_model(
+        dict(state.model, weights=state.record["weights"]), "with recipe", recipe=json.dumps(state.recipe)
+    )
     assert api.material_info(material)["weights"] == pytest.approx(state.record["weights"])
     assert api.set_material_t(material, 0.6, atlas=atlas)["t"] == 0.6
 
@@ -247,14 +254,17 @@ def test_render_strip_leaves_the_scene_alone(atlas, tmp_path):
 # --------------------------------------------------------------------------------------------------
 # Bad input: a clear error and nothing half-created
 # --------------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(a=A, b=B, t=1.5), "t must be in"),
-    (dict(a=A, b=B, t="half"), "t must be a number"),
-    (dict(a="gold-satn", b=B, t=0.5), "unknown material 'gold-satn'.*did you mean 'gold-satin'"),
-    (dict(a={A: 0.5, B: 0.6}, b=B, t=0.5), "sum to 1.1"),
-    (dict(a=A, b=B, t=0.5, n_lobes=7), "n_lobes must be in 0..4"),
-    (dict(a=A, b=B, t=0.5, name=""), "non-empty string"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(a=A, b=B, t=1.5), "t must be in"),
+        (dict(a=A, b=B, t="half"), "t must be a number"),
+        (dict(a="gold-satn", b=B, t=0.5), "unknown material 'gold-satn'.*did you mean 'gold-satin'"),
+        (dict(a={A: 0.5, B: 0.6}, b=B, t=0.5), "sum to 1.1"),
+        (dict(a=A, b=B, t=0.5, n_lobes=7), "n_lobes must be in 0..4"),
+        (dict(a=A, b=B, t=0.5, name=""), "non-empty string"),
+    ],
+)
 def test_bad_create_material_input_leaves_nothing(atlas, kwargs, match):
     counts = data_counts()
     with pytest.raises(brdfmix.InvalidArgument, match=match):
@@ -329,9 +339,19 @@ def test_missing_database_on_rederive_says_what_to_do(atlas, tmp_path):
 def test_atlas_of_another_database_is_refused(atlas, tmp_path):
     material = api.create_material(atlas, A, B, 0.5, name="foreign")
     other = brdfmix.Atlas(method="mds", **PARAMS)
-    other._set_fitted(atlas.names_, atlas.labels_, atlas.n_clusters_, atlas.cluster_algorithm_, {}, atlas.embedding_,
-                      atlas.n_components_, atlas.n_neighbors_, {}, dict(atlas.database_identity_, content_hash="0" * 32),
-                      None)
+    other._set_fitted(
+        atlas.names_,
+        atlas.labels_,
+        atlas.n_clusters_,
+        atlas.cluster_algorithm_,
+        {},
+        atlas.embedding_,
+        atlas.n_components_,
+        atlas.n_neighbors_,
+        {},
+        dict(atlas.database_identity_, content_hash="0" * 32),
+        None,
+    )
     with pytest.raises(brdfmix.InvalidArgument, match="pass an atlas built from the material's database"):
         api.set_material_t(material, 0.7, atlas=other)
 

@@ -20,6 +20,7 @@ fits); allowed 0.03 / 0.5 / 1.5. EEVEE lights a world with precomputed low-order
 specular probes, not the BSDF (a Lambert sphere under the dome: rel RMSE 0.20 against Cycles), so
 for EEVEE only the wiring is checked: the mean over the sphere within 5% of ours, which a wrongly
 oriented world (the dome's up is the scene's +y) fails by far more."""
+
 import math
 
 import numpy as np
@@ -69,8 +70,11 @@ def _compare(got, want, mask):
     g, w = got[mask].astype(float), want[mask].astype(float)
     rel_rmse = math.sqrt(np.sum((g - w) ** 2) / np.sum(w**2))
     s = bridge.exposure_scale(w[None])
-    de = np.asarray(native.ciede2000(native.linear_srgb_to_lab(np.clip(g * s, 0, 1)),
-                                     native.linear_srgb_to_lab(np.clip(w * s, 0, 1))))
+    de = np.asarray(
+        native.ciede2000(
+            native.linear_srgb_to_lab(np.clip(g * s, 0, 1)), native.linear_srgb_to_lab(np.clip(w * s, 0, 1))
+        )
+    )
     return rel_rmse, de
 
 
@@ -79,8 +83,15 @@ def _compare(got, want, mask):
 def test_fitted_gold_satin_matches_our_renderer_of_the_fitted_model(fitted, engine, setup):
     exr, model = fitted
     lights = LIGHTS[setup]
-    render_scene.build_scene(_gold_satin_material(exr, model), size=SIZE, lights=lights, engine=engine,
-                             samples=64 * len(lights) ** 2, margin=render_scene.MARGIN, shadows=False)
+    render_scene.build_scene(
+        _gold_satin_material(exr, model),
+        size=SIZE,
+        lights=lights,
+        engine=engine,
+        samples=64 * len(lights) ** 2,
+        margin=render_scene.MARGIN,
+        shadows=False,
+    )
     got = render_scene.render_pixels()[..., :3].astype(float)
     want = bridge.render_model(model, size=SIZE, lights=lights, margin=render_scene.MARGIN, supersampling=3)[..., :3]
     mask = compared_pixels(lights)
@@ -98,14 +109,28 @@ def test_camera_framing_is_the_renderers():
     area of the unit disc inside each pixel for our framing (2% margin)."""
     mat = bpy.data.materials.new("white")
     mat.diffuse_color = (1, 1, 1, 1)
-    render_scene.build_scene(mat, size=SIZE, lights=[((0, 0, 1), 1.0)], engine="CYCLES", samples=64,
-                             margin=render_scene.MARGIN, shadows=False)
+    render_scene.build_scene(
+        mat,
+        size=SIZE,
+        lights=[((0, 0, 1), 1.0)],
+        engine="CYCLES",
+        samples=64,
+        margin=render_scene.MARGIN,
+        shadows=False,
+    )
     alpha = render_scene.render_pixels()[..., 3]
     # Our renderer's coverage with 8x8 supersampling is the disc area per pixel to about 1/64.
-    _, info = native.render_lobe_sphere(bridge.lambert_model(1.0), width=SIZE, height=SIZE, margin=render_scene.MARGIN,
-                                        supersampling=8, return_info=True)
-    ours = native.render_lobe_sphere(bridge.lambert_model(1.0), width=SIZE, height=SIZE, margin=render_scene.MARGIN,
-                                     supersampling=8)[..., 3]
+    _, info = native.render_lobe_sphere(
+        bridge.lambert_model(1.0),
+        width=SIZE,
+        height=SIZE,
+        margin=render_scene.MARGIN,
+        supersampling=8,
+        return_info=True,
+    )
+    ours = native.render_lobe_sphere(
+        bridge.lambert_model(1.0), width=SIZE, height=SIZE, margin=render_scene.MARGIN, supersampling=8
+    )[..., 3]
     assert info["pixel_size"] * SIZE == pytest.approx(render_scene.ortho_scale(render_scene.MARGIN))
     assert np.abs(alpha - ours).max() < 0.12  # polygonal silhouette + 64 jittered samples
     assert abs(alpha.sum() - ours.sum()) < 0.01 * ours.sum()
@@ -114,17 +139,27 @@ def test_camera_framing_is_the_renderers():
 @pytest.mark.parametrize("engine", ["CYCLES", "EEVEE"])
 def test_fitted_gold_satin_under_the_sky_dome_world_matches_our_renderer(fitted, engine):
     exr, model = fitted
-    render_scene.build_scene(_gold_satin_material(exr, model), size=SIZE, engine=engine,
-                             samples=256 if engine == "CYCLES" else 16, margin=render_scene.MARGIN, shadows=False,
-                             dome=native.sky_dome())
+    render_scene.build_scene(
+        _gold_satin_material(exr, model),
+        size=SIZE,
+        engine=engine,
+        samples=256 if engine == "CYCLES" else 16,
+        margin=render_scene.MARGIN,
+        shadows=False,
+        dome=native.sky_dome(),
+    )
     got = render_scene.render_pixels()[..., :3].astype(float)
-    want = bridge.render_model(model, size=SIZE, environment="dome", env_samples=2048, margin=render_scene.MARGIN)[..., :3]
+    want = bridge.render_model(model, size=SIZE, environment="dome", env_samples=2048, margin=render_scene.MARGIN)[
+        ..., :3
+    ]
     n, inside = bridge.sphere_normals(SIZE, render_scene.MARGIN)
     mask = inside & (n[..., 2] > math.cos(math.radians(80)))
     ratio = got[mask].mean() / want[mask].mean()
     rel_rmse, de = _compare(got, want, mask)
-    print(f"{engine} dome: mean ratio {ratio:.4f}, rel RMSE {rel_rmse:.4f}, dE mean {de.mean():.3f}, "
-          f"p95 {np.percentile(de, 95):.3f}")
+    print(
+        f"{engine} dome: mean ratio {ratio:.4f}, rel RMSE {rel_rmse:.4f}, dE mean {de.mean():.3f}, "
+        f"p95 {np.percentile(de, 95):.3f}"
+    )
     assert abs(ratio - 1) < 0.05
     if engine == "CYCLES":
         assert rel_rmse < 0.03

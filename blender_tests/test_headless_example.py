@@ -1,6 +1,7 @@
 """docs/headless_example.py (the README's Blender demo) at small sizes: its functions and its main()
 write a strip of the right size, readable MERL files equal to the steps' blended tables, and a
 .blend that reopens with the transition's materials and spheres."""
+
 import importlib.util
 import os
 

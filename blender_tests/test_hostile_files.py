@@ -4,6 +4,7 @@ and a database folder with a damaged file (open database). Each gives an ERROR r
 raises RuntimeError carrying it in background mode), not a hang or a traceback, and changes nothing
 on disk. The add-on has no operator that reads an atlas file (atlases live in the session), so the
 atlas loader's hostile files are covered in addon/tests/test_hostile.py."""
+
 import json
 import shutil
 import sys
@@ -26,8 +27,11 @@ GOOD = "black-rubber"
 
 
 def snapshot(folder):
-    return {str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns) for p in sorted(Path(folder).rglob("*"))
-            if not p.is_fifo()}
+    return {
+        str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns)
+        for p in sorted(Path(folder).rglob("*"))
+        if not p.is_fifo()
+    }
 
 
 @pytest.fixture()
@@ -89,8 +93,14 @@ def _bomb(tmp_path):
     data, crc = deflate_zeros(1 << 30)
     meta = (LIBRARY / GOOD / "preset.json").read_bytes()
     path = tmp_path / "bomb.zip"
-    path.write_bytes(raw_zip([(f"{GOOD}/preset.json", meta, 0, zlib.crc32(meta), len(meta)),
-                              (f"{GOOD}/thumbnail.png", data, 8, crc, 1000)]))
+    path.write_bytes(
+        raw_zip(
+            [
+                (f"{GOOD}/preset.json", meta, 0, zlib.crc32(meta), len(meta)),
+                (f"{GOOD}/thumbnail.png", data, 8, crc, 1000),
+            ]
+        )
+    )
     return path
 
 
@@ -104,8 +114,9 @@ def _unlisted(tmp_path):
     return write_zip(tmp_path / "unlisted.zip", members, zipfile.ZIP_DEFLATED)
 
 
-@pytest.mark.parametrize("make, pattern", [(_bomb, "thumbnail.png"), (_many, "20000 members"),
-                                           (_unlisted, "extra.png' is not listed")])
+@pytest.mark.parametrize(
+    "make, pattern", [(_bomb, "thumbnail.png"), (_many, "20000 members"), (_unlisted, "extra.png' is not listed")]
+)
 def test_import_a_hostile_pack_reports_and_changes_nothing(make, pattern, tmp_path, registered):
     pack = make(tmp_path)
     before = snapshot(registered)

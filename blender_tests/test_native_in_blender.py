@@ -2,6 +2,7 @@
 bpy is imported first (conftest), then the module. It must load the libraries its wheel carries (not
 the system's), export nothing but its Python entry point (so neither side can interpose on the
 other's symbols), and exchange EXR files with Blender both ways, pixel for pixel."""
+
 import os
 import shutil
 import subprocess
@@ -38,8 +39,9 @@ def test_the_module_uses_the_libraries_its_wheel_carries():
 
 @pytest.mark.skipif(shutil.which("nm") is None, reason="needs binutils' nm")
 def test_the_module_exports_only_its_python_entry_point():
-    out = subprocess.run(["nm", "-D", "--defined-only", os.path.realpath(native.__file__)],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        ["nm", "-D", "--defined-only", os.path.realpath(native.__file__)], capture_output=True, text=True, check=True
+    ).stdout
     exported = sorted(line.split()[-1] for line in out.splitlines() if line.split() and line.split()[-2] in "TDBVWiu")
     assert exported == ["PyInit__native"], exported[:20]
 

@@ -2,6 +2,7 @@
 
 Expected pixels come from closed forms written here (Lambert; GGX with height-correlated Smith
 masking, Walter et al. 2007), not from brdfmix: they check Blender's side of the bridge."""
+
 import math
 import os
 
@@ -21,7 +22,7 @@ def write_lut(path, colours, n_bins=8):
     n_terms = len(colours)
     img = np.zeros((n_terms * P, n_bins, 3), np.float32)
     for t, c in enumerate(colours):
-        img[(n_terms - 1 - t) * P:(n_terms - t) * P, :, :] = c  # file rows top first; term 0 at the bottom
+        img[(n_terms - 1 - t) * P : (n_terms - t) * P, :, :] = c  # file rows top first; term 0 at the bottom
     native.write_image(str(path), img)
 
 

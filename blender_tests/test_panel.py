@@ -6,6 +6,7 @@ the draw code only calls UILayout functions, parameters, properties, operators a
 in this Blender (checked against its RNA, since panels do not draw in background mode). One file
 over 600 lines because it tests one thing, the panel as a user meets it, and its tests share the
 helpers that drive it (Reports, settings, mesh_object, the registered fixture)."""
+
 import struct
 import threading
 import time
@@ -23,8 +24,11 @@ BUILTIN_NAMES = None
 
 
 def handler_counts():
-    return {name: len(getattr(bpy.app.handlers, name)) for name in dir(bpy.app.handlers)
-            if isinstance(getattr(bpy.app.handlers, name), list)}
+    return {
+        name: len(getattr(bpy.app.handlers, name))
+        for name in dir(bpy.app.handlers)
+        if isinstance(getattr(bpy.app.handlers, name), list)
+    }
 
 
 def our_timers():
@@ -173,7 +177,8 @@ def test_open_database_lists_every_material_and_search_filters(registered, built
     assert s.listed_source == "builtin" and all(m.cluster == -1 for m in s.materials)
     s.search = "gold rough"
     flags, order = panel.BRDFMIX_UL_materials.filter_items(
-        type("UL", (), {"bitflag_filter_item": 1 << 30})(), bpy.context, s, "materials")
+        type("UL", (), {"bitflag_filter_item": 1 << 30})(), bpy.context, s, "materials"
+    )
     shown = [m.name for m, f in zip(s.materials, flags) if f]
     assert shown == [n for n in builtin_names if "gold" in n and "rough" in n] and order == []
 
@@ -262,7 +267,7 @@ def test_failed_build_reports_what_to_do(registered):
     task = operators.AtlasBuildTask("builtin", props.atlas_params(s), None, bpy.context.scene.name).start(bpy.context)
     result, reports = drive(task)
     assert result == {"CANCELLED"}
-    (kind, message), = reports
+    ((kind, message),) = reports
     # The message names the panel's field, not the API's argument (n_clusters=) or the CLI's flag.
     assert kind == "ERROR" and message.startswith("atlas build failed: the Clusters field must be between 2 and 77")
     assert props.runtime.atlas("builtin") is None
@@ -331,8 +336,12 @@ def test_interest_point_operators(registered):
         bpy.ops.brdfmix.interest_remove(which="B", index=2)
     assert bpy.ops.brdfmix.interest_remove(which="B", index=0) == {"FINISHED"}
     assert len(s.interest_b) == 0
-    for op in (operators.BRDFMIX_OT_interest_add, operators.BRDFMIX_OT_interest_remove,
-               operators.BRDFMIX_OT_create_material, operators.BRDFMIX_OT_create_sequence):
+    for op in (
+        operators.BRDFMIX_OT_interest_add,
+        operators.BRDFMIX_OT_interest_remove,
+        operators.BRDFMIX_OT_create_material,
+        operators.BRDFMIX_OT_create_sequence,
+    ):
         assert "UNDO" in op.bl_options
 
 
@@ -344,7 +353,9 @@ def test_create_material_needs_an_atlas_and_finished_interest_points(registered)
         bpy.ops.brdfmix.create_material()
     bpy.ops.brdfmix.interest_add(which="A", material="gold-polishd")
     bpy.ops.brdfmix.interest_add(which="B", material="red-rubber")
-    with pytest.raises(RuntimeError, match="unknown material 'gold-polishd' in interest point; did you mean 'gold-polished'"):
+    with pytest.raises(
+        RuntimeError, match="unknown material 'gold-polishd' in interest point; did you mean 'gold-polished'"
+    ):
         bpy.ops.brdfmix.create_material()
     assert not any(api.is_brdfmix_material(m) for m in bpy.data.materials)  # nothing half-made
 
@@ -439,8 +450,10 @@ def test_create_material_assigns_it_and_its_recipe_is_the_panel_state(registered
     assert bpy.ops.brdfmix.create_material() == {"FINISHED"}
     material = obj.active_material
     info = api.material_info(material)
-    assert info["recipe"]["interest_points"] == {"a": {"gold-polished": 1.0},
-                                                 "b": {"red-plastic-glossy": 0.75, "blue-plastic-glossy": 0.25}}
+    assert info["recipe"]["interest_points"] == {
+        "a": {"gold-polished": 1.0},
+        "b": {"red-plastic-glossy": 0.75, "blue-plastic-glossy": 0.25},
+    }
     assert info["t"] == pytest.approx(0.3)
     _, _, core = atlas.create({"gold-polished": 1.0}, {"red-plastic-glossy": 0.75, "blue-plastic-glossy": 0.25}, 0.3)
     assert info["weights"] == pytest.approx(core["weights"])  # the read-outs are the core's blend
@@ -485,7 +498,11 @@ def test_live_t_updates_rewrite_the_lut_in_place_per_step(registered, monkeypatc
     obj = mesh_object()
     bpy.ops.brdfmix.create_material()
     material = obj.active_material
-    image, n_images, n_materials = bpy.data.images[material["brdfmix_lut"]], len(bpy.data.images), len(bpy.data.materials)
+    image, n_images, n_materials = (
+        bpy.data.images[material["brdfmix_lut"]],
+        len(bpy.data.images),
+        len(bpy.data.materials),
+    )
     builds = []
     inner = CreationSpace.__init__
     monkeypatch.setattr(CreationSpace, "__init__", lambda self, *args: (builds.append(1), inner(self, *args))[1])
@@ -684,7 +701,7 @@ def test_thumbnails_reach_the_previews_as_our_renderer_draws_them(registered, bu
         time.sleep(0.05)
         previews.pump()
         ready = [n for n in builtin_names if previews.preview("builtin", n) is not None]
-    assert ready == builtin_names[:len(ready)]  # in database order
+    assert ready == builtin_names[: len(ready)]  # in database order
     name = ready[0]
     item = previews.preview("builtin", name)
     size = previews.THUMBNAIL_SIZE
@@ -695,7 +712,7 @@ def test_thumbnails_reach_the_previews_as_our_renderer_draws_them(registered, bu
     rendered = thumbnails.render_thumbnail(values, valid, size)
     np.testing.assert_allclose(got, thumbnails.preview_pixels(rendered), atol=1.5 / 255)
     assert tuple(item.icon_size) == (thumbnails.ICON_SIZE,) * 2  # list rows draw the small icon
-    small = np.empty(thumbnails.ICON_SIZE ** 2 * 4, np.float32)
+    small = np.empty(thumbnails.ICON_SIZE**2 * 4, np.float32)
     item.icon_pixels_float.foreach_get(small)
     np.testing.assert_allclose(small, thumbnails.preview_pixels(thumbnails.icon(rendered)), atol=1.5 / 255)
 
@@ -765,8 +782,9 @@ def draw_everything():
     for layout_type in ("DEFAULT", "GRID"):
         for index, item in enumerate(list(s.materials)[:3]):
             fake = type("UL", (), {"layout_type": layout_type})()
-            panel.BRDFMIX_UL_materials.draw_item(fake, bpy.context, CheckedLayout(calls), s, item, 0, s,
-                                                 "material_index", index)
+            panel.BRDFMIX_UL_materials.draw_item(
+                fake, bpy.context, CheckedLayout(calls), s, item, 0, s, "material_index", index
+            )
     return calls
 
 

@@ -2,6 +2,7 @@
 preset -> material -> preset gives the same files, a preset applied without the database renders the
 pixels of the live material, the Asset Browser library has every asset with its preview and catalog,
 and a damaged preset is refused without changing the file."""
+
 import os
 import shutil
 from pathlib import Path
@@ -86,8 +87,11 @@ def test_preset_to_material_to_preset_is_identical(tmp_path):
     assert saved.smith_variants == [smith]  # this Blender's bake; the other one needs the database
     for name in ("thumbnail.png", f"lut-{smith}.exr", f"lut-{smith}.json"):
         assert (saved.path / name).read_bytes() == (original.path / name).read_bytes(), name
-    want = dict(original.meta, bakes={smith: original.meta["bakes"][smith]},
-                files={k: v for k, v in original.meta["files"].items() if smith in k or k == "thumbnail.png"})
+    want = dict(
+        original.meta,
+        bakes={smith: original.meta["bakes"][smith]},
+        files={k: v for k, v in original.meta["files"].items() if smith in k or k == "thumbnail.png"},
+    )
     assert saved.meta == want
 
     # and a preset saved from Blender survives the round trip byte for byte
@@ -98,8 +102,9 @@ def test_preset_to_material_to_preset_is_identical(tmp_path):
 def test_preset_without_database_renders_the_live_materials_pixels(atlas):
     p = presets.load_preset(LIBRARY / "rose-gold")
     recipe = p.recipe
-    live = api.create_material(atlas, recipe["interest_points"]["a"], recipe["interest_points"]["b"], recipe["t"],
-                               name="live")
+    live = api.create_material(
+        atlas, recipe["interest_points"]["a"], recipe["interest_points"]["b"], recipe["t"], name="live"
+    )
     applied = pb.material_from_preset(p)
     m_live, m_applied = api.material_model(live), api.material_model(applied)
     # The live material is fitted on this CPU, the preset where the library was built: equal in the
@@ -159,8 +164,9 @@ def test_corrupt_preset_gives_a_clear_error_and_changes_nothing(tmp_path):
 def test_asset_library_has_every_preset_with_preview_and_catalog(tmp_path):
     found = presets.list_presets(LIBRARY)
     before = data_state()
-    out = pb.write_asset_library(LIBRARY, tmp_path / "assets" / "brdfmix.blend", register=True,
-                                 library_name="brdfmix test presets")
+    out = pb.write_asset_library(
+        LIBRARY, tmp_path / "assets" / "brdfmix.blend", register=True, library_name="brdfmix test presets"
+    )
     assert data_state() == before  # the current file is left as it was
 
     libs = {lib.name: os.path.normpath(lib.path) for lib in bpy.context.preferences.filepaths.asset_libraries}
@@ -237,14 +243,27 @@ def test_the_panel_and_operators_register_and_apply(tmp_path, shipped):
         for o in bpy.context.scene.objects:
             o.select_set(o == obj)
         bpy.context.view_layer.objects.active = obj
-        with bpy.context.temp_override(selected_objects=[obj]) if hasattr(bpy.context, "temp_override") else \
-                _nullcontext():
+        with (
+            bpy.context.temp_override(selected_objects=[obj])
+            if hasattr(bpy.context, "temp_override")
+            else _nullcontext()
+        ):
             result = bpy.ops.brdfmix.preset_apply(preset=str(LIBRARY / "green-jade"))
         assert result == {"FINISHED"}
         assert obj.active_material is not None and obj.active_material.name.startswith("Green Jade")
         icons = set(bpy.types.UILayout.bl_rna.functions["label"].parameters["icon"].enum_items.keys())
-        assert {"VIEWZOOM", "FILE_REFRESH", "MATERIAL", "BOOKMARKS", "INFO", "ERROR", "FILE_NEW", "IMPORT",
-                "EXPORT", "ASSET_MANAGER"} <= icons  # every icon the panel draws exists in this Blender
+        assert {
+            "VIEWZOOM",
+            "FILE_REFRESH",
+            "MATERIAL",
+            "BOOKMARKS",
+            "INFO",
+            "ERROR",
+            "FILE_NEW",
+            "IMPORT",
+            "EXPORT",
+            "ASSET_MANAGER",
+        } <= icons  # every icon the panel draws exists in this Blender
     finally:
         addon.unregister()
     assert not hasattr(bpy.types.WindowManager, "brdfmix_presets")
@@ -269,6 +288,7 @@ class RecordingLayout:
         def call(*args, **kwargs):
             self.log.append((name, args, kwargs))
             return self
+
         return call
 
 
@@ -283,8 +303,14 @@ def test_the_panel_draws_only_what_exists(shipped):
         presets_ui._preset_items(wm.brdfmix_presets, bpy.context)
         presets_ui.BRDFMIX_PT_presets.draw(panel, bpy.context)
         ops = {a[0] for name, a, _ in log if name == "operator"}
-        assert ops == {"brdfmix.preset_refresh", "brdfmix.preset_apply", "brdfmix.preset_save", "brdfmix.preset_import",
-                       "brdfmix.preset_export", "brdfmix.preset_asset_library"}
+        assert ops == {
+            "brdfmix.preset_refresh",
+            "brdfmix.preset_apply",
+            "brdfmix.preset_save",
+            "brdfmix.preset_import",
+            "brdfmix.preset_export",
+            "brdfmix.preset_asset_library",
+        }
         for idname in ops:
             group, op = idname.split(".")
             assert getattr(getattr(bpy.ops, group), op).idname() == "BRDFMIX_OT_" + op

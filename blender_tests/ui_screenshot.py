@@ -8,6 +8,7 @@ tab and saves a screenshot. Exit code 0 only when the panel drew, without any Py
 BRDFMIX_SITE: the folder holding the brdfmix package (default: see tools/blender_site.py);
 BRDFMIX_UI_SHADING: the viewport's shading (SOLID by default; docs/panel.png uses MATERIAL).
 Prints 'brdfmix-ui: ...' lines; ui_tests/test_ui_screenshot.py runs it and checks its output."""
+
 import os
 import sys
 import time
@@ -81,8 +82,12 @@ def view3d():
 
 def override():
     window, area, region = view3d()
-    return {"window": window, "screen": window.screen, "area": area,
-            "region": next(r for r in area.regions if r.type == "WINDOW")}
+    return {
+        "window": window,
+        "screen": window.screen,
+        "area": area,
+        "region": next(r for r in area.regions if r.type == "WINDOW"),
+    }
 
 
 def call(op, *args, **kwargs):
@@ -121,7 +126,7 @@ def crop_to_3d_view(path):
     w, h = shot.size
     px = np.empty(w * h * 4, np.float32)
     shot.pixels.foreach_get(px)
-    px = px.reshape(h, w, 4)[area.y:area.y + area.height, area.x:area.x + area.width]  # rows bottom-up
+    px = px.reshape(h, w, 4)[area.y : area.y + area.height, area.x : area.x + area.width]  # rows bottom-up
     out = bpy.data.images.new("brdfmix panel", area.width, area.height, alpha=False)
     out.pixels.foreach_set(np.ascontiguousarray(px).reshape(-1))
     settings = bpy.context.scene.render.image_settings
@@ -171,8 +176,10 @@ def _step():
         if state["draws"] == 0:
             click_next_tab_spot()
             return 0.3
-        log(f"brdfmix tab shown (after {state.get('clicks', 0)} clicks down the tab strip); "
-            f"sidebar {view3d()[2].width} px wide")
+        log(
+            f"brdfmix tab shown (after {state.get('clicks', 0)} clicks down the tab strip); "
+            f"sidebar {view3d()[2].width} px wide"
+        )
         return _next()
     if n == 2:
         assert call(bpy.ops.brdfmix.open_database) == {"FINISHED"}

@@ -9,6 +9,7 @@ every step as a MERL .binary.
 brdfmix is found as tools/blender_site.py says: BRDFMIX_SITE, an installed add-on, or build/blender-site/
 (installed there by the README's set-up).
 Prints the paths it wrote; OUTDIR gets demo.blend, strip.png, binary/STEP.binary, material.binary."""
+
 import argparse
 import os
 import sys
@@ -63,11 +64,16 @@ def write_outputs(material, sequence, outdir, size=128, samples=16, engine="CYCL
     from brdfmix.blender import api
 
     os.makedirs(os.path.join(outdir, "binary"), exist_ok=True)
-    paths = {"strip": api.render_strip(sequence, os.path.join(outdir, "strip.png"), engine=engine, size=size,
-                                       samples=samples)}
+    paths = {
+        "strip": api.render_strip(
+            sequence, os.path.join(outdir, "strip.png"), engine=engine, size=size, samples=samples
+        )
+    }
     paths["material"] = api.export_binary(material, os.path.join(outdir, "material.binary"), overwrite=True)
-    paths["steps"] = [api.export_binary(m, os.path.join(outdir, "binary", m.name.replace(" ", "_") + ".binary"),
-                                        overwrite=True) for m in sequence]
+    paths["steps"] = [
+        api.export_binary(m, os.path.join(outdir, "binary", m.name.replace(" ", "_") + ".binary"), overwrite=True)
+        for m in sequence
+    ]
     paths["blend"] = os.path.abspath(blend or os.path.join(outdir, "demo.blend"))
     bpy.ops.wm.save_as_mainfile(filepath=paths["blend"])
     return paths
@@ -75,7 +81,7 @@ def write_outputs(material, sequence, outdir, size=128, samples=16, engine="CYCL
 
 def main(argv=None):
     if argv is None:
-        argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+        argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
     args = parse_args(argv)
     _make_importable()
     import bpy
@@ -87,15 +93,20 @@ def main(argv=None):
     for obj in list(bpy.context.scene.objects):  # factory startup's cube, light and camera
         bpy.data.objects.remove(obj)
     _, atlas = build(args.source)
-    print(f"brdfmix: atlas of {len(atlas.names_)} materials, {atlas.n_clusters_} clusters, "
-          f"{atlas.n_components_}-D {atlas.method} space")
+    print(
+        f"brdfmix: atlas of {len(atlas.names_)} materials, {atlas.n_clusters_} clusters, "
+        f"{atlas.n_components_}-D {atlas.method} space"
+    )
     material, sequence = make_materials(atlas, args.a, args.b, args.steps)
     info = api.material_info(material)
-    print(f"brdfmix: '{material.name}' at t = {info['t']:g}: " +
-          ", ".join(f"{w:.3f} {n}" for n, w in sorted(info["weights"].items(), key=lambda kv: -kv[1])) +
-          f" (fit error {info['fit_error']:.3f})")
-    paths = write_outputs(material, sequence, outdir, size=args.size, samples=args.samples, engine=args.engine,
-                          blend=args.blend)
+    print(
+        f"brdfmix: '{material.name}' at t = {info['t']:g}: "
+        + ", ".join(f"{w:.3f} {n}" for n, w in sorted(info["weights"].items(), key=lambda kv: -kv[1]))
+        + f" (fit error {info['fit_error']:.3f})"
+    )
+    paths = write_outputs(
+        material, sequence, outdir, size=args.size, samples=args.samples, engine=args.engine, blend=args.blend
+    )
     print(f"brdfmix: strip       {paths['strip']}")
     print(f"brdfmix: blend       {paths['blend']}")
     print(f"brdfmix: material    {paths['material']}")

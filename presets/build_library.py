@@ -6,6 +6,7 @@ brdfmix gives the same bytes on every run).
     python presets/build_library.py --database ~/merl --recipes my.json -o my_presets
 
 The same thing for any database: `brdfmix presets build DB --from recipes.json -o DIR`."""
+
 import argparse
 import os
 import sys
@@ -31,8 +32,13 @@ def main(argv=None):
         print(f"  {100 * fraction:5.1f}%  {status}", flush=True)
 
     built = presets.build_library(db, args.recipes, args.output, overwrite=args.force, progress=progress)
-    presets.library_sheet(built, args.sheet, columns=9, cell=96,
-                          title=f"brdfmix preset library: {len(built)} presets from the built-in database")
+    presets.library_sheet(
+        built,
+        args.sheet,
+        columns=9,
+        cell=96,
+        title=f"brdfmix preset library: {len(built)} presets from the built-in database",
+    )
     print(f"wrote {len(built)} presets to {args.output} and {args.sheet}")
     return 0
 

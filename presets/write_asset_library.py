@@ -6,6 +6,7 @@
 One material asset per preset (its thumbnail as preview, tags, description, a catalog per category in
 blender_assets.cats.txt next to the .blend). brdfmix is found as tools/blender_site.py says
 (BRDFMIX_SITE, an installed add-on, or build/blender-site/ from the README's set-up)."""
+
 import os
 import sys
 
@@ -16,5 +17,5 @@ blender_site.make_importable()
 
 from brdfmix.blender import presets_blender  # noqa: E402
 
-argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
 sys.exit(presets_blender.main(argv))

@@ -8,6 +8,7 @@ Where brdfmix is looked for, first hit wins:
   3. build/blender-site/ of this repository, where the README's set-up (tools/demo.sh, tools/test.sh)
      installs the wheel for Debian's Blender.
 Otherwise the script stops with a message that says how to get it."""
+
 import importlib.util
 import os
 import sys
@@ -28,8 +29,10 @@ def make_importable():
     elif os.path.isdir(os.path.join(SET_UP_SITE, "brdfmix")):
         site = SET_UP_SITE
     else:
-        sys.exit("brdfmix is not importable in this Blender: run `bash tools/demo.sh` once (it installs the "
-                 f"package into {SET_UP_SITE}), set BRDFMIX_SITE to a folder holding it, or install the add-on")
+        sys.exit(
+            "brdfmix is not importable in this Blender: run `bash tools/demo.sh` once (it installs the "
+            f"package into {SET_UP_SITE}), set BRDFMIX_SITE to a folder holding it, or install the add-on"
+        )
     if site not in sys.path:
         sys.path.insert(0, site)
     return site

@@ -13,6 +13,7 @@ build/addon/ by default:
                                 --wheel build/wheels/brdfmix-VERSION-cp313-cp313-manylinux_2_34_x86_64.whl
 (tools/build_addon.sh builds the wheels first.) Zips are written to a temporary file, then renamed.
 """
+
 import argparse
 import email.parser
 import os
@@ -63,8 +64,10 @@ def wheel_platform(wheel_name):
         for pattern, platform in _PLATFORMS:
             if pattern.match(tag):
                 return platform
-    raise BuildError(f"{wheel_name}: platform tag {parts[-1]!r} has no Blender platform (linux-x64, macos-arm64, "
-                     "macos-x64, windows-x64); build the wheel on one of those")
+    raise BuildError(
+        f"{wheel_name}: platform tag {parts[-1]!r} has no Blender platform (linux-x64, macos-arm64, "
+        "macos-x64, windows-x64); build the wheel on one of those"
+    )
 
 
 def wheel_metadata(wheel):
@@ -157,15 +160,21 @@ def build_addon(wheel_paths, out_dir):
     platforms = {i[0] for i in infos.values()}
     versions = {i[1] for i in infos.values()}
     if len(platforms) != 1 or len(versions) != 1:
-        raise BuildError("the wheels of one extension zip must share one platform and one version; got "
-                         + ", ".join(w.name for w in wheel_paths))
+        raise BuildError(
+            "the wheels of one extension zip must share one platform and one version; got "
+            + ", ".join(w.name for w in wheel_paths)
+        )
     pythons = [i[2] for i in infos.values()]
     if len(set(pythons)) != len(pythons):
-        raise BuildError(f"two wheels for the same Python ({', '.join(w.name for w in wheel_paths)}): pass one per Python")
+        raise BuildError(
+            f"two wheels for the same Python ({', '.join(w.name for w in wheel_paths)}): pass one per Python"
+        )
     legacy_wheel = next((w for w in wheel_paths if infos[w][2] == LEGACY_PYTHON_TAG), None)
     if legacy_wheel is None:
-        raise BuildError(f"the legacy zip (Blender 3.4) needs the {LEGACY_PYTHON_TAG} wheel; got "
-                         + ", ".join(w.name for w in wheel_paths))
+        raise BuildError(
+            f"the legacy zip (Blender 3.4) needs the {LEGACY_PYTHON_TAG} wheel; got "
+            + ", ".join(w.name for w in wheel_paths)
+        )
     platform, version = platforms.pop(), versions.pop()
 
     with zipfile.ZipFile(legacy_wheel) as wheel:
@@ -190,14 +199,19 @@ def build_addon(wheel_paths, out_dir):
             z.write(w, f"wheels/{w.name}", compress_type=zipfile.ZIP_STORED)
 
     extension = write_zip_atomically(
-        Path(out_dir) / f"{PACKAGE}-{version}-{platform.replace('-', '_')}.zip", fill_extension)
+        Path(out_dir) / f"{PACKAGE}-{version}-{platform.replace('-', '_')}.zip", fill_extension
+    )
     return {"legacy": legacy, "extension": extension}
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--wheel", action="append", help="a brdfmix wheel; once per Python (default: $BRDFMIX_WHEELS, "
-                        "space-separated, as tools/setup.sh exports it)")
+    parser.add_argument(
+        "--wheel",
+        action="append",
+        help="a brdfmix wheel; once per Python (default: $BRDFMIX_WHEELS, "
+        "space-separated, as tools/setup.sh exports it)",
+    )
     parser.add_argument("--out", default=str(ROOT / "build" / "addon"), help="output folder (default: build/addon)")
     args = parser.parse_args(argv)
     if not args.wheel:

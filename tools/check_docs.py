@@ -32,6 +32,7 @@ of a download, --steps 3, small renders). Each entry is (pattern, replacement, w
 regular expressions matched anywhere in the command's text; `{fixtures}` in a replacement is the
 folder of small inputs made by make_fixtures(). To add one for a new command, append a line.
 """
+
 import argparse
 import os
 import re
@@ -50,26 +51,55 @@ SUBSTITUTIONS = [
     (r"--steps 51\b", "--steps 3", "a 3-step transition instead of 51"),
     (r"steps=51\b", "steps=3", "a 3-step transition instead of 51"),
     (r"steps=7, spheres=True", "steps=3, spheres=True", "3 Blender materials instead of 7"),
-    (r'render_strip\(mats, "strip.png"\)', 'render_strip(mats, "strip.png", size=16, samples=1)',
-     "a 16-pixel, 1-sample Cycles strip"),
+    (
+        r'render_strip\(mats, "strip.png"\)',
+        'render_strip(mats, "strip.png", size=16, samples=1)',
+        "a 16-pixel, 1-sample Cycles strip",
+    ),
     (r'db\.slices\("uniform"\)', 'db.slices("uniform 32")', "32 x 32 uniform slices instead of 512 x 512"),
     (r"~/merl\b", "builtin", "the built-in database instead of a MERL download"),
     (r"\bmy_recipes\.json\b", "{fixtures}/recipes.json", "two presets instead of a reader's recipes"),
-    (r"(presets/build_library\.py)(?=.*--force)", r"\1 --recipes {fixtures}/recipes.json",
-     "two presets instead of the shipped 45"),
-    (r"(tools/reproduce_thesis\.py)", r"\1 --data {fixtures}/merl15 --steps 3",
-     "15 MERL networks and 3 steps per transition instead of MERL-100 and 11"),
-    (r"(presets/write_asset_library\.py -- )presets/library", r"\1{fixtures}/library",
-     "an asset library of 3 presets instead of 45"),
-    (r"(docs/headless_example\.py -- \S+)", r"\1 --steps 3 --size 16 --samples 1",
-     "3 materials, 16-pixel 1-sample renders"),
+    (
+        r"(presets/build_library\.py)(?=.*--force)",
+        r"\1 --recipes {fixtures}/recipes.json",
+        "two presets instead of the shipped 45",
+    ),
+    (
+        r"(tools/reproduce_thesis\.py)",
+        r"\1 --data {fixtures}/merl15 --steps 3",
+        "15 MERL networks and 3 steps per transition instead of MERL-100 and 11",
+    ),
+    (
+        r"(presets/write_asset_library\.py -- )presets/library",
+        r"\1{fixtures}/library",
+        "an asset library of 3 presets instead of 45",
+    ),
+    (
+        r"(docs/headless_example\.py -- \S+)",
+        r"\1 --steps 3 --size 16 --samples 1",
+        "3 materials, 16-pixel 1-sample renders",
+    ),
 ]
 
 # The small inputs: materials of ../shared/data/merl_nbrdf (the same 15 as addon/tests/test_reproduce_thesis.py),
 # a recipes file with two presets, and a preset library of three of the shipped presets.
-MERL15 = ["blue-metallic-paint2", "green-metallic-paint2", "pearl-paint", "light-brown-fabric",
-          "specular-black-phenolic", "black-soft-plastic", "maroon-plastic", "alum-bronze", "gold-paint", "nylon",
-          "teflon", "red-fabric", "chrome", "white-paint", "blue-rubber"]
+MERL15 = [
+    "blue-metallic-paint2",
+    "green-metallic-paint2",
+    "pearl-paint",
+    "light-brown-fabric",
+    "specular-black-phenolic",
+    "black-soft-plastic",
+    "maroon-plastic",
+    "alum-bronze",
+    "gold-paint",
+    "nylon",
+    "teflon",
+    "red-fabric",
+    "chrome",
+    "white-paint",
+    "blue-rubber",
+]
 RECIPES = """{"format": "brdfmix-recipes", "version": 1, "atlas": {"method": "mds", "auto": false, "n_components": 3},
  "fit": {"n_lobes": 1, "n_bins": 8}, "smith_g": ["height_correlated"], "thumbnail_size": 16,
  "presets": [{"name": "Satin Copper", "material": "copper-satin", "category": "metals"},
@@ -85,10 +115,10 @@ OUTPUT_FLAGS = ("-o", "--output", "--out", "--blend")
 
 @dataclass
 class Command:
-    source: str          # "README.md:12"
-    lang: str            # "sh", "python" or "python blender"
-    text: str            # as written
-    not_run: str = ""    # the reason, when the block is marked not to run
+    source: str  # "README.md:12"
+    lang: str  # "sh", "python" or "python blender"
+    text: str  # as written
+    not_run: str = ""  # the reason, when the block is marked not to run
     outputs: list = field(default_factory=list)
 
 
@@ -128,8 +158,10 @@ def _fences(text, name):
         elif not line.startswith(" "):
             in_list = False
         if line.startswith("    ") and line.strip() and prev_blank and not in_list:
-            raise DocError(f"{name}:{i + 1}: an indented code block; use a fenced block with an info string "
-                           "(sh, python, python blender or text)")
+            raise DocError(
+                f"{name}:{i + 1}: an indented code block; use a fenced block with an info string "
+                "(sh, python, python blender or text)"
+            )
         prev_blank = not line.strip()
         i += 1
     return blocks
@@ -160,7 +192,7 @@ def split_comment(command):
         elif ch == '"' and not in_single:
             in_double = not in_double
         elif ch == "#" and not in_single and not in_double and (pos == 0 or command[pos - 1].isspace()):
-            return command[:pos].rstrip(), command[pos + 1:].strip()
+            return command[:pos].rstrip(), command[pos + 1 :].strip()
     return command, ""
 
 
@@ -182,8 +214,10 @@ def extract(path, name=None):
     for start, info, body, reason in _fences(Path(path).read_text(encoding="utf-8"), name):
         words = info.split()
         if not words:
-            raise DocError(f"{name}:{start}: code block without an info string "
-                           "(sh, python, python blender, or text for a synopsis or output)")
+            raise DocError(
+                f"{name}:{start}: code block without an info string "
+                "(sh, python, python blender, or text for a synopsis or output)"
+            )
         lang = " ".join(words[:2]) if words[:2] == ["python", "blender"] else words[0]
         if words[0] not in COMMAND_LANGS:
             continue
@@ -197,8 +231,9 @@ def extract(path, name=None):
 
 def doc_files(root=REPO):
     files = [root / "README.md", *sorted((root / "docs").glob("*.md"))]
-    listed = subprocess.run(["git", "ls-files", "*README.md"], cwd=root, capture_output=True, text=True,
-                            check=True).stdout.split()
+    listed = subprocess.run(
+        ["git", "ls-files", "*README.md"], cwd=root, capture_output=True, text=True, check=True
+    ).stdout.split()
     files += [root / p for p in sorted(listed) if root / p not in files]
     return [f for f in files if f.is_file()]
 
@@ -312,7 +347,7 @@ def main(argv=None):
         fixtures = tmp / "fixtures"
         repo = copy_repo(tmp)
         make_fixtures(fixtures, tmp / "shared")
-        home = tmp / "home"   # one for all commands: a doc's commands build on each other (~/my_presets)
+        home = tmp / "home"  # one for all commands: a doc's commands build on each other (~/my_presets)
         home.mkdir()
         for c in commands:
             text, used = substitute(c.text, fixtures)
@@ -337,8 +372,10 @@ def main(argv=None):
             print(f"check_docs: kept {tmp}")
         else:
             shutil.rmtree(tmp, ignore_errors=True)
-    print(f"check_docs: {ran} commands run, {len(failed)} failed, {len(not_run)} marked not run "
-          f"({time.monotonic() - start:.0f} s)")
+    print(
+        f"check_docs: {ran} commands run, {len(failed)} failed, {len(not_run)} marked not run "
+        f"({time.monotonic() - start:.0f} s)"
+    )
     return 1 if failed else 0
 
 

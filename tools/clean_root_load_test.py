@@ -16,6 +16,7 @@ without any -dev package, with the Python of a PyPI `bpy` venv:
 Every line it prints for the report starts with 'load-test:'; exit status 0 only if all passed. A
 failure to load the native module is reported as such (with Blender's and the add-on's own reasons),
 not as a traceback."""
+
 import os
 import sys
 import traceback
@@ -38,15 +39,17 @@ def fail(msg):
 
 
 def install(zip_path):
-    if not hasattr(bpy.ops.extensions, "package_install_files") or "bl_pkg" not in {
-            m.__name__ for m in addon_utils.modules()} or not addon_utils.check("bl_pkg")[1]:
+    if (
+        not hasattr(bpy.ops.extensions, "package_install_files")
+        or "bl_pkg" not in {m.__name__ for m in addon_utils.modules()}
+        or not addon_utils.check("bl_pkg")[1]
+    ):
         addon_utils.enable("bl_pkg", default_set=True)
     repos = {r.module: r for r in bpy.context.preferences.extensions.repos}
     if "user_default" not in repos:
         fail(f"this Blender has no 'user_default' extension repository (it has {sorted(repos)})")
     os.makedirs(repos["user_default"].directory, exist_ok=True)
-    result = bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default",
-                                                      enable_on_install=True)
+    result = bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default", enable_on_install=True)
     say(f"bpy.ops.extensions.package_install_files(repo='user_default', enable_on_install=True) -> {result}")
     return result
 
@@ -72,10 +75,10 @@ def main():
     ok, why = native_status()
     say(f"native module: {why}")
     if not ok:
-        fail("the native module does not load in this clean root (no -dev packages): "
-             "the wheel is not self-contained")
+        fail("the native module does not load in this clean root (no -dev packages): the wheel is not self-contained")
 
     from brdfmix.blender import api
+
     db = api.open_database("builtin")
     atlas = api.build_atlas(db, method="mds", auto=True)
     mat = api.create_material(atlas, a="gold-polished", b="red-fabric-velvet", t=0.3, name="load test")

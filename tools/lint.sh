@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Style that checks itself.
-#   tools/lint.sh           ruff's lint rules on every Python file (pyproject.toml [tool.ruff.lint]);
-#                           tools/test.sh runs this (first) and fails on any finding
-#   tools/lint.sh --format  also the formatting: ruff format (pyproject.toml [tool.ruff], 120 columns)
-#                           and clang-format (.clang-format: Google style, 120 columns) on every file
+#   tools/lint.sh           ruff's lint rules on every Python file (pyproject.toml [tool.ruff.lint])
+#   tools/lint.sh --format  also the formatting: ruff format (pyproject.toml [tool.ruff], 120 columns;
+#                           Markdown excluded) and clang-format (.clang-format: Google style, 120
+#                           columns) on every file; tools/test.sh runs this first and fails on any drift
 #   tools/lint.sh --fix     rewrite in place: ruff check --fix, ruff format, clang-format -i
 # ruff and clang-format are pinned in tools/requirements-dev.txt; tools/setup.sh installs them into .venv.
 set -euo pipefail

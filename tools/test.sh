@@ -13,8 +13,8 @@ export BRDFMIX_CACHE_DIR="$(mktemp -d)"   # tests never touch the user's cache
 trap 'rm -rf "$BRDFMIX_CACHE_DIR"' EXIT
 status=0
 
-echo "== Lint (tools/lint.sh: ruff's rules on every Python file)"
-bash tools/lint.sh || status=1
+echo "== Lint (tools/lint.sh --format: ruff lint + format, clang-format)"
+bash tools/lint.sh --format || status=1
 
 echo "== C++ unit tests (ctest)"
 ctest --test-dir build/py --output-on-failure -j 2 || status=1

@@ -3,6 +3,7 @@ add-on, builds an atlas with the modal operator, creates a material, moves t, op
 brdfmix tab and takes a screenshot (blender_tests/ui_screenshot.py). Fails on any Python error
 printed while drawing, and fails (does not skip) when Blender or xvfb-run is missing: tools/setup.sh
 installs both with BRDFMIX_BLENDER=1 (tools/test.sh does)."""
+
 import os
 import re
 import shutil
@@ -28,11 +29,16 @@ def blender_env(site):
     """The environment for Debian's Blender: its embedded Python finds its standard library from the
     `python3` on PATH, so a virtual environment's or pyenv's interpreter first on PATH (as when
     pytest runs from one) would hide the system's numpy; those PATH entries are dropped."""
+
     def foreign(entry):
         path = Path(entry)
         return (path.parent / "pyvenv.cfg").is_file() or ".pyenv" in path.parts
-    env = {k: v for k, v in os.environ.items()
-           if not k.startswith("PYENV") and k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
+
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if not k.startswith("PYENV") and k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")
+    }
     env["PATH"] = os.pathsep.join(e for e in os.environ.get("PATH", "").split(os.pathsep) if e and not foreign(e))
     env["BRDFMIX_SITE"] = str(site)
     return env
@@ -40,8 +46,9 @@ def blender_env(site):
 
 def test_panel_draws_in_the_blender_ui_without_python_errors(tmp_path):
     blender, xvfb = shutil.which("blender"), shutil.which("xvfb-run")
-    assert blender and xvfb, ("the UI check needs Debian's Blender and xvfb-run: "
-                              "BRDFMIX_BLENDER=1 bash tools/setup.sh installs them")
+    assert blender and xvfb, (
+        "the UI check needs Debian's Blender and xvfb-run: BRDFMIX_BLENDER=1 bash tools/setup.sh installs them"
+    )
     # Blender's Python sees only the brdfmix package this test imported (source tree or installed).
     site = tmp_path / "site"
     site.mkdir()
@@ -49,9 +56,25 @@ def test_panel_draws_in_the_blender_ui_without_python_errors(tmp_path):
     out = tmp_path / "panel.png"
     env = blender_env(site)
     env.setdefault("BRDFMIX_CACHE_DIR", str(tmp_path / "cache"))
-    proc = subprocess.run([xvfb, "-a", "-s", f"-screen 0 {WIDTH}x{HEIGHT}x24", blender, "--factory-startup",
-                           "--enable-event-simulate", "--python", str(SCRIPT), "--", str(out)],
-                          capture_output=True, text=True, timeout=900, env=env)
+    proc = subprocess.run(
+        [
+            xvfb,
+            "-a",
+            "-s",
+            f"-screen 0 {WIDTH}x{HEIGHT}x24",
+            blender,
+            "--factory-startup",
+            "--enable-event-simulate",
+            "--python",
+            str(SCRIPT),
+            "--",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env=env,
+    )
     output = proc.stdout + proc.stderr
     print(output[-3000:])
     assert proc.returncode == 0, output[-6000:]
@@ -67,5 +90,8 @@ def test_panel_draws_in_the_blender_ui_without_python_errors(tmp_path):
     (w, h), size = png_size(out)
     shot = re.search(r"brdfmix-ui: screenshot (\d+) x (\d+) \(the 3D Viewport of a (\d+) x (\d+) window\)", output)
     assert shot, output[-3000:]
-    assert (w, h) == (int(shot.group(1)), int(shot.group(2))) and (int(shot.group(3)), int(shot.group(4))) == (WIDTH, HEIGHT)
+    assert (w, h) == (int(shot.group(1)), int(shot.group(2))) and (int(shot.group(3)), int(shot.group(4))) == (
+        WIDTH,
+        HEIGHT,
+    )
     assert w > 800 and h > 600 and size > 50_000  # a real screen, not an empty image

@@ -13,6 +13,7 @@ The same package is the Blender add-on (bl_info, register, unregister). The API 
 first use, so `import brdfmix` (and enabling the add-on) works even when the native module is missing
 or built for another Python: the add-on then explains why in its preferences instead of failing.
 """
+
 import importlib
 
 # bl_info["version"] is brdfmix's one version source. Blender reads bl_info without importing the module
@@ -30,16 +31,31 @@ bl_info = {
 }
 
 _API = {
-    "BrdfmixError": ".core.errors", "BrdfmixIOError": ".core.errors", "Cancelled": ".core.errors",
-    "FormatError": ".core.errors", "GeometryError": ".core.errors", "InvalidArgument": ".core.errors",
-    "Database": ".core.database", "SliceBase": ".core.database", "open_database": ".core.database",
+    "BrdfmixError": ".core.errors",
+    "BrdfmixIOError": ".core.errors",
+    "Cancelled": ".core.errors",
+    "FormatError": ".core.errors",
+    "GeometryError": ".core.errors",
+    "InvalidArgument": ".core.errors",
+    "Database": ".core.database",
+    "SliceBase": ".core.database",
+    "open_database": ".core.database",
     "parse_resolution": ".core.database",
     "Atlas": ".core.atlas",
 }
 
 __all__ = [
-    "BrdfmixError", "BrdfmixIOError", "Cancelled", "FormatError", "GeometryError", "InvalidArgument",
-    "Atlas", "Database", "SliceBase", "open_database", "parse_resolution",
+    "BrdfmixError",
+    "BrdfmixIOError",
+    "Cancelled",
+    "FormatError",
+    "GeometryError",
+    "InvalidArgument",
+    "Atlas",
+    "Database",
+    "SliceBase",
+    "open_database",
+    "parse_resolution",
 ]
 __version__ = ".".join(str(part) for part in bl_info["version"])
 

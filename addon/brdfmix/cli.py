@@ -2,6 +2,7 @@
 exit with status 1 (2 for usage errors), never a traceback. A closed output pipe (`brdfmix list DB |
 head`) ends the command quietly with status 141 (128 + SIGPIPE), as Unix tools do; SIGTERM unwinds
 like Ctrl-C (status 130), so no temp file is left behind."""
+
 import argparse
 import json
 import os
@@ -32,9 +33,15 @@ def _open(path):
 
 def cmd_list(args):
     db = _open(args.database)
-    data = {"database": db.path, "kind": db.kind, "count": len(db),
-            "materials": [{"name": n, "kind": db.kind, "category": db.material(n).category,
-                           "source": db.material(n).source} for n in db.names]}
+    data = {
+        "database": db.path,
+        "kind": db.kind,
+        "count": len(db),
+        "materials": [
+            {"name": n, "kind": db.kind, "category": db.material(n).category, "source": db.material(n).source}
+            for n in db.names
+        ],
+    }
     lines = [f"{db.kind} database '{db.path}': {len(db)} materials"]
     lines += [f"  {m['name']:<40} {m['category']}".rstrip() for m in data["materials"]]
     _emit(args, data, lines)
@@ -45,8 +52,14 @@ def _table_stats(values, valid):
     per_channel = []
     for c, name in enumerate("RGB"):
         v = values[c][mask]
-        per_channel.append({"channel": name, "min": float(v.min()) if v.size else None,
-                            "max": float(v.max()) if v.size else None, "mean": float(v.mean()) if v.size else None})
+        per_channel.append(
+            {
+                "channel": name,
+                "min": float(v.min()) if v.size else None,
+                "max": float(v.max()) if v.size else None,
+                "mean": float(v.mean()) if v.size else None,
+            }
+        )
     return {"samples": int(mask.size), "valid_samples": int(mask.sum()), "channels": per_channel}
 
 
@@ -60,21 +73,34 @@ def cmd_info(args):
         raise BrdfmixError(f"'{path}' is a database of {len(db)} materials; use 'brdfmix list' for folders")
     material = db.material(name)
     values, valid = material.table()
-    data = {"file": path, "name": name, "kind": material.kind, "bytes": os.path.getsize(path),
-            "grid": {"theta_h": native.THETA_H_BINS, "theta_d": native.THETA_D_BINS, "phi_d": native.PHI_D_BINS},
-            **_table_stats(values, valid)}
-    lines = [f"{path}: {material.kind} material '{name}', {data['bytes']} bytes",
-             f"  grid 90 x 90 x 180, {data['valid_samples']} of {data['samples']} samples valid"]
-    lines += [f"  {c['channel']}: min {c['min']:.6g}  max {c['max']:.6g}  mean {c['mean']:.6g} (1/sr)"
-              for c in data["channels"] if c["min"] is not None]
+    data = {
+        "file": path,
+        "name": name,
+        "kind": material.kind,
+        "bytes": os.path.getsize(path),
+        "grid": {"theta_h": native.THETA_H_BINS, "theta_d": native.THETA_D_BINS, "phi_d": native.PHI_D_BINS},
+        **_table_stats(values, valid),
+    }
+    lines = [
+        f"{path}: {material.kind} material '{name}', {data['bytes']} bytes",
+        f"  grid 90 x 90 x 180, {data['valid_samples']} of {data['samples']} samples valid",
+    ]
+    lines += [
+        f"  {c['channel']}: min {c['min']:.6g}  max {c['max']:.6g}  mean {c['mean']:.6g} (1/sr)"
+        for c in data["channels"]
+        if c["min"] is not None
+    ]
     _emit(args, data, lines)
 
 
 def cmd_export(args):
     db = _open(args.database)
     out = db.export(args.name, args.output, overwrite=args.force)
-    _emit(args, {"database": db.path, "name": args.name, "output": os.path.abspath(out)},
-          [f"wrote {out} ({args.name}, MERL .binary)"])
+    _emit(
+        args,
+        {"database": db.path, "name": args.name, "output": os.path.abspath(out)},
+        [f"wrote {out} ({args.name}, MERL .binary)"],
+    )
 
 
 def cmd_slices(args):
@@ -83,49 +109,85 @@ def cmd_slices(args):
     db = _open(args.database)
     with ProgressBar("slices", enabled=not args.quiet) as bar:
         base = db.slices(args.resolution, progress=bar)
-    title = f"{Path(db.path).name if db.kind != 'builtin' else 'built-in'} database: image slices " \
-            f"(phi_d = 90 deg; theta_h across, theta_d down), {len(db)} materials"
+    title = (
+        f"{Path(db.path).name if db.kind != 'builtin' else 'built-in'} database: image slices "
+        f"(phi_d = 90 deg; theta_h across, theta_d down), {len(db)} materials"
+    )
     slice_sheet(base, args.output, columns=args.columns, cell=args.cell, title=title)
-    _emit(args, {"database": db.path, "kind": db.kind, "materials": list(base.names), "resolution": base.resolution,
-                 "rows": base.rows, "cols": base.cols, "output": os.path.abspath(args.output)},
-          [f"wrote {args.output}: {len(base.names)} slices ({base.rows} x {base.cols})"])
+    _emit(
+        args,
+        {
+            "database": db.path,
+            "kind": db.kind,
+            "materials": list(base.names),
+            "resolution": base.resolution,
+            "rows": base.rows,
+            "cols": base.cols,
+            "output": os.path.abspath(args.output),
+        },
+        [f"wrote {args.output}: {len(base.names)} slices ({base.rows} x {base.cols})"],
+    )
 
 
 def _nan_to_none(a):
     a = np.asarray(a, dtype=np.float64)
-    return [None if not np.isfinite(v) else float(v) for v in a.ravel()] if a.ndim == 1 else \
-        [_nan_to_none(row) for row in a]
+    return (
+        [None if not np.isfinite(v) else float(v) for v in a.ravel()]
+        if a.ndim == 1
+        else [_nan_to_none(row) for row in a]
+    )
 
 
 def _atlas_summary(atlas):
-    return {"names": list(atlas.names_), "labels": atlas.labels_.tolist(), "k": atlas.n_clusters_,
-            "method": atlas.method, "params": atlas.chosen_params_(),
-            "silhouette_curves": {alg: {"k": list(range(2, 2 + len(c))), "silhouette": _nan_to_none(c)}
-                                  for alg, c in atlas.silhouette_curves_.items()},
-            "error_grids": {m: _nan_to_none(g) for m, g in atlas.error_grids_.items()},
-            "database": atlas.database_identity_}
+    return {
+        "names": list(atlas.names_),
+        "labels": atlas.labels_.tolist(),
+        "k": atlas.n_clusters_,
+        "method": atlas.method,
+        "params": atlas.chosen_params_(),
+        "silhouette_curves": {
+            alg: {"k": list(range(2, 2 + len(c))), "silhouette": _nan_to_none(c)}
+            for alg, c in atlas.silhouette_curves_.items()
+        },
+        "error_grids": {m: _nan_to_none(g) for m, g in atlas.error_grids_.items()},
+        "database": atlas.database_identity_,
+    }
 
 
 def cmd_atlas(args):
     from .core.atlas import Atlas
 
     db = _open(args.database)
-    atlas = Atlas(method=args.method, auto=args.auto, n_components=args.n_components, n_neighbors=args.n_neighbors,
-                  n_clusters=args.n_clusters, k_min=args.k_min, resolution=args.resolution,
-                  normalization=args.normalization, random_state=args.random_state,
-                  reduction_input=args.reduction_input)
+    atlas = Atlas(
+        method=args.method,
+        auto=args.auto,
+        n_components=args.n_components,
+        n_neighbors=args.n_neighbors,
+        n_clusters=args.n_clusters,
+        k_min=args.k_min,
+        resolution=args.resolution,
+        normalization=args.normalization,
+        random_state=args.random_state,
+        reduction_input=args.reduction_input,
+    )
     with ProgressBar("atlas", enabled=not args.quiet) as bar:
         atlas.fit(db, progress=bar)
     atlas.save(args.output, inputs=[db.path] if db.kind != "builtin" else [])
     data = _atlas_summary(atlas)
     data["output"] = os.path.abspath(args.output)
     p = data["params"]
-    lines = [f"wrote {args.output}: {len(atlas.names_)} materials, {p['method']} with h = {p['n_components']}, "
-             f"k = {p['n_neighbors']} neighbours; {p['n_clusters']} clusters ({p['cluster_algorithm']})"]
+    lines = [
+        f"wrote {args.output}: {len(atlas.names_)} materials, {p['method']} with h = {p['n_components']}, "
+        f"k = {p['n_neighbors']} neighbours; {p['n_clusters']} clusters ({p['cluster_algorithm']})"
+    ]
     for alg, c in atlas.silhouette_curves_.items():
         best = int(np.nanargmax(c)) + 2 if np.isfinite(c).any() else None
-        lines.append(f"  silhouette {alg}: " + " ".join(f"{k}:{v:.3f}" for k, v in zip(range(2, 2 + min(len(c), 14)), c)) +
-                     (" ..." if len(c) > 14 else "") + (f"  (max at k = {best})" if best else ""))
+        lines.append(
+            f"  silhouette {alg}: "
+            + " ".join(f"{k}:{v:.3f}" for k, v in zip(range(2, 2 + min(len(c), 14)), c))
+            + (" ..." if len(c) > 14 else "")
+            + (f"  (max at k = {best})" if best else "")
+        )
     for m, g in atlas.error_grids_.items():
         lines.append(f"  {m} reduction error at the chosen (h, k): {np.nanmin(g):.4g}")
     for c in range(atlas.n_clusters_):
@@ -141,7 +203,9 @@ def _load_atlas(args):
 
     atlas = Atlas.load(args.atlas)
     if not args.database:
-        raise InvalidArgument(f"'{args.atlas}' needs its database: pass --db PATH ({describe_identity(atlas.database_identity_)})")
+        raise InvalidArgument(
+            f"'{args.atlas}' needs its database: pass --db PATH ({describe_identity(atlas.database_identity_)})"
+        )
     return atlas.attach(_open(args.database))
 
 
@@ -155,14 +219,23 @@ def cmd_create(args):
     atlas = _load_atlas(args)
     if os.path.exists(args.output) and not args.force:
         raise BrdfmixError(f"'{args.output}' exists; choose another name or pass --force")
-    values, valid, info = atlas.create(args.a, args.b, args.t, extrapolate=args.extrapolate,
-                                       project_outside=args.project_outside, route=args.route)
+    values, valid, info = atlas.create(
+        args.a, args.b, args.t, extrapolate=args.extrapolate, project_outside=args.project_outside, route=args.route
+    )
     native.write_merl(args.output, values, valid)
     atomic.write_json(recipe_path, info["recipe"], inputs=inputs)
-    data = {"output": os.path.abspath(args.output), "recipe": os.path.abspath(recipe_path), "t": info["t"],
-            "simplex": info["simplex"], "weights": info["weights"], "point": info["point"],
-            "route": info["route"], "piece": info["piece"],
-            "creation_space": info["creation_space"], "valid_samples": int(valid.astype(bool).sum())}
+    data = {
+        "output": os.path.abspath(args.output),
+        "recipe": os.path.abspath(recipe_path),
+        "t": info["t"],
+        "simplex": info["simplex"],
+        "weights": info["weights"],
+        "point": info["point"],
+        "route": info["route"],
+        "piece": info["piece"],
+        "creation_space": info["creation_space"],
+        "valid_samples": int(valid.astype(bool).sum()),
+    }
     lines = [f"wrote {args.output} (t = {args.t:g}, simplex {info['simplex']}) and {recipe_path}"]
     lines += [f"  {w:8.4f}  {n}" for n, w in sorted(info["weights"].items(), key=lambda kv: -kv[1])]
     _emit(args, data, lines)
@@ -182,8 +255,9 @@ def cmd_sequence(args):
     if out.exists() and not out.is_dir():
         raise InvalidArgument(f"output '{out}' is a file; give a folder")
     atlas = _load_atlas(args)
-    steps = atlas.sequence(args.a, args.b, steps=args.steps, adaptive=args.adaptive, max_rmse=args.max_rmse,
-                           route=args.route)
+    steps = atlas.sequence(
+        args.a, args.b, steps=args.steps, adaptive=args.adaptive, max_rmse=args.max_rmse, route=args.route
+    )
     out.mkdir(parents=True, exist_ok=True)  # only once the arguments are known to be good
     images, labels = [], []
     with ProgressBar("sequence", enabled=not args.quiet) as bar:
@@ -196,22 +270,43 @@ def cmd_sequence(args):
             labels.append(f"t={step['t']:.3f}")
             bar((k + 1) / len(steps), step["file"])
     space = atlas.creation_space(args.a, args.b)
-    contact_sheet(images, labels, out / "strip.png", columns=min(len(images), 17), cell=72,
-                  title=f"{len(steps)} materials from {args.a} (t = 0) to {args.b} (t = 1) along the {args.route}")
+    contact_sheet(
+        images,
+        labels,
+        out / "strip.png",
+        columns=min(len(images), 17),
+        cell=72,
+        title=f"{len(steps)} materials from {args.a} (t = 0) to {args.b} (t = 1) along the {args.route}",
+    )
     rmse_plot(steps, out / "rmse.png")
     reduced_map(atlas, space, out / "map.png", route=args.route)
     route = atlas.route(args.a, args.b, args.route)
-    summary = {"atlas": os.path.abspath(args.atlas), "a": args.a, "b": args.b, "steps": steps,
-               "creation_space": list(space.names), "path": [atlas.names_[i] for i in space.path],
-               "route": args.route, "breakpoints": [float(t) for t in route["t"]],
-               "recipe": atlas.recipe(args.a, args.b, 0.0, route=args.route)}
+    summary = {
+        "atlas": os.path.abspath(args.atlas),
+        "a": args.a,
+        "b": args.b,
+        "steps": steps,
+        "creation_space": list(space.names),
+        "path": [atlas.names_[i] for i in space.path],
+        "route": args.route,
+        "breakpoints": [float(t) for t in route["t"]],
+        "recipe": atlas.recipe(args.a, args.b, 0.0, route=args.route),
+    }
     atomic.write_json(out / "sequence.json", summary)
     r = [s["rmse"] for s in steps[1:]]
-    data = {"output": os.path.abspath(out), "count": len(steps), "steps": steps, "route": args.route,
-            "max_rmse": max(r) if r else None, "simplices": len({s["simplex"] for s in steps}),
-            "files": {"strip": "strip.png", "rmse": "rmse.png", "map": "map.png", "summary": "sequence.json"}}
-    lines = [f"wrote {len(steps)} materials to {out} (strip.png, rmse.png, map.png, sequence.json)",
-             f"  {data['simplices']} simplices; RMSE between steps: max {max(r):.4g}, mean {np.mean(r):.4g} (1/sr)"]
+    data = {
+        "output": os.path.abspath(out),
+        "count": len(steps),
+        "steps": steps,
+        "route": args.route,
+        "max_rmse": max(r) if r else None,
+        "simplices": len({s["simplex"] for s in steps}),
+        "files": {"strip": "strip.png", "rmse": "rmse.png", "map": "map.png", "summary": "sequence.json"},
+    }
+    lines = [
+        f"wrote {len(steps)} materials to {out} (strip.png, rmse.png, map.png, sequence.json)",
+        f"  {data['simplices']} simplices; RMSE between steps: max {max(r):.4g}, mean {np.mean(r):.4g} (1/sr)",
+    ]
     _emit(args, data, lines)
 
 
@@ -230,13 +325,22 @@ def cmd_bake(args):
     if os.path.exists(png) and not args.force:
         raise BrdfmixError(f"'{png}' exists; choose another name or allow overwriting (--force)")
     bridge.preview(model, values, valid, png, size=args.preview_size, title=f"{args.name}: measured | fitted (sky)")
-    data = {"database": db.path, "name": args.name, "exr": os.path.abspath(exr), "json": os.path.abspath(side),
-            "preview": os.path.abspath(png), "alphas": [float(a) for a in model["alphas"]],
-            "roughness": [float(r) for r in model["roughness"]], "relative_error": float(model["error"]),
-            "smith_g": model["smith_g"]}
-    lines = [f"wrote {exr}, {side} and {png}",
-             f"  {args.lobes} lobes, roughness {', '.join(f'{r:.3g}' for r in data['roughness'])}; "
-             f"relative fit error {data['relative_error']:.3g}"]
+    data = {
+        "database": db.path,
+        "name": args.name,
+        "exr": os.path.abspath(exr),
+        "json": os.path.abspath(side),
+        "preview": os.path.abspath(png),
+        "alphas": [float(a) for a in model["alphas"]],
+        "roughness": [float(r) for r in model["roughness"]],
+        "relative_error": float(model["error"]),
+        "smith_g": model["smith_g"],
+    }
+    lines = [
+        f"wrote {exr}, {side} and {png}",
+        f"  {args.lobes} lobes, roughness {', '.join(f'{r:.3g}' for r in data['roughness'])}; "
+        f"relative fit error {data['relative_error']:.3g}",
+    ]
     _emit(args, data, lines)
 
 
@@ -266,9 +370,16 @@ def _mtlx_model(args, db):
         from .core.atlas import Atlas
 
         atlas = Atlas.from_recipe(recipe, db)
-    state = live.create_state(atlas, recipe["interest_points"]["a"], recipe["interest_points"]["b"], recipe["t"],
-                              n_lobes=args.lobes, n_bins=args.bins, extrapolate=bool(recipe.get("extrapolate", False)),
-                              route=recipe.get("route", "segment"))
+    state = live.create_state(
+        atlas,
+        recipe["interest_points"]["a"],
+        recipe["interest_points"]["b"],
+        recipe["t"],
+        n_lobes=args.lobes,
+        n_bins=args.bins,
+        extrapolate=bool(recipe.get("extrapolate", False)),
+        route=recipe.get("route", "segment"),
+    )
     return state.model, state.recipe, Path(source).name
 
 
@@ -278,15 +389,25 @@ def cmd_export_mtlx(args):
     db = _open(args.database)
     model, recipe, label = _mtlx_model(args, db)
     out = mtlx.export(model, args.output, name=args.name, usd_path=args.usd, recipe=recipe, overwrite=args.force)
-    data = {"database": db.path, "source": args.source, "material": out["material"], "mtlx": out["mtlx"],
-            "lut": out["lut"], "sidecar": out["sidecar"], "usd": out["usd"],
-            "alphas": [float(a) for a in model["alphas"]], "relative_error": float(model["error"]),
-            "smith_g": model["smith_g"]}
+    data = {
+        "database": db.path,
+        "source": args.source,
+        "material": out["material"],
+        "mtlx": out["mtlx"],
+        "lut": out["lut"],
+        "sidecar": out["sidecar"],
+        "usd": out["usd"],
+        "alphas": [float(a) for a in model["alphas"]],
+        "relative_error": float(model["error"]),
+        "smith_g": model["smith_g"],
+    }
     lines = [f"wrote {out['mtlx']} (material '{out['material']}' from {label}) and its LUT {out['lut']}"]
     if out["usd"]:
         lines.append(f"wrote {out['usd']} (a sphere bound to the material, referencing the .mtlx)")
-    lines.append(f"  {len(model['alphas'])} GGX lobes, alpha {', '.join(f'{a:.3g}' for a in data['alphas'])}; "
-                 f"relative fit error {data['relative_error']:.3g}")
+    lines.append(
+        f"  {len(model['alphas'])} GGX lobes, alpha {', '.join(f'{a:.3g}' for a in data['alphas'])}; "
+        f"relative fit error {data['relative_error']:.3g}"
+    )
     _emit(args, data, lines)
 
 
@@ -296,26 +417,46 @@ def cmd_fidelity(args):
     engines = [e.strip() for e in args.engines.split(",") if e.strip()]
     materials = [m.strip() for m in args.materials.split(",") if m.strip()] if args.materials else None
     bar = None if args.quiet or args.json else ProgressBar("fidelity")
-    eevee_materials = ([m.strip() for m in args.eevee_materials.split(",") if m.strip()]
-                       if args.eevee_materials else None)
-    result = fidelity.run_fidelity(args.database, materials=materials, engines=engines, size=args.size,
-                                   samples=args.samples, n_lobes=args.lobes, n_bins=args.bins, blender=args.blender,
-                                   progress=bar, eevee_materials=eevee_materials, eevee_samples=args.eevee_samples)
+    eevee_materials = (
+        [m.strip() for m in args.eevee_materials.split(",") if m.strip()] if args.eevee_materials else None
+    )
+    result = fidelity.run_fidelity(
+        args.database,
+        materials=materials,
+        engines=engines,
+        size=args.size,
+        samples=args.samples,
+        n_lobes=args.lobes,
+        n_bins=args.bins,
+        blender=args.blender,
+        progress=bar,
+        eevee_materials=eevee_materials,
+        eevee_samples=args.eevee_samples,
+    )
     if args.output:
         notes = Path(args.notes).read_text() if args.notes else None
         pictures = [m.strip() for m in args.pictures.split(",") if m.strip()] if args.pictures else None
         fidelity.write_report(result, os.fspath(args.output), notes=notes, picture_names=pictures)
     data = fidelity.public(result)
     med = data["medians"]
-    lines = [f"{len(data['rows'])} materials, {data['blender']}, {data['size']} px, {data['samples']} samples "
-             f"({data['total_seconds']} s)"]
-    lines += [f"  calibration {e}: dE {c['delta_e_mean']:.3f}, rel RMSE {c['rel_rmse']:.4f}"
-              for e, c in data["calibration"].items()]
-    lines += [f"  {r['material']:<28} dE {r['fit_cycles_vs_measured_delta_e_mean']:.2f}  "
-              f"rel RMSE {r['fit_cycles_vs_measured_rel_rmse']:.3f}  constant dE "
-              f"{r['constant_cycles_vs_measured_delta_e_mean']:.2f}" for r in data["rows"]]
-    lines.append(f"  median dE {med['fit_cycles_vs_measured_delta_e_mean']:.2f} (constant colours "
-                 f"{med['constant_cycles_vs_measured_delta_e_mean']:.2f})")
+    lines = [
+        f"{len(data['rows'])} materials, {data['blender']}, {data['size']} px, {data['samples']} samples "
+        f"({data['total_seconds']} s)"
+    ]
+    lines += [
+        f"  calibration {e}: dE {c['delta_e_mean']:.3f}, rel RMSE {c['rel_rmse']:.4f}"
+        for e, c in data["calibration"].items()
+    ]
+    lines += [
+        f"  {r['material']:<28} dE {r['fit_cycles_vs_measured_delta_e_mean']:.2f}  "
+        f"rel RMSE {r['fit_cycles_vs_measured_rel_rmse']:.3f}  constant dE "
+        f"{r['constant_cycles_vs_measured_delta_e_mean']:.2f}"
+        for r in data["rows"]
+    ]
+    lines.append(
+        f"  median dE {med['fit_cycles_vs_measured_delta_e_mean']:.2f} (constant colours "
+        f"{med['constant_cycles_vs_measured_delta_e_mean']:.2f})"
+    )
     if args.output:
         lines.append(f"wrote {args.output}")
     _emit(args, data, lines)
@@ -334,9 +475,16 @@ def cmd_presets_build(args):
         built = presets.build_library(db, args.recipes, args.output, overwrite=args.force, progress=bar)
     if args.sheet:
         presets.library_sheet(built, args.sheet, title=f"{len(built)} presets")
-    _emit(args, {"database": db.path, "output": os.path.abspath(args.output), "count": len(built),
-                 "presets": [p.summary() for p in built]},
-          [f"wrote {len(built)} presets to {args.output}"] + [_preset_lines(p) for p in built])
+    _emit(
+        args,
+        {
+            "database": db.path,
+            "output": os.path.abspath(args.output),
+            "count": len(built),
+            "presets": [p.summary() for p in built],
+        },
+        [f"wrote {len(built)} presets to {args.output}"] + [_preset_lines(p) for p in built],
+    )
 
 
 def cmd_presets_list(args):
@@ -344,10 +492,18 @@ def cmd_presets_list(args):
 
     errors = []
     found = [p for p in presets.list_presets(args.library, errors=errors) if not args.search or p.matches(args.search)]
-    _emit(args, {"library": os.path.abspath(args.library), "count": len(found),
-                 "presets": [p.summary() for p in found], "errors": errors},
-          [f"{len(found)} presets in {args.library}"] + [_preset_lines(p) for p in found] +
-          [f"  broken: {e}" for e in errors])
+    _emit(
+        args,
+        {
+            "library": os.path.abspath(args.library),
+            "count": len(found),
+            "presets": [p.summary() for p in found],
+            "errors": errors,
+        },
+        [f"{len(found)} presets in {args.library}"]
+        + [_preset_lines(p) for p in found]
+        + [f"  broken: {e}" for e in errors],
+    )
 
 
 def cmd_presets_show(args):
@@ -355,18 +511,24 @@ def cmd_presets_show(args):
 
     p = presets.load_preset(args.preset)
     data = p.summary()
-    lines = [f"{p.name} ({p.category}) in {p.path}", f"  {p.description}" if p.description else None,
-             f"  tags: {', '.join(p.tags)}" if p.tags else None]
+    lines = [
+        f"{p.name} ({p.category}) in {p.path}",
+        f"  {p.description}" if p.description else None,
+        f"  tags: {', '.join(p.tags)}" if p.tags else None,
+    ]
     if data["database"]:
         d = data["database"]
-        lines.append(f"  recipe: {d['kind']} database '{d['path']}' (hash {d['content_hash']}), "
-                     f"t = {data['t']:g}, a = {data['interest_points']['a']}, b = {data['interest_points']['b']}")
+        lines.append(
+            f"  recipe: {d['kind']} database '{d['path']}' (hash {d['content_hash']}), "
+            f"t = {data['t']:g}, a = {data['interest_points']['a']}, b = {data['interest_points']['b']}"
+        )
     else:
         lines.append("  no recipe (renders, cannot be re-derived)")
     lines += [f"  {w:8.4f}  {n}" for n, w in sorted(data["weights"].items(), key=lambda kv: -kv[1])]
     for s, b in data["bakes"].items():
-        lines.append(f"  bake {s}: roughness {', '.join(f'{r:.3g}' for r in b['roughness'])}, "
-                     f"fit error {b['fit_error']:.3g}")
+        lines.append(
+            f"  bake {s}: roughness {', '.join(f'{r:.3g}' for r in b['roughness'])}, fit error {b['fit_error']:.3g}"
+        )
     if args.verify:
         db = _open(args.verify)
         check = presets.verify(p, db)
@@ -383,17 +545,27 @@ def cmd_presets_export(args):
 
     out = presets.export_pack(args.library, args.output, overwrite=args.force)
     n = len(presets.list_presets(args.library))
-    _emit(args, {"library": os.path.abspath(args.library), "output": os.path.abspath(out), "count": n},
-          [f"wrote {out} ({n} presets)"])
+    _emit(
+        args,
+        {"library": os.path.abspath(args.library), "output": os.path.abspath(out), "count": n},
+        [f"wrote {out} ({n} presets)"],
+    )
 
 
 def cmd_presets_import(args):
     from .core import presets
 
     got = presets.import_pack(args.pack, args.output, overwrite=args.force)
-    _emit(args, {"pack": os.path.abspath(args.pack), "output": os.path.abspath(args.output), "count": len(got),
-                 "presets": [p.summary() for p in got]},
-          [f"imported {len(got)} presets into {args.output}"] + [_preset_lines(p) for p in got])
+    _emit(
+        args,
+        {
+            "pack": os.path.abspath(args.pack),
+            "output": os.path.abspath(args.output),
+            "count": len(got),
+            "presets": [p.summary() for p in got],
+        },
+        [f"imported {len(got)} presets into {args.output}"] + [_preset_lines(p) for p in got],
+    )
 
 
 def build_parser():
@@ -409,9 +581,14 @@ def build_parser():
         sp.set_defaults(func=fn)
         return sp
 
-    sp = add("list", cmd_list, "List the materials of a database ('builtin', 'builtin:N', a MERL folder or an NBRDF folder).")
-    sp.add_argument("database", help="'builtin', 'builtin:N' (N deterministic random built-in materials), a folder, "
-                                     "or a single .binary/.h5 file")
+    sp = add(
+        "list", cmd_list, "List the materials of a database ('builtin', 'builtin:N', a MERL folder or an NBRDF folder)."
+    )
+    sp.add_argument(
+        "database",
+        help="'builtin', 'builtin:N' (N deterministic random built-in materials), a folder, "
+        "or a single .binary/.h5 file",
+    )
 
     sp = add("info", cmd_info, "Describe one material file (.binary or .h5).")
     sp.add_argument("file")
@@ -425,28 +602,47 @@ def build_parser():
     sp = add("slices", cmd_slices, "Write a labelled contact sheet of the database's image slices (PNG).")
     sp.add_argument("database")
     sp.add_argument("-o", "--output", required=True, help="a .png (or .exr) path")
-    sp.add_argument("--resolution", default="native", help="'native' (90x90 MERL bins, default), 'uniform' (512) or "
-                    "'uniform N' (N = 2 .. 4096, within the memory limit BRDFMIX_MEMORY_LIMIT_GB, default 8)")
+    sp.add_argument(
+        "--resolution",
+        default="native",
+        help="'native' (90x90 MERL bins, default), 'uniform' (512) or "
+        "'uniform N' (N = 2 .. 4096, within the memory limit BRDFMIX_MEMORY_LIMIT_GB, default 8)",
+    )
     sp.add_argument("--columns", type=int, default=None, help="columns of the sheet, 1 .. 1024")
     sp.add_argument("--cell", type=int, default=128, help="pixels per slice in the sheet, 8 .. 1024")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
-    sp = add("atlas", cmd_atlas, "Cluster and reduce a database; write its atlas (clusters, reduced space, parameters).")
+    sp = add(
+        "atlas", cmd_atlas, "Cluster and reduce a database; write its atlas (clusters, reduced space, parameters)."
+    )
     sp.add_argument("database")
     sp.add_argument("-o", "--output", required=True, help="atlas file (.npz)")
     sp.add_argument("--method", default="mds", choices=["mds", "isomap", "lle", "pca"])
-    sp.add_argument("--auto", dest="auto", action="store_true", default=True,
-                    help="choose n_components / n_neighbors by the thesis' sweep (default)")
+    sp.add_argument(
+        "--auto",
+        dest="auto",
+        action="store_true",
+        default=True,
+        help="choose n_components / n_neighbors by the thesis' sweep (default)",
+    )
     sp.add_argument("--no-auto", dest="auto", action="store_false", help="use --n-components / --n-neighbors")
     sp.add_argument("--n-components", type=int, default=None)
     sp.add_argument("--n-neighbors", type=int, default=None)
     sp.add_argument("--n-clusters", type=int, default=None, help="fixed number of clusters (default: best silhouette)")
-    sp.add_argument("--k-min", type=int, default=7,
-                    help="smallest k the silhouette choice considers, >= 2 (default 7; fewer materials: best k of 2 .. N-1)")
+    sp.add_argument(
+        "--k-min",
+        type=int,
+        default=7,
+        help="smallest k the silhouette choice considers, >= 2 (default 7; fewer materials: best k of 2 .. N-1)",
+    )
     sp.add_argument("--resolution", default="native")
     sp.add_argument("--normalization", default="zscore", choices=["zscore", "log_relative", "none"])
-    sp.add_argument("--reduction-input", default="normalized", choices=["normalized", "raw"],
-                    help="reduce the normalised features (default) or the raw slices")
+    sp.add_argument(
+        "--reduction-input",
+        default="normalized",
+        choices=["normalized", "raw"],
+        help="reduce the normalised features (default) or the raw slices",
+    )
     sp.add_argument("--random-state", type=int, default=0, help="seed of the clustering, 0 .. 2^32-1")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
@@ -454,13 +650,23 @@ def build_parser():
         sp.add_argument("atlas", help="atlas file written by 'brdfmix atlas'")
         sp.add_argument("--a", required=True, help="interest point a: NAME or NAME=w,NAME=w,...")
         sp.add_argument("--b", required=True, help="interest point b")
-        sp.add_argument("--db", "--database", dest="database", default=None, metavar="PATH",
-                        help="the atlas' database (required; checked against the content hash the atlas records)")
+        sp.add_argument(
+            "--db",
+            "--database",
+            dest="database",
+            default=None,
+            metavar="PATH",
+            help="the atlas' database (required; checked against the content hash the atlas records)",
+        )
 
     def route_arg(sp):
-        sp.add_argument("--route", default="segment", metavar="ROUTE",
-                        help="segment (default: the straight segment a -> b) or path (the kNN shortest path through "
-                             "the intermediate database materials; t by arc length along it)")
+        sp.add_argument(
+            "--route",
+            default="segment",
+            metavar="ROUTE",
+            help="segment (default: the straight segment a -> b) or path (the kNN shortest path through "
+            "the intermediate database materials; t by arc length along it)",
+        )
 
     sp = add("create", cmd_create, "Create the material at s(t) = (1 - t) a + t b as a MERL .binary (+ recipe JSON).")
     interest_args(sp)
@@ -472,8 +678,11 @@ def build_parser():
     sp.add_argument("--project-outside", action="store_true", help="project points outside the hull onto it")
     sp.add_argument("--force", action="store_true", help="replace the output file if it exists")
 
-    sp = add("sequence", cmd_sequence, "Materials along the segment (or graph path) a -> b: .binary files, slice strip, "
-             "RMSE plot, map.")
+    sp = add(
+        "sequence",
+        cmd_sequence,
+        "Materials along the segment (or graph path) a -> b: .binary files, slice strip, RMSE plot, map.",
+    )
     interest_args(sp)
     route_arg(sp)
     sp.add_argument("--steps", type=int, default=51, help="uniform steps, 2 .. 1001 (default 51)")
@@ -486,16 +695,28 @@ def build_parser():
     sp.add_argument("database")
     sp.add_argument("name")
     sp.add_argument("-o", "--output", required=True, help="output folder")
-    sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term, 1 .. 8 (default 3, "
-                    "see docs/FIDELITY.md)")
+    sp.add_argument(
+        "--lobes",
+        type=int,
+        default=3,
+        help="GGX lobes besides the Lambert term, 1 .. 8 (default 3, see docs/FIDELITY.md)",
+    )
     sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width), 2 .. 256 (default 32)")
-    sp.add_argument("--smith-g", default="height_correlated", choices=["height_correlated", "separable"],
-                    help="Smith masking of the target Blender's GGX: height_correlated (>= 3.6), separable (<= 3.5)")
+    sp.add_argument(
+        "--smith-g",
+        default="height_correlated",
+        choices=["height_correlated", "separable"],
+        help="Smith masking of the target Blender's GGX: height_correlated (>= 3.6), separable (<= 3.5)",
+    )
     sp.add_argument("--preview-size", type=int, default=128, help="pixels per sphere of the preview, 16 .. 2048")
     sp.add_argument("--force", action="store_true", help="replace existing output files")
 
-    sp = add("fidelity", cmd_fidelity, "Render fitted materials in background Blender and measure them against "
-             "brdfmix's renderer of the measurements.")
+    sp = add(
+        "fidelity",
+        cmd_fidelity,
+        "Render fitted materials in background Blender and measure them against "
+        "brdfmix's renderer of the measurements.",
+    )
     sp.add_argument("database")
     sp.add_argument("--materials", default=None, help="comma-separated names (default: all)")
     sp.add_argument("--engines", default="cycles,eevee")
@@ -503,32 +724,57 @@ def build_parser():
     sp.add_argument("--samples", type=int, default=32, help="samples per pixel, 1 .. 65536")
     sp.add_argument("--lobes", type=int, default=3)
     sp.add_argument("--bins", type=int, default=32)
-    sp.add_argument("--blender", default="blender", help="Blender executable (default: blender on PATH), or a "
-                    "Python interpreter with PyPI's bpy module (e.g. build/venv-bpy-4.5/bin/python)")
+    sp.add_argument(
+        "--blender",
+        default="blender",
+        help="Blender executable (default: blender on PATH), or a "
+        "Python interpreter with PyPI's bpy module (e.g. build/venv-bpy-4.5/bin/python)",
+    )
     sp.add_argument("-o", "--output", default=None, help="write a Markdown report (e.g. docs/FIDELITY.md)")
     sp.add_argument("--notes", default=None, help="a text file appended to the report's shortcomings section")
-    sp.add_argument("--eevee-materials", default=None,
-                    help="comma-separated names EEVEE renders (default: all; EEVEE is slow on software GL)")
+    sp.add_argument(
+        "--eevee-materials",
+        default=None,
+        help="comma-separated names EEVEE renders (default: all; EEVEE is slow on software GL)",
+    )
     sp.add_argument("--eevee-samples", type=int, default=None, help="EEVEE TAA samples (default: --samples)")
-    sp.add_argument("--pictures", default=None, help="comma-separated names shown side by side in the report "
-                    "(besides the three worst)")
+    sp.add_argument(
+        "--pictures",
+        default=None,
+        help="comma-separated names shown side by side in the report (besides the three worst)",
+    )
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
-    sp = add("export-mtlx", cmd_export_mtlx, "A fitted material as a MaterialX 1.39 document (+ its LUT EXR beside it) "
-                                              "and optionally a USD stage that binds it to a sphere.")
+    sp = add(
+        "export-mtlx",
+        cmd_export_mtlx,
+        "A fitted material as a MaterialX 1.39 document (+ its LUT EXR beside it) "
+        "and optionally a USD stage that binds it to a sphere.",
+    )
     sp.add_argument("database")
-    sp.add_argument("source", metavar="NAME|RECIPE", help="a material of DATABASE, or a recipe JSON written by 'brdfmix create'")
-    sp.add_argument("-o", "--output", required=True, help="the .mtlx file (the LUT is written beside it as STEM.exr + STEM.json)")
+    sp.add_argument(
+        "source", metavar="NAME|RECIPE", help="a material of DATABASE, or a recipe JSON written by 'brdfmix create'"
+    )
+    sp.add_argument(
+        "-o", "--output", required=True, help="the .mtlx file (the LUT is written beside it as STEM.exr + STEM.json)"
+    )
     sp.add_argument("--usd", default=None, help="also write a USD stage (.usda/.usdc) referencing the document")
     sp.add_argument("--name", default=None, help="the material's name in the document (default: the output's stem)")
-    sp.add_argument("--atlas", default=None, help="with a recipe: the atlas file it was made from (default: re-derived "
-                                                  "from DATABASE with the recipe's parameters)")
+    sp.add_argument(
+        "--atlas",
+        default=None,
+        help="with a recipe: the atlas file it was made from (default: re-derived "
+        "from DATABASE with the recipe's parameters)",
+    )
     sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term (default 3)")
     sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width, default 32)")
     sp.add_argument("--force", action="store_true", help="replace existing output files")
 
-    pp = sub.add_parser("presets", help="Preset libraries: build, list, show, export and import packs.",
-                        description="Preset libraries: build, list, show, export and import packs.")
+    pp = sub.add_parser(
+        "presets",
+        help="Preset libraries: build, list, show, export and import packs.",
+        description="Preset libraries: build, list, show, export and import packs.",
+    )
     psub = pp.add_subparsers(dest="presets_command", required=True, metavar="ACTION")
 
     def padd(name, fn, help_text):
@@ -551,10 +797,14 @@ def build_parser():
 
     sp = padd("show", cmd_presets_show, "Describe one preset (a preset folder).")
     sp.add_argument("preset")
-    sp.add_argument("--verify", metavar="DATABASE", default=None,
-                    help="re-derive the preset from DATABASE and compare: 'matches' when the bytes are identical or "
-                         "the bakes agree (alphas and LUT texels to 1e-3 relative, else renders to CIEDE2000 "
-                         "0.05), 'DIFFERS' (exit 1) only where the difference is visible")
+    sp.add_argument(
+        "--verify",
+        metavar="DATABASE",
+        default=None,
+        help="re-derive the preset from DATABASE and compare: 'matches' when the bytes are identical or "
+        "the bakes agree (alphas and LUT texels to 1e-3 relative, else renders to CIEDE2000 "
+        "0.05), 'DIFFERS' (exit 1) only where the difference is visible",
+    )
 
     sp = padd("export", cmd_presets_export, "Write a library folder as a preset pack (zip).")
     sp.add_argument("library")
@@ -594,6 +844,7 @@ def _flag_words(parser, args):
                 flag = action.option_strings[0]
                 return flag if value is None or action.nargs == 0 else f"{flag} {value}"
         return None
+
     return words
 
 

@@ -1,5 +1,6 @@
 """Shared fixtures: the read-only measured data in ../shared/data and an independent numpy
 decoder of the published neural-BRDF networks (h5py + numpy, no brdfmix code), used as the oracle."""
+
 import json
 import os
 from pathlib import Path
@@ -33,15 +34,22 @@ def load_nbrdf_weights(h5_path):
     import h5py
 
     with h5py.File(h5_path, "r") as f:
-        return [(np.array(f[f"dense_{i}/dense_{i}/kernel:0"], dtype=np.float64),
-                 np.array(f[f"dense_{i}/dense_{i}/bias:0"], dtype=np.float64)) for i in (1, 2, 3)]
+        return [
+            (
+                np.array(f[f"dense_{i}/dense_{i}/kernel:0"], dtype=np.float64),
+                np.array(f[f"dense_{i}/dense_{i}/bias:0"], dtype=np.float64),
+            )
+            for i in (1, 2, 3)
+        ]
 
 
 def nbrdf_forward(weights, theta_h, theta_d, phi_d):
     """Independent forward pass: (..., 3) physical RGB values, exp(x) - 1 after the last layer."""
     th, td, pd = np.broadcast_arrays(theta_h, theta_d, phi_d)
-    x = np.stack([np.sin(th), np.zeros_like(th), np.cos(th),
-                  np.sin(td) * np.cos(pd), np.sin(td) * np.sin(pd), np.cos(td)], axis=-1)
+    x = np.stack(
+        [np.sin(th), np.zeros_like(th), np.cos(th), np.sin(td) * np.cos(pd), np.sin(td) * np.sin(pd), np.cos(td)],
+        axis=-1,
+    )
     for layer, (kernel, bias) in enumerate(weights):
         x = x @ kernel + bias
         if layer < 2:
@@ -93,7 +101,9 @@ def numpy_geometric_mask():
     td = (i / 90.0 * (np.pi / 2))[None, :, None]
     pd = (np.arange(180) / 180.0 * np.pi)[None, None, :]
     dx, dy, dz = np.sin(td) * np.cos(pd), np.sin(td) * np.sin(pd), np.cos(td) + 0 * pd
-    wi = np.stack(np.broadcast_arrays(dx * np.cos(th) + dz * np.sin(th), dy + 0 * th, -dx * np.sin(th) + dz * np.cos(th)), -1)
+    wi = np.stack(
+        np.broadcast_arrays(dx * np.cos(th) + dz * np.sin(th), dy + 0 * th, -dx * np.sin(th) + dz * np.cos(th)), -1
+    )
     h = np.stack(np.broadcast_arrays(np.sin(th), 0 * th, np.cos(th)), -1)
     wo = 2 * (wi * h).sum(-1, keepdims=True) * h - wi
     deg = np.degrees

@@ -1,5 +1,6 @@
 """Hand-made damaged and hostile files, shared by the bad-input tests, the Blender test and
 the fuzz seed corpora (tools/fuzz_py.sh). Each maker writes one file and returns its path."""
+
 import io
 import json
 import zipfile
@@ -55,12 +56,14 @@ def _set(path, value):
         for key in path[:-1]:
             d = d[key]
         d[path[-1]] = value
+
     return fn
 
 
 def _drop(key):
     def fn(meta):
         del meta[key]
+
     return fn
 
 
@@ -92,13 +95,13 @@ def hostile_atlases(good_path):
         "names-truncated": z(edit_meta(m, _set(["names"], meta["names"][:-1]))),
         "names-not-strings": z(edit_meta(m, _set(["names"], list(range(n))))),
         "n-neighbors-1e12": z(edit_meta(m, _set(["n_neighbors"], 1e12))),
-        "n-neighbors-huge-int": z(edit_meta(m, _set(["n_neighbors"], 10 ** 12))),
+        "n-neighbors-huge-int": z(edit_meta(m, _set(["n_neighbors"], 10**12))),
         "n-clusters-string": z(edit_meta(m, _set(["n_clusters"], "2"))),
         "embedding-too-few-rows": z({**m, "embedding.npy": npy_bytes(emb[:-1])}),
         "embedding-nan": z({**m, "embedding.npy": npy_bytes(np.full_like(emb, np.nan))}),
         "labels-all-equal": z({**m, "labels.npy": npy_bytes(np.zeros_like(labels))}),
         "labels-out-of-range": z({**m, "labels.npy": npy_bytes(labels + 100)}),
-        "embedding-800GB-header": z({**m, "embedding.npy": npy_header_only("<f8", (10 ** 11, 1000))}),
+        "embedding-800GB-header": z({**m, "embedding.npy": npy_header_only("<f8", (10**11, 1000))}),
         "embedding-object-dtype": z({**m, "embedding.npy": npy_header_only("|O", (n, emb.shape[1]))}),
         "unlisted-member": z({**m, "evil.npy": npy_bytes(np.zeros(3))}),
         "many-members": z({**m, **{f"x{i}.npy": npy_bytes(np.zeros(1)) for i in range(40)}}),
@@ -135,8 +138,29 @@ def raw_zip(members):
         offset = len(local)
         local += struct.pack("<IHHHHHIIIHH", 0x04034B50, 20, 0, method, 0, 0x21, crc, len(data), size, len(n), 0) + n
         local += data
-        central += struct.pack("<IHHHHHHIIIHHHHHII", 0x02014B50, 20, 20, 0, method, 0, 0x21, crc, len(data), size,
-                               len(n), 0, 0, 0, 0, 0o100644 << 16, offset) + n
+        central += (
+            struct.pack(
+                "<IHHHHHHIIIHHHHHII",
+                0x02014B50,
+                20,
+                20,
+                0,
+                method,
+                0,
+                0x21,
+                crc,
+                len(data),
+                size,
+                len(n),
+                0,
+                0,
+                0,
+                0,
+                0o100644 << 16,
+                offset,
+            )
+            + n
+        )
     eocd = struct.pack("<IHHHHIIH", 0x06054B50, 0, 0, len(members), len(members), len(central), len(local), 0)
     return bytes(local + central + eocd)
 
@@ -149,7 +173,7 @@ def deflate_zeros(n_bytes, chunk=1 << 24):
     out, crc, block = [], 0, bytes(chunk)
     left = n_bytes
     while left:
-        part = block[:min(chunk, left)]
+        part = block[: min(chunk, left)]
         out.append(comp.compress(part))
         crc = zlib.crc32(part, crc)
         left -= len(part)

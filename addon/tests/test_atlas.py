@@ -1,5 +1,6 @@
 """Atlas (docs/PIPELINE.md §4-§7) on the real MERL networks: blends, the masked RMSE, creation spaces,
 vertex/end-point exactness, sequences, recipes, persistence, errors and the CLI."""
+
 import json
 import os
 
@@ -126,7 +127,9 @@ def test_parse_interest(atlas):
 def test_creation_space_has_clusters_and_path(atlas):
     space = atlas.creation_space(A, B)
     ia, ib = atlas.names_.index(A), atlas.names_.index(B)
-    expected = set(np.flatnonzero(atlas.labels_ == atlas.labels_[ia])) | set(np.flatnonzero(atlas.labels_ == atlas.labels_[ib]))
+    expected = set(np.flatnonzero(atlas.labels_ == atlas.labels_[ia])) | set(
+        np.flatnonzero(atlas.labels_ == atlas.labels_[ib])
+    )
     # Oracle path: Dijkstra of scipy on a symmetric kNN graph built here.
     from scipy.sparse.csgraph import shortest_path
     from sklearn.neighbors import kneighbors_graph
@@ -179,7 +182,10 @@ def test_created_material_is_the_barycentric_blend(atlas, db):
     want_v, want_m = numpy_blend([db.table(n) for n in names], list(info["weights"].values()))
     np.testing.assert_allclose(values, want_v, rtol=2e-6, atol=1e-6)
     np.testing.assert_array_equal(valid.astype(bool), want_m)
-    assert info["recipe"]["t"] == 0.4 and info["recipe"]["database"]["content_hash"] == atlas.database_identity_["content_hash"]
+    assert (
+        info["recipe"]["t"] == 0.4
+        and info["recipe"]["database"]["content_hash"] == atlas.database_identity_["content_hash"]
+    )
 
 
 def test_combination_interest_point(atlas, db):
@@ -189,8 +195,11 @@ def test_combination_interest_point(atlas, db):
     # Its point lies in the creation space's hull and is located there ...
     names, w = atlas.locate(atlas.point(a, B, 0.0), a, B)
     recon = sum(wi * atlas.embedding_[atlas.names_.index(n)] for n, wi in zip(names, w))
-    np.testing.assert_allclose(recon, 0.3 * atlas.embedding_[atlas.names_.index("gold-paint")] +
-                               0.7 * atlas.embedding_[atlas.names_.index("nylon")], atol=1e-9)
+    np.testing.assert_allclose(
+        recon,
+        0.3 * atlas.embedding_[atlas.names_.index("gold-paint")] + 0.7 * atlas.embedding_[atlas.names_.index("nylon")],
+        atol=1e-9,
+    )
     # ... and its material is the same combination of full tables (§4).
     values, valid, info = atlas.create(a, B, 0.0)
     want_v, _ = numpy_blend([db.table("gold-paint"), db.table("nylon")], [0.3, 0.7])
@@ -203,8 +212,10 @@ def test_t_outside_the_segment(atlas):
         atlas.create(A, B, 1.2)
     with pytest.raises(brdfmix.InvalidArgument, match=r"\[0, 1\]"):
         atlas.point(A, B, -0.1)
-    np.testing.assert_allclose(atlas.point(A, B, 2.0, extrapolate=True),
-                               2 * atlas.embedding_[atlas.names_.index(B)] - atlas.embedding_[atlas.names_.index(A)])
+    np.testing.assert_allclose(
+        atlas.point(A, B, 2.0, extrapolate=True),
+        2 * atlas.embedding_[atlas.names_.index(B)] - atlas.embedding_[atlas.names_.index(A)],
+    )
 
 
 # --- sequences ------------------------------------------------------------------------------
@@ -296,12 +307,14 @@ def test_too_few_and_identical_materials(tmp_path, merl_nbrdf_dir):
 
 
 def test_parameters_out_of_range(db):
-    for kwargs, pattern in ((dict(PARAMS, n_clusters=100), "n_clusters must be between 2 and 99"),
-                            (dict(PARAMS, n_clusters=1), "n_clusters"),
-                            (dict(PARAMS, n_components=0), "n_components"),
-                            (dict(PARAMS, n_neighbors=100), "n_neighbors"),
-                            (dict(PARAMS, method="tsne"), "method must be one of"),
-                            (dict(PARAMS, n_clusters=None, k_min=1), "k_min must be between 2")):
+    for kwargs, pattern in (
+        (dict(PARAMS, n_clusters=100), "n_clusters must be between 2 and 99"),
+        (dict(PARAMS, n_clusters=1), "n_clusters"),
+        (dict(PARAMS, n_components=0), "n_components"),
+        (dict(PARAMS, n_neighbors=100), "n_neighbors"),
+        (dict(PARAMS, method="tsne"), "method must be one of"),
+        (dict(PARAMS, n_clusters=None, k_min=1), "k_min must be between 2"),
+    ):
         with pytest.raises(brdfmix.InvalidArgument, match=pattern):
             Atlas(**kwargs).fit(db)
     with pytest.raises(brdfmix.InvalidArgument, match="not fitted"):
@@ -326,8 +339,26 @@ def test_cli_atlas_create_sequence(merl_nbrdf_dir, tmp_path, capsys):
     from brdfmix.cli import main
 
     atlas_path = tmp_path / "merl.atlas.npz"
-    assert main(["atlas", str(merl_nbrdf_dir), "--no-auto", "--n-components", "3", "--n-neighbors", "10",
-                 "--n-clusters", "7", "-q", "-o", str(atlas_path), "--json"]) == 0
+    assert (
+        main(
+            [
+                "atlas",
+                str(merl_nbrdf_dir),
+                "--no-auto",
+                "--n-components",
+                "3",
+                "--n-neighbors",
+                "10",
+                "--n-clusters",
+                "7",
+                "-q",
+                "-o",
+                str(atlas_path),
+                "--json",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["k"] == 7 and out["method"] == "mds" and len(out["names"]) == 100 and len(out["labels"]) == 100
     assert set(out["silhouette_curves"]) == {"kmeans", "kmedoids"}
@@ -335,29 +366,157 @@ def test_cli_atlas_create_sequence(merl_nbrdf_dir, tmp_path, capsys):
     assert out["params"]["n_components"] == 3
 
     binary = tmp_path / "new.binary"
-    assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", f"{B}=0.5,nylon=0.5", "--t", "0.3", "-o", str(binary),
-                 "--json"]) == 0
+    assert (
+        main(
+            [
+                "create",
+                str(atlas_path),
+                "--db",
+                str(merl_nbrdf_dir),
+                "--a",
+                A,
+                "--b",
+                f"{B}=0.5,nylon=0.5",
+                "--t",
+                "0.3",
+                "-o",
+                str(binary),
+                "--json",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert sum(out["weights"].values()) == pytest.approx(1.0)
     values, valid = _native.read_merl(str(binary))
     assert values.shape == (3, 90, 90, 180)
     assert json.loads((tmp_path / "new.recipe.json").read_text())["t"] == 0.3
-    assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--t", "0.3", "-o", str(binary)]) == 1  # exists
+    assert (
+        main(
+            [
+                "create",
+                str(atlas_path),
+                "--db",
+                str(merl_nbrdf_dir),
+                "--a",
+                A,
+                "--b",
+                B,
+                "--t",
+                "0.3",
+                "-o",
+                str(binary),
+            ]
+        )
+        == 1
+    )  # exists
     assert "exists" in capsys.readouterr().err
-    assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", "nylonn", "--b", B, "--t", "0.3", "-o", str(tmp_path / "x.binary")]) == 1
+    assert (
+        main(
+            [
+                "create",
+                str(atlas_path),
+                "--db",
+                str(merl_nbrdf_dir),
+                "--a",
+                "nylonn",
+                "--b",
+                B,
+                "--t",
+                "0.3",
+                "-o",
+                str(tmp_path / "x.binary"),
+            ]
+        )
+        == 1
+    )
     assert "did you mean" in capsys.readouterr().err
     # Errors name the command line's own knobs, not the Python API's arguments.
-    assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--t", "1.5", "-o", str(tmp_path / "far.binary")]) == 1
+    assert (
+        main(
+            [
+                "create",
+                str(atlas_path),
+                "--db",
+                str(merl_nbrdf_dir),
+                "--a",
+                A,
+                "--b",
+                B,
+                "--t",
+                "1.5",
+                "-o",
+                str(tmp_path / "far.binary"),
+            ]
+        )
+        == 1
+    )
     err = capsys.readouterr().err
     assert "pass --extrapolate to go beyond" in err and "extrapolate=" not in err
-    assert main(["create", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--t", "0.3", "-o", str(binary)]) == 1
+    assert (
+        main(
+            [
+                "create",
+                str(atlas_path),
+                "--db",
+                str(merl_nbrdf_dir),
+                "--a",
+                A,
+                "--b",
+                B,
+                "--t",
+                "0.3",
+                "-o",
+                str(binary),
+            ]
+        )
+        == 1
+    )
     err = capsys.readouterr().err
     assert "pass --force" in err and "overwrite" not in err
-    assert main(["sequence", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--steps", "1", "-o", str(tmp_path / "s1")]) == 1
+    assert (
+        main(
+            [
+                "sequence",
+                str(atlas_path),
+                "--db",
+                str(merl_nbrdf_dir),
+                "--a",
+                A,
+                "--b",
+                B,
+                "--steps",
+                "1",
+                "-o",
+                str(tmp_path / "s1"),
+            ]
+        )
+        == 1
+    )
     assert "--steps must be between 2 and 1001" in capsys.readouterr().err
 
     folder = tmp_path / "seq"
-    assert main(["sequence", str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", A, "--b", B, "--steps", "5", "-q", "-o", str(folder), "--json"]) == 0
+    assert (
+        main(
+            [
+                "sequence",
+                str(atlas_path),
+                "--db",
+                str(merl_nbrdf_dir),
+                "--a",
+                A,
+                "--b",
+                B,
+                "--steps",
+                "5",
+                "-q",
+                "-o",
+                str(folder),
+                "--json",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["count"] == 5 and len(out["steps"]) == 5
     for k in range(5):
@@ -366,5 +525,6 @@ def test_cli_atlas_create_sequence(merl_nbrdf_dir, tmp_path, capsys):
         img = _native.read_image(str(folder / png))
         assert img.shape[0] > 100 and img.shape[1] > 100 and img.std() > 0.01
     # The strip's last slice shows material b: the file written for t = 1 is b itself.
-    np.testing.assert_array_equal(_native.read_merl(str(folder / "step_004.binary"))[0],
-                                  brdfmix.open_database(merl_nbrdf_dir).table(B)[0])
+    np.testing.assert_array_equal(
+        _native.read_merl(str(folder / "step_004.binary"))[0], brdfmix.open_database(merl_nbrdf_dir).table(B)[0]
+    )

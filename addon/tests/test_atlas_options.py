@@ -1,5 +1,6 @@
 """Atlas reduction input: the normalised features (default) or the raw slices, checked against
 scikit-learn's StandardScaler + PCA on the same slice base."""
+
 import numpy as np
 import pytest
 from sklearn.decomposition import PCA
@@ -11,8 +12,9 @@ import brdfmix
 @pytest.mark.parametrize("reduction_input", ["normalized", "raw"])
 def test_reduction_input_matches_sklearn_pca(nielsen_nbrdf_dir, tmp_path, reduction_input):
     db = brdfmix.open_database(nielsen_nbrdf_dir, cache_dir=tmp_path)
-    atlas = brdfmix.Atlas(method="pca", auto=False, n_components=3, n_neighbors=3, n_clusters=2,
-                          reduction_input=reduction_input).fit(db)
+    atlas = brdfmix.Atlas(
+        method="pca", auto=False, n_components=3, n_neighbors=3, n_clusters=2, reduction_input=reduction_input
+    ).fit(db)
     base = db.slices("native")
     X = base.X[:, base.common_valid_features()].astype(np.float64)
     if reduction_input == "normalized":

@@ -1,5 +1,6 @@
 """The bpy-free render bridge (core/bridge.py) and `brdfmix bake`: baking is atomic and never
 silently overwrites; the model renderer matches closed forms; the baked LUT is the fitted model."""
+
 import json
 import math
 import os
@@ -117,7 +118,9 @@ def _dome_formula(d):
     fade = np.clip(1 + p["ground_fade_rate"] * np.minimum(y, 0), 0, 1)
     g = np.asarray(p["glow_direction"]) / np.linalg.norm(p["glow_direction"])
     glow = np.maximum(d @ g, 0)[:, None] ** p["glow_exponent"]
-    return ((1 - y_up) * np.asarray(p["horizon"]) + y_up * np.asarray(p["zenith"])) * fade + glow * np.asarray(p["glow_radiance"])
+    return ((1 - y_up) * np.asarray(p["horizon"]) + y_up * np.asarray(p["zenith"])) * fade + glow * np.asarray(
+        p["glow_radiance"]
+    )
 
 
 def test_sky_dome_radiance_is_its_documented_formula():
@@ -152,7 +155,10 @@ def test_each_mapping_minimises_its_own_objective_on_a_real_material(gold):
     """The reported error is the cube-root measure: the cube-root fit must have the smallest; a
     linear (HDR least squares) fit must have the smallest squared error of f cos itself."""
     fs = native.make_fit_samples(*gold, n_bins=8)
-    fits = {m: native.fit_lobes_from_samples(fs, n_lobes=1, match_albedo=False, mapping=m) for m in ("cbrt", "log", "linear")}
+    fits = {
+        m: native.fit_lobes_from_samples(fs, n_lobes=1, match_albedo=False, mapping=m)
+        for m in ("cbrt", "log", "linear")
+    }
     assert fits["cbrt"]["error"] <= min(fits["log"]["error"], fits["linear"]["error"]) + 1e-12
     assert fits["cbrt"]["error"] < fits["linear"]["error"]  # the two objectives really differ here
 
@@ -182,7 +188,7 @@ def test_light_setups_are_the_protocol():
     setups = bridge.light_setups()
     assert list(setups) == ["sun30", "sun75", "sun120", "sky"]
     for deg in (30, 75, 120):
-        (d, e), = setups[f"sun{deg}"]
+        ((d, e),) = setups[f"sun{deg}"]
         d = np.asarray(d)
         assert math.degrees(math.asin(d[1])) == pytest.approx(20)  # raised 20 degrees
         assert math.degrees(math.atan2(d[0], d[2])) == pytest.approx(deg)  # from the view (0, 0, 1)
@@ -231,7 +237,9 @@ def test_fidelity_metrics_closed_forms():
 def test_fidelity_takes_a_python_with_bpy_for_blender(tmp_path):
     """--blender may name a Python interpreter (PyPI's bpy): it is asked for bpy's version; one
     without bpy gives a readable error, not a traceback from the job."""
-    assert fidelity.run._is_bpy_python("/opt/venv/bin/python3.11") and not fidelity.run._is_bpy_python("/usr/bin/blender")
+    assert fidelity.run._is_bpy_python("/opt/venv/bin/python3.11") and not fidelity.run._is_bpy_python(
+        "/usr/bin/blender"
+    )
     with pytest.raises(brdfmix.BrdfmixError, match="could not read the version of"):
         fidelity.blender_version(sys.executable)  # this interpreter has no bpy
 

@@ -1,6 +1,7 @@
 """tools/build_addon.py on a wheel made here from the source tree (the real package files and the
 built _native module, zipped as a wheel with zipfile): zip layouts, manifest fields, atomic writes,
 and the readable errors for wheels it cannot package."""
+
 import ast
 import importlib.util
 import os
@@ -32,7 +33,9 @@ def package_files():
         if "__pycache__" in path.parts or path.is_dir() or not path.exists():
             continue
         files["brdfmix/" + path.relative_to(PACKAGE_DIR).as_posix()] = path.resolve().read_bytes()
-    assert any(name.startswith("brdfmix/_native.") for name in files), "build the native module first (tools/dev_build.sh)"
+    assert any(name.startswith("brdfmix/_native.") for name in files), (
+        "build the native module first (tools/dev_build.sh)"
+    )
     return files
 
 
@@ -73,8 +76,11 @@ def test_legacy_zip_is_the_package_folder_byte_for_byte(built):
         for name, data in files.items():
             assert z.read(name) == data, name
         init = z.read("brdfmix/__init__.py").decode()
-    bl_info = next(ast.literal_eval(node.value) for node in ast.parse(init).body
-                   if isinstance(node, ast.Assign) and node.targets[0].id == "bl_info")
+    bl_info = next(
+        ast.literal_eval(node.value)
+        for node in ast.parse(init).body
+        if isinstance(node, ast.Assign) and node.targets[0].id == "bl_info"
+    )
     assert bl_info["name"] == "brdfmix" and bl_info["blender"] == (3, 4, 0) and bl_info["category"] == "Material"
     assert bl_info["description"]
 
@@ -83,8 +89,10 @@ def test_legacy_zip_imports_with_its_native_module_and_without_bpy(built, tmp_pa
     _, _, _, result = built
     with zipfile.ZipFile(result["legacy"]) as z:
         z.extractall(tmp_path)
-    code = ("import sys, brdfmix; assert 'bpy' not in sys.modules; from brdfmix.core.native_status import native_status; "
-            "ok, msg = native_status(); print(brdfmix.__file__); print(ok, msg)")
+    code = (
+        "import sys, brdfmix; assert 'bpy' not in sys.modules; from brdfmix.core.native_status import native_status; "
+        "ok, msg = native_status(); print(brdfmix.__file__); print(ok, msg)"
+    )
     env = dict(os.environ, PYTHONPATH=str(tmp_path))
     run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     lines = run.stdout.splitlines()
@@ -124,14 +132,22 @@ WHEEL_311 = "brdfmix-0.1.0-cp311-cp311-manylinux_2_35_x86_64.whl"
 def test_one_extension_zip_carries_the_wheel_of_each_python(tmp_path):
     """Blender 4.2-5.0 (Python 3.11) and 5.1+ (3.13) install the same zip: both wheels are listed, and
     the legacy zip is the cp311 wheel's package whatever order the wheels come in."""
-    files = {"brdfmix/__init__.py": b"bl_info = {}\n", "brdfmix/_native.cpython-311-x86_64-linux-gnu.so": b"311",
-             "brdfmix/libs/libgmp-0123abcd.so.10.4.1": b"gmp"}
+    files = {
+        "brdfmix/__init__.py": b"bl_info = {}\n",
+        "brdfmix/_native.cpython-311-x86_64-linux-gnu.so": b"311",
+        "brdfmix/libs/libgmp-0123abcd.so.10.4.1": b"gmp",
+    }
     w313 = make_wheel(tmp_path, {**files, "brdfmix/_native.cpython-311-x86_64-linux-gnu.so": b"313"}, name=WHEEL_313)
     w311 = make_wheel(tmp_path, files, name=WHEEL_311)
     result = build_addon.build_addon([w313, w311], tmp_path / "out")
     with zipfile.ZipFile(result["extension"]) as z:
         manifest = tomllib.loads(z.read("blender_manifest.toml").decode())
-        assert sorted(z.namelist()) == ["__init__.py", "blender_manifest.toml", f"wheels/{WHEEL_311}", f"wheels/{WHEEL_313}"]
+        assert sorted(z.namelist()) == [
+            "__init__.py",
+            "blender_manifest.toml",
+            f"wheels/{WHEEL_311}",
+            f"wheels/{WHEEL_313}",
+        ]
         assert z.read(f"wheels/{WHEEL_313}") == w313.read_bytes()
     assert manifest["wheels"] == [f"./wheels/{WHEEL_311}", f"./wheels/{WHEEL_313}"]
     assert manifest["platforms"] == ["linux-x64"]
@@ -196,11 +212,17 @@ def test_platlib_layout_is_packaged_too(tmp_path):
         assert sorted(z.namelist()) == sorted(files)
 
 
-@pytest.mark.parametrize("tag, platform", [
-    ("linux_x86_64", "linux-x64"), ("manylinux_2_28_x86_64", "linux-x64"),
-    ("manylinux_2_17_x86_64.manylinux2014_x86_64", "linux-x64"), ("macosx_11_0_arm64", "macos-arm64"),
-    ("macosx_10_9_x86_64", "macos-x64"), ("win_amd64", "windows-x64"),
-])
+@pytest.mark.parametrize(
+    "tag, platform",
+    [
+        ("linux_x86_64", "linux-x64"),
+        ("manylinux_2_28_x86_64", "linux-x64"),
+        ("manylinux_2_17_x86_64.manylinux2014_x86_64", "linux-x64"),
+        ("macosx_11_0_arm64", "macos-arm64"),
+        ("macosx_10_9_x86_64", "macos-x64"),
+        ("win_amd64", "windows-x64"),
+    ],
+)
 def test_wheel_platform_names(tag, platform):
     assert build_addon.wheel_platform(f"brdfmix-0.1.0-cp311-cp311-{tag}.whl") == platform
 

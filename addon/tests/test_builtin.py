@@ -1,5 +1,6 @@
 """The built-in database through the Python API (the physics is tested in C++:
 native/tests/io/builtin_database_test.cpp — reciprocity, positivity, albedo <= 1, determinism)."""
+
 import numpy as np
 
 import brdfmix
@@ -30,6 +31,9 @@ def test_builtin_slices_put_metal_peaks_at_theta_h_zero(tmp_path):
     for name in ("chrome-polished", "gold-polished", "black-plastic-glossy"):
         img = base.image(db.names.index(name)).sum(axis=2)
         assert np.unravel_index(np.argmax(img), img.shape)[1] == 0, name
+
     # A matte diffuse material varies far less across the slice than a polished metal.
-    spread = lambda n: np.ptp(base.image(db.names.index(n))[:60, :60, 1]) / base.image(db.names.index(n))[:60, :60, 1].mean()  # noqa: E731
+    def spread(n):
+        return np.ptp(base.image(db.names.index(n))[:60, :60, 1]) / base.image(db.names.index(n))[:60, :60, 1].mean()
+
     assert spread("gray-primer-matte") < 0.5 * spread("silver-polished")

@@ -1,5 +1,6 @@
 """tools/check_docs.py's extraction: which Markdown blocks are commands, how shell lines are split, which
 paths a command names as its output, and the substitutions; plus the repository's own docs follow the rule."""
+
 import importlib.util
 from pathlib import Path
 
@@ -87,11 +88,14 @@ def test_outputs_are_output_flags_and_the_arrow_comment(check_docs, tmp_path):
     assert check_docs.split_comment("a 'b # c' # d") == ("a 'b # c'", "d")
 
 
-@pytest.mark.parametrize("text, message", [
-    ("```\nbrdfmix list builtin\n```\n", "without an info string"),
-    ("Text.\n\n    brdfmix list builtin\n", "indented code block"),
-    ("```sh\nbrdfmix list builtin\n", "not closed"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("```\nbrdfmix list builtin\n```\n", "without an info string"),
+        ("Text.\n\n    brdfmix list builtin\n", "indented code block"),
+        ("```sh\nbrdfmix list builtin\n", "not closed"),
+    ],
+)
 def test_blocks_that_break_the_rule_are_errors(check_docs, tmp_path, text, message):
     with pytest.raises(check_docs.DocError, match=message):
         check_docs.extract(write(tmp_path, text), "doc.md")

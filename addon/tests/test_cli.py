@@ -1,4 +1,5 @@
 """The command line: --json output that scripts parse, one-line errors with exit status 1."""
+
 import json
 import subprocess
 import sys
@@ -57,11 +58,14 @@ def test_slices_sheet_is_a_png_of_the_right_size(folder, tmp_path):
     assert img.max() > 0.2  # the slices were drawn, not left background
 
 
-@pytest.mark.parametrize("args, words", [
-    (("list", "/no/such/folder"), "no such database"),
-    (("export", "DB", "nope", "-o", "/tmp/x.binary"), "no material named 'nope'"),
-    (("info", "/no/such/file.binary"), "no such database"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (("list", "/no/such/folder"), "no such database"),
+        (("export", "DB", "nope", "-o", "/tmp/x.binary"), "no material named 'nope'"),
+        (("info", "/no/such/file.binary"), "no such database"),
+    ],
+)
 def test_errors_are_one_line_without_traceback(folder, args, words):
     args = [str(folder) if a == "DB" else a for a in args]
     r = run(*args)

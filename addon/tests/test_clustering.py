@@ -1,5 +1,6 @@
 """Clustering (docs/PIPELINE.md section 2) on the real MERL-100 native slices, against scikit-learn and
 brute force oracles."""
+
 import itertools
 
 import numpy as np
@@ -110,7 +111,7 @@ def test_kmeans_is_deterministic(Z):
 
 @pytest.mark.parametrize("start", [0, 30, 60, 88])
 def test_kmedoids_matches_brute_force_on_real_subsets(Z, start):
-    sub = Z[start:start + 12]
+    sub = Z[start : start + 12]
     D = _native.pairwise_distances(sub)
     r = _native.kmedoids(D, n_clusters=3, metric="precomputed")
     assert abs(r["total_cost"] - brute_force_kmedoids_cost(D, 3)) <= 1e-9 * r["total_cost"]
@@ -194,8 +195,12 @@ def test_bad_input_raises_invalid_argument(Z):
         _native.silhouette_samples(Z, np.arange(100))
     bad = Z[:10].copy()
     bad[4, 17] = np.nan
-    for call in (lambda: _native.cluster_sweep(bad), lambda: _native.kmeans(bad, n_clusters=2),
-                 lambda: _native.normalize_features(bad), lambda: _native.pairwise_distances(bad)):
+    for call in (
+        lambda: _native.cluster_sweep(bad),
+        lambda: _native.kmeans(bad, n_clusters=2),
+        lambda: _native.normalize_features(bad),
+        lambda: _native.pairwise_distances(bad),
+    ):
         with pytest.raises(_native.InvalidArgument, match="material 4, feature 17"):
             call()
     bad[4, 17] = np.inf

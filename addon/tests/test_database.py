@@ -1,4 +1,5 @@
 """Databases over the three sources, image slices and their on-disk cache."""
+
 import os
 import shutil
 
@@ -51,8 +52,9 @@ def test_lambertian_slice_is_constant(merl_folder, tmp_path):
     db = brdfmix.open_database(merl_folder, cache_dir=tmp_path)
     for res in ("native", 32):
         img = db.slices(res).image(db.names.index("lambert-test"))
-        np.testing.assert_allclose(img, np.broadcast_to(np.array([0.5, 0.3, 0.1], np.float32) / np.pi, img.shape),
-                                   rtol=1e-6)
+        np.testing.assert_allclose(
+            img, np.broadcast_to(np.array([0.5, 0.3, 0.1], np.float32) / np.pi, img.shape), rtol=1e-6
+        )
 
 
 def test_native_slice_is_the_phi_d_90_plane_of_the_table(merl_folder, tmp_path):
@@ -74,8 +76,12 @@ def test_uniform_slice_interpolates_the_table(merl_folder, tmp_path):
     x0, y0 = np.minimum(x.astype(int), 88), np.minimum(y.astype(int), 88)
     fx, fy = (x - x0)[None, :, None], (y - y0)[:, None, None]
     p = lambda yy, xx: plane[yy][:, xx]  # noqa: E731
-    ref = (p(y0, x0) * (1 - fx) * (1 - fy) + p(y0, x0 + 1) * fx * (1 - fy) + p(y0 + 1, x0) * (1 - fx) * fy
-           + p(y0 + 1, x0 + 1) * fx * fy)
+    ref = (
+        p(y0, x0) * (1 - fx) * (1 - fy)
+        + p(y0, x0 + 1) * fx * (1 - fy)
+        + p(y0 + 1, x0) * (1 - fx) * fy
+        + p(y0 + 1, x0 + 1) * fx * fy
+    )
     np.testing.assert_allclose(img, ref, rtol=2e-5, atol=1e-7)
 
 

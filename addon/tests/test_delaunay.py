@@ -5,6 +5,7 @@ The Delaunay triangulation is unique for points in general position (no d+2 poin
 sphere), so CGAL and Qhull must produce the same simplices there, not just the same count. With
 co-spherical points (e.g. grid points) both are valid but may split the co-spherical cells
 differently, so such inputs are not compared simplex by simplex."""
+
 import itertools
 
 import numpy as np
@@ -164,7 +165,9 @@ def test_lower_dimensional_points_use_their_affine_hull():
 
 
 def test_errors_and_duplicates():
-    with pytest.raises(_native.GeometryError, match="needs at least 2 distinct points.*3 point\\(s\\) of which 1 distinct"):
+    with pytest.raises(
+        _native.GeometryError, match="needs at least 2 distinct points.*3 point\\(s\\) of which 1 distinct"
+    ):
         _native.Delaunay(np.ones((3, 5)))
     with pytest.raises(_native.InvalidArgument, match="non-finite"):
         _native.Delaunay(np.array([[0.0, 1.0], [np.inf, 0.0], [1.0, 1.0]]))

@@ -4,6 +4,7 @@ position, and the full CGAL triangulation (_native.Delaunay) on the real MERL-10
 along 51-step sequences. On a face shared by several simplices only the vertices with non-zero
 weight are unique, so such steps compare those; every other step compares whole vertex sets and
 weights (to 1e-9)."""
+
 import numpy as np
 import pytest
 import scipy.spatial as sp
@@ -12,8 +13,11 @@ import brdfmix
 from brdfmix import _native
 from brdfmix.core import atlas as atlas_module
 
-PAIRS = [("light-brown-fabric", "specular-black-phenolic"), ("gold-metallic-paint", "blue-fabric"),
-         ("white-marble", "red-phenolic")]
+PAIRS = [
+    ("light-brown-fabric", "specular-black-phenolic"),
+    ("gold-metallic-paint", "blue-fabric"),
+    ("white-marble", "red-phenolic"),
+]
 
 
 def support(verts, bary, tol=1e-9):

@@ -1,5 +1,6 @@
 """The directional-albedo metric of the fidelity benchmark (fidelity.albedo_ring_error) against
 closed forms: it removes zero-mean pixel noise within rings of equal theta_o, keeps real errors."""
+
 import math
 
 import numpy as np

@@ -1,5 +1,6 @@
 """Fit of the Blender closure model (Lambert + GGX lobes with view-dependent colours) on real MERL
 materials, tabulated from the published networks by conftest's independent numpy decoder."""
+
 import json
 import time
 

@@ -2,6 +2,7 @@
 brdfmix's typed error naming the file and the field, nothing changes on disk, and from the CLI each
 gives one line and exit status 1 in a process that stays under 300 MB resident (measured with
 resource.getrusage in a wrapper process; no wall-time asserts)."""
+
 import json
 import os
 import signal
@@ -20,16 +21,19 @@ from hostile_files import bit_flips, hostile_atlases
 RSS_LIMIT_KB = 300 * 1024
 SMALL = ["alum-bronze", "blue-acrylic", "gold-paint", "nylon"]
 
-_WRAPPER = ("import json, resource, subprocess, sys\n"
-            "r = subprocess.run([sys.executable, '-m', 'brdfmix'] + sys.argv[1:], capture_output=True, text=True)\n"
-            "print(json.dumps({'rc': r.returncode, 'out': r.stdout, 'err': r.stderr,\n"
-            "                  'rss_kb': resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}))\n")
+_WRAPPER = (
+    "import json, resource, subprocess, sys\n"
+    "r = subprocess.run([sys.executable, '-m', 'brdfmix'] + sys.argv[1:], capture_output=True, text=True)\n"
+    "print(json.dumps({'rc': r.returncode, 'out': r.stdout, 'err': r.stderr,\n"
+    "                  'rss_kb': resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}))\n"
+)
 
 
 def run_cli(*args, cwd=None):
     """(exit status, stdout, stderr, peak RSS in kB) of one `brdfmix ARGS` in a fresh process."""
-    r = subprocess.run([sys.executable, "-c", _WRAPPER, *map(str, args)], capture_output=True, text=True, cwd=cwd,
-                       check=True)
+    r = subprocess.run(
+        [sys.executable, "-c", _WRAPPER, *map(str, args)], capture_output=True, text=True, cwd=cwd, check=True
+    )
     d = json.loads(r.stdout)
     return d["rc"], d["out"], d["err"], d["rss_kb"]
 
@@ -90,12 +94,19 @@ def bad_atlases(small_atlas, tmp_path_factory):
 
 # --- atlas loader ------------------------------------------------------------------------------
 FIELDS = {  # case -> the words the message must contain (the field, or the file's problem)
-    "empty": "is empty", "truncated": "not a brdfmix atlas", "not-a-zip": "not a brdfmix atlas",
-    "meta-is-a-list": "metadata must be a JSON object", "meta-not-json": "metadata is not valid JSON",
-    "unknown-param": "params.evil is unknown", "param-wrong-type": "params.auto must be true or false",
-    "no-database": "field 'database' is missing", "database-not-a-dict": "database must be an object",
-    "names-truncated": r"database.materials must be 3 \(the number of names\), got 4", "names-not-strings": r"names\[0\] must be a non-empty material name",
-    "n-neighbors-1e12": "n_neighbors must be an integer", "n-neighbors-huge-int": "n_neighbors must be between 1 and 3",
+    "empty": "is empty",
+    "truncated": "not a brdfmix atlas",
+    "not-a-zip": "not a brdfmix atlas",
+    "meta-is-a-list": "metadata must be a JSON object",
+    "meta-not-json": "metadata is not valid JSON",
+    "unknown-param": "params.evil is unknown",
+    "param-wrong-type": "params.auto must be true or false",
+    "no-database": "field 'database' is missing",
+    "database-not-a-dict": "database must be an object",
+    "names-truncated": r"database.materials must be 3 \(the number of names\), got 4",
+    "names-not-strings": r"names\[0\] must be a non-empty material name",
+    "n-neighbors-1e12": "n_neighbors must be an integer",
+    "n-neighbors-huge-int": "n_neighbors must be between 1 and 3",
     "n-clusters-string": "n_clusters must be an integer",
     "embedding-too-few-rows": r"array 'embedding' must have shape \(4, 3\)",
     "embedding-nan": "array 'embedding' has values that are not finite",
@@ -103,8 +114,10 @@ FIELDS = {  # case -> the words the message must contain (the field, or the file
     "labels-out-of-range": "array 'labels' must be cluster numbers",
     "embedding-800GB-header": r"array 'embedding': array of shape \(100000000000, 1000\)",
     "embedding-object-dtype": r"array type '\|O' is not one of",
-    "unlisted-member": "member 'evil' is not listed", "many-members": "archive has 46 members",
-    "missing-labels": "array 'labels' is missing", "wrong-format": "is not a brdfmix atlas",
+    "unlisted-member": "member 'evil' is not listed",
+    "many-members": "archive has 46 members",
+    "missing-labels": "array 'labels' is missing",
+    "wrong-format": "is not a brdfmix atlas",
     "wrong-version": "format version 99",
 }
 
@@ -159,8 +172,10 @@ def test_atlas_never_opens_the_database_path_it_records(small_atlas, small_db_di
     assert atlas._database is None
     with pytest.raises(brdfmix.InvalidArgument, match="needs its database.*--db PATH"):
         atlas.create(SMALL[0], SMALL[1], 0.5)
-    line = assert_one_line_error(["create", path, "--a", SMALL[0], "--b", SMALL[1], "--t", "0.5",
-                                  "-o", tmp_path / "x.binary"], r"needs its database: pass --db PATH")
+    line = assert_one_line_error(
+        ["create", path, "--a", SMALL[0], "--b", SMALL[1], "--t", "0.5", "-o", tmp_path / "x.binary"],
+        r"needs its database: pass --db PATH",
+    )
     assert "content hash" in line
     assert not (tmp_path / "x.binary").exists()
 
@@ -169,25 +184,70 @@ def test_database_of_another_hash_is_refused(small_atlas, merl_nbrdf_dir, tmp_pa
     before = snapshot(tmp_path)
     with pytest.raises(brdfmix.InvalidArgument, match="is not this atlas' database"):
         Atlas.load(small_atlas, database=brdfmix.open_database(merl_nbrdf_dir))
-    assert_one_line_error(["create", small_atlas, "--db", merl_nbrdf_dir, "--a", SMALL[0], "--b", SMALL[1],
-                           "--t", "0.5", "-o", tmp_path / "x.binary"], "is not this atlas' database")
+    assert_one_line_error(
+        [
+            "create",
+            small_atlas,
+            "--db",
+            merl_nbrdf_dir,
+            "--a",
+            SMALL[0],
+            "--b",
+            SMALL[1],
+            "--t",
+            "0.5",
+            "-o",
+            tmp_path / "x.binary",
+        ],
+        "is not this atlas' database",
+    )
     assert snapshot(tmp_path) == before
 
 
 def test_database_that_fails_to_open_is_reported(small_atlas, tmp_path):
-    assert_one_line_error(["create", small_atlas, "--db", tmp_path / "nowhere", "--a", SMALL[0], "--b", SMALL[1],
-                           "--t", "0.5", "-o", tmp_path / "x.binary"])
+    assert_one_line_error(
+        [
+            "create",
+            small_atlas,
+            "--db",
+            tmp_path / "nowhere",
+            "--a",
+            SMALL[0],
+            "--b",
+            SMALL[1],
+            "--t",
+            "0.5",
+            "-o",
+            tmp_path / "x.binary",
+        ]
+    )
     assert not (tmp_path / "x.binary").exists()
 
 
 # One CLI process per kind of damage (file, zip, metadata, array header, array values); the API test
 # above covers every case.
-@pytest.mark.parametrize("case", ["empty", "truncated", "meta-is-a-list", "n-neighbors-1e12", "embedding-800GB-header",
-                                  "labels-all-equal"])
+@pytest.mark.parametrize(
+    "case", ["empty", "truncated", "meta-is-a-list", "n-neighbors-1e12", "embedding-800GB-header", "labels-all-equal"]
+)
 def test_cli_create_on_hostile_atlas_is_one_line(case, bad_atlases, small_db_dir, tmp_path):
     before = snapshot(tmp_path)
-    assert_one_line_error(["create", bad_atlases[case], "--db", small_db_dir, "--a", SMALL[0], "--b", SMALL[1],
-                           "--t", "0.5", "-o", tmp_path / "x.binary"], FIELDS[case])
+    assert_one_line_error(
+        [
+            "create",
+            bad_atlases[case],
+            "--db",
+            small_db_dir,
+            "--a",
+            SMALL[0],
+            "--b",
+            SMALL[1],
+            "--t",
+            "0.5",
+            "-o",
+            tmp_path / "x.binary",
+        ],
+        FIELDS[case],
+    )
     assert snapshot(tmp_path) == before
 
 
@@ -200,15 +260,21 @@ def test_tiny_database_atlas_with_default_auto(small_atlas, small_db_dir, tmp_pa
 
 
 # --- arguments -------------------------------------------------------------------------------
-@pytest.mark.parametrize("args, pattern", [
-    (["atlas", "{db}", "--random-state", "-1"], r"--random-state must be between 0 and 4294967295"),
-    (["atlas", "{db}", "--random-state", str(2 ** 70)], r"--random-state must be between 0"),
-    (["atlas", "{db}", "--k-min", "1"], r"--k-min must be between 2"),
-    (["atlas", "{db}", "--n-clusters", "1000000"], r"--n-clusters must be between 2 and 3"),
-    (["atlas", "{db}", "--no-auto", "--n-components", "1", "--n-neighbors", str(10 ** 12)], r"--n-neighbors must be between 1 and 3"),
-    (["atlas", "{db}", "--no-auto"], r"--n-components defaults to 7.*give --n-components between 1 and 3"),
-    (["atlas", "{db}", "--resolution", "uniform 100000"], "uniform slice resolution must be between 2 and 4096"),
-])
+@pytest.mark.parametrize(
+    "args, pattern",
+    [
+        (["atlas", "{db}", "--random-state", "-1"], r"--random-state must be between 0 and 4294967295"),
+        (["atlas", "{db}", "--random-state", str(2**70)], r"--random-state must be between 0"),
+        (["atlas", "{db}", "--k-min", "1"], r"--k-min must be between 2"),
+        (["atlas", "{db}", "--n-clusters", "1000000"], r"--n-clusters must be between 2 and 3"),
+        (
+            ["atlas", "{db}", "--no-auto", "--n-components", "1", "--n-neighbors", str(10**12)],
+            r"--n-neighbors must be between 1 and 3",
+        ),
+        (["atlas", "{db}", "--no-auto"], r"--n-components defaults to 7.*give --n-components between 1 and 3"),
+        (["atlas", "{db}", "--resolution", "uniform 100000"], "uniform slice resolution must be between 2 and 4096"),
+    ],
+)
 def test_atlas_arguments_out_of_range(args, pattern, small_db_dir, tmp_path):
     out = tmp_path / "a.atlas"
     assert_one_line_error([a.format(db=small_db_dir) for a in args] + ["-q", "-o", out], pattern)
@@ -219,63 +285,80 @@ def test_slice_memory_is_estimated_before_allocating(merl_nbrdf_dir, tmp_path):
     out = tmp_path / "s.png"
     import re
 
-    line = assert_one_line_error(["slices", merl_nbrdf_dir, "--resolution", "uniform 4096", "-q", "-o", out],
-                                 r"uniform 4096 slices of 100 materials needs [\d.]+ GB; the limit is 8 GB")
+    line = assert_one_line_error(
+        ["slices", merl_nbrdf_dir, "--resolution", "uniform 4096", "-q", "-o", out],
+        r"uniform 4096 slices of 100 materials needs [\d.]+ GB; the limit is 8 GB",
+    )
     assert "choose a smaller resolution" in line
     # 100 slices of 4096^2 pixels x (3 float32 + 1 mask byte) + 2 float32 RGB work slices: 20.7 GiB.
     stated = float(re.search(r"needs ([\d.]+) GB", line).group(1))
-    assert stated == pytest.approx((100 * 13 + 24) * 4096 ** 2 / 2 ** 30, rel=0.01)
+    assert stated == pytest.approx((100 * 13 + 24) * 4096**2 / 2**30, rel=0.01)
     assert not out.exists()
 
 
-@pytest.mark.parametrize("args, pattern", [
-    (["--cell", "100000"], r"--cell must be between 8 and 1024"),
-    (["--cell", "0"], r"--cell must be between 8 and 1024"),
-    (["--columns", "1000000"], r"--columns must be between 1 and 1024"),
-    (["--columns", "0"], r"--columns must be between 1 and 1024"),
-])
+@pytest.mark.parametrize(
+    "args, pattern",
+    [
+        (["--cell", "100000"], r"--cell must be between 8 and 1024"),
+        (["--cell", "0"], r"--cell must be between 8 and 1024"),
+        (["--columns", "1000000"], r"--columns must be between 1 and 1024"),
+        (["--columns", "0"], r"--columns must be between 1 and 1024"),
+    ],
+)
 def test_slices_sheet_arguments(args, pattern, small_db_dir, tmp_path):
     out = tmp_path / "s.png"
     assert_one_line_error(["slices", small_db_dir, "-q", "-o", out] + args, pattern)
     assert not out.exists()
 
 
-@pytest.mark.parametrize("args, pattern", [
-    (["--bins", "1000000"], r"--bins must be between 2 and 256"),
-    (["--bins", "1"], r"--bins must be between 2 and 256"),
-    (["--lobes", "0"], r"--lobes must be between 1 and 8"),
-    (["--lobes", "1000"], r"--lobes must be between 1 and 8"),
-    (["--preview-size", "100000"], r"--preview-size must be between 16 and 2048"),
-])
+@pytest.mark.parametrize(
+    "args, pattern",
+    [
+        (["--bins", "1000000"], r"--bins must be between 2 and 256"),
+        (["--bins", "1"], r"--bins must be between 2 and 256"),
+        (["--lobes", "0"], r"--lobes must be between 1 and 8"),
+        (["--lobes", "1000"], r"--lobes must be between 1 and 8"),
+        (["--preview-size", "100000"], r"--preview-size must be between 16 and 2048"),
+    ],
+)
 def test_bake_arguments(args, pattern, small_db_dir, tmp_path):
     out = tmp_path / "bake"
     assert_one_line_error(["bake", small_db_dir, SMALL[0], "-o", out] + args, pattern)
     assert not out.exists()
 
 
-@pytest.mark.parametrize("args, pattern", [
-    (["--steps", "1000000000"], r"--steps must be between 2 and 1001"),
-    (["--steps", "1"], r"--steps must be between 2 and 1001"),
-    (["--adaptive", "--max-rmse", "-1"], r"--max-rmse must be a finite number > 0"),
-    (["--adaptive", "--max-rmse", "nan"], r"--max-rmse must be a finite number > 0"),
-    (["--adaptive"], "adaptive sequences need --max-rmse > 0"),
-])
+@pytest.mark.parametrize(
+    "args, pattern",
+    [
+        (["--steps", "1000000000"], r"--steps must be between 2 and 1001"),
+        (["--steps", "1"], r"--steps must be between 2 and 1001"),
+        (["--adaptive", "--max-rmse", "-1"], r"--max-rmse must be a finite number > 0"),
+        (["--adaptive", "--max-rmse", "nan"], r"--max-rmse must be a finite number > 0"),
+        (["--adaptive"], "adaptive sequences need --max-rmse > 0"),
+    ],
+)
 def test_sequence_arguments_checked_before_the_folder_is_made(args, pattern, small_atlas, small_db_dir, tmp_path):
     out = tmp_path / "seq"
-    assert_one_line_error(["sequence", small_atlas, "--db", small_db_dir, "--a", SMALL[0], "--b", SMALL[1], "-q",
-                           "-o", out] + args, pattern)
+    assert_one_line_error(
+        ["sequence", small_atlas, "--db", small_db_dir, "--a", SMALL[0], "--b", SMALL[1], "-q", "-o", out] + args,
+        pattern,
+    )
     assert not out.exists()
 
 
 def test_api_ranges_match_the_cli(small_atlas):
     atlas = Atlas.load(small_atlas)
-    for kwargs, pattern in ((dict(random_state=-1), "random_state"), (dict(random_state=2 ** 70), "random_state"),
-                            (dict(random_state=1.5), "random_state must be an integer"),
-                            (dict(max_cached_tables=0), "max_cached_tables"), (dict(auto="yes"), "auto must be")):
+    for kwargs, pattern in (
+        (dict(random_state=-1), "random_state"),
+        (dict(random_state=2**70), "random_state"),
+        (dict(random_state=1.5), "random_state must be an integer"),
+        (dict(max_cached_tables=0), "max_cached_tables"),
+        (dict(auto="yes"), "auto must be"),
+    ):
         with pytest.raises(brdfmix.InvalidArgument, match=pattern):
             Atlas(**kwargs)._check_params(10)
     with pytest.raises(brdfmix.InvalidArgument, match="steps"):
-        atlas.sequence(SMALL[0], SMALL[1], steps=10 ** 9)
+        atlas.sequence(SMALL[0], SMALL[1], steps=10**9)
     with pytest.raises(brdfmix.InvalidArgument, match="min_dt"):
         atlas.sequence(SMALL[0], SMALL[1], adaptive=True, max_rmse=0.1, min_dt=1e-9)
 
@@ -283,20 +366,65 @@ def test_api_ranges_match_the_cli(small_atlas):
 # --- atomic writes ------------------------------------------------------------------------------
 def test_create_refuses_to_overwrite_its_input_atlas(small_atlas, small_db_dir, tmp_path):
     before = small_atlas.read_bytes()
-    assert_one_line_error(["create", small_atlas, "--db", small_db_dir, "--a", SMALL[0], "--b", SMALL[1],
-                           "--t", "0.5", "-o", small_atlas, "--force"], "is the input")
+    assert_one_line_error(
+        [
+            "create",
+            small_atlas,
+            "--db",
+            small_db_dir,
+            "--a",
+            SMALL[0],
+            "--b",
+            SMALL[1],
+            "--t",
+            "0.5",
+            "-o",
+            small_atlas,
+            "--force",
+        ],
+        "is the input",
+    )
     link = tmp_path / "link.atlas"
     os.symlink(small_atlas, link)  # the same file under another name
-    assert_one_line_error(["create", small_atlas, "--db", small_db_dir, "--a", SMALL[0], "--b", SMALL[1],
-                           "--t", "0.5", "-o", link, "--force"], "is the input")
+    assert_one_line_error(
+        [
+            "create",
+            small_atlas,
+            "--db",
+            small_db_dir,
+            "--a",
+            SMALL[0],
+            "--b",
+            SMALL[1],
+            "--t",
+            "0.5",
+            "-o",
+            link,
+            "--force",
+        ],
+        "is the input",
+    )
     assert small_atlas.read_bytes() == before
 
 
 def test_outputs_follow_the_umask_and_leave_no_temp(small_atlas, small_db_dir, tmp_path):
     old = os.umask(0o022)
     try:
-        rc, _, err, _ = run_cli("create", small_atlas, "--db", small_db_dir, "--a", SMALL[0], "--b", SMALL[1],
-                                "--t", "0.5", "-o", tmp_path / "x.binary", cwd=tmp_path)
+        rc, _, err, _ = run_cli(
+            "create",
+            small_atlas,
+            "--db",
+            small_db_dir,
+            "--a",
+            SMALL[0],
+            "--b",
+            SMALL[1],
+            "--t",
+            "0.5",
+            "-o",
+            tmp_path / "x.binary",
+            cwd=tmp_path,
+        )
         assert rc == 0, err
         rc, _, err, _ = run_cli("atlas", small_db_dir, "-q", "-o", tmp_path / "again.atlas")
         assert rc == 0, err
@@ -335,12 +463,18 @@ def test_atomic_writer_cleans_up_on_failure_and_refuses_inputs(tmp_path):
 def test_sigterm_removes_the_temp_entry(writer, tmp_path):
     """A writer killed with SIGTERM (the CLI's handle_termination) leaves no temp entry and no target:
     a file (atlas, recipe) or a folder (a preset being built by `presets build`)."""
-    code = ("import sys, time\nfrom brdfmix.core import atomic\natomic.handle_termination()\n"
-            f"with atomic.{writer}(sys.argv[1]) as tmp:\n    print('ready', flush=True)\n    time.sleep(60)\n")
+    code = (
+        "import sys, time\nfrom brdfmix.core import atomic\natomic.handle_termination()\n"
+        f"with atomic.{writer}(sys.argv[1]) as tmp:\n    print('ready', flush=True)\n    time.sleep(60)\n"
+    )
     if writer == "atomic_path":
         (tmp_path / "lib").mkdir()
-    with subprocess.Popen([sys.executable, "-c", code, str(tmp_path / "lib" / "out")], stdout=subprocess.PIPE,
-                          stderr=subprocess.DEVNULL, text=True) as p:
+    with subprocess.Popen(
+        [sys.executable, "-c", code, str(tmp_path / "lib" / "out")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    ) as p:
         assert p.stdout.readline().strip() == "ready"
         assert len(os.listdir(tmp_path / "lib")) == 1  # the temp entry exists while writing
         p.send_signal(signal.SIGTERM)
@@ -353,8 +487,11 @@ def test_sigterm_removes_the_temp_entry(writer, tmp_path):
 
 # --- CLI minor items -------------------------------------------------------------------------
 def test_closed_pipe_exits_quietly(merl_nbrdf_dir):
-    with subprocess.Popen([sys.executable, "-m", "brdfmix", "list", str(merl_nbrdf_dir), "--json"],
-                          stdout=subprocess.PIPE, stderr=subprocess.PIPE) as p:
+    with subprocess.Popen(
+        [sys.executable, "-m", "brdfmix", "list", str(merl_nbrdf_dir), "--json"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    ) as p:
         p.stdout.close()  # like `| head` exiting before brdfmix writes
         err = p.stderr.read().decode()
         p.wait()
@@ -366,17 +503,19 @@ def test_other_numeric_parameters_have_ranges(monkeypatch):
     from brdfmix.core import bridge, fidelity
     from brdfmix.core.pictures import contact_sheet
 
-    for kwargs, pattern in ((dict(size=10 ** 6), r"size must be between 8 and 4096"),
-                            (dict(samples=0), r"samples must be between 1 and 65536"),
-                            (dict(eevee_samples=10 ** 9), r"eevee_samples must be between"),
-                            (dict(n_lobes=100), r"n_lobes must be between 1 and 8"),
-                            (dict(n_bins=10 ** 6), r"n_bins must be between 2 and 256")):
+    for kwargs, pattern in (
+        (dict(size=10**6), r"size must be between 8 and 4096"),
+        (dict(samples=0), r"samples must be between 1 and 65536"),
+        (dict(eevee_samples=10**9), r"eevee_samples must be between"),
+        (dict(n_lobes=100), r"n_lobes must be between 1 and 8"),
+        (dict(n_bins=10**6), r"n_bins must be between 2 and 256"),
+    ):
         with pytest.raises(brdfmix.InvalidArgument, match=pattern):
             fidelity.run_fidelity("/nonexistent", **kwargs)
     with pytest.raises(brdfmix.InvalidArgument, match=r"n_bins must be an integer"):
         bridge.fit_material(None, None, n_bins=2.5)
     with pytest.raises(brdfmix.InvalidArgument, match=r"cell must be between 8 and 1024"):
-        contact_sheet([np.zeros((4, 4, 3))], ["x"], "/nonexistent/x.png", cell=10 ** 5)
+        contact_sheet([np.zeros((4, 4, 3))], ["x"], "/nonexistent/x.png", cell=10**5)
     monkeypatch.setenv("BRDFMIX_MEMORY_LIMIT_GB", "0.001")
     with pytest.raises(brdfmix.InvalidArgument, match=r"contact sheet of 1 x 1 cells of 1024 px needs .* the limit is"):
         contact_sheet([np.zeros((4, 4, 3))], ["x"], "/nonexistent/x.png", cell=1024)

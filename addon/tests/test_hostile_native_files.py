@@ -3,6 +3,7 @@ in a database folder, .h5 files whose datasets live elsewhere (external storage,
 virtual dataset; built here with h5py), MERL values beyond float32 and an all-invalid MERL file.
 Each gives one error line and exit status 1. The subprocess timeout only turns a hang into a
 failure (it asserts nothing about speed)."""
+
 import os
 import shutil
 import struct
@@ -20,8 +21,9 @@ HANG = 120  # seconds: a hang guard, far above the time any of these takes
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "brdfmix", *map(str, args)], capture_output=True, text=True,
-                          timeout=HANG)
+    return subprocess.run(
+        [sys.executable, "-m", "brdfmix", *map(str, args)], capture_output=True, text=True, timeout=HANG
+    )
 
 
 def one_error_line(r, *fragments):
@@ -33,7 +35,9 @@ def one_error_line(r, *fragments):
 
 
 def test_list_folder_with_a_fifo_names_it(tmp_path):
-    native.write_merl(tmp_path / "b.binary", np.full((3, 90, 90, 180), 0.5, np.float32), np.ones((90, 90, 180), np.uint8))
+    native.write_merl(
+        tmp_path / "b.binary", np.full((3, 90, 90, 180), 0.5, np.float32), np.ones((90, 90, 180), np.uint8)
+    )
     os.mkfifo(tmp_path / "a.binary")
     one_error_line(run("list", tmp_path), "a.binary", "is a FIFO, not a regular file")
 
@@ -42,8 +46,9 @@ def _rewrite(src, dst, hostile, other):
     """alum-bronze's weights written again with h5py, dense_1's kernel made hostile."""
     k1 = "dense_1/dense_1/kernel:0"
     with h5py.File(src, "r") as f:
-        weights = {k: np.asarray(f[k]) for k in [f"dense_{i}/dense_{i}/{w}:0" for i in (1, 2, 3)
-                                                 for w in ("kernel", "bias")]}
+        weights = {
+            k: np.asarray(f[k]) for k in [f"dense_{i}/dense_{i}/{w}:0" for i in (1, 2, 3) for w in ("kernel", "bias")]
+        }
     with h5py.File(dst, "w", libver="earliest") as f:
         for k, v in weights.items():
             if k != k1:
@@ -65,12 +70,15 @@ def _rewrite(src, dst, hostile, other):
     shutil.copy(src.with_suffix(".json"), dst.with_suffix(".json"))
 
 
-@pytest.mark.parametrize("hostile, other_is_fifo, message", [
-    ("external storage", True, "'dense_1/dense_1/kernel:0' uses external storage"),
-    ("external storage", False, "'dense_1/dense_1/kernel:0' uses external storage"),
-    ("external link", True, "'dense_1/dense_1/kernel:0' is an external link"),
-    ("virtual", True, "'dense_1/dense_1/kernel:0' is a virtual dataset"),
-])
+@pytest.mark.parametrize(
+    "hostile, other_is_fifo, message",
+    [
+        ("external storage", True, "'dense_1/dense_1/kernel:0' uses external storage"),
+        ("external storage", False, "'dense_1/dense_1/kernel:0' uses external storage"),
+        ("external link", True, "'dense_1/dense_1/kernel:0' is an external link"),
+        ("virtual", True, "'dense_1/dense_1/kernel:0' is a virtual dataset"),
+    ],
+)
 def test_info_refuses_h5_datasets_stored_elsewhere(tmp_path, merl_nbrdf_dir, hostile, other_is_fifo, message):
     other = tmp_path / "other.bin"
     if other_is_fifo:
@@ -115,5 +123,6 @@ def test_all_invalid_file_in_a_database_is_named(tmp_path):
     _merl_file(tmp_path / "dead.binary", np.full((3, 90 * 90 * 180), -1.0))
     db = brdfmix.open_database(tmp_path)
     from brdfmix.core.atlas import Atlas
+
     with pytest.raises(brdfmix.FormatError, match=r"material 'dead' \(.*dead\.binary'\) has no valid sample"):
         Atlas(method="mds", auto=False, n_components=2, n_neighbors=2, n_clusters=2).fit(db)

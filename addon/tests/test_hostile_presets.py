@@ -2,6 +2,7 @@
 file and the field, one broken preset does not stop a listing, packs are capped (member count,
 declared AND inflated sizes), carry nothing their presets do not list, and a refused import changes
 nothing on disk (not even a missing target folder appears). CLI runs: one line, status 1, < 300 MB."""
+
 import json
 import shutil
 import zipfile
@@ -40,20 +41,28 @@ def edit(folder, fn):
 WRONG_TYPES = {  # case -> (edit, the field the message names)
     "numeric-tags": (lambda m: m.update(tags=[1, 2]), r"tags\[0\] must be a string, got int 1"),
     "tags-a-number": (lambda m: m.update(tags=5), "tags must be a list of strings, got int 5"),
-    "numeric-recipe-database": (lambda m: m["recipe"].update(database=5),
-                                r"recipe.database must be an object \(the database identity\), got int 5"),
-    "numeric-bake-entry": (lambda m: m["bakes"].update(height_correlated=5),
-                           "bakes.height_correlated must be an object, got int 5"),
+    "numeric-recipe-database": (
+        lambda m: m["recipe"].update(database=5),
+        r"recipe.database must be an object \(the database identity\), got int 5",
+    ),
+    "numeric-bake-entry": (
+        lambda m: m["bakes"].update(height_correlated=5),
+        "bakes.height_correlated must be an object, got int 5",
+    ),
     "numeric-bake-lut": (lambda m: m["bakes"]["separable"].update(lut=7), "bakes.separable.lut must be a string"),
-    "string-weights": (lambda m: m.update(weights={"black-rubber": "1.0"}),
-                       "weights.black-rubber must be a number, got str '1.0'"),
+    "string-weights": (
+        lambda m: m.update(weights={"black-rubber": "1.0"}),
+        "weights.black-rubber must be a number, got str '1.0'",
+    ),
     "weights-a-string": (lambda m: m.update(weights="all"), r"weights must be an object \{material: weight\}"),
     "name-a-list": (lambda m: m.update(name=["x"]), "name must be a string"),
-    "fit-huge": (lambda m: m["fit"].update(n_bins=10 ** 9), "fit.n_bins must be between 2 and 256"),
+    "fit-huge": (lambda m: m["fit"].update(n_bins=10**9), "fit.n_bins must be between 2 and 256"),
     "t-a-string": (lambda m: m["recipe"].update(t="0.5"), "recipe.t must be a number"),
     "unknown-route": (lambda m: m["recipe"].update(route="graph"), "recipe.route must be one of segment, path"),
-    "files-digest-number": (lambda m: m["files"].update({"thumbnail.png": 3}),
-                            "files.thumbnail.png must be a sha256 hex digest"),
+    "files-digest-number": (
+        lambda m: m["files"].update({"thumbnail.png": 3}),
+        "files.thumbnail.png must be a sha256 hex digest",
+    ),
     "unknown-field": (lambda m: m.update(evil=1), "field 'evil' is unknown"),
     "a-list": (lambda m: None, "is not a brdfmix preset"),
 }
@@ -141,15 +150,19 @@ def test_good_pack_imports_into_a_new_folder(tmp_path):
     got = presets.import_pack(pack, tmp_path / "new" / "lib")
     assert [p.slug for p in got] == [GOOD]
     assert sorted(p.name for p in (tmp_path / "new" / "lib").iterdir()) == [GOOD]  # no staging left
-    assert (tmp_path / "new" / "lib" / GOOD / "thumbnail.png").read_bytes() == (SHIPPED / GOOD / "thumbnail.png").read_bytes()
+    assert (tmp_path / "new" / "lib" / GOOD / "thumbnail.png").read_bytes() == (
+        SHIPPED / GOOD / "thumbnail.png"
+    ).read_bytes()
 
 
 def test_member_that_inflates_beyond_its_header_is_refused_while_inflating(tmp_path):
     """A header claiming 1000 bytes over a deflate stream of 1 GiB (the 2.2 GB-resident case): at most
     the declared bytes are inflated, the CRC fails, the CLI stays under 300 MB."""
     data, crc = deflate_zeros(1 << 30)
-    members = [(f"{GOOD}/preset.json", *_stored(SHIPPED / GOOD / "preset.json")),
-               (f"{GOOD}/thumbnail.png", data, 8, crc, 1000)]
+    members = [
+        (f"{GOOD}/preset.json", *_stored(SHIPPED / GOOD / "preset.json")),
+        (f"{GOOD}/thumbnail.png", data, 8, crc, 1000),
+    ]
     pack = tmp_path / "bomb.zip"
     pack.write_bytes(raw_zip(members))
     _refused(pack, tmp_path / "lib", f"member '{GOOD}/thumbnail.png'")

@@ -2,6 +2,7 @@
 channel layout OpenEXR readers expect (checked on the file's own header, parsed here), 8-bit PNG
 quantisation, label text, and readable errors. Blender reading these files is in
 blender_tests/test_native_in_blender.py."""
+
 import math
 import struct
 from pathlib import Path
@@ -23,7 +24,7 @@ def exr_header(path):
         end = data.index(b"\0", pos)
         tend = data.index(b"\0", end + 1)
         size = struct.unpack_from("<i", data, tend + 1)[0]
-        attrs[data[pos:end].decode()] = (data[end + 1:tend].decode(), data[tend + 5:tend + 5 + size])
+        attrs[data[pos:end].decode()] = (data[end + 1 : tend].decode(), data[tend + 5 : tend + 5 + size])
         pos = tend + 5 + size
     return attrs
 
@@ -38,10 +39,16 @@ def channel_list(raw):
     return out
 
 
-@pytest.mark.parametrize("channels, names", [
-    (1, ["Y"]), (2, ["G", "R"]), (3, ["B", "G", "R"]), (4, ["A", "B", "G", "R"]),
-    (5, ["A", "B", "G", "R", "channel4"]),
-])
+@pytest.mark.parametrize(
+    "channels, names",
+    [
+        (1, ["Y"]),
+        (2, ["G", "R"]),
+        (3, ["B", "G", "R"]),
+        (4, ["A", "B", "G", "R"]),
+        (5, ["A", "B", "G", "R", "channel4"]),
+    ],
+)
 def test_exr_keeps_floats_exactly_and_stores_sorted_named_channels(tmp_path, channels, names):
     rng = np.random.default_rng(channels)
     px = rng.normal(0, 100, (9, 13, channels)).astype(np.float32)

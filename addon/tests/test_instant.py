@@ -1,5 +1,6 @@
 """Instant creation beyond point location (tests of the LP itself: test_delaunay_lp.py): caches that outlive a
 process (fit samples and computed tables on disk), builtin:N, and the bounded cluster sweep."""
+
 import json
 import subprocess
 import sys
@@ -92,8 +93,9 @@ def test_builtin_n_is_deterministic_prefix_stable_and_physical(tmp_path):
 
 
 def test_cli_lists_builtin_1000():
-    out = subprocess.run([sys.executable, "-m", "brdfmix", "list", "builtin:1000", "--json"], capture_output=True,
-                         text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-m", "brdfmix", "list", "builtin:1000", "--json"], capture_output=True, text=True, check=True
+    ).stdout
     data = json.loads(out)
     assert data["count"] == 1000 and data["kind"] == "builtin"
 
@@ -117,6 +119,7 @@ def test_bounded_sweep_is_the_prefix_of_the_full_sweep():
     for key in ("kmeans_silhouette", "kmedoids_silhouette", "kmeans_labels", "kmedoids_labels"):
         np.testing.assert_array_equal(np.asarray(bounded[key]), np.asarray(full[key])[:99])
     from sklearn.metrics import silhouette_score
+
     k = bounded["n_clusters"]
     assert bounded["silhouette"] == pytest.approx(silhouette_score(Z, bounded["labels"]), abs=1e-12)
     assert 7 <= k <= 100

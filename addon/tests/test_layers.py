@@ -2,6 +2,7 @@
 addon/brdfmix/core and addon/brdfmix/blender import each other without a circle, core/ never imports
 bpy (or anything of Blender's, or blender/), and blender/ never reaches the native module: it goes
 through core/ (api.py -> core/live.py, core/atlas.py, ...)."""
+
 import ast
 from pathlib import Path
 
@@ -37,7 +38,7 @@ def imports(name):
             out += [(a.name, node.lineno) for a in node.names]
         elif isinstance(node, ast.ImportFrom):
             if node.level:
-                stem = base[:len(base) - node.level + 1]
+                stem = base[: len(base) - node.level + 1]
                 target = ".".join(stem + ([node.module] if node.module else []))
             else:
                 target = node.module
@@ -113,9 +114,13 @@ def test_cycles_finds_a_circle():
 
 
 def test_core_never_imports_blender():
-    bad = [(name, t, line) for name in MODULES if name.startswith("brdfmix.core")
-           for t, line in imports(name)
-           if t.split(".")[0] in BLENDER_MODULES or (ours(t) or "").startswith("brdfmix.blender")]
+    bad = [
+        (name, t, line)
+        for name in MODULES
+        if name.startswith("brdfmix.core")
+        for t, line in imports(name)
+        if t.split(".")[0] in BLENDER_MODULES or (ours(t) or "").startswith("brdfmix.blender")
+    ]
     assert bad == []
 
 
@@ -129,12 +134,15 @@ def test_blender_never_reaches_the_native_module():
     assert {k: v for k, v in bad.items() if v} == {}
 
 
-@pytest.mark.parametrize("source, line", [
-    ("from ..core.native import native\n", 1),
-    ("import os\nfrom ..core import native\n", 2),
-    ("def f():\n    from .. import _native\n", 2),
-    ("import brdfmix.core.native as n\n", 1),
-])
+@pytest.mark.parametrize(
+    "source, line",
+    [
+        ("from ..core.native import native\n", 1),
+        ("import os\nfrom ..core import native\n", 2),
+        ("def f():\n    from .. import _native\n", 2),
+        ("import brdfmix.core.native as n\n", 1),
+    ],
+)
 def test_a_native_import_in_blender_would_be_caught(tmp_path, monkeypatch, source, line):
     """The oracle of the rule above: a blender/ module with any of these imports is a breach."""
     (tmp_path / "probe.py").write_text(source)

@@ -1,6 +1,7 @@
 """The bpy-free logic of live brdfmix materials (core/live.py): samples of a blend are the blend of the
 members' samples, the colours-only refit is the fit at fixed alphas of the blended TABLE, the LUT
 pixel array is what bake() writes, and atlases are found again from a material's recipe."""
+
 import json
 
 import numpy as np
@@ -76,8 +77,9 @@ def test_colours_only_refit_equals_the_fixed_alpha_fit_of_the_blended_table(atla
     cache = live.SampleCache()
     alphas = [0.02, 0.3]
     got = live.fit_blend(atlas, MIX, n_bins=16, smith_g="separable", alphas=alphas, cache=cache)
-    want = native.fit_lobes(*numpy_blend(tables, MIX), n_lobes=2, n_bins=16, smith_g="separable",
-                            initial_alphas=alphas, max_evaluations=0)
+    want = native.fit_lobes(
+        *numpy_blend(tables, MIX), n_lobes=2, n_bins=16, smith_g="separable", initial_alphas=alphas, max_evaluations=0
+    )
     np.testing.assert_array_equal(got["alphas"], alphas)
     assert got["smith_g"] == "separable"
     scale = max(np.abs(want["lobes"]).max(), np.abs(want["diffuse"]).max())
@@ -179,12 +181,22 @@ def test_update_state_keeps_alphas_moves_t_and_matches_a_fixed_alpha_fit(atlas, 
     _, w = live.weights_at(atlas, "gold-satin", "red-rubber", 0.7)
     assert moved.record["weights"] == pytest.approx(dict(w))
     blend = numpy_blend({n: db.table(n) for n in w}, w)
-    want = native.fit_lobes(*blend, n_lobes=len(state.record["alphas"]), n_bins=16, smith_g="separable",
-                            initial_alphas=state.record["alphas"], max_evaluations=0)
+    want = native.fit_lobes(
+        *blend,
+        n_lobes=len(state.record["alphas"]),
+        n_bins=16,
+        smith_g="separable",
+        initial_alphas=state.record["alphas"],
+        max_evaluations=0,
+    )
     scale = np.abs(want["lobes"]).max()
     np.testing.assert_allclose(moved.model["lobes"], want["lobes"], atol=1e-4 * scale)
-    assert moved.info() == {"t": 0.7, "weights": moved.record["weights"], "simplex": moved.record["simplex"],
-                            "fit_error": moved.record["fit_error"]}
+    assert moved.info() == {
+        "t": 0.7,
+        "weights": moved.record["weights"],
+        "simplex": moved.record["simplex"],
+        "fit_error": moved.record["fit_error"],
+    }
     json.dumps(moved.record), json.dumps(moved.recipe)  # both are stored as JSON custom properties
 
 
@@ -238,7 +250,9 @@ def test_registry_rederives_once_from_the_recipes_database(atlas):
     assert again is not atlas
     np.testing.assert_allclose(again.embedding_, atlas.embedding_, atol=1e-9)
     assert reg.for_recipe(recipe) is again  # cached: no second fit
-    assert live.weights_at(again, "gold-satin", "red-rubber", 0.3) == live.weights_at(atlas, "gold-satin", "red-rubber", 0.3)
+    assert live.weights_at(again, "gold-satin", "red-rubber", 0.3) == live.weights_at(
+        atlas, "gold-satin", "red-rubber", 0.3
+    )
 
 
 def test_registry_says_what_to_do_when_the_database_is_gone(atlas, tmp_path):
@@ -254,8 +268,15 @@ def test_registry_refuses_a_database_with_other_content(atlas, merl_nbrdf_dir):
         live.AtlasRegistry().for_recipe(recipe, database=brdfmix.open_database(merl_nbrdf_dir))
 
 
-@pytest.mark.parametrize("bad", [None, {}, {"format": "brdfmix-recipe", "version": 1},
-                                 {"format": "other", "version": 1, "database": {}, "atlas": {}, "interest_points": {}, "t": 0}])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        None,
+        {},
+        {"format": "brdfmix-recipe", "version": 1},
+        {"format": "other", "version": 1, "database": {}, "atlas": {}, "interest_points": {}, "t": 0},
+    ],
+)
 def test_bad_recipes_are_refused(bad):
     with pytest.raises(brdfmix.InvalidArgument, match="recipe"):
         live.check_recipe(bad)

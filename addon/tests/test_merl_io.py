@@ -1,5 +1,6 @@
 """MERL .binary reading and writing, checked against an independent numpy reader/writer and a
 numpy port of MERL's own sample reader (BRDFRead.cpp: square-root theta_h index, phi_d folding)."""
+
 import os
 
 import numpy as np

@@ -3,6 +3,7 @@ tools: the document validates against MaterialX's standard libraries, GenGlsl an
 code, the OSL compiles (Cycles' OSL compiler in PyPI's bpy: Debian 12 has no `oslc`) and renders in
 Cycles' OSL shading system like Blender's own node group and brdfmix's renderer, and usd-core reads
 the stage back with the sphere bound to the material."""
+
 import json
 import os
 import re
@@ -24,8 +25,21 @@ MATERIAL = "gold-metallic-paint"  # coloured metallic flakes: three lobes of dif
 @pytest.fixture(scope="module")
 def exported(merl_nbrdf_dir, tmp_path_factory):
     out = tmp_path_factory.mktemp("mtlx")
-    assert main(["export-mtlx", str(merl_nbrdf_dir), MATERIAL, "-o", str(out / "gold.mtlx"),
-                 "--usd", str(out / "gold.usda"), "--json"]) == 0
+    assert (
+        main(
+            [
+                "export-mtlx",
+                str(merl_nbrdf_dir),
+                MATERIAL,
+                "-o",
+                str(out / "gold.mtlx"),
+                "--usd",
+                str(out / "gold.usda"),
+                "--json",
+            ]
+        )
+        == 0
+    )
     return out
 
 
@@ -123,14 +137,50 @@ def test_refuses_to_overwrite_and_names_the_file(exported, merl_nbrdf_dir, capsy
 
 def test_recipe_of_create_exports_the_blend(tmp_path, capsys):
     atlas = tmp_path / "builtin.atlas.npz"
-    assert main(["atlas", "builtin", "--no-auto", "--n-components", "3", "--n-neighbors", "15", "--n-clusters", "5",
-                 "-q", "-o", str(atlas)]) == 0
-    assert main(["create", str(atlas), "--db", "builtin", "--a", "gold-polished", "--b", "red-fabric-velvet", "--t", "0.4",
-                 "-o", str(tmp_path / "mix.binary")]) == 0
+    assert (
+        main(
+            [
+                "atlas",
+                "builtin",
+                "--no-auto",
+                "--n-components",
+                "3",
+                "--n-neighbors",
+                "15",
+                "--n-clusters",
+                "5",
+                "-q",
+                "-o",
+                str(atlas),
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "create",
+                str(atlas),
+                "--db",
+                "builtin",
+                "--a",
+                "gold-polished",
+                "--b",
+                "red-fabric-velvet",
+                "--t",
+                "0.4",
+                "-o",
+                str(tmp_path / "mix.binary"),
+            ]
+        )
+        == 0
+    )
     capsys.readouterr()
     recipe = tmp_path / "mix.recipe.json"
-    assert main(["export-mtlx", "builtin", str(recipe), "--atlas", str(atlas), "-o", str(tmp_path / "mix.mtlx"),
-                 "--json"]) == 0
+    assert (
+        main(["export-mtlx", "builtin", str(recipe), "--atlas", str(atlas), "-o", str(tmp_path / "mix.mtlx"), "--json"])
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["material"] == "mix" and len(out["alphas"]) == 3
     side = json.loads((tmp_path / "mix.json").read_text())
@@ -143,8 +193,9 @@ def test_recipe_of_create_exports_the_blend(tmp_path, capsys):
 # --------------------------------------------------------------------------------------------------
 def _bpy_with_osl():
     """A Python with PyPI's bpy (its Cycles has OSL): $BRDFMIX_OSL_BPY or setup.sh's build/venv-bpy-*."""
-    candidates = [os.environ.get("BRDFMIX_OSL_BPY")] + [str(ROOT / "build" / f"venv-bpy-{v}" / "bin" / "python")
-                                                         for v in ("4.5", "5.0")]
+    candidates = [os.environ.get("BRDFMIX_OSL_BPY")] + [
+        str(ROOT / "build" / f"venv-bpy-{v}" / "bin" / "python") for v in ("4.5", "5.0")
+    ]
     return next((c for c in candidates if c and os.path.isfile(c)), None)
 
 
@@ -163,21 +214,40 @@ def renders(exported, tmp_path_factory):
     model = bridge.read_baked(exported / "gold.exr", exported / "gold.json")
     size, setups = 64, {k: v for k, v in bridge.light_setups().items() if k.startswith("sun")}
     setups["white"] = []  # a uniform white world: the image is the directional albedo (BSDF sampling)
-    jobs = {"osl": {"name": "gold-osl", "osl": str(doc_osl), "include_dirs": mtlx.osl_include_dirs(), "files": files},
-            "nodes": {"name": "gold-nodes", "exr": lut, "alphas": [float(a) for a in model["alphas"]]}}
+    jobs = {
+        "osl": {"name": "gold-osl", "osl": str(doc_osl), "include_dirs": mtlx.osl_include_dirs(), "files": files},
+        "nodes": {"name": "gold-nodes", "exr": lut, "alphas": [float(a) for a in model["alphas"]]},
+    }
     images = {}
     for kind, material in jobs.items():
         out = work / kind
-        fidelity.run_blender({"size": size, "margin": bridge.MARGIN, "engines": ["CYCLES"], "samples": {"CYCLES": 16},
-                              "materials": [material], "out_dir": str(out),
-                              "setups": [{"name": k, "lights": [[list(d), list(e)] for d, e in v],
-                                          "world": 1.0 if k == "white" else 0.0, "sample_factor": 4 if k == "white" else 1}
-                                         for k, v in setups.items()]}, blender=python, timeout=1800)
+        fidelity.run_blender(
+            {
+                "size": size,
+                "margin": bridge.MARGIN,
+                "engines": ["CYCLES"],
+                "samples": {"CYCLES": 16},
+                "materials": [material],
+                "out_dir": str(out),
+                "setups": [
+                    {
+                        "name": k,
+                        "lights": [[list(d), list(e)] for d, e in v],
+                        "world": 1.0 if k == "white" else 0.0,
+                        "sample_factor": 4 if k == "white" else 1,
+                    }
+                    for k, v in setups.items()
+                ],
+            },
+            blender=python,
+            timeout=1800,
+        )
         for setup in setups:
             images[kind, setup] = bridge.native.read_image(str(out / f"{material['name']}__CYCLES__{setup}.exr"))
     for setup, lights in setups.items():
-        images["ours", setup] = bridge.render_model(model, size=size, lights=lights, supersampling=2,
-                                                    environment=1.0 if setup == "white" else None)
+        images["ours", setup] = bridge.render_model(
+            model, size=size, lights=lights, supersampling=2, environment=1.0 if setup == "white" else None
+        )
     return images, size, setups
 
 
@@ -185,8 +255,10 @@ def _mean_delta_e(images, size, setups, test, reference):
     from brdfmix.core import fidelity
 
     mask = fidelity.comparison_mask(size)
-    return {s: float(np.mean(fidelity.image_metrics(images[test, s], images[reference, s], mask)["delta_e"]))
-            for s in setups}
+    return {
+        s: float(np.mean(fidelity.image_metrics(images[test, s], images[reference, s], mask)["delta_e"]))
+        for s in setups
+    }
 
 
 def test_generated_osl_renders_like_blenders_node_group(renders):

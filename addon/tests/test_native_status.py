@@ -1,6 +1,7 @@
 """Without a usable native module, `import brdfmix` still works (the add-on must be able to enable and
 explain), native_status() says why in words, and the API names raise the clear ImportError on use.
 Each case runs a fresh Python on a copy of the package's Python files."""
+
 import importlib.machinery
 import json
 import os
@@ -44,8 +45,10 @@ def run_on_copy(tmp_path, native_files):
 def test_no_native_module(tmp_path):
     result, package = run_on_copy(tmp_path, {})
     assert result["ok"] is False and result["bpy"] is False and result["bl_info"] == "brdfmix"
-    assert result["message"].startswith(f"brdfmix's native module is not usable: there is no _native module in {package}. "
-                                        f"Install the brdfmix build made for Python {PY}.")
+    assert result["message"].startswith(
+        f"brdfmix's native module is not usable: there is no _native module in {package}. "
+        f"Install the brdfmix build made for Python {PY}."
+    )
     assert f"could not be loaded for Python {PY}" in result["api"]
 
 

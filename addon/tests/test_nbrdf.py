@@ -1,5 +1,6 @@
 """Neural-BRDF networks in the native core (nbrdf.h) against the independent h5py + numpy decoder
 of conftest.py, on all 108 published networks (100 MERL + 8 Nielsen)."""
+
 import json
 import shutil
 
@@ -38,8 +39,12 @@ def float32_tolerance(weights, theta_h, theta_d, phi_d, ref):
     margin while still failing a wrong bin or angle (which moves values by percents).
     """
     th, td, pd = np.broadcast_arrays(theta_h, theta_d, phi_d)
-    a = np.abs(np.stack([np.sin(th), np.zeros_like(th), np.cos(th), np.sin(td) * np.cos(pd),
-                         np.sin(td) * np.sin(pd), np.cos(td)], axis=-1))
+    a = np.abs(
+        np.stack(
+            [np.sin(th), np.zeros_like(th), np.cos(th), np.sin(td) * np.cos(pd), np.sin(td) * np.sin(pd), np.cos(td)],
+            axis=-1,
+        )
+    )
     for kernel, bias in weights:
         a = a @ np.abs(kernel) + np.abs(bias)
     return 1e-5 * np.abs(ref) + 8.0 * EPS32 * (1.0 + np.abs(ref)) * a
@@ -48,8 +53,10 @@ def float32_tolerance(weights, theta_h, theta_d, phi_d, ref):
 def _assert_close(ours, ref, tol, what):
     err = np.abs(ours.astype(np.float64) - ref)
     bad = err > tol
-    assert not bad.any(), (f"{what}: {bad.sum()} values off, worst |err| {err.max():.3g} "
-                           f"(tolerance there {tol.reshape(-1)[np.argmax(err)]:.3g})")
+    assert not bad.any(), (
+        f"{what}: {bad.sum()} values off, worst |err| {err.max():.3g} "
+        f"(tolerance there {tol.reshape(-1)[np.argmax(err)]:.3g})"
+    )
 
 
 @pytest.mark.parametrize("h5", NETWORKS)
@@ -69,7 +76,11 @@ def test_table_matches_numpy_at_random_bins_and_evaluate_at_random_angles(h5):
     _assert_close(values[:, i, j, k].T, ref, tol, f"{h5.stem} table")
 
     # Continuous angles, phi_d over a full turn (evaluated as given, not folded).
-    ct, cd, cp = rng.uniform(0, np.pi / 2, N_RANDOM), rng.uniform(0, np.pi / 2, N_RANDOM), rng.uniform(0, 2 * np.pi, N_RANDOM)
+    ct, cd, cp = (
+        rng.uniform(0, np.pi / 2, N_RANDOM),
+        rng.uniform(0, np.pi / 2, N_RANDOM),
+        rng.uniform(0, 2 * np.pi, N_RANDOM),
+    )
     rgb = _native.nbrdf_evaluate(str(h5), ct, cd, cp)
     assert rgb.shape == (N_RANDOM, 3) and rgb.dtype == np.float32
     ref = np.maximum(nbrdf_forward(weights, ct, cd, cp), 0.0)
@@ -116,6 +127,7 @@ def test_evaluate_rejects_mismatched_lengths(merl_nbrdf_dir):
 
 
 # ---- bad files made with h5py (cases the byte-patching C++ tests cannot build) ----
+
 
 def _copy_pair(tmp_path, merl_nbrdf_dir, stem="m"):
     h5 = tmp_path / f"{stem}.h5"

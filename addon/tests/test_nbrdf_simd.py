@@ -2,6 +2,7 @@
 and, in both modes, full tables and evaluations against the independent h5py + numpy decoder of
 conftest.py. test_nbrdf.py covers all 108 networks in the mode the process runs in (the C++ test
 nbrdf_kernel_test.cpp compares the two kernels on all 108 with a stated rounding bound)."""
+
 import platform
 from pathlib import Path
 

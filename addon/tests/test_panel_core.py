@@ -1,6 +1,7 @@
 """The bpy-free parts of the add-on's panel: the worker-thread job behind 'Build atlas' (progress,
 cancel, no half result, the UI thread never stalled), the coalescing of t updates, the thumbnail
 cache (closed-form Lambert pixels, keyed by database identity, atomic) and the panel's model."""
+
 import math
 import threading
 import time
@@ -50,7 +51,13 @@ def test_job_reports_progress_and_publishes_the_result_only_at_the_end():
     assert (snap.state, snap.fraction, snap.status, snap.result) == ("running", 0.25, "first", None)
     gate.set()
     snap = wait(job)
-    assert (snap.state, snap.fraction, snap.status, snap.result, snap.error) == (FINISHED, 1.0, "second", "result", None)
+    assert (snap.state, snap.fraction, snap.status, snap.result, snap.error) == (
+        FINISHED,
+        1.0,
+        "second",
+        "result",
+        None,
+    )
     with pytest.raises(RuntimeError, match="already started"):
         job.start()
 
@@ -152,12 +159,15 @@ def test_a_worker_atlas_fit_leaves_the_ui_thread_running_in_every_native_step(bu
     >= 50 ms are judged (a shorter one may end before the UI thread is scheduled on a loaded machine);
     the sweeps are the longest, so they always are. Time only selects; nothing asserts a duration."""
     calls, snap = native_calls_seen_by_a_ui_loop(
-        monkeypatch, lambda progress: brdfmix.Atlas(method=method, auto=True).fit(builtin, progress=progress))
+        monkeypatch, lambda progress: brdfmix.Atlas(method=method, auto=True).fit(builtin, progress=progress)
+    )
     assert snap.state == FINISHED, snap.error
     assert len(snap.result.names_) == len(builtin.names)
     long_calls = [(name, seconds, seen) for name, seconds, seen in calls if seconds >= 0.05]
-    print(f"{method}: native calls {[c[0] for c in calls]}; >= 50 ms: "
-          + ", ".join(f"{name} {1000 * seconds:.0f} ms ({seen} UI ticks)" for name, seconds, seen in long_calls))
+    print(
+        f"{method}: native calls {[c[0] for c in calls]}; >= 50 ms: "
+        + ", ".join(f"{name} {1000 * seconds:.0f} ms ({seen} UI ticks)" for name, seconds, seen in long_calls)
+    )
     assert {name for name, _, _ in long_calls} >= {"reduction_sweep", "cluster_sweep"}
     assert [c for c in long_calls if c[2] == 0] == []
 
@@ -278,8 +288,9 @@ def test_icon_is_the_alpha_weighted_block_mean():
     rgba = rng.integers(0, 256, (96, 96, 4)).astype(np.uint8)
     rgba[..., 3] = 255
     small = thumbnails.icon(rgba, 32)
-    brute = np.array([[rgba[3 * i:3 * i + 3, 3 * j:3 * j + 3].reshape(-1, 4).mean(0) for j in range(32)]
-                      for i in range(32)])
+    brute = np.array(
+        [[rgba[3 * i : 3 * i + 3, 3 * j : 3 * j + 3].reshape(-1, 4).mean(0) for j in range(32)] for i in range(32)]
+    )
     assert small.shape == (32, 32, 4) and np.abs(small.astype(float) - brute).max() <= 0.5
     rgba[:3, :3] = 0  # a transparent black block next to an opaque white one
     rgba[:3, 3:6] = 255
@@ -335,8 +346,12 @@ def test_thumbnail_cache_key_follows_database_identity_size_and_name(tmp_path):
     cache = thumbnails.ThumbnailCache(tmp_path, size=24)
     a = {"content_hash": "a" * 32}
     b = {"content_hash": "b" * 32}
-    paths = {cache.path(a, "x"), cache.path(b, "x"), cache.path(a, "y"),
-             thumbnails.ThumbnailCache(tmp_path, size=48).path(a, "x")}
+    paths = {
+        cache.path(a, "x"),
+        cache.path(b, "x"),
+        cache.path(a, "y"),
+        thumbnails.ThumbnailCache(tmp_path, size=48).path(a, "x"),
+    }
     assert len(paths) == 4
 
 
@@ -392,12 +407,15 @@ def test_interest_spec_normalises_merges_and_drops_zeros():
     assert panel_model.shares([("a", 0.0)]) == [0.0]
 
 
-@pytest.mark.parametrize("entries, message", [
-    ([], "interest point B is empty: select a material in the list and press 'Add to B'"),
-    ([("a", 0.0), ("b", 0.0)], "interest point B: all weights are 0; give at least one entry a weight above 0"),
-    ([("a", 1.0), ("b", -0.5)], "interest point B: the weight of 'b' is negative"),
-    ([("a", 1.0), ("", 1.0)], "interest point B, entry 2 has no material"),
-])
+@pytest.mark.parametrize(
+    "entries, message",
+    [
+        ([], "interest point B is empty: select a material in the list and press 'Add to B'"),
+        ([("a", 0.0), ("b", 0.0)], "interest point B: all weights are 0; give at least one entry a weight above 0"),
+        ([("a", 1.0), ("b", -0.5)], "interest point B: the weight of 'b' is negative"),
+        ([("a", 1.0), ("", 1.0)], "interest point B, entry 2 has no material"),
+    ],
+)
 def test_unfinished_interest_points_say_what_to_do(entries, message):
     with pytest.raises(panel_model.InterestError) as err:
         panel_model.interest_spec(entries, "B")
@@ -412,9 +430,13 @@ def test_interest_spec_is_accepted_by_the_atlas(builtin):
 
 
 def test_default_material_names_fit_blender_and_name_the_mix():
-    assert panel_model.material_name({"gold-polished": 1.0}, {"red-rubber": 1.0}, 0.3) == "gold-polished to red-rubber t=0.30"
-    mixed = panel_model.material_name({"gold-polished": 1.0},
-                                      {"blue-plastic-glossy": 0.25, "red-plastic-glossy": 0.75}, 0.35)
+    assert (
+        panel_model.material_name({"gold-polished": 1.0}, {"red-rubber": 1.0}, 0.3)
+        == "gold-polished to red-rubber t=0.30"
+    )
+    mixed = panel_model.material_name(
+        {"gold-polished": 1.0}, {"blue-plastic-glossy": 0.25, "red-plastic-glossy": 0.75}, 0.35
+    )
     assert mixed == "gold-polished to red-plastic-glossy+1 t=0.35"
     long = panel_model.material_name({"a" * 80: 1.0}, {"b" * 80: 0.5, "c": 0.5}, 1.0)
     assert len(long.encode("utf-8")) <= 63 and long.endswith(" t=1.00") and " to " in long

@@ -1,5 +1,6 @@
 """Presets (core/presets/): the on-disk format, its validation, re-derivation from the database,
 packs, the command line and the shipped library (presets/)."""
+
 import hashlib
 import json
 import shutil
@@ -22,15 +23,35 @@ REPO = Path(__file__).resolve().parents[2]
 SHIPPED = REPO / "presets"
 
 RECIPES = {
-    "format": "brdfmix-recipes", "version": 1,
+    "format": "brdfmix-recipes",
+    "version": 1,
     "atlas": {"method": "mds", "auto": True},
     "presets": [
-        {"name": "Satin Gold", "material": "gold-satin", "category": "metals", "tags": ["Gold", "metal"],
-         "description": "Gold, satin."},
-        {"name": "Gold Velvet", "a": "gold-polished", "b": "red-fabric-velvet", "t": 0.4, "category": "blends",
-         "tags": "gold, velvet", "description": "Between gold and velvet."},
-        {"name": "Rubber to Plastic", "a": "black-rubber", "b": "black-plastic-glossy", "steps": 3,
-         "category": "transitions", "tags": ["transition"], "description": "Rubber to plastic."},
+        {
+            "name": "Satin Gold",
+            "material": "gold-satin",
+            "category": "metals",
+            "tags": ["Gold", "metal"],
+            "description": "Gold, satin.",
+        },
+        {
+            "name": "Gold Velvet",
+            "a": "gold-polished",
+            "b": "red-fabric-velvet",
+            "t": 0.4,
+            "category": "blends",
+            "tags": "gold, velvet",
+            "description": "Between gold and velvet.",
+        },
+        {
+            "name": "Rubber to Plastic",
+            "a": "black-rubber",
+            "b": "black-plastic-glossy",
+            "steps": 3,
+            "category": "transitions",
+            "tags": ["transition"],
+            "description": "Rubber to plastic.",
+        },
     ],
 }
 
@@ -67,6 +88,7 @@ def copy_of(library, tmp_path):
         dst = tmp_path / "lib" / slug
         shutil.copytree(library[0] / slug, dst)
         return dst
+
     return make
 
 
@@ -75,8 +97,13 @@ def copy_of(library, tmp_path):
 # --------------------------------------------------------------------------------------------------
 def test_build_writes_every_preset_with_checksums_and_the_databases_hash(library, db):
     out, built = library
-    assert [p.slug for p in built] == ["satin-gold", "gold-velvet", "rubber-to-plastic-1-3", "rubber-to-plastic-2-3",
-                                       "rubber-to-plastic-3-3"]
+    assert [p.slug for p in built] == [
+        "satin-gold",
+        "gold-velvet",
+        "rubber-to-plastic-1-3",
+        "rubber-to-plastic-2-3",
+        "rubber-to-plastic-3-3",
+    ]
     assert sorted(p.name for p in out.iterdir()) == sorted(p.slug for p in built)  # no temporary folders left
     ident = db.identity()
     for p in built:
@@ -117,7 +144,7 @@ def test_baked_preset_renders_like_the_measured_material(library, db):
     sky = bridge.light_setups()["sky"]
     ref = bridge.render_reference(values, valid, size=48, lights=sky)[..., :3]
     got = bridge.render_model(p.model("height_correlated"), size=48, lights=sky)[..., :3]
-    rel = np.sqrt(((got - ref) ** 2).sum() / (ref ** 2).sum())
+    rel = np.sqrt(((got - ref) ** 2).sum() / (ref**2).sum())
     assert rel < 0.1
 
 
@@ -144,9 +171,18 @@ def test_thumbnail_is_a_sphere_and_dark_materials_look_dark(library):
 def test_round_trip_load_write_gives_identical_files(library, tmp_path):
     for p in library[1]:
         m = p.meta
-        q = presets.write_preset(tmp_path, m["name"], {s: p.model(s) for s in p.smith_variants}, recipe=m["recipe"],
-                                 category=m["category"], tags=m["tags"], description=m["description"],
-                                 weights=m["weights"], simplex=m["simplex"], fit=m["fit"])
+        q = presets.write_preset(
+            tmp_path,
+            m["name"],
+            {s: p.model(s) for s in p.smith_variants},
+            recipe=m["recipe"],
+            category=m["category"],
+            tags=m["tags"],
+            description=m["description"],
+            weights=m["weights"],
+            simplex=m["simplex"],
+            fit=m["fit"],
+        )
         assert snapshot(q.path) == snapshot(p.path)
 
 
@@ -175,8 +211,14 @@ def test_rebuilding_gives_identical_bytes(library, db, tmp_path):
 def test_rederivation_reproduces_the_baked_lut_bit_exactly(library, db):
     for p in library[1][:2]:
         check = presets.verify(p, db)  # built on this machine in this run: the same CPU paths, the same bytes
-        assert set(check.files) == {"preset.json", "thumbnail.png", "lut-height_correlated.exr",
-                                    "lut-height_correlated.json", "lut-separable.exr", "lut-separable.json"}
+        assert set(check.files) == {
+            "preset.json",
+            "thumbnail.png",
+            "lut-height_correlated.exr",
+            "lut-height_correlated.json",
+            "lut-separable.exr",
+            "lut-separable.json",
+        }
         assert check.identical and check.matches, check.files
         assert check.describe() == "matches (identical bytes)"
 
@@ -184,8 +226,11 @@ def test_rederivation_reproduces_the_baked_lut_bit_exactly(library, db):
 def test_rederivation_with_another_database_names_the_one_it_needs(library, tmp_path):
     rng = np.random.default_rng(3)
     for name in ("a", "b", "c"):
-        native.write_merl(tmp_path / f"{name}.binary", rng.uniform(0.01, 1, (3, 90, 90, 180)).astype(np.float32),
-                          np.ones((90, 90, 180), np.uint8))
+        native.write_merl(
+            tmp_path / f"{name}.binary",
+            rng.uniform(0.01, 1, (3, 90, 90, 180)).astype(np.float32),
+            np.ones((90, 90, 180), np.uint8),
+        )
     other = open_database(str(tmp_path))
     want = library[1][0].meta["recipe"]["database"]["content_hash"]
     with pytest.raises(InvalidArgument, match=f"re-derive needs builtin database 'builtin' .*hash {want}"):
@@ -251,15 +296,18 @@ def _traversing_file_entry(d):
     (d / "preset.json").write_text(json.dumps(meta))
 
 
-@pytest.mark.parametrize("damage, words", [
-    (_corrupt_json, "not valid JSON"),
-    (_future_version, "format version 99; this brdfmix reads version 1"),
-    (_foreign_json, "not a brdfmix preset"),
-    (_missing_lut, "missing file 'lut-separable.exr'"),
-    (_edited_thumbnail, "'thumbnail.png' does not match its checksum"),
-    (_no_preset_json, "no preset.json"),
-    (_traversing_file_entry, "not a plain file name"),
-])
+@pytest.mark.parametrize(
+    "damage, words",
+    [
+        (_corrupt_json, "not valid JSON"),
+        (_future_version, "format version 99; this brdfmix reads version 1"),
+        (_foreign_json, "not a brdfmix preset"),
+        (_missing_lut, "missing file 'lut-separable.exr'"),
+        (_edited_thumbnail, "'thumbnail.png' does not match its checksum"),
+        (_no_preset_json, "no preset.json"),
+        (_traversing_file_entry, "not a plain file name"),
+    ],
+)
 def test_damaged_presets_give_clear_errors_and_change_nothing(copy_of, damage, words):
     dst = copy_of("satin-gold")
     damage(dst)
@@ -275,8 +323,12 @@ def test_listing_skips_a_damaged_preset_and_says_why(library, tmp_path):
     _missing_lut(tmp_path / "lib" / "gold-velvet")
     errors = []
     found = presets.list_presets(tmp_path / "lib", errors=errors)
-    assert [p.slug for p in found] == ["rubber-to-plastic-1-3", "rubber-to-plastic-2-3", "rubber-to-plastic-3-3",
-                                       "satin-gold"]
+    assert [p.slug for p in found] == [
+        "rubber-to-plastic-1-3",
+        "rubber-to-plastic-2-3",
+        "rubber-to-plastic-3-3",
+        "satin-gold",
+    ]
     assert len(errors) == 1 and "gold-velvet" in errors[0] and "missing file" in errors[0]
 
 
@@ -287,11 +339,14 @@ def test_search_matches_name_tags_and_category(library):
     assert [p.slug for p in ps if p.matches("metals")] == ["satin-gold"]
 
 
-@pytest.mark.parametrize("entry, words", [
-    ({"material": "gold-satin"}, "has no 'name'"),
-    ({"name": "x", "material": "gold-satin", "t": 0.5}, "exactly one of"),
-    ({"name": "x", "a": "gold-satin", "b": "nylon", "steps": 1}, "steps must be an integer >= 2"),
-])
+@pytest.mark.parametrize(
+    "entry, words",
+    [
+        ({"material": "gold-satin"}, "has no 'name'"),
+        ({"name": "x", "material": "gold-satin", "t": 0.5}, "exactly one of"),
+        ({"name": "x", "a": "gold-satin", "b": "nylon", "steps": 1}, "steps must be an integer >= 2"),
+    ],
+)
 def test_bad_recipes_are_refused(entry, words):
     with pytest.raises(FormatError, match=words):
         presets.read_recipes(dict(RECIPES, presets=[entry]))
@@ -337,14 +392,17 @@ def _zip(path, members):
     return path
 
 
-@pytest.mark.parametrize("member, words", [
-    ("../evil.json", "not SLUG/FILE"),
-    ("/tmp/evil.json", "not SLUG/FILE"),
-    ("a/b/evil.json", "not SLUG/FILE"),
-    ("a\\..\\evil.json", "not SLUG/FILE"),
-    ("good/evil.sh", "not a preset file"),
-    ("good/link.json", "link or device"),
-])
+@pytest.mark.parametrize(
+    "member, words",
+    [
+        ("../evil.json", "not SLUG/FILE"),
+        ("/tmp/evil.json", "not SLUG/FILE"),
+        ("a/b/evil.json", "not SLUG/FILE"),
+        ("a\\..\\evil.json", "not SLUG/FILE"),
+        ("good/evil.sh", "not a preset file"),
+        ("good/link.json", "link or device"),
+    ],
+)
 def test_foreign_zips_are_refused_before_anything_is_written(library, tmp_path, member, words):
     lib = tmp_path / "lib"
     shutil.copytree(library[0], lib)
@@ -462,8 +520,11 @@ def test_rebuilding_shipped_presets_matches_the_committed_ones_on_this_cpu(db, t
     assert len(sub["presets"]) == len(picks)
     for p in presets.build_library(db, sub, tmp_path):
         shipped = presets.load_preset(SHIPPED / "library" / p.slug)
-        assert (p.recipe, p.meta["simplex"], sorted(p.meta["weights"])) == \
-            (shipped.recipe, shipped.meta["simplex"], sorted(shipped.meta["weights"])), p.slug
+        assert (p.recipe, p.meta["simplex"], sorted(p.meta["weights"])) == (
+            shipped.recipe,
+            shipped.meta["simplex"],
+            sorted(shipped.meta["weights"]),
+        ), p.slug
         assert p.smith_variants == shipped.smith_variants
         for smith in shipped.smith_variants:
             got, want = p.model(smith), shipped.model(smith)
@@ -510,10 +571,14 @@ NIELSEN = "/work/shared/data/nielsen_nbrdf"
 def test_a_users_database_builds_presets_that_rederive_exactly(db, tmp_path):
     """The same build for another database (the 8 NBRDF networks of Nielsen et al.), as
     `brdfmix presets build` does for a user's folder; re-deriving needs that database, not the built-in one."""
-    recipes = {"format": "brdfmix-recipes", "version": 1,
-               "atlas": {"method": "mds", "auto": False, "n_components": 3, "n_neighbors": 4, "n_clusters": 3},
-               "presets": [{"name": "Paper to Metal", "a": "yellowpaper", "b": "paintedmetal", "steps": 3,
-                            "category": "transitions"}]}
+    recipes = {
+        "format": "brdfmix-recipes",
+        "version": 1,
+        "atlas": {"method": "mds", "auto": False, "n_components": 3, "n_neighbors": 4, "n_clusters": 3},
+        "presets": [
+            {"name": "Paper to Metal", "a": "yellowpaper", "b": "paintedmetal", "steps": 3, "category": "transitions"}
+        ],
+    }
     nielsen = open_database(NIELSEN)
     built = presets.build_library(nielsen, recipes, tmp_path)
     assert [p.meta["weights"] for p in built][0] == {"yellowpaper": 1.0}

@@ -1,6 +1,7 @@
 """The Principled-like baseline (core/principled_fit.py) and the fit's match_albedo option, against
 independent oracles: closed-form quadrature sums, a BRDF synthesised inside the model family from
 formulas written here, brute-force albedo of real MERL materials."""
+
 import math
 import types
 
@@ -15,7 +16,7 @@ from conftest import nbrdf_table
 def ggx_angles(alpha, theta_i, theta_o, cos_h):
     """Separable-Smith GGX from the formulas (Walter 2007 D, Heitz 2014 Lambda), in angles."""
     a2 = alpha * alpha
-    D = a2 / (math.pi * (cos_h ** 2 * (a2 - 1) + 1) ** 2)
+    D = a2 / (math.pi * (cos_h**2 * (a2 - 1) + 1) ** 2)
     lam = lambda t: (np.sqrt(1 + a2 * np.tan(t) ** 2) - 1) / 2  # noqa: E731
     return D / ((1 + lam(theta_i)) * (1 + lam(theta_o))) / (4 * np.cos(theta_i) * np.cos(theta_o))
 

@@ -1,5 +1,6 @@
 """Dimensionality reduction, kNN graphs and shortest paths (docs/PIPELINE.md §3 and the graph of §4) on
 real data: the 100 MERL native image slices, checked against scikit-learn and SciPy."""
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -75,8 +76,9 @@ def test_pca_sign_convention(Z):
 @pytest.mark.parametrize("h,k", [(2, 8), (6, 29), (10, 15)])
 def test_isomap_matches_sklearn(data, h, k, request):
     X = request.getfixturevalue(data)
-    ref = Isomap(n_neighbors=k, n_components=h, path_method="D", neighbors_algorithm="brute",
-                 eigen_solver="dense").fit_transform(X)
+    ref = Isomap(
+        n_neighbors=k, n_components=h, path_method="D", neighbors_algorithm="brute", eigen_solver="dense"
+    ).fit_transform(X)
     Y = _native.isomap(X, h, k)
     assert embedding_distance_error(ref, Y) < 1e-6
 
@@ -85,8 +87,9 @@ def test_isomap_matches_sklearn(data, h, k, request):
 @pytest.mark.parametrize("h,k", [(4, 10), (2, 6), (7, 12)])
 def test_lle_matches_sklearn(data, h, k, request):
     X = request.getfixturevalue(data)
-    est = LocallyLinearEmbedding(n_neighbors=k, n_components=h, reg=1e-3, eigen_solver="dense",
-                                 neighbors_algorithm="brute", method="standard")
+    est = LocallyLinearEmbedding(
+        n_neighbors=k, n_components=h, reg=1e-3, eigen_solver="dense", neighbors_algorithm="brute", method="standard"
+    )
     ref = est.fit_transform(X)
     Y, err = _native.lle(X, h, k, reg=1e-3)
     # Both are unit eigenvectors of the same M: distances agree, and so does each column up to sign
@@ -122,7 +125,9 @@ def test_dijkstra_and_apsp_match_scipy(Z, k):
     indptr, indices, weights = _native.knn_graph(Z, k)
     dist, pred = _native.dijkstra(indptr, indices, weights, 17)
     np.testing.assert_allclose(dist, ref[17], rtol=1e-9, atol=1e-9)
-    np.testing.assert_allclose(_native.graph_all_pairs_shortest_paths(indptr, indices, weights), ref, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(
+        _native.graph_all_pairs_shortest_paths(indptr, indices, weights), ref, rtol=1e-9, atol=1e-9
+    )
     path, length = _native.shortest_path(Z, k, 3, 88)
     assert path[0] == 3 and path[-1] == 88
     dense = ref_graph.toarray()
@@ -182,8 +187,9 @@ def test_reduction_sweep_on_merl(Z):
         Yp = PCA(n_components=h, svd_solver="full").fit_transform(Z)
         assert r["pca"]["error"][h - 1, k - 1] == pytest.approx(scipy_reduction_error(Z, Yp, k), rel=1e-8)
         assert r["mds"]["error"][h - 1, k - 1] == pytest.approx(scipy_reduction_error(Z, Yp, k), rel=1e-8)
-        Yi = Isomap(n_neighbors=k, n_components=h, path_method="D", neighbors_algorithm="brute",
-                    eigen_solver="dense").fit_transform(Z)
+        Yi = Isomap(
+            n_neighbors=k, n_components=h, path_method="D", neighbors_algorithm="brute", eigen_solver="dense"
+        ).fit_transform(Z)
         assert r["isomap"]["error"][h - 1, k - 1] == pytest.approx(scipy_reduction_error(Z, Yi, k), rel=1e-6)
     lg = r["lle"]
     assert lg["components"] == list(range(4, 11)) and lg["neighbors"] == list(range(4, 11))
@@ -202,23 +208,27 @@ def test_reduction_sweep_cancels(Z):
 def test_progress_exception_propagates(Z):
     def boom(f, s):
         raise RuntimeError("from the callback")
+
     with pytest.raises(RuntimeError, match="from the callback"):
         _native.reduction_sweep(Z, methods=["pca"], progress=boom)
 
 
-@pytest.mark.parametrize("call,match", [
-    (lambda Z: _native.pca(Z, 100), "n_components = 100"),
-    (lambda Z: _native.pca(Z, 0), "n_components = 0"),
-    (lambda Z: _native.isomap(Z, 2, 100), "n_neighbors = 100"),
-    (lambda Z: _native.lle(Z, 2, 0), "n_neighbors = 0"),
-    (lambda Z: _native.knn_graph(Z, 0), r"\[1, 99\]"),
-    (lambda Z: _native.pca(Z[:2], 1), "at least 3"),
-    (lambda Z: _native.reduction_sweep(Z, neighbors=(1, 100)), "neighbors range"),
-    (lambda Z: _native.reduction_sweep(Z, methods=["umap"]), "umap"),
-    (lambda Z: _native.classical_mds(Z, 2, dissimilarity="cosine"), "dissimilarity"),
-    (lambda Z: _native.classical_mds(Z[:, :50], 2, dissimilarity="precomputed"), "square"),
-    (lambda Z: _native.shortest_path(Z, 5, 0, 100), "target = 100"),
-])
+@pytest.mark.parametrize(
+    "call,match",
+    [
+        (lambda Z: _native.pca(Z, 100), "n_components = 100"),
+        (lambda Z: _native.pca(Z, 0), "n_components = 0"),
+        (lambda Z: _native.isomap(Z, 2, 100), "n_neighbors = 100"),
+        (lambda Z: _native.lle(Z, 2, 0), "n_neighbors = 0"),
+        (lambda Z: _native.knn_graph(Z, 0), r"\[1, 99\]"),
+        (lambda Z: _native.pca(Z[:2], 1), "at least 3"),
+        (lambda Z: _native.reduction_sweep(Z, neighbors=(1, 100)), "neighbors range"),
+        (lambda Z: _native.reduction_sweep(Z, methods=["umap"]), "umap"),
+        (lambda Z: _native.classical_mds(Z, 2, dissimilarity="cosine"), "dissimilarity"),
+        (lambda Z: _native.classical_mds(Z[:, :50], 2, dissimilarity="precomputed"), "square"),
+        (lambda Z: _native.shortest_path(Z, 5, 0, 100), "target = 100"),
+    ],
+)
 def test_bad_input_is_a_clear_error(Z, call, match):
     with pytest.raises(_native.InvalidArgument, match=match):
         call(Z)
@@ -227,7 +237,11 @@ def test_bad_input_is_a_clear_error(Z, call, match):
 def test_nan_features_are_rejected(Z):
     X = Z.copy()
     X[12, 345] = np.nan
-    for f in (lambda: _native.pca(X, 2), lambda: _native.isomap(X, 2, 10), lambda: _native.lle(X, 2, 10),
-              lambda: _native.reduction_sweep(X)):
+    for f in (
+        lambda: _native.pca(X, 2),
+        lambda: _native.isomap(X, 2, 10),
+        lambda: _native.lle(X, 2, 10),
+        lambda: _native.reduction_sweep(X),
+    ):
         with pytest.raises(_native.InvalidArgument, match="row 12, column 345"):
             f()

@@ -1,6 +1,7 @@
 """The native reference sphere renderer against numpy written here: the Lambert closed form, an
 independent per-pixel evaluation of real NBRDF-tabulated materials (own half/difference angles and
 trilinear lookup), the white furnace, the sky light set, and the colour/tone-map helpers."""
+
 import numpy as np
 import pytest
 
@@ -30,9 +31,11 @@ def lambert_table(rho):
     return values, np.ones((90, 90, 180), np.uint8)
 
 
-LIGHTS = [((0.3, 0.5, 0.81), (2.0, 1.5, 0.75)),
-          ((-0.8, 0.2, 0.4), (0.5, 1.0, 2.0)),
-          ((0.1, -0.6, 0.7), (1.0, 1.0, 1.0))]
+LIGHTS = [
+    ((0.3, 0.5, 0.81), (2.0, 1.5, 0.75)),
+    ((-0.8, 0.2, 0.4), (0.5, 1.0, 2.0)),
+    ((0.1, -0.6, 0.7), (1.0, 1.0, 1.0)),
+]
 
 
 def test_lambert_table_matches_closed_form():
@@ -191,9 +194,9 @@ def test_tone_map_matches_srgb_formula_and_keeps_alpha():
 def test_lab_and_ciede2000():
     rng = np.random.default_rng(1)
     rgb = rng.uniform(0, 1, (50, 3))
-    m = np.array([[0.4124564, 0.3575761, 0.1804375],
-                  [0.2126729, 0.7151522, 0.0721750],
-                  [0.0193339, 0.1191920, 0.9503041]])
+    m = np.array(
+        [[0.4124564, 0.3575761, 0.1804375], [0.2126729, 0.7151522, 0.0721750], [0.0193339, 0.1191920, 0.9503041]]
+    )
     xyz = rgb @ m.T / m.sum(axis=1)
     f = np.where(xyz > 216 / 24389, np.cbrt(xyz), (24389 / 27 * xyz + 16) / 116)
     lab = np.stack([116 * f[:, 1] - 16, 500 * (f[:, 0] - f[:, 1]), 200 * (f[:, 1] - f[:, 2])], axis=1)

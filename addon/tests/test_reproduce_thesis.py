@@ -1,6 +1,7 @@
 """tools/reproduce_thesis.py on 15 real MERL networks: the report has its sections and figures, and the
 numbers it prints are those of independent recomputations (scikit-learn silhouettes and LLE, a SciPy
 kNN-geodesic distance error of numpy PCA scores)."""
+
 import importlib.util
 import os
 import re
@@ -18,8 +19,15 @@ from brdfmix import _native
 from conftest import numpy_geometric_mask
 
 REPO = Path(__file__).resolve().parents[2]
-TRANSITION_MATERIALS = ["blue-metallic-paint2", "green-metallic-paint2", "pearl-paint", "light-brown-fabric",
-                        "specular-black-phenolic", "black-soft-plastic", "maroon-plastic"]
+TRANSITION_MATERIALS = [
+    "blue-metallic-paint2",
+    "green-metallic-paint2",
+    "pearl-paint",
+    "light-brown-fabric",
+    "specular-black-phenolic",
+    "black-soft-plastic",
+    "maroon-plastic",
+]
 OTHERS = ["alum-bronze", "gold-paint", "nylon", "teflon", "red-fabric", "chrome", "white-paint", "blue-rubber"]
 
 
@@ -69,11 +77,19 @@ def printed_silhouettes(text):
 
 def test_report_has_every_section_and_its_figures(run):
     _, out, res, text = run
-    for heading in ("## 1. Clustering", "## 2. Dimensionality reduction", "## 3. Cluster memberships",
-                    "## 4. Transitions", "## 5. Differences"):
+    for heading in (
+        "## 1. Clustering",
+        "## 2. Dimensionality reduction",
+        "## 3. Cluster memberships",
+        "## 4. Transitions",
+        "## 5. Differences",
+    ):
         assert heading in text
-    for label in ("mean(blue-metallic-paint2, green-metallic-paint2) -> pearl-paint",
-                  "light-brown-fabric -> specular-black-phenolic", "black-soft-plastic -> maroon-plastic"):
+    for label in (
+        "mean(blue-metallic-paint2, green-metallic-paint2) -> pearl-paint",
+        "light-brown-fabric -> specular-black-phenolic",
+        "black-soft-plastic -> maroon-plastic",
+    ):
         assert f"### {label}" in text
     images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
     done = [e for e in res["transitions"] if "skipped" not in e]
@@ -111,6 +127,7 @@ def test_printed_silhouettes_equal_sklearn_on_numpy_zscores(run, features):
 
 def scipy_distance_error(X, Y, k):
     """||G - G~||_inf / ||G||_inf with G, G~ the shortest paths of the symmetric kNN graphs (SciPy)."""
+
     def geodesics(P):
         D = np.sqrt(np.maximum(((P[:, None, :] - P[None, :, :]) ** 2).sum(-1), 0.0))
         A = np.zeros_like(D)
@@ -119,6 +136,7 @@ def scipy_distance_error(X, Y, k):
             A[i, nn] = D[i, nn]
         A = np.maximum(A, A.T)
         return shortest_path(csr_matrix(A), directed=False)
+
     G, Gt = geodesics(X), geodesics(Y)
     return np.abs(G - Gt).sum(1).max() / np.abs(G).sum(1).max()
 
@@ -140,8 +158,9 @@ def test_printed_reduction_minima_equal_independent_recomputations(run, features
     m = re.search(r"LLE h = (\d+), k = (\d+)", text)
     lh, lk = int(m.group(1)), int(m.group(2))
     ours = re.search(rf"^\| 1 \| \(\d+, \d+\) \| [0-9.]+ \| [0-9.na/]+ \| \({lh}, {lk}\) \| ([0-9.]+) \|$", text, re.M)
-    lle = LocallyLinearEmbedding(n_components=lh, n_neighbors=lk, reg=1e-3, eigen_solver="dense",
-                                 method="standard").fit(X)
+    lle = LocallyLinearEmbedding(
+        n_components=lh, n_neighbors=lk, reg=1e-3, eigen_solver="dense", method="standard"
+    ).fit(X)
     assert float(ours.group(1)) == pytest.approx(lle.reconstruction_error_, rel=1e-3, abs=1e-6)
     assert lh == 4, "LLE's reconstruction error grows with h, so its minimum is at the smallest h"
 
@@ -150,10 +169,18 @@ def test_printed_creation_spaces_and_rmse_match_the_atlas(run):
     data, _, res, text = run
     db = brdfmix.open_database(str(data))
     lle = res["reduction"]["lle"]
-    atlas = brdfmix.Atlas(method="lle", auto=False, n_components=lle["best_components"],
-                          n_neighbors=lle["best_neighbors"], n_clusters=res["cluster"]["n_clusters"]).fit(db)
-    row = re.search(r"^\| LLE \| (\d+) materials \| \d+ nodes \| (\d+) \| \d+ \| ([0-9.e+\-]+) \(t = ([0-9.]+)\)",
-                    text.split("### light-brown-fabric -> specular-black-phenolic")[1], re.M)
+    atlas = brdfmix.Atlas(
+        method="lle",
+        auto=False,
+        n_components=lle["best_components"],
+        n_neighbors=lle["best_neighbors"],
+        n_clusters=res["cluster"]["n_clusters"],
+    ).fit(db)
+    row = re.search(
+        r"^\| LLE \| (\d+) materials \| \d+ nodes \| (\d+) \| \d+ \| ([0-9.e+\-]+) \(t = ([0-9.]+)\)",
+        text.split("### light-brown-fabric -> specular-black-phenolic")[1],
+        re.M,
+    )
     assert row, "the LLE row of the fabric -> phenolic transition is printed"
     space = atlas.creation_space("light-brown-fabric", "specular-black-phenolic")
     assert int(row.group(1)) == len(space.names)
@@ -176,5 +203,3 @@ def test_printed_creation_spaces_and_rmse_match_the_atlas(run):
     sel = mask & am & bm
     rmse = np.mean([np.sqrt(np.mean((av[c][sel] - bv[c][sel]) ** 2)) for c in range(3)])
     assert float(row.group(3)) == pytest.approx(rmse, rel=2e-3)
-
-

@@ -1,6 +1,7 @@
 """The 'path' route of atlas.sequence / create (docs/PIPELINE.md §6): the kNN shortest path of §4
 through the intermediate database materials, piecewise linear, t by arc length. Checked against a
 brute-force Dijkstra on a numpy kNN graph, against the segment route, and through the CLI."""
+
 # ruff: noqa: F811  (the db / atlas fixtures are test_atlas.py's, imported: tests take them as arguments)
 import heapq
 import json
@@ -13,10 +14,14 @@ from brdfmix.core.atlas import Atlas
 from brdfmix.core.errors import InvalidArgument
 
 from test_atlas import atlas, db  # noqa: F401 (the fixtures: MERL-100, MDS h = 3, k = 10, 7 clusters)
+
 # The thesis' three transitions (tools/reproduce_thesis.py) and the pair of test_atlas.py.
-PAIRS = [("alum-bronze", "blue-acrylic"), ("black-soft-plastic", "maroon-plastic"),
-         ("light-brown-fabric", "specular-black-phenolic"),
-         ({"blue-metallic-paint2": 0.5, "green-metallic-paint2": 0.5}, "pearl-paint")]
+PAIRS = [
+    ("alum-bronze", "blue-acrylic"),
+    ("black-soft-plastic", "maroon-plastic"),
+    ("light-brown-fabric", "specular-black-phenolic"),
+    ({"blue-metallic-paint2": 0.5, "green-metallic-paint2": 0.5}, "pearl-paint"),
+]
 
 
 def dijkstra_oracle(Y, k, source, target):
@@ -89,7 +94,11 @@ def test_path_route_is_continuous_uniform_in_arc_length_and_inside_the_space(atl
     # Continuous, and t is the arc length: each chord is at most (and, within one piece, exactly) L dt.
     chords = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     assert chords.max() <= length / 200 * (1 + 1e-9)
-    within = [k for k in range(200) if np.searchsorted(route["t"], ts[k], "right") == np.searchsorted(route["t"], ts[k + 1], "left")]
+    within = [
+        k
+        for k in range(200)
+        if np.searchsorted(route["t"], ts[k], "right") == np.searchsorted(route["t"], ts[k + 1], "left")
+    ]
     np.testing.assert_allclose(chords[within], length / 200, rtol=1e-9)
     # Either side of a corner the route is at the corner.
     for tc, corner in zip(route["t"][1:-1], W[1:-1]):
@@ -99,7 +108,9 @@ def test_path_route_is_continuous_uniform_in_arc_length_and_inside_the_space(atl
     space = atlas.creation_space(a, b)
     steps = atlas.sequence(a, b, steps=41, route="path")
     assert [s["t"] for s in steps] == pytest.approx(np.linspace(0, 1, 41).tolist())
-    assert list(steps[0]["weights"]) == list(atlas.interest(a)) and list(steps[-1]["weights"]) == list(atlas.interest(b))
+    assert list(steps[0]["weights"]) == list(atlas.interest(a)) and list(steps[-1]["weights"]) == list(
+        atlas.interest(b)
+    )
     members = set(space.names)
     for s in steps:
         assert set(s["weights"]) <= members
@@ -166,8 +177,11 @@ def test_recipe_stores_the_route_and_recreates_the_step(atlas, db):
 
 @pytest.mark.parametrize("bad", ["graph", "", None, 1])
 def test_invalid_route_names_the_argument(atlas, bad):
-    for call in (lambda: atlas.sequence(*PAIRS[0], steps=3, route=bad), lambda: atlas.create(*PAIRS[0], 0.5, route=bad),
-                 lambda: atlas.point(*PAIRS[0], 0.5, route=bad)):
+    for call in (
+        lambda: atlas.sequence(*PAIRS[0], steps=3, route=bad),
+        lambda: atlas.create(*PAIRS[0], 0.5, route=bad),
+        lambda: atlas.point(*PAIRS[0], 0.5, route=bad),
+    ):
         with pytest.raises(InvalidArgument, match=r"route must be one of 'segment', 'path'"):
             call()
 
@@ -194,8 +208,10 @@ def test_cli_route_flag(atlas, merl_nbrdf_dir, tmp_path, capsys):
     seg_folder = tmp_path / "seg"
     assert main(["sequence", *common, "--steps", "3", "-q", "-o", str(seg_folder)]) == 0
     capsys.readouterr()
+
     def blue(im):
         return int(((im[..., 2] > 0.7) & (im[..., 0] < 0.3) & (im[..., 1] < 0.5)).sum())
+
     assert blue(img) > blue(_native.read_image(str(seg_folder / "map.png"))) + 100
 
     binary = tmp_path / "p.binary"

@@ -1,6 +1,7 @@
 """brdfmix has one version source, bl_info["version"] in addon/brdfmix/__init__.py: the package's
 __version__, the installed wheel's metadata, the native module, `brdfmix --version` and the build
 files all agree with it, and no other file spells the version out."""
+
 import ast
 import importlib.metadata
 import re
@@ -39,8 +40,15 @@ def test_cli_version_flag_prints_the_version():
 
 def test_no_other_file_spells_out_the_version():
     version = source_version()
-    for rel in ("pyproject.toml", "CMakeLists.txt", "native/CMakeLists.txt", "native/python/module.cpp",
-                "addon/blender_manifest.toml", "addon/brdfmix/__init__.py", "tools/build_addon.py"):
+    for rel in (
+        "pyproject.toml",
+        "CMakeLists.txt",
+        "native/CMakeLists.txt",
+        "native/python/module.cpp",
+        "addon/blender_manifest.toml",
+        "addon/brdfmix/__init__.py",
+        "tools/build_addon.py",
+    ):
         path = ROOT / rel
         if path.exists():
             assert version not in path.read_text(), f"{rel} spells out the version {version}: derive it instead"

@@ -5,6 +5,7 @@ the fidelity protocol's setups (3 suns + sky dome env + lamp sky + white world),
     python docs/fidelity/mapping_experiment.py [out.json]
 
 Prints one line per material and mapping, then the median table of docs/FIDELITY.md."""
+
 import json
 import sys
 import time
@@ -13,15 +14,33 @@ import numpy as np
 from brdfmix.core import bridge, fidelity
 from brdfmix.core.native import native
 from brdfmix.core.database import open_database
-MATS = ["chrome", "aluminium", "black-obsidian", "white-fabric", "blue-acrylic", "gold-metallic-paint", "brass",
-        "red-plastic", "pearl-paint", "pink-felt", "nickel", "color-changing-paint1"]
+
+MATS = [
+    "chrome",
+    "aluminium",
+    "black-obsidian",
+    "white-fabric",
+    "blue-acrylic",
+    "gold-metallic-paint",
+    "brass",
+    "red-plastic",
+    "pearl-paint",
+    "pink-felt",
+    "nickel",
+    "color-changing-paint1",
+]
 db = open_database("/work/shared/data/merl_nbrdf")
 mask = fidelity.comparison_mask(64)
 rows = {m: [] for m in ("cbrt", "log", "linear")}
 for name in MATS:
     v, ok = db.table(name)
-    ref = fidelity.run._our_renders(lambda **kw: bridge.render_reference(v, ok, **kw), 64, bridge.MARGIN,
-                                env_nodes=fidelity.ENV_NODES_REFERENCE, lamp_sky=True)
+    ref = fidelity.run._our_renders(
+        lambda **kw: bridge.render_reference(v, ok, **kw),
+        64,
+        bridge.MARGIN,
+        env_nodes=fidelity.ENV_NODES_REFERENCE,
+        lamp_sky=True,
+    )
     fs = native.make_fit_samples(v, ok, n_bins=32)
     for mapping in rows:
         t = time.process_time()
@@ -31,9 +50,16 @@ for name in MATS:
         m = fidelity.metrics._flat(fidelity.summarize(ours, ref, mask))
         m["fit_cpu_s"] = t
         rows[mapping].append(m)
-        print(name, mapping, f"dE {m['delta_e_mean']:.3f} env {m['env_delta_e_mean']:.3f} lamp {m['lamp_sky_delta_e_mean']:.3f} rel {m['rel_rmse']:.3f} alb {m['albedo_ring_error']:.4f}", flush=True)
+        print(
+            name,
+            mapping,
+            f"dE {m['delta_e_mean']:.3f} env {m['env_delta_e_mean']:.3f} lamp {m['lamp_sky_delta_e_mean']:.3f} rel {m['rel_rmse']:.3f} alb {m['albedo_ring_error']:.4f}",
+            flush=True,
+        )
 med = {mp: {k: float(np.median([r[k] for r in rs])) for k in rs[0]} for mp, rs in rows.items()}
 if len(sys.argv) > 1:
     json.dump({"materials": MATS, "medians": med, "rows": rows}, open(sys.argv[1], "w"), indent=1)
 for mp, m in med.items():
-    print(f"| {mp} | {m['delta_e_mean']:.3f} | {m['env_delta_e_mean']:.3f} | {m['lamp_sky_delta_e_mean']:.3f} | {m['rel_rmse']:.3f} | {m['albedo_ring_error']:.4f} | {m['delta_e_p95']:.2f} | {m['fit_cpu_s']:.2f} s |")
+    print(
+        f"| {mp} | {m['delta_e_mean']:.3f} | {m['env_delta_e_mean']:.3f} | {m['lamp_sky_delta_e_mean']:.3f} | {m['rel_rmse']:.3f} | {m['albedo_ring_error']:.4f} | {m['delta_e_p95']:.2f} | {m['fit_cpu_s']:.2f} s |"
+    )

@@ -5,6 +5,7 @@ third material in name order plus six hard ones (EEVEE on software GL costs ~10 
     python docs/fidelity/run_full.py [--size 64] [--samples 16] [--eevee-samples 32]
     python docs/fidelity/run_full.py --report-only   # rewrite FIDELITY.md from the JSON
 """
+
 import argparse
 import json
 import os
@@ -17,9 +18,11 @@ from brdfmix.core.atlas import Atlas  # noqa: E402
 from brdfmix.core.database import open_database  # noqa: E402
 
 DATABASE = "/work/shared/data/merl_nbrdf"
-CREATED = [("created-gold-blue", "gold-metallic-paint", "blue-acrylic"),
-           ("created-felt-nickel", "pink-felt", "nickel"),
-           ("created-obsidian-fabric", "black-obsidian", "white-fabric")]
+CREATED = [
+    ("created-gold-blue", "gold-metallic-paint", "blue-acrylic"),
+    ("created-felt-nickel", "pink-felt", "nickel"),
+    ("created-obsidian-fabric", "black-obsidian", "white-fabric"),
+]
 HARD = ["chrome", "black-obsidian", "white-fabric", "gold-metallic-paint", "pink-felt", "red-plastic"]
 PICTURES = ["white-fabric", "pink-felt", "black-obsidian", "chrome", "brass"]
 
@@ -34,10 +37,16 @@ def main():
     ap.add_argument("--output", default=os.path.join(HERE, "..", "FIDELITY.md"))
     ap.add_argument("--json", default=os.path.join(HERE, "fidelity.json"))
     ap.add_argument("--blender", default="blender", help="Blender, or a Python with PyPI's bpy (see brdfmix fidelity)")
-    ap.add_argument("--eevee-only-subset", action="store_true",
-                    help="benchmark only the EEVEE subset (for a second Blender version's Cycles vs EEVEE)")
-    ap.add_argument("--report-only", action="store_true",
-                    help="rewrite the report (with notes.md / header.md) from --json, keeping its pictures")
+    ap.add_argument(
+        "--eevee-only-subset",
+        action="store_true",
+        help="benchmark only the EEVEE subset (for a second Blender version's Cycles vs EEVEE)",
+    )
+    ap.add_argument(
+        "--report-only",
+        action="store_true",
+        help="rewrite the report (with notes.md / header.md) from --json, keeping its pictures",
+    )
     args = ap.parse_args()
     if args.report_only:
         with open(args.json) as f:
@@ -58,10 +67,17 @@ def main():
     eevee_materials = [m for m in dict.fromkeys(every_third + HARD) if materials is None or m in materials]
     if args.eevee_only_subset:
         materials = eevee_materials
-    result = fidelity.run_fidelity(db, materials=materials, size=args.size, samples=args.samples, blender=args.blender,
-                                   eevee_samples=args.eevee_samples, created=created,
-                                   eevee_materials=eevee_materials,
-                                   progress=lambda f, s: print(f"{f:.2f} {s}", flush=True) or True)
+    result = fidelity.run_fidelity(
+        db,
+        materials=materials,
+        size=args.size,
+        samples=args.samples,
+        blender=args.blender,
+        eevee_samples=args.eevee_samples,
+        created=created,
+        eevee_materials=eevee_materials,
+        progress=lambda f, s: print(f"{f:.2f} {s}", flush=True) or True,
+    )
     write(result, args)
     with open(args.json, "w") as f:
         json.dump(fidelity.public(result), f, indent=1)
@@ -74,8 +90,9 @@ def write(result, args):
     header_path = os.path.join(HERE, "header.md")
     header = open(header_path).read() if os.path.exists(header_path) else None
     names = set(result["materials"])
-    fidelity.write_report(result, args.output, notes=notes, header=header,
-                          picture_names=[p for p in PICTURES if p in names])
+    fidelity.write_report(
+        result, args.output, notes=notes, header=header, picture_names=[p for p in PICTURES if p in names]
+    )
 
 
 if __name__ == "__main__":

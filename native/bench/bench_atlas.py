@@ -7,6 +7,7 @@
      vertex tables involved) vs blending every step and computing the RMSE directly.
 
 Usage: python native/bench/bench_atlas.py [--repeat N] [--n-components H]"""
+
 import argparse
 import statistics
 import time
@@ -46,8 +47,9 @@ def main():
     args = ap.parse_args()
     db = brdfmix.open_database(ROOT.parent / "shared" / "data" / "merl_nbrdf")
     t = time.perf_counter()
-    atlas = Atlas(method="mds", auto=False, n_components=args.n_components, n_neighbors=10, n_clusters=7,
-                  max_cached_tables=64).fit(db)
+    atlas = Atlas(
+        method="mds", auto=False, n_components=args.n_components, n_neighbors=10, n_clusters=7, max_cached_tables=64
+    ).fit(db)
     print(f"atlas fit (mds, h = {args.n_components}, 7 clusters): {time.perf_counter() - t:.2f} s")
     a, b = "alum-bronze", {"blue-acrylic": 0.4, "gold-paint": 0.3, "nylon": 0.3}  # a combination: full simplices
     space = atlas.creation_space(a, b)
@@ -67,8 +69,10 @@ def main():
     err = float(np.max(np.abs(got - want)) / np.max(np.abs(want)))
     print(f"\n1. one material from {len(values)} tables ({mb:.0f} MB moved):")
     print(f"   brdfmix blend_tables   {t_native * 1e3:8.1f} ms  ({mb / 1e3 / t_native:.1f} GB/s)")
-    print(f"   numpy weighted sum     {t_numpy * 1e3:8.1f} ms  ({mb / 1e3 / t_numpy:.1f} GB/s)   numpy / brdfmix = "
-          f"{t_numpy / t_native:.2f}")
+    print(
+        f"   numpy weighted sum     {t_numpy * 1e3:8.1f} ms  ({mb / 1e3 / t_numpy:.1f} GB/s)   numpy / brdfmix = "
+        f"{t_numpy / t_native:.2f}"
+    )
     print(f"   copy of one table      {t_copy * 1e3:8.1f} ms  ({2 * values[0].nbytes / 1e9 / t_copy:.1f} GB/s)")
     print(f"   max relative difference brdfmix vs numpy: {err:.2e}")
 
@@ -96,12 +100,16 @@ def main():
     t_direct = time.perf_counter() - t0 - t_gram  # the sequence() inside it is the Gram version
     gram = [s["rmse"] for s in steps[1:]]
     rel = max(abs(g - d) / d for g, d in zip(gram, direct) if d > 0)
-    print(f"\n2. 51-step sequence {a} -> {b}: {len({s['simplex'] for s in steps})} simplices, "
-          f"{len({n for s in steps for n in s['weights']})} distinct tables")
+    print(
+        f"\n2. 51-step sequence {a} -> {b}: {len({s['simplex'] for s in steps})} simplices, "
+        f"{len({n for s in steps for n in s['weights']})} distinct tables"
+    )
     print(f"   Gram-form RMSE (locate + Gram)     {t_gram:8.3f} s")
     print(f"   direct (blend 51 + 50 RMSE)        {t_direct:8.3f} s   direct / Gram = {t_direct / t_gram:.1f}")
-    print(f"   max relative difference Gram vs direct RMSE: {rel:.2e}; RMSE max {max(gram):.4g}, "
-          f"mean {np.mean(gram):.4g} (1/sr)")
+    print(
+        f"   max relative difference Gram vs direct RMSE: {rel:.2e}; RMSE max {max(gram):.4g}, "
+        f"mean {np.mean(gram):.4g} (1/sr)"
+    )
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@ silhouettes, the PCA/MDS/Isomap error sweeps over 10 components x 30 neighbours 
 Slices come from the on-disk cache (built once first, as a user's second build would). Reports the
 time per resolution and the peak resident memory; the peers of its two halves are measured in
 bench_clustering.py and bench_reduction.py (scikit-learn / SciPy / numpy)."""
+
 import argparse
 import resource
 import shutil
@@ -31,9 +32,11 @@ def main():
                 atlas = brdfmix.Atlas(method=method, auto=True, resolution=res).fit(db)
                 build = time.perf_counter() - t
                 p = atlas.chosen_params_()
-                print(f"atlas build, MERL-100, {res} slices, {method}: {build:.2f} s (slices {slices:.1f} s, "
-                      f"once, then cached); k = {p['n_clusters']} ({p['cluster_algorithm']}), "
-                      f"h = {p['n_components']}, neighbours = {p['n_neighbors']}")
+                print(
+                    f"atlas build, MERL-100, {res} slices, {method}: {build:.2f} s (slices {slices:.1f} s, "
+                    f"once, then cached); k = {p['n_clusters']} ({p['cluster_algorithm']}), "
+                    f"h = {p['n_components']}, neighbours = {p['n_neighbors']}"
+                )
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         print(f"peak resident memory of this process: {peak:.0f} MB (target for the 512x512 atlas: < 1024 MB)")
     finally:

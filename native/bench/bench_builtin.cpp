@@ -7,19 +7,20 @@
 #include <string>
 #include <vector>
 
-#include "brdfmix/io/builtin_database.h"
 #include "brdfmix/base/parallel.h"
+#include "brdfmix/io/builtin_database.h"
 
 using namespace brdfmix;
 
 int main(int argc, char** argv) {
   std::vector<std::string> wanted(argv + 1, argv + argc);
   if (wanted.empty())
-    wanted = {"gold-polished", "red-acrylic-paint", "red-metallic-paint", "red-plastic-glossy", "red-phenolic",
-              "red-fabric-velvet", "black-rubber", "cherry-wood-varnished", "white-marble-polished"};
+    wanted = {"gold-polished",     "red-acrylic-paint", "red-metallic-paint",    "red-plastic-glossy",   "red-phenolic",
+              "red-fabric-velvet", "black-rubber",      "cherry-wood-varnished", "white-marble-polished"};
   const auto materials = builtin_materials();
   std::printf("%u worker threads, %zu materials\n", worker_count(), materials.size());
-  std::printf("%-24s %10s %10s %10s %10s %10s\n", "material", "build_cpu", "table_wall", "table_cpu", "plane_wall", "Msamples/s");
+  std::printf("%-24s %10s %10s %10s %10s %10s\n", "material", "build_cpu", "table_wall", "table_cpu", "plane_wall",
+              "Msamples/s");
   for (const auto& name : wanted)
     for (const auto& m : materials) {
       if (m->name() != name) continue;
@@ -35,8 +36,8 @@ int main(int argc, char** argv) {
       t0 = std::chrono::steady_clock::now();
       const SlicePlane p = m->slice_plane();
       const double plane_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::printf("%-24s %10.3f %10.3f %10.3f %10.4f %10.2f\n", name.c_str(), build_cpu, table_wall, table_cpu, plane_wall,
-                  merl::kSamples / table_wall * 1e-6);
+      std::printf("%-24s %10.3f %10.3f %10.3f %10.4f %10.2f\n", name.c_str(), build_cpu, table_wall, table_cpu,
+                  plane_wall, merl::kSamples / table_wall * 1e-6);
       (void)t;
       (void)p;
     }

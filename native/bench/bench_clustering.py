@@ -10,6 +10,7 @@ Needs ../shared/data/merl_nbrdf (decoded with the independent numpy oracle of ad
 scikit-learn runs with one OpenMP thread (threadpoolctl): on a shared machine its default threads
 busy-wait and run several times slower; ours uses its own worker threads (parallel.h).
 """
+
 import argparse
 import sys
 import time
@@ -99,8 +100,10 @@ def main():
         walls.append(time.perf_counter() - w)
         cpus.append(time.process_time() - c)
     ours = min(walls)
-    print(f"ours  full sweep k=2..99 (both algorithms): best wall {ours:.3f} s "
-          f"(all: {', '.join(f'{t:.3f}' for t in walls)}), CPU {min(cpus):.3f} s")
+    print(
+        f"ours  full sweep k=2..99 (both algorithms): best wall {ours:.3f} s "
+        f"(all: {', '.join(f'{t:.3f}' for t in walls)}), CPU {min(cpus):.3f} s"
+    )
     print(f"      chosen: {r['algorithm']} k={r['n_clusters']} silhouette={r['silhouette']:.4f}")
     print("   k  kmeans_sil  kmedoids_sil")
     for t in range(9):
@@ -119,8 +122,10 @@ def main():
         peer_full = peer
     print(f"ratio peer / ours: {peer_full / ours:.0f}x")
     sel = ks >= 7
-    print(f"peer  best k>=7: kmeans k={ks[sel][np.argmax(km[sel])]} ({km[sel].max():.4f}), "
-          f"PAM k={ks[sel][np.argmax(pam[sel])]} ({pam[sel].max():.4f})")
+    print(
+        f"peer  best k>=7: kmeans k={ks[sel][np.argmax(km[sel])]} ({km[sel].max():.4f}), "
+        f"PAM k={ks[sel][np.argmax(pam[sel])]} ({pam[sel].max():.4f})"
+    )
     print("   k  sk_kmeans_sil  np_pam_sil")
     for t in range(min(9, len(ks))):
         print(f"  {ks[t]:2d}  {km[t]:.4f}         {pam[t]:.4f}")

@@ -10,6 +10,7 @@ machine is shared):
   * cold: the same from the same samples without a warm start.
   * table: from a full (3, 90, 90, 180) table (make_fit_samples + cold fit + bake).
 """
+
 import argparse
 import json
 import os
@@ -61,7 +62,8 @@ def main():
     # Interactive path: a slider moves the barycentric weights a little each step.
     wts = np.array([0.4, 0.3, 0.3])
     prev = _native.fit_lobes_from_samples(
-        _native.combine_fit_samples([samples[n] for n in MEMBERS], list(wts)), n_lobes=args.n_lobes)
+        _native.combine_fit_samples([samples[n] for n in MEMBERS], list(wts)), n_lobes=args.n_lobes
+    )
     warm, cold, evals_w, evals_c, keep = [], [], [], [], []
     for _ in range(args.repeats):
         wts = np.clip(wts + rng.normal(0, 0.02, 3), 0.01, None)
@@ -69,8 +71,13 @@ def main():
 
         def interactive():
             s = _native.combine_fit_samples([samples[n] for n in MEMBERS], list(wts))
-            r = _native.fit_lobes_from_samples(s, n_lobes=args.n_lobes, initial_alphas=list(prev["alphas"]),
-                                               alpha_tolerance=args.alpha_tolerance, objective_tolerance=1e-6)
+            r = _native.fit_lobes_from_samples(
+                s,
+                n_lobes=args.n_lobes,
+                initial_alphas=list(prev["alphas"]),
+                alpha_tolerance=args.alpha_tolerance,
+                objective_tolerance=1e-6,
+            )
             _native.bake_lut(r, exr, js, recipe)
             return r
 
@@ -80,8 +87,9 @@ def main():
 
         def colours_only():
             s = _native.combine_fit_samples([samples[n] for n in MEMBERS], list(wts))
-            rk = _native.fit_lobes_from_samples(s, n_lobes=args.n_lobes, initial_alphas=list(prev["alphas"]),
-                                                max_evaluations=0)
+            rk = _native.fit_lobes_from_samples(
+                s, n_lobes=args.n_lobes, initial_alphas=list(prev["alphas"]), max_evaluations=0
+            )
             _native.bake_lut(rk, exr, js, recipe)
             return rk
 
@@ -98,16 +106,20 @@ def main():
         rc, wall, cpu = timed(from_scratch)
         cold.append((wall, cpu))
         evals_c.append(rc["evaluations"])
-        print(f"  warm obj {r['objective']:.6f} ({r['evaluations']} evals)  cold obj {rc['objective']:.6f} "
-              f"({rc['evaluations']} evals)")
+        print(
+            f"  warm obj {r['objective']:.6f} ({r['evaluations']} evals)  cold obj {rc['objective']:.6f} "
+            f"({rc['evaluations']} evals)"
+        )
         prev = r
 
     full = []
     mixed = sum(w * tables[n][0].astype(np.float64) for w, n in zip(wts, MEMBERS)).astype(np.float32)
     for _ in range(max(3, args.repeats // 5)):
+
         def from_table():
             r = _native.fit_lobes(mixed, tables[MEMBERS[0]][1], n_lobes=args.n_lobes)
             _native.bake_lut(r, exr, js, recipe)
+
         full.append(timed(from_table)[1:])
 
     def report(label, xs, ev=None):

@@ -6,6 +6,7 @@
 
 Usage: python native/bench/bench_foundation.py [--merl-folder DIR] [--repeat N]
 Without --merl-folder, a folder of 100 MERL files is made from ../shared/data/merl_nbrdf in a temp dir."""
+
 import argparse
 import os
 import shutil
@@ -68,9 +69,11 @@ def main():
         t_ours = median_time(lambda: native.read_merl(one), args.repeat)
         t_numpy = median_time(lambda: numpy_read(one), args.repeat)
         t_cat = median_time(lambda: subprocess.run(f"cat '{one}' > /dev/null", shell=True, check=True), args.repeat)
-        print(f"MERL read ({os.path.getsize(one) / 1e6:.0f} MB): brdfmix {t_ours * 1e3:.1f} ms, "
-              f"numpy.fromfile+convert {t_numpy * 1e3:.1f} ms ({t_numpy / t_ours:.1f}x slower), "
-              f"cat>/dev/null {t_cat * 1e3:.1f} ms (brdfmix / floor = {t_ours / t_cat:.2f}; target <= 1.5)")
+        print(
+            f"MERL read ({os.path.getsize(one) / 1e6:.0f} MB): brdfmix {t_ours * 1e3:.1f} ms, "
+            f"numpy.fromfile+convert {t_numpy * 1e3:.1f} ms ({t_numpy / t_ours:.1f}x slower), "
+            f"cat>/dev/null {t_cat * 1e3:.1f} ms (brdfmix / floor = {t_ours / t_cat:.2f}; target <= 1.5)"
+        )
 
         cache = tempfile.mkdtemp(prefix="brdfmix-bench-cache-")
         try:
@@ -80,8 +83,10 @@ def main():
                 brdfmix.open_database(folder, cache_dir=cache).slices(res)
                 cold = time.perf_counter() - t
                 warm = median_time(lambda: brdfmix.open_database(folder, cache_dir=cache).slices(res), args.repeat)
-                print(f"slice base, {len(files)} materials, {res}: cold {cold * 1e3:.0f} ms, cached {warm * 1e3:.1f} ms "
-                      f"({cold / warm:.0f}x)")
+                print(
+                    f"slice base, {len(files)} materials, {res}: cold {cold * 1e3:.0f} ms, cached {warm * 1e3:.1f} ms "
+                    f"({cold / warm:.0f}x)"
+                )
         finally:
             shutil.rmtree(cache, ignore_errors=True)
     finally:

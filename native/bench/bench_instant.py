@@ -12,6 +12,7 @@
   5. the first locate in a 300-member creation space in 10-D (no triangulation can be built there).
 
 Usage: python native/bench/bench_instant.py [--builtin N] [--skip-builtin] [--full-old-sweep]"""
+
 import argparse
 import json
 import os
@@ -55,11 +56,15 @@ def section_create(atlas, native):
         worst = max(worst, max(abs(nz_a.get(k, 0.0) - nz_b.get(k, 0.0)) for k in set(nz_a) | set(nz_b)))
     atlas._spaces.clear()
     t_create, _ = timed(lambda: atlas.create(*PAIR, 0.3))
-    print(f"| first locate in the {len(space.indices)}-member space (h = {points.shape[1]}) | LP {t_lp * 1e3:.1f} ms | "
-          f"full triangulation {t_tri:.2f} s ({full.n_simplices} simplices) | {t_tri / t_lp:.0f}x |")
+    print(
+        f"| first locate in the {len(space.indices)}-member space (h = {points.shape[1]}) | LP {t_lp * 1e3:.1f} ms | "
+        f"full triangulation {t_tri:.2f} s ({full.n_simplices} simplices) | {t_tri / t_lp:.0f}x |"
+    )
     print(f"| first atlas.create (locate + blend of the vertex tables, tables cached on disk) | {t_create:.2f} s | | |")
-    print(f"| 51-step sequence, LP (hinted) | {t_seq_lp * 1e3:.0f} ms | same simplices at {same}/51 steps "
-          f"(faces: same non-zero vertices), max weight difference {worst:.1e} | |")
+    print(
+        f"| 51-step sequence, LP (hinted) | {t_seq_lp * 1e3:.0f} ms | same simplices at {same}/51 steps "
+        f"(faces: same non-zero vertices), max weight difference {worst:.1e} | |"
+    )
     return space
 
 
@@ -67,17 +72,26 @@ def section_cli(tmp):
     env = dict(os.environ)
     atlas_path = tmp / "merl.atlas"
     cli = [sys.executable, "-m", "brdfmix"]
-    subprocess.run(cli + ["atlas", str(MERL), "-o", str(atlas_path), "--quiet"], check=True, env=env,
-                   stdout=subprocess.DEVNULL)
+    subprocess.run(
+        cli + ["atlas", str(MERL), "-o", str(atlas_path), "--quiet"], check=True, env=env, stdout=subprocess.DEVNULL
+    )
     times = []
     for k in range(2):
         out = tmp / f"create{k}.binary"
-        t, _ = timed(lambda: subprocess.run(cli + ["create", str(atlas_path), "--a", PAIR[0], "--b", PAIR[1], "--t", "0.3",
-                                                   "-o", str(out)], check=True, env=env, stdout=subprocess.DEVNULL))
+        t, _ = timed(
+            lambda: subprocess.run(
+                cli + ["create", str(atlas_path), "--a", PAIR[0], "--b", PAIR[1], "--t", "0.3", "-o", str(out)],
+                check=True,
+                env=env,
+                stdout=subprocess.DEVNULL,
+            )
+        )
         times.append(t)
     size = (tmp / "create1.binary").stat().st_size / 1e6
-    print(f"| `brdfmix create` same pair, second call | {times[1]:.2f} s | first call (cold cache) {times[0]:.2f} s | "
-          f"{times[0] / times[1]:.1f}x; writes {size:.0f} MB |")
+    print(
+        f"| `brdfmix create` same pair, second call | {times[1]:.2f} s | first call (cold cache) {times[0]:.2f} s | "
+        f"{times[0] / times[1]:.1f}x; writes {size:.0f} MB |"
+    )
 
 
 def section_live(atlas, tmp):
@@ -102,10 +116,14 @@ def section_live(atlas, tmp):
         dt, state = timed(lambda: live.update_state(state.recipe, state.record, float(t), atlas, cache=warm))
         times.append(dt)
     worst = max(times)
-    print(f"| first t drag (100 steps) across the MERL mix, {len(met)} materials met | max update {worst * 1e3:.0f} ms, "
-          f"median {np.median(times) * 1e3:.0f} ms (core: locate + combine + refit; Blender adds ~1-5 ms of pixels) | "
-          f"sampling on first use: max update {worst_cold:.2f} s, first pass {cold.first_use_seconds:.1f} s of sampling | |")
-    print(f"| preparation after the atlas build ({n} materials, {os.cpu_count()} threads, stored on disk) | {t_prep:.1f} s | | |")
+    print(
+        f"| first t drag (100 steps) across the MERL mix, {len(met)} materials met | max update {worst * 1e3:.0f} ms, "
+        f"median {np.median(times) * 1e3:.0f} ms (core: locate + combine + refit; Blender adds ~1-5 ms of pixels) | "
+        f"sampling on first use: max update {worst_cold:.2f} s, first pass {cold.first_use_seconds:.1f} s of sampling | |"
+    )
+    print(
+        f"| preparation after the atlas build ({n} materials, {os.cpu_count()} threads, stored on disk) | {t_prep:.1f} s | | |"
+    )
     t_reload, _ = timed(lambda: live.SampleCache(disk=tmp / "samples").precompute(atlas))
     print(f"| preparation again (a reopened .blend / later session: all stored) | {t_reload * 1e3:.0f} ms | | |")
 
@@ -137,14 +155,19 @@ print(json.dumps(res))
 
 
 def section_builtin(n, old):
-    out = subprocess.run([sys.executable, "-c", CHILD, str(n), "1" if old else "0"], check=True, capture_output=True,
-                         text=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", CHILD, str(n), "1" if old else "0"], check=True, capture_output=True, text=True
+    ).stdout
     r = json.loads(out.strip().splitlines()[-1])
-    line = (f"| Atlas(auto=True).fit on builtin:{n} | {r['fit_s']:.1f} s wall, peak RSS {r['peak_rss_gb']:.2f} GB "
-            f"(slices first: {r['slices_s']:.1f} s, cached after), k = {r['k']}, h = {r['h']} |")
+    line = (
+        f"| Atlas(auto=True).fit on builtin:{n} | {r['fit_s']:.1f} s wall, peak RSS {r['peak_rss_gb']:.2f} GB "
+        f"(slices first: {r['slices_s']:.1f} s, cached after), k = {r['k']}, h = {r['h']} |"
+    )
     if old:
-        line += f" sweep k <= {min(n - 1, max(100, int(2 * n ** 0.5)))}: {r['sweep_new_s']:.1f} s; previous k = 2..{n - 1}: " \
-                f"{r['sweep_old_s']:.1f} s | {r['sweep_old_s'] / r['sweep_new_s']:.1f}x |"
+        line += (
+            f" sweep k <= {min(n - 1, max(100, int(2 * n**0.5)))}: {r['sweep_new_s']:.1f} s; previous k = 2..{n - 1}: "
+            f"{r['sweep_old_s']:.1f} s | {r['sweep_old_s'] / r['sweep_new_s']:.1f}x |"
+        )
     else:
         line += " previous sweep not run (--full-old-sweep) | |"
     print(line)
@@ -158,8 +181,10 @@ def section_300(native):
     t_first, _ = timed(lambda: lp.locate(0.7 * a + 0.3 * b, True))
     Q = np.array([(1 - t) * a + t * b for t in np.linspace(0, 1, 51)])
     t_seq, _ = timed(lambda: lp.locate_many(Q, True))
-    print(f"| first locate, 300 members in 10-D | {(t_build + t_first) * 1e3:.0f} ms (setup {t_build * 1e3:.1f} ms) | "
-          f"full triangulation: not buildable here (m^4.5 growth: ~10^8 simplices, ~50 GB) | |")
+    print(
+        f"| first locate, 300 members in 10-D | {(t_build + t_first) * 1e3:.0f} ms (setup {t_build * 1e3:.1f} ms) | "
+        f"full triangulation: not buildable here (m^4.5 growth: ~10^8 simplices, ~50 GB) | |"
+    )
     print(f"| 51-step sequence there | {t_seq:.2f} s | | |")
 
 

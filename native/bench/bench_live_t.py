@@ -13,6 +13,7 @@ Per database: build the atlas (auto), create a material between two interest poi
   * live: the same number of fresh random t values with every sample cached: median / p95 / max of
     set_material_t, plus a breakdown (locate, combine, refit, pixels) from the core functions.
 Target: median <= 50 ms on the built-in database and on MERL-100."""
+
 import argparse
 import json
 import os
@@ -36,10 +37,14 @@ from brdfmix.core import live  # noqa: E402
 # Per database: the demo's pair of materials (a segment that is one Delaunay edge: 2 vertices) and a
 # mix of two materials to a mix of two others (4 to 11 vertices per simplex: the expensive case).
 SCENARIOS = {
-    "builtin": [("pair", "gold-polished", "red-fabric-velvet"),
-                ("mix", {"gold-polished": 0.5, "white-marble-polished": 0.5}, {"red-fabric-velvet": 0.6, "blue-rubber": 0.4})],
-    "merl": [("pair", "gold-metallic-paint", "blue-fabric"),
-             ("mix", {"gold-metallic-paint": 0.5, "white-marble": 0.5}, {"blue-fabric": 0.6, "red-phenolic": 0.4})],
+    "builtin": [
+        ("pair", "gold-polished", "red-fabric-velvet"),
+        ("mix", {"gold-polished": 0.5, "white-marble-polished": 0.5}, {"red-fabric-velvet": 0.6, "blue-rubber": 0.4}),
+    ],
+    "merl": [
+        ("pair", "gold-metallic-paint", "blue-fabric"),
+        ("mix", {"gold-metallic-paint": 0.5, "white-marble": 0.5}, {"blue-fabric": 0.6, "red-phenolic": 0.4}),
+    ],
 }
 
 
@@ -79,19 +84,38 @@ def bench(atlas, a, b, repeats, seed=0):
         parts["locate"].append(ms)
         samples, ms = timed_ms(lambda: api._samples.combined(atlas, weights, record["n_bins"]))
         parts["combine"].append(ms)
-        fit, ms = timed_ms(lambda: live.native.fit_lobes_from_samples(
-            samples, n_lobes=len(record["alphas"]), smith_g=record["smith_g"], initial_alphas=record["alphas"],
-            max_evaluations=0))
+        fit, ms = timed_ms(
+            lambda: live.native.fit_lobes_from_samples(
+                samples,
+                n_lobes=len(record["alphas"]),
+                smith_g=record["smith_g"],
+                initial_alphas=record["alphas"],
+                max_evaluations=0,
+            )
+        )
         parts["refit"].append(ms)
         parts["pixels"].append(timed_ms(lambda: api._write_pixels(image, live.lut_pixels(fit)))[1])
     vertices = [len(live.weights_at(atlas, a, b, float(t))[1]) for t in ts]
     result = {
-        "materials": len(atlas.names_), "a": a, "b": b, "repeats": repeats, "create_material_ms": create_ms,
+        "materials": len(atlas.names_),
+        "a": a,
+        "b": b,
+        "repeats": repeats,
+        "create_material_ms": create_ms,
         "creation_space": len(atlas.creation_space(a, b).names),
-        "first_use": {"median_ms": statistics.median(first), "max_ms": max(first), "materials_sampled": sampled,
-                      "sampling_s": sampling_s, "per_material_ms": 1e3 * sampling_s / max(1, sampled)},
-        "live": {"median_ms": statistics.median(live_ms), "p95_ms": percentile(live_ms, 95), "max_ms": max(live_ms),
-                 "late_first_uses": late_misses},
+        "first_use": {
+            "median_ms": statistics.median(first),
+            "max_ms": max(first),
+            "materials_sampled": sampled,
+            "sampling_s": sampling_s,
+            "per_material_ms": 1e3 * sampling_s / max(1, sampled),
+        },
+        "live": {
+            "median_ms": statistics.median(live_ms),
+            "p95_ms": percentile(live_ms, 95),
+            "max_ms": max(live_ms),
+            "late_first_uses": late_misses,
+        },
         "breakdown_median_ms": {k: statistics.median(v) for k, v in parts.items()},
         "simplex_vertices_median": statistics.median(vertices),
     }
@@ -112,8 +136,10 @@ def main(argv):
         source = "builtin" if which == "builtin" else args.merl
         database = api.open_database(source)
         atlas, atlas_ms = timed_ms(lambda: api.build_atlas(database, method="mds", auto=True))
-        print(f"{which}: {len(atlas.names_)} materials, atlas (auto) {atlas_ms / 1e3:.1f} s, "
-              f"{atlas.n_components_}-D MDS space")
+        print(
+            f"{which}: {len(atlas.names_)} materials, atlas (auto) {atlas_ms / 1e3:.1f} s, "
+            f"{atlas.n_components_}-D MDS space"
+        )
         for label, a, b in SCENARIOS["builtin" if which == "builtin" else "merl"]:
             r = bench(atlas, a, b, args.repeats)
             r.update(database=which, scenario=label, atlas_build_s=atlas_ms / 1e3)
@@ -133,20 +159,28 @@ def label(interest):
 def report(r, repeats):
     f, lv, br = r["first_use"], r["live"], r["breakdown_median_ms"]
     names = [label(r["a"]), label(r["b"])]
-    print(f"  {r['scenario']}: {names[0]} -> {names[1]} (creation space {r['creation_space']} materials, "
-          f"median {r['simplex_vertices_median']:g} vertices per blend), create_material {r['create_material_ms']:.0f} ms")
-    print(f"    live t -> LUT pixels: median {lv['median_ms']:.1f} ms, p95 {lv['p95_ms']:.1f} ms, "
-          f"max {lv['max_ms']:.1f} ms over {repeats} random t (target median <= 50 ms: "
-          f"{'met' if lv['median_ms'] <= 50 else 'NOT met'}; {lv['late_first_uses']} late first uses)")
-    print(f"    breakdown (median): locate {br['locate']:.2f} ms, combine {br['combine']:.2f} ms, "
-          f"refit {br['refit']:.2f} ms, pixels+pack {br['pixels']:.2f} ms")
-    print(f"    first use: {f['materials_sampled']} materials sampled in {f['sampling_s']:.1f} s "
-          f"({f['per_material_ms']:.0f} ms each: table + fit samples); first pass median {f['median_ms']:.1f} ms, "
-          f"max {f['max_ms']:.0f} ms")
+    print(
+        f"  {r['scenario']}: {names[0]} -> {names[1]} (creation space {r['creation_space']} materials, "
+        f"median {r['simplex_vertices_median']:g} vertices per blend), create_material {r['create_material_ms']:.0f} ms"
+    )
+    print(
+        f"    live t -> LUT pixels: median {lv['median_ms']:.1f} ms, p95 {lv['p95_ms']:.1f} ms, "
+        f"max {lv['max_ms']:.1f} ms over {repeats} random t (target median <= 50 ms: "
+        f"{'met' if lv['median_ms'] <= 50 else 'NOT met'}; {lv['late_first_uses']} late first uses)"
+    )
+    print(
+        f"    breakdown (median): locate {br['locate']:.2f} ms, combine {br['combine']:.2f} ms, "
+        f"refit {br['refit']:.2f} ms, pixels+pack {br['pixels']:.2f} ms"
+    )
+    print(
+        f"    first use: {f['materials_sampled']} materials sampled in {f['sampling_s']:.1f} s "
+        f"({f['per_material_ms']:.0f} ms each: table + fit samples); first pass median {f['median_ms']:.1f} ms, "
+        f"max {f['max_ms']:.0f} ms"
+    )
 
 
 if __name__ == "__main__":
     if "--" in sys.argv:
-        main(sys.argv[sys.argv.index("--") + 1:])
+        main(sys.argv[sys.argv.index("--") + 1 :])
     else:  # inside the blender binary without "--" its own arguments are not ours
         main([] if os.path.basename(sys.argv[0]).startswith("blender") else sys.argv[1:])

@@ -8,6 +8,7 @@ ratio also credits brdfmix's threads when cores are free.
 
     python native/bench/bench_nbrdf.py [--material PATH.h5] [--repeat 3]
 """
+
 import argparse
 import os
 import time
@@ -29,21 +30,28 @@ def grid_inputs():
     td = i / 90.0 * (np.pi / 2)
     pd = np.arange(180) / 180.0 * np.pi
     TH, TD, PD = np.meshgrid(th, td, pd, indexing="ij")
-    x = np.stack([np.sin(TH), np.zeros_like(TH), np.cos(TH), np.sin(TD) * np.cos(PD), np.sin(TD) * np.sin(PD),
-                  np.cos(TD)], axis=-1)
+    x = np.stack(
+        [np.sin(TH), np.zeros_like(TH), np.cos(TH), np.sin(TD) * np.cos(PD), np.sin(TD) * np.sin(PD), np.cos(TD)],
+        axis=-1,
+    )
     return x.reshape(-1, 6).astype(np.float32)
 
 
 def numpy_tabulate(h5_path, X):
     """The numpy reference: read the weights, batched float32 forward, exp(x) - 1, clamp at 0."""
     with h5py.File(h5_path, "r") as f:
-        w = [(np.asarray(f[f"dense_{l}/dense_{l}/kernel:0"], np.float32),
-              np.asarray(f[f"dense_{l}/dense_{l}/bias:0"], np.float32)) for l in (1, 2, 3)]
+        w = [
+            (
+                np.asarray(f[f"dense_{l}/dense_{l}/kernel:0"], np.float32),
+                np.asarray(f[f"dense_{l}/dense_{l}/bias:0"], np.float32),
+            )
+            for l in (1, 2, 3)
+        ]
     out = np.empty((X.shape[0], 3), np.float32)
     for b in range(0, X.shape[0], BATCH):
-        h = np.maximum(X[b:b + BATCH] @ w[0][0] + w[0][1], 0)
+        h = np.maximum(X[b : b + BATCH] @ w[0][0] + w[0][1], 0)
         h = np.maximum(h @ w[1][0] + w[1][1], 0)
-        out[b:b + BATCH] = np.maximum(np.expm1(h @ w[2][0] + w[2][1]), 0)
+        out[b : b + BATCH] = np.maximum(np.expm1(h @ w[2][0] + w[2][1]), 0)
     return out
 
 
@@ -77,9 +85,11 @@ def main():
     for m in modes:
         err = np.abs(values[m].reshape(3, -1).T - ref).max()
         ours, oc = min(wall[m]), min(cpu[m])
-        print(f"nbrdf tabulation {Path(args.material).stem} ({X.shape[0]:,} samples, best of {args.repeat}), "
-              f"kernel {kernel[m]}: wall brdfmix {ours:.3f} s vs numpy float32 batch {BATCH} {ref_t:.3f} s = "
-              f"{ref_t / ours:.1f}x; CPU {oc:.3f} s vs {rc:.3f} s = {rc / oc:.1f}x (max |diff| {err:.2g})")
+        print(
+            f"nbrdf tabulation {Path(args.material).stem} ({X.shape[0]:,} samples, best of {args.repeat}), "
+            f"kernel {kernel[m]}: wall brdfmix {ours:.3f} s vs numpy float32 batch {BATCH} {ref_t:.3f} s = "
+            f"{ref_t / ours:.1f}x; CPU {oc:.3f} s vs {rc:.3f} s = {rc / oc:.1f}x (max |diff| {err:.2g})"
+        )
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ the h-dimensional embedding = first h columns; one Isomap fit per k; the origina
 once per k) so the ratio compares implementations, not algorithms. LLE: sklearn exposes only
 reconstruction_error_ for one n_components, so it is one fit per (h, k) cell.
 """
+
 import argparse
 import sys
 import time
@@ -35,8 +36,12 @@ def merl_native_slices():
     d = conftest.SHARED_DATA / "merl_nbrdf"
     names = sorted(p.stem for p in d.glob("*.h5"))
     th, td, _ = conftest.merl_bin_angles()
-    rows = [np.maximum(conftest.nbrdf_forward(conftest.load_nbrdf_weights(d / f"{n}.h5"), th[None, :], td[:, None],
-                                              np.pi / 2), 0.0).reshape(-1) for n in names]
+    rows = [
+        np.maximum(
+            conftest.nbrdf_forward(conftest.load_nbrdf_weights(d / f"{n}.h5"), th[None, :], td[:, None], np.pi / 2), 0.0
+        ).reshape(-1)
+        for n in names
+    ]
     return np.array(rows)
 
 
@@ -66,10 +71,12 @@ def reference_sweep(X):
     G = {k: geodesics(X, k) for k in K}
     D = squareform(pdist(X))
     J = np.eye(len(X)) - 1.0 / len(X)
-    w, V = np.linalg.eigh(-0.5 * J @ (D ** 2) @ J)
+    w, V = np.linalg.eigh(-0.5 * J @ (D**2) @ J)
     w, V = w[::-1], V[:, ::-1]
-    emb = {"pca": PCA(n_components=max(H), svd_solver="full").fit_transform(X),
-           "mds": V[:, :max(H)] * np.sqrt(np.maximum(w[:max(H)], 0))}
+    emb = {
+        "pca": PCA(n_components=max(H), svd_solver="full").fit_transform(X),
+        "mds": V[:, : max(H)] * np.sqrt(np.maximum(w[: max(H)], 0)),
+    }
     for m in ("pca", "mds", "isomap"):
         E = np.full((len(H), len(K)), np.nan)
         for c, k in enumerate(K):
@@ -127,10 +134,12 @@ def main():
         diff = np.nanmax(np.abs(a - b) / np.maximum(np.abs(b), 1e-300))
         rows, cols = (list(LH), list(LK)) if m == "lle" else (list(H), list(K))
         h, k, e = best(b, rows, cols)
-        print(f"{m:7s} native best h={nat[m]['best_components']:2d} k={nat[m]['best_neighbors']:2d} "
-              f"err={nat[m]['best_error']:.6g} | reference best h={h:2d} k={k:2d} err={e:.6g} | "
-              f"max rel cell diff {diff:.1e}, NaN pattern equal: {same_nan}, "
-              f"disconnected k: {nat[m]['disconnected_neighbors']}")
+        print(
+            f"{m:7s} native best h={nat[m]['best_components']:2d} k={nat[m]['best_neighbors']:2d} "
+            f"err={nat[m]['best_error']:.6g} | reference best h={h:2d} k={k:2d} err={e:.6g} | "
+            f"max rel cell diff {diff:.1e}, NaN pattern equal: {same_nan}, "
+            f"disconnected k: {nat[m]['disconnected_neighbors']}"
+        )
     print(f"native sweep (best of {args.repeat}): {t_native:.3f} s; runs {['%.3f' % t for t in times]}")
     print(f"sklearn/SciPy sweep:              {t_ref:.3f} s")
     print(f"speed-up: {t_ref / t_native:.1f}x")

@@ -4,6 +4,7 @@ network, trilinear lookup). Also times the constant-environment render.
 
     python native/bench/bench_render.py [--material NAME] [--repeat N]
 """
+
 import argparse
 import os
 import time
@@ -16,23 +17,31 @@ from brdfmix import _native
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = Path(os.environ.get("BRDFMIX_SHARED_DATA", ROOT.parent / "shared" / "data")) / "merl_nbrdf"
-LIGHTS = [((0.3, 0.5, 0.81), (2.0, 1.5, 0.75)),
-          ((-0.8, 0.2, 0.4), (0.5, 1.0, 2.0)),
-          ((0.1, -0.6, 0.7), (1.0, 1.0, 1.0))]
+LIGHTS = [
+    ((0.3, 0.5, 0.81), (2.0, 1.5, 0.75)),
+    ((-0.8, 0.2, 0.4), (0.5, 1.0, 2.0)),
+    ((0.1, -0.6, 0.7), (1.0, 1.0, 1.0)),
+]
 MARGIN = 0.02
 
 
 def tabulate(name):
     with h5py.File(DATA / f"{name}.h5", "r") as f:
-        layers = [(np.array(f[f"dense_{i}/dense_{i}/kernel:0"], np.float64),
-                   np.array(f[f"dense_{i}/dense_{i}/bias:0"], np.float64)) for i in (1, 2, 3)]
+        layers = [
+            (
+                np.array(f[f"dense_{i}/dense_{i}/kernel:0"], np.float64),
+                np.array(f[f"dense_{i}/dense_{i}/bias:0"], np.float64),
+            )
+            for i in (1, 2, 3)
+        ]
     i = np.arange(90)
     th, td, pd = (i / 90) ** 2 * (np.pi / 2), i / 90 * (np.pi / 2), np.arange(180) / 180 * np.pi
     table = np.empty((3, 90, 90, 180), np.float32)
     for a in range(90):
         t, d, p = np.broadcast_arrays(th[a], td[:, None], pd[None, :])
-        x = np.stack([np.sin(t), np.zeros_like(t), np.cos(t), np.sin(d) * np.cos(p), np.sin(d) * np.sin(p),
-                      np.cos(d)], axis=-1)
+        x = np.stack(
+            [np.sin(t), np.zeros_like(t), np.cos(t), np.sin(d) * np.cos(p), np.sin(d) * np.sin(p), np.cos(d)], axis=-1
+        )
         for k, (w, b) in enumerate(layers):
             x = x @ w + b
             if k < 2:
@@ -129,21 +138,23 @@ def main():
 
     row("native render_sphere, 3 lights (incl. 17.5 MB table copy)", t_native)
     row("numpy vectorised, 3 lights", t_numpy)
-    print(f"  ratio numpy / native (wall): {t_numpy[0] / t_native[0]:.1f}x; "
-          f"max |diff| / max value = {rel:.2e}")
+    print(f"  ratio numpy / native (wall): {t_numpy[0] / t_native[0]:.1f}x; max |diff| / max value = {rel:.2e}")
     t_sky, _ = best_of(lambda: _native.render_sphere(table, valid, w, h, environment="sky"), 2)
     row("native, sky environment (128 lights)", t_sky)
     for n in (256, 1024):
-        t_env, (_, info) = best_of(lambda: _native.render_sphere(table, valid, w, h, environment=1.0,
-                                                                env_samples=n, return_info=True), 1)
+        t_env, (_, info) = best_of(
+            lambda: _native.render_sphere(table, valid, w, h, environment=1.0, env_samples=n, return_info=True), 1
+        )
         row(f"native, constant env, env_samples={n} ({info['env_samples_used']} nodes)", t_env)
     for n in (1024, 16384):
-        t_env, _ = best_of(lambda: _native.render_sphere(table, valid, w, h, environment=1.0, env_samples=n,
-                                                         env_albedo_nodes=256), 2)
+        t_env, _ = best_of(
+            lambda: _native.render_sphere(table, valid, w, h, environment=1.0, env_samples=n, env_albedo_nodes=256), 2
+        )
         row(f"native, constant env, env_samples={n}, env_albedo_nodes=256", t_env)
     for n in (2048, 4096):  # the fidelity benchmark's env: 64 x 64, no supersampling
-        t_dome, (_, info) = best_of(lambda: _native.render_sphere(table, valid, 64, 64, environment="dome",
-                                                                 env_samples=n, return_info=True), 2)
+        t_dome, (_, info) = best_of(
+            lambda: _native.render_sphere(table, valid, 64, 64, environment="dome", env_samples=n, return_info=True), 2
+        )
         row(f"native, sky dome 64 x 64, env_samples={n} ({info['env_samples_used']} nodes)", t_dome)
 
 

@@ -10,6 +10,7 @@ steps of t (the thesis' step of 0.02):
   - the steps an adaptive sequence needs for every neighbouring RMSE <= --bound (default 0.25 1/sr,
     min_dt 1e-3; on the path it starts from the corners) and the largest RMSE it is left with.
 Prints a Markdown table. Usage: PYTHONPATH=addon python native/bench/bench_route.py [--steps 51]"""
+
 import argparse
 import sys
 from pathlib import Path
@@ -38,8 +39,15 @@ def measure(atlas, a, b, route, steps, bound):
     near = nearest_distance(atlas.embedding_, pts)
     W = atlas.route(a, b, route)["points"]
     adaptive = atlas.sequence(a, b, adaptive=True, max_rmse=bound, route=route)
-    return {"adaptive_steps": len(adaptive), "adaptive_max": max(s["rmse"] for s in adaptive[1:]),"max_rmse": max(s["rmse"] for s in seq[1:]), "near_mean": float(near.mean()), "near_max": float(near.max()),
-            "pieces": len(W) - 1, "length": float(np.linalg.norm(np.diff(W, axis=0), axis=1).sum())}
+    return {
+        "adaptive_steps": len(adaptive),
+        "adaptive_max": max(s["rmse"] for s in adaptive[1:]),
+        "max_rmse": max(s["rmse"] for s in seq[1:]),
+        "near_mean": float(near.mean()),
+        "near_max": float(near.max()),
+        "pieces": len(W) - 1,
+        "length": float(np.linalg.norm(np.diff(W, axis=0), axis=1).sum()),
+    }
 
 
 def main():
@@ -49,13 +57,22 @@ def main():
     ap.add_argument("--data", default=str(MERL))
     args = ap.parse_args()
     db = brdfmix.open_database(args.data)
-    print("| method | transition | route | pieces | length / segment | max RMSE between steps (1/sr) | "
-          f"distance to nearest material: mean | max | mean / median NN spacing | adaptive steps (RMSE <= {args.bound:g}) "
-          "| adaptive max RMSE |")
+    print(
+        "| method | transition | route | pieces | length / segment | max RMSE between steps (1/sr) | "
+        f"distance to nearest material: mean | max | mean / median NN spacing | adaptive steps (RMSE <= {args.bound:g}) "
+        "| adaptive max RMSE |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for method, (h, k) in CHOSEN.items():
-        atlas = Atlas(method=method, auto=False, n_components=h, n_neighbors=k, n_clusters=7, k_min=K_MIN,
-                      random_state=RANDOM_STATE).fit(db)
+        atlas = Atlas(
+            method=method,
+            auto=False,
+            n_components=h,
+            n_neighbors=k,
+            n_clusters=7,
+            k_min=K_MIN,
+            random_state=RANDOM_STATE,
+        ).fit(db)
         Y = atlas.embedding_
         D = np.sqrt(((Y[:, None] - Y[None]) ** 2).sum(-1)) + np.diag(np.full(len(Y), np.inf))
         spacing = float(np.median(D.min(1)))
@@ -63,9 +80,12 @@ def main():
             seg = measure(atlas, tr["a"], tr["b"], "segment", args.steps, args.bound)
             for route in ("segment", "path"):
                 r = seg if route == "segment" else measure(atlas, tr["a"], tr["b"], "path", args.steps, args.bound)
-                print(f"| {method.upper()} | {tr['key']} | {route} | {r['pieces']} | {r['length'] / seg['length']:.2f} | "
-                      f"{r['max_rmse']:.3f} | {r['near_mean']:.4f} | {r['near_max']:.4f} | "
-                      f"{r['near_mean'] / spacing:.2f} | {r['adaptive_steps']} | {r['adaptive_max']:.3f} |", flush=True)
+                print(
+                    f"| {method.upper()} | {tr['key']} | {route} | {r['pieces']} | {r['length'] / seg['length']:.2f} | "
+                    f"{r['max_rmse']:.3f} | {r['near_mean']:.4f} | {r['near_max']:.4f} | "
+                    f"{r['near_mean'] / spacing:.2f} | {r['adaptive_steps']} | {r['adaptive_max']:.3f} |",
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":

@@ -10,8 +10,8 @@
 #include <random>
 
 #include "brdfmix/base/parallel.h"
-#include "brdfmix/render/sphere_renderer.h"
 #include "brdfmix/brdf/tabular_evaluator.h"
+#include "brdfmix/render/sphere_renderer.h"
 
 namespace {
 
@@ -37,8 +37,8 @@ int main() {
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<float> noise(0.95f, 1.05f);
   for (int i = 0; i < merl::kThetaH; ++i)
-    for (std::size_t s = std::size_t(i) * merl::kThetaD * merl::kPhiD; s < std::size_t(i + 1) * merl::kThetaD * merl::kPhiD;
-         ++s)
+    for (std::size_t s = std::size_t(i) * merl::kThetaD * merl::kPhiD;
+         s < std::size_t(i + 1) * merl::kThetaD * merl::kPhiD; ++s)
       for (int c = 0; c < 3; ++c)
         table->at(c, s) = float((0.5 / merl::kPi + 20 * std::exp(-merl::theta_h_of_bin(i) / 0.05)) * noise(rng));
   const TabularEvaluator brdf(table);

@@ -9,9 +9,7 @@
 using namespace brdfmix;
 using Clock = std::chrono::steady_clock;
 
-static double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+static double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 int main() {
   for (int d : {3, 5, 7}) {
@@ -39,10 +37,11 @@ int main() {
     t0 = Clock::now();
     const DelaunayLocations proj = t.locate_many(O, true);
     const double project = seconds_since(t0);
-    std::printf("d=%d N=%d: %lld simplices, build %.3f s; 1e4 locate %.3f s; locate_many %.3f s; "
-                "200 projections %.3f s (%.2f ms each) [%g %g]\n",
-                d, n, (long long)t.num_simplices(), build, single, vec, project, 1e3 * project / 200, sink,
-                many.barycentric(0, 0) + proj.projection_distance[0]);
+    std::printf(
+        "d=%d N=%d: %lld simplices, build %.3f s; 1e4 locate %.3f s; locate_many %.3f s; "
+        "200 projections %.3f s (%.2f ms each) [%g %g]\n",
+        d, n, (long long)t.num_simplices(), build, single, vec, project, 1e3 * project / 200, sink,
+        many.barycentric(0, 0) + proj.projection_distance[0]);
   }
   return 0;
 }

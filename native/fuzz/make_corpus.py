@@ -3,6 +3,7 @@
 only): valid inputs, near misses and the bad-input reproducers. Run from the repository root with
 the project's venv (numpy, h5py) and oiiotool on PATH:  .venv/bin/python native/fuzz/make_corpus.py
 The harness input formats are described at the top of each fuzz_*.cpp."""
+
 import base64
 import json
 import shutil
@@ -17,7 +18,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 OUT = ROOT / "native" / "fuzz" / "corpus"
-SCALE = (1.0 / 1500, 1.15 / 1500, 1.66 / 1500)   # MERL channel scales (docs/PIPELINE.md section 0)
+SCALE = (1.0 / 1500, 1.15 / 1500, 1.66 / 1500)  # MERL channel scales (docs/PIPELINE.md section 0)
 FLT_MAX = float(np.finfo(np.float32).max)
 
 
@@ -35,8 +36,22 @@ def merl():
     put("merl", "short", dims[:7])
     # Stored values as the decoder sees them: valid, missing (-1, NaN, inf), and beyond float32 once
     # scaled (finite in float64, +inf in float32).
-    values = [0.0, 0.5, 1500.0, -1.0, float("nan"), float("inf"), -float("inf"), 1e300, 5e-324,
-              FLT_MAX / SCALE[0], FLT_MAX / SCALE[0] * 1.0000001, FLT_MAX / SCALE[1], 1e39, -0.0]
+    values = [
+        0.0,
+        0.5,
+        1500.0,
+        -1.0,
+        float("nan"),
+        float("inf"),
+        -float("inf"),
+        1e300,
+        5e-324,
+        FLT_MAX / SCALE[0],
+        FLT_MAX / SCALE[0] * 1.0000001,
+        FLT_MAX / SCALE[1],
+        1e39,
+        -0.0,
+    ]
     put("merl", "values", dims + struct.pack(f"<{len(values)}d", *values))
     put("merl", "beyond_float32", dims + struct.pack("<6d", 1e300, 1e300, 1e300, 1e39, 1e39, 1e39))
 
@@ -48,12 +63,20 @@ def pack_nbrdf(json_bytes, h5_bytes):
 def architecture():
     """A Keras Sequential 6-21-21-3 + Lambda exp(x) - 1, as the published networks' .json (written
     here, not copied: no shared data in the repository)."""
-    dense = lambda name, units, act, **kw: {"class_name": "Dense", "config": dict(  # noqa: E731
-        name=name, units=units, activation=act, use_bias=True, **kw)}
+
+    def dense(name, units, act, **kw):
+        return {
+            "class_name": "Dense",
+            "config": dict(name=name, units=units, activation=act, use_bias=True, **kw),
+        }
+
     code = base64.b64encode(b"\xe3\x01\x00\x00\x00tf.math.exp(x) - 1").decode()
-    layers = [dense("dense_1", 21, "relu", batch_input_shape=[None, 6]), dense("dense_2", 21, "relu"),
-              dense("dense_3", 3, "linear"),
-              {"class_name": "Lambda", "config": {"name": "lambda_1", "function": [code, None, None]}}]
+    layers = [
+        dense("dense_1", 21, "relu", batch_input_shape=[None, 6]),
+        dense("dense_2", 21, "relu"),
+        dense("dense_3", 3, "linear"),
+        {"class_name": "Lambda", "config": {"name": "lambda_1", "function": [code, None, None]}},
+    ]
     return json.dumps({"class_name": "Sequential", "config": {"name": "sequential_1", "layers": layers}}).encode()
 
 
@@ -95,8 +118,13 @@ def write_net(path, hostile=None, other=None):
 def nbrdf():
     js = architecture()
     with tempfile.TemporaryDirectory() as tmp:
-        for hostile, other in ((None, None), ("external_storage", "weights.bin"), ("external_link", "fifo.h5"),
-                               ("soft_link", None), ("virtual", "fifo.h5")):
+        for hostile, other in (
+            (None, None),
+            ("external_storage", "weights.bin"),
+            ("external_link", "fifo.h5"),
+            ("soft_link", None),
+            ("virtual", "fifo.h5"),
+        ):
             p = Path(tmp) / "n.h5"
             write_net(p, hostile, other and str(Path(tmp) / other))
             h5 = p.read_bytes()
@@ -109,12 +137,24 @@ def nbrdf():
 
 
 def lut_sidecar(n_lobes=1, n_bins=8, rows=4, **extra):
-    d = {"format": "brdfmix-lut", "version": 1, "n_lobes": n_lobes, "n_bins": n_bins,
-         "alphas": [0.1 * (k + 1) for k in range(n_lobes)], "smith_g": "height_correlated",
-         "layout": {"width": n_bins, "height": (n_lobes + 1) * rows, "rows_per_term": rows},
-         "fit": {"relative_error": 0.1, "objective": 0.2, "per_bin_error": [0.1, None],
-                 "capped_bins": [1], "cap_factors": [0.5], "filled_bins": []},
-         "recipe": {"t": 0.5}}
+    d = {
+        "format": "brdfmix-lut",
+        "version": 1,
+        "n_lobes": n_lobes,
+        "n_bins": n_bins,
+        "alphas": [0.1 * (k + 1) for k in range(n_lobes)],
+        "smith_g": "height_correlated",
+        "layout": {"width": n_bins, "height": (n_lobes + 1) * rows, "rows_per_term": rows},
+        "fit": {
+            "relative_error": 0.1,
+            "objective": 0.2,
+            "per_bin_error": [0.1, None],
+            "capped_bins": [1],
+            "cap_factors": [0.5],
+            "filled_bins": [],
+        },
+        "recipe": {"t": 0.5},
+    }
     d.update(extra)
     return json.dumps(d).encode()
 
@@ -141,9 +181,22 @@ def lut_exr():
     with tempfile.TemporaryDirectory() as tmp:
         for comp in ("none", "zip", "piz", "rle", "b44"):
             p = Path(tmp) / f"{comp}.exr"
-            subprocess.run([oiiotool, "--pattern", "fill:top=0.1,0.2,0.3:bottom=0.9,0.5,0.1", "8x8", "3",
-                            "-d", "float" if comp != "b44" else "half", "--compression", comp, "-o", str(p)],
-                           check=True)
+            subprocess.run(
+                [
+                    oiiotool,
+                    "--pattern",
+                    "fill:top=0.1,0.2,0.3:bottom=0.9,0.5,0.1",
+                    "8x8",
+                    "3",
+                    "-d",
+                    "float" if comp != "b44" else "half",
+                    "--compression",
+                    comp,
+                    "-o",
+                    str(p),
+                ],
+                check=True,
+            )
             put("lut_exr", f"lut_8x8_{comp}", p.read_bytes())
     put("lut_exr", "png_magic", b"\x89PNG\r\n\x1a\n" + b"\0" * 32)
 

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "bindings.h"
-#include "brdfmix/create/blend.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/create/blend.h"
 #include "brdfmix/create/masked_rmse.h"
 
 namespace brdfmix {
@@ -20,7 +20,8 @@ using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 
 void check_table(const Values& v, const Mask& m, const std::string& what) {
   if (v.size() != py::ssize_t(merl::kValues))
-    throw InvalidArgument(what + " values must have shape (3, 90, 90, 180), got " + std::to_string(v.size()) + " values");
+    throw InvalidArgument(what + " values must have shape (3, 90, 90, 180), got " + std::to_string(v.size()) +
+                          " values");
   if (m.size() != py::ssize_t(merl::kSamples))
     throw InvalidArgument(what + " mask must have shape (90, 90, 180), got " + std::to_string(m.size()) + " values");
 }
@@ -34,12 +35,14 @@ struct Tables {
 
 Tables tables_from_lists(const py::sequence& values, const py::sequence& valid) {
   if (py::len(values) != py::len(valid))
-    throw InvalidArgument("got " + std::to_string(py::len(values)) + " tables but " + std::to_string(py::len(valid)) + " masks");
+    throw InvalidArgument("got " + std::to_string(py::len(values)) + " tables but " + std::to_string(py::len(valid)) +
+                          " masks");
   Tables t;
   for (std::size_t k = 0; k < py::len(values); ++k) {
     t.values.push_back(Values::ensure(values[k]));
     t.valid.push_back(Mask::ensure(valid[k]));
-    if (!t.values.back() || !t.valid.back()) throw InvalidArgument("table " + std::to_string(k) + " is not a numeric array");
+    if (!t.values.back() || !t.valid.back())
+      throw InvalidArgument("table " + std::to_string(k) + " is not a numeric array");
     check_table(t.values.back(), t.valid.back(), "table " + std::to_string(k));
     t.vp.push_back(t.values.back().data());
     t.mp.push_back(t.valid.back().data());
@@ -57,7 +60,8 @@ py::tuple gram_to_python(const CenteredGram& g) {
   return py::make_tuple(G, g.count);
 }
 
-CenteredGram gram_from_python(const py::array_t<double, py::array::c_style | py::array::forcecast>& G, std::size_t count) {
+CenteredGram gram_from_python(const py::array_t<double, py::array::c_style | py::array::forcecast>& G,
+                              std::size_t count) {
   if (G.ndim() != 3 || G.shape(0) != 3 || G.shape(1) != G.shape(2))
     throw InvalidArgument("Gram matrices must have shape (3, K, K)");
   CenteredGram g;
@@ -91,9 +95,10 @@ void bind_blend(py::module_& m) {
       "Weighted sum of tables: values = list of (3, 90, 90, 180) float32, valid = list of (90, 90, 180) uint8,\n"
       "weights >= 0 summing to 1. Masks are intersected; invalid samples hold 0. -> (values, valid)");
 
-  py::class_<MaskedRmse>(m, "MaskedRmse",
-                         "RMSE between tables over valid samples, skipping theta_i/theta_o > 80 deg, wi-wo angle < 3 deg\n"
-                         "(retro-reflection) and theta_d > 70 deg; per channel, averaged over RGB (docs/PIPELINE.md §6).")
+  py::class_<MaskedRmse>(
+      m, "MaskedRmse",
+      "RMSE between tables over valid samples, skipping theta_i/theta_o > 80 deg, wi-wo angle < 3 deg\n"
+      "(retro-reflection) and theta_d > 70 deg; per channel, averaged over RGB (docs/PIPELINE.md §6).")
       .def(py::init<double, double, double>(), py::arg("max_theta_io_deg") = 80.0, py::arg("retro_deg") = 3.0,
            py::arg("max_theta_d_deg") = 70.0)
       .def_property_readonly("mask",

@@ -7,13 +7,13 @@
 #include <string>
 
 #include "bindings.h"
-#include "brdfmix/cluster/cluster_sweep.h"
 #include "brdfmix/base/error.h"
-#include "brdfmix/slices/feature_normalization.h"
+#include "brdfmix/cluster/cluster_sweep.h"
 #include "brdfmix/cluster/kmeans.h"
 #include "brdfmix/cluster/kmedoids.h"
-#include "brdfmix/slices/pairwise_distances.h"
 #include "brdfmix/cluster/silhouette.h"
+#include "brdfmix/slices/feature_normalization.h"
+#include "brdfmix/slices/pairwise_distances.h"
 
 namespace brdfmix {
 namespace python {
@@ -36,7 +36,8 @@ Eigen::MatrixXd distances_for(const FeaturesIn& X, const std::string& metric) {
 }
 
 Eigen::VectorXi labels_in(const py::array_t<long long, py::array::c_style | py::array::forcecast>& a) {
-  if (a.ndim() != 1) throw InvalidArgument("labels must be a 1-d array, got " + std::to_string(a.ndim()) + " dimensions");
+  if (a.ndim() != 1)
+    throw InvalidArgument("labels must be a 1-d array, got " + std::to_string(a.ndim()) + " dimensions");
   Eigen::VectorXi v(a.shape(0));
   auto r = a.unchecked<1>();
   for (py::ssize_t i = 0; i < a.shape(0); ++i) v(i) = static_cast<int>(r(i));
@@ -99,7 +100,8 @@ void bind_clustering(py::module_& m) {
       },
       py::arg("X"), py::arg("n_clusters"), py::arg("n_init") = 10, py::arg("max_iter") = 300, py::arg("tol") = 1e-6,
       py::arg("random_state") = 0, py::arg("refine") = true,
-      "k-means (greedy k-means++, n_init restarts, Lloyd, then Hartigan-Wong moves if refine). Returns dict(labels, cluster_centers, inertia, n_iter).");
+      "k-means (greedy k-means++, n_init restarts, Lloyd, then Hartigan-Wong moves if refine). Returns dict(labels, "
+      "cluster_centers, inertia, n_iter).");
 
   m.def(
       "kmedoids",
@@ -142,12 +144,13 @@ void bind_clustering(py::module_& m) {
       py::arg("X"), py::arg("labels"), py::arg("metric") = "euclidean",
       "Mean silhouette (as sklearn.metrics.silhouette_score).");
 
-  m.def("cluster_sweep_k_max", [](Eigen::Index n) { return cluster_sweep_k_max(n); }, py::arg("n"),
-        "the largest k cluster_sweep sweeps by default for n materials: min(n - 1, max(100, floor(2 sqrt n)))");
+  m.def(
+      "cluster_sweep_k_max", [](Eigen::Index n) { return cluster_sweep_k_max(n); }, py::arg("n"),
+      "the largest k cluster_sweep sweeps by default for n materials: min(n - 1, max(100, floor(2 sqrt n)))");
   m.def(
       "cluster_sweep",
-      [](const FeaturesIn& X, int k_min, int n_init, int max_iter, double tol, std::uint64_t random_state,
-         bool refine, const py::object& progress, int k_max) {
+      [](const FeaturesIn& X, int k_min, int n_init, int max_iter, double tol, std::uint64_t random_state, bool refine,
+         const py::object& progress, int k_max) {
         ClusterSweepOptions o;
         o.k_max = k_max;
         o.refine = refine;

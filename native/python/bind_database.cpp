@@ -5,8 +5,8 @@
 #include <cstring>
 
 #include "bindings.h"
-#include "brdfmix/io/database.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/io/database.h"
 #include "brdfmix/io/merl_io.h"
 
 namespace brdfmix {
@@ -14,7 +14,8 @@ namespace python {
 namespace {
 
 SliceSpec slice_spec(int resolution) {
-  if (resolution < 0) throw InvalidArgument("slice resolution must be 0 (native) or N >= 2, got " + std::to_string(resolution));
+  if (resolution < 0)
+    throw InvalidArgument("slice resolution must be 0 (native) or N >= 2, got " + std::to_string(resolution));
   SliceSpec s;
   s.resolution = resolution;
   return s;
@@ -29,7 +30,8 @@ py::tuple table_to_numpy(TabularBrdf&& t) {
 TabularBrdf table_from_numpy(const py::array_t<float, py::array::c_style | py::array::forcecast>& values,
                              const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& valid) {
   if (values.size() != py::ssize_t(merl::kValues))
-    throw InvalidArgument("table values must have shape (3, 90, 90, 180), got " + std::to_string(values.size()) + " values");
+    throw InvalidArgument("table values must have shape (3, 90, 90, 180), got " + std::to_string(values.size()) +
+                          " values");
   if (valid.size() != py::ssize_t(merl::kSamples))
     throw InvalidArgument("table mask must have shape (90, 90, 180), got " + std::to_string(valid.size()) + " values");
   TabularBrdf t;
@@ -42,7 +44,8 @@ TabularBrdf table_from_numpy(const py::array_t<float, py::array::c_style | py::a
 
 void bind_database(py::module_& m) {
   // pybind11 holders cannot be shared_ptr<const T>; materials are immutable through this API anyway.
-  py::class_<Material, std::shared_ptr<Material>>(m, "Material", "One measured material (MERL file, NBRDF network or built-in model).")
+  py::class_<Material, std::shared_ptr<Material>>(m, "Material",
+                                                  "One measured material (MERL file, NBRDF network or built-in model).")
       .def_property_readonly("name", [](const Material& mat) { return fs_str(mat.name()); })
       .def_property_readonly("source", [](const Material& mat) { return fs_str(mat.source()); })
       .def_property_readonly("kind", &Material::kind)
@@ -67,7 +70,8 @@ void bind_database(py::module_& m) {
               s = make_image_slice(mat.slice_plane(), slice_spec(resolution));
             }
             const int rows = s.rows, cols = s.cols;
-            return py::make_tuple(to_numpy(std::move(s.rgb), {rows, cols, 3}), to_numpy(std::move(s.valid), {rows, cols}));
+            return py::make_tuple(to_numpy(std::move(s.rgb), {rows, cols, 3}),
+                                  to_numpy(std::move(s.valid), {rows, cols}));
           },
           py::arg("resolution") = 0,
           "(rgb (rows, cols, 3) float32, valid (rows, cols) uint8): phi_d = 90 deg, rows theta_d, cols theta_h");
@@ -80,8 +84,7 @@ void bind_database(py::module_& m) {
             py::gil_scoped_release release;
             return Database::open(p);
           },
-          py::arg("path"),
-                  "Open 'builtin', a folder of MERL .binary files, a folder of NBRDF networks, or one file.")
+          py::arg("path"), "Open 'builtin', a folder of MERL .binary files, a folder of NBRDF networks, or one file.")
       .def_property_readonly("kind", &Database::kind)
       .def_property_readonly("path", [](const Database& db) { return fs_str(db.path()); })
       .def_property_readonly("names",
@@ -93,7 +96,8 @@ void bind_database(py::module_& m) {
       .def_property_readonly("stamps",
                              [](const Database& db) {
                                py::list out;
-                               for (const auto& s : db.stamps()) out.append(py::make_tuple(fs_str(s.path), s.size, s.mtime_ns));
+                               for (const auto& s : db.stamps())
+                                 out.append(py::make_tuple(fs_str(s.path), s.size, s.mtime_ns));
                                return out;
                              })
       .def("__len__", &Database::size)
@@ -142,7 +146,8 @@ void bind_database(py::module_& m) {
         std::vector<float> rgb(n * 3, 0.0f);
         std::vector<uint8_t> ok(n, 0);
         const auto mode = trilinear ? TabularBrdf::Lookup::Trilinear : TabularBrdf::Lookup::MerlBin;
-        for (std::size_t i = 0; i < n; ++i) ok[i] = t.lookup(wi.data() + 3 * i, wo.data() + 3 * i, mode, rgb.data() + 3 * i);
+        for (std::size_t i = 0; i < n; ++i)
+          ok[i] = t.lookup(wi.data() + 3 * i, wo.data() + 3 * i, mode, rgb.data() + 3 * i);
         return py::make_tuple(to_numpy(std::move(rgb), {py::ssize_t(n), 3}), to_numpy(std::move(ok), {py::ssize_t(n)}));
       },
       py::arg("values"), py::arg("valid"), py::arg("wi"), py::arg("wo"), py::arg("trilinear") = false,

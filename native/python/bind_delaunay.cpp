@@ -23,11 +23,17 @@ void bind_delaunay(py::module_& m) {
       .def_property_readonly("n_simplices", &DelaunayD::num_simplices)
       .def_property_readonly(
           "simplices",
-          [](const DelaunayD& t) { return Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>(t.simplices().cast<std::int64_t>()); },
+          [](const DelaunayD& t) {
+            return Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>(
+                t.simplices().cast<std::int64_t>());
+          },
           "#S by d+1 vertex indices into the original points (rows sorted)")
       .def_property_readonly(
           "neighbors",
-          [](const DelaunayD& t) { return Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>(t.neighbours().cast<std::int64_t>()); },
+          [](const DelaunayD& t) {
+            return Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>(
+                t.neighbours().cast<std::int64_t>());
+          },
           "#S by d+1: simplex opposite vertex k, -1 on the hull")
       .def_property_readonly(
           "duplicates",
@@ -41,7 +47,8 @@ void bind_delaunay(py::module_& m) {
           "locate",
           [](const DelaunayD& t, const Eigen::VectorXd& q, bool project_outside) {
             const DelaunayLocation r = t.locate(q, project_outside);
-            return py::make_tuple(r.simplex, Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>(r.vertices.cast<std::int64_t>()),
+            return py::make_tuple(r.simplex,
+                                  Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>(r.vertices.cast<std::int64_t>()),
                                   r.barycentric, r.projection_distance);
           },
           py::arg("q"), py::arg("project_outside") = false,
@@ -54,7 +61,9 @@ void bind_delaunay(py::module_& m) {
               py::gil_scoped_release release;
               r = t.locate_many(Q, project_outside);
             }
-            return py::make_tuple(r.simplex, Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>(r.vertices.cast<std::int64_t>()),
+            return py::make_tuple(r.simplex,
+                                  Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>(
+                                      r.vertices.cast<std::int64_t>()),
                                   r.barycentric, r.projection_distance);
           },
           py::arg("Q"), py::arg("project_outside") = false,
@@ -79,8 +88,7 @@ void bind_delaunay(py::module_& m) {
           "list of (dropped index, kept index) for points that coincide with an earlier one")
       .def(
           "locate",
-          [](const DelaunayLP& t, const Eigen::VectorXd& q, bool project_outside,
-             std::optional<Eigen::VectorXi> hint) {
+          [](const DelaunayLP& t, const Eigen::VectorXd& q, bool project_outside, std::optional<Eigen::VectorXi> hint) {
             DelaunayLocation r;
             {
               py::gil_scoped_release release;
@@ -100,7 +108,8 @@ void bind_delaunay(py::module_& m) {
               py::gil_scoped_release release;
               r = t.locate_many(Q, project_outside);
             }
-            return py::make_tuple(Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>(r.vertices.cast<std::int64_t>()),
+            return py::make_tuple(Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>(
+                                      r.vertices.cast<std::int64_t>()),
                                   r.barycentric, r.projection_distance);
           },
           py::arg("Q"), py::arg("project_outside") = false,

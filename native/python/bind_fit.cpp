@@ -3,20 +3,20 @@
 // smith_g ("height_correlated" | "separable"), plus the fit report when produced by a fit.
 #include <pybind11/stl.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
-#include <array>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
-#include <string>
 
 #include "bindings.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/brdf/tabular_brdf.h"
 #include "brdfmix/fit/lobe_fit.h"
 #include "brdfmix/fit/lut.h"
 #include "brdfmix/render/sphere_renderer.h"
-#include "brdfmix/brdf/tabular_brdf.h"
 
 namespace brdfmix {
 namespace python {
@@ -29,15 +29,17 @@ using U8Array = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
 SmithG smith_from_name(const std::string& s) {
   if (s == "height_correlated") return SmithG::HeightCorrelated;
   if (s == "separable") return SmithG::Separable;
-  throw InvalidArgument("smith_g must be 'height_correlated' (Blender >= 3.6) or 'separable' (Blender <= 3.5), got '" + s + "'");
+  throw InvalidArgument("smith_g must be 'height_correlated' (Blender >= 3.6) or 'separable' (Blender <= 3.5), got '" +
+                        s + "'");
 }
 const char* smith_to_name(SmithG g) { return g == SmithG::HeightCorrelated ? "height_correlated" : "separable"; }
 
 TabularBrdf table_from_arrays(const FArray& values, const U8Array& valid) {
-  if (values.ndim() != 4 || values.shape(0) != 3 || values.shape(1) != merl::kThetaH || values.shape(2) != merl::kThetaD ||
-      values.shape(3) != merl::kPhiD)
+  if (values.ndim() != 4 || values.shape(0) != 3 || values.shape(1) != merl::kThetaH ||
+      values.shape(2) != merl::kThetaD || values.shape(3) != merl::kPhiD)
     throw InvalidArgument("values must have shape (3, 90, 90, 180) (channel, theta_h, theta_d, phi_d)");
-  if (valid.ndim() != 3 || valid.shape(0) != merl::kThetaH || valid.shape(1) != merl::kThetaD || valid.shape(2) != merl::kPhiD)
+  if (valid.ndim() != 3 || valid.shape(0) != merl::kThetaH || valid.shape(1) != merl::kThetaD ||
+      valid.shape(2) != merl::kPhiD)
     throw InvalidArgument("valid must have shape (90, 90, 180)");
   TabularBrdf t;
   std::memcpy(t.values.data(), values.data(), merl::kValues * sizeof(float));
@@ -69,8 +71,10 @@ LobeModel model_from_dict(const py::dict& d) {
     throw InvalidArgument("model dict: alphas must be (K,), diffuse (W, 3)");
   const int K = int(alphas.shape(0)), W = int(diffuse.shape(0));
   if (lobes.size() != py::ssize_t(K) * W * 3)
-    throw InvalidArgument("model dict: lobes must be (K, W, 3) = (" + std::to_string(K) + ", " + std::to_string(W) + ", 3)");
-  LobeModel m(K, W, d.contains("smith_g") ? smith_from_name(d["smith_g"].cast<std::string>()) : SmithG::HeightCorrelated);
+    throw InvalidArgument("model dict: lobes must be (K, W, 3) = (" + std::to_string(K) + ", " + std::to_string(W) +
+                          ", 3)");
+  LobeModel m(K, W,
+              d.contains("smith_g") ? smith_from_name(d["smith_g"].cast<std::string>()) : SmithG::HeightCorrelated);
   m.alphas.assign(alphas.data(), alphas.data() + K);
   m.diffuse.assign(diffuse.data(), diffuse.data() + W * 3);
   m.lobes.assign(lobes.data(), lobes.data() + std::size_t(K) * W * 3);
@@ -132,20 +136,17 @@ void bind_fit(py::module_& m) {
                          "combine_fit_samples and fit with fit_lobes_from_samples.")
       .def_property_readonly("n_samples", [](const FitSamples& s) { return s.set->size(); })
       .def_property_readonly("n_bins", [](const FitSamples& s) { return s.set->n_bins; })
-      .def_property_readonly("values",
-                             [](const FitSamples& s) {
-                               return to_numpy(std::vector<float>(s.values), {py::ssize_t(s.set->size()), 3});
-                             })
-      .def_property_readonly("valid",
-                             [](const FitSamples& s) {
-                               return to_numpy(std::vector<uint8_t>(s.valid), {py::ssize_t(s.set->size())});
-                             })
+      .def_property_readonly(
+          "values",
+          [](const FitSamples& s) { return to_numpy(std::vector<float>(s.values), {py::ssize_t(s.set->size()), 3}); })
+      .def_property_readonly(
+          "valid",
+          [](const FitSamples& s) { return to_numpy(std::vector<uint8_t>(s.valid), {py::ssize_t(s.set->size())}); })
       // The sample set's geometry, for independent checks of a fit: directions (local frame, z = n)
       // and quadrature weights (solid angle of wi) of every sample.
-      .def_property_readonly("wi",
-                             [](const FitSamples& s) {
-                               return to_numpy(std::vector<double>(s.set->wi), {py::ssize_t(s.set->size()), 3});
-                             })
+      .def_property_readonly(
+          "wi",
+          [](const FitSamples& s) { return to_numpy(std::vector<double>(s.set->wi), {py::ssize_t(s.set->size()), 3}); })
       .def_property_readonly("wo",
                              [](const FitSamples& s) {
                                const FitSampleSet& set = *s.set;
@@ -155,9 +156,10 @@ void bind_fit(py::module_& m) {
                                    for (int c = 0; c < 3; ++c) wo[3 * i + c] = set.wo[3 * b + c];
                                return to_numpy(std::move(wo), {py::ssize_t(set.size()), 3});
                              })
-      .def_property_readonly("weight", [](const FitSamples& s) {
-        return to_numpy(std::vector<double>(s.set->weight), {py::ssize_t(s.set->size())});
-      })
+      .def_property_readonly("weight",
+                             [](const FitSamples& s) {
+                               return to_numpy(std::vector<double>(s.set->weight), {py::ssize_t(s.set->size())});
+                             })
       .def_property_readonly("n_theta_h", [](const FitSamples& s) { return s.set->n_theta_h; })
       .def_property_readonly("n_phi_h", [](const FitSamples& s) { return s.set->n_phi_h; });
 
@@ -205,8 +207,8 @@ void bind_fit(py::module_& m) {
       [](const FitSamples& s, int n_lobes, bool view_dependent, const std::string& smith_g,
          std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations,
          double objective_tolerance, bool match_albedo, const std::string& mapping) {
-        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                                            objective_tolerance, match_albedo, mapping);
+        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
+                                          max_evaluations, objective_tolerance, match_albedo, mapping);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -216,8 +218,8 @@ void bind_fit(py::module_& m) {
       },
       py::arg("samples"), py::arg("n_lobes") = 3, py::arg("view_dependent") = true,
       py::arg("smith_g") = "height_correlated", py::arg("initial_alphas") = py::none(),
-      py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
-      py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true, py::arg("mapping") = "cbrt",
+      py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400, py::arg("objective_tolerance") = 1e-10,
+      py::arg("match_albedo") = true, py::arg("mapping") = "cbrt",
       "Fit Lambert + n_lobes GGX lobes (colours per cos(theta_o) bin if view_dependent) to FitSamples. "
       "initial_alphas warm-starts the roughness search (e.g. the previous fit's alphas).");
   m.def(
@@ -226,8 +228,8 @@ void bind_fit(py::module_& m) {
          const std::string& smith_g, std::optional<std::vector<double>> initial_alphas, double alpha_tolerance,
          int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping) {
         const TabularBrdf t = table_from_arrays(values, valid);
-        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                                            objective_tolerance, match_albedo, mapping);
+        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
+                                          max_evaluations, objective_tolerance, match_albedo, mapping);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -265,7 +267,8 @@ void bind_fit(py::module_& m) {
         for (py::ssize_t i = 0; i < n; ++i) lm.eval(wi.data() + 3 * i, wo.data() + 3 * i, &out[3 * i]);
         return to_numpy(std::move(out), {n, 3});
       },
-      py::arg("model"), py::arg("wi"), py::arg("wo"), "RGB BRDF (1/sr) of a model dict at unit local directions (n, 3).");
+      py::arg("model"), py::arg("wi"), py::arg("wo"),
+      "RGB BRDF (1/sr) of a model dict at unit local directions (n, 3).");
   m.def(
       "render_lobe_sphere",
       [](const py::dict& model, int width, int height, const LightList& lights, const py::object& environment,
@@ -301,7 +304,8 @@ void bind_fit(py::module_& m) {
       "instead of a table: what the Blender node group should show. Returns (height, width, 4) float32.");
   m.def(
       "bake_lut",
-      [](const py::dict& model, const std::string& exr_path, const std::string& json_path, const std::string& recipe_json) {
+      [](const py::dict& model, const std::string& exr_path, const std::string& json_path,
+         const std::string& recipe_json) {
         const LobeModel lm = model_from_dict(model);
         FitResult fit;
         const bool has_fit = model.contains("error");
@@ -337,7 +341,8 @@ void bind_fit(py::module_& m) {
         if (info.relative_error >= 0) {
           d["error"] = info.relative_error;
           d["objective"] = info.objective;
-          d["per_bin_error"] = to_numpy(std::vector<double>(info.per_bin_error), {py::ssize_t(info.per_bin_error.size())});
+          d["per_bin_error"] =
+              to_numpy(std::vector<double>(info.per_bin_error), {py::ssize_t(info.per_bin_error.size())});
           py::dict flags;
           flags["filled_bins"] = info.filled_bins;
           flags["capped_bins"] = info.capped_bins;

@@ -49,7 +49,8 @@ void bind_image(py::module_& m) {
       "draw_text",
       [](py::array_t<float, py::array::c_style> pixels, int x, int y, const std::string& text, int size,
          std::array<float, 3> rgb, const std::string& font) {
-        if (pixels.ndim() != 3 || pixels.shape(2) < 3) throw InvalidArgument("draw_text needs an (H, W, 3+) float32 array");
+        if (pixels.ndim() != 3 || pixels.shape(2) < 3)
+          throw InvalidArgument("draw_text needs an (H, W, 3+) float32 array");
         Image img;
         img.height = int(pixels.shape(0));
         img.width = int(pixels.shape(1));

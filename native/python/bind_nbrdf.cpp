@@ -26,8 +26,7 @@ void bind_nbrdf(py::module_& m) {
       "(other CPUs, or the environment variable BRDFMIX_SIMD=off).");
   m.def(
       "nbrdf_evaluate",
-      [](const std::string& h5_path, const DoubleArray& theta_h, const DoubleArray& theta_d,
-         const DoubleArray& phi_d) {
+      [](const std::string& h5_path, const DoubleArray& theta_h, const DoubleArray& theta_d, const DoubleArray& phi_d) {
         std::vector<double> th = to_vector(theta_h), td = to_vector(theta_d), pd = to_vector(phi_d);
         NbrdfEvaluation e;
         {
@@ -49,8 +48,7 @@ void bind_nbrdf(py::module_& m) {
           t = NbrdfNetwork::load(h5_path).tabulate();
         }
         const std::size_t clamped = t.clamped;
-        py::array_t<float> values =
-            to_numpy(std::move(t.table.values), {3, merl::kThetaH, merl::kThetaD, merl::kPhiD});
+        py::array_t<float> values = to_numpy(std::move(t.table.values), {3, merl::kThetaH, merl::kThetaD, merl::kPhiD});
         py::array_t<uint8_t> valid = to_numpy(std::move(t.table.valid), {merl::kThetaH, merl::kThetaD, merl::kPhiD});
         if (return_clamped) return py::make_tuple(values, valid, clamped);
         return py::make_tuple(values, valid);

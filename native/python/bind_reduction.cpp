@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "bindings.h"
-#include "brdfmix/reduce/classical_mds.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/reduce/classical_mds.h"
 #include "brdfmix/reduce/isomap.h"
 #include "brdfmix/reduce/knn_graph.h"
 #include "brdfmix/reduce/lle.h"
@@ -93,7 +93,8 @@ void bind_reduction(py::module_& m) {
       "Classical (Torgerson) MDS of data X (dissimilarity='euclidean') or of an N x N distance matrix "
       "(dissimilarity='precomputed').");
   m.def(
-      "isomap", [](Data X, int n_components, int n_neighbors) -> RowMatrixXd { return isomap(X, n_components, n_neighbors); },
+      "isomap",
+      [](Data X, int n_components, int n_neighbors) -> RowMatrixXd { return isomap(X, n_components, n_neighbors); },
       py::arg("X"), py::arg("n_components"), py::arg("n_neighbors"), Release(),
       "Isomap embedding (symmetric kNN graph, Dijkstra geodesics, classical MDS); GeometryError if the graph is "
       "disconnected.");
@@ -122,7 +123,8 @@ void bind_reduction(py::module_& m) {
       },
       py::arg("X"), py::arg("n_neighbors"), py::arg("dense") = false,
       "Symmetric kNN graph of the rows of X. dense=False: scipy CSR arrays (indptr, indices, weights), i.e. "
-      "scipy.sparse.csr_matrix((weights, indices, indptr), shape=(N, N)); dense=True: N x N edge lengths, 0 = no edge.");
+      "scipy.sparse.csr_matrix((weights, indices, indptr), shape=(N, N)); dense=True: N x N edge lengths, 0 = no "
+      "edge.");
   m.def(
       "connected_components",
       [](Data X, int n_neighbors) {

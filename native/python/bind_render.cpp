@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "bindings.h"
-#include "brdfmix/render/color_difference.h"
 #include "brdfmix/base/error.h"
-#include "brdfmix/render/sphere_renderer.h"
 #include "brdfmix/brdf/tabular_evaluator.h"
+#include "brdfmix/render/color_difference.h"
+#include "brdfmix/render/sphere_renderer.h"
 #include "brdfmix/render/tone_map.h"
 
 namespace brdfmix {
@@ -75,8 +75,8 @@ void bind_render(py::module_& m) {
   m.def(
       "render_sphere",
       [](const F32Array& table_values, const U8Array& valid, int width, int height, const LightList& lights,
-         const py::object& environment, int env_samples, int env_albedo_nodes, double margin,
-         int supersampling, bool return_info) -> py::object {
+         const py::object& environment, int env_samples, int env_albedo_nodes, double margin, int supersampling,
+         bool return_info) -> py::object {
         SphereRenderOptions o;
         o.width = width;
         o.height = height;
@@ -105,13 +105,15 @@ void bind_render(py::module_& m) {
       },
       py::arg("table_values"), py::arg("valid"), py::arg("width") = 256, py::arg("height") = 256,
       py::arg("lights") = LightList{}, py::arg("environment") = py::none(), py::arg("env_samples") = 1024,
-      py::arg("env_albedo_nodes") = 0, py::arg("margin") = 0.02, py::arg("supersampling") = 1, py::arg("return_info") = false,
+      py::arg("env_albedo_nodes") = 0, py::arg("margin") = 0.02, py::arg("supersampling") = 1,
+      py::arg("return_info") = false,
       "Renders the unit sphere (orthographic camera along -z, world y up) with a tabular BRDF\n"
       "(trilinear lookup). lights: [(direction_to_light(3), irradiance_rgb(3)), ...];\n"
       "environment: None, a constant radiance (float or RGB) integrated with env_samples nodes,\n"
       "\"sky\" (the light set of sky_lights()) or \"dome\" (the smooth world sky_dome_radiance(),\n"
       "integrated with env_samples nodes at every point). env_albedo_nodes=K > 0 integrates the constant\n"
-      "environment at K theta_o nodes and interpolates (valid for isotropic BRDFs; tables are). Returns (height, width, 4) float32 linear RGBA\n"
+      "environment at K theta_o nodes and interpolates (valid for isotropic BRDFs; tables are). Returns (height, "
+      "width, 4) float32 linear RGBA\n"
       "(alpha = coverage); with return_info=True also a dict (mask, invalid_evaluations,\n"
       "evaluations, pixel_size, env_samples_used).");
 

@@ -4,11 +4,11 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
-#include "brdfmix/base/progress.h"
-
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "brdfmix/base/progress.h"
 
 namespace brdfmix {
 struct SphereRenderOptions;

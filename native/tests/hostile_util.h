@@ -21,7 +21,8 @@ void expect_throw(const std::function<void()>& f, const std::vector<std::string>
     ADD_FAILURE() << "no exception";
   } catch (const E& e) {
     const std::string msg = e.what();
-    for (const auto& fr : fragments) EXPECT_NE(msg.find(fr), std::string::npos) << "expected '" << fr << "' in: " << msg;
+    for (const auto& fr : fragments)
+      EXPECT_NE(msg.find(fr), std::string::npos) << "expected '" << fr << "' in: " << msg;
   } catch (const std::exception& e) {
     ADD_FAILURE() << "wrong exception type: " << e.what();
   }

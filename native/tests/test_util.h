@@ -1,13 +1,12 @@
 #pragma once
 // Helpers shared by the C++ tests: temporary folders and synthetic tables.
+#include <Eigen/Core>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "brdfmix/brdf/tabular_brdf.h"
 
@@ -47,7 +46,7 @@ inline brdfmix::TabularBrdf random_table(unsigned seed) {
 
 /// #n by #d points with independent standard normal coordinates (the same for a given seed).
 inline Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> random_points(int n, int d,
-                                                                                          std::uint64_t seed) {
+                                                                                            std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> P(n, d);

@@ -1,4 +1,5 @@
 """atheris harness: Atlas.load on arbitrary bytes (the atlas file: zip + .npy + JSON metadata)."""
+
 import harness
 
 from brdfmix.core.atlas import Atlas

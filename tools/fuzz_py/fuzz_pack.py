@@ -1,5 +1,6 @@
 """atheris harness: presets.import_pack of arbitrary bytes into an empty library folder (emptied again
 after every input, so each import starts from the same state)."""
+
 import os
 import shutil
 

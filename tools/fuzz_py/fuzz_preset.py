@@ -1,5 +1,6 @@
 """atheris harness: presets.load_preset on a preset folder whose preset.json is the fuzzer's bytes
 (the other files of the folder are those of a real preset, copied once)."""
+
 import os
 import shutil
 import sys

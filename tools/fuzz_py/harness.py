@@ -2,6 +2,7 @@
 reads a path; the fuzzer's bytes are written to one file in a private temp folder and loaded. The
 only acceptable outcome besides success is a brdfmix error (BrdfmixError); anything else (a Python
 exception of another type, a crash, a hang past -timeout, memory past -rss_limit_mb) is a finding."""
+
 import os
 import sys
 import tempfile

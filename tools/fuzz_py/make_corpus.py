@@ -2,6 +2,7 @@
 a valid 4-material atlas (built from ../shared/data/merl_nbrdf) and the hand-made hostile atlases of
 addon/tests/hostile_files.py, the shipped black-rubber preset.json and a few damaged ones, and a
 one-preset pack. Run: .venv/bin/python tools/fuzz_py/make_corpus.py (the installed brdfmix)."""
+
 import json
 import os
 import sys
@@ -39,8 +40,11 @@ with tempfile.TemporaryDirectory() as tmp:
 
 meta = json.loads((PRESET / "preset.json").read_text())
 write("preset", "valid.json", (PRESET / "preset.json").read_bytes())
-for case, fn in {"numeric-tags": lambda m: m.update(tags=[1]), "string-weights": lambda m: m.update(weights={"a": "1"}),
-                 "numeric-database": lambda m: m["recipe"].update(database=5)}.items():
+for case, fn in {
+    "numeric-tags": lambda m: m.update(tags=[1]),
+    "string-weights": lambda m: m.update(weights={"a": "1"}),
+    "numeric-database": lambda m: m["recipe"].update(database=5),
+}.items():
     m = json.loads(json.dumps(meta))
     fn(m)
     write("preset", f"{case}.json", json.dumps(m).encode())

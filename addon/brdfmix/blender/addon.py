@@ -6,6 +6,7 @@ through lifecycle.add_handler() / add_timer() (re-exported here) so unregister()
 of them. This module collects the classes of every feature (props, operators, panels, presets).
 register_hooks are (register, unregister) pairs run after the classes (e.g. the Scene.brdfmix
 pointer, the preview collection) and undone before them; each unregister must be harmless when its register did not run."""
+
 import bpy
 
 from ..core.native_status import native_status
@@ -56,5 +57,4 @@ def is_registered():
     return bool(_registered)
 
 
-__all__ = ["add_handler", "add_timer", "feature_classes", "is_registered", "register", "register_hooks",
-           "unregister"]
+__all__ = ["add_handler", "add_timer", "feature_classes", "is_registered", "register", "register_hooks", "unregister"]

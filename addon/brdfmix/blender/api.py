@@ -27,6 +27,7 @@ leaves nothing half-created (no orphan image, node group or material) when it fa
 
 Fitting uses the Smith masking of the running Blender's Cycles (separable up to 3.5, height-correlated
 from 3.6; core/bridge.py smith_for_blender). The logic without bpy is core/live.py."""
+
 import json
 import math
 import os
@@ -73,8 +74,10 @@ def build_atlas(database, method="mds", auto=True, progress=None, **atlas_params
     known = set(Atlas().get_params()) | {"max_cached_tables"}
     unknown = sorted(set(atlas_params) - known)
     if unknown:
-        raise InvalidArgument(f"build_atlas: unknown parameter(s) {', '.join(unknown)}; "
-                              f"the atlas takes {', '.join(sorted(known - {'method', 'auto'}))}")
+        raise InvalidArgument(
+            f"build_atlas: unknown parameter(s) {', '.join(unknown)}; "
+            f"the atlas takes {', '.join(sorted(known - {'method', 'auto'}))}"
+        )
     atlas = Atlas(method=method, auto=auto, **atlas_params).fit(database, progress=progress)
     return _atlases.register(atlas)
 
@@ -128,8 +131,18 @@ def create_material(atlas, a, b, t, name=None, n_lobes=N_LOBES, extrapolate=Fals
     saved .blend keeps it even before an object uses it. -> bpy.types.Material"""
     _check_atlas(atlas)
     n_lobes = _check_lobes(n_lobes)
-    state = live.create_state(atlas, a, b, t, n_lobes=n_lobes, n_bins=N_BINS, smith_g=_smith(),
-                              extrapolate=extrapolate, cache=_samples, route=route)
+    state = live.create_state(
+        atlas,
+        a,
+        b,
+        t,
+        n_lobes=n_lobes,
+        n_bins=N_BINS,
+        smith_g=_smith(),
+        extrapolate=extrapolate,
+        cache=_samples,
+        route=route,
+    )
     _atlases.register(atlas)
     if name is None:
         ia, ib = atlas.interest(a), atlas.interest(b)
@@ -144,20 +157,27 @@ def material_from_model(model, name, recipe=None):
     database is available; None for a preset applied without a database. -> bpy.types.Material"""
     name = _check_name(name)
     if not isinstance(model, dict):
-        raise InvalidArgument(f"material_from_model: model must be a dict (alphas, diffuse, lobes, smith_g), "
-                              f"got {type(model).__name__}")
+        raise InvalidArgument(
+            f"material_from_model: model must be a dict (alphas, diffuse, lobes, smith_g), got {type(model).__name__}"
+        )
     for key in ("alphas", "diffuse", "lobes"):
         if key not in model:
-            raise InvalidArgument(f"material_from_model: the model has no '{key}'; pass a dict from "
-                                  f"bridge.fit_material or bridge.read_baked")
+            raise InvalidArgument(
+                f"material_from_model: the model has no '{key}'; pass a dict from "
+                f"bridge.fit_material or bridge.read_baked"
+            )
     alphas = np.asarray(model["alphas"], dtype=np.float64).reshape(-1)
     if not np.all(np.isfinite(alphas)) or np.any(alphas <= 0) or np.any(alphas > 1):
         raise InvalidArgument(f"material_from_model: GGX alphas must be in (0, 1], got {alphas.tolist()}")
     smith = str(model.get("smith_g", "height_correlated"))
     if smith not in ("height_correlated", "separable"):
         raise InvalidArgument(f"material_from_model: smith_g must be 'height_correlated' or 'separable', got '{smith}'")
-    full = {"alphas": alphas, "diffuse": np.asarray(model["diffuse"], dtype=np.float64),
-            "lobes": np.asarray(model["lobes"], dtype=np.float64), "smith_g": smith}
+    full = {
+        "alphas": alphas,
+        "diffuse": np.asarray(model["diffuse"], dtype=np.float64),
+        "lobes": np.asarray(model["lobes"], dtype=np.float64),
+        "smith_g": smith,
+    }
     if "error" in model or "fit_error" in model:
         full["error"] = model.get("error", model.get("fit_error"))
     live.lut_pixels(full)  # checks the shapes before anything is created
@@ -168,8 +188,9 @@ def material_from_model(model, name, recipe=None):
             raise InvalidArgument("material_from_model: recipe is not valid JSON") from None
     if recipe is not None:
         live.check_recipe(recipe)
-    record = live.model_record(full, model.get("weights"), model.get("simplex"),
-                               model.get("distribution", live.DISTRIBUTION))
+    record = live.model_record(
+        full, model.get("weights"), model.get("simplex"), model.get("distribution", live.DISTRIBUTION)
+    )
     return _build_material(name, full, record, recipe)
 
 
@@ -185,8 +206,10 @@ def set_material_t(material, t, atlas=None, refit_alphas=False, route=None):
     own, from its recipe). -> {t, weights, simplex, fit_error}"""
     recipe, record = _read(material)
     if recipe is None:
-        raise InvalidArgument(f"material '{material.name}' has no brdfmix recipe (it was applied from a model "
-                              f"without its database), so t cannot change; create it with api.create_material")
+        raise InvalidArgument(
+            f"material '{material.name}' has no brdfmix recipe (it was applied from a model "
+            f"without its database), so t cannot change; create it with api.create_material"
+        )
     _check_t(t, bool(recipe.get("extrapolate", False)))
     image = _lut_image(material)
     if atlas is None:
@@ -195,15 +218,19 @@ def set_material_t(material, t, atlas=None, refit_alphas=False, route=None):
         _check_atlas(atlas)
         have, want = atlas.database_identity_["content_hash"], recipe["database"]["content_hash"]
         if have != want:
-            raise InvalidArgument(f"material '{material.name}' was made from database '{recipe['database'].get('path')}' "
-                                  f"(hash {want}); this atlas is of '{atlas.database_identity_.get('path')}' (hash {have}); "
-                                  f"pass an atlas built from the material's database")
+            raise InvalidArgument(
+                f"material '{material.name}' was made from database '{recipe['database'].get('path')}' "
+                f"(hash {want}); this atlas is of '{atlas.database_identity_.get('path')}' (hash {have}); "
+                f"pass an atlas built from the material's database"
+            )
         _atlases.register(atlas)
     state = live.update_state(recipe, record, t, atlas, cache=_samples, refit_alphas=bool(refit_alphas), route=route)
     pixels = live.lut_pixels(state.model)
     if tuple(image.size) != (pixels.shape[1], pixels.shape[0]):
-        raise InvalidArgument(f"LUT image '{image.name}' of material '{material.name}' is {tuple(image.size)} pixels, "
-                              f"the model needs {(pixels.shape[1], pixels.shape[0])}; recreate the material")
+        raise InvalidArgument(
+            f"LUT image '{image.name}' of material '{material.name}' is {tuple(image.size)} pixels, "
+            f"the model needs {(pixels.shape[1], pixels.shape[0])}; recreate the material"
+        )
     _write_pixels(image, pixels)
     if refit_alphas:
         _set_roughness(material, state.record["alphas"])
@@ -228,9 +255,16 @@ def material_info(material):
     if not is_brdfmix_material(material):
         return None
     recipe, record = _read(material)
-    return {"name": material.name, "t": None if recipe is None else float(recipe["t"]), "recipe": recipe,
-            "model": record, "weights": dict(record["weights"]), "simplex": list(record["simplex"]),
-            "fit_error": record["fit_error"], "lut": material.get(LUT_KEY)}
+    return {
+        "name": material.name,
+        "t": None if recipe is None else float(recipe["t"]),
+        "recipe": recipe,
+        "model": record,
+        "weights": dict(record["weights"]),
+        "simplex": list(record["simplex"]),
+        "fit_error": record["fit_error"],
+        "lut": material.get(LUT_KEY),
+    }
 
 
 def material_model(material):
@@ -261,8 +295,13 @@ def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, coll
     states = []
     for step in atlas.sequence(a, b, steps=steps, route=route):  # every fit before anything is created
         model = live.fit_blend(atlas, step["weights"], n_lobes=N_LOBES, n_bins=N_BINS, smith_g=smith, cache=_samples)
-        states.append(live.LiveState(atlas.recipe(a, b, step["t"], route=route),
-                                     live.model_record(model, step["weights"], step["simplex"]), model))
+        states.append(
+            live.LiveState(
+                atlas.recipe(a, b, step["t"], route=route),
+                live.model_record(model, step["weights"], step["simplex"]),
+                model,
+            )
+        )
     _atlases.register(atlas)
     created, objects = [], []
     made_collection = None
@@ -274,8 +313,11 @@ def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, coll
                 made_collection = collection = bpy.data.collections.new(name)
                 bpy.context.scene.collection.children.link(collection)
             for k, material in enumerate(created):
-                objects.append(_add_sphere(f"{name} sphere {k:02d}", material, collection,
-                                           (2.5 * (k - (len(created) - 1) / 2), 0, 0)))
+                objects.append(
+                    _add_sphere(
+                        f"{name} sphere {k:02d}", material, collection, (2.5 * (k - (len(created) - 1) / 2), 0, 0)
+                    )
+                )
     except BaseException:
         for obj in objects:
             mesh = obj.data
@@ -295,8 +337,10 @@ def export_binary(material, path, overwrite=False):
     set_material_t for how the atlas is found). Refuses to replace a file unless overwrite. -> path"""
     recipe, _ = _read(material)
     if recipe is None:
-        raise InvalidArgument(f"material '{material.name}' has no brdfmix recipe (applied without its database); "
-                              f"only materials made with api.create_material can be exported as .binary")
+        raise InvalidArgument(
+            f"material '{material.name}' has no brdfmix recipe (applied without its database); "
+            f"only materials made with api.create_material can be exported as .binary"
+        )
     path = os.fspath(path)
     if os.path.exists(path) and not overwrite:
         raise InvalidArgument(f"'{path}' exists; choose another name or pass overwrite=True")
@@ -315,8 +359,9 @@ def export_materialx(material, path, usd_path=None, overwrite=False):
     from ..core import mtlx
 
     recipe, _ = _read(material)
-    return mtlx.export(material_model(material), path, name=material.name, usd_path=usd_path, recipe=recipe,
-                       overwrite=overwrite)
+    return mtlx.export(
+        material_model(material), path, name=material.name, usd_path=usd_path, recipe=recipe, overwrite=overwrite
+    )
 
 
 # --------------------------------------------------------------------------------------------------
@@ -441,11 +486,13 @@ def _record(material):
     try:
         record = json.loads(raw)
     except (TypeError, ValueError):
-        raise InvalidArgument(f"material '{material.name}': its '{MODEL_KEY}' property is not brdfmix JSON; "
-                              f"recreate the material") from None
+        raise InvalidArgument(
+            f"material '{material.name}': its '{MODEL_KEY}' property is not brdfmix JSON; recreate the material"
+        ) from None
     if not isinstance(record, dict) or record.get("format") != live.MODEL_FORMAT or "alphas" not in record:
-        raise InvalidArgument(f"material '{material.name}': its '{MODEL_KEY}' property is not a brdfmix model; "
-                              f"recreate the material")
+        raise InvalidArgument(
+            f"material '{material.name}': its '{MODEL_KEY}' property is not a brdfmix model; recreate the material"
+        )
     return record
 
 
@@ -455,16 +502,19 @@ def _read(material):
         raise InvalidArgument(f"expected a bpy.types.Material, got {type(material).__name__}")
     record = _record(material)
     if record is None:
-        raise InvalidArgument(f"material '{material.name}' is not a brdfmix material; make one with "
-                              f"api.create_material or api.material_from_model")
+        raise InvalidArgument(
+            f"material '{material.name}' is not a brdfmix material; make one with "
+            f"api.create_material or api.material_from_model"
+        )
     raw = material.get(RECIPE_KEY)
     if raw is None:
         return None, record
     try:
         recipe = json.loads(raw)
     except (TypeError, ValueError):
-        raise InvalidArgument(f"material '{material.name}': its '{RECIPE_KEY}' property is not JSON; "
-                              f"recreate the material") from None
+        raise InvalidArgument(
+            f"material '{material.name}': its '{RECIPE_KEY}' property is not JSON; recreate the material"
+        ) from None
     return live.check_recipe(recipe), record
 
 
@@ -480,8 +530,9 @@ def _lut_image(material):
                         image = inner.image
                         break
     if image is None:
-        raise InvalidArgument(f"material '{material.name}': its LUT image '{material.get(LUT_KEY)}' is gone; "
-                              f"recreate the material")
+        raise InvalidArgument(
+            f"material '{material.name}': its LUT image '{material.get(LUT_KEY)}' is gone; recreate the material"
+        )
     return image
 
 
@@ -525,8 +576,12 @@ def _build_material(name, model, record, recipe):
         image = bpy.data.images.new(f"{name} lut", w, h, alpha=True, float_buffer=True)
         image.colorspace_settings.name = compat.non_color_space()
         _write_pixels(image, pixels)
-        group = node_group.build_node_group(name, image, [float(x) for x in record["alphas"]],
-                                            distribution=record.get("distribution", live.DISTRIBUTION))
+        group = node_group.build_node_group(
+            name,
+            image,
+            [float(x) for x in record["alphas"]],
+            distribution=record.get("distribution", live.DISTRIBUTION),
+        )
         material = node_group.new_material(name, group)
         material.use_fake_user = True  # kept in a saved .blend even before an object uses it
         _write_properties(material, record, recipe, image, model)

@@ -13,6 +13,7 @@ and by the whole blender_tests suite):
 - ImageFormatSettings gains AVIF and the HTJ2K EXR codec; UILayout.prop gains text_align: optional,
   unused here.
 """
+
 import bpy
 
 
@@ -79,6 +80,8 @@ def register_asset_library(name, directory):
             lib.name = name
             return lib
     raise RuntimeError(f"Blender did not add the asset library '{directory}'")
+
+
 def progress_bar(layout, fraction, text):
     """A progress bar (UILayout.progress, 4.0+) or, before 4.0, a label with the percentage."""
     if "progress" in bpy.types.UILayout.bl_rna.functions:

@@ -2,6 +2,7 @@
 one of them (addon.unregister calls remove_all). A leaf: it imports only bpy, so props.py,
 previews.py and anything else that needs a timer or a handler can import it without importing the
 add-on's registration (addon.py), which imports them."""
+
 import bpy
 
 _handlers = []  # (name of a bpy.app.handlers list, function)

@@ -7,6 +7,7 @@
 
 The LUT image (float EXR, Non-Color, Linear filter, Extend) is packed into the .blend so a saved file
 renders without the texture file."""
+
 import math
 
 import bpy

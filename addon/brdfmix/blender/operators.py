@@ -4,6 +4,7 @@ Build Atlas runs its build in a worker thread (tasks.AtlasBuildTask); the modal 
 a window-manager timer, shows the progress bar and status text, and cancels on Esc. `execute`
 (scripts, background mode) builds synchronously. Create Material / Create Sequence prepare a
 creation space that is not cached yet the same way (tasks.CreationSpaceTask)."""
+
 import os
 
 import bpy
@@ -24,13 +25,15 @@ def _api():
     return api
 
 
-
 def open_database_or_report(report, source, cache_dir):
     try:
         return props.runtime.database(source, cache_dir)
     except Exception as exc:  # noqa: BLE001 (reported)
-        report({"ERROR"}, f"cannot open database '{source}': {describe(exc)} "
-                          f"(the folders are listed in Preferences > Add-ons > brdfmix)")
+        report(
+            {"ERROR"},
+            f"cannot open database '{source}': {describe(exc)} "
+            f"(the folders are listed in Preferences > Add-ons > brdfmix)",
+        )
         return None
 
 
@@ -57,8 +60,12 @@ class BRDFMIX_OT_build_atlas(bpy.types.Operator):
     bl_label = "Build Atlas"
     bl_options = {"REGISTER"}  # no UNDO: the atlas lives in the session, not in the .blend
 
-    source: StringProperty(name="Database", default="", options={"SKIP_SAVE"},
-                           description="Database source ('builtin' or a folder); empty = the panel's selection")
+    source: StringProperty(
+        name="Database",
+        default="",
+        options={"SKIP_SAVE"},
+        description="Database source ('builtin' or a folder); empty = the panel's selection",
+    )
 
     _timer = None
 
@@ -135,8 +142,9 @@ class BRDFMIX_OT_open_database(bpy.types.Operator):
     bl_label = "Open Database"
     bl_options = {"REGISTER"}
 
-    source: StringProperty(name="Database", default="", options={"SKIP_SAVE"},
-                           description="Database source; empty = the panel's selection")
+    source: StringProperty(
+        name="Database", default="", options={"SKIP_SAVE"}, description="Database source; empty = the panel's selection"
+    )
 
     def execute(self, context):
         s = props.settings(context)
@@ -190,8 +198,7 @@ class BRDFMIX_OT_interest_remove(bpy.types.Operator):
         s = props.settings(context)
         entries = s.interest_a if self.which == "A" else s.interest_b
         if not 0 <= self.index < len(entries):
-            self.report({"ERROR"}, f"interest point {self.which} has no entry {self.index + 1} "
-                                   f"(it has {len(entries)})")
+            self.report({"ERROR"}, f"interest point {self.which} has no entry {self.index + 1} (it has {len(entries)})")
             return {"CANCELLED"}
         entries.remove(self.index)
         return {"FINISHED"}
@@ -300,7 +307,9 @@ class BRDFMIX_OT_create_material(_CreatesBetweenInterestPoints, bpy.types.Operat
         obj = assign_to_active_object(context, material)
         info = _api().material_info(material)
         where = f", assigned to '{obj.name}'" if obj is not None else ""
-        self.report({"INFO"}, f"created '{material.name}' (fit error {panel_model.fit_error_text(info['fit_error'])}){where}")
+        self.report(
+            {"INFO"}, f"created '{material.name}' (fit error {panel_model.fit_error_text(info['fit_error'])}){where}"
+        )
         return {"FINISHED"}
 
 
@@ -337,14 +346,22 @@ class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operat
         if points is None:
             return {"CANCELLED"}
         try:
-            materials = _api().create_sequence(atlas, points[0], points[1], steps=s.steps,
-                                               name=s.sequence_name.strip() or "transition", spheres=s.spheres,
-                                               route=s.route)
+            materials = _api().create_sequence(
+                atlas,
+                points[0],
+                points[1],
+                steps=s.steps,
+                name=s.sequence_name.strip() or "transition",
+                spheres=s.spheres,
+                route=s.route,
+            )
         except Exception as exc:  # noqa: BLE001 (reported)
             self.report({"ERROR"}, f"could not create the sequence: {describe(exc)}")
             return {"CANCELLED"}
         extra = " and a row of spheres" if s.spheres else ""
-        self.report({"INFO"}, f"created {len(materials)} materials '{materials[0].name}' .. '{materials[-1].name}'{extra}")
+        self.report(
+            {"INFO"}, f"created {len(materials)} materials '{materials[0].name}' .. '{materials[-1].name}'{extra}"
+        )
         return {"FINISHED"}
 
 
@@ -352,8 +369,11 @@ class _ExportsActiveMaterial(ExportHelper):
     """Shared by the export operators: the active brdfmix material, a file browser that proposes
     MATERIAL.ext beside the .blend, and the checks before writing (reported, never raised)."""
 
-    overwrite: BoolProperty(name="Overwrite", default=False,
-                            description="Replace the files if they exist (otherwise existing files are kept)")
+    overwrite: BoolProperty(
+        name="Overwrite",
+        default=False,
+        description="Replace the files if they exist (otherwise existing files are kept)",
+    )
 
     @classmethod
     def poll(cls, context):
@@ -372,8 +392,10 @@ class _ExportsActiveMaterial(ExportHelper):
         """(material, path with the extension) or (None, None) after reporting why not."""
         material = props.active_brdfmix_material(context)
         if material is None:
-            self.report({"ERROR"}, "the active object's material is not a brdfmix material: select one made with "
-                                   "Create Material")
+            self.report(
+                {"ERROR"},
+                "the active object's material is not a brdfmix material: select one made with Create Material",
+            )
             return None, None
         path = bpy.path.abspath(self.filepath)
         if not path.lower().endswith(self.filename_ext):
@@ -384,8 +406,10 @@ class _ExportsActiveMaterial(ExportHelper):
         """True (after reporting) when one of `paths` exists and Overwrite is off."""
         existing = [p for p in paths if p is not None and os.path.exists(p)]
         if existing and not self.overwrite:
-            self.report({"ERROR"}, f"'{existing[0]}' exists: tick Overwrite in the file browser's options or choose "
-                                   f"another name")
+            self.report(
+                {"ERROR"},
+                f"'{existing[0]}' exists: tick Overwrite in the file browser's options or choose another name",
+            )
             return True
         return False
 
@@ -423,8 +447,11 @@ class BRDFMIX_OT_export_mtlx(_ExportsActiveMaterial, bpy.types.Operator):
 
     filename_ext = ".mtlx"
     filter_glob: StringProperty(default="*.mtlx", options={"HIDDEN"})
-    write_usd: BoolProperty(name="USD stage", default=True,
-                            description="Also write NAME.usda: a sphere bound to a material referencing the .mtlx")
+    write_usd: BoolProperty(
+        name="USD stage",
+        default=True,
+        description="Also write NAME.usda: a sphere bound to a material referencing the .mtlx",
+    )
 
     def execute(self, context):
         from ..core.mtlx import output_paths
@@ -445,6 +472,15 @@ class BRDFMIX_OT_export_mtlx(_ExportsActiveMaterial, bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (BRDFMIX_OT_build_atlas, BRDFMIX_OT_cancel_build, BRDFMIX_OT_open_database, BRDFMIX_OT_interest_add,
-           BRDFMIX_OT_interest_remove, BRDFMIX_OT_create_material, BRDFMIX_OT_take_t, BRDFMIX_OT_create_sequence,
-           BRDFMIX_OT_export_binary, BRDFMIX_OT_export_mtlx)
+classes = (
+    BRDFMIX_OT_build_atlas,
+    BRDFMIX_OT_cancel_build,
+    BRDFMIX_OT_open_database,
+    BRDFMIX_OT_interest_add,
+    BRDFMIX_OT_interest_remove,
+    BRDFMIX_OT_create_material,
+    BRDFMIX_OT_take_t,
+    BRDFMIX_OT_create_sequence,
+    BRDFMIX_OT_export_binary,
+    BRDFMIX_OT_export_mtlx,
+)

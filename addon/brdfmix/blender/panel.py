@@ -6,6 +6,7 @@ Material properties. Drawing only reads: every change goes through an operator o
     Atlas      method, Auto, Build Atlas (progress + Cancel while it runs); Advanced sub-panel
     t          slider (live on the active brdfmix material), Create Material / Sequence, Export .binary / MaterialX
     Active     the active brdfmix material: t, simplex, contributing materials and weights, fit error"""
+
 import bpy
 
 from ..core import panel_model
@@ -131,8 +132,9 @@ def _draw_create(layout, context, s):
     layout.prop(s, "t", slider=True)
     task = props.runtime.space_task
     if task is not None and not task.job.poll().done:
-        layout.label(text=f"triangulating the creation space: {task.job.poll().elapsed:.0f} s (Esc cancels)",
-                     icon="SORTTIME")
+        layout.label(
+            text=f"triangulating the creation space: {task.job.poll().elapsed:.0f} s (Esc cancels)", icon="SORTTIME"
+        )
     col = layout.column(align=True)
     col.prop(s, "material_name", text="Name")
     col.operator(operators.BRDFMIX_OT_create_material.bl_idname, icon="ADD")
@@ -267,5 +269,10 @@ class BRDFMIX_PT_material_advanced(bpy.types.Panel):
         draw_advanced(self.layout, context)
 
 
-classes = (BRDFMIX_UL_materials, BRDFMIX_PT_main, BRDFMIX_PT_main_advanced, BRDFMIX_PT_material,
-           BRDFMIX_PT_material_advanced)
+classes = (
+    BRDFMIX_UL_materials,
+    BRDFMIX_PT_main,
+    BRDFMIX_PT_main_advanced,
+    BRDFMIX_PT_material,
+    BRDFMIX_PT_material_advanced,
+)

@@ -3,6 +3,7 @@
 The class's bl_idname must equal the add-on's module name as Blender knows it ('brdfmix' for a legacy
 add-on, e.g. 'bl_ext.user_default.brdfmix' for an extension), so addon.register() sets it at runtime
 from the name it is given instead of hard-coding it here."""
+
 import os
 import textwrap
 
@@ -18,7 +19,9 @@ state = {"addon_name": None, "native_ok": False, "native_message": "not checked 
 class BRDFMIX_PG_source(bpy.types.PropertyGroup):
     """One MERL or NBRDF database folder (the kind is detected from the files when opened)."""
 
-    path: StringProperty(name="Folder", subtype="DIR_PATH", description="A folder of MERL .binary files or NBRDF networks")
+    path: StringProperty(
+        name="Folder", subtype="DIR_PATH", description="A folder of MERL .binary files or NBRDF networks"
+    )
     enabled: BoolProperty(name="Use", default=True, description="Offer this database's materials")
 
 
@@ -144,4 +147,10 @@ def database_sources(prefs):
     return out
 
 
-classes = (BRDFMIX_PG_source, BRDFMIX_OT_source_add, BRDFMIX_OT_source_remove, BRDFMIX_UL_sources, BRDFMIX_AddonPreferences)
+classes = (
+    BRDFMIX_PG_source,
+    BRDFMIX_OT_source_add,
+    BRDFMIX_OT_source_remove,
+    BRDFMIX_UL_sources,
+    BRDFMIX_AddonPreferences,
+)

@@ -18,6 +18,7 @@ The bake is the one of this Blender's Smith masking (separable up to 3.5, height
 A material made from a preset also carries material["brdfmix_preset"] (JSON: name, category, tags,
 description, the bake's sidecar, the thumbnail and a digest of its LUT pixels), so saving it again as
 a preset gives the same files while it is unchanged."""
+
 import base64
 import hashlib
 import json
@@ -69,10 +70,19 @@ def material_from_preset(preset, name=None):
     material = api.material_from_model(model, name or p.name, recipe=p.meta["recipe"])
     try:
         digest, _ = _lut_digest(material)
-        material[PRESET_KEY] = json.dumps({"name": p.name, "category": p.category, "tags": p.tags,
-                                           "description": p.description, "fit": p.meta["fit"],
-                                           "smith_g": sidecar["smith_g"], "sidecar": sidecar, "lut_sha256": digest,
-                                           "thumbnail_png": base64.b64encode(p.thumbnail.read_bytes()).decode()})
+        material[PRESET_KEY] = json.dumps(
+            {
+                "name": p.name,
+                "category": p.category,
+                "tags": p.tags,
+                "description": p.description,
+                "fit": p.meta["fit"],
+                "smith_g": sidecar["smith_g"],
+                "sidecar": sidecar,
+                "lut_sha256": digest,
+                "thumbnail_png": base64.b64encode(p.thumbnail.read_bytes()).decode(),
+            }
+        )
     except BaseException:
         api._remove_material(material)
         raise
@@ -130,8 +140,13 @@ def _model_of(material, info):
     meta = preset_info(material)
     record = info["model"]
     got = _lut_digest(material)
-    if meta and got is not None and got[0] == meta.get("lut_sha256") and \
-            meta["sidecar"]["alphas"] == record["alphas"] and meta["sidecar"]["smith_g"] == record["smith_g"]:
+    if (
+        meta
+        and got is not None
+        and got[0] == meta.get("lut_sha256")
+        and meta["sidecar"]["alphas"] == record["alphas"]
+        and meta["sidecar"]["smith_g"] == record["smith_g"]
+    ):
         return presets.model_from_lut(got[1], meta["sidecar"]), meta, base64.b64decode(meta["thumbnail_png"])
     model = api.material_model(material)
     model["error"] = record.get("fit_error") or 0.0
@@ -147,8 +162,9 @@ def save_preset(material, library, name=None, category=None, tags=None, descript
         raise InvalidArgument(f"expected a material, got {type(material).__name__}")
     info = api.material_info(material)
     if info is None:
-        raise InvalidArgument(f"material '{material.name}' is not a brdfmix material; only brdfmix materials "
-                              f"can be saved as presets")
+        raise InvalidArgument(
+            f"material '{material.name}' is not a brdfmix material; only brdfmix materials can be saved as presets"
+        )
     if not library:
         raise InvalidArgument("no preset library folder: set one in the brdfmix add-on preferences")
     model, meta, thumbnail = _model_of(material, info)
@@ -156,13 +172,20 @@ def save_preset(material, library, name=None, category=None, tags=None, descript
     record = info["model"]
     fit = {"n_lobes": len(record["alphas"]), "n_bins": int(record["n_bins"])}
     simplex = record["simplex"][0] if record["simplex"] else None
-    return presets.write_preset(os.path.expanduser(os.fspath(library)), name or meta.get("name") or material.name,
-                                {record["smith_g"]: model}, recipe=info["recipe"],
-                                category=meta.get("category", "") if category is None else category,
-                                tags=meta.get("tags", []) if tags is None else tags,
-                                description=meta.get("description", "") if description is None else description,
-                                weights=record["weights"], simplex=simplex, fit=meta.get("fit", fit),
-                                thumbnail=thumbnail, overwrite=overwrite)
+    return presets.write_preset(
+        os.path.expanduser(os.fspath(library)),
+        name or meta.get("name") or material.name,
+        {record["smith_g"]: model},
+        recipe=info["recipe"],
+        category=meta.get("category", "") if category is None else category,
+        tags=meta.get("tags", []) if tags is None else tags,
+        description=meta.get("description", "") if description is None else description,
+        weights=record["weights"],
+        simplex=simplex,
+        fit=meta.get("fit", fit),
+        thumbnail=thumbnail,
+        overwrite=overwrite,
+    )
 
 
 # --------------------------------------------------------------------------------------------------
@@ -200,11 +223,16 @@ def _write_catalogs(folder, paths):
     cats = read_catalogs(folder)
     for path in paths:
         cats[catalog_uuid(path)] = (path, path.replace("/", "-"))
-    lines = ["# This is an Asset Catalog Definition file for Blender.", "#",
-             "# Empty lines and lines starting with `#` will be ignored.",
-             "# The first non-ignored line should be the version indicator.",
-             '# Other lines are of the format "UUID:catalog/path/for/assets:simple catalog name"', "",
-             "VERSION 1", ""]
+    lines = [
+        "# This is an Asset Catalog Definition file for Blender.",
+        "#",
+        "# Empty lines and lines starting with `#` will be ignored.",
+        "# The first non-ignored line should be the version indicator.",
+        '# Other lines are of the format "UUID:catalog/path/for/assets:simple catalog name"',
+        "",
+        "VERSION 1",
+        "",
+    ]
     lines += [f"{u}:{p}:{s}" for u, (p, s) in sorted(cats.items(), key=lambda kv: kv[1][0])]
     atomic.write_text(Path(folder) / CATALOG_FILE, "\n".join(lines) + "\n")
 
@@ -258,8 +286,11 @@ def write_asset_library(library, blend_path, register=False, library_name="brdfm
                 coll.remove(block)
     if register:
         compat.register_asset_library(library_name, str(blend_path.parent))
-    return {"blend": str(blend_path), "assets": [p.name for p in found],
-            "catalogs": {catalog_uuid(c): c for c in sorted(paths)}}
+    return {
+        "blend": str(blend_path),
+        "assets": [p.name for p in found],
+        "catalogs": {catalog_uuid(c): c for c in sorted(paths)},
+    }
 
 
 def main(argv=None):
@@ -274,18 +305,23 @@ def main(argv=None):
 
     from ..core.errors import BrdfmixError, worded
 
-    p = argparse.ArgumentParser(prog="write_asset_library", description="Write a Blender asset library (.blend + "
-                                "catalogs) from a brdfmix preset folder.")
+    p = argparse.ArgumentParser(
+        prog="write_asset_library",
+        description="Write a Blender asset library (.blend + catalogs) from a brdfmix preset folder.",
+    )
     p.add_argument("library", help="preset folder (e.g. presets/library)")
     p.add_argument("output", help="the .blend to write (blender_assets.cats.txt goes next to it)")
-    p.add_argument("--register", action="store_true", help="add the folder to Preferences > File Paths > Asset Libraries")
+    p.add_argument(
+        "--register", action="store_true", help="add the folder to Preferences > File Paths > Asset Libraries"
+    )
     p.add_argument("--name", default="brdfmix presets", help="the asset library's name in the preferences")
     p.add_argument("--save-preferences", action="store_true", help="save the preferences (with --register)")
     p.add_argument("--force", action="store_true", help="replace the .blend if it exists")
     args = p.parse_args(argv)
     try:
-        out = write_asset_library(args.library, args.output, register=args.register, library_name=args.name,
-                                  overwrite=args.force)
+        out = write_asset_library(
+            args.library, args.output, register=args.register, library_name=args.name, overwrite=args.force
+        )
         if args.register and args.save_preferences:
             bpy.ops.wm.save_userpref()
     except (BrdfmixError, OSError, ValueError) as exc:

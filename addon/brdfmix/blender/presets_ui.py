@@ -5,6 +5,7 @@ the shipped library (if the add-on carries one) and the user library folder of t
 preferences; search filters by name, tag, category and description. The work is done by
 presets_blender.py (headless); this module only draws and reports. The core is imported inside the
 operators so that registering never needs the native module."""
+
 import os
 from pathlib import Path
 
@@ -93,7 +94,9 @@ def _preset_items(self, context):
 class BRDFMIX_PG_presets(bpy.types.PropertyGroup):
     """The browser's state (window manager: not saved in .blend files)."""
 
-    search: StringProperty(name="Search", description="Words of the name, tags or category", options={"TEXTEDIT_UPDATE"})
+    search: StringProperty(
+        name="Search", description="Words of the name, tags or category", options={"TEXTEDIT_UPDATE"}
+    )
     preset: EnumProperty(name="Preset", items=_preset_items)
     save_name: StringProperty(name="Name", description="Preset name (default: the material's)")
     save_category: StringProperty(name="Category", description="e.g. metals, paints, fabrics")
@@ -186,10 +189,15 @@ class BRDFMIX_OT_preset_save(bpy.types.Operator):
             return {"CANCELLED"}
         s = _state(context)
         try:
-            p = presets_blender.save_preset(material, library, name=s.save_name.strip() or None,
-                                            category=s.save_category.strip() or None,
-                                            tags=s.save_tags if s.save_tags.strip() else None,
-                                            description=s.save_description.strip() or None, overwrite=s.overwrite)
+            p = presets_blender.save_preset(
+                material,
+                library,
+                name=s.save_name.strip() or None,
+                category=s.save_category.strip() or None,
+                tags=s.save_tags if s.save_tags.strip() else None,
+                description=s.save_description.strip() or None,
+                overwrite=s.overwrite,
+            )
             available_presets(context, refresh=True)
         except Exception as exc:  # noqa: BLE001 (_fail reports it)
             return _fail(self, exc)
@@ -209,8 +217,10 @@ class BRDFMIX_OT_preset_refresh(bpy.types.Operator):
             found = available_presets(context, refresh=True)
         except Exception as exc:  # noqa: BLE001 (_fail reports it)
             return _fail(self, exc)
-        self.report({"INFO"}, f"{len(found)} presets" + (f", {len(_cache['errors'])} damaged (skipped)"
-                                                           if _cache["errors"] else ""))
+        self.report(
+            {"INFO"},
+            f"{len(found)} presets" + (f", {len(_cache['errors'])} damaged (skipped)" if _cache["errors"] else ""),
+        )
         return {"FINISHED"}
 
 
@@ -282,10 +292,18 @@ class BRDFMIX_OT_preset_asset_library(bpy.types.Operator):
 
     filepath: StringProperty(subtype="FILE_PATH", default="brdfmix_presets.blend")
     filter_glob: StringProperty(default="*.blend", options={"HIDDEN"})
-    source: EnumProperty(name="Presets", items=[("USER", "User Library", "The user library of the preferences"),
-                                                ("SHIPPED", "Shipped Library", "The presets that come with brdfmix")])
-    register_library: BoolProperty(name="Register in Preferences", default=True,
-                                   description="Add the folder to Preferences > File Paths > Asset Libraries")
+    source: EnumProperty(
+        name="Presets",
+        items=[
+            ("USER", "User Library", "The user library of the preferences"),
+            ("SHIPPED", "Shipped Library", "The presets that come with brdfmix"),
+        ],
+    )
+    register_library: BoolProperty(
+        name="Register in Preferences",
+        default=True,
+        description="Add the folder to Preferences > File Paths > Asset Libraries",
+    )
     overwrite: BoolProperty(name="Overwrite", default=True)
 
     def invoke(self, context, event):
@@ -300,8 +318,9 @@ class BRDFMIX_OT_preset_asset_library(bpy.types.Operator):
             self.report({"ERROR"}, "that preset library is not available (set the user library in the preferences)")
             return {"CANCELLED"}
         try:
-            out = presets_blender.write_asset_library(library, bpy.path.abspath(self.filepath),
-                                                      register=self.register_library, overwrite=self.overwrite)
+            out = presets_blender.write_asset_library(
+                library, bpy.path.abspath(self.filepath), register=self.register_library, overwrite=self.overwrite
+            )
         except Exception as exc:  # noqa: BLE001 (_fail reports it)
             return _fail(self, exc)
         self.report({"INFO"}, f"wrote {len(out['assets'])} material assets to {out['blend']}")
@@ -351,5 +370,13 @@ class BRDFMIX_PT_presets(bpy.types.Panel):
         layout.operator(BRDFMIX_OT_preset_asset_library.bl_idname, icon="ASSET_MANAGER")
 
 
-classes = (BRDFMIX_PG_presets, BRDFMIX_OT_preset_apply, BRDFMIX_OT_preset_save, BRDFMIX_OT_preset_refresh,
-           BRDFMIX_OT_preset_import, BRDFMIX_OT_preset_export, BRDFMIX_OT_preset_asset_library, BRDFMIX_PT_presets)
+classes = (
+    BRDFMIX_PG_presets,
+    BRDFMIX_OT_preset_apply,
+    BRDFMIX_OT_preset_save,
+    BRDFMIX_OT_preset_refresh,
+    BRDFMIX_OT_preset_import,
+    BRDFMIX_OT_preset_export,
+    BRDFMIX_OT_preset_asset_library,
+    BRDFMIX_PT_presets,
+)

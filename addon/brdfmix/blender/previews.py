@@ -7,6 +7,7 @@ on Blender's main thread turns what is ready into previews, a few at a time, so 
     previews.pump()                           # what the timer does (tests call it directly)
 
 The collection is created by register() and freed by unregister() (the add-on's hooks)."""
+
 import queue
 
 import bpy
@@ -68,8 +69,9 @@ def request(source, cache_dir=None, size=THUMBNAIL_SIZE):
 
         database = open_database(source, cache_dir=cache_dir or None)
         cache = ThumbnailCache(cache_dir or None, size=size)
-        render_all(database, cache, progress=progress,
-                   on_thumbnail=lambda name, pixels: _ready.put((source, name, pixels)))
+        render_all(
+            database, cache, progress=progress, on_thumbnail=lambda name, pixels: _ready.put((source, name, pixels))
+        )
         return len(database)
 
     from ..core.errors import Cancelled

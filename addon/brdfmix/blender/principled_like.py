@@ -3,6 +3,7 @@ Diffuse(base) + Glossy GGX(roughness) whose colour is Schlick's Fresnel on the v
 F = F0 + (1 - F0) (1 - dot(Normal, Incoming))^5 (Math + Vector Math nodes). Not the Principled BSDF:
 that one applies Fresnel on the half-vector angle and a retro-reflective Disney diffuse, so its
 parameters would not mean what the fit means."""
+
 import bpy
 
 from . import compat

@@ -9,12 +9,12 @@ applies the t the user asked for last.
 
 api.py and the core are imported on first use, so the add-on's module imports without the native
 module (enabling then shows the reason in the preferences instead of failing)."""
+
 import json
 import time
 
 import bpy
-from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty,
-                       StringProperty)
+from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from ..core import panel_model
 from ..core.coalesce import Coalescer
@@ -153,8 +153,12 @@ def active_brdfmix_material(context=None):
 
 def atlas_params(s):
     """The scene's atlas settings as api.build_atlas keyword arguments."""
-    params = {"method": s.method, "auto": bool(s.auto), "n_clusters": int(s.n_clusters) or None,
-              "resolution": "native" if s.resolution_mode == "NATIVE" else f"uniform {int(s.resolution)}"}
+    params = {
+        "method": s.method,
+        "auto": bool(s.auto),
+        "n_clusters": int(s.n_clusters) or None,
+        "resolution": "native" if s.resolution_mode == "NATIVE" else f"uniform {int(s.resolution)}",
+    }
     if not s.auto:
         params.update(n_components=int(s.n_components), n_neighbors=int(s.n_neighbors))
     return params
@@ -164,12 +168,14 @@ def field_words(*owners):
     """words(name, value) for core.errors.worded: an API parameter named in an error as the UI field that
     sets it, a property of one of `owners` (property groups or operators): 'the Components field' for
     n_components; None when no field sets it."""
+
     def words(name, value):
         for owner in owners:
             prop = owner.bl_rna.properties.get(name)
             if prop is not None:
                 return f"the {prop.name} field"
         return None
+
     return words
 
 
@@ -216,8 +222,10 @@ def _apply_t(name, t):
     info = api.material_info(material)
     recipe = info["recipe"] if info else None
     if recipe is None:
-        runtime.live_error = (f"'{name}' has no recipe (applied without its database): t cannot change it; "
-                              f"create the material with Create Material")
+        runtime.live_error = (
+            f"'{name}' has no recipe (applied without its database): t cannot change it; "
+            f"create the material with Create Material"
+        )
         return
     atlas = runtime.matching_atlas(recipe)
     if atlas is None:
@@ -271,8 +279,10 @@ def _poll_rederive():
         if pending is not None:
             runtime.live.submit(*pending)
     else:
-        runtime.live_error = (f"could not re-derive the material's atlas: {snap.error}; open its database in "
-                              f"Preferences > Add-ons > brdfmix and press Build Atlas")
+        runtime.live_error = (
+            f"could not re-derive the material's atlas: {snap.error}; open its database in "
+            f"Preferences > Add-ons > brdfmix and press Build Atlas"
+        )
     return False
 
 
@@ -323,8 +333,10 @@ _source_items = []  # Blender needs the enum strings kept alive by Python
 
 
 def _database_items(self, context):
-    items = [(src, source_label(src), "The built-in database" if src == "builtin" else src, i)
-             for i, src in enumerate(sources(context))]
+    items = [
+        (src, source_label(src), "The built-in database" if src == "builtin" else src, i)
+        for i, src in enumerate(sources(context))
+    ]
     _source_items[:] = items
     return _source_items
 
@@ -350,44 +362,89 @@ class BRDFMIX_PG_interest(bpy.types.PropertyGroup):
     """One material of an interest point and its weight (weights are normalised to sum to 1)."""
 
     material: StringProperty(name="Material", description="A material of the database")
-    weight: FloatProperty(name="Weight", default=1.0, min=0.0, soft_max=10.0,
-                          description="Relative weight in the mix (normalised to sum to 1)")
+    weight: FloatProperty(
+        name="Weight",
+        default=1.0,
+        min=0.0,
+        soft_max=10.0,
+        description="Relative weight in the mix (normalised to sum to 1)",
+    )
 
 
 class BRDFMIX_PG_scene(bpy.types.PropertyGroup):
-    database: EnumProperty(name="Database", items=_database_items, update=_on_database,
-                           description="Where the materials come from (add folders in Preferences > Add-ons > brdfmix)")
+    database: EnumProperty(
+        name="Database",
+        items=_database_items,
+        update=_on_database,
+        description="Where the materials come from (add folders in Preferences > Add-ons > brdfmix)",
+    )
     listed_source: StringProperty(options={"HIDDEN"})
     materials: CollectionProperty(type=BRDFMIX_PG_listed)
     material_index: IntProperty(name="Material", default=0, min=0)
-    search: StringProperty(name="Search", options={"TEXTEDIT_UPDATE"},
-                           description="Show only materials whose name contains every word")
+    search: StringProperty(
+        name="Search", options={"TEXTEDIT_UPDATE"}, description="Show only materials whose name contains every word"
+    )
     interest_a: CollectionProperty(type=BRDFMIX_PG_interest)
     interest_b: CollectionProperty(type=BRDFMIX_PG_interest)
-    method: EnumProperty(name="Method", items=METHOD_ITEMS, default="mds",
-                         description="Dimensionality reduction of the atlas")
-    auto: BoolProperty(name="Auto", default=True,
-                       description="Choose the number of components and neighbours by the error sweep")
-    n_components: IntProperty(name="Components", default=7, min=1, soft_max=30,
-                              description="Dimensions of the reduced space (when Auto is off)")
-    n_neighbors: IntProperty(name="Neighbours", default=10, min=1, soft_max=50,
-                             description="k of the nearest-neighbour graphs (when Auto is off)")
-    n_clusters: IntProperty(name="Clusters", default=0, min=0, soft_max=50,
-                            description="Number of clusters; 0 = chosen by the silhouette")
-    resolution_mode: EnumProperty(name="Slices", items=[
-        ("NATIVE", "Native", "The MERL grid's own 90 x 90 slice"),
-        ("UNIFORM", "Uniform", "A uniform N x N slice (the thesis used 512)")], default="NATIVE")
-    resolution: IntProperty(name="Resolution", default=128, min=2, max=4096, soft_max=512,
-                            description="N of the uniform N x N slices")
-    t: FloatProperty(name="t", default=0.5, min=0.0, max=1.0, precision=3, update=_on_t,
-                     description="Position between interest point A (0) and B (1); dragging updates the "
-                                 "active brdfmix material live")
+    method: EnumProperty(
+        name="Method", items=METHOD_ITEMS, default="mds", description="Dimensionality reduction of the atlas"
+    )
+    auto: BoolProperty(
+        name="Auto", default=True, description="Choose the number of components and neighbours by the error sweep"
+    )
+    n_components: IntProperty(
+        name="Components",
+        default=7,
+        min=1,
+        soft_max=30,
+        description="Dimensions of the reduced space (when Auto is off)",
+    )
+    n_neighbors: IntProperty(
+        name="Neighbours",
+        default=10,
+        min=1,
+        soft_max=50,
+        description="k of the nearest-neighbour graphs (when Auto is off)",
+    )
+    n_clusters: IntProperty(
+        name="Clusters", default=0, min=0, soft_max=50, description="Number of clusters; 0 = chosen by the silhouette"
+    )
+    resolution_mode: EnumProperty(
+        name="Slices",
+        items=[
+            ("NATIVE", "Native", "The MERL grid's own 90 x 90 slice"),
+            ("UNIFORM", "Uniform", "A uniform N x N slice (the thesis used 512)"),
+        ],
+        default="NATIVE",
+    )
+    resolution: IntProperty(
+        name="Resolution", default=128, min=2, max=4096, soft_max=512, description="N of the uniform N x N slices"
+    )
+    t: FloatProperty(
+        name="t",
+        default=0.5,
+        min=0.0,
+        max=1.0,
+        precision=3,
+        update=_on_t,
+        description="Position between interest point A (0) and B (1); dragging updates the "
+        "active brdfmix material live",
+    )
     material_name: StringProperty(name="Name", description="Name of the new material (empty: from A, B and t)")
-    route: EnumProperty(name="Route", items=[
-        ("segment", "Segment", "The straight segment from A to B in the reduced space"),
-        ("path", "Graph path", "The shortest path of the nearest-neighbour graph through the database materials "
-                               "between A and B (t by length along it)")], default="segment",
-        description="The route t follows from A to B (Create Material, Create Sequence and the live t)")
+    route: EnumProperty(
+        name="Route",
+        items=[
+            ("segment", "Segment", "The straight segment from A to B in the reduced space"),
+            (
+                "path",
+                "Graph path",
+                "The shortest path of the nearest-neighbour graph through the database materials "
+                "between A and B (t by length along it)",
+            ),
+        ],
+        default="segment",
+        description="The route t follows from A to B (Create Material, Create Sequence and the live t)",
+    )
     steps: IntProperty(name="Steps", default=7, min=2, max=1001, soft_max=51, description="Materials in the sequence")
     spheres: BoolProperty(name="Spheres", default=False, description="Also add a row of spheres with the materials")
     sequence_name: StringProperty(name="Sequence", default="transition", description="Name of the sequence")

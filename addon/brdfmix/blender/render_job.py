@@ -13,6 +13,7 @@ is then render_scene's dome node tree), optional "engines": [...],
 file) and DIR/blender.json (Blender version, engine ids, seconds per render). Lights are in the camera
 frame of brdfmix's renderer; the scene is render_scene.build_scene's (sun lamps of angle 0, no shadows:
 the sphere is convex)."""
+
 import json
 import os
 import sys
@@ -31,10 +32,14 @@ def _cycles_osl():
     import glob
 
     if not bpy.app.build_options.cycles_osl:
-        raise RuntimeError(f"Blender {bpy.app.version_string} is built without OSL: render OSL shaders with PyPI's bpy "
-                           f"(4.5+), whose Cycles has it")
+        raise RuntimeError(
+            f"Blender {bpy.app.version_string} is built without OSL: render OSL shaders with PyPI's bpy "
+            f"(4.5+), whose Cycles has it"
+        )
     # oslquery lives in Blender's bundled site-packages, which PyPI's bpy module does not put on sys.path
-    for folder in glob.glob(os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib", "python3*", "site-packages")):
+    for folder in glob.glob(
+        os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib", "python3*", "site-packages")
+    ):
         if folder not in sys.path:
             sys.path.append(folder)
     import _cycles
@@ -59,8 +64,10 @@ def osl_material(name, osl_path, include_dirs=(), files=None):
     shutil.copy(osl_path, source)
     compiled = os.path.splitext(source)[0] + ".oso"
     if not _cycles.osl_compile(source, compiled):
-        raise RuntimeError(f"Cycles' OSL compiler (OSL {_cycles.osl_version_string.replace(' ', '')}) rejected "
-                           f"'{osl_path}' (its errors are printed above)")
+        raise RuntimeError(
+            f"Cycles' OSL compiler (OSL {_cycles.osl_version_string.replace(' ', '')}) rejected "
+            f"'{osl_path}' (its errors are printed above)"
+        )
     material, script = node_group.surface_material(name, "ShaderNodeScript")
     script.mode = "EXTERNAL"
     script.filepath = compiled
@@ -85,21 +92,32 @@ def run(job):
             material = osl_material(m["name"], m["osl"], m.get("include_dirs", ()), m.get("files", {}))
         elif "principled" in m:
             p = m["principled"]
-            material = principled_like.new_material(m["name"], p["base"], p["f0"], p["roughness"],
-                                                    distribution=m.get("distribution", "GGX"))
+            material = principled_like.new_material(
+                m["name"], p["base"], p["f0"], p["roughness"], distribution=m.get("distribution", "GGX")
+            )
         else:
             image = node_group.load_lut_image(m["exr"], name=m["name"] + " lut")
-            group = node_group.build_node_group(m["name"], image, m["alphas"], distribution=m.get("distribution", "GGX"))
+            group = node_group.build_node_group(
+                m["name"], image, m["alphas"], distribution=m.get("distribution", "GGX")
+            )
             material = node_group.new_material(m["name"], group)
         materials.append((m["name"], material, m.get("engines"), m.get("kind")))
     for engine in job["engines"]:
         for setup in job["setups"]:
             if engine not in setup.get("engines", job["engines"]):
                 continue
-            scene = render_scene.build_scene(materials[0][1], size=job["size"], lights=setup["lights"],
-                                             world_strength=setup.get("world", 0.0), engine=engine,
-                                             dome=setup.get("dome"),
-                                             samples=job["samples"][engine] * setup.get("sample_factors", {}).get(engine, setup.get("sample_factor", 1)), margin=job["margin"], shadows=False)
+            scene = render_scene.build_scene(
+                materials[0][1],
+                size=job["size"],
+                lights=setup["lights"],
+                world_strength=setup.get("world", 0.0),
+                engine=engine,
+                dome=setup.get("dome"),
+                samples=job["samples"][engine]
+                * setup.get("sample_factors", {}).get(engine, setup.get("sample_factor", 1)),
+                margin=job["margin"],
+                shadows=False,
+            )
             if any("osl" in m for m in job["materials"]):
                 scene.cycles.shading_system = True  # OSL (CPU): Script nodes need it; Blender's nodes run on it too
             sphere = next(o for o in scene.objects if o.type == "MESH")
@@ -113,16 +131,21 @@ def run(job):
                 scene.render.filepath = path
                 t0 = time.perf_counter()
                 bpy.ops.render.render(write_still=True)
-                timings.append({"material": name, "engine": engine, "setup": setup["name"],
-                                "seconds": time.perf_counter() - t0})
-    info = {"blender": bpy.app.version_string, "version": list(bpy.app.version[:2]),
-            "eevee_engine": compat.eevee_engine_id(), "renders": timings}
+                timings.append(
+                    {"material": name, "engine": engine, "setup": setup["name"], "seconds": time.perf_counter() - t0}
+                )
+    info = {
+        "blender": bpy.app.version_string,
+        "version": list(bpy.app.version[:2]),
+        "eevee_engine": compat.eevee_engine_id(),
+        "renders": timings,
+    }
     with open(os.path.join(out_dir, "blender.json"), "w") as f:
         json.dump(info, f, indent=1)
 
 
 def main():
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
     if len(argv) != 1:
         raise SystemExit("usage: blender -b --factory-startup --python render_job.py -- JOB.json")
     with open(argv[0]) as f:

@@ -2,6 +2,7 @@
 "Measuring fidelity fairly"): a smooth unit sphere, an orthographic camera looking down -z,
 sun lamps of angle 0 (exact directional light, irradiance = strength), a black or uniform world,
 box filter, no denoiser, Standard view transform, float EXR output read back as linear pixels."""
+
 import os
 import tempfile
 
@@ -25,8 +26,18 @@ def reset_scene():
     return bpy.context.scene
 
 
-def build_scene(material, size=64, lights=(), world_strength=0.0, engine="CYCLES", samples=32, segments=192,
-                margin=MARGIN, shadows=True, dome=None):
+def build_scene(
+    material,
+    size=64,
+    lights=(),
+    world_strength=0.0,
+    engine="CYCLES",
+    samples=32,
+    segments=192,
+    margin=MARGIN,
+    shadows=True,
+    dome=None,
+):
     """Sphere with `material`, camera and lights [(direction_to_light (3,), irradiance (scalar or RGB))]
     in the camera frame (x right, y up, z towards the camera; the scene's world frame is that frame).
     shadows=False turns lamp shadows off (a convex sphere casts none on itself; the BSDF's own cosine

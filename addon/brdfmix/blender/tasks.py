@@ -7,6 +7,7 @@ False and Atlas.fit raises Cancelled), and a cancelled or failed build publishes
 previous atlas and the list's cluster tags stay as they were. CreationSpaceTask prepares a creation
 space that is not cached yet (its Delaunay triangulation can take a minute on a large database).
 Tests drive both through tick()."""
+
 import traceback
 
 import bpy
@@ -115,8 +116,11 @@ class AtlasBuildTask(WorkerTask):
         self._end(context)
         if snap.state == FINISHED:
             publish_atlas(self.source, snap.result, self.scene_name, self.cache_dir)
-            report({"INFO"}, f"atlas of '{props.source_label(self.source)}' built in {snap.elapsed:.1f} s: "
-                             f"{panel_model.atlas_summary(snap.result)}")
+            report(
+                {"INFO"},
+                f"atlas of '{props.source_label(self.source)}' built in {snap.elapsed:.1f} s: "
+                f"{panel_model.atlas_summary(snap.result)}",
+            )
             return {"FINISHED"}
         if snap.state == CANCELLED:
             report({"WARNING"}, "atlas build cancelled; nothing changed (the previous atlas, if any, is kept)")
@@ -136,7 +140,6 @@ def publish_atlas(source, atlas, scene_name, cache_dir):
         props.set_cluster_tags(s, source)
     elif props.current_source(s) == source:
         props.fill_material_list(s, source, cache_dir)
-
 
 
 class CreationSpaceTask(WorkerTask):
@@ -162,8 +165,10 @@ class CreationSpaceTask(WorkerTask):
         snap = self.job.poll()
         if not snap.done:
             h = self.atlas.n_components_
-            self._status(context, f"brdfmix: triangulating the creation space of A and B ({h}-D), "
-                                  f"{snap.elapsed:.0f} s; Esc cancels")
+            self._status(
+                context,
+                f"brdfmix: triangulating the creation space of A and B ({h}-D), {snap.elapsed:.0f} s; Esc cancels",
+            )
             previews.redraw()  # the panel's waiting line
             return RUNNING
         self._end(context)
@@ -172,4 +177,3 @@ class CreationSpaceTask(WorkerTask):
         elif snap.state == FAILED:
             report({"ERROR"}, f"could not prepare the creation space of A and B: {describe(snap.error)}")
         return snap.state
-

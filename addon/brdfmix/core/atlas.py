@@ -10,6 +10,7 @@ bpy-free: numpy and the native core only. Over 600 lines because the Atlas is on
 lifetime: the fitted space, its creation spaces and their caches, its recipes and its file format all
 share the fitted state, and splitting them would pass that state around instead.
 """
+
 import difflib
 import hashlib
 import io
@@ -54,7 +55,9 @@ def parse_interest(spec, names):
                 try:
                     items.append((name.strip(), float(w)))
                 except ValueError:
-                    raise InvalidArgument(f"interest point {spec!r}: weight {w!r} of '{name.strip()}' is not a number") from None
+                    raise InvalidArgument(
+                        f"interest point {spec!r}: weight {w!r} of '{name.strip()}' is not a number"
+                    ) from None
         else:
             items = [(text, 1.0)]
     elif isinstance(spec, dict):
@@ -99,8 +102,9 @@ def interest_label(interest):
 def _require(name):
     fn = getattr(native, name, None)
     if fn is None:
-        raise InvalidArgument(f"this brdfmix build has no native '{name}' (clustering/reduction/Delaunay "
-                              f"module missing); rebuild brdfmix")
+        raise InvalidArgument(
+            f"this brdfmix build has no native '{name}' (clustering/reduction/Delaunay module missing); rebuild brdfmix"
+        )
     return fn
 
 
@@ -304,9 +308,20 @@ class Atlas:
     n_clusters, n_components and n_neighbors are 1 .. N-1 (n_clusters 2 .. N-1) for N materials.
     """
 
-    def __init__(self, method="mds", auto=True, n_components=None, n_neighbors=None, n_clusters=None, k_min=7,
-                 resolution="native", normalization="zscore", random_state=0, max_cached_tables=16,
-                 reduction_input="normalized"):
+    def __init__(
+        self,
+        method="mds",
+        auto=True,
+        n_components=None,
+        n_neighbors=None,
+        n_clusters=None,
+        k_min=7,
+        resolution="native",
+        normalization="zscore",
+        random_state=0,
+        max_cached_tables=16,
+        reduction_input="normalized",
+    ):
         self.method = method
         self.auto = auto
         self.n_components = n_components
@@ -328,16 +343,33 @@ class Atlas:
         self._rmse = None
 
     def get_params(self):
-        return {k: getattr(self, k) for k in ("method", "auto", "n_components", "n_neighbors", "n_clusters", "k_min",
-                                              "resolution", "normalization", "random_state", "reduction_input")}
+        return {
+            k: getattr(self, k)
+            for k in (
+                "method",
+                "auto",
+                "n_components",
+                "n_neighbors",
+                "n_clusters",
+                "k_min",
+                "resolution",
+                "normalization",
+                "random_state",
+                "reduction_input",
+            )
+        }
 
     # --- fitting ----------------------------------------------------------------------------
     def _check_params(self, n):
         """The documented ranges (limits.py), checked before any work; InvalidArgument names the knob."""
         if str(self.normalization).replace("-", "_") not in ("zscore", "log_relative", "none"):
-            raise InvalidArgument(f"normalization must be 'zscore', 'log_relative' or 'none', got {self.normalization!r}")
+            raise InvalidArgument(
+                f"normalization must be 'zscore', 'log_relative' or 'none', got {self.normalization!r}"
+            )
         if self.reduction_input not in ("normalized", "raw"):
-            raise argument_error(f"{KNOB} must be 'normalized' or 'raw', got {self.reduction_input!r}", "reduction_input")
+            raise argument_error(
+                f"{KNOB} must be 'normalized' or 'raw', got {self.reduction_input!r}", "reduction_input"
+            )
         if self.method not in METHODS:
             raise argument_error(f"{KNOB} must be one of {', '.join(METHODS)}, got {self.method!r}", "method")
         if not isinstance(self.auto, (bool, np.bool_)):
@@ -354,11 +386,15 @@ class Atlas:
             if value is not None:
                 limits.integer(name, value, 1, n - 1)
             elif not self.auto and default > n - 1:
-                raise argument_error(f"{KNOB} defaults to {default}, more than the {n - 1} a database of {n} materials "
-                                     f"allows; give {KNOB} between 1 and {n - 1} (or use the auto sweep)", name)
+                raise argument_error(
+                    f"{KNOB} defaults to {default}, more than the {n - 1} a database of {n} materials "
+                    f"allows; give {KNOB} between 1 and {n - 1} (or use the auto sweep)",
+                    name,
+                )
 
     def fit(self, database, progress=None):
         """Clusters (§2) and reduces (§3) the database's slice base. progress(fraction, status) -> bool."""
+
         def report(f, status):
             if progress is not None and progress(f, status) is False:
                 raise native.Cancelled()
@@ -392,8 +428,7 @@ class Atlas:
         h = None if self.auto else (7 if self.n_components is None else int(self.n_components))
         kn = None if self.auto else (10 if self.n_neighbors is None else int(self.n_neighbors))
         sub = None if progress is None else (lambda f, status="": progress(0.6 + 0.35 * float(f), status))
-        Y, h, kn, grids = _reduce(Z if self.reduction_input == "normalized" else X, self.method, h, kn,
-                                  self.auto, sub)
+        Y, h, kn, grids = _reduce(Z if self.reduction_input == "normalized" else X, self.method, h, kn, self.auto, sub)
         self._set_fitted(names, labels, k, alg, curves, Y, h, kn, grids, database.identity(), database)
         report(1.0, "done")
         return self
@@ -416,10 +451,17 @@ class Atlas:
             self._spaces.clear()
 
     def chosen_params_(self):
-        return {"method": self.method, "n_components": self.n_components_, "n_neighbors": self.n_neighbors_,
-                "n_clusters": self.n_clusters_, "cluster_algorithm": self.cluster_algorithm_,
-                "resolution": self.resolution, "normalization": self.normalization, "random_state": self.random_state,
-                "reduction_input": self.reduction_input}
+        return {
+            "method": self.method,
+            "n_components": self.n_components_,
+            "n_neighbors": self.n_neighbors_,
+            "n_clusters": self.n_clusters_,
+            "cluster_algorithm": self.cluster_algorithm_,
+            "resolution": self.resolution,
+            "normalization": self.normalization,
+            "random_state": self.random_state,
+            "reduction_input": self.reduction_input,
+        }
 
     def _check_fitted(self):
         if not hasattr(self, "embedding_"):
@@ -431,13 +473,24 @@ class Atlas:
         paths the output must not be (refused with InvalidArgument)."""
         self._check_fitted()
         path = os.fspath(path)
-        meta = {"format": ATLAS_FORMAT, "version": ATLAS_VERSION, "params": _jsonable(self.get_params()),
-                "names": list(self.names_), "n_clusters": self.n_clusters_, "cluster_algorithm": self.cluster_algorithm_,
-                "n_components": self.n_components_, "n_neighbors": self.n_neighbors_,
-                "database": self.database_identity_, "curves": sorted(self.silhouette_curves_),
-                "grids": sorted(self.error_grids_)}
-        arrays = {"meta": np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8),
-                  "labels": self.labels_, "embedding": self.embedding_}
+        meta = {
+            "format": ATLAS_FORMAT,
+            "version": ATLAS_VERSION,
+            "params": _jsonable(self.get_params()),
+            "names": list(self.names_),
+            "n_clusters": self.n_clusters_,
+            "cluster_algorithm": self.cluster_algorithm_,
+            "n_components": self.n_components_,
+            "n_neighbors": self.n_neighbors_,
+            "database": self.database_identity_,
+            "curves": sorted(self.silhouette_curves_),
+            "grids": sorted(self.error_grids_),
+        }
+        arrays = {
+            "meta": np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8),
+            "labels": self.labels_,
+            "embedding": self.embedding_,
+        }
         arrays.update({f"curve_{a}": c for a, c in self.silhouette_curves_.items()})
         arrays.update({f"grid_{m}": g for m, g in self.error_grids_.items()})
         buf = io.BytesIO()
@@ -455,10 +508,19 @@ class Atlas:
         identity = meta["database"]
         if database is not None:
             check_database(identity, database, names=meta["names"])
-        atlas._set_fitted(meta["names"], arrays["labels"], meta["n_clusters"], meta["cluster_algorithm"],
-                          {a: arrays[f"curve_{a}"] for a in meta["curves"]}, arrays["embedding"],
-                          meta["n_components"], meta["n_neighbors"], {m: arrays[f"grid_{m}"] for m in meta["grids"]},
-                          identity, database)
+        atlas._set_fitted(
+            meta["names"],
+            arrays["labels"],
+            meta["n_clusters"],
+            meta["cluster_algorithm"],
+            {a: arrays[f"curve_{a}"] for a in meta["curves"]},
+            arrays["embedding"],
+            meta["n_components"],
+            meta["n_neighbors"],
+            {m: arrays[f"grid_{m}"] for m in meta["grids"]},
+            identity,
+            database,
+        )
         return atlas
 
     def attach(self, database):
@@ -525,8 +587,11 @@ class Atlas:
         {"points", "t", "materials"}."""
         space = self.creation_space(a, b)
         inner = list(space.path[1:-1]) if check_route(route) == "path" else []
-        return {"points": space.waypoints(route), "t": space.breakpoints(route),
-                "materials": [-1] + [int(i) for i in inner] + [-1]}
+        return {
+            "points": space.waypoints(route),
+            "t": space.breakpoints(route),
+            "materials": [-1] + [int(i) for i in inner] + [-1],
+        }
 
     def _weights_at(self, space, t, extrapolate=False, project_outside=False, route="segment"):
         """(simplex, database indices, weights, projection distance) of the material at t."""
@@ -552,7 +617,9 @@ class Atlas:
             space = self.creation_space(a, b)
         point = np.asarray(point, dtype=np.float64).reshape(-1)
         if point.shape != (self.n_components_,):
-            raise InvalidArgument(f"a point in the reduced space has {self.n_components_} coordinates, got {point.size}")
+            raise InvalidArgument(
+                f"a point in the reduced space has {self.n_components_} coordinates, got {point.size}"
+            )
         _, verts, bary, _ = space.locate(point, project_outside)
         idx, w = _snap_weights(verts, bary)
         return [self.names_[i] for i in idx], w
@@ -574,8 +641,10 @@ class Atlas:
     def _table(self, index):
         """Full table of material `index` (LRU cache of at most max_cached_tables)."""
         if self._database is None:
-            raise InvalidArgument(f"this atlas needs its database for full tables: {describe_identity(self.database_identity_)}; "
-                                  f"give it (brdfmix: --db PATH; Python: Atlas.load(path, database) or atlas.attach(database))")
+            raise InvalidArgument(
+                f"this atlas needs its database for full tables: {describe_identity(self.database_identity_)}; "
+                f"give it (brdfmix: --db PATH; Python: Atlas.load(path, database) or atlas.attach(database))"
+            )
         if index in self._tables:
             self._tables.move_to_end(index)
             return self._tables[index]
@@ -601,11 +670,18 @@ class Atlas:
         simplex, idx, w, dist = self._weights_at(space, t, extrapolate, project_outside, route)
         values, valid = self.blend(idx, w)
         point, piece = space.route_point(float(t), route)
-        info = {"t": float(t), "simplex": simplex, "vertices": [self.names_[i] for i in idx],
-                "weights": {self.names_[i]: float(x) for i, x in zip(idx, w)},
-                "point": point.tolist(), "route": route, "piece": piece,
-                "projection_distance": dist, "creation_space": list(space.names),
-                "recipe": self.recipe(a, b, t, extrapolate=extrapolate, project_outside=project_outside, route=route)}
+        info = {
+            "t": float(t),
+            "simplex": simplex,
+            "vertices": [self.names_[i] for i in idx],
+            "weights": {self.names_[i]: float(x) for i, x in zip(idx, w)},
+            "point": point.tolist(),
+            "route": route,
+            "piece": piece,
+            "projection_distance": dist,
+            "creation_space": list(space.names),
+            "recipe": self.recipe(a, b, t, extrapolate=extrapolate, project_outside=project_outside, route=route),
+        }
         return values, valid, info
 
     # --- navigation (§6) ----------------------------------------------------------------------
@@ -646,8 +722,9 @@ class Atlas:
         r = native.MaskedRmse.consecutive_rmse(G, count, W)
         return {t1: float(x) for t1, x in zip(ts[1:], r)}
 
-    def sequence(self, a, b, steps=51, adaptive=False, max_rmse=None, min_dt=1e-3, project_outside=False,
-                 route="segment"):
+    def sequence(
+        self, a, b, steps=51, adaptive=False, max_rmse=None, min_dt=1e-3, project_outside=False, route="segment"
+    ):
         """Materials along s(t), t in [0, 1] (§6), on `route`: 'segment' (the straight segment a -> b) or
         'path' (the kNN shortest path through the intermediate materials, t by arc length). Uniform:
         `steps` values of t (2 .. 1001). Adaptive: bisects [0, 1] until every consecutive RMSE <=
@@ -669,8 +746,10 @@ class Atlas:
             if adaptive:
                 # The route's corners are steps (on the path: the intermediate materials themselves).
                 corners = [float(t) for t in space.breakpoints(route)]
-                located = {t: self._weights_at(space, t, project_outside=project_outside and t not in (0.0, 1.0),
-                                               route=route) for t in corners}
+                located = {
+                    t: self._weights_at(space, t, project_outside=project_outside and t not in (0.0, 1.0), route=route)
+                    for t in corners
+                }
                 rmse = {}
                 todo = list(zip(corners[:-1], corners[1:]))[::-1]
                 while todo:
@@ -692,9 +771,16 @@ class Atlas:
         out = []
         for t in ts:
             simplex, idx, w, _ = located[t]
-            out.append({"t": float(t), "simplex": int(simplex), "vertices": [self.names_[i] for i in idx],
-                        "weights": {self.names_[i]: float(x) for i, x in zip(idx, w)},
-                        "rmse": rmse.get(t) if t != ts[0] else None, "piece": int(space.route_point(t, route)[1])})
+            out.append(
+                {
+                    "t": float(t),
+                    "simplex": int(simplex),
+                    "vertices": [self.names_[i] for i in idx],
+                    "weights": {self.names_[i]: float(x) for i, x in zip(idx, w)},
+                    "rmse": rmse.get(t) if t != ts[0] else None,
+                    "piece": int(space.route_point(t, route)[1]),
+                }
+            )
         return out
 
     def sequence_material(self, step):
@@ -708,10 +794,16 @@ class Atlas:
         'route' is on the segment)."""
         self._check_fitted()
         a, b = self.interest(a), self.interest(b)
-        recipe = {"format": RECIPE_FORMAT, "version": RECIPE_VERSION, "database": dict(self.database_identity_),
-                "atlas": _jsonable(self.chosen_params_()),
-                "interest_points": {"a": dict(a), "b": dict(b)}, "t": float(t),
-                "extrapolate": bool(extrapolate), "project_outside": bool(project_outside)}
+        recipe = {
+            "format": RECIPE_FORMAT,
+            "version": RECIPE_VERSION,
+            "database": dict(self.database_identity_),
+            "atlas": _jsonable(self.chosen_params_()),
+            "interest_points": {"a": dict(a), "b": dict(b)},
+            "t": float(t),
+            "extrapolate": bool(extrapolate),
+            "project_outside": bool(project_outside),
+        }
         if check_route(route) != "segment":  # a recipe without 'route' is on the segment (older recipes too)
             recipe["route"] = route
         return recipe
@@ -721,28 +813,46 @@ class Atlas:
         """The fitted Atlas a recipe names (same database, method and chosen parameters)."""
         if isinstance(recipe, (str, os.PathLike)):
             recipe = read_json_file(recipe, 1 << 20, "recipe")  # a regular file of at most 1 MiB
-        if not isinstance(recipe, dict) or recipe.get("format") != RECIPE_FORMAT or recipe.get("version") != RECIPE_VERSION:
+        if (
+            not isinstance(recipe, dict)
+            or recipe.get("format") != RECIPE_FORMAT
+            or recipe.get("version") != RECIPE_VERSION
+        ):
             raise InvalidArgument(f"not a brdfmix recipe of version {RECIPE_VERSION}")
         check_database(recipe["database"], database)
         p = recipe["atlas"]
-        atlas = cls(method=p["method"], auto=False, n_components=p["n_components"], n_neighbors=p["n_neighbors"],
-                    n_clusters=p["n_clusters"], resolution=p["resolution"], normalization=p["normalization"],
-                    random_state=p["random_state"], reduction_input=p.get("reduction_input", "raw"))
+        atlas = cls(
+            method=p["method"],
+            auto=False,
+            n_components=p["n_components"],
+            n_neighbors=p["n_neighbors"],
+            n_clusters=p["n_clusters"],
+            resolution=p["resolution"],
+            normalization=p["normalization"],
+            random_state=p["random_state"],
+            reduction_input=p.get("reduction_input", "raw"),
+        )
         return atlas.fit(database, progress=progress)
 
     def recreate(self, recipe):
         """create() with a recipe's interest points and t -> (values, valid, info)."""
-        return self.create(recipe["interest_points"]["a"], recipe["interest_points"]["b"], recipe["t"],
-                           extrapolate=recipe.get("extrapolate", False),
-                           project_outside=recipe.get("project_outside", False),
-                           route=recipe.get("route", "segment"))
+        return self.create(
+            recipe["interest_points"]["a"],
+            recipe["interest_points"]["b"],
+            recipe["t"],
+            extrapolate=recipe.get("extrapolate", False),
+            project_outside=recipe.get("project_outside", False),
+            route=recipe.get("route", "segment"),
+        )
 
 
 def describe_identity(identity):
     """'the mds database of 100 materials with content hash H (last seen at PATH)'."""
     seen = f" (last seen at '{identity['path']}')" if identity.get("path") else ""
-    return (f"it was built from a {identity.get('kind')} database of {identity.get('materials')} materials with "
-            f"content hash {identity.get('content_hash')}{seen}")
+    return (
+        f"it was built from a {identity.get('kind')} database of {identity.get('materials')} materials with "
+        f"content hash {identity.get('content_hash')}{seen}"
+    )
 
 
 def check_database(identity, database, names=None):
@@ -750,11 +860,15 @@ def check_database(identity, database, names=None):
     `names`, exactly these material names in this order)."""
     mine = database.identity()
     if mine["content_hash"] != identity["content_hash"]:
-        raise InvalidArgument(f"database '{mine['path']}' ({mine['materials']} materials, hash {mine['content_hash']}) "
-                              f"is not this atlas' database: {describe_identity(identity)}")
+        raise InvalidArgument(
+            f"database '{mine['path']}' ({mine['materials']} materials, hash {mine['content_hash']}) "
+            f"is not this atlas' database: {describe_identity(identity)}"
+        )
     if names is not None and tuple(names) != tuple(database.names):
-        raise InvalidArgument(f"database '{mine['path']}' has the atlas' content hash but other material names; "
-                              f"the atlas is damaged (rebuild it with 'brdfmix atlas')")
+        raise InvalidArgument(
+            f"database '{mine['path']}' has the atlas' content hash but other material names; "
+            f"the atlas is damaged (rebuild it with 'brdfmix atlas')"
+        )
 
 
 def _check_distinct(X, names):
@@ -762,8 +876,10 @@ def _check_distinct(X, names):
     for i, row in enumerate(X):
         d = hashlib.sha1(np.ascontiguousarray(row).tobytes()).hexdigest()
         if d in digests:
-            raise InvalidArgument(f"materials '{names[digests[d]]}' and '{names[i]}' have identical slices; "
-                                  f"remove one (identical points have no Delaunay triangulation)")
+            raise InvalidArgument(
+                f"materials '{names[digests[d]]}' and '{names[i]}' have identical slices; "
+                f"remove one (identical points have no Delaunay triangulation)"
+            )
         digests[d] = i
 
 
@@ -780,8 +896,9 @@ def _check_t(t, extrapolate):
     except (TypeError, ValueError):
         raise InvalidArgument(f"t must be a number, got {t!r}") from None
     if not np.isfinite(t) or (not extrapolate and not 0.0 <= t <= 1.0):
-        raise argument_error(f"t must be in [0, 1] (got {t}); pass {KNOB} to go beyond the interest points",
-                             "extrapolate", "True")
+        raise argument_error(
+            f"t must be in [0, 1] (got {t}); pass {KNOB} to go beyond the interest points", "extrapolate", "True"
+        )
     return t
 
 

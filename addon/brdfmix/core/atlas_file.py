@@ -13,6 +13,7 @@ arrays `labels` (N,) int, `embedding` (N, h) float64, `curve_<algorithm>` (1-D f
 
 Any failure raises FormatError "atlas 'PATH': FIELD ..." (BrdfmixIOError when the OS refuses).
 """
+
 import os
 import re
 import zipfile
@@ -46,10 +47,23 @@ def _check_meta(meta, s):
     if meta.get("format") != ATLAS_FORMAT:
         raise FormatError(f"'{s.path}' is not a brdfmix atlas (format {value_text(meta.get('format'))})")
     if meta.get("version") != ATLAS_VERSION:
-        raise FormatError(f"atlas '{s.path}' has format version {value_text(meta.get('version'))}; this brdfmix reads "
-                          f"version {ATLAS_VERSION} (rebuild it with 'brdfmix atlas')")
-    known = {"format", "version", "params", "names", "n_clusters", "cluster_algorithm", "n_components",
-             "n_neighbors", "database", "curves", "grids"}
+        raise FormatError(
+            f"atlas '{s.path}' has format version {value_text(meta.get('version'))}; this brdfmix reads "
+            f"version {ATLAS_VERSION} (rebuild it with 'brdfmix atlas')"
+        )
+    known = {
+        "format",
+        "version",
+        "params",
+        "names",
+        "n_clusters",
+        "cluster_algorithm",
+        "n_components",
+        "n_neighbors",
+        "database",
+        "curves",
+        "grids",
+    }
     for key in meta:
         if key not in known:
             s.fail(f"field '{key_text(key)}'", "is unknown")
@@ -92,8 +106,18 @@ def _check_params(p, s, n):
     from .database import parse_resolution
 
     for key in p:
-        if key not in ("method", "auto", "n_components", "n_neighbors", "n_clusters", "k_min", "resolution",
-                       "normalization", "random_state", "reduction_input"):
+        if key not in (
+            "method",
+            "auto",
+            "n_components",
+            "n_neighbors",
+            "n_clusters",
+            "k_min",
+            "resolution",
+            "normalization",
+            "random_state",
+            "reduction_input",
+        ):
             s.fail(f"params.{key_text(key)}", "is unknown")
     s.choice(p.get("method"), "params.method", _METHODS)
     s.typed(p.get("auto"), "params.auto", (bool,), "true or false")

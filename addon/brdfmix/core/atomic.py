@@ -18,6 +18,7 @@ leaves a half-written output, and never replaces the user's file with a partial 
   InvalidArgument before anything is written.
 - overwrite=False refuses an existing target, atomically (a file appearing meanwhile is not replaced).
 """
+
 import contextlib
 import json
 import os
@@ -51,8 +52,9 @@ def check_not_input(path, inputs):
         except OSError:
             same = os.path.abspath(path) == os.path.abspath(src)
         if same:
-            raise InvalidArgument(f"output '{path}' is the input '{src}'; write to another path "
-                                  f"(the input would be overwritten)")
+            raise InvalidArgument(
+                f"output '{path}' is the input '{src}'; write to another path (the input would be overwritten)"
+            )
 
 
 def _exists(path):
@@ -118,8 +120,9 @@ def write_text(path, text, overwrite=True, inputs=()):
 
 
 def write_json(path, data, overwrite=True, inputs=(), indent=2):
-    return write_text(path, json.dumps(data, indent=indent, ensure_ascii=False) + "\n", overwrite=overwrite,
-                      inputs=inputs)
+    return write_text(
+        path, json.dumps(data, indent=indent, ensure_ascii=False) + "\n", overwrite=overwrite, inputs=inputs
+    )
 
 
 @contextlib.contextmanager
@@ -163,8 +166,9 @@ def replace_dir(src, target):
     if not os.path.lexists(target):
         os.rename(src, target)
         return
-    old = tempfile.mkdtemp(prefix=f".{os.path.basename(target)}.old.", suffix=".tmp",
-                           dir=os.path.dirname(os.path.abspath(target)))
+    old = tempfile.mkdtemp(
+        prefix=f".{os.path.basename(target)}.old.", suffix=".tmp", dir=os.path.dirname(os.path.abspath(target))
+    )
     try:
         os.rename(target, os.path.join(old, "x"))
         try:

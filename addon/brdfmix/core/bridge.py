@@ -7,6 +7,7 @@ Renderer conventions (native/include/brdfmix/render/sphere_renderer.h): orthogra
 right, y up, z towards the camera; the unit sphere fills the shorter image side with `margin`
 (fraction of the radius) on each side, so a Blender camera reproduces the framing with
 ortho_scale = 2 * (1 + margin) for a square image (ortho_scale(margin) below)."""
+
 import json
 import math
 import os
@@ -32,8 +33,16 @@ N_BINS = 32  # colour nodes over cos(theta_o) (the LUT width, lut.h)
 N_LOBES = 3  # docs/FIDELITY.md "Choosing the fit": 3 lobes beat 2 clearly, 4 adds little at 2.5x the cost
 
 
-def fit_material(values, valid, n_lobes=N_LOBES, n_bins=N_BINS, view_dependent=True, smith_g="height_correlated",
-                 match_albedo=True, mapping="cbrt"):
+def fit_material(
+    values,
+    valid,
+    n_lobes=N_LOBES,
+    n_bins=N_BINS,
+    view_dependent=True,
+    smith_g="height_correlated",
+    match_albedo=True,
+    mapping="cbrt",
+):
     """Fits Lambert + n_lobes GGX lobes to a table (values (3, 90, 90, 180) float32 1/sr, valid
     (90, 90, 180)); colours per cos(theta_o) bin (n_bins of them) if view_dependent, else one colour per
     term repeated over the bins. smith_g: 'height_correlated' (Blender >= 3.6) or 'separable' (<= 3.5).
@@ -43,8 +52,16 @@ def fit_material(values, valid, n_lobes=N_LOBES, n_bins=N_BINS, view_dependent=T
     Returns the model dict (alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, ...)."""
     n_lobes = limits.integer("n_lobes", n_lobes, *limits.LOBES)
     n_bins = limits.integer("n_bins", n_bins, *limits.LUT_BINS)
-    return native.fit_lobes(values, valid, n_lobes=n_lobes, n_bins=n_bins, view_dependent=view_dependent,
-                            smith_g=smith_g, match_albedo=match_albedo, mapping=mapping)
+    return native.fit_lobes(
+        values,
+        valid,
+        n_lobes=n_lobes,
+        n_bins=n_bins,
+        view_dependent=view_dependent,
+        smith_g=smith_g,
+        match_albedo=match_albedo,
+        mapping=mapping,
+    )
 
 
 def smith_for_blender(version):
@@ -56,8 +73,12 @@ def lambert_model(albedo, n_bins=8):
     """A model with only the diffuse term (albedo (3,) or scalar) and one black lobe: a calibration
     material whose BRDF is albedo / pi exactly."""
     albedo = np.broadcast_to(np.asarray(albedo, dtype=float), (3,))
-    return {"alphas": np.array([0.1]), "diffuse": np.tile(albedo, (n_bins, 1)),
-            "lobes": np.zeros((1, n_bins, 3)), "smith_g": "height_correlated"}
+    return {
+        "alphas": np.array([0.1]),
+        "diffuse": np.tile(albedo, (n_bins, 1)),
+        "lobes": np.zeros((1, n_bins, 3)),
+        "smith_g": "height_correlated",
+    }
 
 
 def bake(model, out_dir, name, recipe=None, overwrite=False):
@@ -86,27 +107,46 @@ def read_baked(exr_path, json_path):
 
 def _render_args(size, lights, environment, margin, env_samples, env_albedo_nodes, supersampling):
     w, h = (size, size) if np.isscalar(size) else size
-    lights = [(tuple(map(float, d)), tuple(map(float, np.broadcast_to(np.asarray(e, float), (3,)))))
-              for d, e in lights]
-    return dict(width=int(w), height=int(h), lights=lights, environment=environment, margin=float(margin),
-                env_samples=int(env_samples), env_albedo_nodes=int(env_albedo_nodes), supersampling=int(supersampling))
+    lights = [(tuple(map(float, d)), tuple(map(float, np.broadcast_to(np.asarray(e, float), (3,))))) for d, e in lights]
+    return dict(
+        width=int(w),
+        height=int(h),
+        lights=lights,
+        environment=environment,
+        margin=float(margin),
+        env_samples=int(env_samples),
+        env_albedo_nodes=int(env_albedo_nodes),
+        supersampling=int(supersampling),
+    )
 
 
-def render_reference(values, valid, size=96, lights=(), environment=None, margin=MARGIN, env_samples=1024,
-                     env_albedo_nodes=0, supersampling=1):
+def render_reference(
+    values,
+    valid,
+    size=96,
+    lights=(),
+    environment=None,
+    margin=MARGIN,
+    env_samples=1024,
+    env_albedo_nodes=0,
+    supersampling=1,
+):
     """The measured table rendered by brdfmix's renderer: (h, w, 4) float32 linear RGBA.
     lights: [(direction_to_light (3,), irradiance (scalar or RGB)), ...] in the camera frame;
     environment: None, a uniform radiance, 'sky' (sky_lights() as lamps) or 'dome' (the smooth sky world
     native.sky_dome(), integrated with env_samples quadrature nodes at every pixel)."""
-    return native.render_sphere(values, valid, **_render_args(size, lights, environment, margin, env_samples,
-                                                              env_albedo_nodes, supersampling))
+    return native.render_sphere(
+        values, valid, **_render_args(size, lights, environment, margin, env_samples, env_albedo_nodes, supersampling)
+    )
 
 
-def render_model(model, size=96, lights=(), environment=None, margin=MARGIN, env_samples=1024,
-                 env_albedo_nodes=0, supersampling=1):
+def render_model(
+    model, size=96, lights=(), environment=None, margin=MARGIN, env_samples=1024, env_albedo_nodes=0, supersampling=1
+):
     """A lobe model rendered by the same renderer (same arguments as render_reference)."""
-    return native.render_lobe_sphere(model, **_render_args(size, lights, environment, margin, env_samples,
-                                                           env_albedo_nodes, supersampling))
+    return native.render_lobe_sphere(
+        model, **_render_args(size, lights, environment, margin, env_samples, env_albedo_nodes, supersampling)
+    )
 
 
 def sky_lights():

@@ -4,6 +4,7 @@ modification time, or the native module's build for built-in materials) and the 
 A second open of a 100-material database loads memory-mapped .npy files (milliseconds); a changed
 file gets a new key, so stale entries are never read. Writes go to a temporary file, then rename.
 """
+
 import hashlib
 import json
 import os

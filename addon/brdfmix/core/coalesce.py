@@ -12,6 +12,7 @@ at least half of the time is left to Blender's drawing. A call that raises is re
 `last_error` (the value is dropped, not retried forever) and does not stop other keys.
 bpy-free: the caller supplies the clock and the timer.
 """
+
 import time
 from collections import OrderedDict
 
@@ -24,8 +25,8 @@ class Coalescer:
         self._pending = OrderedDict()  # key -> latest value not applied yet
         self._busy = False
         self._not_before = 0.0
-        self.applied = 0     # calls made
-        self.submitted = 0   # values received
+        self.applied = 0  # calls made
+        self.submitted = 0  # values received
         self.last_error = None
         self.last_duration = 0.0
 

@@ -1,10 +1,11 @@
 """Databases of measured materials: the Python face of the native `Database`, plus cached slices.
 
-    db = open_database("builtin")         # or a MERL .binary folder, an NBRDF folder, or one file
-    db.names                              # ordered material names
-    db.table(name)                        # (values (3, 90, 90, 180) float32 1/sr, valid (90, 90, 180) uint8)
-    db.slices("native")                   # SliceBase with X (N, rows*cols*3), cached on disk
+db = open_database("builtin")         # or a MERL .binary folder, an NBRDF folder, or one file
+db.names                              # ordered material names
+db.table(name)                        # (values (3, 90, 90, 180) float32 1/sr, valid (90, 90, 180) uint8)
+db.slices("native")                   # SliceBase with X (N, rows*cols*3), cached on disk
 """
+
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -54,8 +55,11 @@ def slices_bytes(resolution, n_materials, itemsize=4, copies=1):
 def check_slices_memory(resolution, n_materials, itemsize=4, copies=1):
     """InvalidArgument (with the estimate) when the slices would exceed limits.memory_limit()."""
     need = slices_bytes(resolution, n_materials, itemsize, copies)
-    limits.check_memory(f"{resolution_label(resolution)} slices of {n_materials} materials", need,
-                        "choose a smaller resolution ('native' or 'uniform N' with a smaller N)")
+    limits.check_memory(
+        f"{resolution_label(resolution)} slices of {n_materials} materials",
+        need,
+        "choose a smaller resolution ('native' or 'uniform N' with a smaller N)",
+    )
 
 
 def resolution_label(resolution):

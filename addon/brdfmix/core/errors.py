@@ -7,6 +7,7 @@ BrdfmixError            base of all
   GeometryError         degenerate geometry (too few points, outside the hull, disconnected graph)
   Cancelled             a progress callback asked to stop
 """
+
 from .native import native
 
 BrdfmixError = native.BrdfmixError

@@ -15,6 +15,7 @@ At interpreter exit (Blender quitting, a script ending) every job still running 
 waited for (up to EXIT_WAIT seconds in all): a daemon worker left inside native code while the process
 tears down its C++ statics aborts the process ("terminate called without an active exception").
 """
+
 import atexit
 import threading
 import time
@@ -29,12 +30,12 @@ _running = weakref.WeakSet()
 
 @dataclass(frozen=True)
 class JobSnapshot:
-    state: str                  # 'idle' (not started), RUNNING, FINISHED, CANCELLED or FAILED
-    fraction: float             # 0..1, last value the work reported
-    status: str                 # last status text the work reported
-    result: Any = None          # the work's return value (FINISHED only)
+    state: str  # 'idle' (not started), RUNNING, FINISHED, CANCELLED or FAILED
+    fraction: float  # 0..1, last value the work reported
+    status: str  # last status text the work reported
+    result: Any = None  # the work's return value (FINISHED only)
     error: Optional[BaseException] = None  # the exception (FAILED only)
-    elapsed: float = 0.0        # seconds since start (frozen once done)
+    elapsed: float = 0.0  # seconds since start (frozen once done)
 
     @property
     def done(self):

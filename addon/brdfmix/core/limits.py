@@ -7,6 +7,7 @@ limit is 8 GB ...").
 
 MEMORY_LIMIT: 8 GiB, or BRDFMIX_MEMORY_LIMIT_GB (a number of GiB) from the environment.
 """
+
 import math
 import numbers
 import os
@@ -16,18 +17,18 @@ from .errors import KNOB, InvalidArgument, argument_error
 GiB = 1 << 30
 
 # The ranges (inclusive). Each is documented where the parameter is (cli --help, docstrings).
-RANDOM_STATE = (0, 2 ** 32 - 1)      # seed of the clustering
-STEPS = (2, 1001)                    # uniform sequence steps (each step is one 18.7 MB .binary in the CLI)
-SHEET_CELL = (8, 1024)               # pixels per image in a contact sheet
-SHEET_COLUMNS = (1, 1024)            # columns of a contact sheet
-LUT_BINS = (2, 256)                  # cos(theta_o) colour bins of a baked fit (the LUT width)
-LOBES = (1, 8)                       # GGX lobes of a fit
-PREVIEW_SIZE = (16, 2048)            # pixels per sphere in a bake preview
-RENDER_SIZE = (8, 4096)              # pixels per side of a fidelity render
-RENDER_SAMPLES = (1, 65536)          # samples per pixel of a fidelity render
-CACHED_TABLES = (1, 1024)            # full tables an Atlas keeps in memory (19 MB each)
-NEIGHBORS_MAX = 100000               # n_neighbors / n_components beyond any database's size
-STEP_MIN_DT = (1e-3, 0.5)            # smallest t interval of an adaptive sequence (<= ~1000 steps)
+RANDOM_STATE = (0, 2**32 - 1)  # seed of the clustering
+STEPS = (2, 1001)  # uniform sequence steps (each step is one 18.7 MB .binary in the CLI)
+SHEET_CELL = (8, 1024)  # pixels per image in a contact sheet
+SHEET_COLUMNS = (1, 1024)  # columns of a contact sheet
+LUT_BINS = (2, 256)  # cos(theta_o) colour bins of a baked fit (the LUT width)
+LOBES = (1, 8)  # GGX lobes of a fit
+PREVIEW_SIZE = (16, 2048)  # pixels per sphere in a bake preview
+RENDER_SIZE = (8, 4096)  # pixels per side of a fidelity render
+RENDER_SAMPLES = (1, 65536)  # samples per pixel of a fidelity render
+CACHED_TABLES = (1, 1024)  # full tables an Atlas keeps in memory (19 MB each)
+NEIGHBORS_MAX = 100000  # n_neighbors / n_components beyond any database's size
+STEP_MIN_DT = (1e-3, 0.5)  # smallest t interval of an adaptive sequence (<= ~1000 steps)
 
 
 def memory_limit():
@@ -56,8 +57,10 @@ def check_memory(what, nbytes, hint=""):
     """InvalidArgument when `what` needs more than the memory limit (nbytes estimated beforehand)."""
     limit = memory_limit()
     if nbytes > limit:
-        raise InvalidArgument(f"{what} needs {format_bytes(nbytes)}; the limit is {format_bytes(limit)} "
-                              f"(BRDFMIX_MEMORY_LIMIT_GB){'; ' + hint if hint else ''}")
+        raise InvalidArgument(
+            f"{what} needs {format_bytes(nbytes)}; the limit is {format_bytes(limit)} "
+            f"(BRDFMIX_MEMORY_LIMIT_GB){'; ' + hint if hint else ''}"
+        )
 
 
 def integer(name, value, lo, hi=None):
@@ -81,8 +84,12 @@ def real(name, value, lo=None, hi=None, open_lo=False):
         x = float(value)
     except (TypeError, ValueError):
         raise argument_error(f"{KNOB} must be a number, got {value!r}", name) from None
-    if isinstance(value, bool) or not math.isfinite(x) or (lo is not None and (x < lo or (open_lo and x == lo))) \
-            or (hi is not None and x > hi):
+    if (
+        isinstance(value, bool)
+        or not math.isfinite(x)
+        or (lo is not None and (x < lo or (open_lo and x == lo)))
+        or (hi is not None and x > hi)
+    ):
         lo_text = "" if lo is None else (f"> {lo}" if open_lo else f">= {lo}")
         hi_text = "" if hi is None else f"<= {hi}"
         rng = " and ".join(t for t in (lo_text, hi_text) if t) or "finite"

@@ -16,6 +16,7 @@ The LUT layout is lut.h's: width W (node b at u = (b + 0.5) / W), height (K + 1)
 (0 = diffuse, k + 1 = lobe k) in Blender rows [t P, (t + 1) P) counted from the BOTTOM (Blender's
 image.pixels order), i.e. file rows [(K - t) P, (K - t + 1) P) from the top.
 bpy-free: numpy and the native core only."""
+
 import json
 import os
 import threading
@@ -69,9 +70,14 @@ def model_from_lut_pixels(pixels, alphas, smith_g, rows_per_term=ROWS_PER_TERM):
     width, height = lut_size(K, px.shape[1] if px.ndim == 3 else 0, rows_per_term)
     if px.ndim != 3 or px.shape[0] != height or px.shape[2] < 3:
         raise InvalidArgument(f"a LUT for {K} lobes has {height} rows of RGB(A) pixels, got shape {px.shape}")
-    terms = px[::int(rows_per_term), :, :3]  # first row of each term's block
-    return {"alphas": alphas, "roughness": np.sqrt(alphas), "diffuse": terms[0].copy(), "lobes": terms[1:].copy(),
-            "smith_g": str(smith_g)}
+    terms = px[:: int(rows_per_term), :, :3]  # first row of each term's block
+    return {
+        "alphas": alphas,
+        "roughness": np.sqrt(alphas),
+        "diffuse": terms[0].copy(),
+        "lobes": terms[1:].copy(),
+        "smith_g": str(smith_g),
+    }
 
 
 # --------------------------------------------------------------------------------------------------
@@ -91,8 +97,11 @@ class SampleCache:
         self.max_items = int(max_items)
         self._items = OrderedDict()
         self._lock = threading.Lock()
-        self.disk = None if disk is False or disk is None else \
-            ArrayPairCache(None if disk is True else disk, folder="fit_samples")
+        self.disk = (
+            None
+            if disk is False or disk is None
+            else ArrayPairCache(None if disk is True else disk, folder="fit_samples")
+        )
         self.first_use_seconds = 0.0
         self.misses = 0
         self.hits = 0
@@ -203,8 +212,10 @@ def database_of(atlas):
     database = getattr(atlas, "_database", None)
     if database is None:
         ident = atlas.database_identity_
-        raise InvalidArgument(f"this atlas has no database for full tables; open '{ident.get('path')}' and attach it "
-                              f"(atlas.attach(brdfmix.open_database(...)))")
+        raise InvalidArgument(
+            f"this atlas has no database for full tables; open '{ident.get('path')}' and attach it "
+            f"(atlas.attach(brdfmix.open_database(...)))"
+        )
     return database
 
 
@@ -218,11 +229,15 @@ def atlas_key(identity, chosen_params):
 
 def check_recipe(recipe):
     if not isinstance(recipe, dict) or recipe.get("format") != RECIPE_FORMAT or recipe.get("version") != RECIPE_VERSION:
-        raise InvalidArgument(f"not a brdfmix recipe (format '{RECIPE_FORMAT}' version {RECIPE_VERSION}); "
-                              f"recreate the material with api.create_material")
+        raise InvalidArgument(
+            f"not a brdfmix recipe (format '{RECIPE_FORMAT}' version {RECIPE_VERSION}); "
+            f"recreate the material with api.create_material"
+        )
     for key in ("database", "atlas", "interest_points", "t"):
         if key not in recipe:
-            raise InvalidArgument(f"brdfmix recipe has no '{key}' entry; recreate the material with api.create_material")
+            raise InvalidArgument(
+                f"brdfmix recipe has no '{key}' entry; recreate the material with api.create_material"
+            )
     if "route" in recipe:
         check_route(recipe["route"])
     return recipe
@@ -318,8 +333,9 @@ def fit_blend(atlas, weights, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="height_co
     if alphas is None:
         return native.fit_lobes_from_samples(samples, n_lobes=int(n_lobes), smith_g=smith_g)
     alphas = [float(x) for x in np.asarray(alphas, dtype=np.float64).reshape(-1)]
-    return native.fit_lobes_from_samples(samples, n_lobes=len(alphas), smith_g=smith_g, initial_alphas=alphas,
-                                         max_evaluations=0)
+    return native.fit_lobes_from_samples(
+        samples, n_lobes=len(alphas), smith_g=smith_g, initial_alphas=alphas, max_evaluations=0
+    )
 
 
 def model_record(model, weights=None, simplex=None, distribution=DISTRIBUTION):
@@ -327,11 +343,17 @@ def model_record(model, weights=None, simplex=None, distribution=DISTRIBUTION):
     alphas = [float(x) for x in np.asarray(model["alphas"]).reshape(-1)]
     n_bins = int(np.asarray(model["diffuse"]).shape[0])
     err = model.get("error", model.get("fit_error"))
-    return {"format": MODEL_FORMAT, "alphas": alphas, "roughness": [float(np.sqrt(x)) for x in alphas],
-            "n_bins": n_bins, "smith_g": str(model.get("smith_g", "height_correlated")),
-            "distribution": str(distribution), "fit_error": None if err is None else float(err),
-            "weights": {} if weights is None else {str(n): float(w) for n, w in weights.items()},
-            "simplex": [] if simplex is None else ([int(simplex)] if np.isscalar(simplex) else [int(s) for s in simplex])}
+    return {
+        "format": MODEL_FORMAT,
+        "alphas": alphas,
+        "roughness": [float(np.sqrt(x)) for x in alphas],
+        "n_bins": n_bins,
+        "smith_g": str(model.get("smith_g", "height_correlated")),
+        "distribution": str(distribution),
+        "fit_error": None if err is None else float(err),
+        "weights": {} if weights is None else {str(n): float(w) for n, w in weights.items()},
+        "simplex": [] if simplex is None else ([int(simplex)] if np.isscalar(simplex) else [int(s) for s in simplex]),
+    }
 
 
 @dataclass
@@ -344,12 +366,26 @@ class LiveState:
     model: dict = field(repr=False)
 
     def info(self):
-        return {"t": None if self.recipe is None else float(self.recipe["t"]), "weights": dict(self.record["weights"]),
-                "simplex": list(self.record["simplex"]), "fit_error": self.record["fit_error"]}
+        return {
+            "t": None if self.recipe is None else float(self.recipe["t"]),
+            "weights": dict(self.record["weights"]),
+            "simplex": list(self.record["simplex"]),
+            "fit_error": self.record["fit_error"],
+        }
 
 
-def create_state(atlas, a, b, t, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="height_correlated", extrapolate=False,
-                 cache=None, route="segment"):
+def create_state(
+    atlas,
+    a,
+    b,
+    t,
+    n_lobes=N_LOBES,
+    n_bins=N_BINS,
+    smith_g="height_correlated",
+    extrapolate=False,
+    cache=None,
+    route="segment",
+):
     """The material at s(t) on `route`: weights, full fit and recipe."""
     simplex, weights = weights_at(atlas, a, b, t, extrapolate, route=route)
     model = fit_blend(atlas, weights, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith_g, cache=cache)
@@ -371,12 +407,14 @@ def update_state(recipe, record, t, atlas, cache=None, refit_alphas=False, route
     if refit_alphas:
         cache = cache if cache is not None else SampleCache()
         samples = cache.combined(atlas, weights, n_bins)
-        model = native.fit_lobes_from_samples(samples, n_lobes=len(alphas), smith_g=record["smith_g"],
-                                              initial_alphas=[float(x) for x in alphas])
+        model = native.fit_lobes_from_samples(
+            samples, n_lobes=len(alphas), smith_g=record["smith_g"], initial_alphas=[float(x) for x in alphas]
+        )
     else:
         model = fit_blend(atlas, weights, n_bins=n_bins, smith_g=record["smith_g"], alphas=alphas, cache=cache)
-    new_recipe = atlas.recipe(a, b, t, extrapolate=extrapolate, project_outside=bool(recipe.get("project_outside", False)),
-                              route=route)
+    new_recipe = atlas.recipe(
+        a, b, t, extrapolate=extrapolate, project_outside=bool(recipe.get("project_outside", False)), route=route
+    )
     return LiveState(new_recipe, model_record(model, weights, simplex, record.get("distribution", DISTRIBUTION)), model)
 
 

@@ -59,6 +59,7 @@ a pipeline has it: Houdini, Omniverse, usdview builds with MaterialX) and has a 
 fallback (mean diffuse colour, the lobes' colours at normal view incidence, the strongest lobe's
 roughness) for viewers without it;
 /World/sphere is a unit sphere bound to it."""
+
 import os
 
 import numpy as np
@@ -78,8 +79,10 @@ def _materialx():
     try:
         import MaterialX as mx
     except ImportError:
-        raise MissingPackage("MaterialX export needs the Python package 'materialx' (pip install 'materialx>=1.39,<1.40'; "
-                             "tools/setup.sh installs it into .venv)") from None
+        raise MissingPackage(
+            "MaterialX export needs the Python package 'materialx' (pip install 'materialx>=1.39,<1.40'; "
+            "tools/setup.sh installs it into .venv)"
+        ) from None
     return mx
 
 
@@ -87,8 +90,10 @@ def _usd():
     try:
         from pxr import Sdf, Usd, UsdGeom, UsdShade
     except ImportError:
-        raise MissingPackage("USD export needs the Python package 'usd-core' (pip install usd-core; tools/setup.sh "
-                             "installs it into .venv)") from None
+        raise MissingPackage(
+            "USD export needs the Python package 'usd-core' (pip install usd-core; tools/setup.sh "
+            "installs it into .venv)"
+        ) from None
     return Sdf, Usd, UsdGeom, UsdShade
 
 
@@ -118,8 +123,10 @@ def _model_arrays(model):
     lobes = np.asarray(model["lobes"], dtype=np.float64)
     k = alphas.size
     if diffuse.ndim != 2 or diffuse.shape[1] != 3 or lobes.shape != (k,) + diffuse.shape:
-        raise InvalidArgument(f"a lobe model needs diffuse (W, 3) and lobes (K, W, 3) with K = {k} alphas; got "
-                              f"diffuse {diffuse.shape}, lobes {lobes.shape}")
+        raise InvalidArgument(
+            f"a lobe model needs diffuse (W, 3) and lobes (K, W, 3) with K = {k} alphas; got "
+            f"diffuse {diffuse.shape}, lobes {lobes.shape}"
+        )
     if not np.all(np.isfinite(alphas)) or np.any(alphas <= 0) or np.any(alphas > 1):
         raise InvalidArgument(f"lobe alphas must lie in (0, 1] (GGX alpha = roughness^2), got {alphas.tolist()}")
     return alphas, diffuse, lobes
@@ -134,9 +141,11 @@ def build_document(model, name, lut_file):
     base = element_name(name)
     doc = mx.createDocument()
     doc.setVersionString(MATERIALX_VERSION)
-    doc.setDocString(f"brdfmix fitted material '{name}': Lambert + {alphas.size} Fresnel-free GGX lobes (Blender's "
-                     f"Glossy GGX), colours from a cos(theta_o) lookup texture; smith_g "
-                     f"{model.get('smith_g', 'height_correlated')}")
+    doc.setDocString(
+        f"brdfmix fitted material '{name}': Lambert + {alphas.size} Fresnel-free GGX lobes (Blender's "
+        f"Glossy GGX), colours from a cos(theta_o) lookup texture; smith_g "
+        f"{model.get('smith_g', 'height_correlated')}"
+    )
     graph = doc.addNodeGraph("NG_" + base)
 
     normal = graph.addNode("normal", "N_world", "vector3")
@@ -214,8 +223,12 @@ def output_paths(mtlx_path, usd_path=None):
     """The files export() writes: (document, LUT .exr, LUT sidecar .json, USD stage or None)."""
     mtlx_path = os.path.abspath(os.fspath(mtlx_path))
     stem = mtlx_path[:-5] if mtlx_path.lower().endswith(".mtlx") else mtlx_path
-    return (mtlx_path, stem + ".exr", stem + ".json",
-            None if usd_path is None else os.path.abspath(os.fspath(usd_path)))
+    return (
+        mtlx_path,
+        stem + ".exr",
+        stem + ".json",
+        None if usd_path is None else os.path.abspath(os.fspath(usd_path)),
+    )
 
 
 def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=False):
@@ -234,8 +247,10 @@ def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=Fa
     if not os.path.isdir(folder):
         raise InvalidArgument(f"export-mtlx: folder '{folder}' does not exist; create it first")
     if not bridge._NAME.match(stem):
-        raise InvalidArgument(f"export-mtlx: file name '{stem}.mtlx' must be plain (letters, digits, '.', '_', '-', "
-                              f"' '): the LUT is written beside it as '{stem}.exr'")
+        raise InvalidArgument(
+            f"export-mtlx: file name '{stem}.mtlx' must be plain (letters, digits, '.', '_', '-', "
+            f"' '): the LUT is written beside it as '{stem}.exr'"
+        )
     if usd_path is not None:
         usd_path = os.path.abspath(os.fspath(usd_path))
         if os.path.splitext(usd_path)[1].lower() not in (".usda", ".usdc", ".usd"):
@@ -246,7 +261,9 @@ def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=Fa
     _, lut, sidecar, _ = paths = output_paths(mtlx_path, usd_path)
     existing = [p for p in paths if p is not None and os.path.exists(p)]
     if existing and not overwrite:
-        raise argument_error(f"export-mtlx: '{existing[0]}' exists; choose another name or pass {KNOB}", "overwrite", "True")
+        raise argument_error(
+            f"export-mtlx: '{existing[0]}' exists; choose another name or pass {KNOB}", "overwrite", "True"
+        )
     material = element_name(name if name is not None else stem)
     _model_arrays(model)
     doc = build_document(model, material, os.path.basename(lut))
@@ -293,7 +310,9 @@ def write_usd(usd_path, mtlx_path, material, model):
     layer.ImportFromString(stage.GetRootLayer().ExportToString())
     rel = os.path.relpath(mtlx_path, os.path.dirname(usd_path)).replace(os.sep, "/")
     layer.GetPrimAtPath(look.GetPath()).referenceList.Prepend(
-        Sdf.Reference(rel if rel.startswith(".") else "./" + rel, Sdf.Path(f"{MTLX_ROOT}/{material}")))
+        Sdf.Reference(rel if rel.startswith(".") else "./" + rel, Sdf.Path(f"{MTLX_ROOT}/{material}"))
+    )
+
     def export_layer(tmp):  # the extension picks the format (.usda text, .usdc/.usd crate)
         if not layer.Export(tmp):
             raise BrdfmixError(f"export-mtlx: USD could not write '{usd_path}'")
@@ -304,8 +323,12 @@ def write_usd(usd_path, mtlx_path, material, model):
 
 # MaterialX's shader generators in the PyPI wheel: GLSL (viewers, Maya's and Houdini's viewports), OSL
 # (Karma, Arnold, Cycles, RenderMan), MDL (Omniverse RTX, V-Ray), Metal (Apple viewports)
-GENERATORS = {"genglsl": ("PyMaterialXGenGlsl", "GlslShaderGenerator"), "genosl": ("PyMaterialXGenOsl", "OslShaderGenerator"),
-              "genmdl": ("PyMaterialXGenMdl", "MdlShaderGenerator"), "genmsl": ("PyMaterialXGenMsl", "MslShaderGenerator")}
+GENERATORS = {
+    "genglsl": ("PyMaterialXGenGlsl", "GlslShaderGenerator"),
+    "genosl": ("PyMaterialXGenOsl", "OslShaderGenerator"),
+    "genmdl": ("PyMaterialXGenMdl", "MdlShaderGenerator"),
+    "genmsl": ("PyMaterialXGenMsl", "MslShaderGenerator"),
+}
 
 
 def shader_code(mtlx_path, target="genosl", vertical_flip=None):
@@ -332,7 +355,9 @@ def shader_code(mtlx_path, target="genosl", vertical_flip=None):
         raise BrdfmixError(f"'{mtlx_path}' has {len(materials)} materials; expected one")
     context = mx_gen_shader.GenContext(generator)
     context.registerSourceCodeSearchPath(mx.getDefaultDataSearchPath())
-    context.getOptions().fileTextureVerticalFlip = (target == "genosl") if vertical_flip is None else bool(vertical_flip)
+    context.getOptions().fileTextureVerticalFlip = (
+        (target == "genosl") if vertical_flip is None else bool(vertical_flip)
+    )
     try:
         shader = generator.generate(materials[0].getName(), materials[0], context)
     except Exception as exc:  # noqa: BLE001 (MaterialX raises its own ExceptionShaderGenError)

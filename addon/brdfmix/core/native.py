@@ -1,4 +1,5 @@
 """The one import of the compiled module, with an error that says what to do when it is missing."""
+
 try:
     from .. import _native
 except ImportError as exc:  # pragma: no cover - exercised only on broken installs

@@ -2,6 +2,7 @@
 
 Used by the Blender add-on before it registers anything that needs the core: a module built for
 another Python (pybind11 has no stable ABI) or a missing one must show up as a readable reason."""
+
 import importlib
 import importlib.machinery
 import sys

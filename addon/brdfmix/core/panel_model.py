@@ -1,6 +1,7 @@
 """What the add-on's panel shows and asks, without Blender: interest points from the list entries,
 the search filter, cluster colour tags and the read-out lines. bpy-free and native-free, so the
 panel's logic is tested with plain pytest and the panel itself only lays these values out."""
+
 from collections import OrderedDict
 
 N_COLOR_TAGS = 20  # Blender's COLORSET_01_VEC .. COLORSET_20_VEC icons (3.4 through 5.0)
@@ -23,8 +24,9 @@ def interest_spec(entries, label="A"):
     names merged, zero weights dropped): what core Atlas and the api accept as an interest point."""
     entries = [(str(n), float(w)) for n, w in entries]
     if not entries:
-        raise InterestError(f"interest point {label} is empty: select a material in the list and press "
-                            f"'Add to {label}'")
+        raise InterestError(
+            f"interest point {label} is empty: select a material in the list and press 'Add to {label}'"
+        )
     unnamed = [i for i, (n, _) in enumerate(entries) if not n.strip()]
     if unnamed:
         raise InterestError(f"interest point {label}, entry {unnamed[0] + 1} has no material: pick one or remove it")
@@ -46,6 +48,7 @@ MAX_NAME = 63  # Blender's ID names hold 63 bytes
 def material_name(a, b, t):
     """A default name for the material at t between interest points a and b ({name: weight}) that
     fits Blender's 63-byte ID names: 'A to B t=0.35', a mix shown as its main material + how many more."""
+
     def label(point, room):
         names = sorted(point, key=lambda n: (-point[n], n))
         text = names[0] if len(names) == 1 else f"{names[0]}+{len(names) - 1}"
@@ -86,16 +89,20 @@ def atlas_summary(atlas):
     """One line describing a fitted atlas (the panel's status)."""
     p = atlas.chosen_params_()
     neighbours = "" if p["method"] in ("mds", "pca") else f", {p['n_neighbors']} neighbours"
-    return (f"{len(atlas.names_)} materials, {p['n_clusters']} clusters, {p['method'].upper()} "
-            f"{p['n_components']}-D{neighbours}")
+    return (
+        f"{len(atlas.names_)} materials, {p['n_clusters']} clusters, {p['method'].upper()} "
+        f"{p['n_components']}-D{neighbours}"
+    )
 
 
 def atlas_lines(atlas):
     """atlas_summary in two short lines (the sidebar is narrow)."""
     p = atlas.chosen_params_()
     neighbours = "" if p["method"] in ("mds", "pca") else f", {p['n_neighbors']} neighbours"
-    return [f"{len(atlas.names_)} materials, {p['n_clusters']} clusters",
-            f"{p['method'].upper()} {p['n_components']}-D{neighbours}"]
+    return [
+        f"{len(atlas.names_)} materials, {p['n_clusters']} clusters",
+        f"{p['method'].upper()} {p['n_components']}-D{neighbours}",
+    ]
 
 
 def weight_lines(weights, limit=8):

@@ -1,4 +1,5 @@
 """Pictures people look at: tone-mapped image slices and labelled contact sheets (PNG via the native write_image)."""
+
 import os
 import textwrap
 from pathlib import Path
@@ -60,9 +61,11 @@ def contact_sheet(images, labels, path, columns=None, cell=128, label_height=18,
     columns = min(columns or int(np.ceil(np.sqrt(n * 1.6))), n)
     rows = int(np.ceil(n / columns))
     pad = 4
-    limits.check_memory(f"a contact sheet of {rows} x {columns} cells of {cell} px",
-                        (columns * (cell + pad) + pad) * (rows * (cell + label_height + pad) + 200) * 3 * 4 * 2,
-                        "choose a smaller --cell")
+    limits.check_memory(
+        f"a contact sheet of {rows} x {columns} cells of {cell} px",
+        (columns * (cell + pad) + pad) * (rows * (cell + label_height + pad) + 200) * 3 * 4 * 2,
+        "choose a smaller --cell",
+    )
     title_lines = textwrap.wrap(title, max(20, (columns * (cell + pad)) // 9)) if title else []
     title_h = 22 * len(title_lines) + (6 if title_lines else 0)
     width = columns * (cell + pad) + pad
@@ -73,7 +76,7 @@ def contact_sheet(images, labels, path, columns=None, cell=128, label_height=18,
         r, c = divmod(k, columns)
         y0 = title_h + pad + r * (cell + label_height + pad)
         x0 = pad + c * (cell + pad)
-        sheet[y0:y0 + cell, x0:x0 + cell] = _resize_nearest(np.asarray(img, dtype=np.float32), cell)
+        sheet[y0 : y0 + cell, x0 : x0 + cell] = _resize_nearest(np.asarray(img, dtype=np.float32), cell)
         limit = max(4, cell // 7)
         text = label if len(label) <= limit else label[: limit - 2] + ".."
         native.draw_text(sheet, x0 + 2, y0 + cell + label_height - 5, text, 12, (0.92, 0.92, 0.92), font)
@@ -92,5 +95,7 @@ def _resize_nearest(img, size):
 
 def slice_sheet(base, path, columns=None, cell=128, title=None):
     """Contact sheet of a SliceBase's slices, tone-mapped and labelled with the material names."""
-    images = [tone_map_slice(base.image(i), base.valid[i].reshape(base.rows, base.cols)) for i in range(len(base.names))]
+    images = [
+        tone_map_slice(base.image(i), base.valid[i].reshape(base.rows, base.cols)) for i in range(len(base.names))
+    ]
     return contact_sheet(images, list(base.names), path, columns=columns, cell=cell, title=title)

@@ -1,5 +1,6 @@
 """Small raster plots drawn with numpy (no matplotlib): RMSE per step, the 2-D map of the reduced space.
 Images are (H, W, 3) float32 in [0, 1], written with the native write_image; text via native.draw_text."""
+
 import os
 
 import numpy as np
@@ -8,8 +9,24 @@ from .native import native
 from .pictures import label_font
 
 # Distinguishable colours (Tableau 10), cycled for clusters and simplices.
-PALETTE = np.array([(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75),
-                    (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)], dtype=np.float32) / 255.0
+PALETTE = (
+    np.array(
+        [
+            (31, 119, 180),
+            (255, 127, 14),
+            (44, 160, 44),
+            (214, 39, 40),
+            (148, 103, 189),
+            (140, 86, 75),
+            (227, 119, 194),
+            (127, 127, 127),
+            (188, 189, 34),
+            (23, 190, 207),
+        ],
+        dtype=np.float32,
+    )
+    / 255.0
+)
 
 
 def colour(i):
@@ -31,7 +48,11 @@ class Canvas:
         x0, x1 = self.xlim
         y0, y1 = self.ylim
         u = self.left + (np.asarray(x, dtype=np.float64) - x0) / (x1 - x0) * (self.w - self.left - self.right)
-        v = self.h - self.bottom - (np.asarray(y, dtype=np.float64) - y0) / (y1 - y0) * (self.h - self.top - self.bottom)
+        v = (
+            self.h
+            - self.bottom
+            - (np.asarray(y, dtype=np.float64) - y0) / (y1 - y0) * (self.h - self.top - self.bottom)
+        )
         return u, v
 
     def line_px(self, u0, v0, u1, v1, rgb, width=1):
@@ -50,8 +71,8 @@ class Canvas:
     def disc(self, x, y, radius, rgb, ring=None):
         u, v = self.px(x, y)
         r = int(np.ceil(radius)) + 2
-        dv, du = np.mgrid[-r:r + 1, -r:r + 1]
-        d = np.sqrt(du ** 2 + dv ** 2)
+        dv, du = np.mgrid[-r : r + 1, -r : r + 1]
+        d = np.sqrt(du**2 + dv**2)
         if ring is not None:
             sel = d <= radius + 1.5
             self._set(u + du[sel], v + dv[sel], ring)
@@ -62,7 +83,7 @@ class Canvas:
         u0, u1 = sorted((int(round(u0)), int(round(u1))))
         v0, v1 = sorted((int(round(v0)), int(round(v1))))
         u0, v0 = max(u0, 0), max(v0, 0)
-        self.img[v0:min(v1 + 1, self.h), u0:min(u1 + 1, self.w)] = rgb
+        self.img[v0 : min(v1 + 1, self.h), u0 : min(u1 + 1, self.w)] = rgb
 
     def text(self, u, v, s, size=12, rgb=(0.1, 0.1, 0.1)):
         native.draw_text(self.img, int(u), int(v), str(s), size, tuple(float(c) for c in rgb), self.font)
@@ -165,7 +186,12 @@ def reduced_map(atlas, space, path, title=None, route="segment"):
     for i in path_idx:
         u, v = c.px(x[i], y[i])
         c.text(u + 6, v + 12, atlas.names_[i][:18], 10, (0.2, 0.2, 0.2))
-    c.axes("reduced coordinate 1", "reduced coordinate 2",
-           title or f"{atlas.method.upper()} space: {atlas.n_clusters_} clusters (colours), creation space ringed, "
-                    f"path dark, segment red" + (", route blue" if route == "path" else ""))
+    c.axes(
+        "reduced coordinate 1",
+        "reduced coordinate 2",
+        title
+        or f"{atlas.method.upper()} space: {atlas.n_clusters_} clusters (colours), creation space ringed, "
+        f"path dark, segment red"
+        + (", route blue" if route == "path" else ""),
+    )
     return c.save(path)

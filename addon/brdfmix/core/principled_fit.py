@@ -12,6 +12,7 @@ microfacet integral and its diffuse is Disney's retro-reflective one, so it is n
 blender/principled_like.py builds exactly this model from Diffuse + Glossy + math nodes, and
 `lobe_model` tabulates it for brdfmix's renderer (a colour table fine enough that the linear
 interpolation of the Schlick curve is within 1e-3)."""
+
 import math
 
 import numpy as np
@@ -77,8 +78,10 @@ def fit_principled(samples, smith_g="separable", start=None):
 
     geo = sample_geometry(samples.n_bins)
     if geo[0].size != samples.n_samples:
-        raise ValueError(f"fit_principled: sample set has {samples.n_samples} samples, expected {geo[0].size} "
-                         "(only the default n_theta_h = 32, n_phi_h = 16 set is supported)")
+        raise ValueError(
+            f"fit_principled: sample set has {samples.n_samples} samples, expected {geo[0].size} "
+            "(only the default n_theta_h = 32, n_phi_h = 16 set is supported)"
+        )
     valid = np.asarray(samples.valid).astype(bool)
     ci, co, ch, w = (x[valid] for x in geo)
     y = np.asarray(samples.values, float)[valid] * ci[:, None]
@@ -86,8 +89,9 @@ def fit_principled(samples, smith_g="separable", start=None):
     sw = np.sqrt(w)[:, None]
     s5 = np.clip(1 - co, 0, 1)[:, None] ** 5
     if start is None:
-        c1 = native.fit_lobes_from_samples(samples, n_lobes=1, view_dependent=False, smith_g=smith_g,
-                                           match_albedo=False)
+        c1 = native.fit_lobes_from_samples(
+            samples, n_lobes=1, view_dependent=False, smith_g=smith_g, match_albedo=False
+        )
         base0 = np.asarray(c1["diffuse"])[0]
         f00 = np.clip(np.asarray(c1["lobes"])[0, 0], 1e-4, 1.0)
         a0 = float(c1["alphas"][0])
@@ -123,15 +127,24 @@ def fit_principled(samples, smith_g="separable", start=None):
     hi = np.r_[np.full(3, np.inf), np.ones(3), 0.0]
     x0 = np.clip(np.r_[base0, f00, math.log(min(max(a0, 1e-3), 1.0))], lo + 1e-9, np.minimum(hi, 1e6) - 1e-9)
     r = least_squares(residual, x0, jac=jacobian, bounds=(lo, hi), x_scale="jac", max_nfev=60)
-    rel = math.sqrt(float(np.sum(r.fun ** 2)) / max(float(np.sum((sw * gy) ** 2)), 1e-300))
+    rel = math.sqrt(float(np.sum(r.fun**2)) / max(float(np.sum((sw * gy) ** 2)), 1e-300))
     alpha = math.exp(r.x[6])
-    return {"base": r.x[:3].copy(), "f0": r.x[3:6].copy(), "alpha": alpha, "roughness": math.sqrt(alpha),
-            "relative_error": rel}
+    return {
+        "base": r.x[:3].copy(),
+        "f0": r.x[3:6].copy(),
+        "alpha": alpha,
+        "roughness": math.sqrt(alpha),
+        "relative_error": rel,
+    }
 
 
 def lobe_model(params, smith_g="separable", n_bins=SCHLICK_BINS):
     """The Principled-like model as a lobe-model dict (one lobe, Schlick tabulated per cos_o node) for
     brdfmix's renderer."""
     c = (np.arange(n_bins) + 0.5) / n_bins
-    return {"alphas": np.array([params["alpha"]]), "diffuse": np.tile(np.asarray(params["base"], float), (n_bins, 1)),
-            "lobes": schlick(params["f0"], c)[None], "smith_g": smith_g}
+    return {
+        "alphas": np.array([params["alpha"]]),
+        "diffuse": np.tile(np.asarray(params["base"], float), (n_bins, 1)),
+        "lobes": schlick(params["f0"], c)[None],
+        "smith_g": smith_g,
+    }

@@ -1,6 +1,7 @@
 """A progress bar on stderr for long work (the native core calls it through a callback).
 
 On a terminal it redraws one line; otherwise it prints at most a line per 10% so logs stay short."""
+
 import sys
 import time
 

@@ -12,6 +12,7 @@ exposure, so thumbnails compare: a dark material looks dark. Radiance L is tone-
 Entries are keyed by the database's content hash (Database.identity), the material name, the size
 and the lighting, so a changed database never shows stale pictures. Writes are atomic.
 """
+
 from pathlib import Path
 
 import numpy as np
@@ -34,9 +35,11 @@ def _unit(v):
 def three_lights():
     """[(direction_to_light (camera frame: x right, y up, z to camera), irradiance_rgb)] * 3: a key
     light from the upper left front, a dim fill from the right and a rim light from behind."""
-    return [(_unit((-0.55, 0.6, 0.8)), (2.2, 2.2, 2.2)),
-            (_unit((0.9, -0.1, 0.5)), (0.6, 0.6, 0.6)),
-            (_unit((0.3, 0.6, -0.75)), (1.4, 1.4, 1.4))]
+    return [
+        (_unit((-0.55, 0.6, 0.8)), (2.2, 2.2, 2.2)),
+        (_unit((0.9, -0.1, 0.5)), (0.6, 0.6, 0.6)),
+        (_unit((0.3, 0.6, -0.75)), (1.4, 1.4, 1.4)),
+    ]
 
 
 def srgb_encode(linear):
@@ -59,8 +62,11 @@ def render_thumbnail(values, valid, size=DEFAULT_SIZE):
     """One table (values (3, 90, 90, 180) float32, valid (90, 90, 180)) -> (size, size, 4) uint8."""
     from .bridge import render_reference
 
-    return tone_map(render_reference(values, valid, size=int(size), lights=three_lights(), environment=AMBIENT,
-                                     env_samples=ENV_SAMPLES))
+    return tone_map(
+        render_reference(
+            values, valid, size=int(size), lights=three_lights(), environment=AMBIENT, env_samples=ENV_SAMPLES
+        )
+    )
 
 
 def render_model_thumbnail(model, size=DEFAULT_SIZE, supersampling=2):
@@ -69,8 +75,16 @@ def render_model_thumbnail(model, size=DEFAULT_SIZE, supersampling=2):
     supersampling smooths the rim."""
     from .bridge import render_model
 
-    return tone_map(render_model(model, size=int(size), lights=three_lights(), environment=AMBIENT,
-                                 env_samples=ENV_SAMPLES, supersampling=int(supersampling)))
+    return tone_map(
+        render_model(
+            model,
+            size=int(size),
+            lights=three_lights(),
+            environment=AMBIENT,
+            env_samples=ENV_SAMPLES,
+            supersampling=int(supersampling),
+        )
+    )
 
 
 def preview_pixels(rgba):
@@ -164,4 +178,3 @@ def render_all(database, cache, names=None, progress=None, on_thumbnail=None):
     if progress is not None:
         progress(1.0, "thumbnails done")
     return out
-

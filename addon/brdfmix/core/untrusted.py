@@ -5,6 +5,7 @@ open cannot hang), check its size against the format's stated limit before readi
 number of bytes, and turn any failure into FormatError naming the file (and the field, where there
 is one). The format-specific schemas (atlas.py, presets) are built on these helpers.
 """
+
 import ast
 import json
 import math
@@ -15,8 +16,13 @@ import numpy as np
 
 from .errors import BrdfmixError, BrdfmixIOError, FormatError
 
-_KIND = {stat.S_IFIFO: "a FIFO", stat.S_IFCHR: "a character device", stat.S_IFBLK: "a block device",
-         stat.S_IFSOCK: "a socket", stat.S_IFDIR: "a folder"}
+_KIND = {
+    stat.S_IFIFO: "a FIFO",
+    stat.S_IFCHR: "a character device",
+    stat.S_IFBLK: "a block device",
+    stat.S_IFSOCK: "a socket",
+    stat.S_IFDIR: "a folder",
+}
 
 
 def describe_mode(mode):
@@ -221,5 +227,16 @@ def format_error_from(exc, where):
     return FormatError(f"{where} is damaged ({type(exc).__name__}: {detail})")
 
 
-__all__ = ["open_regular", "read_bounded", "read_json_file", "parse_json", "read_npy_header", "read_npy",
-           "format_error_from", "describe_mode", "Schema", "key_text", "value_text"]
+__all__ = [
+    "open_regular",
+    "read_bounded",
+    "read_json_file",
+    "parse_json",
+    "read_npy_header",
+    "read_npy",
+    "format_error_from",
+    "describe_mode",
+    "Schema",
+    "key_text",
+    "value_text",
+]

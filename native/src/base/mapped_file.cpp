@@ -24,7 +24,8 @@ MappedFile::MappedFile(const std::string& path) : path_(path) {
   size_ = file.size();
   if (size_ == 0) return;
 #if defined(_WIN32)
-  HANDLE mapping = CreateFileMappingW(reinterpret_cast<HANDLE>(file.native_handle()), nullptr, PAGE_READONLY, 0, 0, nullptr);
+  HANDLE mapping =
+      CreateFileMappingW(reinterpret_cast<HANDLE>(file.native_handle()), nullptr, PAGE_READONLY, 0, 0, nullptr);
   if (!mapping) throw IoError("cannot map '" + path + "'");
   data_ = static_cast<const unsigned char*>(MapViewOfFile(mapping, FILE_MAP_READ, 0, 0, 0));
   if (!data_) {

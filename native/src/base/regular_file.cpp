@@ -46,13 +46,15 @@ RegularFile::RegularFile(const std::string& path) : path_(path) {
   const std::wstring wide = std::filesystem::u8path(path).wstring();
   const DWORD attrs = GetFileAttributesW(wide.c_str());
   if (attrs != INVALID_FILE_ATTRIBUTES && (attrs & FILE_ATTRIBUTE_DIRECTORY)) not_regular(path, "a folder");
-  HANDLE file = CreateFileW(wide.c_str(), GENERIC_READ, FILE_SHARE_READ, nullptr, OPEN_EXISTING,
-                            FILE_ATTRIBUTE_NORMAL, nullptr);
+  HANDLE file =
+      CreateFileW(wide.c_str(), GENERIC_READ, FILE_SHARE_READ, nullptr, OPEN_EXISTING, FILE_ATTRIBUTE_NORMAL, nullptr);
   if (file == INVALID_HANDLE_VALUE) throw IoError("cannot open '" + path + "'");
   const DWORD type = GetFileType(file);
   if (type != FILE_TYPE_DISK) {
     CloseHandle(file);
-    not_regular(path, type == FILE_TYPE_PIPE ? "a pipe" : type == FILE_TYPE_CHAR ? "a character device" : "not a disk file");
+    not_regular(path, type == FILE_TYPE_PIPE   ? "a pipe"
+                      : type == FILE_TYPE_CHAR ? "a character device"
+                                               : "not a disk file");
   }
   LARGE_INTEGER size;
   if (!GetFileSizeEx(file, &size)) {
@@ -65,7 +67,7 @@ RegularFile::RegularFile(const std::string& path) : path_(path) {
   // O_NONBLOCK: opening a FIFO with no writer returns at once instead of waiting for one.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
   if (fd < 0) throw IoError("cannot open '" + path + "': " + std::strerror(errno));
-  struct stat st {};
+  struct stat st{};
   if (::fstat(fd, &st) != 0) {
     const int err = errno;
     ::close(fd);

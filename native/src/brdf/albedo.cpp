@@ -118,7 +118,6 @@ std::array<double, 3> directional_albedo(const BrdfEvaluator& brdf, double theta
   return {acc[0], acc[1], acc[2]};
 }
 
-
 double max_directional_albedo(const BrdfEvaluator& brdf, int n_angles, int resolution) {
   if (n_angles < 2)
     throw InvalidArgument("max_directional_albedo: n_angles must be >= 2, got " + std::to_string(n_angles));

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <string>
 
-#include "brdfmix/brdf/albedo.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/brdf/albedo.h"
 
 namespace brdfmix {
 namespace {

@@ -29,7 +29,7 @@ double fresnel_conductor(double cos_i, double n, double k) {
   cos_i = std::clamp(cos_i, 0.0, 1.0);
   const double cos2 = cos_i * cos_i, sin2 = 1 - cos2;
   const double t0 = n * n - k * k - sin2;
-  const double a2b2 = std::sqrt(t0 * t0 + 4 * n * n * k * k);  // |eta^2 - sin^2|
+  const double a2b2 = std::sqrt(t0 * t0 + 4 * n * n * k * k);    // |eta^2 - sin^2|
   const double a = std::sqrt(std::max(0.0, 0.5 * (a2b2 + t0)));  // Re sqrt(eta^2 - sin^2)
   const double t1 = a2b2 + cos2, t2 = 2 * a * cos_i;
   const double rs = (t1 - t2) / (t1 + t2);

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <string>
 
-#include "brdfmix/brdf/albedo.h"
-#include "brdfmix/brdf/diffuse.h"
 #include "brdfmix/base/error.h"
 #include "brdfmix/base/parallel.h"
+#include "brdfmix/brdf/albedo.h"
+#include "brdfmix/brdf/diffuse.h"
 
 namespace brdfmix {
 

@@ -43,8 +43,7 @@ HalfDiff half_diff_from_directions(const double wi[3], const double wo[3]) {
   return r;
 }
 
-void directions_from_half_diff(double theta_h, double phi_h, double theta_d, double phi_d, double wi[3],
-                               double wo[3]) {
+void directions_from_half_diff(double theta_h, double phi_h, double theta_d, double phi_d, double wi[3], double wo[3]) {
   const double st = std::sin(theta_d), ct = std::cos(theta_d);
   const double d_in[3] = {st * std::cos(phi_d), st * std::sin(phi_d), ct};
   const double d_out[3] = {-d_in[0], -d_in[1], ct};

@@ -63,7 +63,8 @@ GgxConductorBrdf::GgxConductorBrdf(double alpha, const Rgb& n, const Rgb& k) : a
   for (int c = 0; c < 3; ++c)
     if (!(n[c] > 0) || !(k[c] >= 0))
       throw InvalidArgument("conductor index must have n > 0 and k >= 0 in every channel (channel " +
-                            std::to_string(c) + ": n = " + std::to_string(n[c]) + ", k = " + std::to_string(k[c]) + ")");
+                            std::to_string(c) + ": n = " + std::to_string(n[c]) + ", k = " + std::to_string(k[c]) +
+                            ")");
 }
 
 bool GgxConductorBrdf::eval(const double wi[3], const double wo[3], double rgb[3]) const {

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <string>
 
+#include "brdfmix/base/error.h"
 #include "brdfmix/brdf/albedo.h"
 #include "brdfmix/brdf/diffuse.h"
-#include "brdfmix/base/error.h"
 
 namespace brdfmix {
 namespace {
@@ -42,8 +42,7 @@ double charlie_d(double alpha, double cos_h) {
 
 CharlieSheenBrdf::CharlieSheenBrdf(const Rgb& color, double alpha) : color_(color), alpha_(alpha) {
   check_unit_rgb(color, "sheen colour");
-  if (!(alpha > 0 && alpha <= 1))
-    throw InvalidArgument("sheen alpha must be in (0, 1], got " + std::to_string(alpha));
+  if (!(alpha > 0 && alpha <= 1)) throw InvalidArgument("sheen alpha must be in (0, 1], got " + std::to_string(alpha));
   scale_ = std::min(1.0, 0.998 / max_directional_albedo(WhiteSheen(alpha), 45, 32));
 }
 

@@ -6,9 +6,7 @@
 
 namespace brdfmix {
 
-std::size_t TabularBrdf::valid_count() const {
-  return std::size_t(std::count(valid.begin(), valid.end(), uint8_t(1)));
-}
+std::size_t TabularBrdf::valid_count() const { return std::size_t(std::count(valid.begin(), valid.end(), uint8_t(1))); }
 
 bool TabularBrdf::lookup(const double wi[3], const double wo[3], Lookup mode, float rgb[3]) const {
   const auto hd = merl::half_diff_from_directions(wi, wo);

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "brdfmix/base/error.h"
 #include "brdfmix/base/parallel.h"
@@ -53,8 +53,8 @@ ClusterSweepResult cluster_sweep(const Eigen::Ref<const RowMatrixXd>& X, const C
 
   if (options.k_max < 0 || options.k_max == 1)
     throw InvalidArgument("k_max must be 0 (automatic) or >= 2, got " + std::to_string(options.k_max));
-  const int k_max = options.k_max == 0 ? cluster_sweep_k_max(n)
-                                       : static_cast<int>(std::min<Eigen::Index>(n - 1, options.k_max));
+  const int k_max =
+      options.k_max == 0 ? cluster_sweep_k_max(n) : static_cast<int>(std::min<Eigen::Index>(n - 1, options.k_max));
   const Eigen::Index K = k_max - 1;
   ClusterSweepResult r;
   r.k_values = Eigen::VectorXi::LinSpaced(K, 2, k_max);

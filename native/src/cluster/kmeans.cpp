@@ -254,8 +254,8 @@ KMeansPartition kmeans_from_squared_distances(const Eigen::MatrixXd& D2, Eigen::
   if (n_features < 1) throw InvalidArgument("k-means n_features must be >= 1");
   // tol is relative to the mean feature variance, as in scikit-learn:
   // sum_f var_f = (1/N) sum_i ||x_i - mean||^2 = (1 / (2 N^2)) sum_{i,l} d2(i, l).
-  const double mean_var = D2.sum() / (2.0 * static_cast<double>(n) * static_cast<double>(n)) /
-                          static_cast<double>(n_features);
+  const double mean_var =
+      D2.sum() / (2.0 * static_cast<double>(n) * static_cast<double>(n)) / static_cast<double>(n_features);
   const double tol_abs = options.tol * mean_var;
   std::vector<KMeansPartition> runs(static_cast<std::size_t>(options.n_init));
   auto run = [&](std::size_t r0, std::size_t r1) {
@@ -293,12 +293,15 @@ KMeansResult kmeans(const Eigen::Ref<const RowMatrixXd>& X, int n_clusters, cons
   for (Index j = 0; j < k; ++j) out.cluster_centers.row(j) /= count(j);
   // Inertia in feature space (the definition), per material then summed in order.
   Eigen::VectorXd per(n);
-  parallel_for(static_cast<std::size_t>(n), [&](std::size_t i0, std::size_t i1) {
-    for (std::size_t i = i0; i < i1; ++i) {
-      const Index ii = static_cast<Index>(i);
-      per(ii) = (X.row(ii) - out.cluster_centers.row(p.labels(ii))).squaredNorm();
-    }
-  }, 8);
+  parallel_for(
+      static_cast<std::size_t>(n),
+      [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) {
+          const Index ii = static_cast<Index>(i);
+          per(ii) = (X.row(ii) - out.cluster_centers.row(p.labels(ii))).squaredNorm();
+        }
+      },
+      8);
   out.inertia = per.sum();
   return out;
 }

@@ -17,8 +17,8 @@ Eigen::VectorXd silhouette_rows(const Eigen::MatrixXd& D, const Eigen::VectorXi&
   check_distance_matrix(D, "silhouette distance matrix");
   const Eigen::Index n = D.rows();
   if (labels.size() != n)
-    throw InvalidArgument("silhouette needs one label per material: " + std::to_string(labels.size()) +
-                          " labels for " + std::to_string(n) + " materials");
+    throw InvalidArgument("silhouette needs one label per material: " + std::to_string(labels.size()) + " labels for " +
+                          std::to_string(n) + " materials");
   // Labels may be any integers: map them to 0..k-1 in sorted order.
   std::vector<int> uniq(labels.data(), labels.data() + n);
   std::sort(uniq.begin(), uniq.end());

@@ -26,8 +26,9 @@ void blend_tables(const std::vector<const float*>& values, const std::vector<con
                   const std::vector<double>& weights, float* out_values, uint8_t* out_valid) {
   check_blend_weights(weights);
   if (values.size() != weights.size() || valid.size() != weights.size())
-    throw InvalidArgument("blend_tables: " + std::to_string(values.size()) + " tables, " + std::to_string(valid.size()) +
-                          " masks and " + std::to_string(weights.size()) + " weights; they must match");
+    throw InvalidArgument("blend_tables: " + std::to_string(values.size()) + " tables, " +
+                          std::to_string(valid.size()) + " masks and " + std::to_string(weights.size()) +
+                          " weights; they must match");
   const std::size_t K = weights.size();
   std::vector<float> w(K);
   for (std::size_t k = 0; k < K; ++k) w[k] = float(weights[k]);

@@ -9,12 +9,11 @@
 // cospherical-cell rule can use the very triangulation class DelaunayD uses.
 #include "brdfmix/create/delaunay_d.h"
 
+#include <CGAL/Delaunay_triangulation.h>
+#include <CGAL/Epick_d.h>
 #include <CGAL/Gmpzf.h>
 #include <CGAL/QP_functions.h>
 #include <CGAL/QP_models.h>
-
-#include <CGAL/Delaunay_triangulation.h>
-#include <CGAL/Epick_d.h>
 #include <CGAL/Triangulation_data_structure.h>
 #include <CGAL/Triangulation_full_cell.h>
 #include <CGAL/Triangulation_vertex.h>
@@ -37,8 +36,8 @@ namespace brdfmix {
 namespace {
 
 using K = CGAL::Epick_d<CGAL::Dynamic_dimension_tag>;
-using Vb = CGAL::Triangulation_vertex<K, int>;       // data: index into the original points
-using Cb = CGAL::Triangulation_full_cell<K, int>;    // data: canonical simplex id, -1 infinite
+using Vb = CGAL::Triangulation_vertex<K, int>;     // data: index into the original points
+using Cb = CGAL::Triangulation_full_cell<K, int>;  // data: canonical simplex id, -1 infinite
 using Tds = CGAL::Triangulation_data_structure<CGAL::Dynamic_dimension_tag, Vb, Cb>;
 using Dt = CGAL::Delaunay_triangulation<K, Tds>;
 using Point = K::Point_d;
@@ -136,12 +135,12 @@ using RowMatrixXd = DelaunayD::RowMatrixXd;
 // The points in an orthonormal frame of their affine hull (shared by DelaunayD and DelaunayLP).
 struct Frame {
   int h = 0, d = 0, n = 0;
-  Eigen::VectorXd mean;    // #h centre of the distinct points
-  Eigen::MatrixXd basis;   // #h by d orthonormal basis of their affine hull
-  RowMatrixXd coords;      // #N by d point coordinates in that basis (rows contiguous for CGAL)
+  Eigen::VectorXd mean;   // #h centre of the distinct points
+  Eigen::MatrixXd basis;  // #h by d orthonormal basis of their affine hull
+  RowMatrixXd coords;     // #N by d point coordinates in that basis (rows contiguous for CGAL)
   double off_tolerance = 0.0;
   std::vector<DelaunayDuplicate> duplicates;
-  std::vector<int> kept;   // indices of the points that are vertices
+  std::vector<int> kept;  // indices of the points that are vertices
 
   // Validates the points, drops exact duplicates (first occurrence kept) and sets up the frame.
   Frame(const RowMatrixXd& points, double rank_tolerance) {
@@ -174,8 +173,10 @@ struct Frame {
         kept_of[i] = i;
     }
     for (int i = 0; i < n; ++i)
-      if (kept_of[i] == i) kept.push_back(i);
-      else duplicates.push_back({i, kept_of[i]});
+      if (kept_of[i] == i)
+        kept.push_back(i);
+      else
+        duplicates.push_back({i, kept_of[i]});
     const int distinct = int(kept.size());
     if (distinct < 2)
       throw GeometryError("Delaunay: needs at least 2 distinct points (and d+1 to span d dimensions), got " +
@@ -273,9 +274,7 @@ struct DelaunayD::Impl : Frame {
 
   // Barycentric coordinates of x (#d) in simplex s, by solving the d-by-d system of the edge
   // vectors from vertex 0 (the (d+1) system [V; 1] l = [x; 1] with the row of ones eliminated).
-  Eigen::VectorXd barycentric(int s, const Eigen::VectorXd& x) const {
-    return barycentric_in(simplices.row(s), x);
-  }
+  Eigen::VectorXd barycentric(int s, const Eigen::VectorXd& x) const { return barycentric_in(simplices.row(s), x); }
 
   DelaunayLocation make_location(int s, Eigen::VectorXd l) const {
     DelaunayLocation r = clamped_location(std::move(l), simplices.row(s).transpose());
@@ -350,9 +349,8 @@ struct DelaunayD::Impl : Frame {
     for (int f = 0; f < F; ++f)
       if (signed_value[f] < slack) order.push_back(f);
     const Eigen::VectorXd bound = signed_value.cwiseAbs();
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      return bound[a] < bound[b] || (bound[a] == bound[b] && a < b);
-    });
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return bound[a] < bound[b] || (bound[a] == bound[b] && a < b); });
     double best = std::numeric_limits<double>::infinity();
     int best_s = -1;
     Eigen::VectorXd best_l;
@@ -488,9 +486,7 @@ DelaunayLocation DelaunayD::locate(const Eigen::VectorXd& query, bool project_ou
   return r;
 }
 
-DelaunayLocation DelaunayD::nearest_hull_point(const Eigen::VectorXd& query) const {
-  return locate(query, true);
-}
+DelaunayLocation DelaunayD::nearest_hull_point(const Eigen::VectorXd& query) const { return locate(query, true); }
 
 DelaunayLocations DelaunayD::locate_many(const RowMatrixXd& queries, bool project_outside) const {
   const Impl& m = *impl_;
@@ -536,15 +532,14 @@ DelaunayLocation DelaunayD::locate_by_scan(const Eigen::VectorXd& query, double 
   return DelaunayLocation{};
 }
 
-
 // --------------------------------------------------------------------------------------------------
 // DelaunayLP
 // --------------------------------------------------------------------------------------------------
 namespace {
 using ET = CGAL::Gmpzf;  // exact: every double is a Gmpzf, and so are sums of their products
 using Exact = CGAL::Quotient<ET>;
-using LP = CGAL::Nonnegative_linear_program_from_iterators<const ET* const*, const ET*,
-                                                           const CGAL::Comparison_result*, const ET*>;
+using LP = CGAL::Nonnegative_linear_program_from_iterators<const ET* const*, const ET*, const CGAL::Comparison_result*,
+                                                           const ET*>;
 // A query deeper than this inside a hinted simplex skips the LP (see DelaunayLP::locate).
 constexpr double kHintMargin = 1e-9;
 // How far (relative to the distance to the centroid) a query on a lower face is pulled inwards to
@@ -556,10 +551,10 @@ struct DelaunayLP::Impl : Frame {
   std::vector<int> var;                  // LP variable -> original point index (the kept points)
   std::vector<std::vector<ET>> columns;  // per variable: its d coordinates and a 1
   std::vector<const ET*> column_ptr;
-  std::vector<ET> cost;                  // |y_i|^2, exact
+  std::vector<ET> cost;  // |y_i|^2, exact
   std::vector<CGAL::Comparison_result> equal;
-  Eigen::VectorXd centroid;              // #d mean of the kept points (inside the hull)
-  double scale = 1.0;                    // 1 + the largest coordinate magnitude (roundoff scale)
+  Eigen::VectorXd centroid;  // #d mean of the kept points (inside the hull)
+  double scale = 1.0;        // 1 + the largest coordinate magnitude (roundoff scale)
 
   Impl(const RowMatrixXd& points, double rank_tolerance) : Frame(points, rank_tolerance) {
     // Points that coincide only after the projection onto the affine hull are dropped as
@@ -722,8 +717,7 @@ struct DelaunayLP::Impl : Frame {
       if (!simplex.empty()) return clamped_location(barycentric_in(simplex, x), sorted_vertices(simplex));
     }
     // x on a lower-dimensional face and the LP's dual touches only that face: pull x inwards.
-    if (pulls >= 3)
-      throw GeometryError("Delaunay LP: no full simplex found around the query (degenerate input)");
+    if (pulls >= 3) throw GeometryError("Delaunay LP: no full simplex found around the query (degenerate input)");
     const Eigen::VectorXd inner = x + std::pow(1e3, pulls) * kPull * (centroid - x);
     DelaunayLocation r = locate_in_frame(inner, nullptr, pulls + 1);
     if (r.vertices.size() == 0) return r;

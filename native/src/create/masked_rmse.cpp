@@ -1,10 +1,9 @@
 #include "brdfmix/create/masked_rmse.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <string>
-
-#include <Eigen/Dense>
 
 #include "brdfmix/base/error.h"
 #include "brdfmix/base/parallel.h"
@@ -33,8 +32,8 @@ MaskedRmse::MaskedRmse(double max_theta_io_deg, double retro_deg, double max_the
         const double to = deg(std::acos(std::clamp(wo[2], -1.0, 1.0)));
         const double dot = wi[0] * wo[0] + wi[1] * wo[1] + wi[2] * wo[2];
         const double between = deg(std::acos(std::clamp(dot, -1.0, 1.0)));
-        const bool keep = ti <= max_theta_io_deg && to <= max_theta_io_deg && between >= retro_deg &&
-                          deg(td) <= max_theta_d_deg;
+        const bool keep =
+            ti <= max_theta_io_deg && to <= max_theta_io_deg && between >= retro_deg && deg(td) <= max_theta_d_deg;
         mask_[merl::sample_index(i, j, k)] = keep;
         count_ += keep;
       }
@@ -150,8 +149,7 @@ double MaskedRmse::rmse_from_gram(const CenteredGram& g, const Eigen::VectorXd& 
 Eigen::VectorXd MaskedRmse::consecutive_rmse(const CenteredGram& g, const Eigen::MatrixXd& W) {
   const Eigen::Index n = W.rows();
   Eigen::VectorXd out(std::max<Eigen::Index>(0, n - 1));
-  for (Eigen::Index s = 0; s + 1 < n; ++s)
-    out[s] = rmse_from_gram(g, W.row(s).transpose(), W.row(s + 1).transpose());
+  for (Eigen::Index s = 0; s + 1 < n; ++s) out[s] = rmse_from_gram(g, W.row(s).transpose(), W.row(s + 1).transpose());
   return out;
 }
 

@@ -5,9 +5,9 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <cmath>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -23,7 +23,6 @@ namespace brdfmix {
 namespace {
 
 constexpr double kPi = merl::kPi;
-
 
 // Cube root for x >= 0: exponent-bit initial guess (a few percent), then two Halley steps (cubic
 // convergence, relative error ~1e-13); cheaper than std::cbrt in the colour solve's inner loop.
@@ -44,18 +43,24 @@ inline double fast_cbrt(double x) {
 // The objective's mapping g and its slope g' (ErrorMapping); delta only matters for Log.
 inline double map_value(ErrorMapping m, double x, double delta) {
   switch (m) {
-    case ErrorMapping::CubeRoot: return fast_cbrt(x);
-    case ErrorMapping::Log: return std::log(std::max(x, 0.0) + delta);
-    case ErrorMapping::Linear: break;
+    case ErrorMapping::CubeRoot:
+      return fast_cbrt(x);
+    case ErrorMapping::Log:
+      return std::log(std::max(x, 0.0) + delta);
+    case ErrorMapping::Linear:
+      break;
   }
   return x;
 }
 // 1 / g'(x) (gx = g(x)).
 inline double map_inverse_slope(ErrorMapping m, double x, double gx, double delta) {
   switch (m) {
-    case ErrorMapping::CubeRoot: return 3.0 * gx * gx;
-    case ErrorMapping::Log: return x + delta;
-    case ErrorMapping::Linear: break;
+    case ErrorMapping::CubeRoot:
+      return 3.0 * gx * gx;
+    case ErrorMapping::Log:
+      return x + delta;
+    case ErrorMapping::Linear:
+      break;
   }
   return 1.0;
 }
@@ -249,7 +254,8 @@ double solve_group_channel(const Prepared& p, const std::vector<double>& basis, 
 }
 
 // Colours of every group for the given basis: colours[(g * 3 + c) * T + t]; returns the objective.
-double solve_colours(const Prepared& p, const std::vector<double>& basis, int iterations, std::vector<double>& colours) {
+double solve_colours(const Prepared& p, const std::vector<double>& basis, int iterations,
+                     std::vector<double>& colours) {
   const int T = p.n_terms;
   const int n_jobs = int(p.groups.size()) * 3;
   colours.assign(std::size_t(n_jobs) * T, 0.0);
@@ -281,7 +287,8 @@ void check_options(const FitOptions& options) {
     throw InvalidArgument("fit_lobes: initial_alphas has " + std::to_string(options.initial_alphas.size()) +
                           " values for " + std::to_string(K) + " lobes");
   for (double a : options.initial_alphas)
-    if (!std::isfinite(a) || a <= 0) throw InvalidArgument("fit_lobes: initial alpha " + std::to_string(a) + " must be > 0");
+    if (!std::isfinite(a) || a <= 0)
+      throw InvalidArgument("fit_lobes: initial alpha " + std::to_string(a) + " must be > 0");
   if (options.n_alpha_grid < 2) throw InvalidArgument("fit_lobes: n_alpha_grid must be >= 2");
 }
 
@@ -350,8 +357,8 @@ std::vector<double> search_from_warm_start(AlphaObjective& objective, const FitO
 
 // Greedy: add one lobe at a time, its alpha the best of a log-spaced grid. -> log alphas; the first
 // lobe's in *first_lobe.
-std::vector<double> place_greedily(AlphaObjective& objective, const FitOptions& options, const ProgressCallback& progress,
-                                   double* first_lobe) {
+std::vector<double> place_greedily(AlphaObjective& objective, const FitOptions& options,
+                                   const ProgressCallback& progress, double* first_lobe) {
   const int K = options.n_lobes;
   const double lo = std::log(kMinAlpha), hi = std::log(kMaxAlpha);
   std::vector<double> log_alphas;
@@ -458,8 +465,10 @@ void copy_nearest_node(const std::vector<int>& bin_has, int b, LobeModel& model)
   const int n_bins = int(bin_has.size());
   int src = -1;
   for (int d = 1; d < n_bins && src < 0; ++d) {
-    if (b - d >= 0 && bin_has[b - d]) src = b - d;
-    else if (b + d < n_bins && bin_has[b + d]) src = b + d;
+    if (b - d >= 0 && bin_has[b - d])
+      src = b - d;
+    else if (b + d < n_bins && bin_has[b + d])
+      src = b + d;
   }
   for (int t = 0; t < model.n_lobes + 1; ++t)
     for (int c = 0; c < 3; ++c) model.term(t, b)[c] = model.term(t, src)[c];

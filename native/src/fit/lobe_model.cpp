@@ -45,7 +45,8 @@ LobeModel::LobeModel(int k, int w, SmithG g) : n_lobes(k), n_bins(w), smith(g) {
 }
 
 void LobeModel::check() const {
-  if (n_lobes < 0 || n_lobes > 4) throw InvalidArgument("LobeModel: n_lobes must be in 0..4, got " + std::to_string(n_lobes));
+  if (n_lobes < 0 || n_lobes > 4)
+    throw InvalidArgument("LobeModel: n_lobes must be in 0..4, got " + std::to_string(n_lobes));
   if (n_bins < 1) throw InvalidArgument("LobeModel: n_bins must be >= 1, got " + std::to_string(n_bins));
   if (alphas.size() != std::size_t(n_lobes) || diffuse.size() != std::size_t(n_bins) * 3 ||
       lobes.size() != std::size_t(n_lobes) * n_bins * 3)

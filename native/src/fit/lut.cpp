@@ -20,7 +20,8 @@ int file_row_of_term(int t, int n_lobes, int p) { return (n_lobes - t) * p; }
 
 Image lut_image(const LobeModel& model, int rows_per_term) {
   model.check();
-  if (rows_per_term < 1) throw InvalidArgument("lut_image: rows_per_term must be >= 1, got " + std::to_string(rows_per_term));
+  if (rows_per_term < 1)
+    throw InvalidArgument("lut_image: rows_per_term must be >= 1, got " + std::to_string(rows_per_term));
   const int T = model.n_lobes + 1;
   Image img;
   img.width = model.n_bins;
@@ -31,8 +32,7 @@ Image lut_image(const LobeModel& model, int rows_per_term) {
     for (int r = 0; r < rows_per_term; ++r) {
       const int row = file_row_of_term(t, model.n_lobes, rows_per_term) + r;
       for (int b = 0; b < model.n_bins; ++b)
-        for (int c = 0; c < 3; ++c)
-          img.pixels[(std::size_t(row) * img.width + b) * 3 + c] = float(model.term(t, b)[c]);
+        for (int c = 0; c < 3; ++c) img.pixels[(std::size_t(row) * img.width + b) * 3 + c] = float(model.term(t, b)[c]);
     }
   return img;
 }
@@ -45,10 +45,12 @@ LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double
       (long long)image.height != (long long)(K + 1) * rows_per_term || image.channels < 3)
     throw FormatError("LUT image is " + std::to_string(image.width) + "x" + std::to_string(image.height) + "x" +
                       std::to_string(image.channels) + "; expected " + std::to_string(n_bins) + "x" +
-                      std::to_string((long long)(K + 1) * rows_per_term) + " with >= 3 channels for " + std::to_string(K) +
-                      " lobes, " + std::to_string(n_bins) + " bins, " + std::to_string(rows_per_term) + " rows per term");
+                      std::to_string((long long)(K + 1) * rows_per_term) + " with >= 3 channels for " +
+                      std::to_string(K) + " lobes, " + std::to_string(n_bins) + " bins, " +
+                      std::to_string(rows_per_term) + " rows per term");
   if (image.pixels.size() != std::size_t(image.width) * std::size_t(image.height) * std::size_t(image.channels))
-    throw FormatError("LUT image holds " + std::to_string(image.pixels.size()) + " values, not width x height x channels");
+    throw FormatError("LUT image holds " + std::to_string(image.pixels.size()) +
+                      " values, not width x height x channels");
   LobeModel m(K, n_bins, smith);
   m.alphas = alphas;
   const int ch = image.channels;
@@ -99,14 +101,10 @@ void bake_lut(const LobeModel& model, const std::string& exr_path, const std::st
     terms.push_back("lobe" + std::to_string(k + 1));
     v_centre.push_back((k + 1.5) / T);
   }
-  j["layout"] = {{"width", model.n_bins},
-                 {"height", T * rows_per_term},
-                 {"rows_per_term", rows_per_term},
-                 {"terms", terms},
-                 {"v_centre", v_centre},
-                 {"u", "cos_theta_o"},
-                 {"interpolation", "Linear"},
-                 {"extension", "EXTEND"},
+  j["layout"] = {{"width", model.n_bins},          {"height", T * rows_per_term},
+                 {"rows_per_term", rows_per_term}, {"terms", terms},
+                 {"v_centre", v_centre},           {"u", "cos_theta_o"},
+                 {"interpolation", "Linear"},      {"extension", "EXTEND"},
                  {"colorspace", "Non-Color"}};
   if (fit) {
     json per_bin = json::array();
@@ -141,7 +139,8 @@ LutInfo lut_from_sidecar(const std::string& sidecar_text, const std::string& jso
     const int n_bins = j.at("n_bins").get<int>();
     // Ranges before any allocation sized by them.
     if (n_lobes < 0 || n_lobes > 4)
-      throw FormatError("'" + json_name + "' has n_lobes = " + std::to_string(n_lobes) + "; brdfmix LUTs have 0..4 lobes");
+      throw FormatError("'" + json_name + "' has n_lobes = " + std::to_string(n_lobes) +
+                        "; brdfmix LUTs have 0..4 lobes");
     if (n_bins < 1 || n_bins > kMaxLutBins)
       throw FormatError("'" + json_name + "' has n_bins = " + std::to_string(n_bins) + "; expected 1.." +
                         std::to_string(kMaxLutBins));
@@ -158,8 +157,7 @@ LutInfo lut_from_sidecar(const std::string& sidecar_text, const std::string& jso
                         "; expected 1.." + std::to_string(kMaxLutRowsPerTerm));
     const SmithG g = smith == "separable" ? SmithG::Separable : SmithG::HeightCorrelated;
     // RGBA at most: the texture may not hold more values than the layout needs.
-    const std::size_t max_values =
-        std::size_t(n_bins) * std::size_t(n_lobes + 1) * std::size_t(info.rows_per_term) * 4;
+    const std::size_t max_values = std::size_t(n_bins) * std::size_t(n_lobes + 1) * std::size_t(info.rows_per_term) * 4;
     try {
       info.model = lobe_model_from_lut_image(load_image(max_values), alphas, n_bins, g, info.rows_per_term);
     } catch (const InvalidArgument& e) {

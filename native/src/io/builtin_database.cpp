@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <string>
 
-#include "brdfmix/brdf/diffuse.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/brdf/diffuse.h"
 #include "brdfmix/brdf/layered.h"
 #include "brdfmix/brdf/microfacet.h"
 #include "brdfmix/brdf/sheen.h"
@@ -66,7 +66,9 @@ EvaluatorPtr metal(const Ior& ior, double roughness) {
   return std::make_shared<GgxConductorBrdf>(alpha_of(roughness), ior.n, ior.k);
 }
 
-EvaluatorPtr coat(double roughness, double eta) { return std::make_shared<GgxDielectricBrdf>(alpha_of(roughness), eta); }
+EvaluatorPtr coat(double roughness, double eta) {
+  return std::make_shared<GgxDielectricBrdf>(alpha_of(roughness), eta);
+}
 
 // Clear dielectric specular over a Lambertian body (paints, plastics, varnished wood, polished stone).
 EvaluatorPtr coated_lambert(const Rgb& rho, double roughness, double eta) {
@@ -179,12 +181,16 @@ std::vector<Entry> catalogue() {
 
   // --- fabrics: sheen over Oren-Nayar fibres with retro-reflection ---
   add("red-fabric-velvet", "fabric", [] { return fabric({0.50, 0.04, 0.06}, 0.5, {0.60, 0.15, 0.15}, 0.30, 0.30, 8); });
-  add("black-fabric-velvet", "fabric", [] { return fabric({0.02, 0.02, 0.02}, 0.5, {0.25, 0.25, 0.25}, 0.35, 0.30, 8); });
-  add("blue-fabric-cotton", "fabric", [] { return fabric({0.08, 0.15, 0.45}, 0.6, {0.15, 0.15, 0.15}, 0.60, 0.15, 4); });
+  add("black-fabric-velvet", "fabric",
+      [] { return fabric({0.02, 0.02, 0.02}, 0.5, {0.25, 0.25, 0.25}, 0.35, 0.30, 8); });
+  add("blue-fabric-cotton", "fabric",
+      [] { return fabric({0.08, 0.15, 0.45}, 0.6, {0.15, 0.15, 0.15}, 0.60, 0.15, 4); });
   add("white-fabric-felt", "fabric", [] { return fabric({0.75, 0.75, 0.75}, 0.8, {0.20, 0.20, 0.20}, 0.70, 0.20, 3); });
   add("green-fabric-wool", "fabric", [] { return fabric({0.10, 0.30, 0.08}, 0.7, {0.20, 0.30, 0.15}, 0.50, 0.20, 5); });
-  add("beige-fabric-linen", "fabric", [] { return fabric({0.55, 0.45, 0.30}, 0.5, {0.25, 0.25, 0.25}, 0.45, 0.10, 6); });
-  add("pink-fabric-satin", "fabric", [] { return fabric({0.70, 0.35, 0.45}, 0.3, {0.70, 0.50, 0.55}, 0.20, 0.05, 10); });
+  add("beige-fabric-linen", "fabric",
+      [] { return fabric({0.55, 0.45, 0.30}, 0.5, {0.25, 0.25, 0.25}, 0.45, 0.10, 6); });
+  add("pink-fabric-satin", "fabric",
+      [] { return fabric({0.70, 0.35, 0.45}, 0.3, {0.70, 0.50, 0.55}, 0.20, 0.05, 10); });
 
   // --- rubbers: rough dielectric (eta 1.52) over a rough body ---
   add("black-rubber", "rubber", [] { return coated_oren_nayar({0.02, 0.02, 0.02}, 0.3, 0.45, 1.52); });
@@ -233,15 +239,21 @@ Pigment pigment(std::uint64_t i, std::uint64_t j, double max_value) {
   const double h = unit(i, j) * 6.0, sat = unit(i, j + 1), val = between(0.02, max_value, unit(i, j + 2));
   const double c = val * sat, x = c * (1 - std::fabs(std::fmod(h, 2.0) - 1)), m = val - c;
   const int sector = int(h) % 6;
-  const Rgb base = sector == 0 ? Rgb{c, x, 0} : sector == 1 ? Rgb{x, c, 0} : sector == 2 ? Rgb{0, c, x}
-                   : sector == 3 ? Rgb{0, x, c} : sector == 4 ? Rgb{x, 0, c} : Rgb{c, 0, x};
+  const Rgb base = sector == 0   ? Rgb{c, x, 0}
+                   : sector == 1 ? Rgb{x, c, 0}
+                   : sector == 2 ? Rgb{0, c, x}
+                   : sector == 3 ? Rgb{0, x, c}
+                   : sector == 4 ? Rgb{x, 0, c}
+                                 : Rgb{c, 0, x};
   const Rgb rho{base[0] + m, base[1] + m, base[2] + m};
   std::string word;
-  if (val < 0.08) word = "black";
-  else if (sat < 0.18) word = val > 0.6 ? "white" : "gray";
+  if (val < 0.08)
+    word = "black";
+  else if (sat < 0.18)
+    word = val > 0.6 ? "white" : "gray";
   else {
-    static const char* const hues[] = {"red", "orange", "yellow", "lime", "green", "teal",
-                                       "cyan", "azure", "blue", "violet", "magenta", "pink"};
+    static const char* const hues[] = {"red",  "orange", "yellow", "lime",   "green",   "teal",
+                                       "cyan", "azure",  "blue",   "violet", "magenta", "pink"};
     word = hues[int(h * 2.0) % 12];
     if (val < 0.25) word = "dark-" + word;
   }
@@ -249,7 +261,11 @@ Pigment pigment(std::uint64_t i, std::uint64_t j, double max_value) {
 }
 
 std::string finish(double roughness) {
-  return roughness < 0.12 ? "polished" : roughness < 0.25 ? "glossy" : roughness < 0.45 ? "satin" : roughness < 0.65 ? "matte" : "rough";
+  return roughness < 0.12   ? "polished"
+         : roughness < 0.25 ? "glossy"
+         : roughness < 0.45 ? "satin"
+         : roughness < 0.65 ? "matte"
+                            : "rough";
 }
 
 std::string numbered(const std::string& stem, int i) {
@@ -264,10 +280,10 @@ Entry random_entry(int index) {
     const char* name;
     const Ior* ior;
   };
-  static const Named metals[] = {{"gold", &kGold},         {"silver", &kSilver},   {"copper", &kCopper},
+  static const Named metals[] = {{"gold", &kGold},           {"silver", &kSilver}, {"copper", &kCopper},
                                  {"aluminium", &kAluminium}, {"chrome", &kChrome}, {"iron", &kIron},
-                                 {"platinum", &kPlatinum}, {"lead", &kLead},       {"nickel", &kNickel},
-                                 {"titanium", &kTitanium}, {"brass", &kBrass},     {"bronze", &kBronze}};
+                                 {"platinum", &kPlatinum},   {"lead", &kLead},     {"nickel", &kNickel},
+                                 {"titanium", &kTitanium},   {"brass", &kBrass},   {"bronze", &kBronze}};
   const auto pick_metal = [&](std::uint64_t j) { return metals[int(unit(i, j) * 12) % 12]; };
   const double r = between(0.05, 0.8, unit(i, 0));  // surface roughness (GGX alpha = r^2)
   const double eta = between(1.45, 1.65, unit(i, 1));
@@ -275,7 +291,8 @@ Entry random_entry(int index) {
     case 0: {
       const Named m = pick_metal(2);
       const Ior ior = *m.ior;
-      return {numbered(std::string(m.name) + "-metal-" + finish(r), index), "metal", [ior, r] { return metal(ior, r); }};
+      return {numbered(std::string(m.name) + "-metal-" + finish(r), index), "metal",
+              [ior, r] { return metal(ior, r); }};
     }
     case 1: {
       const Pigment p = pigment(i, 3, 0.85);
@@ -311,8 +328,9 @@ Entry random_entry(int index) {
       const double exponent = between(3, 10, unit(i, 10));
       const Rgb sh{sheen * (0.5 + 0.5 * p.rho[0]), sheen * (0.5 + 0.5 * p.rho[1]), sheen * (0.5 + 0.5 * p.rho[2])};
       const char* weave = sheen_alpha < 0.35 ? "velvet" : sheen_alpha < 0.5 ? "satin" : "cotton";
-      return {numbered(p.word + "-fabric-" + weave, index), "fabric",
-              [p, sigma, sh, sheen_alpha, retro, exponent] { return fabric(p.rho, sigma, sh, sheen_alpha, retro, exponent); }};
+      return {numbered(p.word + "-fabric-" + weave, index), "fabric", [p, sigma, sh, sheen_alpha, retro, exponent] {
+                return fabric(p.rho, sigma, sh, sheen_alpha, retro, exponent);
+              }};
     }
     case 6: {
       const Pigment p = pigment(i, 3, 0.45);

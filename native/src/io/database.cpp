@@ -5,11 +5,11 @@
 #include <chrono>
 #include <filesystem>
 
-#include "brdfmix/io/builtin_database.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/base/parallel.h"
+#include "brdfmix/io/builtin_database.h"
 #include "brdfmix/io/merl_io.h"
 #include "brdfmix/io/nbrdf.h"
-#include "brdfmix/base/parallel.h"
 
 namespace fs = std::filesystem;
 
@@ -45,16 +45,16 @@ Database open_folder(const fs::path& dir) {
     if (ext == ".h5") nbrdf_files.push_back(entry.path());
   }
   if (!merl_files.empty() && !nbrdf_files.empty())
-    throw FormatError("the folder '" + shown + "' mixes MERL .binary files and NBRDF .h5 networks; keep one kind per folder");
+    throw FormatError("the folder '" + shown +
+                      "' mixes MERL .binary files and NBRDF .h5 networks; keep one kind per folder");
   if (merl_files.empty() && nbrdf_files.empty())
     throw FormatError("the folder '" + shown +
                       "' has no materials: expected MERL .binary files or NBRDF .h5 + .json networks "
                       "(or use the database 'builtin')");
   const bool merl = !merl_files.empty();
   auto& files = merl ? merl_files : nbrdf_files;
-  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
-    return a.filename().u8string() < b.filename().u8string();
-  });
+  std::sort(files.begin(), files.end(),
+            [](const fs::path& a, const fs::path& b) { return a.filename().u8string() < b.filename().u8string(); });
   std::vector<MaterialPtr> materials;
   std::vector<FileStamp> stamps;
   for (const auto& f : files) {
@@ -71,10 +71,12 @@ Database open_folder(const fs::path& dir) {
 
 }  // namespace
 
-Database::Database(std::string kind, std::string path, std::vector<MaterialPtr> materials, std::vector<FileStamp> stamps)
+Database::Database(std::string kind, std::string path, std::vector<MaterialPtr> materials,
+                   std::vector<FileStamp> stamps)
     : kind_(std::move(kind)), path_(std::move(path)), materials_(std::move(materials)), stamps_(std::move(stamps)) {
   for (const auto& m : materials_) {
-    if (index_of(m->name()) >= 0) throw FormatError("database '" + path_ + "' has two materials named '" + m->name() + "'");
+    if (index_of(m->name()) >= 0)
+      throw FormatError("database '" + path_ + "' has two materials named '" + m->name() + "'");
     names_.push_back(m->name());
   }
 }
@@ -96,7 +98,8 @@ Database Database::open(const std::string& path_or_builtin) {
       used = 0;
     }
     if (count.empty() || used != count.size())
-      throw InvalidArgument("database '" + path_or_builtin + "': 'builtin:N' needs a whole number of materials N, e.g. 'builtin:1000'");
+      throw InvalidArgument("database '" + path_or_builtin +
+                            "': 'builtin:N' needs a whole number of materials N, e.g. 'builtin:1000'");
     auto materials = builtin_random_materials(n);
     std::vector<FileStamp> stamps;
     for (const auto& m : materials) stamps.push_back(FileStamp{path_or_builtin + ":" + m->name(), 0, 0});
@@ -150,7 +153,8 @@ std::ptrdiff_t Database::index_of(const std::string& name) const {
 
 void Database::slice_base(const SliceSpec& spec, float* out, uint8_t* valid, const ProgressCallback& progress) const {
   if (!spec.is_native() && (spec.resolution < 2 || spec.resolution > 4096))
-    throw InvalidArgument("uniform slice resolution must be between 2 and 4096, got " + std::to_string(spec.resolution));
+    throw InvalidArgument("uniform slice resolution must be between 2 and 4096, got " +
+                          std::to_string(spec.resolution));
   const std::size_t h = spec.features(), pixels = std::size_t(spec.rows()) * spec.cols();
   const std::size_t n = materials_.size();
   const std::size_t batch = std::max<std::size_t>(1, worker_count());

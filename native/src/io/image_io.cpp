@@ -50,8 +50,8 @@
 #define TINYEXR_USE_THREAD 0
 #define TINYEXR_USE_OPENMP 0
 #define TINYEXR_IMPLEMENTATION
-#include <zlib.h>
 #include <tinyexr.h>
+#include <zlib.h>
 #define STBI_NO_STDIO  // files are read here, so every format goes through the same checks
 #define STBI_ONLY_PNG
 #define STBI_ONLY_JPEG
@@ -150,7 +150,8 @@ void write_exr(const std::string& path, const Image& image) {
   const std::size_t size = SaveEXRImageToMemory(&exr, &header, &memory, &err.msg);
   std::unique_ptr<unsigned char, decltype(&std::free)> owned(memory, &std::free);
   if (size == 0) throw IoError("cannot encode EXR for '" + path + "': " + err.text());
-  write_file_atomically(path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(memory), std::streamsize(size)); });
+  write_file_atomically(
+      path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(memory), std::streamsize(size)); });
 }
 
 Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes, std::size_t max_values) {
@@ -158,7 +159,8 @@ Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes,
   if (ParseEXRVersionFromMemory(&version, bytes.data(), bytes.size()) != TINYEXR_SUCCESS)
     throw FormatError("cannot read image '" + path + "': not an OpenEXR file");
   if (version.multipart || version.non_image)
-    throw FormatError("cannot read image '" + path + "': multi-part and deep EXR files are not supported (save a single-part scanline or tiled EXR)");
+    throw FormatError("cannot read image '" + path +
+                      "': multi-part and deep EXR files are not supported (save a single-part scanline or tiled EXR)");
   EXRHeader header;
   InitEXRHeader(&header);
   ExrError err;
@@ -235,13 +237,16 @@ Image read_8_or_16_bit(const std::string& path, const std::vector<unsigned char>
   if (stbi_info_from_memory(bytes.data(), len, &w, &h, &n)) check_size(path, w, h, n, max_values);
   Image image;
   if (stbi_is_16_bit_from_memory(bytes.data(), len)) {
-    std::unique_ptr<stbi_us, void (*)(void*)> px(stbi_load_16_from_memory(bytes.data(), len, &w, &h, &n, 0), &stbi_image_free);
+    std::unique_ptr<stbi_us, void (*)(void*)> px(stbi_load_16_from_memory(bytes.data(), len, &w, &h, &n, 0),
+                                                 &stbi_image_free);
     if (!px) throw FormatError("cannot read image '" + path + "': " + stbi_failure_reason());
     image.pixels.resize(std::size_t(w) * h * n);
     for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = px.get()[i] / 65535.0f;
   } else {
-    std::unique_ptr<stbi_uc, void (*)(void*)> px(stbi_load_from_memory(bytes.data(), len, &w, &h, &n, 0), &stbi_image_free);
-    if (!px) throw FormatError("cannot read image '" + path + "': " + stbi_failure_reason() + " (read: .exr, .png, .jpg)");
+    std::unique_ptr<stbi_uc, void (*)(void*)> px(stbi_load_from_memory(bytes.data(), len, &w, &h, &n, 0),
+                                                 &stbi_image_free);
+    if (!px)
+      throw FormatError("cannot read image '" + path + "': " + stbi_failure_reason() + " (read: .exr, .png, .jpg)");
     image.pixels.resize(std::size_t(w) * h * n);
     for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = px.get()[i] / 255.0f;
   }
@@ -320,8 +325,7 @@ void draw_text(Image& image, int x, int y, const std::string& text, int font_siz
                const std::string& font_path) {
   if (image.channels < 3) throw InvalidArgument("draw_text needs an RGB image");
   if (font_size <= 0) throw InvalidArgument("draw_text: font size must be positive, got " + std::to_string(font_size));
-  if (font_path.empty())
-    throw InvalidArgument("draw_text: no font file given; pass a .ttf path (or set BRDFMIX_FONT)");
+  if (font_path.empty()) throw InvalidArgument("draw_text: no font file given; pass a .ttf path (or set BRDFMIX_FONT)");
   const std::vector<unsigned char> ttf = file_bytes(font_path, "font");
   stbtt_fontinfo font;
   const int offset = ttf.empty() ? -1 : stbtt_GetFontOffsetForIndex(ttf.data(), 0);

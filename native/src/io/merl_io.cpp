@@ -148,7 +148,8 @@ void export_merl(const Material& material, const std::string& path) {
     // A MERL source is copied byte for byte: its float64 values survive unchanged.
     const MerlFile& f = merl_material->file();
     write_file_atomically(
-        path, [&](std::ostream& os) { os.write(reinterpret_cast<const char*>(f.bytes()), std::streamsize(f.byte_size())); },
+        path,
+        [&](std::ostream& os) { os.write(reinterpret_cast<const char*>(f.bytes()), std::streamsize(f.byte_size())); },
         {f.path()});
     return;
   }

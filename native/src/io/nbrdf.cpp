@@ -14,10 +14,10 @@
 #include <utility>
 
 #include "brdfmix/base/error.h"
-#include "brdfmix/brdf/merl_grid.h"
-#include "brdfmix/io/nbrdf_kernel.h"
 #include "brdfmix/base/parallel.h"
 #include "brdfmix/base/regular_file.h"
+#include "brdfmix/brdf/merl_grid.h"
+#include "brdfmix/io/nbrdf_kernel.h"
 
 namespace brdfmix {
 namespace fs = std::filesystem;
@@ -189,12 +189,18 @@ std::string base64_decode(const std::string& in) {
   int bits = -8;
   for (unsigned char ch : in) {
     int v;
-    if (ch >= 'A' && ch <= 'Z') v = ch - 'A';
-    else if (ch >= 'a' && ch <= 'z') v = ch - 'a' + 26;
-    else if (ch >= '0' && ch <= '9') v = ch - '0' + 52;
-    else if (ch == '+') v = 62;
-    else if (ch == '/') v = 63;
-    else continue;  // '=' padding and line breaks
+    if (ch >= 'A' && ch <= 'Z')
+      v = ch - 'A';
+    else if (ch >= 'a' && ch <= 'z')
+      v = ch - 'a' + 26;
+    else if (ch >= '0' && ch <= '9')
+      v = ch - '0' + 52;
+    else if (ch == '+')
+      v = 62;
+    else if (ch == '/')
+      v = 63;
+    else
+      continue;  // '=' padding and line breaks
     value = ((value << 6) | uint32_t(v)) & 0xFFFFFFu;
     bits += 6;
     if (bits >= 0) {
@@ -233,8 +239,8 @@ std::vector<DenseSpec> parse_architecture(const std::string& text, const std::st
         throw FormatError(where + ": layer " + std::to_string(l + 1) + " is " + cls + ", expected Dense");
       const std::string act = c.at("activation").get<std::string>();
       if (act != kActivation[l])
-        throw FormatError(where + ": layer " + std::to_string(l + 1) + " has activation '" + act +
-                          "', expected '" + kActivation[l] + "'");
+        throw FormatError(where + ": layer " + std::to_string(l + 1) + " has activation '" + act + "', expected '" +
+                          kActivation[l] + "'");
       if (!c.value("use_bias", true))
         throw FormatError(where + ": layer " + std::to_string(l + 1) + " has no bias; the networks have biases");
       DenseSpec spec{c.at("name").get<std::string>(), c.at("units").get<long long>()};
@@ -276,10 +282,12 @@ void check_storage(hid_t ds, const std::string& path, const std::string& where) 
   if (!dcpl.ok()) throw FormatError(where + ": cannot read the storage of dataset '" + path + "'" + hdf5_error_text());
   const H5D_layout_t layout = H5Pget_layout(dcpl.get());
   if (layout == H5D_VIRTUAL)
-    throw FormatError(where + ": dataset '" + path +
-                      "' is a virtual dataset (its values live in other files); brdfmix reads only values stored in the file");
+    throw FormatError(
+        where + ": dataset '" + path +
+        "' is a virtual dataset (its values live in other files); brdfmix reads only values stored in the file");
   if (layout != H5D_CONTIGUOUS && layout != H5D_COMPACT && layout != H5D_CHUNKED)
-    throw FormatError(where + ": dataset '" + path + "' has an unknown storage layout (" + std::to_string(int(layout)) + ")");
+    throw FormatError(where + ": dataset '" + path + "' has an unknown storage layout (" + std::to_string(int(layout)) +
+                      ")");
   const int external = H5Pget_external_count(dcpl.get());
   if (external != 0)
     throw FormatError(where + ": dataset '" + path + "' uses external storage (" +
@@ -291,19 +299,18 @@ void check_storage(hid_t ds, const std::string& path, const std::string& where) 
     unsigned flags = 0, config = 0;
     std::size_t n_values = 0;
     char name[64] = {0};
-    const H5Z_filter_t id = H5Pget_filter2(dcpl.get(), unsigned(f), &flags, &n_values, nullptr, sizeof name, name, &config);
+    const H5Z_filter_t id =
+        H5Pget_filter2(dcpl.get(), unsigned(f), &flags, &n_values, nullptr, sizeof name, name, &config);
     const bool builtin = id == H5Z_FILTER_DEFLATE || id == H5Z_FILTER_SHUFFLE || id == H5Z_FILTER_FLETCHER32 ||
                          id == H5Z_FILTER_NBIT || id == H5Z_FILTER_SCALEOFFSET;
     if (!builtin)
-      throw FormatError(where + ": dataset '" + path + "' uses HDF5 filter " + std::to_string(int(id)) +
-                        " ('" + std::string(name) + "'), which is not built into HDF5; brdfmix loads no filter plugins");
+      throw FormatError(where + ": dataset '" + path + "' uses HDF5 filter " + std::to_string(int(id)) + " ('" +
+                        std::string(name) + "'), which is not built into HDF5; brdfmix loads no filter plugins");
   }
 }
 
 // External links are never followed: HDF5 calls this before opening the target file.
-herr_t refuse_external_link(const char*, const char*, const char*, const char*, unsigned*, hid_t, void*) {
-  return -1;
-}
+herr_t refuse_external_link(const char*, const char*, const char*, const char*, unsigned*, hid_t, void*) { return -1; }
 
 // The HDF5 signature at offset 0, 512, 1024, 2048, ... (where HDF5 looks for a superblock).
 bool has_hdf5_signature(const std::string& bytes) {
@@ -321,8 +328,7 @@ Dataset read_dataset(hid_t file, hid_t dapl, const std::string& path, const std:
     pos = path.find('/', pos + 1);
     const std::string prefix = path.substr(0, pos);
     const htri_t exists = H5Lexists(file, prefix.c_str(), dapl);
-    if (exists < 0)
-      throw FormatError(where + " is corrupt: cannot look up '" + prefix + "'" + hdf5_error_text());
+    if (exists < 0) throw FormatError(where + " is corrupt: cannot look up '" + prefix + "'" + hdf5_error_text());
     if (exists == 0)
       throw FormatError(where + " has no dataset '" + path +
                         "' (a weights file holds dense_N/dense_N/kernel:0 and bias:0 for each Dense layer)");
@@ -331,7 +337,9 @@ Dataset read_dataset(hid_t file, hid_t dapl, const std::string& path, const std:
       throw FormatError(where + " is corrupt: cannot look up '" + prefix + "'" + hdf5_error_text());
     if (info.type != H5L_TYPE_HARD)
       throw FormatError(where + ": '" + prefix + "' is " +
-                        (info.type == H5L_TYPE_SOFT ? "a soft link" : info.type == H5L_TYPE_EXTERNAL ? "an external link" : "a user-defined link") +
+                        (info.type == H5L_TYPE_SOFT       ? "a soft link"
+                         : info.type == H5L_TYPE_EXTERNAL ? "an external link"
+                                                          : "a user-defined link") +
                         "; brdfmix reads only datasets stored in the file itself (hard links)");
     if (pos == std::string::npos) break;
   }
@@ -360,8 +368,8 @@ void read_values(hid_t file, hid_t dapl, const std::string& path, const std::str
     throw FormatError(where + " is truncated or corrupt: cannot read dataset '" + path + "'" + hdf5_error_text());
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(d.values[i]))
-      throw FormatError(where + ": dataset '" + path + "' holds a non-finite weight (" +
-                        std::to_string(d.values[i]) + " at flat index " + std::to_string(i) + ")");
+      throw FormatError(where + ": dataset '" + path + "' holds a non-finite weight (" + std::to_string(d.values[i]) +
+                        " at flat index " + std::to_string(i) + ")");
 }
 
 std::string shape_text(const std::vector<hsize_t>& dims) {
@@ -375,7 +383,11 @@ std::string shape_text(const std::vector<hsize_t>& dims) {
 // -----------------------------------------------------------------------------------------------
 
 NbrdfNetwork::NbrdfNetwork(Matrix W1, Vector b1, Matrix W2, Vector b2, Matrix W3, Vector b3)
-    : W1_(std::move(W1)), W2_(std::move(W2)), W3_(std::move(W3)), b1_(std::move(b1)), b2_(std::move(b2)),
+    : W1_(std::move(W1)),
+      W2_(std::move(W2)),
+      W3_(std::move(W3)),
+      b1_(std::move(b1)),
+      b2_(std::move(b2)),
       b3_(std::move(b3)) {
   auto check = [](const char* what, Eigen::Index r, Eigen::Index c, Eigen::Index er, Eigen::Index ec) {
     if (r != er || c != ec)
@@ -388,8 +400,8 @@ NbrdfNetwork::NbrdfNetwork(Matrix W1, Vector b1, Matrix W2, Vector b2, Matrix W3
   check("b2", 1, b2_.size(), 1, kHidden);
   check("W3", W3_.rows(), W3_.cols(), kHidden, kOutputs);
   check("b3", 1, b3_.size(), 1, kOutputs);
-  const bool finite = W1_.allFinite() && W2_.allFinite() && W3_.allFinite() && b1_.allFinite() &&
-                      b2_.allFinite() && b3_.allFinite();
+  const bool finite =
+      W1_.allFinite() && W2_.allFinite() && W3_.allFinite() && b1_.allFinite() && b2_.allFinite() && b3_.allFinite();
   if (!finite) throw InvalidArgument("NbrdfNetwork: weights must be finite");
 }
 
@@ -398,8 +410,7 @@ NbrdfNetwork NbrdfNetwork::load(const std::string& h5_path) {
   fs::path json = h5;
   json.replace_extension(".json");
   std::error_code ec;
-  if (!fs::exists(h5, ec))
-    throw IoError("NBRDF weights file " + quoted(h5) + " does not exist or is not a file");
+  if (!fs::exists(h5, ec)) throw IoError("NBRDF weights file " + quoted(h5) + " does not exist or is not a file");
   if (!fs::exists(json, ec))
     throw IoError("NBRDF weights file " + quoted(h5) + " needs its architecture file " + quoted(json) +
                   " beside it; it is missing (copy NAME.json along with NAME.h5)");
@@ -437,8 +448,7 @@ NbrdfNetwork NbrdfNetwork::from_bytes(const std::string& h5_bytes, const std::st
     const std::string image_name = "brdfmix-nbrdf-image-" + std::to_string(image_counter++);
     Hid file(H5Fopen(image_name.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
     if (!file.ok())
-      throw FormatError(where + " is a truncated or corrupt HDF5 file" + hdf5_error_text() +
-                        "; download it again");
+      throw FormatError(where + " is a truncated or corrupt HDF5 file" + hdf5_error_text() + "; download it again");
     for (int l = 0; l < 3; ++l) {
       const std::string group = dense[std::size_t(l)].name + "/" + dense[std::size_t(l)].name + "/";
       kernel_path[l] = group + "kernel:0";
@@ -453,10 +463,9 @@ NbrdfNetwork NbrdfNetwork::from_bytes(const std::string& h5_bytes, const std::st
       const std::vector<hsize_t> want_k = {hsize_t(fan_in), hsize_t(units)}, want_b = {hsize_t(units)};
       if (kernel[l].dims != want_k || bias[l].dims != want_b)
         throw FormatError(where + " does not match " + quoted(json) + ": " + dense[std::size_t(l)].name +
-                          " should have kernel " + shape_text(want_k) + " and bias " + shape_text(want_b) +
-                          " (input " + std::to_string(fan_in) + ", " + std::to_string(units) +
-                          " units), the .h5 holds " + shape_text(kernel[l].dims) + " and " +
-                          shape_text(bias[l].dims));
+                          " should have kernel " + shape_text(want_k) + " and bias " + shape_text(want_b) + " (input " +
+                          std::to_string(fan_in) + ", " + std::to_string(units) + " units), the .h5 holds " +
+                          shape_text(kernel[l].dims) + " and " + shape_text(bias[l].dims));
       fan_in = units;
     }
     if (input_dim != kInputs || dense[0].units != kHidden || dense[1].units != kHidden || dense[2].units != kOutputs)

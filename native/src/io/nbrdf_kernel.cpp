@@ -50,7 +50,7 @@ inline void expm1_block(float* z, int count) {
     float xc = x > -17.5f ? x : -17.5f;  // NaN -> -17.5 here (never converted to int); restored below
     xc = xc < 88.72283935546875f ? xc : 88.72283935546875f;
     const float n = (xc * 1.44269504088896341f + 12582912.0f) - 12582912.0f;  // nearest integer
-    float r = xc - n * 0.693359375f;  // Cody-Waite: n * 0.693359375 is exact
+    float r = xc - n * 0.693359375f;                                          // Cody-Waite: n * 0.693359375 is exact
     r = r - n * -2.12194440e-4f;
     float p = 1.0f / 5040.0f;
     p = p * r + 1.0f / 720.0f;
@@ -101,8 +101,10 @@ void nbrdf_forward_portable(const NbrdfLayers& net, const float* x, std::size_t 
 
 bool nbrdf_kernel_available(NbrdfKernel kernel) {
   switch (kernel) {
-    case NbrdfKernel::kPortable: return true;
-    case NbrdfKernel::kAvx2: return nbrdf_avx2_built() && cpu_has_avx2_fma();
+    case NbrdfKernel::kPortable:
+      return true;
+    case NbrdfKernel::kAvx2:
+      return nbrdf_avx2_built() && cpu_has_avx2_fma();
   }
   return false;
 }

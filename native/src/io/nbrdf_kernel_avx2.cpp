@@ -76,7 +76,7 @@ inline __m256 expm1_ps(__m256 x) {
   p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f / 24.0f));
   p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f / 6.0f));
   p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(0.5f));
-  p = _mm256_fmadd_ps(_mm256_mul_ps(p, r), r, r);  // r + r^2 (1/2 + r/6 + ...)
+  p = _mm256_fmadd_ps(_mm256_mul_ps(p, r), r, r);                                     // r + r^2 (1/2 + r/6 + ...)
   const __m256i e = _mm256_add_epi32(_mm256_cvtps_epi32(n), _mm256_set1_epi32(126));  // biased n - 1
   const __m256 t = _mm256_castsi256_ps(_mm256_slli_epi32(e, 23));                     // 2^(n-1)
   __m256 y = _mm256_fmadd_ps(t, p, _mm256_sub_ps(t, _mm256_set1_ps(0.5f)));
@@ -128,7 +128,7 @@ void nbrdf_expm1_avx2(const float* x, std::size_t n, float* y) {
   for (std::size_t r = s; r < n; ++r) y[r] = out[r - s];
 }
 
-#else  // built without AVX2: nbrdf_kernel.cpp never calls these (nbrdf_avx2_built() is false)
+#else             // built without AVX2: nbrdf_kernel.cpp never calls these (nbrdf_avx2_built() is false)
 }  // namespace brdfmix
 #include <cmath>  // safe here: this branch is compiled with the baseline flags
 namespace brdfmix {

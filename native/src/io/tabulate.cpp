@@ -11,7 +11,8 @@ namespace {
 // bit-identical to the full table's phi_d = 90 deg plane.
 bool sample(const BrdfEvaluator& brdf, int th, int td, int pd, float out[3]) {
   double wi[3], wo[3];
-  merl::directions_from_half_diff(merl::theta_h_of_bin(th), 0.0, merl::theta_d_of_bin(td), merl::phi_d_of_bin(pd), wi, wo);
+  merl::directions_from_half_diff(merl::theta_h_of_bin(th), 0.0, merl::theta_d_of_bin(td), merl::phi_d_of_bin(pd), wi,
+                                  wo);
   if (wi[2] <= 0 || wo[2] <= 0) return false;
   double rgb[3];
   if (!brdf.eval(wi, wo, rgb)) return false;

@@ -68,9 +68,11 @@ Eigen::MatrixXd classical_mds(const Eigen::MatrixXd& D, int n_components) {
       if (!std::isfinite(d) || d < 0)
         throw InvalidArgument("distance (" + std::to_string(i) + ", " + std::to_string(j) + ") = " + std::to_string(d) +
                               " is not a finite non-negative number");
-      if (i == j && d != 0) throw InvalidArgument("distance (" + std::to_string(i) + ", " + std::to_string(i) + ") must be 0");
+      if (i == j && d != 0)
+        throw InvalidArgument("distance (" + std::to_string(i) + ", " + std::to_string(i) + ") must be 0");
       if (std::abs(d - D(j, i)) > 1e-9 * std::max(1.0, std::abs(d)))
-        throw InvalidArgument("the distance matrix is not symmetric at (" + std::to_string(i) + ", " + std::to_string(j) + ")");
+        throw InvalidArgument("the distance matrix is not symmetric at (" + std::to_string(i) + ", " +
+                              std::to_string(j) + ")");
     }
   return embedding_from_eigen(symmetric_eigen_descending(double_center(D.cwiseAbs2())), n_components);
 }

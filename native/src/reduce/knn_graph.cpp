@@ -23,7 +23,8 @@ void check_square_distances(const Eigen::MatrixXd& D) {
   if (D.rows() != D.cols())
     throw InvalidArgument("distance matrix must be square, got " + std::to_string(D.rows()) + " x " +
                           std::to_string(D.cols()));
-  if (D.rows() < 2) throw InvalidArgument("distance matrix has " + std::to_string(D.rows()) + " points; at least 2 are needed");
+  if (D.rows() < 2)
+    throw InvalidArgument("distance matrix has " + std::to_string(D.rows()) + " points; at least 2 are needed");
   if (!D.allFinite()) throw InvalidArgument("distance matrix has a non-finite value (NaN or inf)");
 }
 
@@ -63,8 +64,8 @@ KnnGraph knn_graph_from_order(const Eigen::MatrixXi& order, const Eigen::MatrixX
   const int n = static_cast<int>(order.rows());
   check_neighbors(n, n_neighbors);
   if (n_neighbors > order.cols())
-    throw InvalidArgument("the neighbour order holds " + std::to_string(order.cols()) + " neighbours per point, fewer than n_neighbors = " +
-                          std::to_string(n_neighbors));
+    throw InvalidArgument("the neighbour order holds " + std::to_string(order.cols()) +
+                          " neighbours per point, fewer than n_neighbors = " + std::to_string(n_neighbors));
   // Dense adjacency flags are cheap at the sizes we handle (N of a material database) and give
   // index-sorted rows for free.
   std::vector<char> adj(static_cast<std::size_t>(n) * n, 0);
@@ -109,7 +110,8 @@ KnnGraph graph_from_csr(int n_nodes, std::vector<int> indptr, std::vector<int> i
     throw InvalidArgument("indices has " + std::to_string(indices.size()) + " entries but weights has " +
                           std::to_string(weights.size()));
   if (indptr.front() != 0 || indptr.back() != static_cast<int>(indices.size()))
-    throw InvalidArgument("indptr must start at 0 and end at the number of edges (" + std::to_string(indices.size()) + ")");
+    throw InvalidArgument("indptr must start at 0 and end at the number of edges (" + std::to_string(indices.size()) +
+                          ")");
   for (int i = 0; i < n_nodes; ++i)
     if (indptr[static_cast<std::size_t>(i)] > indptr[static_cast<std::size_t>(i) + 1])
       throw InvalidArgument("indptr decreases at row " + std::to_string(i));
@@ -234,7 +236,9 @@ void floyd_warshall(const KnnGraph& g, Eigen::MatrixXd* G) {
     // k is gathered from the triangle into `dk` first.
     std::vector<double> dk(static_cast<std::size_t>(n));
     for (int k = 0; k < n; ++k) {
-      for (int j = 0; j < n; ++j) dk[static_cast<std::size_t>(j)] = j < k ? d[static_cast<std::size_t>(j) * n + k] : d[static_cast<std::size_t>(k) * n + j];
+      for (int j = 0; j < n; ++j)
+        dk[static_cast<std::size_t>(j)] =
+            j < k ? d[static_cast<std::size_t>(j) * n + k] : d[static_cast<std::size_t>(k) * n + j];
       for (int s = 0; s < n; ++s) {
         double* ds = d + static_cast<std::size_t>(s) * n;
         const double dsk = dk[static_cast<std::size_t>(s)];

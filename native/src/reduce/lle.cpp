@@ -3,8 +3,8 @@
 #include <cmath>
 #include <string>
 
-#include "brdfmix/reduce/classical_mds.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/reduce/classical_mds.h"
 #include "brdfmix/reduce/knn_graph.h"
 
 namespace brdfmix {
@@ -37,7 +37,8 @@ Eigen::MatrixXd lle_matrix(const std::vector<Eigen::MatrixXd>& grams, const Eige
     Eigen::VectorXd w = C.ldlt().solve(ones);
     w /= w.sum();
     if (!w.allFinite())
-      throw GeometryError("LLE weights of point " + std::to_string(i) + " are not finite (singular local Gram matrix); "
+      throw GeometryError("LLE weights of point " + std::to_string(i) +
+                          " are not finite (singular local Gram matrix); "
                           "increase reg");
     for (int r = 0; r < n_neighbors; ++r) IW(i, order(i, r)) -= w(r);
   }
@@ -50,9 +51,10 @@ LleResult lle(const Eigen::Ref<const RowMatrixXd>& X, int n_components, int n_ne
   const int n = static_cast<int>(X.rows());
   check_components(n, n_components);
   if (n_neighbors < 1 || n_neighbors >= n)
-    throw InvalidArgument("n_neighbors = " + std::to_string(n_neighbors) + " is out of range: with " + std::to_string(n) +
-                          " points it must be in [1, " + std::to_string(n - 1) + "]");
-  if (!(reg > 0) || !std::isfinite(reg)) throw InvalidArgument("reg = " + std::to_string(reg) + " must be a positive number");
+    throw InvalidArgument("n_neighbors = " + std::to_string(n_neighbors) + " is out of range: with " +
+                          std::to_string(n) + " points it must be in [1, " + std::to_string(n - 1) + "]");
+  if (!(reg > 0) || !std::isfinite(reg))
+    throw InvalidArgument("reg = " + std::to_string(reg) + " must be a positive number");
   const Eigen::MatrixXd K = centered_gram(X);
   const Eigen::MatrixXi order = neighbor_order(squared_distances_from_gram(K), n_neighbors);
   const Eigen::MatrixXd M = lle_matrix(local_grams(K, order, n_neighbors), order, n_neighbors, reg);

@@ -9,11 +9,13 @@ namespace brdfmix {
 
 double relative_inf_norm_error(const Eigen::MatrixXd& G, const Eigen::MatrixXd& Gt) {
   const double denom = G.cwiseAbs().rowwise().sum().maxCoeff();
-  if (!(denom > 0)) throw GeometryError("the reference distances are all zero (every point coincides); the error is undefined");
+  if (!(denom > 0))
+    throw GeometryError("the reference distances are all zero (every point coincides); the error is undefined");
   return (G - Gt).cwiseAbs().rowwise().sum().maxCoeff() / denom;
 }
 
-double reduction_error(const Eigen::Ref<const RowMatrixXd>& X, const Eigen::Ref<const RowMatrixXd>& Y, int n_neighbors) {
+double reduction_error(const Eigen::Ref<const RowMatrixXd>& X, const Eigen::Ref<const RowMatrixXd>& Y,
+                       int n_neighbors) {
   check_data(X, 3, "X");
   check_data(Y, 3, "Y");
   if (X.rows() != Y.rows())

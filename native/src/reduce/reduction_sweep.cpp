@@ -5,11 +5,11 @@
 #include <limits>
 #include <string>
 
-#include "brdfmix/reduce/classical_mds.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/base/parallel.h"
+#include "brdfmix/reduce/classical_mds.h"
 #include "brdfmix/reduce/knn_graph.h"
 #include "brdfmix/reduce/lle.h"
-#include "brdfmix/base/parallel.h"
 #include "brdfmix/reduce/reduction_error.h"
 
 namespace brdfmix {
@@ -21,8 +21,8 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 void check_range(const char* name, int lo, int hi, int n_points) {
   if (lo < 1 || hi < lo || hi >= n_points)
     throw InvalidArgument(std::string(name) + " range [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                          "] is invalid: with " + std::to_string(n_points) + " points it must satisfy 1 <= min <= max <= " +
-                          std::to_string(n_points - 1));
+                          "] is invalid: with " + std::to_string(n_points) +
+                          " points it must satisfy 1 <= min <= max <= " + std::to_string(n_points - 1));
 }
 
 std::vector<int> iota_range(int lo, int hi) {
@@ -128,8 +128,10 @@ ReductionSweepResult reduction_sweep(const Eigen::Ref<const RowMatrixXd>& X, con
         [&](std::size_t a, std::size_t b) {
           for (std::size_t t = a; t < b; ++t) {
             const auto c = static_cast<std::size_t>(perm[t]);
-            connected[c] = try_all_pairs_shortest_paths(knn_graph_from_order(order, D, ks[c]), &G[c],
-                                                        ApspMethod::kFloydWarshall) ? 1 : 0;
+            connected[c] =
+                try_all_pairs_shortest_paths(knn_graph_from_order(order, D, ks[c]), &G[c], ApspMethod::kFloydWarshall)
+                    ? 1
+                    : 0;
           }
         },
         1);
@@ -158,7 +160,8 @@ ReductionSweepResult reduction_sweep(const Eigen::Ref<const RowMatrixXd>& X, con
               const Eigen::MatrixXd M = lle_matrix(grams, order, grid.neighbors[c], opt.reg);
               Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(M, Eigen::EigenvaluesOnly);
               for (int r = 0; r < LH; ++r)
-                grid.error(r, static_cast<Eigen::Index>(c)) = es.eigenvalues().segment(1, grid.components[static_cast<std::size_t>(r)]).sum();
+                grid.error(r, static_cast<Eigen::Index>(c)) =
+                    es.eigenvalues().segment(1, grid.components[static_cast<std::size_t>(r)]).sum();
             }
           },
           1);
@@ -199,7 +202,8 @@ ReductionSweepResult reduction_sweep(const Eigen::Ref<const RowMatrixXd>& X, con
       for (int t0 = 0; t0 < K; ++t0) {
         const auto c = static_cast<std::size_t>(t0);
         if (connected[c]) {
-          const Eigen::MatrixXd Y = embedding_from_eigen(symmetric_eigen_descending(double_center(G[c].cwiseAbs2())), hmax);
+          const Eigen::MatrixXd Y =
+              embedding_from_eigen(symmetric_eigen_descending(double_center(G[c].cwiseAbs2())), hmax);
           parallel_for(
               static_cast<std::size_t>(H),
               [&](std::size_t a, std::size_t b) {

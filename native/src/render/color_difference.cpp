@@ -55,16 +55,21 @@ double ciede2000(const double lab1[3], const double lab2[3]) {
   double dhp = 0;
   if (C1p * C2p != 0) {
     dhp = h2p - h1p;
-    if (dhp > 180) dhp -= 360;
-    else if (dhp < -180) dhp += 360;
+    if (dhp > 180)
+      dhp -= 360;
+    else if (dhp < -180)
+      dhp += 360;
   }
   const double dHp = 2 * std::sqrt(C1p * C2p) * std::sin(rad(dhp / 2));
   const double Lbp = 0.5 * (L1 + L2), Cbp = 0.5 * (C1p + C2p);
   double hbp = h1p + h2p;
   if (C1p * C2p != 0) {
-    if (std::fabs(h1p - h2p) <= 180) hbp = 0.5 * (h1p + h2p);
-    else if (h1p + h2p < 360) hbp = 0.5 * (h1p + h2p + 360);
-    else hbp = 0.5 * (h1p + h2p - 360);
+    if (std::fabs(h1p - h2p) <= 180)
+      hbp = 0.5 * (h1p + h2p);
+    else if (h1p + h2p < 360)
+      hbp = 0.5 * (h1p + h2p + 360);
+    else
+      hbp = 0.5 * (h1p + h2p - 360);
   }
   const double T = 1 - 0.17 * std::cos(rad(hbp - 30)) + 0.24 * std::cos(rad(2 * hbp)) +
                    0.32 * std::cos(rad(3 * hbp + 6)) - 0.20 * std::cos(rad(4 * hbp - 63));

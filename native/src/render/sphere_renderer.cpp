@@ -5,8 +5,8 @@
 #include <string>
 
 #include "brdfmix/base/error.h"
-#include "brdfmix/brdf/merl_grid.h"
 #include "brdfmix/base/parallel.h"
+#include "brdfmix/brdf/merl_grid.h"
 
 namespace brdfmix {
 namespace {
@@ -128,8 +128,9 @@ void validate(const SphereRenderOptions& o) {
                             triple(o.lights[i].irradiance) + "; irradiance must be finite and >= 0");
   }
   if (o.environment == EnvironmentKind::SkyDome && o.env_albedo_nodes != 0)
-    throw InvalidArgument("render_sphere: env_albedo_nodes must be 0 with the sky dome: its image depends on "
-                          "the normal, not on theta_o alone");
+    throw InvalidArgument(
+        "render_sphere: env_albedo_nodes must be 0 with the sky dome: its image depends on "
+        "the normal, not on theta_o alone");
   if (o.environment == EnvironmentKind::Constant || o.environment == EnvironmentKind::SkyDome) {
     if (o.environment == EnvironmentKind::Constant && !finite_non_negative(o.environment_radiance))
       throw InvalidArgument("render_sphere: environment radiance " + triple(o.environment_radiance) +
@@ -194,8 +195,8 @@ SphereRender render_sphere(const BrdfEvaluator& brdf, const SphereRenderOptions&
     all.insert(all.end(), sky.begin(), sky.end());
   }
   for (const auto& l : all) {
-    const double len = std::sqrt(l.direction[0] * l.direction[0] + l.direction[1] * l.direction[1] +
-                                 l.direction[2] * l.direction[2]);
+    const double len =
+        std::sqrt(l.direction[0] * l.direction[0] + l.direction[1] * l.direction[1] + l.direction[2] * l.direction[2]);
     lights.push_back({{l.direction[0] / len, l.direction[1] / len, l.direction[2] / len},
                       {l.irradiance[0], l.irradiance[1], l.irradiance[2]}});
   }

@@ -89,8 +89,8 @@ void check_distance_matrix(const Eigen::Ref<const Eigen::MatrixXd>& D, const cha
     for (Eigen::Index i = 0; i < n; ++i) {
       const double v = D(i, j);
       if (!std::isfinite(v) || v < 0)
-        throw InvalidArgument(name + " entry (" + std::to_string(i) + ", " + std::to_string(j) + ") = " +
-                              std::to_string(v) + "; distances must be finite and non-negative");
+        throw InvalidArgument(name + " entry (" + std::to_string(i) + ", " + std::to_string(j) +
+                              ") = " + std::to_string(v) + "; distances must be finite and non-negative");
       largest = std::max(largest, v);
     }
   const double tol = 1e-9 * largest;

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <vector>
 
-#include "brdfmix/brdf/diffuse.h"
 #include "brdfmix/base/error.h"
-#include "brdfmix/brdf/microfacet.h"
 #include "brdfmix/base/parallel.h"
+#include "brdfmix/brdf/diffuse.h"
+#include "brdfmix/brdf/microfacet.h"
 
 using namespace brdfmix;
 

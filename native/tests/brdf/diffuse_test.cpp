@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "brdfmix/brdf/albedo.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/brdf/albedo.h"
 
 using namespace brdfmix;
 
@@ -32,7 +32,8 @@ TEST(OrenNayar, MatchesTheTrigonometricFormula) {
         const double wi[3] = {std::sin(ti) * std::cos(dphi), std::sin(ti) * std::sin(dphi), std::cos(ti)};
         const double wo[3] = {std::sin(to), 0, std::cos(to)};
         const double al = std::max(ti, to), be = std::min(ti, to);
-        const double expected = on.normalisation() / kPi * (a + b * std::max(0.0, std::cos(dphi)) * std::sin(al) * std::tan(be));
+        const double expected =
+            on.normalisation() / kPi * (a + b * std::max(0.0, std::cos(dphi)) * std::sin(al) * std::tan(be));
         double rgb[3];
         ASSERT_TRUE(on.eval(wi, wo, rgb));
         EXPECT_NEAR(rgb[0], expected, 1e-13);

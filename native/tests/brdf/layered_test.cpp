@@ -5,9 +5,9 @@
 #include <cmath>
 #include <memory>
 
+#include "brdfmix/base/error.h"
 #include "brdfmix/brdf/albedo.h"
 #include "brdfmix/brdf/diffuse.h"
-#include "brdfmix/base/error.h"
 #include "brdfmix/brdf/microfacet.h"
 
 using namespace brdfmix;
@@ -39,7 +39,7 @@ TEST(Layered, WhiteFurnaceOverAWhiteBaseStaysBelowOne) {
     const double t = deg * kPi / 180;
     const auto a = directional_albedo(*white, t, 64);
     EXPECT_LE(a[0], 1.0 + 1e-4) << deg;  // interpolation of E between nodes (layered.h)
-    EXPECT_GT(a[0], 0.995) << deg;  // white base + coat lose almost nothing
+    EXPECT_GT(a[0], 0.995) << deg;       // white base + coat lose almost nothing
     for (double v : directional_albedo(*over_metal, t, 64)) EXPECT_LE(v, 1.0) << deg;
   }
 }

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "brdfmix/brdf/albedo.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/brdf/albedo.h"
 
 using namespace brdfmix;
 

@@ -10,7 +10,8 @@
 using namespace brdfmix;
 
 TEST(Blend, MatchesScalarWeightedSumAndIntersectsMasks) {
-  const TabularBrdf a = brdfmix_test::random_table(1), b = brdfmix_test::random_table(2), c = brdfmix_test::random_table(3);
+  const TabularBrdf a = brdfmix_test::random_table(1), b = brdfmix_test::random_table(2),
+                    c = brdfmix_test::random_table(3);
   TabularBrdf bm = b;
   bm.valid[5] = 0;  // invalid only in b
   const std::vector<double> w = {0.2, 0.5, 0.3};

@@ -7,9 +7,9 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <functional>
 #include <limits>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -227,7 +227,7 @@ TEST(Delaunay, CollinearPointsIn3dTriangulateAsSegments) {
 TEST(Delaunay, CoplanarPointsIn3dTriangulateInTheirPlane) {
   const RowMatrixXd A = random_points(20, 2, 5);
   const Eigen::RowVector3d o(0.5, -1, 2), e1 = Eigen::RowVector3d(1, 1, 0).normalized(),
-                           e2 = Eigen::RowVector3d(-1, 1, 1).normalized();
+                                          e2 = Eigen::RowVector3d(-1, 1, 1).normalized();
   const Eigen::RowVector3d normal = e1.cross(e2).normalized();
   const Eigen::RowVector3d f2 = (e2 - e2.dot(e1) * e1).normalized();
   RowMatrixXd P(A.rows(), 3);

@@ -10,8 +10,8 @@
 #include <set>
 #include <vector>
 
-#include "brdfmix/create/delaunay_d.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/create/delaunay_d.h"
 #include "test_util.h"
 
 using namespace brdfmix;
@@ -79,8 +79,8 @@ TEST_P(DelaunayLPRandom, SameSimplicesAndWeightsAsTheTriangulation) {
   int interior_steps = 0;
   for (int pair = 0; pair < 3; ++pair) {
     const Eigen::VectorXd a = P.row(pick(rng)).transpose();
-    const Eigen::VectorXd b = pair == 0 ? Eigen::VectorXd(P.row(pick(rng)).transpose())
-                                        : Eigen::VectorXd(P.colwise().mean().transpose());
+    const Eigen::VectorXd b =
+        pair == 0 ? Eigen::VectorXd(P.row(pick(rng)).transpose()) : Eigen::VectorXd(P.colwise().mean().transpose());
     RowMatrixXd Q(51, d);
     for (int s = 0; s <= 50; ++s) Q.row(s) = ((1.0 - s / 50.0) * a + (s / 50.0) * b).transpose();
     const DelaunayLocations many = lp.locate_many(Q, true);
@@ -131,7 +131,8 @@ TEST(DelaunayLP, CosphericalGridCellsFollowTheTriangulation) {
   }
   EXPECT_GT(compared, 250);
   // Grid vertices and cube centres (on many faces at once): the non-zero weights agree.
-  for (const Eigen::Vector3d& x : {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(1.5, 0.5, 1)})
+  for (const Eigen::Vector3d& x :
+       {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(1.5, 0.5, 1)})
     expect_same(lp.locate(x), dt.locate(x), "special point");
 }
 

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "brdfmix/create/blend.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/create/blend.h"
 #include "test_util.h"
 
 using namespace brdfmix;
@@ -69,7 +69,7 @@ TEST(MaskedRmse, GramFormEqualsDirectRmseOfBlends) {
   }
   const CenteredGram g = m.gram(v, mk);
   Eigen::MatrixXd W(3, 4);
-  W << 0.1, 0.2, 0.3, 0.4,  //
+  W << 0.1, 0.2, 0.3, 0.4,     //
       0.25, 0.25, 0.25, 0.25,  //
       0.7, 0.0, 0.1, 0.2;
   const Eigen::VectorXd seq = MaskedRmse::consecutive_rmse(g, W);
@@ -83,7 +83,8 @@ TEST(MaskedRmse, GramFormEqualsDirectRmseOfBlends) {
     EXPECT_GT(direct, 0.01);
   }
   EXPECT_THROW(MaskedRmse::rmse_from_gram(g, Eigen::VectorXd::Ones(4), Eigen::VectorXd::Ones(4) / 4), InvalidArgument);
-  EXPECT_THROW(MaskedRmse::rmse_from_gram(g, Eigen::VectorXd::Ones(3) / 3, Eigen::VectorXd::Ones(3) / 3), InvalidArgument);
+  EXPECT_THROW(MaskedRmse::rmse_from_gram(g, Eigen::VectorXd::Ones(3) / 3, Eigen::VectorXd::Ones(3) / 3),
+               InvalidArgument);
 }
 
 TEST(MaskedRmse, NoCommonSampleIsAnError) {

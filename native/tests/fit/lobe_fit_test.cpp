@@ -1,6 +1,8 @@
 // The lobe model (GGX as in Cycles) and its fit: physical invariants of the GGX lobe, the sample
 // set's quadrature, NNLS against brute-force enumeration, recovery of a BRDF built inside the model
 // family, energy capping, gaps in the data and bad input.
+#include "brdfmix/fit/lobe_fit.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -11,11 +13,10 @@
 #include <random>
 
 #include "brdfmix/base/error.h"
-#include "brdfmix/fit/lobe_fit.h"
-#include "brdfmix/fit/lobe_model.h"
 #include "brdfmix/brdf/merl_grid.h"
-#include "brdfmix/fit/nnls.h"
 #include "brdfmix/brdf/tabular_brdf.h"
+#include "brdfmix/fit/lobe_model.h"
+#include "brdfmix/fit/nnls.h"
 
 using namespace brdfmix;
 
@@ -28,8 +29,8 @@ double ggx_oracle(double alpha, double theta_i, double theta_o, double cos_h, bo
   const double a2 = alpha * alpha;
   const double D = a2 / (kPi * std::pow(cos_h * cos_h * (a2 - 1) + 1, 2));
   auto lambda = [&](double t) { return (-1 + std::sqrt(1 + a2 * std::tan(t) * std::tan(t))) / 2; };
-  const double G = correlated ? 1 / (1 + lambda(theta_i) + lambda(theta_o))
-                              : 1 / (1 + lambda(theta_i)) / (1 + lambda(theta_o));
+  const double G =
+      correlated ? 1 / (1 + lambda(theta_i) + lambda(theta_o)) : 1 / (1 + lambda(theta_i)) / (1 + lambda(theta_o));
   return D * G / (4 * std::cos(theta_i) * std::cos(theta_o));
 }
 
@@ -55,7 +56,8 @@ TabularBrdf tabulate(const BrdfEvaluator& f) {
     for (int j = 0; j < merl::kThetaD; ++j)
       for (int k = 0; k < merl::kPhiD; ++k) {
         double wi[3], wo[3], rgb[3];
-        merl::directions_from_half_diff(merl::theta_h_of_bin(i), 0, merl::theta_d_of_bin(j), merl::phi_d_of_bin(k), wi, wo);
+        merl::directions_from_half_diff(merl::theta_h_of_bin(i), 0, merl::theta_d_of_bin(j), merl::phi_d_of_bin(k), wi,
+                                        wo);
         const std::size_t s = merl::sample_index(i, j, k);
         if (wi[2] <= 0 || wo[2] <= 0) {
           t.valid[s] = 0;
@@ -198,7 +200,8 @@ TEST_P(LobeFitMapping, RecoversModelFromExactSamples) {
   EXPECT_NEAR(r.model.alphas[1], 0.3, 1e-4 * 0.3);
   for (int t = 0; t < 3; ++t)
     for (int b = 0; b < 8; ++b)
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.model.term(t, b)[c], truth.term(t, b)[c], 1e-4) << t << " " << b << " " << c;
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(r.model.term(t, b)[c], truth.term(t, b)[c], 1e-4) << t << " " << b << " " << c;
   EXPECT_LT(r.relative_error, 1e-5);  // reported in the cube-root measure for every mapping
   EXPECT_TRUE(r.capped_bins.empty());
   EXPECT_TRUE(r.filled_bins.empty());
@@ -331,7 +334,8 @@ TEST(LobeFit, CombinedSamplesEqualSamplesOfCombinedTable) {
   auto set = make_fit_sample_set(4, 16, 8);
   const FitSamples sa = sample_for_fit(ta, set), sb = sample_for_fit(tb, set), sc = sample_for_fit(tc, set);
   const FitSamples mix = combine_fit_samples({&sa, &sb}, {0.3, 0.7});
-  for (std::size_t i = 0; i < mix.values.size(); ++i) EXPECT_NEAR(mix.values[i], sc.values[i], 1e-5 * (1 + sc.values[i]));
+  for (std::size_t i = 0; i < mix.values.size(); ++i)
+    EXPECT_NEAR(mix.values[i], sc.values[i], 1e-5 * (1 + sc.values[i]));
   EXPECT_EQ(mix.valid, sc.valid);
 }
 
@@ -485,7 +489,7 @@ TEST(LobeFit, MatchAlbedoReproducesBruteForceAlbedoOfASharpPeak) {
       worst_matched = std::max(worst_matched, std::abs(matched.model_albedo[3 * b + c] / oracle[c] - 1));
     }
   }
-  EXPECT_LT(worst_matched, 0.01);  // the sample set's quadrature error on this peak
+  EXPECT_LT(worst_matched, 0.01);             // the sample set's quadrature error on this peak
   EXPECT_GT(worst_plain, 2 * worst_matched);  // the plain cube-root fit does lose energy here
   // The shape (alphas) is the plain fit's: only the colours are rescaled.
   EXPECT_EQ(plain.model.alphas, matched.model.alphas);

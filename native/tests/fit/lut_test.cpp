@@ -3,11 +3,11 @@
 #include "brdfmix/fit/lut.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "brdfmix/base/error.h"
 
@@ -90,12 +90,18 @@ TEST(Lut, RejectsBadRecipeMissingFilesAndMismatchedSidecar) {
   other.alphas = {0.1};
   bake_lut(other, dir + "/c.exr", dir + "/c.json");
   EXPECT_THROW(read_lut(dir + "/c.exr", dir + "/b.json"), FormatError);  // 3 terms expected, image has 2
-  { std::ofstream(dir + "/d.json") << R"({"format": "something-else"})"; }
+  {
+    std::ofstream(dir + "/d.json") << R"({"format": "something-else"})";
+  }
   EXPECT_THROW(read_lut(dir + "/b.exr", dir + "/d.json"), FormatError);
-  { std::ofstream(dir + "/e.json") << "{"; }
+  {
+    std::ofstream(dir + "/e.json") << "{";
+  }
   EXPECT_THROW(read_lut(dir + "/b.exr", dir + "/e.json"), FormatError);
   // A number beyond double is nlohmann's out_of_range, not a parse_error: still the sidecar's error.
-  { std::ofstream(dir + "/g.json") << R"({"format": 1e100000})"; }
+  {
+    std::ofstream(dir + "/g.json") << R"({"format": 1e100000})";
+  }
   EXPECT_THROW(read_lut(dir + "/b.exr", dir + "/g.json"), FormatError);
   EXPECT_THROW(bake_lut(m, dir + "/h.exr", dir + "/h.json", R"({"t": 1e100000})"), InvalidArgument);
   EXPECT_FALSE(std::filesystem::exists(dir + "/h.exr"));

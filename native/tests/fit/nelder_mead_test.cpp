@@ -1,11 +1,11 @@
 // Nelder-Mead (nelder_mead.h) against known minima: a quadratic bowl, Rosenbrock's valley, a
 // minimum outside the box (found on its boundary), and the evaluation budget.
+#include "brdfmix/fit/nelder_mead.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
-
-#include "brdfmix/fit/nelder_mead.h"
 
 using namespace brdfmix;
 
@@ -29,9 +29,7 @@ TEST(NelderMead, FindsTheMinimumOfAQuadraticBowl) {
 }
 
 TEST(NelderMead, FollowsRosenbrocksValleyToItsMinimum) {
-  auto f = [](const std::vector<double>& x) {
-    return 100 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1 - x[0], 2);
-  };
+  auto f = [](const std::vector<double>& x) { return 100 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1 - x[0], 2); };
   NelderMeadOptions o;
   o.step = 0.1;
   o.x_tolerance = 1e-10;

@@ -10,9 +10,9 @@
 #include <random>
 #include <set>
 
-#include "brdfmix/brdf/albedo.h"
 #include "brdfmix/base/error.h"
 #include "brdfmix/base/parallel.h"
+#include "brdfmix/brdf/albedo.h"
 #include "brdfmix/io/tabulate.h"
 
 using namespace brdfmix;
@@ -65,7 +65,8 @@ TEST(BuiltinDatabase, EveryCategoryIsPresentAndNoOther) {
   for (const auto& c : categories) EXPECT_GE(count[c], 3) << c;
   EXPECT_EQ(count.size(), categories.size());
   EXPECT_GE(count["metal"], 20);
-  for (const char* stem : {"gold", "silver", "copper", "aluminium", "chrome", "iron", "nickel", "titanium", "brass", "bronze"}) {
+  for (const char* stem :
+       {"gold", "silver", "copper", "aluminium", "chrome", "iron", "nickel", "titanium", "brass", "bronze"}) {
     int n = 0;
     for (const auto& m : all()) n += m->name().rfind(stem, 0) == 0 && builtin(m).category() == "metal";
     EXPECT_GE(n, 2) << stem << " needs several roughnesses";

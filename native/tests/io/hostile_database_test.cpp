@@ -5,16 +5,16 @@
 #include <string>
 #include <vector>
 
-#include "brdfmix/io/database.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/io/database.h"
 #include "brdfmix/io/merl_io.h"
 #include "hostile_util.h"
 #include "test_util.h"
 
 using namespace brdfmix;
-using brdfmix_test::TempDir;
 using brdfmix_test::expect_throw;
 using brdfmix_test::make_fifo;
+using brdfmix_test::TempDir;
 using brdfmix_test::write_constant_merl;
 
 TEST(HostileDatabase, DatabaseFolderWithAFifoNamesItInsteadOfHanging) {
@@ -36,4 +36,3 @@ TEST(HostileDatabase, AllInvalidFileInADatabaseIsNamed) {
   expect_throw<FormatError>([&] { db.slice_base(spec, out.data(), nullptr); },
                             {"material 'c'", "c.binary", "no valid sample"});
 }
-

@@ -19,18 +19,18 @@
 
 #include "brdfmix/base/atomic_file.h"
 #include "brdfmix/base/error.h"
-#include "brdfmix/io/image_io.h"
+#include "brdfmix/base/regular_file.h"
 #include "brdfmix/fit/lut.h"
+#include "brdfmix/io/image_io.h"
 #include "brdfmix/io/merl_io.h"
 #include "brdfmix/io/nbrdf.h"
-#include "brdfmix/base/regular_file.h"
 #include "hostile_util.h"
 #include "test_util.h"
 
 using namespace brdfmix;
-using brdfmix_test::TempDir;
 using brdfmix_test::expect_throw;
 using brdfmix_test::make_fifo;
+using brdfmix_test::TempDir;
 using brdfmix_test::write_constant_merl;
 namespace fs = std::filesystem;
 
@@ -46,7 +46,6 @@ std::vector<std::string> folder_listing(const fs::path& dir) {
   std::sort(names.begin(), names.end());
   return names;
 }
-
 
 // ---- The NBRDF weights written back with the HDF5 C API, one dataset optionally made hostile.
 
@@ -159,7 +158,8 @@ TEST(HostileFiles, ReadRegularFileRefusesMoreThanTheLimitAndReadsTheRest) {
   TempDir dir("brdfmix-limit");
   brdfmix_test::write_bytes(dir.file("f"), std::vector<char>(1000, 'x'));
   EXPECT_EQ(read_regular_file(dir.file("f"), 1000), std::string(1000, 'x'));
-  expect_throw<FormatError>([&] { read_regular_file(dir.file("f"), 999); }, {"'" + dir.file("f") + "' has 1000 bytes", "999"});
+  expect_throw<FormatError>([&] { read_regular_file(dir.file("f"), 999); },
+                            {"'" + dir.file("f") + "' has 1000 bytes", "999"});
 }
 
 // ---- HDF5: only what the file holds itself
@@ -256,7 +256,7 @@ TEST(AtomicFile, PermissionsFollowTheUmask) {
     const std::string path = dir.file("out-" + std::to_string(mask));
     write_file_atomically(path, [](std::ostream& os) { os << "x"; });
     ::umask(old);
-    struct stat st {};
+    struct stat st{};
     ASSERT_EQ(::stat(path.c_str(), &st), 0);
     EXPECT_EQ(st.st_mode & 0777, 0666 & ~mask) << "umask " << mask;
   }
@@ -266,10 +266,11 @@ TEST(AtomicFile, FailureLeavesNothingAndKeepsTheOldFile) {
   TempDir dir("brdfmix-atomic-fail");
   const std::string path = dir.file("out.txt");
   write_file_atomically(path, [](std::ostream& os) { os << "old"; });
-  EXPECT_THROW(write_file_atomically(path, [](std::ostream& os) {
-                 os << "half";
-                 throw IoError("disk on fire");
-               }),
+  EXPECT_THROW(write_file_atomically(path,
+                                     [](std::ostream& os) {
+                                       os << "half";
+                                       throw IoError("disk on fire");
+                                     }),
                IoError);
   EXPECT_EQ(folder_listing(dir.path()), std::vector<std::string>{"out.txt"});
   const std::vector<char> bytes = brdfmix_test::file_bytes(path);
@@ -313,19 +314,23 @@ TEST(HostileLut, HugeDeclaredSizesAreRefusedBeforeTheImageIsRead) {
     image_asked = true;
     return Image{};
   };
-  const std::string base = R"({"format": "brdfmix-lut", "smith_g": "separable", "alphas": [0.1], "layout": {"rows_per_term": 4}, )";
-  expect_throw<FormatError>([&] { lut_from_sidecar(base + R"("n_lobes": 1, "n_bins": 2147483647})", "s.json", no_image); },
-                            {"s.json", "n_bins = 2147483647"});
+  const std::string base =
+      R"({"format": "brdfmix-lut", "smith_g": "separable", "alphas": [0.1], "layout": {"rows_per_term": 4}, )";
+  expect_throw<FormatError>(
+      [&] { lut_from_sidecar(base + R"("n_lobes": 1, "n_bins": 2147483647})", "s.json", no_image); },
+      {"s.json", "n_bins = 2147483647"});
   expect_throw<FormatError>([&] { lut_from_sidecar(base + R"("n_lobes": 1000, "n_bins": 8})", "s.json", no_image); },
                             {"s.json", "n_lobes = 1000"});
   expect_throw<FormatError>(
       [&] {
-        lut_from_sidecar(R"({"format": "brdfmix-lut", "smith_g": "separable", "alphas": [0.1], "n_lobes": 1, "n_bins": 8,
+        lut_from_sidecar(
+            R"({"format": "brdfmix-lut", "smith_g": "separable", "alphas": [0.1], "n_lobes": 1, "n_bins": 8,
                              "layout": {"rows_per_term": 2000000000}})",
-                         "s.json", no_image);
+            "s.json", no_image);
       },
       {"s.json", "rows_per_term = 2000000000"});
-  expect_throw<FormatError>([&] { lut_from_sidecar("[1, 2]", "s.json", no_image); }, {"s.json", "not a brdfmix LUT sidecar"});
+  expect_throw<FormatError>([&] { lut_from_sidecar("[1, 2]", "s.json", no_image); },
+                            {"s.json", "not a brdfmix LUT sidecar"});
   EXPECT_FALSE(image_asked);
 }
 

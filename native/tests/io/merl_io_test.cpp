@@ -54,7 +54,8 @@ TEST(MerlIo, DecodesScaleAndLayoutOfAHandmadeFile) {
   for (int n = 0; n < 2000; ++n) {
     const int th = int(rng() % 90), td = int(rng() % 90), pd = int(rng() % 180), c = int(rng() % 3);
     const std::size_t flat = std::size_t(pd) + 180 * (std::size_t(td) + 90 * std::size_t(th));
-    EXPECT_EQ(t.at(c, merl::sample_index(th, td, pd)), float(stored[c * merl::kSamples + flat] * merl::kChannelScale[c]));
+    EXPECT_EQ(t.at(c, merl::sample_index(th, td, pd)),
+              float(stored[c * merl::kSamples + flat] * merl::kChannelScale[c]));
   }
 }
 
@@ -91,7 +92,8 @@ TEST(MerlIo, TruncatedFilesAreFormatErrors) {
   TempDir dir;
   auto bytes = handmade_merl(random_stored(5), kDims);
   for (std::size_t size : {std::size_t(0), std::size_t(7), std::size_t(12), bytes.size() / 2, bytes.size() - 1}) {
-    brdfmix_test::write_bytes(dir.file("t.binary"), std::vector<char>(bytes.begin(), bytes.begin() + std::ptrdiff_t(size)));
+    brdfmix_test::write_bytes(dir.file("t.binary"),
+                              std::vector<char>(bytes.begin(), bytes.begin() + std::ptrdiff_t(size)));
     EXPECT_THROW(MerlFile(dir.file("t.binary")), FormatError) << size;
   }
   bytes.push_back(0);  // trailing data
@@ -166,14 +168,16 @@ TEST(TabularBrdf, MerlBinLookupTakesTheBinContainingTheAngle) {
   for (std::size_t s = 0; s < merl::kSamples; ++s)
     for (int c = 0; c < 3; ++c) t.at(c, s) = float(s);
   // theta_h just above bin 10's start, theta_d in bin 30, phi_d in bin 100.
-  const double th = merl::theta_h_of_bin(10) + 1e-6, td = merl::theta_d_of_bin(30) + 0.001, pd = merl::phi_d_of_bin(100) + 0.001;
+  const double th = merl::theta_h_of_bin(10) + 1e-6, td = merl::theta_d_of_bin(30) + 0.001,
+               pd = merl::phi_d_of_bin(100) + 0.001;
   double wi[3], wo[3];
   merl::directions_from_half_diff(th, 0.3, td, pd, wi, wo);
   float rgb[3];
   ASSERT_TRUE(t.lookup(wi, wo, TabularBrdf::Lookup::MerlBin, rgb));
   EXPECT_EQ(rgb[0], float(merl::sample_index(10, 30, 100)));
   // Trilinear at a bin start returns that bin exactly.
-  merl::directions_from_half_diff(merl::theta_h_of_bin(10), 0.3, merl::theta_d_of_bin(30), merl::phi_d_of_bin(100), wi, wo);
+  merl::directions_from_half_diff(merl::theta_h_of_bin(10), 0.3, merl::theta_d_of_bin(30), merl::phi_d_of_bin(100), wi,
+                                  wo);
   ASSERT_TRUE(t.lookup(wi, wo, TabularBrdf::Lookup::Trilinear, rgb));
   EXPECT_NEAR(rgb[1], float(merl::sample_index(10, 30, 100)), 2.0);
 }

@@ -42,8 +42,8 @@ std::vector<std::string> all_networks() {
 }
 
 NbrdfLayers layers_of(const NbrdfNetwork& net) {
-  return NbrdfLayers{6, net.W1().data(), net.b1().data(), net.W2().data(), net.b2().data(), net.W3().data(),
-                     net.b3().data()};
+  return NbrdfLayers{
+      6, net.W1().data(), net.b1().data(), net.W2().data(), net.b2().data(), net.W3().data(), net.b3().data()};
 }
 
 // A3 of one sample: the pass on |x|, |W|, |b| without ReLU, in double; bounds every partial sum
@@ -104,10 +104,10 @@ class SimdEnv {
 // Without the AVX2 kernel (arm64, a CPU without AVX2) there is one kernel and nothing to compare:
 // what must hold there is that the portable one is dispatched. Avx2BuiltAndDetected... checks
 // that this is not hiding a broken build on x86-64.
-#define REQUIRE_AVX2_OR_CHECK_PORTABLE()                           \
-  if (!nbrdf_kernel_available(NbrdfKernel::kAvx2)) {                \
-    EXPECT_EQ(nbrdf_active_kernel(), NbrdfKernel::kPortable);       \
-    return;                                                         \
+#define REQUIRE_AVX2_OR_CHECK_PORTABLE()                      \
+  if (!nbrdf_kernel_available(NbrdfKernel::kAvx2)) {          \
+    EXPECT_EQ(nbrdf_active_kernel(), NbrdfKernel::kPortable); \
+    return;                                                   \
   }
 
 }  // namespace
@@ -302,8 +302,8 @@ TEST(NbrdfKernel, TabulationAgreesInBothModes) {
       for (int ip = 0; ip < merl::kPhiD; ++ip) {
         const std::size_t s = merl::sample_index(ih, id, ip);
         const double th = merl::theta_h_of_bin(ih), td = merl::theta_d_of_bin(id), pd = merl::phi_d_of_bin(ip);
-        const double v[6] = {std::sin(th), 0.0, std::cos(th), std::sin(td) * std::cos(pd),
-                             std::sin(td) * std::sin(pd), std::cos(td)};
+        const double v[6] = {std::sin(th), 0.0, std::cos(th), std::sin(td) * std::cos(pd), std::sin(td) * std::sin(pd),
+                             std::cos(td)};
         for (int i = 0; i < 6; ++i) x[i] = float(v[i]);
         bool small = false;
         for (int c = 0; c < 3; ++c) {

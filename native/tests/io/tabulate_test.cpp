@@ -6,8 +6,8 @@
 #include <cstring>
 
 #include "brdfmix/brdf/diffuse.h"
-#include "brdfmix/io/material.h"
 #include "brdfmix/brdf/microfacet.h"
+#include "brdfmix/io/material.h"
 
 using namespace brdfmix;
 
@@ -20,7 +20,8 @@ TEST(Tabulate, LambertTableIsConstantAndHorizonSamplesAreInvalid) {
       for (int pd = 0; pd < merl::kPhiD; ++pd) {
         const std::size_t s = merl::sample_index(th, td, pd);
         double wi[3], wo[3];
-        merl::directions_from_half_diff(merl::theta_h_of_bin(th), 0, merl::theta_d_of_bin(td), merl::phi_d_of_bin(pd), wi, wo);
+        merl::directions_from_half_diff(merl::theta_h_of_bin(th), 0, merl::theta_d_of_bin(td), merl::phi_d_of_bin(pd),
+                                        wi, wo);
         const bool physical = wi[2] > 0 && wo[2] > 0;
         ASSERT_EQ(bool(t.valid[s]), physical) << th << " " << td << " " << pd;
         if (!physical) {
@@ -55,7 +56,8 @@ TEST(Tabulate, ValuesAreTheModelAtBinStarts) {
     for (int td : {0, 5, 30, 60})
       for (int pd : {0, 33, 90, 179}) {
         double wi[3], wo[3], rgb[3];
-        merl::directions_from_half_diff(merl::theta_h_of_bin(th), 0, merl::theta_d_of_bin(td), merl::phi_d_of_bin(pd), wi, wo);
+        merl::directions_from_half_diff(merl::theta_h_of_bin(th), 0, merl::theta_d_of_bin(td), merl::phi_d_of_bin(pd),
+                                        wi, wo);
         const std::size_t s = merl::sample_index(th, td, pd);
         if (wi[2] <= 0 || wo[2] <= 0) {
           EXPECT_FALSE(t.valid[s]);

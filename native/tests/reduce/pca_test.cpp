@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include "brdfmix/reduce/classical_mds.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/reduce/classical_mds.h"
 
 using namespace brdfmix;
 

@@ -8,8 +8,8 @@
 namespace {
 
 TEST(ToneMap, EndpointsAndClamp) {
-  const float in[6] = {0.0f, 1.0f, -0.5f, 7.0f, std::numeric_limits<float>::quiet_NaN(),
-                       std::numeric_limits<float>::infinity()};
+  const float in[6] = {
+      0.0f, 1.0f, -0.5f, 7.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()};
   const auto out = brdfmix::tone_map_srgb(in, 6, 0.0f);
   ASSERT_EQ(out.size(), 6u);
   EXPECT_EQ(out[0], 0.0f);

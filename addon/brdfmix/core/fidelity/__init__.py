@@ -32,16 +32,68 @@ world every pixel of a ring has the same value, so the ring mean removes pixel n
 Modules: metrics (pixels compared, per-image and per-setup numbers), run (fits, bakes, the Blender
 child, the comparisons: run_fidelity), report (write_report, docs/FIDELITY.md). Every name is
 importable from here."""
-from .metrics import (ALBEDO_RINGS, ALBEDO_SETUP, ENV_SETUP, LAMP_SKY, SUN_SETUPS, THETA_O_MAX, albedo_error,
-                      albedo_ring_error, comparison_mask, image_metrics, summarize)
-from .report import GOALS, shortcomings, write_pictures, write_report
-from .run import (CALIBRATION, CALIBRATION_ALBEDO, ENGINES, ENV_NODES_MODEL, ENV_NODES_REFERENCE, ENV_SAMPLE_FACTOR,
-                  JOB_SCRIPT, SUN_SAMPLE_FACTOR, SUN_SUPERSAMPLING, WHITE_SAMPLE_FACTOR,
-                  blender_environment, blender_version, public, run_blender, run_fidelity)
 
-__all__ = ["ALBEDO_RINGS", "ALBEDO_SETUP", "CALIBRATION", "CALIBRATION_ALBEDO", "ENGINES", "ENV_NODES_MODEL",
-           "ENV_NODES_REFERENCE", "ENV_SAMPLE_FACTOR", "ENV_SETUP", "GOALS", "JOB_SCRIPT", "LAMP_SKY",
-           "SUN_SAMPLE_FACTOR", "SUN_SETUPS", "SUN_SUPERSAMPLING", "THETA_O_MAX", "WHITE_SAMPLE_FACTOR",
-           "albedo_error", "albedo_ring_error", "blender_environment", "blender_version", "comparison_mask",
-           "image_metrics", "public", "run_blender", "run_fidelity", "shortcomings", "summarize", "write_pictures",
-           "write_report"]
+from .metrics import (
+    ALBEDO_RINGS,
+    ALBEDO_SETUP,
+    ENV_SETUP,
+    LAMP_SKY,
+    SUN_SETUPS,
+    THETA_O_MAX,
+    albedo_error,
+    albedo_ring_error,
+    comparison_mask,
+    image_metrics,
+    summarize,
+)
+from .report import GOALS, shortcomings, write_pictures, write_report
+from .run import (
+    CALIBRATION,
+    CALIBRATION_ALBEDO,
+    ENGINES,
+    ENV_NODES_MODEL,
+    ENV_NODES_REFERENCE,
+    ENV_SAMPLE_FACTOR,
+    JOB_SCRIPT,
+    SUN_SAMPLE_FACTOR,
+    SUN_SUPERSAMPLING,
+    WHITE_SAMPLE_FACTOR,
+    blender_environment,
+    blender_version,
+    public,
+    run_blender,
+    run_fidelity,
+)
+
+__all__ = [
+    "ALBEDO_RINGS",
+    "ALBEDO_SETUP",
+    "CALIBRATION",
+    "CALIBRATION_ALBEDO",
+    "ENGINES",
+    "ENV_NODES_MODEL",
+    "ENV_NODES_REFERENCE",
+    "ENV_SAMPLE_FACTOR",
+    "ENV_SETUP",
+    "GOALS",
+    "JOB_SCRIPT",
+    "LAMP_SKY",
+    "SUN_SAMPLE_FACTOR",
+    "SUN_SETUPS",
+    "SUN_SUPERSAMPLING",
+    "THETA_O_MAX",
+    "WHITE_SAMPLE_FACTOR",
+    "albedo_error",
+    "albedo_ring_error",
+    "blender_environment",
+    "blender_version",
+    "comparison_mask",
+    "image_metrics",
+    "public",
+    "run_blender",
+    "run_fidelity",
+    "shortcomings",
+    "summarize",
+    "write_pictures",
+    "write_report",
+]

@@ -1,5 +1,6 @@
 """Fidelity metrics: which pixels are compared, CIEDE2000 and relative RMSE of two renders, the albedo
 errors, and their summary over the light setups (bpy-free)."""
+
 import math
 
 import numpy as np
@@ -67,17 +68,21 @@ def summarize(tests, references, mask):
         des.append(m["delta_e"])
         rels.append(m["rel_rmse"])
         per[name] = {"delta_e_mean": float(np.mean(m["delta_e"])), "rel_rmse": m["rel_rmse"]}
-    out = {"delta_e_mean": float(np.mean([np.mean(d) for d in des])),
-           "delta_e_p95": float(np.percentile(np.concatenate(des), 95)),
-           "rel_rmse": float(np.mean(rels))}
+    out = {
+        "delta_e_mean": float(np.mean([np.mean(d) for d in des])),
+        "delta_e_p95": float(np.percentile(np.concatenate(des), 95)),
+        "rel_rmse": float(np.mean(rels)),
+    }
     if ENV_SETUP in per:
         out.update(env_delta_e_mean=per[ENV_SETUP]["delta_e_mean"], env_rel_rmse=per[ENV_SETUP]["rel_rmse"])
     if LAMP_SKY in tests and LAMP_SKY in references:
         m = image_metrics(tests[LAMP_SKY], references[LAMP_SKY], mask)
         out.update(lamp_sky_delta_e_mean=float(np.mean(m["delta_e"])), lamp_sky_rel_rmse=m["rel_rmse"])
-    out.update(albedo_error=albedo_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
-               albedo_ring_error=albedo_ring_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
-               per_setup=per)
+    out.update(
+        albedo_error=albedo_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
+        albedo_ring_error=albedo_ring_error(tests[ALBEDO_SETUP], references[ALBEDO_SETUP], mask),
+        per_setup=per,
+    )
     return out
 
 

@@ -1,6 +1,7 @@
 """The fidelity run: fit and bake each material, render the LUT materials in Blender (a background
 child on blender/render_job.py) and the references in brdfmix's renderer, and compare them with
 the metrics (bpy-free)."""
+
 import json
 import os
 import re
@@ -32,7 +33,9 @@ ENV_NODES_MODEL = 2048
 ENGINES = {"cycles": "CYCLES", "eevee": "EEVEE"}
 CALIBRATION = "calibration-lambert"
 CALIBRATION_ALBEDO = (0.6, 0.4, 0.2)
-JOB_SCRIPT = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "blender", "render_job.py")
+JOB_SCRIPT = os.path.join(
+    os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "blender", "render_job.py"
+)
 
 
 def _is_bpy_python(blender):
@@ -43,13 +46,17 @@ def _is_bpy_python(blender):
 def blender_version(blender="blender"):
     """(major, minor) of the Blender executable (from `blender --version`) or of the bpy module of a
     Python interpreter."""
-    cmd = ([blender, "-c", "import bpy; print('Blender', bpy.app.version_string)"] if _is_bpy_python(blender)
-           else [blender, "--version"])
+    cmd = (
+        [blender, "-c", "import bpy; print('Blender', bpy.app.version_string)"]
+        if _is_bpy_python(blender)
+        else [blender, "--version"]
+    )
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=blender_environment()).stdout
     except FileNotFoundError as exc:
-        raise argument_error(f"Blender executable '{blender}' not found; pass {KNOB}", "blender", "PATH",
-                             cls=BrdfmixError) from exc
+        raise argument_error(
+            f"Blender executable '{blender}' not found; pass {KNOB}", "blender", "PATH", cls=BrdfmixError
+        ) from exc
     m = re.search(r"Blender (\d+)\.(\d+)", out)
     if not m:
         raise BrdfmixError(f"could not read the version of '{blender}' from: {out[:200]!r}")
@@ -62,11 +69,23 @@ def _setups_for_job(eevee_env=True, baselines_env=False):
     white world (WHITE_SAMPLE_FACTOR). The baselines render the env only with baselines_env
     (materials' own engine lists decide the rest)."""
     lights = bridge.light_setups()
-    out = [{"name": n, "lights": [[list(d), list(e)] for d, e in lights[n]], "world": 0.0,
-            "sample_factors": {"CYCLES": SUN_SAMPLE_FACTOR}} for n in SUN_SETUPS]
-    env = {"name": ENV_SETUP, "lights": [], "world": 0.0, "dome": native.sky_dome(),
-           "engines": ["CYCLES", "EEVEE"] if eevee_env else ["CYCLES"],
-           "sample_factors": {"CYCLES": ENV_SAMPLE_FACTOR, "EEVEE": 1}}
+    out = [
+        {
+            "name": n,
+            "lights": [[list(d), list(e)] for d, e in lights[n]],
+            "world": 0.0,
+            "sample_factors": {"CYCLES": SUN_SAMPLE_FACTOR},
+        }
+        for n in SUN_SETUPS
+    ]
+    env = {
+        "name": ENV_SETUP,
+        "lights": [],
+        "world": 0.0,
+        "dome": native.sky_dome(),
+        "engines": ["CYCLES", "EEVEE"] if eevee_env else ["CYCLES"],
+        "sample_factors": {"CYCLES": ENV_SAMPLE_FACTOR, "EEVEE": 1},
+    }
     if not baselines_env:
         env["skip_kinds"] = ["constant", "principled"]
     out.append(env)
@@ -79,10 +98,13 @@ def _our_renders(render, size, margin, env_nodes=ENV_NODES_MODEL, lamp_sky=False
     env is rendered without supersampling: it is smooth, and at 64 px 3x3 supersampling changes
     chrome's reference by dE 0.08 (0.02 for red-plastic) for 4x the cost."""
     lights = bridge.light_setups()
-    images = {n: render(size=size, lights=lights[n], margin=margin, supersampling=SUN_SUPERSAMPLING) for n in SUN_SETUPS}
+    images = {
+        n: render(size=size, lights=lights[n], margin=margin, supersampling=SUN_SUPERSAMPLING) for n in SUN_SETUPS
+    }
     images[ENV_SETUP] = render(size=size, environment="dome", env_samples=env_nodes, margin=margin, supersampling=1)
-    images[ALBEDO_SETUP] = render(size=size, environment=1.0, env_samples=16384, env_albedo_nodes=96,
-                                  margin=margin, supersampling=2)
+    images[ALBEDO_SETUP] = render(
+        size=size, environment=1.0, env_samples=16384, env_albedo_nodes=96, margin=margin, supersampling=2
+    )
     if lamp_sky:
         images[LAMP_SKY] = render(size=size, lights=lights["sky"], margin=margin, supersampling=2)
     return images
@@ -106,8 +128,11 @@ def run_blender(job, blender="blender", timeout=3600):
     with os.fdopen(fd, "w") as f:
         json.dump(job, f)
     try:
-        cmd = ([blender, JOB_SCRIPT, "--", path] if _is_bpy_python(blender) else
-               [blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", JOB_SCRIPT, "--", path])
+        cmd = (
+            [blender, JOB_SCRIPT, "--", path]
+            if _is_bpy_python(blender)
+            else [blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", JOB_SCRIPT, "--", path]
+        )
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=blender_environment())
     finally:
         os.unlink(path)
@@ -118,9 +143,25 @@ def run_blender(job, blender="blender", timeout=3600):
         return json.load(f)
 
 
-def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96, samples=32, n_lobes=bridge.N_LOBES,
-                 n_bins=32, blender="blender", work_dir=None, keep=False, progress=None, created=None,
-                 eevee_materials=None, eevee_samples=None, eevee_env=True, baselines_env=False, match_albedo=True):
+def run_fidelity(
+    database,
+    materials=None,
+    engines=("cycles", "eevee"),
+    size=96,
+    samples=32,
+    n_lobes=bridge.N_LOBES,
+    n_bins=32,
+    blender="blender",
+    work_dir=None,
+    keep=False,
+    progress=None,
+    created=None,
+    eevee_materials=None,
+    eevee_samples=None,
+    eevee_env=True,
+    baselines_env=False,
+    match_albedo=True,
+):
     """Runs the benchmark. Returns {"rows": [one dict per material], "calibration": {...},
     "medians": {...}, "blender": {...}, "work_dir": ...} (images stay in work_dir if keep).
 
@@ -176,26 +217,58 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
             fs = native.make_fit_samples(values, valid, n_bins=n_bins)
             fit = native.fit_lobes_from_samples(fs, n_lobes=n_lobes, smith_g=smith, match_albedo=match_albedo)
             fit_s = time.perf_counter() - t0
-            const = native.fit_lobes_from_samples(fs, n_lobes=n_lobes, view_dependent=False, smith_g=smith,
-                                                  match_albedo=match_albedo)
+            const = native.fit_lobes_from_samples(
+                fs, n_lobes=n_lobes, view_dependent=False, smith_g=smith, match_albedo=match_albedo
+            )
             pr = principled_fit.fit_principled(fs if n_bins == 32 else native.make_fit_samples(values, valid), smith)
             pr_model = principled_fit.lobe_model(pr, smith)
             exr, side = bridge.bake(fit, lut_dir, name, recipe=recipe, overwrite=True)
             model = bridge.read_baked(exr, side)  # what Blender gets: the baked float32 texture
             cexr, cside = bridge.bake(const, lut_dir, name + "__constant", recipe=recipe, overwrite=True)
             const_baked = bridge.read_baked(cexr, cside)
-            job_materials.append({"name": name, "exr": exr, "alphas": list(map(float, fit["alphas"])),
-                                  "engines": ["CYCLES", "EEVEE"] if name in eevee_set else ["CYCLES"]})
-            job_materials.append({"name": name + "__constant", "exr": cexr, "alphas": list(map(float, const["alphas"])),
-                                  "engines": ["CYCLES"], "kind": "constant"})
-            job_materials.append({"name": name + "__principled", "engines": ["CYCLES"], "kind": "principled",
-                                  "principled": {"base": list(map(float, pr["base"])), "f0": list(map(float, pr["f0"])),
-                                                 "roughness": float(pr["roughness"])}})
+            job_materials.append(
+                {
+                    "name": name,
+                    "exr": exr,
+                    "alphas": list(map(float, fit["alphas"])),
+                    "engines": ["CYCLES", "EEVEE"] if name in eevee_set else ["CYCLES"],
+                }
+            )
+            job_materials.append(
+                {
+                    "name": name + "__constant",
+                    "exr": cexr,
+                    "alphas": list(map(float, const["alphas"])),
+                    "engines": ["CYCLES"],
+                    "kind": "constant",
+                }
+            )
+            job_materials.append(
+                {
+                    "name": name + "__principled",
+                    "engines": ["CYCLES"],
+                    "kind": "principled",
+                    "principled": {
+                        "base": list(map(float, pr["base"])),
+                        "f0": list(map(float, pr["f0"])),
+                        "roughness": float(pr["roughness"]),
+                    },
+                }
+            )
             prepared[name] = {
-                "fit": fit, "const": const, "principled": pr, "fit_seconds": fit_s, "created": name in created,
+                "fit": fit,
+                "const": const,
+                "principled": pr,
+                "fit_seconds": fit_s,
+                "created": name in created,
                 "recipe": recipe,
-                "reference": _our_renders(lambda **kw: bridge.render_reference(values, valid, **kw), size, margin,
-                                          env_nodes=ENV_NODES_REFERENCE, lamp_sky=True),
+                "reference": _our_renders(
+                    lambda **kw: bridge.render_reference(values, valid, **kw),
+                    size,
+                    margin,
+                    env_nodes=ENV_NODES_REFERENCE,
+                    lamp_sky=True,
+                ),
                 "model": _our_renders(lambda **kw: bridge.render_model(model, **kw), size, margin, lamp_sky=True),
                 "constant": _our_renders(lambda **kw: bridge.render_model(const_baked, **kw), size, margin),
                 "principled_ours": _our_renders(lambda **kw: bridge.render_model(pr_model, **kw), size, margin),
@@ -203,9 +276,15 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
         if progress:
             progress(0.3, f"Blender: {len(job_materials)} materials")
         esamples = samples if eevee_samples is None else eevee_samples
-        job = {"size": size, "margin": margin, "engines": [ENGINES[e] for e in engines],
-               "samples": {"CYCLES": samples, "EEVEE": esamples}, "materials": job_materials,
-               "setups": _setups_for_job(eevee_env=eevee_env, baselines_env=baselines_env), "out_dir": out_dir}
+        job = {
+            "size": size,
+            "margin": margin,
+            "engines": [ENGINES[e] for e in engines],
+            "samples": {"CYCLES": samples, "EEVEE": esamples},
+            "materials": job_materials,
+            "setups": _setups_for_job(eevee_env=eevee_env, baselines_env=baselines_env),
+            "out_dir": out_dir,
+        }
         t0 = time.perf_counter()
         info = run_blender(job, blender)
         blender_s = time.perf_counter() - t0
@@ -226,12 +305,17 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
             p = prepared[name]
             ref = p["reference"]
             cyc = blender_images(name, "cycles")
-            row = {"material": name, "created": p["created"], "alphas": [float(x) for x in p["fit"]["alphas"]],
-                   "fit_relative_error": float(p["fit"]["error"]), "fit_seconds": round(p["fit_seconds"], 2),
-                   "constant_alphas": [float(x) for x in p["const"]["alphas"]],
-                   "principled_base": [float(x) for x in p["principled"]["base"]],
-                   "principled_f0": [float(x) for x in p["principled"]["f0"]],
-                   "principled_roughness": float(p["principled"]["roughness"])}
+            row = {
+                "material": name,
+                "created": p["created"],
+                "alphas": [float(x) for x in p["fit"]["alphas"]],
+                "fit_relative_error": float(p["fit"]["error"]),
+                "fit_seconds": round(p["fit_seconds"], 2),
+                "constant_alphas": [float(x) for x in p["const"]["alphas"]],
+                "principled_base": [float(x) for x in p["principled"]["base"]],
+                "principled_f0": [float(x) for x in p["principled"]["f0"]],
+                "principled_roughness": float(p["principled"]["roughness"]),
+            }
             if p["created"]:
                 row["recipe"] = p["recipe"]
 
@@ -262,17 +346,38 @@ def run_fidelity(database, materials=None, engines=("cycles", "eevee"), size=96,
             p["principled_cycles"] = pcyc
         keys = sorted({k for r in rows for k, v in r.items() if isinstance(v, float) and not isinstance(v, bool)})
         medians = {k: float(np.median([r[k] for r in rows if k in r])) for k in keys}
-        medians_merl = {k: float(np.median([r[k] for r in rows if k in r and not r["created"]])) for k in keys
-                        if any(k in r and not r["created"] for r in rows)}
-        result = {"database": db.path, "materials": all_names, "created": list(created), "size": size, "samples": samples,
-                  "eevee_samples": esamples, "eevee_materials": sorted(eevee_set) if "eevee" in engines else [],
-                  "env_sample_factor": ENV_SAMPLE_FACTOR, "white_sample_factor": WHITE_SAMPLE_FACTOR,
-                  "sun_sample_factor": SUN_SAMPLE_FACTOR, "sun_supersampling": SUN_SUPERSAMPLING,
-                  "env_nodes": {"reference": ENV_NODES_REFERENCE, "model": ENV_NODES_MODEL},
-                  "baselines_env_in_cycles": bool(baselines_env), "match_albedo": bool(match_albedo),
-                  "n_lobes": n_lobes, "n_bins": n_bins, "smith_g": smith, "engines": engines, "blender": info["blender"],
-                  "blender_seconds": round(blender_s, 1), "total_seconds": round(time.perf_counter() - t_start, 1),
-                  "calibration": calibration, "rows": rows, "medians": medians, "medians_merl": medians_merl}
+        medians_merl = {
+            k: float(np.median([r[k] for r in rows if k in r and not r["created"]]))
+            for k in keys
+            if any(k in r and not r["created"] for r in rows)
+        }
+        result = {
+            "database": db.path,
+            "materials": all_names,
+            "created": list(created),
+            "size": size,
+            "samples": samples,
+            "eevee_samples": esamples,
+            "eevee_materials": sorted(eevee_set) if "eevee" in engines else [],
+            "env_sample_factor": ENV_SAMPLE_FACTOR,
+            "white_sample_factor": WHITE_SAMPLE_FACTOR,
+            "sun_sample_factor": SUN_SAMPLE_FACTOR,
+            "sun_supersampling": SUN_SUPERSAMPLING,
+            "env_nodes": {"reference": ENV_NODES_REFERENCE, "model": ENV_NODES_MODEL},
+            "baselines_env_in_cycles": bool(baselines_env),
+            "match_albedo": bool(match_albedo),
+            "n_lobes": n_lobes,
+            "n_bins": n_bins,
+            "smith_g": smith,
+            "engines": engines,
+            "blender": info["blender"],
+            "blender_seconds": round(blender_s, 1),
+            "total_seconds": round(time.perf_counter() - t_start, 1),
+            "calibration": calibration,
+            "rows": rows,
+            "medians": medians,
+            "medians_merl": medians_merl,
+        }
         result["_images"] = prepared  # for the report's pictures; not serialised
         return result
     finally:

@@ -43,18 +43,63 @@ The package splits these jobs by module: format (the layout, Preset, validation 
 of a re-derived bake), library (recipes files and
 library builds) and packs (zip export and import). Every public name is importable from here.
 """
+
 from .compare import ALPHA_RTOL, DELTA_E_MAX, TEXEL_RTOL, TOLERANCES, Comparison, Verification, compare_models
 from .derive import Deriver, rederive, verify
-from .format import (DEFAULT_FIT, PRESET_FILE, PRESET_FORMAT, PRESET_VERSION, RECIPES_FORMAT, RECIPES_VERSION,
-                     SMITH_VARIANTS, THUMBNAIL_FILE, THUMBNAIL_SIZE, Preset, list_presets, load_preset,
-                     model_from_lut, read_model, slug)
+from .format import (
+    DEFAULT_FIT,
+    PRESET_FILE,
+    PRESET_FORMAT,
+    PRESET_VERSION,
+    RECIPES_FORMAT,
+    RECIPES_VERSION,
+    SMITH_VARIANTS,
+    THUMBNAIL_FILE,
+    THUMBNAIL_SIZE,
+    Preset,
+    list_presets,
+    load_preset,
+    model_from_lut,
+    read_model,
+    slug,
+)
 from .library import build_library, expand_recipes, library_sheet, read_recipes, read_thumbnail
 from .packs import export_pack, import_pack
 from .writing import render_thumbnail, write_preset
 
-__all__ = ["ALPHA_RTOL", "DELTA_E_MAX", "TEXEL_RTOL", "TOLERANCES", "Comparison", "Verification", "compare_models",
-           "DEFAULT_FIT", "PRESET_FILE", "PRESET_FORMAT", "PRESET_VERSION", "RECIPES_FORMAT", "RECIPES_VERSION",
-           "SMITH_VARIANTS", "THUMBNAIL_FILE", "THUMBNAIL_SIZE", "Deriver", "Preset", "build_library",
-           "expand_recipes", "export_pack", "import_pack", "library_sheet", "list_presets", "load_preset",
-           "model_from_lut", "read_model", "read_recipes", "read_thumbnail", "rederive", "render_thumbnail",
-           "slug", "verify", "write_preset"]
+__all__ = [
+    "ALPHA_RTOL",
+    "DELTA_E_MAX",
+    "TEXEL_RTOL",
+    "TOLERANCES",
+    "Comparison",
+    "Verification",
+    "compare_models",
+    "DEFAULT_FIT",
+    "PRESET_FILE",
+    "PRESET_FORMAT",
+    "PRESET_VERSION",
+    "RECIPES_FORMAT",
+    "RECIPES_VERSION",
+    "SMITH_VARIANTS",
+    "THUMBNAIL_FILE",
+    "THUMBNAIL_SIZE",
+    "Deriver",
+    "Preset",
+    "build_library",
+    "expand_recipes",
+    "export_pack",
+    "import_pack",
+    "library_sheet",
+    "list_presets",
+    "load_preset",
+    "model_from_lut",
+    "read_model",
+    "read_recipes",
+    "read_thumbnail",
+    "rederive",
+    "render_thumbnail",
+    "slug",
+    "verify",
+    "write_preset",
+]

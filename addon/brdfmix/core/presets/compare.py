@@ -16,6 +16,7 @@ or, where they do not, when their renders do: brdfmix's renderer under the thumb
 (core/thumbnails.py), displayed as the thumbnails are (1 - exp(-radiance)), differ by less than
 DELTA_E_MAX (0.05) CIEDE2000 at every pixel of the sphere (a difference below ~1 is invisible side by
 side). Otherwise they differ. compare_models says which rule decided and the measured worst values."""
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,8 +25,9 @@ ALPHA_RTOL = 1e-3
 TEXEL_RTOL = 1e-3
 DELTA_E_MAX = 0.05
 RENDER_SIZE = 64
-TOLERANCES = (f"alphas relative {ALPHA_RTOL:g}, LUT texels relative {TEXEL_RTOL:g}, "
-              f"else rendered CIEDE2000 < {DELTA_E_MAX:g}")
+TOLERANCES = (
+    f"alphas relative {ALPHA_RTOL:g}, LUT texels relative {TEXEL_RTOL:g}, else rendered CIEDE2000 < {DELTA_E_MAX:g}"
+)
 
 
 @dataclass
@@ -45,18 +47,25 @@ class Comparison:
 
     def describe(self):
         """One line for a user: the verdict, the rule that decided it and the numbers it used."""
-        measured = (f"alphas {self.alpha_rel:.1e}, texels {self.texel_rel:.1e} relative, "
-                    f"rendered dE00 {self.delta_e:.3g}")
+        measured = (
+            f"alphas {self.alpha_rel:.1e}, texels {self.texel_rel:.1e} relative, rendered dE00 {self.delta_e:.3g}"
+        )
         if self.rule == "identical":
             return "matches (identical bytes)"
         if self.rule == "tolerance":
-            return (f"matches within tolerance (alphas relative <= {ALPHA_RTOL:g}, LUT texels relative <= "
-                    f"{TEXEL_RTOL:g}; measured {measured})")
+            return (
+                f"matches within tolerance (alphas relative <= {ALPHA_RTOL:g}, LUT texels relative <= "
+                f"{TEXEL_RTOL:g}; measured {measured})"
+            )
         if self.rule == "render":
-            return (f"matches: renders agree (CIEDE2000 < {DELTA_E_MAX:g}) where alphas/texels exceed "
-                    f"{ALPHA_RTOL:g}/{TEXEL_RTOL:g} relative (measured {measured})")
-        return (f"DIFFERS: rendered CIEDE2000 {self.delta_e:.3g} >= {DELTA_E_MAX:g} and alphas/texels beyond "
-                f"{ALPHA_RTOL:g}/{TEXEL_RTOL:g} relative (measured {measured})")
+            return (
+                f"matches: renders agree (CIEDE2000 < {DELTA_E_MAX:g}) where alphas/texels exceed "
+                f"{ALPHA_RTOL:g}/{TEXEL_RTOL:g} relative (measured {measured})"
+            )
+        return (
+            f"DIFFERS: rendered CIEDE2000 {self.delta_e:.3g} >= {DELTA_E_MAX:g} and alphas/texels beyond "
+            f"{ALPHA_RTOL:g}/{TEXEL_RTOL:g} relative (measured {measured})"
+        )
 
 
 def relative_difference(a, b):
@@ -96,8 +105,13 @@ def displayed(model, size=RENDER_SIZE):
     """(display RGB (size, size, 3), sphere mask) of a model under the thumbnail lighting."""
     from .. import bridge, thumbnails
 
-    rgba = bridge.render_model(model, size=size, lights=thumbnails.three_lights(), environment=thumbnails.AMBIENT,
-                               env_samples=thumbnails.ENV_SAMPLES)
+    rgba = bridge.render_model(
+        model,
+        size=size,
+        lights=thumbnails.three_lights(),
+        environment=thumbnails.AMBIENT,
+        env_samples=thumbnails.ENV_SAMPLES,
+    )
     _, inside = bridge.sphere_normals(size)
     return display(rgba), inside
 
@@ -115,6 +129,7 @@ def _lit_lobes(a, b):
     """Mask of the lobes with a non-zero colour in either model. An unlit lobe (all-zero colour: the fit
     had no use for it) renders nothing whatever its alpha, and its alpha is not determined by the data
     (a flat direction of the objective, where the refit may land anywhere): it is not compared."""
+
     def lit(m):
         lobes = np.abs(np.asarray(m["lobes"], np.float64))
         return lobes.max(axis=(1, 2)) > 0 if lobes.size else np.zeros(len(m["alphas"]), dtype=bool)
@@ -125,9 +140,16 @@ def _lit_lobes(a, b):
 def compare_models(reference, other):
     """Comparison of two baked models (bridge model dicts: alphas, diffuse, lobes, smith_g)."""
     if reference.get("smith_g") != other.get("smith_g") or np.shape(reference["alphas"]) != np.shape(other["alphas"]):
-        return Comparison("differs", float("inf"), float("inf"), float("inf"),
-                          {"structure": "different Smith masking or number of lobes"})
-    alpha_rel = relative_difference(*(np.asarray(m["alphas"])[_lit_lobes(reference, other)] for m in (reference, other)))
+        return Comparison(
+            "differs",
+            float("inf"),
+            float("inf"),
+            float("inf"),
+            {"structure": "different Smith masking or number of lobes"},
+        )
+    alpha_rel = relative_difference(
+        *(np.asarray(m["alphas"])[_lit_lobes(reference, other)] for m in (reference, other))
+    )
     texel_rel = texel_difference(reference, other)
     a, mask = displayed(reference)
     b, _ = displayed(other)
@@ -180,7 +202,14 @@ class Verification:
         return f"{overall.describe()}; bytes differ in {', '.join(differing)}"
 
     def to_json(self):
-        return {"matches": self.matches, "identical": self.identical, "rule": self.rule, "tolerances": TOLERANCES,
-                "files": dict(self.files),
-                "bakes": {s: {"rule": c.rule, "alpha_rel": c.alpha_rel, "texel_rel": c.texel_rel,
-                              "delta_e_max": c.delta_e} for s, c in self.bakes.items()}}
+        return {
+            "matches": self.matches,
+            "identical": self.identical,
+            "rule": self.rule,
+            "tolerances": TOLERANCES,
+            "files": dict(self.files),
+            "bakes": {
+                s: {"rule": c.rule, "alpha_rel": c.alpha_rel, "texel_rel": c.texel_rel, "delta_e_max": c.delta_e}
+                for s, c in self.bakes.items()
+            },
+        }

@@ -1,6 +1,7 @@
 """Re-deriving presets from their database: the deterministic refit of a recipe (Deriver, rederive)
 and the check of a preset folder against it (verify: bytes, then the tolerances of compare.py, since
 another CPU refits to the last bit differently) (bpy-free)."""
+
 import json
 import os
 import tempfile
@@ -36,9 +37,11 @@ class Deriver:
         """InvalidArgument "re-derive needs database X (hash ...)" unless this is the recipe's database."""
         want = recipe["database"]
         if want["content_hash"] != self.identity["content_hash"]:
-            raise InvalidArgument(f"re-derive needs {want.get('kind')} database '{want.get('path')}' "
-                                  f"({want.get('materials')} materials, hash {want['content_hash']}); "
-                                  f"'{self.identity['path']}' has hash {self.identity['content_hash']}")
+            raise InvalidArgument(
+                f"re-derive needs {want.get('kind')} database '{want.get('path')}' "
+                f"({want.get('materials')} materials, hash {want['content_hash']}); "
+                f"'{self.identity['path']}' has hash {self.identity['content_hash']}"
+            )
 
     def atlas(self, recipe):
         """The fitted Atlas a recipe names (Atlas.from_recipe, cached)."""
@@ -69,9 +72,18 @@ class Deriver:
         a, b = recipe["interest_points"]["a"], recipe["interest_points"]["b"]
         out, state = {}, None
         for smith in smith_variants:
-            state = live.create_state(atlas, a, b, recipe["t"], n_lobes=int(fit["n_lobes"]), n_bins=int(fit["n_bins"]),
-                                      smith_g=smith, extrapolate=bool(recipe.get("extrapolate", False)),
-                                      cache=self.samples, route=recipe.get("route", "segment"))
+            state = live.create_state(
+                atlas,
+                a,
+                b,
+                recipe["t"],
+                n_lobes=int(fit["n_lobes"]),
+                n_bins=int(fit["n_bins"]),
+                smith_g=smith,
+                extrapolate=bool(recipe.get("extrapolate", False)),
+                cache=self.samples,
+                route=recipe.get("route", "segment"),
+            )
             out[smith] = state.model
         return out, state.record["weights"], state.record["simplex"][0]
 
@@ -82,8 +94,10 @@ def rederive(preset, database, deriver=None):
     if isinstance(preset, (str, os.PathLike)):
         preset = load_preset(preset)
     if preset.meta["recipe"] is None:
-        raise InvalidArgument(f"preset '{preset.name}' has no recipe (it was saved without its database); "
-                              f"it renders but cannot be re-derived")
+        raise InvalidArgument(
+            f"preset '{preset.name}' has no recipe (it was saved without its database); "
+            f"it renders but cannot be re-derived"
+        )
     deriver = deriver or Deriver(database)
     return deriver.models(preset.meta["recipe"], preset.meta["fit"], preset.smith_variants)
 
@@ -97,13 +111,28 @@ def verify(preset, database, deriver=None):
     models, weights, simplex = rederive(preset, database, deriver)
     m = preset.meta
     with tempfile.TemporaryDirectory() as tmp:
-        again = write_preset(tmp, m["name"], models, recipe=m["recipe"], category=m["category"], tags=m["tags"],
-                             description=m["description"], weights=weights, simplex=simplex,
-                             fit=m["fit"], thumbnail_size=_png_size(preset.thumbnail))
-        files = {name: (preset.path / name).is_file() and (again.path / name).is_file()
-                 and (preset.path / name).read_bytes() == (again.path / name).read_bytes()
-                 for name in sorted(set(m["files"]) | set(again.meta["files"]) | {PRESET_FILE})}
-    bakes = {} if all(files.values()) else {s: compare_models(preset.model(s), models[s]) for s in preset.smith_variants}
+        again = write_preset(
+            tmp,
+            m["name"],
+            models,
+            recipe=m["recipe"],
+            category=m["category"],
+            tags=m["tags"],
+            description=m["description"],
+            weights=weights,
+            simplex=simplex,
+            fit=m["fit"],
+            thumbnail_size=_png_size(preset.thumbnail),
+        )
+        files = {
+            name: (preset.path / name).is_file()
+            and (again.path / name).is_file()
+            and (preset.path / name).read_bytes() == (again.path / name).read_bytes()
+            for name in sorted(set(m["files"]) | set(again.meta["files"]) | {PRESET_FILE})
+        }
+    bakes = (
+        {} if all(files.values()) else {s: compare_models(preset.model(s), models[s]) for s in preset.smith_variants}
+    )
     return Verification(files, bakes)
 
 

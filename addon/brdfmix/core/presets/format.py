@@ -6,6 +6,7 @@ Validation: preset.json is read as a regular file of at most MAX_PRESET_JSON byt
 every field is checked for its type and range (check_preset_meta) before it is used; a wrong type is
 FormatError "preset 'FOLDER': preset.json: FIELD must be ...", never a TypeError. The files it
 lists must be regular files (a FIFO would hang the checksum) of at most MAX_FILE_BYTES."""
+
 import copy
 import hashlib
 import json
@@ -33,13 +34,26 @@ DEFAULT_FIT = {"n_lobes": N_LOBES, "n_bins": N_BINS}  # the live materials' (cor
 THUMBNAIL_SIZE = 96
 _FILE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 # Limits of what load_preset reads (a preset of the shipped library is ~40 kB in all).
-MAX_PRESET_JSON = 1 << 20       # bytes of preset.json
-MAX_PRESET_FILES = 16           # entries of "files"
-MAX_FILE_BYTES = 16 << 20       # bytes of any other file of a preset (also the limit per pack member)
+MAX_PRESET_JSON = 1 << 20  # bytes of preset.json
+MAX_PRESET_FILES = 16  # entries of "files"
+MAX_FILE_BYTES = 16 << 20  # bytes of any other file of a preset (also the limit per pack member)
 _HEX64 = re.compile(r"^[0-9a-f]{64}$")
 _HASH = re.compile(r"^[0-9a-f]{8,128}$")
-_KEYS = {"format", "version", "name", "category", "tags", "description", "recipe", "weights", "simplex", "fit",
-         "bakes", "thumbnail", "files"}
+_KEYS = {
+    "format",
+    "version",
+    "name",
+    "category",
+    "tags",
+    "description",
+    "recipe",
+    "weights",
+    "simplex",
+    "fit",
+    "bakes",
+    "thumbnail",
+    "files",
+}
 _BAKE_KEYS = {"lut", "sidecar", "alphas", "roughness", "fit_error", "distribution"}
 
 
@@ -147,11 +161,21 @@ class Preset:
         """JSON-ready description (for `brdfmix presets list/show --json`)."""
         m = self.meta
         rec = m["recipe"]
-        out = {"name": m["name"], "slug": self.slug, "path": str(self.path), "category": m["category"],
-               "tags": list(m["tags"]), "description": m["description"], "thumbnail": str(self.thumbnail),
-               "weights": m["weights"], "fit": m["fit"],
-               "bakes": {s: {k: b[k] for k in ("alphas", "roughness", "fit_error", "distribution")}
-                         for s, b in m["bakes"].items()}}
+        out = {
+            "name": m["name"],
+            "slug": self.slug,
+            "path": str(self.path),
+            "category": m["category"],
+            "tags": list(m["tags"]),
+            "description": m["description"],
+            "thumbnail": str(self.thumbnail),
+            "weights": m["weights"],
+            "fit": m["fit"],
+            "bakes": {
+                s: {k: b[k] for k in ("alphas", "roughness", "fit_error", "distribution")}
+                for s, b in m["bakes"].items()
+            },
+        }
         if rec is not None:
             out["database"] = rec["database"]
             out["interest_points"] = rec["interest_points"]
@@ -190,20 +214,28 @@ def model_from_lut(pixels, sidecar):
     layout = sidecar["layout"]
     K, W, P = int(sidecar["n_lobes"]), int(sidecar["n_bins"]), int(layout["rows_per_term"])
     if px.ndim != 3 or px.shape[0] != (K + 1) * P or px.shape[1] != W or px.shape[2] < 3:
-        raise FormatError(f"LUT image is {px.shape[:2]} pixels; its sidecar says {(K + 1) * P} x {W} "
-                          f"({K} lobes, {W} bins, {P} rows per term)")
+        raise FormatError(
+            f"LUT image is {px.shape[:2]} pixels; its sidecar says {(K + 1) * P} x {W} "
+            f"({K} lobes, {W} bins, {P} rows per term)"
+        )
     terms = [px[t * P, :, :3].astype(np.float64) for t in range(K + 1)]
     for t in range(K + 1):
-        if not (px[t * P:(t + 1) * P, :, :3] == px[t * P, :, :3]).all():
+        if not (px[t * P : (t + 1) * P, :, :3] == px[t * P, :, :3]).all():
             raise FormatError(f"LUT image: the rows of term {t} differ (the texture was edited)")
     fit = sidecar.get("fit", {})
     alphas = np.asarray(sidecar["alphas"], dtype=np.float64)
-    model = {"alphas": alphas, "roughness": np.asarray(sidecar["roughness"], dtype=np.float64),
-             "diffuse": terms[0], "lobes": np.stack(terms[1:]) if K else np.zeros((0, W, 3)),
-             "smith_g": sidecar["smith_g"], "rows_per_term": P, "error": float(fit.get("relative_error", 0.0)),
-             "objective": float(fit.get("objective", 0.0)),
-             "per_bin_error": np.asarray(fit.get("per_bin_error", [0.0] * W), dtype=np.float64),
-             "recipe_json": json.dumps(sidecar["recipe"]) if sidecar.get("recipe") is not None else ""}
+    model = {
+        "alphas": alphas,
+        "roughness": np.asarray(sidecar["roughness"], dtype=np.float64),
+        "diffuse": terms[0],
+        "lobes": np.stack(terms[1:]) if K else np.zeros((0, W, 3)),
+        "smith_g": sidecar["smith_g"],
+        "rows_per_term": P,
+        "error": float(fit.get("relative_error", 0.0)),
+        "objective": float(fit.get("objective", 0.0)),
+        "per_bin_error": np.asarray(fit.get("per_bin_error", [0.0] * W), dtype=np.float64),
+        "recipe_json": json.dumps(sidecar["recipe"]) if sidecar.get("recipe") is not None else "",
+    }
     return _complete_flags(model, sidecar)
 
 
@@ -224,8 +256,10 @@ def load_preset(path):
     for name, digest in sorted(meta["files"].items()):
         check_preset_file(path / name, where)
         if _sha256(path / name) != digest:
-            raise FormatError(f"{where}: '{name}' does not match its checksum (the file is corrupt or was "
-                              f"edited; re-download the preset or re-derive it from its database)")
+            raise FormatError(
+                f"{where}: '{name}' does not match its checksum (the file is corrupt or was "
+                f"edited; re-download the preset or re-derive it from its database)"
+            )
     return Preset(path, meta)
 
 
@@ -261,7 +295,7 @@ def check_recipe(recipe, c):
         if db.get(key) is not None:
             c.text(db[key], f"recipe.database.{key}", 4096)
     if db.get("materials") is not None:
-        c.integer(db["materials"], "recipe.database.materials", 1, 10 ** 6)
+        c.integer(db["materials"], "recipe.database.materials", 1, 10**6)
     c.typed(recipe["atlas"], "recipe.atlas", dict, "an object (the atlas parameters)")
     ip = c.typed(recipe["interest_points"], "recipe.interest_points", dict, "an object {a, b}")
     for end in ("a", "b"):
@@ -282,11 +316,15 @@ def check_preset_meta(meta, where):
     if not isinstance(meta, dict):
         raise FormatError(f"{where}: {PRESET_FILE} is not a brdfmix preset (a JSON object)")
     if meta.get("format") != PRESET_FORMAT:
-        raise FormatError(f"{where}: {PRESET_FILE} is not a brdfmix preset (format {value_text(meta.get('format'))}"
-                          f" instead of '{PRESET_FORMAT}')")
+        raise FormatError(
+            f"{where}: {PRESET_FILE} is not a brdfmix preset (format {value_text(meta.get('format'))}"
+            f" instead of '{PRESET_FORMAT}')"
+        )
     if meta.get("version") != PRESET_VERSION:
-        raise FormatError(f"{where}: preset format version {value_text(meta.get('version'))}; this brdfmix reads version "
-                          f"{PRESET_VERSION} (update brdfmix, or rebuild the preset with this one)")
+        raise FormatError(
+            f"{where}: preset format version {value_text(meta.get('version'))}; this brdfmix reads version "
+            f"{PRESET_VERSION} (update brdfmix, or rebuild the preset with this one)"
+        )
     for key in meta:
         if key not in _KEYS:
             c.fail(f"field '{key_text(key)}'", "is unknown")
@@ -306,7 +344,7 @@ def check_preset_meta(meta, where):
         check_recipe(meta["recipe"], c)
     c.weights(meta["weights"], "weights")
     if meta.get("simplex") is not None:
-        c.integer(meta["simplex"], "simplex", 0, 2 ** 62)
+        c.integer(meta["simplex"], "simplex", 0, 2**62)
     fit = c.typed(meta["fit"], "fit", dict, "an object {n_lobes, n_bins}")
     for key in ("n_lobes", "n_bins"):
         if key not in fit:
@@ -361,8 +399,9 @@ def check_preset_file(path, where, max_bytes=MAX_FILE_BYTES):
     try:
         st = os.lstat(path)
     except FileNotFoundError:
-        raise FormatError(f"{where}: missing file '{os.path.basename(path)}' (the preset is incomplete; "
-                          f"re-download or rebuild it)") from None
+        raise FormatError(
+            f"{where}: missing file '{os.path.basename(path)}' (the preset is incomplete; re-download or rebuild it)"
+        ) from None
     if not stat.S_ISREG(st.st_mode):
         raise FormatError(f"{where}: '{os.path.basename(path)}' is not a regular file")
     if st.st_size > max_bytes:

@@ -1,5 +1,6 @@
 """Preset libraries: recipes files (read_recipes, expand_recipes), building a library from a database
 (build_library), and reading thumbnails into a contact sheet (bpy-free)."""
+
 import json
 import os
 from pathlib import Path
@@ -49,8 +50,9 @@ def read_recipes(source):
             raise FormatError(f"{where}: preset {k} has no 'name'")
         kinds = [key for key in ("material", "t", "steps") if key in e]
         if len(kinds) != 1 or (kinds[0] != "material" and not ("a" in e and "b" in e)):
-            raise FormatError(f"{where}: preset {k} ('{e['name']}') needs exactly one of 'material', "
-                              f"'a'+'b'+'t' or 'a'+'b'+'steps'")
+            raise FormatError(
+                f"{where}: preset {k} ('{e['name']}') needs exactly one of 'material', 'a'+'b'+'t' or 'a'+'b'+'steps'"
+            )
         if "steps" in e and (not isinstance(e["steps"], int) or e["steps"] < 2):
             raise FormatError(f"{where}: preset {k} ('{e['name']}'): steps must be an integer >= 2")
     for s in source.get("smith_g", SMITH_VARIANTS):
@@ -70,8 +72,11 @@ def expand_recipes(recipes):
         else:
             n = int(e["steps"])
             for k in range(n):
-                step = dict(e, name=f"{e['name']} {k + 1}/{n}",
-                            description=(e.get("description", "") + f" Step {k + 1} of {n}.").strip())
+                step = dict(
+                    e,
+                    name=f"{e['name']} {k + 1}/{n}",
+                    description=(e.get("description", "") + f" Step {k + 1} of {n}.").strip(),
+                )
                 out.append((step, e["a"], e["b"], k / (n - 1)))
     return out
 
@@ -115,10 +120,22 @@ def build_library(database, recipes, out_dir, overwrite=False, progress=None):
             b = _nearest_other(atlas, a)
         recipe = atlas.recipe(a, b, t)
         models, weights, simplex = deriver.models(recipe, fit, variants)  # building IS re-deriving
-        done.append(write_preset(out_dir, entry["name"], models, recipe=recipe, category=entry.get("category", ""),
-                                 tags=entry.get("tags", ()), description=entry.get("description", ""),
-                                 weights=weights, simplex=simplex, fit=fit, thumbnail_size=size,
-                                 overwrite=overwrite))
+        done.append(
+            write_preset(
+                out_dir,
+                entry["name"],
+                models,
+                recipe=recipe,
+                category=entry.get("category", ""),
+                tags=entry.get("tags", ()),
+                description=entry.get("description", ""),
+                weights=weights,
+                simplex=simplex,
+                fit=fit,
+                thumbnail_size=size,
+                overwrite=overwrite,
+            )
+        )
     if progress is not None:
         progress(1.0, "done")
     return done
@@ -130,7 +147,7 @@ def read_thumbnail(path):
 
     img = np.asarray(native.read_image(os.fspath(path)), dtype=np.float32)
     rgba = np.ones(img.shape[:2] + (4,), dtype=np.float32)
-    rgba[..., :min(4, img.shape[2])] = img[..., :4]
+    rgba[..., : min(4, img.shape[2])] = img[..., :4]
     if img.shape[2] < 3:
         rgba[..., 1:3] = rgba[..., :1]
     return rgba
@@ -146,5 +163,6 @@ def library_sheet(presets, path, columns=8, cell=96, title=None):
         img = np.asarray(native.read_image(str(p.thumbnail)), dtype=np.float32)
         rgb, alpha = img[..., :3], img[..., 3:4] if img.shape[-1] == 4 else 1.0
         images.append(rgb * alpha + 0.12 * (1.0 - alpha))
-    return contact_sheet(images, [p.name for p in presets], path, columns=min(columns, len(images)), cell=cell,
-                         title=title)
+    return contact_sheet(
+        images, [p.name for p in presets], path, columns=min(columns, len(images)), cell=cell, title=title
+    )

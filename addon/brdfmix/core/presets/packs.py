@@ -11,6 +11,7 @@ A pack (zip of SLUG/FILE members) is checked in two passes before anything is wr
      its CRC), into a staging folder in the nearest existing folder of the target; only a sound pack
      is moved into the library (whose folder is created only then).
 The zip file itself is a regular file of at most MAX_PACK_FILE_BYTES (256 MiB)."""
+
 import os
 import shutil
 import stat
@@ -21,13 +22,22 @@ from pathlib import Path
 from .. import atomic
 from ..errors import KNOB, BrdfmixError, FormatError, InvalidArgument, argument_error
 from ..untrusted import open_regular, parse_json
-from .format import (_FILE_NAME, MAX_FILE_BYTES, MAX_PRESET_JSON, PRESET_FILE, Preset, check_preset_meta,
-                     list_presets, load_preset, slug)
+from .format import (
+    _FILE_NAME,
+    MAX_FILE_BYTES,
+    MAX_PRESET_JSON,
+    PRESET_FILE,
+    Preset,
+    check_preset_meta,
+    list_presets,
+    load_preset,
+    slug,
+)
 
 # Pack limits (checked before per-member work; the inflated bytes are counted as they inflate):
-MAX_PACK_FILE_BYTES = 256 << 20   # the zip file
-MAX_PACK_MEMBERS = 4096           # members (a preset has 5 or 6)
-MAX_PACK_BYTES = 256 << 20        # inflated bytes of all members; per member: format.MAX_FILE_BYTES (16 MiB)
+MAX_PACK_FILE_BYTES = 256 << 20  # the zip file
+MAX_PACK_MEMBERS = 4096  # members (a preset has 5 or 6)
+MAX_PACK_BYTES = 256 << 20  # inflated bytes of all members; per member: format.MAX_FILE_BYTES (16 MiB)
 _PACK_SUFFIXES = (".json", ".exr", ".png")
 
 
@@ -89,10 +99,16 @@ def pack_members(z, zip_path):
         if mode and mode != stat.S_IFREG:
             raise FormatError(f"{where}: member '{name}' is a link or device, not a file; refusing the pack")
         parts = name.split("/")
-        if name.startswith(("/", "\\")) or "\\" in name or ":" in name or len(parts) != 2 or \
-                any(p in ("", ".", "..") for p in parts):
-            raise FormatError(f"{where}: member '{name}' is not SLUG/FILE (absolute path, '..' or nested "
-                              f"folder); refusing the pack")
+        if (
+            name.startswith(("/", "\\"))
+            or "\\" in name
+            or ":" in name
+            or len(parts) != 2
+            or any(p in ("", ".", "..") for p in parts)
+        ):
+            raise FormatError(
+                f"{where}: member '{name}' is not SLUG/FILE (absolute path, '..' or nested folder); refusing the pack"
+            )
         folder, fname = parts
         if not _FILE_NAME.match(folder) or not _FILE_NAME.match(fname) or not fname.endswith(_PACK_SUFFIXES):
             raise FormatError(f"{where}: member '{name}' is not a preset file; refusing the pack")
@@ -101,8 +117,9 @@ def pack_members(z, zip_path):
         if info.compress_type not in (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED):
             raise FormatError(f"{where}: member '{name}' uses an unsupported compression; refusing the pack")
         if info.file_size > MAX_FILE_BYTES:
-            raise FormatError(f"{where}: member '{name}' is {info.file_size} bytes; the limit per member is "
-                              f"{MAX_FILE_BYTES}")
+            raise FormatError(
+                f"{where}: member '{name}' is {info.file_size} bytes; the limit per member is {MAX_FILE_BYTES}"
+            )
         total += info.file_size
         if total > MAX_PACK_BYTES:
             raise FormatError(f"{where}: its members hold more than {MAX_PACK_BYTES} bytes (the limit of a pack)")
@@ -132,18 +149,24 @@ class _Budget:
                     data += chunk
                     self.total += len(chunk)
                     if len(data) > MAX_FILE_BYTES:
-                        raise FormatError(f"{self.where}: member '{name}' inflates beyond the limit of "
-                                          f"{MAX_FILE_BYTES} bytes per member; refusing the pack")
+                        raise FormatError(
+                            f"{self.where}: member '{name}' inflates beyond the limit of "
+                            f"{MAX_FILE_BYTES} bytes per member; refusing the pack"
+                        )
                     if self.total > MAX_PACK_BYTES:
-                        raise FormatError(f"{self.where}: its members inflate beyond {MAX_PACK_BYTES} bytes "
-                                          f"(the limit of a pack); refusing the pack")
+                        raise FormatError(
+                            f"{self.where}: its members inflate beyond {MAX_PACK_BYTES} bytes "
+                            f"(the limit of a pack); refusing the pack"
+                        )
         except BrdfmixError:
             raise
         except Exception as exc:  # noqa: BLE001 (reported or recorded below)
             raise FormatError(f"{self.where}: member '{name}' is corrupt ({exc})") from None
         if len(data) != info.file_size:
-            raise FormatError(f"{self.where}: member '{name}' inflates to {len(data)} bytes, not the {info.file_size} "
-                              f"its header states; refusing the pack")
+            raise FormatError(
+                f"{self.where}: member '{name}' inflates to {len(data)} bytes, not the {info.file_size} "
+                f"its header states; refusing the pack"
+            )
         return bytes(data)
 
 
@@ -164,8 +187,9 @@ def extract_pack(z, zip_path, members, staging):
         listed = set(meta["files"]) | {PRESET_FILE}
         extra = sorted(set(files) - listed)
         if extra:
-            raise FormatError(f"{where}: member '{folder}/{extra[0]}' is not listed by {folder}/{PRESET_FILE}; "
-                              f"refusing the pack")
+            raise FormatError(
+                f"{where}: member '{folder}/{extra[0]}' is not listed by {folder}/{PRESET_FILE}; refusing the pack"
+            )
         os.mkdir(os.path.join(staging, folder))
         with open(os.path.join(staging, folder, PRESET_FILE), "wb") as f:
             f.write(data)
@@ -208,8 +232,9 @@ def import_pack(zip_path, library, overwrite=False):
                 except FormatError as exc:
                     raise FormatError(f"{where}: {str(exc).replace(str(staging / folder), folder)}") from None
                 if slug(p.name) != folder:
-                    raise FormatError(f"{where}: folder '{folder}' holds preset '{p.name}' (expected folder "
-                                      f"'{slug(p.name)}')")
+                    raise FormatError(
+                        f"{where}: folder '{folder}' holds preset '{p.name}' (expected folder '{slug(p.name)}')"
+                    )
             library.mkdir(parents=True, exist_ok=True)  # only now that the pack is known to be sound
             for folder in sorted(members):
                 os.chmod(staging / folder, 0o777 & ~atomic.current_umask())

@@ -1,5 +1,6 @@
 """Writing a preset folder atomically (write_preset) and its thumbnail (bpy-free). Equal bakes are
 equal bytes: the native EXR writer stamps no date or other run-dependent header attribute."""
+
 import copy
 import json
 import os
@@ -9,8 +10,21 @@ import numpy as np
 
 from .. import atomic
 from ..errors import KNOB, InvalidArgument, argument_error
-from .format import (PRESET_FILE, PRESET_FORMAT, PRESET_VERSION, SMITH_VARIANTS, THUMBNAIL_FILE, THUMBNAIL_SIZE,
-                     _check_recipe, _dumps, _sha256, _tags, _write_text, load_preset, slug)
+from .format import (
+    PRESET_FILE,
+    PRESET_FORMAT,
+    PRESET_VERSION,
+    SMITH_VARIANTS,
+    THUMBNAIL_FILE,
+    THUMBNAIL_SIZE,
+    _check_recipe,
+    _dumps,
+    _sha256,
+    _tags,
+    _write_text,
+    load_preset,
+    slug,
+)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -27,12 +41,29 @@ def render_thumbnail(model, path, size=THUMBNAIL_SIZE):
 
 
 def _model_summary(model):
-    return {"alphas": [float(a) for a in model["alphas"]], "roughness": [float(r) for r in model["roughness"]],
-            "fit_error": float(model["error"]), "distribution": str(model.get("distribution", "GGX"))}
+    return {
+        "alphas": [float(a) for a in model["alphas"]],
+        "roughness": [float(r) for r in model["roughness"]],
+        "fit_error": float(model["error"]),
+        "distribution": str(model.get("distribution", "GGX")),
+    }
 
 
-def write_preset(library, name, models, recipe=None, category="", tags=(), description="", weights=None,
-                 simplex=None, fit=None, thumbnail_size=THUMBNAIL_SIZE, thumbnail=None, overwrite=False):
+def write_preset(
+    library,
+    name,
+    models,
+    recipe=None,
+    category="",
+    tags=(),
+    description="",
+    weights=None,
+    simplex=None,
+    fit=None,
+    thumbnail_size=THUMBNAIL_SIZE,
+    thumbnail=None,
+    overwrite=False,
+):
     """Writes preset `name` into folder `library` (as library/slug(name)) and returns the loaded Preset.
 
     models: {smith_g: model dict} (bridge.fit_material or bridge.read_baked output), at least one.
@@ -75,11 +106,20 @@ def write_preset(library, name, models, recipe=None, category="", tags=(), descr
         else:
             (tmp / THUMBNAIL_FILE).write_bytes(bytes(thumbnail))
         files = {p.name: _sha256(p) for p in sorted(tmp.iterdir())}
-        meta = {"format": PRESET_FORMAT, "version": PRESET_VERSION, "name": str(name), "category": str(category),
-                "tags": _tags(tags), "description": str(description), "recipe": recipe,
-                "weights": {str(k): float(v) for k, v in (weights or {}).items()},
-                "simplex": None if simplex is None else int(simplex),
-                "fit": {"n_lobes": int(fit["n_lobes"]), "n_bins": int(fit["n_bins"])},
-                "bakes": bakes, "thumbnail": THUMBNAIL_FILE, "files": files}
+        meta = {
+            "format": PRESET_FORMAT,
+            "version": PRESET_VERSION,
+            "name": str(name),
+            "category": str(category),
+            "tags": _tags(tags),
+            "description": str(description),
+            "recipe": recipe,
+            "weights": {str(k): float(v) for k, v in (weights or {}).items()},
+            "simplex": None if simplex is None else int(simplex),
+            "fit": {"n_lobes": int(fit["n_lobes"]), "n_bins": int(fit["n_bins"])},
+            "bakes": bakes,
+            "thumbnail": THUMBNAIL_FILE,
+            "files": files,
+        }
         _write_text(tmp / PRESET_FILE, _dumps(meta))
     return load_preset(target)

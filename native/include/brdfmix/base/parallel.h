@@ -21,7 +21,8 @@ inline unsigned worker_count() {
 /// thread count, as long as body writes only to its own range.
 inline void parallel_for(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body,
                          std::size_t min_chunk = 1024) {
-  const std::size_t threads = std::min<std::size_t>(worker_count(), (n + min_chunk - 1) / std::max<std::size_t>(min_chunk, 1));
+  const std::size_t threads =
+      std::min<std::size_t>(worker_count(), (n + min_chunk - 1) / std::max<std::size_t>(min_chunk, 1));
   if (threads <= 1) {
     if (n > 0) body(0, n);
     return;

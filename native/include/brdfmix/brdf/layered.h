@@ -11,8 +11,8 @@
 //  - Over any other base with albedo <= 1, E_ref = E_min (the smallest node value): since
 //    (1 - E(mu_i)) <= (1 - E_min), the base contributes <= (1 - E(mu_o)) times its albedo, so the
 //    total stays <= 1 (slightly darker than the exact coupling; no guess at the base's shape).
-// Both bounds hold up to the interpolation error of E between nodes (5e-5 at 88 deg for a coat of alpha 0.01, checked in
-// layered_test): a base of albedo exactly 1 can exceed 1 by that much; the catalogue's bases stay <= 0.9.
+// Both bounds hold up to the interpolation error of E between nodes (5e-5 at 88 deg for a coat of alpha 0.01, checked
+// in layered_test): a base of albedo exactly 1 can exceed 1 by that much; the catalogue's bases stay <= 0.9.
 #include <memory>
 #include <vector>
 

@@ -52,8 +52,7 @@ struct HalfDiff {
 HalfDiff half_diff_from_directions(const double wi[3], const double wo[3]);
 
 /// The inverse: directions for given half/difference angles (phi_h as given).
-void directions_from_half_diff(double theta_h, double phi_h, double theta_d, double phi_d, double wi[3],
-                               double wo[3]);
+void directions_from_half_diff(double theta_h, double phi_h, double theta_d, double phi_d, double wi[3], double wo[3]);
 
 }  // namespace merl
 }  // namespace brdfmix

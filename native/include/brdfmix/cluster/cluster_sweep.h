@@ -8,10 +8,10 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "brdfmix/base/progress.h"
 #include "brdfmix/cluster/kmeans.h"
 #include "brdfmix/cluster/kmedoids.h"
 #include "brdfmix/slices/pairwise_distances.h"
-#include "brdfmix/base/progress.h"
 
 namespace brdfmix {
 
@@ -42,20 +42,20 @@ int cluster_sweep_k_max(Eigen::Index n);
 constexpr int kExactSilhouetteMax = 1000;
 
 struct ClusterSweepResult {
-  Eigen::VectorXi k_values;            ///< #K the k swept: 2, 3, ..., k_max
-  int silhouette_sample_size = 0;      ///< 0: exact silhouettes; else the sample size (N > 1000)
-  Eigen::VectorXd kmeans_silhouette;   ///< #K mean silhouette of the k-means partition per k
-  Eigen::VectorXd kmedoids_silhouette; ///< #K mean silhouette of the k-medoids partition per k
-  Eigen::VectorXd kmeans_inertia;      ///< #K k-means inertia (sum of squared distances to the means)
-  Eigen::VectorXd kmedoids_cost;       ///< #K PAM total cost (sum of distances to the medoids)
-  Eigen::MatrixXi kmeans_labels;       ///< #K by #N k-means labels per k
-  Eigen::MatrixXi kmedoids_labels;     ///< #K by #N k-medoids labels per k
-  int kmeans_best_k = 0;               ///< best k of k-means under the k_min rule
-  int kmedoids_best_k = 0;             ///< best k of k-medoids under the k_min rule
+  Eigen::VectorXi k_values;             ///< #K the k swept: 2, 3, ..., k_max
+  int silhouette_sample_size = 0;       ///< 0: exact silhouettes; else the sample size (N > 1000)
+  Eigen::VectorXd kmeans_silhouette;    ///< #K mean silhouette of the k-means partition per k
+  Eigen::VectorXd kmedoids_silhouette;  ///< #K mean silhouette of the k-medoids partition per k
+  Eigen::VectorXd kmeans_inertia;       ///< #K k-means inertia (sum of squared distances to the means)
+  Eigen::VectorXd kmedoids_cost;        ///< #K PAM total cost (sum of distances to the medoids)
+  Eigen::MatrixXi kmeans_labels;        ///< #K by #N k-means labels per k
+  Eigen::MatrixXi kmedoids_labels;      ///< #K by #N k-medoids labels per k
+  int kmeans_best_k = 0;                ///< best k of k-means under the k_min rule
+  int kmedoids_best_k = 0;              ///< best k of k-medoids under the k_min rule
   ClusterAlgorithm algorithm = ClusterAlgorithm::kKMeans;  ///< chosen algorithm
-  int n_clusters = 0;                  ///< chosen k
-  double silhouette = 0;               ///< its mean silhouette
-  Eigen::VectorXi labels;              ///< #N its labels
+  int n_clusters = 0;                                      ///< chosen k
+  double silhouette = 0;                                   ///< its mean silhouette
+  Eigen::VectorXi labels;                                  ///< #N its labels
   /// true: the choice was restricted to k >= k_min. false: k_max < k_min, so the best k over the
   /// whole range [2, N-1] was taken instead.
   bool k_min_applied = true;

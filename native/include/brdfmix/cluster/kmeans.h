@@ -15,9 +15,9 @@
 namespace brdfmix {
 
 struct KMeansOptions {
-  int n_init = 10;               ///< restarts (>= 1); the run with the lowest inertia is kept
-  int max_iter = 300;            ///< Lloyd iterations per restart (>= 1)
-  double tol = 1e-6;             ///< stop when the summed squared centre shift <= tol * mean feature variance
+  int n_init = 10;                 ///< restarts (>= 1); the run with the lowest inertia is kept
+  int max_iter = 300;              ///< Lloyd iterations per restart (>= 1)
+  double tol = 1e-6;               ///< stop when the summed squared centre shift <= tol * mean feature variance
   std::uint64_t random_state = 0;  ///< seed: the same seed gives the same result
   /// After Lloyd converges, apply Hartigan-Wong single-material moves until none lowers the
   /// inertia. The result is still a Lloyd fixed point, never worse, and usually better.

@@ -12,7 +12,6 @@
 // It gives the same simplices and weights as DelaunayD (the tests compare them); DelaunayD stays
 // the oracle and the cheaper choice for small spaces with many queries.
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <memory>
 #include <utility>
@@ -36,10 +35,10 @@ struct DelaunayLocation {
 
 /// Vectorised locate results, one row per query.
 struct DelaunayLocations {
-  Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> simplex;                        ///< #M
-  Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> vertices;  ///< #M by d+1
+  Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> simplex;                              ///< #M
+  Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> vertices;        ///< #M by d+1
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> barycentric;  ///< #M by d+1
-  Eigen::VectorXd projection_distance;                                           ///< #M
+  Eigen::VectorXd projection_distance;                                                 ///< #M
 };
 
 /// An input point dropped because it coincides with an earlier one.

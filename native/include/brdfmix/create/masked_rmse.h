@@ -4,12 +4,11 @@
 // Geometric exclusions (directions from the bin angles with phi_h = 0): theta_i > 80 deg or
 // theta_o > 80 deg (grazing), the angle between wi and wo below 3 deg (retro-reflection, where
 // measurements are unreliable), theta_d > 70 deg.
+#include <Eigen/Core>
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "brdfmix/brdf/tabular_brdf.h"
 

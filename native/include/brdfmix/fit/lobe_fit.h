@@ -29,16 +29,16 @@ enum class ErrorMapping {
 };
 
 struct FitOptions {
-  int n_lobes = 3;              ///< K, 0..4 (3: docs/FIDELITY.md "Choosing the fit")
-  bool view_dependent = true;   ///< false: one colour per term for all views (classic baseline)
+  int n_lobes = 3;             ///< K, 0..4 (3: docs/FIDELITY.md "Choosing the fit")
+  bool view_dependent = true;  ///< false: one colour per term for all views (classic baseline)
   SmithG smith = SmithG::HeightCorrelated;
-  std::vector<double> initial_alphas;  ///< warm start (#K); empty = grid search from scratch
-  int n_alpha_grid = 12;        ///< log-spaced alphas in [kMinAlpha, 1] for the cold search
-  int max_evaluations = 400;    ///< objective evaluations in the Nelder-Mead refinement; 0 with
-                                ///< initial_alphas = keep those alphas, solve colours only
-  double alpha_tolerance = 1e-4;  ///< stop when the simplex spans less than this in log alpha
-  double objective_tolerance = 1e-10;  ///< ... or its objective values agree to this (relative)
-  int gauss_newton_iterations = 1;  ///< per colour solve during the alpha search
+  std::vector<double> initial_alphas;      ///< warm start (#K); empty = grid search from scratch
+  int n_alpha_grid = 12;                   ///< log-spaced alphas in [kMinAlpha, 1] for the cold search
+  int max_evaluations = 400;               ///< objective evaluations in the Nelder-Mead refinement; 0 with
+                                           ///< initial_alphas = keep those alphas, solve colours only
+  double alpha_tolerance = 1e-4;           ///< stop when the simplex spans less than this in log alpha
+  double objective_tolerance = 1e-10;      ///< ... or its objective values agree to this (relative)
+  int gauss_newton_iterations = 1;         ///< per colour solve during the alpha search
   int final_gauss_newton_iterations = 30;  ///< for the colours at the chosen alphas
   /// Scale each node's colours (per channel, all terms alike) so that the model's directional
   /// albedo over the node's valid samples equals the measured one. The cube-root objective
@@ -53,17 +53,17 @@ struct FitOptions {
 
 struct FitResult {
   LobeModel model;
-  double objective = 0;               ///< sum w (cbrt(model cos) - cbrt(meas cos))^2, RGB summed
-  double relative_error = 0;          ///< sqrt(objective / sum w cbrt(meas cos)^2)
-  std::vector<double> per_bin_error;  ///< #W relative error of each node's samples (NaN if none valid)
-  std::vector<double> model_albedo;   ///< #W*3 directional albedo of the model (after capping)
-  std::vector<double> measured_albedo;///< #W*3 directional albedo of the valid measured samples
-  std::vector<double> albedo_factors; ///< #W*3 match_albedo's factors (1 where off or not applicable)
-  std::vector<int> filled_bins;       ///< nodes with no valid sample, colours copied from the nearest
-  std::vector<int> capped_bins;       ///< nodes whose colours were scaled down to keep albedo <= 1
-  std::vector<double> cap_factors;    ///< #capped_bins, smallest per-channel factor applied
+  double objective = 0;                        ///< sum w (cbrt(model cos) - cbrt(meas cos))^2, RGB summed
+  double relative_error = 0;                   ///< sqrt(objective / sum w cbrt(meas cos)^2)
+  std::vector<double> per_bin_error;           ///< #W relative error of each node's samples (NaN if none valid)
+  std::vector<double> model_albedo;            ///< #W*3 directional albedo of the model (after capping)
+  std::vector<double> measured_albedo;         ///< #W*3 directional albedo of the valid measured samples
+  std::vector<double> albedo_factors;          ///< #W*3 match_albedo's factors (1 where off or not applicable)
+  std::vector<int> filled_bins;                ///< nodes with no valid sample, colours copied from the nearest
+  std::vector<int> capped_bins;                ///< nodes whose colours were scaled down to keep albedo <= 1
+  std::vector<double> cap_factors;             ///< #capped_bins, smallest per-channel factor applied
   std::vector<int> measured_albedo_above_one;  ///< nodes where the measurement itself exceeds 1
-  int evaluations = 0;                ///< objective evaluations used by the alpha search
+  int evaluations = 0;                         ///< objective evaluations used by the alpha search
 };
 
 /// Fits the model to the samples. Throws InvalidArgument when no sample is valid, the BRDF is zero

@@ -35,12 +35,12 @@ double ggx_brdf(double alpha, const double wi[3], const double wo[3], SmithG g =
 inline double lobe_bin_centre(int b, int n_bins) { return (b + 0.5) / n_bins; }
 
 struct LobeModel : public BrdfEvaluator {
-  int n_lobes = 0;             ///< K, 0..4
-  int n_bins = 0;              ///< W, >= 1
+  int n_lobes = 0;  ///< K, 0..4
+  int n_bins = 0;   ///< W, >= 1
   SmithG smith = SmithG::HeightCorrelated;
-  std::vector<double> alphas;  ///< #K GGX alphas, ascending
-  std::vector<double> diffuse; ///< #W*3, diffuse[b * 3 + c] (Lambert albedo; the BRDF is this / pi)
-  std::vector<double> lobes;   ///< #K*W*3, lobes[(k * W + b) * 3 + c]
+  std::vector<double> alphas;   ///< #K GGX alphas, ascending
+  std::vector<double> diffuse;  ///< #W*3, diffuse[b * 3 + c] (Lambert albedo; the BRDF is this / pi)
+  std::vector<double> lobes;    ///< #K*W*3, lobes[(k * W + b) * 3 + c]
 
   /// An all-zero model of the given size (throws InvalidArgument if out of range).
   LobeModel(int n_lobes, int n_bins, SmithG smith = SmithG::HeightCorrelated);

@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "brdfmix/io/image_io.h"
 #include "brdfmix/fit/lobe_fit.h"
 #include "brdfmix/fit/lobe_model.h"
+#include "brdfmix/io/image_io.h"
 
 namespace brdfmix {
 
@@ -38,18 +38,17 @@ LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double
 struct LutInfo {
   LobeModel model;
   int rows_per_term = kLutRowsPerTerm;
-  std::string recipe_json;             ///< as passed to bake_lut (re-serialised), "" if none
-  double relative_error = -1;          ///< from the fit, -1 if baked without one
+  std::string recipe_json;     ///< as passed to bake_lut (re-serialised), "" if none
+  double relative_error = -1;  ///< from the fit, -1 if baked without one
   double objective = -1;
-  std::vector<double> per_bin_error;   ///< #W or empty (NaN entries stored as null)
+  std::vector<double> per_bin_error;  ///< #W or empty (NaN entries stored as null)
   std::vector<int> capped_bins, filled_bins;
 };
 
 /// Writes the EXR texture and the JSON sidecar, each atomically. recipe_json must be empty or
 /// valid JSON (InvalidArgument otherwise); fit (optional) adds its error report to the sidecar.
 void bake_lut(const LobeModel& model, const std::string& exr_path, const std::string& json_path,
-              const std::string& recipe_json = "", const FitResult* fit = nullptr,
-              int rows_per_term = kLutRowsPerTerm);
+              const std::string& recipe_json = "", const FitResult* fit = nullptr, int rows_per_term = kLutRowsPerTerm);
 
 /// Reads both files back. Throws IoError (missing / unreadable), FormatError (not a brdfmix LUT,
 /// sizes disagree between the two files).

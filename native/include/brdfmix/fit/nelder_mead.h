@@ -9,11 +9,11 @@
 namespace brdfmix {
 
 struct NelderMeadOptions {
-  double step = 0.1;             ///< initial simplex: x0 plus `step` along each axis (minus at hi)
+  double step = 0.1;               ///< initial simplex: x0 plus `step` along each axis (minus at hi)
   double lo = -1e300, hi = 1e300;  ///< the box every vertex is clamped to
-  double x_tolerance = 1e-4;     ///< stop when the simplex spans less than this in every coordinate
-  double f_tolerance = 1e-10;    ///< ... or its values agree to this, relative to the best (> 0)
-  int max_evaluations = 400;     ///< stop after this many evaluations of f (checked once per step)
+  double x_tolerance = 1e-4;       ///< stop when the simplex spans less than this in every coordinate
+  double f_tolerance = 1e-10;      ///< ... or its values agree to this, relative to the best (> 0)
+  int max_evaluations = 400;       ///< stop after this many evaluations of f (checked once per step)
 };
 
 /// The best vertex found, starting from x0 (clamped into the box).

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "brdfmix/slices/image_slice.h"
-#include "brdfmix/io/material.h"
 #include "brdfmix/base/progress.h"
+#include "brdfmix/io/material.h"
+#include "brdfmix/slices/image_slice.h"
 
 namespace brdfmix {
 

@@ -5,8 +5,8 @@
 #include <memory>
 #include <string>
 
-#include "brdfmix/slices/image_slice.h"
 #include "brdfmix/brdf/tabular_brdf.h"
+#include "brdfmix/slices/image_slice.h"
 
 namespace brdfmix {
 

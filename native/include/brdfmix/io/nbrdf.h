@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "brdfmix/slices/image_slice.h"
-#include "brdfmix/io/material.h"
 #include "brdfmix/brdf/tabular_brdf.h"
+#include "brdfmix/io/material.h"
+#include "brdfmix/slices/image_slice.h"
 
 namespace brdfmix {
 
@@ -83,8 +83,8 @@ class NbrdfNetwork {
 
   /// load() on bytes already in memory: h5_bytes is the .h5 file's content, json_text the
   /// .json's; the two names only name them in errors (the fuzz harness calls this).
-  static NbrdfNetwork from_bytes(const std::string& h5_bytes, const std::string& json_text,
-                                 const std::string& h5_name, const std::string& json_name);
+  static NbrdfNetwork from_bytes(const std::string& h5_bytes, const std::string& json_text, const std::string& h5_name,
+                                 const std::string& json_name);
 
   const Matrix& W1() const { return W1_; }
   const Vector& b1() const { return b1_; }

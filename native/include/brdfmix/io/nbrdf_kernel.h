@@ -14,13 +14,13 @@ namespace brdfmix {
 /// Trivial (no member initialisers, no functions) so both builds share it without inline code.
 struct NbrdfLayers {
   static constexpr int kHidden = 21, kOutputs = 3, kMaxInputs = 6;
-  int inputs;         ///< 1..6
-  const float* W1;    ///< inputs x 21
-  const float* b1;    ///< 21
-  const float* W2;    ///< 21 x 21
-  const float* b2;    ///< 21
-  const float* W3;    ///< 21 x 3
-  const float* b3;    ///< 3
+  int inputs;       ///< 1..6
+  const float* W1;  ///< inputs x 21
+  const float* b1;  ///< 21
+  const float* W2;  ///< 21 x 21
+  const float* b2;  ///< 21
+  const float* W3;  ///< 21 x 3
+  const float* b3;  ///< 3
 };
 
 /// The kernels nbrdf_forward can run.

@@ -5,8 +5,8 @@
 // not a physical configuration and is marked invalid, as is one the model declines (eval() false)
 // or whose value is not finite; invalid samples store 0.
 #include "brdfmix/brdf/brdf_evaluator.h"
-#include "brdfmix/slices/image_slice.h"
 #include "brdfmix/brdf/tabular_brdf.h"
+#include "brdfmix/slices/image_slice.h"
 
 namespace brdfmix {
 

@@ -12,8 +12,8 @@
 #include <utility>
 #include <vector>
 
-#include "brdfmix/slices/pairwise_distances.h"
 #include "brdfmix/base/progress.h"
+#include "brdfmix/slices/pairwise_distances.h"
 
 namespace brdfmix {
 
@@ -29,15 +29,15 @@ struct ReductionSweepOptions {
 
 /// One method's grid and its choice.
 struct ReductionGrid {
-  std::string method;                ///< "pca", "mds", "isomap" or "lle"
-  std::string criterion;             ///< "distance_error" or "reconstruction_error"
-  std::vector<int> components;       ///< #H values of h (grid rows)
-  std::vector<int> neighbors;        ///< #K values of k (grid columns)
-  Eigen::MatrixXd error;             ///< #H by #K; NaN where a kNN graph is disconnected
-  int best_components = 0;           ///< argmin (ties: fewer components, then fewer neighbours)
+  std::string method;           ///< "pca", "mds", "isomap" or "lle"
+  std::string criterion;        ///< "distance_error" or "reconstruction_error"
+  std::vector<int> components;  ///< #H values of h (grid rows)
+  std::vector<int> neighbors;   ///< #K values of k (grid columns)
+  Eigen::MatrixXd error;        ///< #H by #K; NaN where a kNN graph is disconnected
+  int best_components = 0;      ///< argmin (ties: fewer components, then fewer neighbours)
   int best_neighbors = 0;
-  double best_error = 0.0;           ///< NaN if every cell is NaN (then best_* are 0)
-  std::vector<int> disconnected_neighbors;  ///< k whose original-space graph is disconnected
+  double best_error = 0.0;                              ///< NaN if every cell is NaN (then best_* are 0)
+  std::vector<int> disconnected_neighbors;              ///< k whose original-space graph is disconnected
   std::vector<std::pair<int, int>> disconnected_cells;  ///< (h, k) whose reduced-space graph is disconnected
 };
 

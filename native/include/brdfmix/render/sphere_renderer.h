@@ -71,12 +71,12 @@ struct SphereRenderOptions {
 };
 
 struct SphereRender {
-  Image image;                        ///< height x width x 4 linear RGBA, alpha = coverage
-  std::vector<uint8_t> mask;          ///< height x width, 1 where the pixel centre lies on the sphere
+  Image image;                          ///< height x width x 4 linear RGBA, alpha = coverage
+  std::vector<uint8_t> mask;            ///< height x width, 1 where the pixel centre lies on the sphere
   std::size_t invalid_evaluations = 0;  ///< BRDF evaluations that returned false (contributed 0)
   std::size_t evaluations = 0;          ///< all BRDF evaluations
-  double pixel_size = 0;              ///< world units per pixel
-  int env_samples_used = 0;           ///< quadrature samples per point (0 without Constant environment)
+  double pixel_size = 0;                ///< world units per pixel
+  int env_samples_used = 0;             ///< quadrature samples per point (0 without Constant environment)
 };
 
 /// Renders the sphere with `brdf`, in parallel over rows; the result does not depend on the

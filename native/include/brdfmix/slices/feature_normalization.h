@@ -44,7 +44,6 @@ RowMatrixXd log_relative_features(const Eigen::Ref<const RowMatrixXd>& X, double
 /// @param[in] X       #N by #D features, finite
 /// @param[in] method  normalisation
 /// @param[in] eps     offset of the log-relative mapping (ignored otherwise)
-RowMatrixXd normalize_features(const Eigen::Ref<const RowMatrixXd>& X, FeatureNormalization method,
-                               double eps = 1e-3);
+RowMatrixXd normalize_features(const Eigen::Ref<const RowMatrixXd>& X, FeatureNormalization method, double eps = 1e-3);
 
 }  // namespace brdfmix
