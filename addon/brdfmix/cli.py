@@ -216,12 +216,26 @@ def cmd_create(args):
     inputs = [args.atlas, args.database]
     atomic.check_not_input(args.output, inputs)
     atomic.check_not_input(recipe_path, inputs + [args.output])
+    among = args.points is not None or args.weights is not None
+    if among:
+        if args.a is not None or args.b is not None or args.t is not None:
+            raise InvalidArgument("give either --a, --b and --t, or --points and --weights, not both")
+        if args.points is None or args.weights is None:
+            raise InvalidArgument("--points and --weights go together: one weight per point")
+        if args.extrapolate or args.route != "segment":
+            raise InvalidArgument("--extrapolate and --route apply to --a/--b/--t, not to --points")
+    elif args.a is None or args.b is None or args.t is None:
+        raise InvalidArgument("give --a, --b and --t (or --points and --weights)")
     atlas = _load_atlas(args)
     if os.path.exists(args.output) and not args.force:
         raise BrdfmixError(f"'{args.output}' exists; choose another name or pass --force")
-    values, valid, info = atlas.create(
-        args.a, args.b, args.t, extrapolate=args.extrapolate, project_outside=args.project_outside, route=args.route
-    )
+    if among:
+        values, valid, info = atlas.create_among(args.points, args.weights, project_outside=args.project_outside)
+        info.update(t=None, route="segment", piece=0)
+    else:
+        values, valid, info = atlas.create(
+            args.a, args.b, args.t, extrapolate=args.extrapolate, project_outside=args.project_outside, route=args.route
+        )
     native.write_merl(args.output, values, valid)
     atomic.write_json(recipe_path, info["recipe"], inputs=inputs)
     data = {
@@ -236,7 +250,12 @@ def cmd_create(args):
         "creation_space": info["creation_space"],
         "valid_samples": int(valid.astype(bool).sum()),
     }
-    lines = [f"wrote {args.output} (t = {args.t:g}, simplex {info['simplex']}) and {recipe_path}"]
+    if among:
+        data.update(points=info["points"], point_weights=info["point_weights"])
+        where = ", ".join(f"{p} {w:.3g}" for p, w in zip(info["points"], info["point_weights"]))
+    else:
+        where = f"t = {args.t:g}"
+    lines = [f"wrote {args.output} ({where}, simplex {info['simplex']}) and {recipe_path}"]
     lines += [f"  {w:8.4f}  {n}" for n, w in sorted(info["weights"].items(), key=lambda kv: -kv[1])]
     _emit(args, data, lines)
 
@@ -370,16 +389,7 @@ def _mtlx_model(args, db):
         from .core.atlas import Atlas
 
         atlas = Atlas.from_recipe(recipe, db)
-    state = live.create_state(
-        atlas,
-        recipe["interest_points"]["a"],
-        recipe["interest_points"]["b"],
-        recipe["t"],
-        n_lobes=args.lobes,
-        n_bins=args.bins,
-        extrapolate=bool(recipe.get("extrapolate", False)),
-        route=recipe.get("route", "segment"),
-    )
+    state = live.state_from_recipe(atlas, recipe, n_lobes=args.lobes, n_bins=args.bins)
     return state.model, state.recipe, Path(source).name
 
 
@@ -517,11 +527,13 @@ def cmd_presets_show(args):
         f"  tags: {', '.join(p.tags)}" if p.tags else None,
     ]
     if data["database"]:
-        d = data["database"]
-        lines.append(
-            f"  recipe: {d['kind']} database '{d['path']}' (hash {d['content_hash']}), "
-            f"t = {data['t']:g}, a = {data['interest_points']['a']}, b = {data['interest_points']['b']}"
+        d, ip = data["database"], data["interest_points"]
+        where = (
+            f"points {ip['points']} with weights {ip['weights']}"
+            if "points" in ip
+            else f"t = {data['t']:g}, a = {ip['a']}, b = {ip['b']}"
         )
+        lines.append(f"  recipe: {d['kind']} database '{d['path']}' (hash {d['content_hash']}), {where}")
     else:
         lines.append("  no recipe (renders, cannot be re-derived)")
     lines += [f"  {w:8.4f}  {n}" for n, w in sorted(data["weights"].items(), key=lambda kv: -kv[1])]
@@ -646,10 +658,10 @@ def build_parser():
     sp.add_argument("--random-state", type=int, default=0, help="seed of the clustering, 0 .. 2^32-1")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
-    def interest_args(sp):
+    def interest_args(sp, required=True):
         sp.add_argument("atlas", help="atlas file written by 'brdfmix atlas'")
-        sp.add_argument("--a", required=True, help="interest point a: NAME or NAME=w,NAME=w,...")
-        sp.add_argument("--b", required=True, help="interest point b")
+        sp.add_argument("--a", required=required, help="interest point a: NAME or NAME=w,NAME=w,...")
+        sp.add_argument("--b", required=required, help="interest point b")
         sp.add_argument(
             "--db",
             "--database",
@@ -668,9 +680,29 @@ def build_parser():
             "the intermediate database materials; t by arc length along it)",
         )
 
-    sp = add("create", cmd_create, "Create the material at s(t) = (1 - t) a + t b as a MERL .binary (+ recipe JSON).")
-    interest_args(sp)
-    sp.add_argument("--t", type=float, required=True)
+    sp = add(
+        "create",
+        cmd_create,
+        "Create the material at s(t) = (1 - t) a + t b (or at sum_i w_i p_i of --points with --weights) "
+        "as a MERL .binary (+ recipe JSON).",
+    )
+    interest_args(sp, required=False)
+    sp.add_argument("--t", type=float, default=None, help="position between a (0) and b (1)")
+    sp.add_argument(
+        "--points",
+        nargs="+",
+        default=None,
+        metavar="POINT",
+        help="instead of --a/--b/--t: two or more interest points (each NAME or NAME=w,NAME=w,...)",
+    )
+    sp.add_argument(
+        "--weights",
+        nargs="+",
+        type=float,
+        default=None,
+        metavar="W",
+        help="one weight per --points entry (>= 0, normalised to sum to 1)",
+    )
     sp.add_argument("-o", "--output", required=True)
     sp.add_argument("--recipe", default=None, help="recipe path (default: OUTPUT with .recipe.json)")
     sp.add_argument("--extrapolate", action="store_true", help="allow t outside [0, 1]")

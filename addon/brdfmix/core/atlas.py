@@ -3,6 +3,7 @@
     atlas = Atlas(method="mds", auto=True).fit(db)          # §2 clusters + §3 reduced space
     values, valid, info = atlas.create("gold-paint", "blue-acrylic", 0.3)    # §4-§5
     steps = atlas.sequence("gold-paint", {"nylon": 0.5, "teflon": 0.5}, steps=51)   # §6
+    values, valid, info = atlas.create_among(["gold-paint", "nylon", "teflon"], [0.5, 0.3, 0.2])
     atlas.save("db.atlas"); Atlas.load("db.atlas", db)
 
 Interest points are a material name or a {name: weight} combination (weights >= 0, normalised to 1).
@@ -33,6 +34,7 @@ METHODS = ("mds", "isomap", "lle", "pca")
 # The route s(t) follows from a to b (§6): the straight segment, or the kNN shortest path of §4
 # through the intermediate database materials (piecewise linear, t by arc length).
 ROUTES = ("segment", "path")
+MAX_POINTS = 16  # interest points of create_among (the creation space joins every pair: 120 paths)
 _SNAP = 1e-9  # barycentric weights this close to 0 / 1 are exactly 0 / 1 (vertices reproduce exactly)
 
 
@@ -166,22 +168,9 @@ class CreationSpace:
         self.a, self.b = a, b
         Y = atlas.embedding_
         self.p, self.q = atlas._coords(a), atlas._coords(b)
-        anchor_a, anchor_b = atlas._nearest(self.p), atlas._nearest(self.q)
-        if anchor_a == anchor_b:
-            self.path = [anchor_a]
-        else:
-            nodes, _ = _require("shortest_path")(Y, n_neighbors=atlas.n_neighbors_, source=anchor_a, target=anchor_b)
-            self.path = [int(i) for i in nodes]
-        members = set(self.path)
-        for anchor in (anchor_a, anchor_b):
-            members.update(np.flatnonzero(atlas.labels_ == atlas.labels_[anchor]).tolist())
-        # Members of a combination enter too: its point is their convex combination, so it (and the
-        # whole segment between the interest points) lies inside the hull.
-        for interest in (a, b):
-            members.update(atlas._index[n] for n in interest)
+        self.path, members, self.anchors = _pair_members(atlas, a, b)
         self.indices = np.array(sorted(members), dtype=np.int64)
         self.names = [atlas.names_[i] for i in self.indices]
-        self.anchors = (anchor_a, anchor_b)
         self._embedding = Y
         # Fewer than h + 1 points (or points in a flat subspace) are located in their affine hull
         # (docs/PIPELINE.md §5); the native locators report a clear error when even that is impossible.
@@ -245,6 +234,53 @@ class CreationSpace:
             simplex = self._simplex_ids.setdefault(key, len(self._simplex_ids))
         self._hint = np.asarray(verts, dtype=np.int32)
         return simplex, verts, bary, dist
+
+
+def _pair_members(atlas, a, b):
+    """(shortest path, member set, anchors) of the §4 creation space of interest points a and b."""
+    p, q = atlas._coords(a), atlas._coords(b)
+    anchor_a, anchor_b = atlas._nearest(p), atlas._nearest(q)
+    if anchor_a == anchor_b:
+        path = [anchor_a]
+    else:
+        nodes, _ = _require("shortest_path")(
+            atlas.embedding_, n_neighbors=atlas.n_neighbors_, source=anchor_a, target=anchor_b
+        )
+        path = [int(i) for i in nodes]
+    members = set(path)
+    for anchor in (anchor_a, anchor_b):
+        members.update(np.flatnonzero(atlas.labels_ == atlas.labels_[anchor]).tolist())
+    # Members of a combination enter too: its point is their convex combination, so it (and the
+    # whole segment between the interest points) lies inside the hull.
+    for interest in (a, b):
+        members.update(atlas._index[n] for n in interest)
+    return path, members, (anchor_a, anchor_b)
+
+
+class PointsSpace(CreationSpace):
+    """The creation space of three or more interest points: the union of the §4 creation spaces of
+    every pair (the clusters and paths between all pairs), so each pair's segment, and by convexity
+    the whole polytope of the interest points, lies inside its hull. `paths`: {(i, j): path}."""
+
+    def __init__(self, atlas, points):
+        self.points = list(points)
+        self.a, self.b = self.points[0], self.points[1]
+        Y = atlas.embedding_
+        self.coords = np.array([atlas._coords(pt) for pt in self.points])
+        self.p, self.q = self.coords[0], self.coords[1]
+        members, self.paths = set(), {}
+        for i in range(len(self.points)):
+            for j in range(i + 1, len(self.points)):
+                path, pair, _ = _pair_members(atlas, self.points[i], self.points[j])
+                self.paths[(i, j)] = path
+                members |= pair
+        self.path = self.paths[(0, 1)]
+        self.indices = np.array(sorted(members), dtype=np.int64)
+        self.names = [atlas.names_[i] for i in self.indices]
+        self._embedding = Y
+        points = np.ascontiguousarray(Y[self.indices])
+        _set_locator(self, points)
+        self.boundary_tolerance = 1e-9 * max(1.0, float(np.ptp(points, axis=0).max()))
 
 
 # Full triangulation or LP (measured, docs/BENCHMARKS.md "Instant creation"): an exact LP locate
@@ -572,10 +608,22 @@ class Atlas:
                 self._spaces.popitem(last=False)
             return space
 
-    def point(self, a, b, t, extrapolate=False, route="segment"):
+    def point(self, a=None, b=None, t=None, extrapolate=False, route="segment", *, points=None, weights=None):
         """s(t) in reduced space (§6): (1 - t) p + t q on the 'segment' route, the point at arc-length
-        fraction t of the graph path on the 'path' route; t in [0, 1] unless extrapolate=True."""
+        fraction t of the graph path on the 'path' route; t in [0, 1] unless extrapolate=True.
+        With `weights` (no a, b, t): sum_i w_i p_i of two or more interest points, given as
+        point(weights={A: u, B: v, C: w}) or point(points=[A, B, C], weights=[u, v, w])
+        (weights >= 0, normalised; see create_among)."""
         self._check_fitted()
+        if weights is not None or points is not None:
+            if a is not None or b is not None or t is not None:
+                raise InvalidArgument("point: give either a, b and t, or points and weights, not both")
+            pts, w = self.interest_points(points, weights)
+            if len(pts) == 2:  # exactly the segment's point at t = w_b (create_among reproduces create)
+                return (1.0 - w[1]) * self._coords(pts[0]) + w[1] * self._coords(pts[1])
+            return w @ np.array([self._coords(pt) for pt in pts])
+        if a is None or b is None or t is None:
+            raise InvalidArgument("point: give interest points a and b and t (or points and weights)")
         t = _check_t(t, extrapolate)
         if check_route(route) == "segment":
             p, q = self._coords(self.interest(a)), self._coords(self.interest(b))
@@ -681,6 +729,115 @@ class Atlas:
             "projection_distance": dist,
             "creation_space": list(space.names),
             "recipe": self.recipe(a, b, t, extrapolate=extrapolate, project_outside=project_outside, route=route),
+        }
+        return values, valid, info
+
+    # --- two or more interest points with weights ----------------------------------------------
+    def interest_points(self, points, weights=None):
+        """Interest points and their weights, checked -> ([OrderedDict name -> weight], weights (n,)
+        float64 summing to 1). points: [A, B, C, ...] (each an interest point, see parse_interest) with
+        weights [u, v, w, ...]; or a {name: weight} mapping with weights None. Weights are finite,
+        >= 0, with a positive sum, and normalised; a point given twice is merged (weights added);
+        at least 2 and at most MAX_POINTS distinct points. Zero-weight points stay (they shape the
+        creation space, so moving a weight to 0 and back keeps the same space)."""
+        self._check_fitted()
+        if weights is None and isinstance(points, dict):
+            points, weights = list(points.keys()), list(points.values())
+        elif points is None and isinstance(weights, dict):  # point(weights={A: u, B: v, C: w})
+            points, weights = list(weights.keys()), list(weights.values())
+        if points is None or weights is None:
+            raise InvalidArgument("give the interest points and their weights: points=[A, B, C], weights=[u, v, w]")
+        if isinstance(points, (str, dict)) or isinstance(weights, (str, dict)):
+            raise InvalidArgument("points and weights are lists: points=[A, B, C], weights=[u, v, w]")
+        try:
+            points, weights = list(points), list(weights)
+        except TypeError:
+            raise InvalidArgument("points and weights are lists: points=[A, B, C], weights=[u, v, w]") from None
+        if len(points) != len(weights):
+            raise InvalidArgument(
+                f"{len(points)} interest points but {len(weights)} weights; give one weight per point"
+            )
+        merged = OrderedDict()
+        for k, (spec, w) in enumerate(zip(points, weights)):
+            try:
+                w = float(w)
+            except (TypeError, ValueError):
+                raise InvalidArgument(f"weight {k + 1} ({w!r}) is not a number") from None
+            if not np.isfinite(w) or w < 0:
+                raise InvalidArgument(f"weight {k + 1} is {w}; weights must be finite and >= 0")
+            interest = self.interest(spec)
+            key = tuple(interest.items())
+            merged[key] = (interest, merged[key][1] + w if key in merged else w)
+        if len(merged) < 2:
+            raise InvalidArgument(
+                f"weights need at least 2 distinct interest points, got {len(merged)} "
+                f"({', '.join(interest_label(i) for i, _ in merged.values())}); for one, use it directly"
+            )
+        if len(merged) > MAX_POINTS:
+            raise InvalidArgument(f"at most {MAX_POINTS} interest points, got {len(merged)}")
+        w = np.array([x for _, x in merged.values()], dtype=np.float64)
+        if not w.sum() > 0:
+            raise InvalidArgument("the weights sum to 0; give at least one positive weight")
+        return [i for i, _ in merged.values()], w / w.sum()
+
+    def has_points_space(self, points):
+        """True when the creation space of `points` is cached (points_space returns at once)."""
+        self._check_fitted()
+        points = [self.interest(p) for p in points]
+        if len(points) == 2:
+            return self.has_creation_space(*points)
+        with self._spaces_lock:
+            return _points_key(points) in self._spaces
+
+    def points_space(self, points):
+        """The creation space of interest points `points` (cached): for two, creation_space(a, b);
+        for three or more the union of every pair's (PointsSpace)."""
+        self._check_fitted()
+        points = [self.interest(p) for p in points]
+        if len(points) == 2:
+            return self.creation_space(*points)
+        key = _points_key(points)
+        with self._spaces_lock:
+            if key in self._spaces:
+                self._spaces.move_to_end(key)
+                return self._spaces[key]
+        return self._cache_space(key, PointsSpace(self, points))
+
+    def _weights_among(self, points, weights, project_outside=False):
+        """(space, simplex, database indices, weights, projection distance) of the material at
+        sum_i w_i p_i (points, weights as interest_points returns them)."""
+        space = self.points_space(points)
+        if len(points) == 2:  # the segment's own material at t = w_b
+            return (space,) + self._weights_at(space, float(weights[1]), project_outside=project_outside)
+        point = weights @ np.array([self._coords(p) for p in points])
+        simplex, verts, bary, dist = space.locate(point, project_outside)
+        if weights.max() == 1.0:  # one interest point: its own material, as at t = 0 / 1
+            interest = points[int(np.argmax(weights))]
+            idx = np.array([self._index[n] for n in interest], dtype=np.int64)
+            return space, simplex, idx, np.array(list(interest.values()), dtype=np.float64), dist
+        idx, w = _snap_weights(verts, bary)
+        return space, simplex, idx, w, dist
+
+    def create_among(self, points, weights=None, project_outside=False):
+        """The new material at sum_i w_i p_i of two or more interest points (docs/PIPELINE.md §5):
+        create_among([A, B, C], [u, v, w]) or create_among({A: u, B: v, C: w}). The point is located
+        in the creation space of all the points (the union of every pair's creation space) and its
+        simplex's tables blended by barycentric weights; project_outside as in create. Two points give
+        exactly create(A, B, t = w_B). -> (values, valid, info) as create, info with 'points' and
+        'point_weights' instead of t."""
+        pts, w = self.interest_points(points, weights)
+        space, simplex, idx, bw, dist = self._weights_among(pts, w, project_outside)
+        values, valid = self.blend(idx, bw)
+        info = {
+            "points": [interest_label(p) for p in pts],
+            "point_weights": w.tolist(),
+            "simplex": simplex,
+            "vertices": [self.names_[i] for i in idx],
+            "weights": {self.names_[i]: float(x) for i, x in zip(idx, bw)},
+            "point": self.point(points=pts, weights=w).tolist(),
+            "projection_distance": dist,
+            "creation_space": list(space.names),
+            "recipe": self.points_recipe(pts, w, project_outside=project_outside),
         }
         return values, valid, info
 
@@ -808,6 +965,19 @@ class Atlas:
             recipe["route"] = route
         return recipe
 
+    def points_recipe(self, points, weights=None, project_outside=False):
+        """JSON-ready dict that recreates create_among(points, weights): interest_points holds
+        {"points": [{name: weight}, ...], "weights": [normalised weights]} and there is no t."""
+        pts, w = self.interest_points(points, weights)
+        return {
+            "format": RECIPE_FORMAT,
+            "version": RECIPE_VERSION,
+            "database": dict(self.database_identity_),
+            "atlas": _jsonable(self.chosen_params_()),
+            "interest_points": {"points": [dict(p) for p in pts], "weights": [float(x) for x in w]},
+            "project_outside": bool(project_outside),
+        }
+
     @classmethod
     def from_recipe(cls, recipe, database, progress=None):
         """The fitted Atlas a recipe names (same database, method and chosen parameters)."""
@@ -835,7 +1005,11 @@ class Atlas:
         return atlas.fit(database, progress=progress)
 
     def recreate(self, recipe):
-        """create() with a recipe's interest points and t -> (values, valid, info)."""
+        """create() with a recipe's interest points and t (create_among for a recipe of points and
+        weights) -> (values, valid, info)."""
+        if is_points_recipe(recipe):
+            ip = recipe["interest_points"]
+            return self.create_among(ip["points"], ip["weights"], project_outside=recipe.get("project_outside", False))
         return self.create(
             recipe["interest_points"]["a"],
             recipe["interest_points"]["b"],
@@ -844,6 +1018,18 @@ class Atlas:
             project_outside=recipe.get("project_outside", False),
             route=recipe.get("route", "segment"),
         )
+
+
+def _points_key(points):
+    """Cache key of the creation space of interest points (their order does not change the union)."""
+    return ("points",) + tuple(sorted(tuple(p.items()) for p in points))
+
+
+def is_points_recipe(recipe):
+    """True for a recipe of two or more weighted interest points (points_recipe), False for one of a,
+    b and t (recipe)."""
+    ip = recipe.get("interest_points") if isinstance(recipe, dict) else None
+    return isinstance(ip, dict) and "points" in ip
 
 
 def describe_identity(identity):

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database, check_route
+from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database, check_route, is_points_recipe
 from .bridge import N_BINS, N_LOBES
 from .cache import CACHE_FORMAT, ArrayPairCache, content_key
 from .errors import BrdfmixError, BrdfmixIOError, InvalidArgument
@@ -233,10 +233,17 @@ def check_recipe(recipe):
             f"not a brdfmix recipe (format '{RECIPE_FORMAT}' version {RECIPE_VERSION}); "
             f"recreate the material with api.create_material"
         )
-    for key in ("database", "atlas", "interest_points", "t"):
+    points = is_points_recipe(recipe)
+    for key in ("database", "atlas", "interest_points") + (() if points else ("t",)):
         if key not in recipe:
             raise InvalidArgument(
                 f"brdfmix recipe has no '{key}' entry; recreate the material with api.create_material"
+            )
+    if points:
+        ip = recipe["interest_points"]
+        if not isinstance(ip.get("points"), list) or not isinstance(ip.get("weights"), list):
+            raise InvalidArgument(
+                "brdfmix recipe: interest_points needs lists 'points' and 'weights'; recreate the material"
             )
     if "route" in recipe:
         check_route(recipe["route"])
@@ -366,12 +373,18 @@ class LiveState:
     model: dict = field(repr=False)
 
     def info(self):
-        return {
-            "t": None if self.recipe is None else float(self.recipe["t"]),
+        """{t, weights, simplex, fit_error}; a material of weighted points has t None and its
+        point_weights too."""
+        points = self.recipe is not None and is_points_recipe(self.recipe)
+        out = {
+            "t": None if self.recipe is None or points else float(self.recipe["t"]),
             "weights": dict(self.record["weights"]),
             "simplex": list(self.record["simplex"]),
             "fit_error": self.record["fit_error"],
         }
+        if points:
+            out["point_weights"] = list(self.recipe["interest_points"]["weights"])
+        return out
 
 
 def create_state(
@@ -398,24 +411,108 @@ def update_state(recipe, record, t, atlas, cache=None, refit_alphas=False, route
     refit_alphas (then the alphas are searched again, warm-started at the current ones). route: the
     route to move on ('segment' | 'path'; None: the recipe's own); the new recipe records it."""
     check_recipe(recipe)
+    if is_points_recipe(recipe):
+        raise InvalidArgument(
+            "this material is made of weighted interest points, not t between two: change its weights "
+            "(api.set_material_weights)"
+        )
     a, b = recipe["interest_points"]["a"], recipe["interest_points"]["b"]
     extrapolate = bool(recipe.get("extrapolate", False))
     route = check_route(recipe.get("route", "segment") if route is None else route)
     simplex, weights = weights_at(atlas, a, b, t, extrapolate, bool(recipe.get("project_outside", False)), route)
+    model = _refit(atlas, weights, record, cache, refit_alphas)
+    new_recipe = atlas.recipe(
+        a, b, t, extrapolate=extrapolate, project_outside=bool(recipe.get("project_outside", False)), route=route
+    )
+    return LiveState(new_recipe, model_record(model, weights, simplex, record.get("distribution", DISTRIBUTION)), model)
+
+
+def _refit(atlas, weights, record, cache, refit_alphas):
+    """The model of the blend {name: w} at the record's alphas (colours only), or with the alphas
+    searched again (warm-started at them) when refit_alphas."""
     n_bins = int(record["n_bins"])
     alphas = record["alphas"]
     if refit_alphas:
         cache = cache if cache is not None else SampleCache()
         samples = cache.combined(atlas, weights, n_bins)
-        model = native.fit_lobes_from_samples(
+        return native.fit_lobes_from_samples(
             samples, n_lobes=len(alphas), smith_g=record["smith_g"], initial_alphas=[float(x) for x in alphas]
         )
-    else:
-        model = fit_blend(atlas, weights, n_bins=n_bins, smith_g=record["smith_g"], alphas=alphas, cache=cache)
-    new_recipe = atlas.recipe(
-        a, b, t, extrapolate=extrapolate, project_outside=bool(recipe.get("project_outside", False)), route=route
+    return fit_blend(atlas, weights, n_bins=n_bins, smith_g=record["smith_g"], alphas=alphas, cache=cache)
+
+
+# --------------------------------------------------------------------------------------------------
+# Two or more weighted interest points (Atlas.create_among)
+# --------------------------------------------------------------------------------------------------
+def weights_among(atlas, points, weights, project_outside=False):
+    """(simplex, OrderedDict name -> weight) of the material at sum_i w_i p_i of interest points
+    `points` with `weights` (Atlas.interest_points checks them)."""
+    pts, w = atlas.interest_points(points, weights)
+    _, simplex, idx, bw, _ = atlas._weights_among(pts, w, project_outside)
+    return int(simplex), OrderedDict((atlas.names_[int(i)], float(x)) for i, x in zip(idx, bw))
+
+
+def create_points_state(
+    atlas,
+    points,
+    weights,
+    n_lobes=N_LOBES,
+    n_bins=N_BINS,
+    smith_g="height_correlated",
+    cache=None,
+    project_outside=False,
+):
+    """The material at sum_i w_i p_i: weights, full fit and recipe (Atlas.points_recipe)."""
+    simplex, blend = weights_among(atlas, points, weights, project_outside)
+    model = fit_blend(atlas, blend, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith_g, cache=cache)
+    recipe = atlas.points_recipe(points, weights, project_outside=project_outside)
+    return LiveState(recipe, model_record(model, blend, simplex), model)
+
+
+def update_points_state(recipe, record, weights, atlas, cache=None, refit_alphas=False):
+    """The material of a points recipe moved to new weights of the same interest points (one per
+    point, in the recipe's order), fitted as update_state fits."""
+    check_recipe(recipe)
+    if not is_points_recipe(recipe):
+        raise InvalidArgument(
+            "this material lies at t between two interest points, it has no point weights: change its t "
+            "(api.set_material_t)"
+        )
+    points = recipe["interest_points"]["points"]
+    project_outside = bool(recipe.get("project_outside", False))
+    simplex, blend = weights_among(atlas, points, weights, project_outside)
+    model = _refit(atlas, blend, record, cache, refit_alphas)
+    new_recipe = atlas.points_recipe(points, weights, project_outside=project_outside)
+    return LiveState(new_recipe, model_record(model, blend, simplex, record.get("distribution", DISTRIBUTION)), model)
+
+
+def state_from_recipe(atlas, recipe, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="height_correlated", cache=None):
+    """The material a recipe names, fitted afresh (create_state or create_points_state)."""
+    check_recipe(recipe)
+    ip = recipe["interest_points"]
+    if is_points_recipe(recipe):
+        return create_points_state(
+            atlas,
+            ip["points"],
+            ip["weights"],
+            n_lobes=n_lobes,
+            n_bins=n_bins,
+            smith_g=smith_g,
+            cache=cache,
+            project_outside=bool(recipe.get("project_outside", False)),
+        )
+    return create_state(
+        atlas,
+        ip["a"],
+        ip["b"],
+        recipe["t"],
+        n_lobes=n_lobes,
+        n_bins=n_bins,
+        smith_g=smith_g,
+        extrapolate=bool(recipe.get("extrapolate", False)),
+        cache=cache,
+        route=recipe.get("route", "segment"),
     )
-    return LiveState(new_recipe, model_record(model, weights, simplex, record.get("distribution", DISTRIBUTION)), model)
 
 
 def write_binary(atlas, recipe, path):

@@ -59,6 +59,33 @@ def material_name(a, b, t):
     return f"{label(a, room)} to {label(b, room)}{tail}"
 
 
+def triangle_weights(u, v):
+    """The triangle picker's sliders -> (u, v, w = 1 - u - v): the weights of A, B and C. InterestError
+    when u + v exceeds 1 (C's weight would be negative); a rounding error below 1e-9 is C = 0."""
+    u, v = float(u), float(v)
+    if not (0.0 <= u <= 1.0 and 0.0 <= v <= 1.0):
+        raise InterestError(f"the triangle's weights of A ({u:.3f}) and B ({v:.3f}) must be in [0, 1]")
+    w = 1.0 - u - v
+    if w < -1e-9:
+        raise InterestError(
+            f"the weights of A ({u:.3f}) and B ({v:.3f}) add up to {u + v:.3f}, more than 1: lower one, "
+            f"C gets 1 - A - B"
+        )
+    return u, v, max(w, 0.0)
+
+
+def points_name(points, weights):
+    """A default name for the material among weighted interest points ({name: weight} each) that fits
+    Blender's 63-byte ID names: 'A+B+C 50/30/20' (a mix shown as its main material)."""
+    heads = [sorted(p, key=lambda n: (-p[n], n))[0] for p in points]
+    tail = " " + "/".join(f"{100.0 * float(w):.0f}" for w in weights)
+    room = max(1, (MAX_NAME - len(tail)) // len(heads) - 1)
+    text = "+".join(
+        h if len(h.encode("utf-8")) <= room else h.encode("utf-8")[:room].decode("utf-8", "ignore") for h in heads
+    )
+    return text + tail
+
+
 def matches(name, text):
     """Search filter: every whitespace-separated word of `text` occurs in `name` (case-insensitive);
     an empty filter matches everything. 'gold rough' finds 'gold-rough' and 'rough gold paint'."""

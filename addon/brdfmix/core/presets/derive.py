@@ -69,20 +69,10 @@ class Deriver:
 
         fit = dict(DEFAULT_FIT, **(fit or {}))
         atlas = self.atlas(recipe)
-        a, b = recipe["interest_points"]["a"], recipe["interest_points"]["b"]
         out, state = {}, None
         for smith in smith_variants:
-            state = live.create_state(
-                atlas,
-                a,
-                b,
-                recipe["t"],
-                n_lobes=int(fit["n_lobes"]),
-                n_bins=int(fit["n_bins"]),
-                smith_g=smith,
-                extrapolate=bool(recipe.get("extrapolate", False)),
-                cache=self.samples,
-                route=recipe.get("route", "segment"),
+            state = live.state_from_recipe(
+                atlas, recipe, n_lobes=int(fit["n_lobes"]), n_bins=int(fit["n_bins"]), smith_g=smith, cache=self.samples
             )
             out[smith] = state.model
         return out, state.record["weights"], state.record["simplex"][0]

@@ -179,7 +179,7 @@ class Preset:
         if rec is not None:
             out["database"] = rec["database"]
             out["interest_points"] = rec["interest_points"]
-            out["t"] = rec["t"]
+            out["t"] = rec.get("t")  # absent from a recipe of weighted points
         else:
             out["database"] = None
         return out
@@ -285,7 +285,9 @@ def check_recipe(recipe, c):
     c.typed(recipe, "recipe", dict, "a recipe object or null")
     if recipe.get("format") != RECIPE_FORMAT or recipe.get("version") != RECIPE_VERSION:
         c.fail("recipe", f"is not a brdfmix recipe of version {RECIPE_VERSION}")
-    for key in ("database", "atlas", "interest_points", "t"):
+    ip = recipe.get("interest_points")
+    points = isinstance(ip, dict) and "points" in ip  # weighted points (Atlas.points_recipe): no t
+    for key in ("database", "atlas", "interest_points") + (() if points else ("t",)):
         if key not in recipe:
             c.fail("recipe", f"lacks '{key}'")
     db = c.typed(recipe["database"], "recipe.database", dict, "an object (the database identity)")
@@ -297,12 +299,23 @@ def check_recipe(recipe, c):
     if db.get("materials") is not None:
         c.integer(db["materials"], "recipe.database.materials", 1, 10**6)
     c.typed(recipe["atlas"], "recipe.atlas", dict, "an object (the atlas parameters)")
-    ip = c.typed(recipe["interest_points"], "recipe.interest_points", dict, "an object {a, b}")
-    for end in ("a", "b"):
-        if end not in ip:
-            c.fail("recipe.interest_points", f"lacks '{end}'")
-        c.weights(ip[end], f"recipe.interest_points.{end}")
-    c.number(recipe["t"], "recipe.t")
+    ip = c.typed(recipe["interest_points"], "recipe.interest_points", dict, "an object {a, b} or {points, weights}")
+    if points:
+        from ..atlas import MAX_POINTS
+
+        pts = c.typed(ip["points"], "recipe.interest_points.points", list, "a list of interest points")
+        ws = c.typed(ip.get("weights"), "recipe.interest_points.weights", list, "a list of numbers")
+        if not 2 <= len(pts) <= MAX_POINTS or len(ws) != len(pts):
+            c.fail("recipe.interest_points", f"needs 2..{MAX_POINTS} points and one weight per point")
+        for k, (pt, w) in enumerate(zip(pts, ws)):
+            c.weights(pt, f"recipe.interest_points.points[{k}]")
+            c.number(w, f"recipe.interest_points.weights[{k}]", 0.0)
+    else:
+        for end in ("a", "b"):
+            if end not in ip:
+                c.fail("recipe.interest_points", f"lacks '{end}'")
+            c.weights(ip[end], f"recipe.interest_points.{end}")
+        c.number(recipe["t"], "recipe.t")
     for key in ("extrapolate", "project_outside"):
         if key in recipe:
             c.typed(recipe[key], f"recipe.{key}", bool, "true or false")
