@@ -118,6 +118,57 @@ def test_material_records_its_recipe_and_lut(atlas):
 
 
 # --------------------------------------------------------------------------------------------------
+# Three or more weighted interest points
+# --------------------------------------------------------------------------------------------------
+POINTS = [A, B, "blue-plastic-glossy"]
+
+
+def test_material_of_three_points_renders_and_moves_live(atlas):
+    material = api.create_material(atlas, points=POINTS, weights=[2, 1, 1], name="tri")
+    cache = live.SampleCache()
+    want = live.create_points_state(atlas, POINTS, [0.5, 0.25, 0.25], smith_g=smith(), cache=cache)
+    info = api.material_info(material)
+    assert info["t"] is None and info["points"] == [{n: 1.0} for n in POINTS]
+    assert info["point_weights"] == [0.5, 0.25, 0.25] and info["recipe"] == want.recipe
+    assert info["weights"] == pytest.approx(want.record["weights"])
+    np.testing.assert_allclose(lut(material), live.lut_pixels(want.model), rtol=1e-6, atol=1e-7)
+    rel, de_mean, de_p95 = compare(render(material, "CYCLES"), want.model)
+    max_rel, max_de, max_p95 = TOLERANCE["CYCLES"]
+    assert rel < max_rel and de_mean < max_de and de_p95 < max_p95
+    before = lut(material)
+    moved = api.set_material_weights(material, [0.1, 0.1, 0.8])
+    want = live.update_points_state(want.recipe, want.record, [0.1, 0.1, 0.8], atlas, cache=cache)
+    assert moved["point_weights"] == pytest.approx([0.1, 0.1, 0.8])
+    assert moved["weights"] == pytest.approx(want.record["weights"])
+    np.testing.assert_allclose(lut(material), live.lut_pixels(want.model), rtol=1e-6, atol=1e-7)
+    assert np.abs(lut(material) - before).max() > 0.01
+    with pytest.raises(brdfmix.InvalidArgument, match="set_material_weights"):
+        api.set_material_t(material, 0.5)
+    with pytest.raises(brdfmix.InvalidArgument, match="set_material_t"):
+        api.set_material_weights(api.create_material(atlas, A, B, 0.5, name="pair"), [0.5, 0.5])
+
+
+@pytest.mark.parametrize(
+    "kwargs,words",
+    [
+        (dict(points=POINTS, weights=[1, -1, 1]), "weight 2 is -1.0; weights must be finite and >= 0"),
+        (dict(points=POINTS, weights=[1, float("nan"), 1]), "weight 2 is nan"),
+        (dict(points=POINTS, weights=[0, 0, 0]), "the weights sum to 0"),
+        (dict(points=POINTS, weights=[1, 1]), "3 interest points but 2 weights"),
+        (dict(points=[A, A], weights=[1, 1]), "at least 2 distinct interest points"),
+        (dict(points=POINTS), "points and weights go together"),
+        (dict(a=A, points=POINTS, weights=[1, 1, 1]), "not both"),
+        (dict(points=POINTS, weights=[1, 1, 1], route="path"), "route apply to a, b and t"),
+    ],
+)
+def test_bad_points_or_weights_leave_nothing_behind(atlas, kwargs, words):
+    counts = data_counts()
+    with pytest.raises(brdfmix.InvalidArgument, match=words):
+        api.create_material(atlas, **kwargs)
+    assert data_counts() == counts
+
+
+# --------------------------------------------------------------------------------------------------
 # Live t
 # --------------------------------------------------------------------------------------------------
 def test_set_material_t_rewrites_the_lut_and_changes_the_render(atlas):

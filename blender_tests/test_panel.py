@@ -486,6 +486,71 @@ def test_dragging_t_coalesces_and_rewrites_the_lut_pixels(registered):
     assert not bpy.app.timers.is_registered(props.live_tick)
 
 
+TRIANGLE = [
+    {"gold-polished": 1.0},
+    {"red-plastic-glossy": 0.75, "blue-plastic-glossy": 0.25},
+    {"white-fabric-felt": 1.0},
+]
+
+
+def test_triangle_picker_creates_moves_live_and_renders(registered, tmp_path):
+    """Three points in the panel: C added from the list, the two weight sliders set, Create Material
+    makes the material of the triangle; dragging the sliders is coalesced like t (one refit for the
+    drag, LUT pixels rewritten in place); the result renders unlike the material at A."""
+    atlas = build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    assert bpy.ops.brdfmix.interest_add(which="C", material="white-fabric-felt") == {"FINISHED"}
+    s = settings()
+    s.weight_a, s.weight_b = 0.5, 0.3
+    obj = mesh_object()
+    assert bpy.ops.brdfmix.create_material() == {"FINISHED"}
+    material = obj.active_material
+    info = api.material_info(material)
+    assert info["recipe"]["interest_points"]["points"] == TRIANGLE
+    assert info["point_weights"] == pytest.approx([0.5, 0.3, 0.2]) and info["t"] is None
+    _, _, core = atlas.create_among(TRIANGLE, [0.5, 0.3, 0.2])
+    assert info["weights"] == pytest.approx(core["weights"])
+    text = labels(draw_everything())
+    assert "C = 1 - A - B = 0.200" in text and "weights 0.500 / 0.300 / 0.200" in text
+    before, applied = lut_pixels(material), props.runtime.live.applied
+    for u, v in ((0.4, 0.3), (0.3, 0.3), (0.2, 0.2), (0.1, 0.2)):  # a drag: eight updates
+        s.weight_a, s.weight_b = u, v
+    assert bpy.app.timers.is_registered(props.live_tick)
+    kind, weights = props.runtime.live.pending[material.name]
+    assert kind == "weights" and weights == pytest.approx((0.1, 0.2, 0.7))
+    np.testing.assert_array_equal(lut_pixels(material), before)  # nothing refitted inside the callback
+    props.flush_live()
+    assert props.runtime.live.applied == applied + 1
+    assert np.abs(lut_pixels(material) - before).max() > 1e-3
+    info = api.material_info(material)
+    assert info["point_weights"] == pytest.approx([0.1, 0.2, 0.7])
+    _, _, core = atlas.create_among(TRIANGLE, [0.1, 0.2, 0.7])
+    assert info["weights"] == pytest.approx(core["weights"])
+    assert props.runtime.live_status.startswith("weights 0.10/0.20/0.70 applied in") and not props.runtime.live_error
+    # A + B above 1: said in the panel, nothing submitted, and Create Material refuses.
+    s.weight_a = 0.9
+    assert "more than 1" in props.runtime.live_error and props.runtime.live.pending == {}
+    assert any("more than 1" in t for t in labels(draw_everything()))
+    with pytest.raises(RuntimeError, match="more than 1"):
+        bpy.ops.brdfmix.create_material()
+    s.weight_a = 0.1
+    props.flush_live()
+    # Take from material restores the sliders from the material's weights.
+    props.runtime.quiet_t = True
+    s.weight_a, s.weight_b = 0.6, 0.1
+    props.runtime.quiet_t = False
+    assert bpy.ops.brdfmix.take_t() == {"FINISHED"}
+    assert (s.weight_a, s.weight_b) == pytest.approx((0.1, 0.2))
+    # Renders: the triangle's material (mostly white felt) is unlike the one at A (gold).
+    gold = api.create_material(atlas, points=TRIANGLE, weights=[1.0, 0.0, 0.0], name="at A")
+    path = api.render_strip([material, gold], str(tmp_path / "triangle.png"), size=24, samples=2)
+    image = bpy.data.images.load(path)
+    px = np.empty(48 * 24 * 4, dtype=np.float32)
+    image.pixels.foreach_get(px)
+    px = px.reshape(24, 48, 4)[..., :3]
+    assert np.abs(px[:, :24].mean((0, 1)) - px[:, 24:].mean((0, 1))).max() > 0.02
+
+
 def test_live_t_updates_rewrite_the_lut_in_place_per_step(registered, monkeypatch):
     """One drag step = property update + the timer's refit: every step applies its t to the active
     material, rewrites the pixels of the same LUT image (no new image, no new material) and builds

@@ -6,6 +6,9 @@ with `blender --background --python SCRIPT` (no UI, no operators; the add-on's p
     atlas = api.build_atlas(db, method="mds", auto=True)    # clusters + reduced space (seconds)
     mat = api.create_material(atlas, "gold-polished", "red-fabric-velvet", t=0.3)
     api.set_material_t(mat, 0.6)                            # live: LUT pixels rewritten in place
+    tri = api.create_material(atlas, points=["gold-polished", "red-fabric-velvet", "blue-plastic-glossy"],
+                              weights=[0.5, 0.3, 0.2])      # among three (or more) interest points
+    api.set_material_weights(tri, [0.2, 0.3, 0.5])          # live, like set_material_t
     mats = api.create_sequence(atlas, "gold-polished", "red-fabric-velvet", steps=7, spheres=True)
     api.render_strip(mats, "/tmp/strip.png")
     api.export_binary(mat, "/tmp/mat.binary")               # MERL .binary of the full table
@@ -35,8 +38,8 @@ import os
 import bpy
 import numpy as np
 
-from ..core import atomic, bridge, limits, live
-from ..core.atlas import Atlas, _check_t, interest_label
+from ..core import atomic, bridge, limits, live, panel_model
+from ..core.atlas import Atlas, _check_t, interest_label, is_points_recipe
 from ..core.database import open_database as _open_database
 from ..core.errors import BrdfmixError, Cancelled, InvalidArgument
 from . import compat, node_group
@@ -120,7 +123,18 @@ def cache_stats():
 # --------------------------------------------------------------------------------------------------
 # Materials
 # --------------------------------------------------------------------------------------------------
-def create_material(atlas, a, b, t, name=None, n_lobes=N_LOBES, extrapolate=False, route="segment"):
+def create_material(
+    atlas,
+    a=None,
+    b=None,
+    t=None,
+    name=None,
+    n_lobes=N_LOBES,
+    extrapolate=False,
+    route="segment",
+    points=None,
+    weights=None,
+):
     """The new material at s(t) = (1 - t) a + t b of `atlas` as a Blender material (route="path": at t
     along the kNN shortest path through the intermediate materials, Atlas.sequence; the recipe keeps it).
 
@@ -128,9 +142,29 @@ def create_material(atlas, a, b, t, name=None, n_lobes=N_LOBES, extrapolate=Fals
     t: in [0, 1] (beyond with extrapolate=True); name: the material's name (default "A to B t=..");
     n_lobes: GGX lobes of the closure model (0..4). The model is fitted once with a full roughness
     search (~1 s); set_material_t later keeps these roughnesses. The material has a fake user, so a
-    saved .blend keeps it even before an object uses it. -> bpy.types.Material"""
+    saved .blend keeps it even before an object uses it.
+    Instead of a, b and t: points=[A, B, C, ...] and weights=[u, v, w, ...] (one per point, >= 0,
+    normalised to sum to 1) make the material at sum_i w_i p_i (Atlas.create_among); its weights
+    change live with set_material_weights. -> bpy.types.Material"""
     _check_atlas(atlas)
     n_lobes = _check_lobes(n_lobes)
+    if points is not None or weights is not None:
+        if a is not None or b is not None or t is not None:
+            raise InvalidArgument("create_material: give either a, b and t, or points and weights, not both")
+        if points is None or weights is None:
+            raise InvalidArgument("create_material: points and weights go together (one weight per point)")
+        if extrapolate or route != "segment":
+            raise InvalidArgument("create_material: extrapolate and route apply to a, b and t, not to points")
+        pts, w = atlas.interest_points(points, weights)
+        state = live.create_points_state(
+            atlas, pts, w, n_lobes=n_lobes, n_bins=N_BINS, smith_g=_smith(), cache=_samples
+        )
+        _atlases.register(atlas)
+        if name is None:
+            name = panel_model.points_name(pts, w)
+        return _build_material(_check_name(name), state.model, state.record, state.recipe)
+    if a is None or b is None or t is None:
+        raise InvalidArgument("create_material: give interest points a and b and t (or points and weights)")
     state = live.create_state(
         atlas,
         a,
@@ -210,21 +244,37 @@ def set_material_t(material, t, atlas=None, refit_alphas=False, route=None):
             f"material '{material.name}' has no brdfmix recipe (it was applied from a model "
             f"without its database), so t cannot change; create it with api.create_material"
         )
+    if is_points_recipe(recipe):
+        raise InvalidArgument(
+            f"material '{material.name}' is made of weighted interest points, not t between two: "
+            f"change its weights with api.set_material_weights"
+        )
     _check_t(t, bool(recipe.get("extrapolate", False)))
-    image = _lut_image(material)
-    if atlas is None:
-        atlas = _atlases.for_recipe(recipe)
-    else:
-        _check_atlas(atlas)
-        have, want = atlas.database_identity_["content_hash"], recipe["database"]["content_hash"]
-        if have != want:
-            raise InvalidArgument(
-                f"material '{material.name}' was made from database '{recipe['database'].get('path')}' "
-                f"(hash {want}); this atlas is of '{atlas.database_identity_.get('path')}' (hash {have}); "
-                f"pass an atlas built from the material's database"
-            )
-        _atlases.register(atlas)
+    atlas = _atlas_of(material, recipe, atlas)
     state = live.update_state(recipe, record, t, atlas, cache=_samples, refit_alphas=bool(refit_alphas), route=route)
+    _apply_state(material, state, refit_alphas)
+    return state.info()
+
+
+def _atlas_of(material, recipe, atlas):
+    """The atlas to move `material` with: `atlas` (checked against the recipe's database) or the one
+    the recipe names (registered, or re-derived)."""
+    if atlas is None:
+        return _atlases.for_recipe(recipe)
+    _check_atlas(atlas)
+    have, want = atlas.database_identity_["content_hash"], recipe["database"]["content_hash"]
+    if have != want:
+        raise InvalidArgument(
+            f"material '{material.name}' was made from database '{recipe['database'].get('path')}' "
+            f"(hash {want}); this atlas is of '{atlas.database_identity_.get('path')}' (hash {have}); "
+            f"pass an atlas built from the material's database"
+        )
+    return _atlases.register(atlas)
+
+
+def _apply_state(material, state, refit_alphas):
+    """Writes a refitted state into the material: LUT pixels in place, roughness, properties."""
+    image = _lut_image(material)
     pixels = live.lut_pixels(state.model)
     if tuple(image.size) != (pixels.shape[1], pixels.shape[0]):
         raise InvalidArgument(
@@ -235,6 +285,22 @@ def set_material_t(material, t, atlas=None, refit_alphas=False, route=None):
     if refit_alphas:
         _set_roughness(material, state.record["alphas"])
     _write_properties(material, state.record, state.recipe, image, state.model)
+
+
+def set_material_weights(material, weights, atlas=None, refit_alphas=False):
+    """Moves a material made from weighted interest points (create_material(points=..., weights=...))
+    to new weights of the same points (one per point, in the recipe's order; >= 0, normalised), live
+    as set_material_t moves a material along t. atlas, refit_alphas: as set_material_t.
+    -> {point_weights, weights, simplex, fit_error}"""
+    recipe, record = _read(material)
+    if recipe is None:
+        raise InvalidArgument(
+            f"material '{material.name}' has no brdfmix recipe (it was applied from a model "
+            f"without its database), so its weights cannot change; create it with api.create_material"
+        )
+    atlas = _atlas_of(material, recipe, atlas)
+    state = live.update_points_state(recipe, record, weights, atlas, cache=_samples, refit_alphas=bool(refit_alphas))
+    _apply_state(material, state, refit_alphas)
     return state.info()
 
 
@@ -250,14 +316,18 @@ def is_brdfmix_material(material):
 
 def material_info(material):
     """What a brdfmix material is made of, or None if it is not one:
-    {name, t (None without recipe), recipe (dict or None), model (the model property), weights
-    {database material: weight}, simplex, fit_error, lut (image name)}."""
+    {name, t (None without recipe or for weighted points), points and point_weights (a material of
+    weighted interest points: its points and their weights, else None), recipe (dict or None), model
+    (the model property), weights {database material: weight}, simplex, fit_error, lut (image name)}."""
     if not is_brdfmix_material(material):
         return None
     recipe, record = _read(material)
+    points = recipe is not None and is_points_recipe(recipe)
     return {
         "name": material.name,
-        "t": None if recipe is None else float(recipe["t"]),
+        "t": None if recipe is None or points else float(recipe["t"]),
+        "points": recipe["interest_points"]["points"] if points else None,
+        "point_weights": recipe["interest_points"]["weights"] if points else None,
         "recipe": recipe,
         "model": record,
         "weights": dict(record["weights"]),

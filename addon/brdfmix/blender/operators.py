@@ -16,7 +16,11 @@ from ..core.jobs import FINISHED, RUNNING
 from . import props
 from .tasks import AtlasBuildTask, CreationSpaceTask, describe, publish_atlas
 
-WHICH_ITEMS = [("A", "A", "Interest point A (t = 0)"), ("B", "B", "Interest point B (t = 1)")]
+WHICH_ITEMS = [
+    ("A", "A", "Interest point A (t = 0)"),
+    ("B", "B", "Interest point B (t = 1)"),
+    ("C", "C", "Interest point C (the triangle A, B, C of Create Material)"),
+]
 
 
 def _api():
@@ -175,7 +179,7 @@ class BRDFMIX_OT_interest_add(bpy.types.Operator):
                 self.report({"ERROR"}, "no material selected: pick one in the list first")
                 return {"CANCELLED"}
             name = s.materials[s.material_index].name
-        entries = s.interest_a if self.which == "A" else s.interest_b
+        entries = props.interest_collection(s, self.which)
         if any(e.material == name for e in entries):
             self.report({"WARNING"}, f"'{name}' is already in {self.which}; change its weight instead")
             return {"CANCELLED"}
@@ -196,7 +200,7 @@ class BRDFMIX_OT_interest_remove(bpy.types.Operator):
 
     def execute(self, context):
         s = props.settings(context)
-        entries = s.interest_a if self.which == "A" else s.interest_b
+        entries = props.interest_collection(s, self.which)
         if not 0 <= self.index < len(entries):
             self.report({"ERROR"}, f"interest point {self.which} has no entry {self.index + 1} (it has {len(entries)})")
             return {"CANCELLED"}
@@ -216,19 +220,23 @@ def _atlas_or_report(op, context):
     return s, atlas
 
 
-def _interest_points_or_report(op, s):
+def _interest_points_or_report(op, s, triangle=False):
     try:
-        return props.interest(s, "A"), props.interest(s, "B")
+        points = (props.interest(s, "A"), props.interest(s, "B"))
+        if triangle and len(s.interest_c):
+            points += (props.interest(s, "C"),)
+        return points
     except panel_model.InterestError as exc:
         op.report({"ERROR"}, str(exc))
         return None
 
 
-def _atlas_and_interest_points_or_report(op, context):
-    """(settings, atlas, (A, B)) for the operators that create between A and B; points is None
-    (and the reason reported) when there is no atlas or an interest point is unusable."""
+def _atlas_and_interest_points_or_report(op, context, triangle=False):
+    """(settings, atlas, (A, B)) for the operators that create between A and B, (A, B, C) with
+    `triangle` when C has materials; points is None (and the reason reported) when there is no atlas
+    or an interest point is unusable."""
     s, atlas = _atlas_or_report(op, context)
-    points = _interest_points_or_report(op, s) if atlas is not None else None
+    points = _interest_points_or_report(op, s, triangle) if atlas is not None else None
     return s, atlas, points
 
 
@@ -251,15 +259,19 @@ class _CreatesBetweenInterestPoints:
 
     _timer = None
     _task = None
+    triangle = False  # Create Material: the triangle A, B, C when C has materials
 
     def invoke(self, context, event):
-        _, atlas, points = _atlas_and_interest_points_or_report(self, context)
+        _, atlas, points = _atlas_and_interest_points_or_report(self, context, self.triangle)
         if points is None:
             return {"CANCELLED"}
         try:
-            cached = atlas.has_creation_space(*points)
+            cached = atlas.has_points_space(points)
         except Exception as exc:  # noqa: BLE001 (reported)
-            self.report({"ERROR"}, f"could not use interest points A and B: {describe(exc)}")
+            self.report(
+                {"ERROR"},
+                f"could not use interest points {'A, B and C' if len(points) > 2 else 'A and B'}: {describe(exc)}",
+            )
             return {"CANCELLED"}
         if cached or context.window is None:
             return self.execute(context)
@@ -288,19 +300,26 @@ class _CreatesBetweenInterestPoints:
 
 
 class BRDFMIX_OT_create_material(_CreatesBetweenInterestPoints, bpy.types.Operator):
-    """Create the material at t between interest points A and B (assigned to the active object)"""
+    """Create the material at t between interest points A and B, or in the triangle A, B, C when C has
+    materials (assigned to the active object)"""
 
     bl_idname = "brdfmix.create_material"
     bl_label = "Create Material"
     bl_options = {"REGISTER", "UNDO"}
+    triangle = True
 
     def execute(self, context):
-        s, atlas, points = _atlas_and_interest_points_or_report(self, context)
+        s, atlas, points = _atlas_and_interest_points_or_report(self, context, triangle=True)
         if points is None:
             return {"CANCELLED"}
         try:
-            name = s.material_name.strip() or panel_model.material_name(points[0], points[1], s.t)
-            material = _api().create_material(atlas, points[0], points[1], s.t, name=name, route=s.route)
+            if len(points) == 3:
+                weights = panel_model.triangle_weights(s.weight_a, s.weight_b)
+                name = s.material_name.strip() or panel_model.points_name(points, weights)
+                material = _api().create_material(atlas, points=list(points), weights=list(weights), name=name)
+            else:
+                name = s.material_name.strip() or panel_model.material_name(points[0], points[1], s.t)
+                material = _api().create_material(atlas, points[0], points[1], s.t, name=name, route=s.route)
         except Exception as exc:  # noqa: BLE001 (reported)
             self.report({"ERROR"}, f"could not create the material: {describe(exc)}")
             return {"CANCELLED"}
@@ -314,7 +333,8 @@ class BRDFMIX_OT_create_material(_CreatesBetweenInterestPoints, bpy.types.Operat
 
 
 class BRDFMIX_OT_take_t(bpy.types.Operator):
-    """Set the t slider to the active brdfmix material's t (so dragging continues from there)"""
+    """Set the t slider (or the triangle's weights) to the active brdfmix material's (so dragging
+    continues from there)"""
 
     bl_idname = "brdfmix.take_t"
     bl_label = "Take t from Material"
@@ -323,12 +343,16 @@ class BRDFMIX_OT_take_t(bpy.types.Operator):
     def execute(self, context):
         material = props.active_brdfmix_material(context)
         info = _api().material_info(material) if material is not None else None
-        if info is None or info["t"] is None:
+        if info is None or (info["t"] is None and info["point_weights"] is None):
             self.report({"ERROR"}, "the active material is not a brdfmix material with a recipe")
             return {"CANCELLED"}
+        s = props.settings(context)
         props.runtime.quiet_t = True
         try:
-            props.settings(context).t = info["t"]
+            if info["t"] is not None:
+                s.t = info["t"]
+            elif len(info["point_weights"]) == 3:
+                s.weight_a, s.weight_b = info["point_weights"][:2]
         finally:
             props.runtime.quiet_t = False
         return {"FINISHED"}

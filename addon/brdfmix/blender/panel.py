@@ -2,7 +2,8 @@
 Material properties. Drawing only reads: every change goes through an operator or a property.
 
     Database   selector, materials with thumbnails and cluster colour tags, search
-    A / B      interest points: one material or a weighted mix (weights shown normalised)
+    A / B / C  interest points: one material or a weighted mix (weights shown normalised); C optional
+    Triangle   with C: the weights of A and B (C gets 1 - A - B), live on a material of three points
     Atlas      method, Auto, Build Atlas (progress + Cancel while it runs); Advanced sub-panel
     t          slider (live on the active brdfmix material), Create Material / Sequence, Export .binary / MaterialX
     Active     the active brdfmix material: t, simplex, contributing materials and weights, fit error"""
@@ -39,7 +40,7 @@ class BRDFMIX_UL_materials(bpy.types.UIList):
             split.label(text=item.name, icon="MATERIAL")
         row = split.row(align=True)
         row.label(text="", icon=panel_model.cluster_icon(item.cluster if item.cluster >= 0 else None))
-        for which in ("A", "B"):
+        for which in ("A", "B", "C"):
             op = row.operator(operators.BRDFMIX_OT_interest_add.bl_idname, text=which, emboss=False)
             op.which, op.material = which, item.name
 
@@ -82,18 +83,18 @@ def _draw_database(layout, context, s):
         cluster = "cluster " + str(item.cluster + 1) if item.cluster >= 0 else "no atlas yet"
         col.label(text=cluster, icon=panel_model.cluster_icon(item.cluster if item.cluster >= 0 else None))
         sub = col.row(align=True)
-        for which in ("A", "B"):
+        for which in ("A", "B", "C"):
             op = sub.operator(operators.BRDFMIX_OT_interest_add.bl_idname, text=which, icon="ADD")
             op.which, op.material = which, item.name
 
 
 def _draw_interest(layout, s, which):
-    entries = s.interest_a if which == "A" else s.interest_b
+    entries = props.interest_collection(s, which)
     box = layout.box()
-    label = "A (t = 0)" if which == "A" else "B (t = 1)"
+    label = {"A": "A (t = 0)", "B": "B (t = 1)", "C": "C (optional: triangle A, B, C)"}[which]
     box.label(text=f"Interest point {label}", icon="PIVOT_CURSOR")
     if not entries:
-        box.label(text="empty: A / B in the list")
+        box.label(text=f"empty: {which} in the list")
         return
     shares = panel_model.shares([(e.material, e.weight) for e in entries])
     for i, (entry, share) in enumerate(zip(entries, shares)):
@@ -127,7 +128,24 @@ def _draw_atlas(layout, s):
         col.label(text=line, icon="CHECKMARK" if i == 0 else "BLANK1")
 
 
+def _draw_triangle(layout, s):
+    """The triangle picker: the weights of A and B (C gets the rest), live like t."""
+    box = layout.box()
+    box.label(text="Triangle A, B, C (Create Material)", icon="MESH_DATA")
+    row = box.row(align=True)
+    row.prop(s, "weight_a", slider=True)
+    row.prop(s, "weight_b", slider=True)
+    try:
+        w = panel_model.triangle_weights(s.weight_a, s.weight_b)[2]
+        box.label(text=f"C = 1 - A - B = {w:.3f}")
+    except panel_model.InterestError as exc:
+        for line in _wrap(str(exc), 60):
+            box.label(text=line, icon="ERROR")
+
+
 def _draw_create(layout, context, s):
+    if len(s.interest_c):
+        _draw_triangle(layout, s)
     layout.row(align=True).prop(s, "route", expand=True)
     layout.prop(s, "t", slider=True)
     task = props.runtime.space_task
@@ -161,7 +179,15 @@ def _draw_active(layout, context):
         return
     box.label(text=material.name, icon="MATERIAL")
     col = box.column(align=True)
-    if info["t"] is None:
+    if info["point_weights"] is not None:
+        row = col.row()
+        row.label(text="weights " + " / ".join(f"{w:.3f}" for w in info["point_weights"]))
+        mine = props.settings(context)
+        if len(info["point_weights"]) == 3 and (
+            abs(info["point_weights"][0] - mine.weight_a) > 5e-4 or abs(info["point_weights"][1] - mine.weight_b) > 5e-4
+        ):
+            row.operator(operators.BRDFMIX_OT_take_t.bl_idname, text="", icon="EYEDROPPER")
+    elif info["t"] is None:
         col.label(text="t = - (no recipe)")
     else:
         row = col.row()
@@ -196,6 +222,7 @@ def draw(layout, context):
     split = layout.column()
     _draw_interest(split, s, "A")
     _draw_interest(split, s, "B")
+    _draw_interest(split, s, "C")
     _draw_atlas(layout, s)
     _draw_create(layout, context, s)
     _draw_active(layout, context)

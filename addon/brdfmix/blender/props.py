@@ -1,7 +1,8 @@
 """The panel's settings (bpy.types.Scene.brdfmix -> BRDFMIX_PG_scene) and the session state that
 cannot live in a .blend: opened databases, fitted atlases, the build in progress and the live t.
 
-The t slider updates the active brdfmix material live: its update callback only records the value
+The t slider (and the triangle's two weight sliders, for a material of three points) updates the
+active brdfmix material live: its update callback only records the value
 (core/coalesce.py); a timer applies the latest one with api.set_material_t, at most one refit at a
 time and paced by the refit's own duration, so dragging stays smooth. A reopened .blend whose atlas
 is not in this session yet re-derives it from the recipe in a worker thread first (seconds), then
@@ -179,8 +180,13 @@ def field_words(*owners):
     return words
 
 
+def interest_collection(s, which):
+    """The scene's entries of interest point A, B or C."""
+    return {"A": s.interest_a, "B": s.interest_b, "C": s.interest_c}[which]
+
+
 def interest_entries(s, which):
-    return [(e.material, e.weight) for e in (s.interest_a if which == "A" else s.interest_b)]
+    return [(e.material, e.weight) for e in interest_collection(s, which)]
 
 
 def interest(s, which):
@@ -214,7 +220,8 @@ def set_cluster_tags(s, source):
 # Live t
 # --------------------------------------------------------------------------------------------------
 def _apply_t(name, t):
-    """Coalescer callback (main thread): moves material `name` to t."""
+    """Coalescer callback (main thread): moves material `name` to t, or to the triangle's weights when
+    t is ("weights", (u, v, w)) (submitted by the triangle's sliders)."""
     api = _api()
     material = bpy.data.materials.get(name)
     if material is None:
@@ -232,13 +239,18 @@ def _apply_t(name, t):
         _start_rederive(recipe, name, t)
         return
     start = time.perf_counter()
+    weights = t[1] if isinstance(t, tuple) else None
     try:
-        api.set_material_t(material, t, atlas=atlas, route=settings().route)
+        if weights is not None:
+            api.set_material_weights(material, list(weights), atlas=atlas)
+        else:
+            api.set_material_t(material, t, atlas=atlas, route=settings().route)
     except Exception as exc:
-        runtime.live_error = f"t of '{name}': {exc}"
+        runtime.live_error = f"{'weights' if weights is not None else 't'} of '{name}': {exc}"
         raise
     runtime.live_error = ""
-    runtime.live_status = f"t = {t:.3f} applied in {1000 * (time.perf_counter() - start):.0f} ms"
+    what = "weights " + "/".join(f"{w:.2f}" for w in weights) if weights is not None else f"t = {t:.3f}"
+    runtime.live_status = f"{what} applied in {1000 * (time.perf_counter() - start):.0f} ms"
 
 
 def _start_rederive(recipe, name, t):
@@ -326,6 +338,24 @@ def _on_t(self, context):
     lifecycle.add_timer(live_tick, first_interval=0.0)
 
 
+def _on_triangle(self, context):
+    """The triangle's sliders: the same coalesced path as t, for a material of three weighted points."""
+    if runtime.quiet_t:
+        return
+    material = active_brdfmix_material(context)
+    if material is None:
+        return
+    try:
+        weights = panel_model.triangle_weights(self.weight_a, self.weight_b)
+    except panel_model.InterestError as exc:
+        runtime.live.discard(material.name)
+        runtime.live_error = str(exc)
+        return
+    runtime.live_error = ""
+    runtime.live.submit(material.name, ("weights", weights))
+    lifecycle.add_timer(live_tick, first_interval=0.0)
+
+
 # --------------------------------------------------------------------------------------------------
 # Database selector
 # --------------------------------------------------------------------------------------------------
@@ -386,6 +416,27 @@ class BRDFMIX_PG_scene(bpy.types.PropertyGroup):
     )
     interest_a: CollectionProperty(type=BRDFMIX_PG_interest)
     interest_b: CollectionProperty(type=BRDFMIX_PG_interest)
+    interest_c: CollectionProperty(type=BRDFMIX_PG_interest)
+    weight_a: FloatProperty(
+        name="A",
+        default=1.0 / 3.0,
+        min=0.0,
+        max=1.0,
+        precision=3,
+        update=_on_triangle,
+        description="Weight of interest point A in the triangle A, B, C (C gets 1 - A - B); dragging "
+        "updates the active brdfmix material of three points live",
+    )
+    weight_b: FloatProperty(
+        name="B",
+        default=1.0 / 3.0,
+        min=0.0,
+        max=1.0,
+        precision=3,
+        update=_on_triangle,
+        description="Weight of interest point B in the triangle A, B, C (C gets 1 - A - B); dragging "
+        "updates the active brdfmix material of three points live",
+    )
     method: EnumProperty(
         name="Method", items=METHOD_ITEMS, default="mds", description="Dimensionality reduction of the atlas"
     )

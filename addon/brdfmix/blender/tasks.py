@@ -152,13 +152,16 @@ class CreationSpaceTask(WorkerTask):
 
     runtime_slot = "space_task"
 
-    def __init__(self, atlas, a, b):
-        self.atlas, self.a, self.b = atlas, a, b
+    def __init__(self, atlas, *points):
+        self.atlas, self.points = atlas, list(points)
         super().__init__(BackgroundJob(self._work, name="brdfmix creation space"))
 
     def _work(self, progress):
         progress(0.0, "triangulating the creation space")
-        return self.atlas.creation_space(self.a, self.b)
+        return self.atlas.points_space(self.points)
+
+    def _which(self):
+        return "A and B" if len(self.points) == 2 else "A, B and C"
 
     def tick(self, context, report):
         """One poll from the UI thread -> RUNNING, FINISHED (the space is cached), CANCELLED or FAILED."""
@@ -167,7 +170,7 @@ class CreationSpaceTask(WorkerTask):
             h = self.atlas.n_components_
             self._status(
                 context,
-                f"brdfmix: triangulating the creation space of A and B ({h}-D), {snap.elapsed:.0f} s; Esc cancels",
+                f"brdfmix: triangulating the creation space of {self._which()} ({h}-D), {snap.elapsed:.0f} s; Esc cancels",
             )
             previews.redraw()  # the panel's waiting line
             return RUNNING
@@ -175,5 +178,5 @@ class CreationSpaceTask(WorkerTask):
         if snap.state == CANCELLED:
             report({"WARNING"}, "cancelled while preparing the creation space; no material was created")
         elif snap.state == FAILED:
-            report({"ERROR"}, f"could not prepare the creation space of A and B: {describe(snap.error)}")
+            report({"ERROR"}, f"could not prepare the creation space of {self._which()}: {describe(snap.error)}")
         return snap.state
