@@ -157,19 +157,46 @@ def test_a_worker_atlas_fit_leaves_the_ui_thread_running_in_every_native_step(bu
     call of a full fit of the built-in database (auto sweep) in the worker. The behaviour, not a wall
     time: a call that held the GIL would see no UI tick at all however long it ran. Calls that lasted
     >= 50 ms are judged (a shorter one may end before the UI thread is scheduled on a loaded machine);
-    the sweeps are the longest, so they always are. Time only selects; nothing asserts a duration."""
+    which calls last that long depends on the CPU, so the sweeps, the longest steps, are also judged on
+    their own below, on an input large enough to last on any machine. Time only selects; nothing
+    asserts a duration."""
     calls, snap = native_calls_seen_by_a_ui_loop(
         monkeypatch, lambda progress: brdfmix.Atlas(method=method, auto=True).fit(builtin, progress=progress)
     )
     assert snap.state == FINISHED, snap.error
     assert len(snap.result.names_) == len(builtin.names)
+    assert {"cluster_sweep", "reduction_sweep"} <= {name for name, _, _ in calls}
     long_calls = [(name, seconds, seen) for name, seconds, seen in calls if seconds >= 0.05]
     print(
         f"{method}: native calls {[c[0] for c in calls]}; >= 50 ms: "
         + ", ".join(f"{name} {1000 * seconds:.0f} ms ({seen} UI ticks)" for name, seconds, seen in long_calls)
     )
-    assert {name for name, _, _ in long_calls} >= {"reduction_sweep", "cluster_sweep"}
     assert [c for c in long_calls if c[2] == 0] == []
+
+
+def sweep_features(builtin, copies):
+    """The built-in database's slice features, repeated with a small deterministic jitter: an input on
+    which each sweep does enough work (hundreds of ms here) to be seen by a UI loop on any machine."""
+    X = np.asarray(builtin.slices("native").X, dtype=np.float64)
+    rng = np.random.default_rng(7)
+    return np.vstack([X * (1.0 + 0.01 * rng.standard_normal(X.shape)) for _ in range(copies)])
+
+
+@pytest.mark.parametrize("sweep", ["cluster_sweep", "reduction_sweep"])
+def test_the_sweeps_release_the_gil_for_a_ui_loop(builtin, sweep, monkeypatch):
+    """Each sweep, the longest native step of an atlas fit, lets a UI loop on this thread tick while it
+    runs in a worker. The input repeats the built-in slices three times (234 rows), so the call lasts
+    far longer than the UI loop's 1 ms tick; the duration is printed, not asserted."""
+    X = sweep_features(builtin, copies=3)
+    if sweep == "cluster_sweep":
+        work = lambda progress: native.cluster_sweep(X, k_min=2, random_state=0, progress=progress)  # noqa: E731
+    else:
+        work = lambda progress: native.reduction_sweep(X, methods=["isomap"], progress=progress)  # noqa: E731
+    calls, snap = native_calls_seen_by_a_ui_loop(monkeypatch, work)
+    assert snap.state == FINISHED, snap.error
+    (name, seconds, seen) = next(c for c in calls if c[0] == sweep)
+    print(f"{sweep}: {1000 * seconds:.0f} ms, {seen} UI ticks")
+    assert seen > 0
 
 
 # --------------------------------------------------------------------------------------------------
