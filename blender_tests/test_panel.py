@@ -530,7 +530,7 @@ def test_triangle_picker_creates_moves_live_and_renders(registered, tmp_path):
     # A + B above 1: said in the panel, nothing submitted, and Create Material refuses.
     s.weight_a = 0.9
     assert "more than 1" in props.runtime.live_error and props.runtime.live.pending == {}
-    assert any("more than 1" in t for t in labels(draw_everything()))
+    assert "more than 1" in " ".join(labels(draw_everything()))  # wrapped over lines
     with pytest.raises(RuntimeError, match="more than 1"):
         bpy.ops.brdfmix.create_material()
     s.weight_a = 0.1
