@@ -4,6 +4,8 @@ third material in name order plus six hard ones (EEVEE on software GL costs ~10 
 
     python docs/fidelity/run_full.py [--size 64] [--samples 16] [--eevee-samples 32]
     python docs/fidelity/run_full.py --report-only   # rewrite FIDELITY.md from the JSON
+
+The hold-out section comes from docs/fidelity/nielsen.json when it exists (HOLDOUT_COMMAND writes it).
 """
 
 import argparse
@@ -24,6 +26,11 @@ CREATED = [
     ("created-obsidian-fabric", "black-obsidian", "white-fabric"),
 ]
 HARD = ["chrome", "black-obsidian", "white-fabric", "gold-metallic-paint", "pink-felt", "red-plastic"]
+HOLDOUT_JSON = os.path.join(HERE, "nielsen.json")
+HOLDOUT_COMMAND = (
+    "brdfmix fidelity ../shared/data/nielsen_nbrdf --size 64 --samples 16 --eevee-samples 32 --json "
+    "> docs/fidelity/nielsen.json"
+)
 PICTURES = ["white-fabric", "pink-felt", "black-obsidian", "chrome", "brass"]
 
 
@@ -89,9 +96,19 @@ def write(result, args):
     notes = open(notes_path).read() if os.path.exists(notes_path) else None
     header_path = os.path.join(HERE, "header.md")
     header = open(header_path).read() if os.path.exists(header_path) else None
+    holdout = None
+    if os.path.exists(HOLDOUT_JSON):
+        with open(HOLDOUT_JSON) as f:
+            holdout = json.load(f)
     names = set(result["materials"])
     fidelity.write_report(
-        result, args.output, notes=notes, header=header, picture_names=[p for p in PICTURES if p in names]
+        result,
+        args.output,
+        notes=notes,
+        header=header,
+        picture_names=[p for p in PICTURES if p in names],
+        holdout=holdout,
+        holdout_command=HOLDOUT_COMMAND,
     )
 
 

@@ -37,12 +37,15 @@ def build_scene(
     margin=MARGIN,
     shadows=True,
     dome=None,
+    eevee_options=None,
 ):
     """Sphere with `material`, camera and lights [(direction_to_light (3,), irradiance (scalar or RGB))]
     in the camera frame (x right, y up, z towards the camera; the scene's world frame is that frame).
     shadows=False turns lamp shadows off (a convex sphere casts none on itself; the BSDF's own cosine
     handles the terminator). dome: the renderer's sky dome parameters (native.sky_dome()) for the
-    world instead of a uniform world of radiance world_strength."""
+    world instead of a uniform world of radiance world_strength. eevee_options: EEVEE settings to try,
+    {"scene": {path: value}, "world": {path: value}} set on scene.eevee and on the world (a path may be
+    dotted: "ray_tracing_options.trace_max_roughness"); an attribute this Blender lacks is an error."""
     scene = bpy.context.scene
     for obj in list(scene.objects):
         bpy.data.objects.remove(obj, do_unlink=True)
@@ -119,7 +122,23 @@ def build_scene(
         eevee = scene.eevee
         eevee.taa_render_samples = samples
         render.filter_size = 0.0 if hasattr(render, "filter_size") else None
+        for target, settings in (
+            (eevee, (eevee_options or {}).get("scene", {})),
+            (world, (eevee_options or {}).get("world", {})),
+        ):
+            for path, value in settings.items():
+                _set_path(target, path, value)
     return scene
+
+
+def _set_path(obj, path, value):
+    """obj.a.b = value for path "a.b"; RuntimeError naming the attribute when this Blender lacks it."""
+    *parents, last = path.split(".")
+    for part in parents:
+        obj = getattr(obj, part)
+    if not hasattr(obj, last):
+        raise RuntimeError(f"Blender {bpy.app.version_string} has no EEVEE setting '{path}' on {type(obj).__name__}")
+    setattr(obj, last, value)
 
 
 def dome_radiance_nodes(tree, dome):

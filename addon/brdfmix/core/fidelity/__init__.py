@@ -46,7 +46,7 @@ from .metrics import (
     image_metrics,
     summarize,
 )
-from .report import GOALS, shortcomings, write_pictures, write_report
+from .report import GOALS, P90_GOAL, env_p90, holdout_section, shortcomings, write_pictures, write_report
 from .run import (
     CALIBRATION,
     CALIBRATION_ALBEDO,
@@ -78,6 +78,7 @@ __all__ = [
     "GOALS",
     "JOB_SCRIPT",
     "LAMP_SKY",
+    "P90_GOAL",
     "SUN_SAMPLE_FACTOR",
     "SUN_SETUPS",
     "SUN_SUPERSAMPLING",
@@ -88,6 +89,8 @@ __all__ = [
     "blender_environment",
     "blender_version",
     "comparison_mask",
+    "env_p90",
+    "holdout_section",
     "image_metrics",
     "public",
     "run_blender",

@@ -53,8 +53,12 @@ GOALS = [
 ]
 
 
-def write_report(result, path, notes=None, picture_names=None, picture_setup="sun30", header=None):
-    """docs/FIDELITY.md: medians against the goals, per-material rows, pictures, shortcomings."""
+def write_report(
+    result, path, notes=None, picture_names=None, picture_setup="sun30", header=None, holdout=None, holdout_command=None
+):
+    """docs/FIDELITY.md: medians against the goals, per-material rows, pictures, shortcomings; with
+    `holdout` (the public result of a run on a database never used to choose the fit, made by
+    `holdout_command`), its own section compared with this run (holdout_section)."""
     rows = result["rows"]
     folder = os.path.join(os.path.dirname(os.path.abspath(path)), "fidelity")
     worst = [r["material"] for r in sorted(rows, key=lambda r: -r["fit_cycles_vs_measured_delta_e_mean"])[:3]]
@@ -113,17 +117,59 @@ def write_report(result, path, notes=None, picture_names=None, picture_setup="su
     for key, label, goal in GOALS:
         if key in med:
             L.append(f"| {label} | {med[key]:.3f} | <= {goal} | {'yes' if med[key] <= goal else 'no'} |")
+    p90 = env_p90(rows)
+    L.append(
+        f"| p90 of per-material env dE00 of (a) (database materials, not created) | {p90:.3f} | <= {P90_GOAL} | "
+        f"{'yes' if p90 <= P90_GOAL else 'no'} |"
+    )
     rb = med["constant_cycles_vs_measured_rel_rmse"]
     L.append(
         f"| median rel RMSE of (a) vs 0.5 x (b) ({0.5 * rb:.3f}) | {med['fit_cycles_vs_measured_rel_rmse']:.3f} | "
         f"<= {0.5 * rb:.3f} | {'yes' if med['fit_cycles_vs_measured_rel_rmse'] <= 0.5 * rb else 'no'} |"
     )
 
-    def num(v, f):
-        return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, f)
-
+    L += [""] + _medians_table(med)
     L += [
         "",
+        "## Calibration (Lambert albedo (0.6, 0.4, 0.2), Blender vs closed form in our renderer)",
+        "",
+        "| engine | dE mean | dE p95 | rel RMSE | albedo error | albedo ring | suns dE | env dE |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for e, c in result["calibration"].items():
+        suns = np.mean([c[f"{n}_delta_e_mean"] for n in SUN_SETUPS])
+        L.append(
+            f"| {e} | {c['delta_e_mean']:.3f} | {c['delta_e_p95']:.3f} | {c['rel_rmse']:.4f} | "
+            f"{c['albedo_error']:.4f} | {c['albedo_ring_error']:.4f} | {suns:.3f} | "
+            f"{_num(c.get('env_delta_e_mean'), '.3f')} |"
+        )
+    L += ["", "## Per material", ""] + _material_table(rows, med)
+    L += [
+        "",
+        f"## Side by side ({picture_setup}): measured | Cycles fit | "
+        + ("EEVEE fit | " if has_eevee else "")
+        + "constant (Cycles) | Principled-like (Cycles)",
+        "",
+    ]
+    for n in pic_names:
+        L.append(f"![{n}](fidelity/{os.path.basename(pics[n])})")
+        L.append("")
+    L += ["## Where it falls short", "", shortcomings(result)]
+    if notes:
+        L += ["", notes.strip()]
+    if holdout is not None:
+        L += [""] + holdout_section(holdout, result, holdout_command)
+    L.append("")
+    atomic.write_text(path, "\n".join(L))
+    return path
+
+
+def _num(v, f):
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, f)
+
+
+def _medians_table(med):
+    L = [
         "| median of | dE | env dE | rel RMSE | albedo ring | albedo px | suns dE | lamp sky dE |",
         "|---|---|---|---|---|---|---|---|",
     ]
@@ -143,30 +189,17 @@ def write_report(result, path, notes=None, picture_names=None, picture_setup="su
         L.append(
             f"| {label} | {g('delta_e_mean'):.2f} | {g('env_delta_e_mean'):.2f} | {g('rel_rmse'):.3f} | "
             f"{g('albedo_ring_error'):.3f} | {g('albedo_error'):.3f} | {suns:.2f} | "
-            f"{num(g('lamp_sky_delta_e_mean'), '.2f')} |"
+            f"{_num(g('lamp_sky_delta_e_mean'), '.2f')} |"
         )
-    L += [
-        "",
-        "## Calibration (Lambert albedo (0.6, 0.4, 0.2), Blender vs closed form in our renderer)",
-        "",
-        "| engine | dE mean | dE p95 | rel RMSE | albedo error | albedo ring | suns dE | env dE |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for e, c in result["calibration"].items():
-        suns = np.mean([c[f"{n}_delta_e_mean"] for n in SUN_SETUPS])
-        L.append(
-            f"| {e} | {c['delta_e_mean']:.3f} | {c['delta_e_p95']:.3f} | {c['rel_rmse']:.4f} | "
-            f"{c['albedo_error']:.4f} | {c['albedo_ring_error']:.4f} | {suns:.3f} | "
-            f"{num(c.get('env_delta_e_mean'), '.3f')} |"
-        )
-    L += [
-        "",
-        "## Per material",
-        "",
-        "| material | (a) dE | (a) env dE | (a) p95 | (a) rel RMSE | (a) alb ring | ours dE | ours rel RMSE | "
-        "(b) dE | (b) rel RMSE | (c) dE | (c) rel RMSE | bridge dE | C-E dE | C-E suns dE |",
-        "|---" * 16 + "|",
-    ]
+    return L
+
+
+def _material_table(rows, med):
+    num = _num
+
+    def ce_suns(g):
+        v = [g(f"cycles_vs_eevee_{n}_delta_e_mean") for n in SUN_SETUPS]
+        return None if any(x is None for x in v) else float(np.mean(v))
 
     def line(name, g):
         return (
@@ -180,29 +213,70 @@ def write_report(result, path, notes=None, picture_names=None, picture_setup="su
             f"{num(ce_suns(g), '.2f')} |"
         )
 
-    def ce_suns(g):
-        v = [g(f"cycles_vs_eevee_{n}_delta_e_mean") for n in SUN_SETUPS]
-        return None if any(x is None for x in v) else float(np.mean(v))
-
+    L = [
+        "| material | (a) dE | (a) env dE | (a) p95 | (a) rel RMSE | (a) alb ring | ours dE | ours rel RMSE | "
+        "(b) dE | (b) rel RMSE | (c) dE | (c) rel RMSE | bridge dE | C-E dE | C-E suns dE |",
+        "|---" * 16 + "|",
+    ]
     for r in rows:
         L.append(line(r["material"] + (" (created)" if r.get("created") else ""), r.get))
     L.append(line("**median**", med.get))
+    return L
+
+
+P90_GOAL = 1.0
+# A hold-out set passes when each of these is within HOLDOUT_TOLERANCE of the main run's.
+HOLDOUT_TOLERANCE = 0.2
+
+
+def env_p90(rows):
+    """The 90th percentile of per-material env dE00 of (a) over the database (not created) materials."""
+    return float(
+        np.percentile([r["fit_cycles_vs_measured_env_delta_e_mean"] for r in rows if not r.get("created")], 90)
+    )
+
+
+def holdout_section(holdout, result, command=None):
+    """Markdown lines: a run on a hold-out database (never used to choose the fit) beside the main run:
+    median env dE00, median dE00 over the four setups and the p90 of per-material env dE00, each
+    passing when within HOLDOUT_TOLERANCE of the main run's database materials; the medians table; its
+    per-material rows."""
+    rows = holdout["rows"]
+    main = result.get("medians_merl") or result["medians"]
+    hmed = holdout["medians"]
+    L = [
+        f"## Hold-out set: {len(rows)} materials of `{holdout['database']}` (never used to choose the fit)",
+        "",
+        f"Blender {holdout['blender']}, {holdout['size']}x{holdout['size']} px, Cycles {holdout['samples']} samples "
+        f"(the factors above), EEVEE {holdout['eevee_samples']} samples on {len(holdout.get('eevee_materials', []))} "
+        f"materials, {holdout['n_lobes']} lobes, {holdout['n_bins']} bins, match_albedo {holdout['match_albedo']}; "
+        f"total {holdout['total_seconds']} s.",
+    ]
+    if command:
+        L += ["", "<!-- check_docs: not run: a Blender run of several minutes -->", "```sh", command, "```"]
     L += [
         "",
-        f"## Side by side ({picture_setup}): measured | Cycles fit | "
-        + ("EEVEE fit | " if has_eevee else "")
-        + "constant (Cycles) | Principled-like (Cycles)",
-        "",
+        f"| quantity | {os.path.basename(result['database'].rstrip('/'))} ({sum(not r.get('created') for r in result['rows'])}) | "
+        f"{os.path.basename(holdout['database'].rstrip('/'))} ({len(rows)}) | ratio | within {HOLDOUT_TOLERANCE:.0%} |",
+        "|---|---|---|---|---|",
     ]
-    for n in pic_names:
-        L.append(f"![{n}](fidelity/{os.path.basename(pics[n])})")
-        L.append("")
-    L += ["## Where it falls short", "", shortcomings(result)]
-    if notes:
-        L += ["", notes.strip()]
-    L.append("")
-    atomic.write_text(path, "\n".join(L))
-    return path
+    for label, a, b in (
+        (
+            "median env dE00 of (a)",
+            main["fit_cycles_vs_measured_env_delta_e_mean"],
+            hmed["fit_cycles_vs_measured_env_delta_e_mean"],
+        ),
+        (
+            "median dE00 of (a), mean over the 4 setups",
+            main["fit_cycles_vs_measured_delta_e_mean"],
+            hmed["fit_cycles_vs_measured_delta_e_mean"],
+        ),
+        ("p90 of per-material env dE00 of (a)", env_p90(result["rows"]), env_p90(rows)),
+    ):
+        ok = b <= (1 + HOLDOUT_TOLERANCE) * a
+        L.append(f"| {label} | {a:.3f} | {b:.3f} | {b / a:.2f} | {'yes' if ok else 'no'} |")
+    L += [""] + _medians_table(hmed) + ["", "Per material:", ""] + _material_table(rows, hmed)
+    return L
 
 
 def shortcomings(result):
