@@ -5,7 +5,8 @@ third material in name order plus six hard ones (EEVEE on software GL costs ~10 
     python docs/fidelity/run_full.py [--size 64] [--samples 16] [--eevee-samples 32]
     python docs/fidelity/run_full.py --report-only   # rewrite FIDELITY.md from the JSON
 
-The hold-out section comes from docs/fidelity/nielsen.json when it exists (HOLDOUT_COMMAND writes it).
+The hold-out section comes from docs/fidelity/nielsen.json when it exists (HOLDOUT_COMMAND writes it),
+with docs/fidelity/nielsen_notes.md after its tables.
 """
 
 import argparse
@@ -96,10 +97,13 @@ def write(result, args):
     notes = open(notes_path).read() if os.path.exists(notes_path) else None
     header_path = os.path.join(HERE, "header.md")
     header = open(header_path).read() if os.path.exists(header_path) else None
-    holdout = None
+    holdout = holdout_notes = None
     if os.path.exists(HOLDOUT_JSON):
         with open(HOLDOUT_JSON) as f:
             holdout = json.load(f)
+        holdout_notes_path = os.path.join(HERE, "nielsen_notes.md")
+        if os.path.exists(holdout_notes_path):
+            holdout_notes = open(holdout_notes_path).read()
     names = set(result["materials"])
     fidelity.write_report(
         result,
@@ -109,6 +113,7 @@ def write(result, args):
         picture_names=[p for p in PICTURES if p in names],
         holdout=holdout,
         holdout_command=HOLDOUT_COMMAND,
+        holdout_notes=holdout_notes,
     )
 
 

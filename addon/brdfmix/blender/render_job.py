@@ -8,7 +8,7 @@ optional "engines"} or {"name", "osl": SHADER.osl, "include_dirs": [...], option
 (compiled with Cycles' own OSL compiler and rendered through a Script node with Cycles' OSL shading system;
 Cycles only)] (optional "kind" of either: a setup's "skip_kinds" leaves it out), "setups": [{"name", "lights": [[dir, rgb], ...], "world": w, optional "dome": {sky dome parameters} (the world
 is then render_scene's dome node tree), optional "engines": [...],
-"sample_factor": k or "sample_factors": {engine: k}, "skip_kinds": [...]}],
+"sample_factor": k or "sample_factors": {engine: k}, "skip_kinds": [...], "eevee_options": {...} (overrides the job's)}],
 "out_dir": DIR, optional "eevee_options": render_scene.build_scene's}. Writes DIR/<material>__<engine>__<setup>.exr (linear float RGBA, top row first in the
 file) and DIR/blender.json (Blender version, engine ids, seconds per render). Lights are in the camera
 frame of brdfmix's renderer; the scene is render_scene.build_scene's (sun lamps of angle 0, no shadows:
@@ -117,7 +117,7 @@ def run(job):
                 * setup.get("sample_factors", {}).get(engine, setup.get("sample_factor", 1)),
                 margin=job["margin"],
                 shadows=False,
-                eevee_options=job.get("eevee_options"),
+                eevee_options=setup.get("eevee_options", job.get("eevee_options")),
             )
             if any("osl" in m for m in job["materials"]):
                 scene.cycles.shading_system = True  # OSL (CPU): Script nodes need it; Blender's nodes run on it too

@@ -54,7 +54,15 @@ GOALS = [
 
 
 def write_report(
-    result, path, notes=None, picture_names=None, picture_setup="sun30", header=None, holdout=None, holdout_command=None
+    result,
+    path,
+    notes=None,
+    picture_names=None,
+    picture_setup="sun30",
+    header=None,
+    holdout=None,
+    holdout_command=None,
+    holdout_notes=None,
 ):
     """docs/FIDELITY.md: medians against the goals, per-material rows, pictures, shortcomings; with
     `holdout` (the public result of a run on a database never used to choose the fit, made by
@@ -158,7 +166,7 @@ def write_report(
     if notes:
         L += ["", notes.strip()]
     if holdout is not None:
-        L += [""] + holdout_section(holdout, result, holdout_command)
+        L += [""] + holdout_section(holdout, result, holdout_command, holdout_notes)
     L.append("")
     atomic.write_text(path, "\n".join(L))
     return path
@@ -236,7 +244,7 @@ def env_p90(rows):
     )
 
 
-def holdout_section(holdout, result, command=None):
+def holdout_section(holdout, result, command=None, notes=None):
     """Markdown lines: a run on a hold-out database (never used to choose the fit) beside the main run:
     median env dE00, median dE00 over the four setups and the p90 of per-material env dE00, each
     passing when within HOLDOUT_TOLERANCE of the main run's database materials; the medians table; its
@@ -245,7 +253,8 @@ def holdout_section(holdout, result, command=None):
     main = result.get("medians_merl") or result["medians"]
     hmed = holdout["medians"]
     L = [
-        f"## Hold-out set: {len(rows)} materials of `{holdout['database']}` (never used to choose the fit)",
+        f"## Hold-out set: {len(rows)} materials of `{os.path.realpath(holdout['database'])}` "
+        "(never used to choose the fit)",
         "",
         f"Blender {holdout['blender']}, {holdout['size']}x{holdout['size']} px, Cycles {holdout['samples']} samples "
         f"(the factors above), EEVEE {holdout['eevee_samples']} samples on {len(holdout.get('eevee_materials', []))} "
@@ -276,6 +285,8 @@ def holdout_section(holdout, result, command=None):
         ok = b <= (1 + HOLDOUT_TOLERANCE) * a
         L.append(f"| {label} | {a:.3f} | {b:.3f} | {b / a:.2f} | {'yes' if ok else 'no'} |")
     L += [""] + _medians_table(hmed) + ["", "Per material:", ""] + _material_table(rows, hmed)
+    if notes:
+        L += ["", notes.strip()]
     return L
 
 
