@@ -134,6 +134,53 @@ def test_identity_hash_depends_on_content_not_location(merl_folder, tmp_path):
     assert brdfmix.open_database(other, cache_dir=tmp_path).identity()["content_hash"] != a["content_hash"]
 
 
+def _hash_of_slices(folder):
+    """The content hash as its definition says (names + native slices' bytes), from an uncached read."""
+    import hashlib
+
+    db = brdfmix.open_database(folder)
+    base = db.slices("native", use_cache=False)
+    h = hashlib.sha256("\n".join(db.names).encode("utf-8"))
+    h.update(np.ascontiguousarray(base.X).tobytes())
+    h.update(np.ascontiguousarray(base.valid).tobytes())
+    return h.hexdigest()[:32]
+
+
+def test_identity_is_cached_by_file_stamps(merl_folder, tmp_path):
+    """The content hash is stored keyed by the files' stamps: a file rewritten behind the cache's back
+    (same size, same mtime) is not re-read, a touched or modified file is."""
+    folder = tmp_path / "db"
+    shutil.copytree(merl_folder, folder)
+    cache = tmp_path / "cache"
+    first = brdfmix.open_database(folder, cache_dir=cache).identity()
+    assert first["content_hash"] == _hash_of_slices(folder)
+    assert len(list((cache / "identity").iterdir())) == 1
+    path = folder / "lambert-test.binary"
+    st = os.stat(path)
+    values, valid = native.read_merl(path)
+    native.write_merl(path, values * 3, valid)
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
+    changed = _hash_of_slices(folder)
+    assert changed != first["content_hash"]  # the content did change ...
+    assert brdfmix.open_database(folder, cache_dir=cache).identity() == first  # ... unseen: same stamps
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # touched: a new stamp
+    assert brdfmix.open_database(folder, cache_dir=cache).identity()["content_hash"] == changed
+    # Touched again without a change of content: recomputed, the same hash.
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 2 * 10**9))
+    assert brdfmix.open_database(folder, cache_dir=cache).identity()["content_hash"] == changed
+    assert len(list((cache / "identity").iterdir())) == 3
+
+
+def test_identity_cache_entry_damaged_is_recomputed(merl_folder, tmp_path):
+    cache = tmp_path / "cache"
+    first = brdfmix.open_database(merl_folder, cache_dir=cache).identity()
+    (entry,) = (cache / "identity").iterdir()
+    for garbage in ("", "not a hash", "0" * 31, "z" * 32):
+        entry.write_text(garbage)
+        assert brdfmix.open_database(merl_folder, cache_dir=cache).identity() == first
+        assert entry.read_text() == first["content_hash"]  # and rewritten
+
+
 def test_unknown_material_suggests_the_closest(merl_folder):
     db = brdfmix.open_database(merl_folder)
     with pytest.raises(brdfmix.InvalidArgument, match="did you mean 'chrome'"):

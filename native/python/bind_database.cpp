@@ -27,13 +27,18 @@ py::tuple table_to_numpy(TabularBrdf&& t) {
   return py::make_tuple(values, valid);
 }
 
-TabularBrdf table_from_numpy(const py::array_t<float, py::array::c_style | py::array::forcecast>& values,
-                             const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& valid) {
+void check_table_shape(const py::array_t<float, py::array::c_style | py::array::forcecast>& values,
+                       const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& valid) {
   if (values.size() != py::ssize_t(merl::kValues))
     throw InvalidArgument("table values must have shape (3, 90, 90, 180), got " + std::to_string(values.size()) +
                           " values");
   if (valid.size() != py::ssize_t(merl::kSamples))
     throw InvalidArgument("table mask must have shape (90, 90, 180), got " + std::to_string(valid.size()) + " values");
+}
+
+TabularBrdf table_from_numpy(const py::array_t<float, py::array::c_style | py::array::forcecast>& values,
+                             const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& valid) {
+  check_table_shape(values, valid);
   TabularBrdf t;
   std::memcpy(t.values.data(), values.data(), merl::kValues * sizeof(float));
   std::memcpy(t.valid.data(), valid.data(), merl::kSamples);
@@ -159,10 +164,10 @@ void bind_database(py::module_& m) {
       "write_merl",
       [](const py::object& path, const py::array_t<float, py::array::c_style | py::array::forcecast>& values,
          const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& valid) {
-        TabularBrdf t = table_from_numpy(values, valid);
+        check_table_shape(values, valid);
         const std::string p = fs_path(path);
-        py::gil_scoped_release release;
-        write_merl(p, t);
+        py::gil_scoped_release release;  // the arrays stay referenced (alive) by the arguments
+        write_merl(p, values.data(), valid.data());
       },
       py::arg("path"), py::arg("values"), py::arg("valid"), "Write a table as a MERL .binary (atomically).");
   m.def(

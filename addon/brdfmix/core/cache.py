@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from . import atomic
+from .errors import InvalidArgument
 
 CACHE_FORMAT = 1
 
@@ -74,6 +75,34 @@ class ArrayPairCache:
             save_array_atomically(self._path(key, "valid"), valid)
             save_array_atomically(self._path(key, "rgb"), rgb)
         except OSError:
+            pass
+
+
+class TextCache:
+    """Short text values (content hashes) under `root/<folder>/<key>.txt`, keyed like the slices by
+    file stamps: what costs a pass over the data is paid once per content, not once per process."""
+
+    def __init__(self, root=None, folder="identity"):
+        self.root = Path(root) if root is not None else default_cache_dir()
+        self.folder = folder
+
+    def _path(self, key):
+        return self.root / self.folder / f"{key}.txt"
+
+    def load(self, key):
+        """The stored text, or None when absent or unreadable."""
+        try:
+            return self._path(key).read_text(encoding="ascii").strip() or None
+        except (OSError, ValueError):
+            return None
+
+    def store(self, key, text):
+        """Best effort, atomically (a cache that cannot be written only costs the recomputation)."""
+        path = self._path(key)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            atomic.write_text(path, text)
+        except (OSError, InvalidArgument):  # unwritable, or the folder replaced by a file meanwhile
             pass
 
 

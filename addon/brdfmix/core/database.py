@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from . import limits
-from .cache import CACHE_FORMAT, ArrayPairCache, SliceCache, content_key
+from .cache import CACHE_FORMAT, ArrayPairCache, SliceCache, TextCache, content_key
 from .errors import KNOB, InvalidArgument, argument_error
 from .native import native
 
@@ -94,6 +94,7 @@ class Database:
         self._db = native_db
         self._cache = SliceCache(cache_dir)
         self._tables = ArrayPairCache(cache_dir, folder="tables")
+        self._hashes = TextCache(cache_dir, folder="identity")
         self._names = tuple(native_db.names)
 
     # --- identity -------------------------------------------------------------------------
@@ -136,7 +137,17 @@ class Database:
     def identity(self):
         """Name and content hash of this database (recipes record it). The hash covers the names and
         the native slices' bytes: the same materials give the same hash on any machine, wherever
-        the files live, and any change to a material's data changes it."""
+        the files live, and any change to a material's data changes it. Computing it reads every
+        slice, so it is cached on disk keyed by the files' stamps (path, size, mtime_ns of each, as
+        the slices are): a changed, touched or moved file recomputes it."""
+        key = content_key(CACHE_FORMAT, "identity", self.kind, list(self._names), self._material_stamps())
+        digest = self._hashes.load(key)
+        if digest is None or len(digest) != 32 or any(c not in "0123456789abcdef" for c in digest):
+            digest = self._content_hash()
+            self._hashes.store(key, digest)
+        return {"kind": self.kind, "path": self.path, "materials": len(self), "content_hash": digest}
+
+    def _content_hash(self):
         import hashlib
 
         base = self.slices("native")
@@ -144,7 +155,7 @@ class Database:
         h.update("\n".join(self._names).encode("utf-8"))
         h.update(np.ascontiguousarray(base.X).tobytes())
         h.update(np.ascontiguousarray(base.valid).tobytes())
-        return {"kind": self.kind, "path": self.path, "materials": len(self), "content_hash": h.hexdigest()[:32]}
+        return h.hexdigest()[:32]
 
     # --- materials ------------------------------------------------------------------------
     def material(self, name):

@@ -1,9 +1,11 @@
 #include "brdfmix/io/merl_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <vector>
 
 #include "brdfmix/base/atomic_file.h"
 #include "brdfmix/base/error.h"
@@ -119,25 +121,29 @@ TabularBrdf read_merl(const std::string& path) { return MerlFile(path).table(); 
 void write_merl(const std::string& path, const TabularBrdf& table) {
   if (table.values.size() != merl::kValues || table.valid.size() != merl::kSamples)
     throw InvalidArgument("write_merl: the table does not have the MERL grid's size");
-  std::vector<unsigned char> bytes(kMerlFileBytes);
-  const int32_t dims[3] = {merl::kThetaH, merl::kThetaD, merl::kPhiD};
-  std::memcpy(bytes.data(), dims, sizeof dims);
-  unsigned char* out = bytes.data() + kDataOffset;
-  parallel_for(
-      merl::kSamples,
-      [&](std::size_t begin, std::size_t end) {
-        for (int c = 0; c < 3; ++c) {
-          const double scale = merl::kChannelScale[c];
-          for (std::size_t s = begin; s < end; ++s) {
-            const float f = table.at(c, s);
-            const double v = (table.valid[s] && std::isfinite(f)) ? double(f) / scale : -1.0;
-            std::memcpy(out + (std::size_t(c) * merl::kSamples + s) * sizeof(double), &v, sizeof v);
-          }
-        }
-      },
-      1 << 16);
+  write_merl(path, table.values.data(), table.valid.data());
+}
+
+void write_merl(const std::string& path, const float* values, const uint8_t* valid) {
+  // Converted and written in blocks (1 MB of float64): no 35 MB staging buffer to zero, fault in and
+  // free, so writing costs about what the file system takes for the bytes.
+  constexpr std::size_t kBlock = std::size_t(1) << 17;
   write_file_atomically(path, [&](std::ostream& os) {
-    os.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    const int32_t dims[3] = {merl::kThetaH, merl::kThetaD, merl::kPhiD};
+    os.write(reinterpret_cast<const char*>(dims), sizeof dims);
+    std::vector<double> block(kBlock);
+    for (int c = 0; c < 3; ++c) {
+      const double scale = merl::kChannelScale[c];
+      const float* channel = values + std::size_t(c) * merl::kSamples;
+      for (std::size_t begin = 0; begin < merl::kSamples; begin += kBlock) {
+        const std::size_t n = std::min(kBlock, merl::kSamples - begin);
+        for (std::size_t i = 0; i < n; ++i) {
+          const float f = channel[begin + i];
+          block[i] = (valid[begin + i] && std::isfinite(f)) ? double(f) / scale : -1.0;
+        }
+        os.write(reinterpret_cast<const char*>(block.data()), std::streamsize(n * sizeof(double)));
+      }
+    }
   });
 }
 

@@ -47,6 +47,8 @@ TabularBrdf read_merl(const std::string& path);
 /// Writes a table as a MERL .binary (invalid samples written as -1), atomically. A table read from
 /// such a file writes back bit-exactly.
 void write_merl(const std::string& path, const TabularBrdf& table);
+/// The same from a table's arrays: values #merl::kValues channel-major, valid #merl::kSamples.
+void write_merl(const std::string& path, const float* values, const uint8_t* valid);
 
 /// A Material over a MERL file.
 MaterialPtr open_merl_material(const std::string& path);
