@@ -688,6 +688,92 @@ struct DelaunayLP::Impl : Frame {
     return v;
   }
 
+  // Whether every kept point off the simplex v lies strictly outside its circumsphere (by the margin
+  // is_delaunay allows inside): no cospherical tie, so v is the triangulation's simplex whatever the
+  // tie rule, and the double test cannot be wrong (its error is far below the margin).
+  bool is_strictly_delaunay(const Eigen::VectorXi& v) const {
+    Eigen::MatrixXd A(d + 1, d + 1);
+    Eigen::VectorXd rhs(d + 1);
+    for (int i = 0; i <= d; ++i) {
+      A.row(i).head(d) = coords.row(v[i]);
+      A(i, d) = 1.0;
+      rhs[i] = coords.row(v[i]).squaredNorm();
+    }
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+    if (lu.rank() < d + 1) return false;
+    const Eigen::VectorXd ab = lu.solve(rhs);
+    const double margin = 1e-9 * scale * scale;
+    for (int p : var) {
+      if (std::find(v.data(), v.data() + v.size(), p) != v.data() + v.size()) continue;
+      const double r = coords.row(p).squaredNorm() - coords.row(p).dot(ab.head(d)) - ab[d];
+      if (!(r > margin)) return false;
+    }
+    return true;
+  }
+
+  // Walks from the Delaunay simplex `start` towards x (x outside it): across the facet opposite the
+  // most negative barycentric coordinate to the neighbour there, the facet's pencil of spheres
+  // pushed across it until it meets its first point. Returns a location only when x ends strictly
+  // inside a strictly Delaunay simplex (then that simplex is the only one containing x, and the LP
+  // would give it too); empty on a tie, the hull boundary, a face or too many steps: the LP decides.
+  DelaunayLocation walk(const Eigen::VectorXi& start, const Eigen::VectorXd& x) const {
+    Eigen::VectorXi S = start;
+    for (int step = 0; step < 4 * (d + 1); ++step) {
+      const Eigen::VectorXd l = barycentric_in(S, x);
+      if (!l.allFinite()) return DelaunayLocation{};
+      Eigen::Index out;
+      const double lmin = l.minCoeff(&out);
+      if (lmin >= kHintMargin) {
+        if (step == 0 || !is_strictly_delaunay(S)) return DelaunayLocation{};
+        return clamped_location(l, S);
+      }
+      if (lmin > -kHintMargin) return DelaunayLocation{};  // on a face: the LP's tie rule
+      // The facet F = S without vertex `out`; its sphere pencil: centre c0 + lambda n.
+      std::vector<int> F;
+      for (int i = 0; i <= d; ++i)
+        if (i != out) F.push_back(S[i]);
+      const Eigen::VectorXd f0 = coords.row(F[0]).transpose();
+      Eigen::MatrixXd E(d, d - 1);
+      for (int j = 1; j < d; ++j) E.col(j - 1) = coords.row(F[j]).transpose() - f0;
+      Eigen::VectorXd n;
+      Eigen::VectorXd c0 = f0;
+      if (d > 1) {
+        const Eigen::MatrixXd G = E.transpose() * E;
+        const Eigen::VectorXd mu = G.fullPivLu().solve(0.5 * G.diagonal());
+        c0 += E * mu;
+        Eigen::HouseholderQR<Eigen::MatrixXd> qr(E);
+        n = Eigen::MatrixXd(qr.householderQ()).col(d - 1);
+      } else {
+        n = Eigen::VectorXd::Ones(1);
+      }
+      const Eigen::VectorXd s_out = coords.row(S[out]).transpose();
+      if (n.dot(s_out - f0) > 0) n = -n;  // n points away from the vertex left behind
+      const double spread = scale;
+      int best = -1;
+      double best_lambda = std::numeric_limits<double>::infinity(), second = best_lambda;
+      for (int p : var) {
+        const Eigen::VectorXd y = coords.row(p).transpose();
+        const double side = n.dot(y - f0);
+        if (!(side > 1e-9 * spread)) continue;  // not strictly beyond F (F's own points included)
+        // |c - y|^2 = |c - f0|^2 with c = c0 + lambda n.
+        const double lambda = (f0.squaredNorm() - y.squaredNorm() - 2.0 * c0.dot(f0 - y)) / (2.0 * n.dot(f0 - y));
+        if (lambda < best_lambda) {
+          second = best_lambda;
+          best_lambda = lambda;
+          best = p;
+        } else if (lambda < second) {
+          second = lambda;
+        }
+      }
+      if (best < 0) return DelaunayLocation{};  // F is on the hull: x is outside or on it
+      if (second - best_lambda <= 1e-9 * (std::abs(best_lambda) + spread)) return DelaunayLocation{};  // a tie
+      F.push_back(best);
+      std::sort(F.begin(), F.end());
+      S = Eigen::Map<const Eigen::VectorXi>(F.data(), Eigen::Index(F.size()));
+    }
+    return DelaunayLocation{};
+  }
+
   // Location of x (#d, in the frame) or an empty location (no vertices) when x is outside the hull.
   DelaunayLocation locate_in_frame(const Eigen::VectorXd& x, const Eigen::VectorXi* hint, int pulls = 0) const {
     if (hint && hint->size() == d + 1 && is_delaunay(*hint)) {
@@ -696,6 +782,10 @@ struct DelaunayLP::Impl : Frame {
       // other simplices, e.g. a sequence along a hull edge): one of those containing x, with the
       // same (unique) weights as any other.
       if (l.allFinite() && l.minCoeff() >= -kRoundoff) return clamped_location(l, *hint);
+      // Outside it: walk to x's simplex (a drag or a sequence crosses into a neighbour), the LP only
+      // when the walk cannot decide.
+      DelaunayLocation r = walk(*hint, x);
+      if (r.vertices.size() > 0) return r;
     }
     std::vector<int> cell;
     std::vector<double> weight;

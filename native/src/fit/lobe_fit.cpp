@@ -474,6 +474,94 @@ void copy_nearest_node(const std::vector<int>& bin_has, int b, LobeModel& model)
     for (int c = 0; c < 3; ++c) model.term(t, b)[c] = model.term(t, src)[c];
 }
 
+// The model at every sample, as LobeModel::eval computes it (the same calls and operation order, so
+// the same bits), with what does not depend on the colours computed once per fit: each sample's GGX
+// value per lobe. The stages after the colour solve rescale colours only, so the four passes over
+// the samples (albedo match, energy cap, reported albedo, objective) share one set of lobe values.
+class ModelAtSamples {
+ public:
+  ModelAtSamples(const LobeModel& model, const FitSampleSet& set) : set_(set), K_(model.n_lobes) {
+    g_.assign(set.size() * std::size_t(K_), 0.0);
+    parallel_for(
+        std::size_t(set.n_bins),
+        [&](std::size_t begin, std::size_t end) {
+          for (std::size_t b = begin; b < end; ++b)
+            for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s)
+              for (int k = 0; k < K_; ++k)
+                g_[std::size_t(s) * K_ + k] = ggx_brdf(model.alphas[k], &set.wi[3 * s], &set.wo[3 * b], model.smith);
+        },
+        1);
+  }
+  // Colours of node b's view (LobeModel::colours_at), for every sample of that node.
+  struct Node {
+    bool lit = false;  // both wo above the horizon (eval's early return otherwise)
+    double d[3], l[12];
+  };
+  Node node(const LobeModel& model, int b) const {
+    Node n;
+    n.lit = set_.wo[3 * b + 2] > 0;
+    if (n.lit) model.colours_at(set_.wo[3 * b + 2], n.d, n.l);
+    return n;
+  }
+  void eval(const Node& n, int s, double rgb[3]) const {
+    rgb[0] = rgb[1] = rgb[2] = 0;
+    if (set_.wi[3 * s + 2] <= 0 || !n.lit) return;
+    for (int c = 0; c < 3; ++c) rgb[c] = n.d[c] / kPi;
+    for (int k = 0; k < K_; ++k) {
+      const double g = g_[std::size_t(s) * K_ + k];
+      for (int c = 0; c < 3; ++c) rgb[c] += n.l[3 * k + c] * g;
+    }
+  }
+
+ private:
+  const FitSampleSet& set_;
+  int K_;
+  std::vector<double> g_;
+};
+
+std::vector<double> albedo_at_samples(const LobeModel& model, const FitSampleSet& set, const ModelAtSamples& at) {
+  std::vector<double> a(std::size_t(set.n_bins) * 3, 0.0);
+  for (int b = 0; b < set.n_bins; ++b) {
+    const ModelAtSamples::Node n = at.node(model, b);
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
+      double rgb[3];
+      at.eval(n, s, rgb);
+      for (int c = 0; c < 3; ++c) a[3 * b + c] += set.weight[s] * set.wi[3 * s + 2] * rgb[c];
+    }
+  }
+  return a;
+}
+
+double objective_at_samples(const LobeModel& model, const FitSamples& samples, const ModelAtSamples& at,
+                            std::vector<double>* per_bin_error, double* relative_error) {
+  const FitSampleSet& set = *samples.set;
+  double total = 0, total_ref = 0;
+  if (per_bin_error) per_bin_error->assign(std::size_t(set.n_bins), std::numeric_limits<double>::quiet_NaN());
+  for (int b = 0; b < set.n_bins; ++b) {
+    double e = 0, ref = 0;
+    bool any = false;
+    const ModelAtSamples::Node n = at.node(model, b);
+    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
+      if (!samples.valid[s]) continue;
+      any = true;
+      const double ci = set.wi[3 * s + 2];
+      double rgb[3];
+      at.eval(n, s, rgb);
+      for (int c = 0; c < 3; ++c) {
+        const double gm = std::cbrt(std::max(rgb[c] * ci, 0.0));
+        const double gy = std::cbrt(std::max(double(samples.values[3 * s + c]) * ci, 0.0));
+        e += set.weight[s] * (gm - gy) * (gm - gy);
+        ref += set.weight[s] * gy * gy;
+      }
+    }
+    total += e;
+    total_ref += ref;
+    if (per_bin_error && any) (*per_bin_error)[b] = ref > 0 ? std::sqrt(e / ref) : (e > 0 ? 1.0 : 0.0);
+  }
+  if (relative_error) *relative_error = total_ref > 0 ? std::sqrt(total / total_ref) : 0.0;
+  return total;
+}
+
 // The model at the chosen alphas: final colours with more Gauss-Newton iterations; nodes without a
 // valid sample (listed in result.filled_bins) copy the nearest node that has one.
 LobeModel solve_model(const Prepared& p, const FitOptions& options, const std::vector<double>& alphas,
@@ -511,19 +599,21 @@ void measure_albedo(const Prepared& p, FitResult& result) {
 // FitOptions::match_albedo: scale each node's colours (per channel) so that the model's albedo over
 // the node's valid samples equals the measured one (result.albedo_factors).
 void match_measured_albedo(const Prepared& p, const FitOptions& options, const std::vector<int>& bin_has,
-                           LobeModel& model, FitResult& result) {
+                           const ModelAtSamples& at, LobeModel& model, FitResult& result) {
   const FitSampleSet& set = *p.set;
   const int T = options.n_lobes + 1;
   // Model albedo over the same valid samples as the measured one, so a partly masked node is
   // compared like with like.
   std::vector<double> valid_albedo(std::size_t(set.n_bins) * 3, 0.0);
-  for (int b = 0; b < set.n_bins; ++b)
+  for (int b = 0; b < set.n_bins; ++b) {
+    const ModelAtSamples::Node n = at.node(model, b);
     for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
       if (!p.valid[s]) continue;
       double rgb[3];
-      model.eval(&set.wi[3 * s], &set.wo[3 * b], rgb);
+      at.eval(n, s, rgb);
       for (int c = 0; c < 3; ++c) valid_albedo[3 * b + c] += set.weight[s] * p.cos_i[s] * rgb[c];
     }
+  }
   // The constant-colour fit keeps one colour per term: one factor per channel from the albedo
   // summed over all nodes.
   std::vector<double> have(valid_albedo), want(result.measured_albedo);
@@ -550,9 +640,9 @@ void match_measured_albedo(const Prepared& p, const FitOptions& options, const s
 
 // Energy: the model's directional albedo may not exceed 1 (or the measurement, where that does);
 // scales the offending channels down (result.capped_bins, cap_factors, measured_albedo_above_one).
-void cap_albedo(const FitSampleSet& set, LobeModel& model, FitResult& result) {
+void cap_albedo(const FitSampleSet& set, const ModelAtSamples& at, LobeModel& model, FitResult& result) {
   const int T = model.n_lobes + 1;
-  std::vector<double> albedo = lobe_albedo(model, set);
+  std::vector<double> albedo = albedo_at_samples(model, set, at);
   for (int b = 0; b < set.n_bins; ++b) {
     double factor = 1.0;
     bool above = false;
@@ -580,14 +670,7 @@ std::vector<double> lobe_albedo(const LobeModel& model, const FitSampleSet& set)
   if (model.n_bins != set.n_bins)
     throw InvalidArgument("lobe_albedo: model has " + std::to_string(model.n_bins) + " bins, sample set " +
                           std::to_string(set.n_bins));
-  std::vector<double> a(std::size_t(set.n_bins) * 3, 0.0);
-  for (int b = 0; b < set.n_bins; ++b)
-    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
-      double rgb[3];
-      model.eval(&set.wi[3 * s], &set.wo[3 * b], rgb);
-      for (int c = 0; c < 3; ++c) a[3 * b + c] += set.weight[s] * set.wi[3 * s + 2] * rgb[c];
-    }
-  return a;
+  return albedo_at_samples(model, set, ModelAtSamples(model, set));
 }
 
 double lobe_objective(const LobeModel& model, const FitSamples& samples, std::vector<double>* per_bin_error,
@@ -597,30 +680,7 @@ double lobe_objective(const LobeModel& model, const FitSamples& samples, std::ve
   if (model.n_bins != set.n_bins)
     throw InvalidArgument("lobe_objective: model has " + std::to_string(model.n_bins) + " bins, samples " +
                           std::to_string(set.n_bins));
-  double total = 0, total_ref = 0;
-  if (per_bin_error) per_bin_error->assign(std::size_t(set.n_bins), std::numeric_limits<double>::quiet_NaN());
-  for (int b = 0; b < set.n_bins; ++b) {
-    double e = 0, ref = 0;
-    bool any = false;
-    for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
-      if (!samples.valid[s]) continue;
-      any = true;
-      const double ci = set.wi[3 * s + 2];
-      double rgb[3];
-      model.eval(&set.wi[3 * s], &set.wo[3 * b], rgb);
-      for (int c = 0; c < 3; ++c) {
-        const double gm = std::cbrt(std::max(rgb[c] * ci, 0.0));
-        const double gy = std::cbrt(std::max(double(samples.values[3 * s + c]) * ci, 0.0));
-        e += set.weight[s] * (gm - gy) * (gm - gy);
-        ref += set.weight[s] * gy * gy;
-      }
-    }
-    total += e;
-    total_ref += ref;
-    if (per_bin_error && any) (*per_bin_error)[b] = ref > 0 ? std::sqrt(e / ref) : (e > 0 ? 1.0 : 0.0);
-  }
-  if (relative_error) *relative_error = total_ref > 0 ? std::sqrt(total / total_ref) : 0.0;
-  return total;
+  return objective_at_samples(model, samples, ModelAtSamples(model, set), per_bin_error, relative_error);
 }
 
 FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const ProgressCallback& progress) {
@@ -640,11 +700,12 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
   LobeModel model = solve_model(p, options, alphas, bin_has, result);
   measure_albedo(p, result);
   result.albedo_factors.assign(std::size_t(set.n_bins) * 3, 1.0);
-  if (options.match_albedo) match_measured_albedo(p, options, bin_has, model, result);
-  cap_albedo(set, model, result);
-  result.model_albedo = lobe_albedo(model, set);
+  const ModelAtSamples at(model, set);  // the alphas are final: only colours change below
+  if (options.match_albedo) match_measured_albedo(p, options, bin_has, at, model, result);
+  cap_albedo(set, at, model, result);
+  result.model_albedo = albedo_at_samples(model, set, at);
   result.model = std::move(model);
-  result.objective = lobe_objective(result.model, samples, &result.per_bin_error, &result.relative_error);
+  result.objective = objective_at_samples(result.model, samples, at, &result.per_bin_error, &result.relative_error);
   report_progress(progress, 1.0, "fit done");
   return result;
 }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <random>
 #include <set>
+#include <tuple>
 #include <vector>
 
 #include "brdfmix/base/error.h"
@@ -134,6 +135,65 @@ TEST(DelaunayLP, CosphericalGridCellsFollowTheTriangulation) {
   for (const Eigen::Vector3d& x :
        {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(1.5, 0.5, 1)})
     expect_same(lp.locate(x), dt.locate(x), "special point");
+}
+
+// A hint that does not contain the query (a drag that moved on, or any simplex at all): the walk
+// from it, or the LP where the walk cannot decide, gives the triangulation's simplex.
+TEST(DelaunayLP, HintsAnywhereGiveTheTriangulationsSimplex) {
+  for (const auto& [n, d, seed] : {std::tuple<int, int, int>{30, 3, 31}, {24, 6, 37}, {30, 10, 41}}) {
+    const RowMatrixXd P = random_points(n, d, seed);
+    const DelaunayD dt(P);
+    const DelaunayLP lp(P);
+    std::mt19937_64 rng(seed);
+    std::gamma_distribution<double> gamma(1.0, 1.0);
+    std::uniform_int_distribution<int> pick(0, n - 1);
+    auto random_inside = [&] {  // a random convex combination of d + 1 points
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(d);
+      double total = 0;
+      for (int k = 0; k <= d; ++k) {
+        const double w = gamma(rng);
+        x += w * P.row(pick(rng)).transpose();
+        total += w;
+      }
+      return Eigen::VectorXd(x / total);
+    };
+    Eigen::VectorXi hint = lp.locate(random_inside()).vertices;
+    for (int q = 0; q < 60; ++q) {
+      const Eigen::VectorXd x = random_inside();
+      const DelaunayLocation got = lp.locate(x, false, &hint);
+      expect_same(got, dt.locate(x), "d " + std::to_string(d) + " query " + std::to_string(q));
+      // Near steps too (a drag): from the simplex just found to a point a little further on.
+      const Eigen::VectorXd y = x + 0.05 * (random_inside() - x);
+      expect_same(lp.locate(y, false, &got.vertices), dt.locate(y), "near step " + std::to_string(q));
+      hint = got.vertices;
+    }
+  }
+}
+
+// On cospherical cells the walk defers to the LP's tie rule: hinted queries on the grid still give
+// the triangulation's simplex.
+TEST(DelaunayLP, HintedQueriesOnTheGridFollowTheTriangulation) {
+  RowMatrixXd P(27, 3);
+  int r = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) P.row(r++) << i, j, k;
+  const DelaunayD dt(P);
+  const DelaunayLP lp(P);
+  std::mt19937_64 rng(43);
+  std::uniform_real_distribution<double> u(0.0, 2.0);
+  Eigen::VectorXi hint = lp.locate(Eigen::Vector3d(0.3, 0.2, 0.1)).vertices;
+  int compared = 0;
+  for (int q = 0; q < 200; ++q) {
+    const Eigen::Vector3d x(u(rng), u(rng), u(rng));
+    const DelaunayLocation want = dt.locate(x);
+    const DelaunayLocation got = lp.locate(x, false, &hint);
+    hint = got.vertices;
+    if (want.barycentric.minCoeff() <= 1e-9) continue;
+    expect_same(got, want, "query " + std::to_string(q));
+    ++compared;
+  }
+  EXPECT_GT(compared, 150);
 }
 
 TEST(DelaunayLP, OutsideTheHullIsAnErrorUnlessProjected) {
