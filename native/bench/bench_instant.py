@@ -3,19 +3,24 @@
   1. first atlas.create on MERL-100 for light-brown-fabric -> specular-black-phenolic: LP point
      location (DelaunayLP) vs building the full triangulation (Delaunay), and the two along a 51-step
      sequence (same simplices, max weight difference);
-  2. a second `brdfmix create` CLI call with the same pair (tables and state from the disk cache) vs
-     the first one (cold cache, what every call cost before);
+  2. a second `brdfmix create` CLI call with the same pair (tables and the database identity from the
+     disk cache) vs the same call with the content hash recomputed (the previous identity check) and
+     the first call (tables not cached);
   3. the first drag of t across a mix that meets 20+ MERL materials: the preparation (every material
-     sampled, in parallel, stored) and the max single update after it, vs sampling on first use;
-  4. Atlas(auto=True).fit on builtin:N (default 1000): wall and peak RSS in a child process, with the
-     bounded cluster sweep vs the previous full sweep (k = 2..N-1) on the same features;
+     sampled, in parallel, stored) and the max single update after it with its steps (locate, combine,
+     refit), vs sampling on first use;
+  4. Atlas(auto=True).fit on builtin:N (default 1000): wall, CPU and peak RSS in a child process, with
+     the bounded cluster sweep vs the previous full sweep (k = 2..N-1) on the same features (two
+     minutes of it, the rest extrapolated, unless --full-old-sweep);
   5. the first locate in a 300-member creation space in 10-D (no triangulation can be built there).
 
-Usage: python native/bench/bench_instant.py [--builtin N] [--skip-builtin] [--full-old-sweep]"""
+Usage: python native/bench/bench_instant.py [--builtin N] [--skip-builtin] [--full-old-sweep]
+       [--old-sweep-budget S] [--sections create,300,cli,live,builtin]"""
 
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -75,27 +80,29 @@ def section_cli(tmp):
     subprocess.run(
         cli + ["atlas", str(MERL), "-o", str(atlas_path), "--quiet"], check=True, env=env, stdout=subprocess.DEVNULL
     )
-    times = []
-    for k in range(2):
+
+    def create(k):
         out = tmp / f"create{k}.binary"
-        t, _ = timed(
-            lambda: subprocess.run(
-                cli + ["create", str(atlas_path), "--a", PAIR[0], "--b", PAIR[1], "--t", "0.3", "-o", str(out)],
-                check=True,
-                env=env,
-                stdout=subprocess.DEVNULL,
-            )
-        )
-        times.append(t)
+        args = ["create", str(atlas_path), "--db", str(MERL), "--a", PAIR[0], "--b", PAIR[1], "--t", "0.3"]
+        run = [*cli, *args, "-o", str(out), "--force"]
+        return timed(lambda: subprocess.run(run, check=True, env=env, stdout=subprocess.DEVNULL))[0]
+
+    first = create(0)  # tables not cached yet (the atlas build cached the slices and the identity)
+    second = min(create(k) for k in (1, 2, 3))
+    # The previous method: the database's content hash recomputed on every call (all slices read).
+    shutil.rmtree(Path(env["BRDFMIX_CACHE_DIR"]) / "identity", ignore_errors=True)
+    previous = create(4)
     size = (tmp / "create1.binary").stat().st_size / 1e6
     print(
-        f"| `brdfmix create` same pair, second call | {times[1]:.2f} s | first call (cold cache) {times[0]:.2f} s | "
-        f"{times[0] / times[1]:.1f}x; writes {size:.0f} MB |"
+        f"| `brdfmix create` same pair, second call (best of 3) | {second:.2f} s wall | content hash recomputed "
+        f"(the previous identity check) {previous:.2f} s; first call (tables not cached) {first:.2f} s | "
+        f"{previous / second:.1f}x; writes {size:.0f} MB |"
     )
 
 
 def section_live(atlas, tmp):
     from brdfmix.core import live
+    from brdfmix.core.native import native
 
     a, b = MIX
     # Previous method: each material sampled on first use, in the drag.
@@ -107,19 +114,46 @@ def section_live(atlas, tmp):
         dt, state = timed(lambda: live.update_state(state.recipe, state.record, float(t), atlas, cache=cold))
         worst_cold = max(worst_cold, dt)
         met.update(state.record["weights"])
-    # Now: the preparation after the atlas build, then the same drag.
+    # Now: the preparation after the atlas build, then the same drag on a fresh creation space, each
+    # update's steps timed (locate, combine of the fit samples, colours-only refit).
+    atlas._spaces.clear()
     warm = live.SampleCache(disk=tmp / "samples")
     t_prep, n = timed(lambda: warm.precompute(atlas))
     state = live.create_state(atlas, a, b, 0.0, cache=warm)
-    worst, times = 0.0, []
-    for t in ts[1:]:
-        dt, state = timed(lambda: live.update_state(state.recipe, state.record, float(t), atlas, cache=warm))
-        times.append(dt)
-    worst = max(times)
+    steps = {}
+    originals = (live.weights_at, live.SampleCache.combined, native.fit_lobes_from_samples)
+
+    def wrapped(fn, label):
+        def call(*args, **kwargs):
+            dt, out = timed(lambda: fn(*args, **kwargs))
+            steps[label] = steps.get(label, 0.0) + dt
+            return out
+
+        return call
+
+    live.weights_at = wrapped(originals[0], "locate")
+    live.SampleCache.combined = wrapped(originals[1], "combine")
+    native.fit_lobes_from_samples = wrapped(originals[2], "refit")
+    times, parts = [], []
+    try:
+        for t in ts[1:]:
+            steps.clear()
+            dt, state = timed(lambda: live.update_state(state.recipe, state.record, float(t), atlas, cache=warm))
+            times.append(dt)
+            parts.append(dict(steps))
+    finally:
+        live.weights_at, live.SampleCache.combined, native.fit_lobes_from_samples = originals
+    worst = int(np.argmax(times))
+
+    def ms(label, f):
+        return f"{f([p.get(label, 0.0) for p in parts]) * 1e3:.1f}"
+
+    breakdown = " / ".join(f"{ms(k, np.median)} ({ms(k, np.max)})" for k in ("locate", "combine", "refit"))
     print(
-        f"| first t drag (100 steps) across the MERL mix, {len(met)} materials met | max update {worst * 1e3:.0f} ms, "
-        f"median {np.median(times) * 1e3:.0f} ms (core: locate + combine + refit; Blender adds ~1-5 ms of pixels) | "
-        f"sampling on first use: max update {worst_cold:.2f} s, first pass {cold.first_use_seconds:.1f} s of sampling | |"
+        f"| first t drag (100 steps) across the MERL mix, {len(met)} materials met, after the preparation | max update "
+        f"{times[worst] * 1e3:.0f} ms, median {np.median(times) * 1e3:.0f} ms; locate / combine / refit median (max) "
+        f"{breakdown} ms (core; Blender adds ~1-5 ms of pixels) | sampling on first use: max update "
+        f"{worst_cold:.2f} s, first pass {cold.first_use_seconds:.1f} s of sampling | target max <= 100 ms |"
     )
     print(
         f"| preparation after the atlas build ({n} materials, {os.cpu_count()} threads, stored on disk) | {t_prep:.1f} s | | |"
@@ -133,44 +167,65 @@ import json, resource, sys, time
 import numpy as np
 import brdfmix
 from brdfmix.core.native import native
-n, old = int(sys.argv[1]), sys.argv[2] == "1"
+n, old, budget = int(sys.argv[1]), sys.argv[2] == "1", float(sys.argv[3])
 db = brdfmix.open_database(f"builtin:{n}")
 t0 = time.perf_counter()
 db.slices("native")
 t_slices = time.perf_counter() - t0
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 atlas = brdfmix.Atlas(auto=True).fit(db)
-t_fit = time.perf_counter() - t0
-res = {"slices_s": t_slices, "fit_s": t_fit, "k": atlas.n_clusters_, "h": atlas.n_components_}
-res["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6  # the fit's (before the extra sweeps)
-if old:
-    # The previous sweep (k = 2..N-1) on the same normalised features the fit clustered.
-    base = db.slices("native")
-    X = np.asarray(base.X[:, base.common_valid_features()], dtype=np.float64)
-    Z = np.ascontiguousarray(native.normalize_features(X, method="zscore"))
-    t0 = time.perf_counter(); native.cluster_sweep(Z, k_max=0); res["sweep_new_s"] = time.perf_counter() - t0
-    t0 = time.perf_counter(); native.cluster_sweep(Z, k_max=n - 1); res["sweep_old_s"] = time.perf_counter() - t0
+t_fit, c_fit = time.perf_counter() - t0, time.process_time() - c0
+res = {"slices_s": t_slices, "fit_s": t_fit, "fit_cpu_s": c_fit, "k": atlas.n_clusters_, "h": atlas.n_components_}
+res["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6  # the fit's (before the sweeps below)
+print(json.dumps(res), flush=True)
+# The bounded sweep and the previous one (k = 2..N-1) on the same normalised features the fit clustered.
+base = db.slices("native")
+X = np.asarray(base.X[:, base.common_valid_features()], dtype=np.float64)
+Z = np.ascontiguousarray(native.normalize_features(X, method="zscore"))
+t0 = time.perf_counter(); native.cluster_sweep(Z, k_max=0); res["sweep_new_s"] = time.perf_counter() - t0
+# The previous sweep, within a time budget unless old: the time of each k, the rest extrapolated
+# linearly in k (k-means and PAM cost grows with k).
+stamps = []
+def progress(f, status=""):
+    stamps.append((time.perf_counter(), f))
+    return old or time.perf_counter() - t0 < budget
+t0 = time.perf_counter()
+try:
+    native.cluster_sweep(Z, k_max=n - 1, progress=progress)
+    res["sweep_old_s"], res["sweep_old_done_k"] = time.perf_counter() - t0, n - 1
+except native.Cancelled:
+    t_done = stamps[-1][0] - t0
+    k_done = 2 + int(round(stamps[-1][1] * (n - 2)))
+    ts = np.array([t for t, _ in stamps]) - t0
+    ks = 2 + np.round(np.array([f for _, f in stamps]) * (n - 2))
+    sel = ks >= max(2, k_done // 2)  # the per-k cost from the second half of what ran
+    slope = np.polyfit(ks[sel], ts[sel], 2) if sel.sum() >= 3 else None
+    rest = float(np.polyval(slope, n - 1) - np.polyval(slope, k_done)) if slope is not None else float("nan")
+    res["sweep_old_s"], res["sweep_old_done_k"], res["sweep_old_done_s"] = t_done + max(rest, 0.0), k_done, t_done
 print(json.dumps(res))
 """
 
 
-def section_builtin(n, old):
+def section_builtin(n, old, budget):
     out = subprocess.run(
-        [sys.executable, "-c", CHILD, str(n), "1" if old else "0"], check=True, capture_output=True, text=True
+        [sys.executable, "-c", CHILD, str(n), "1" if old else "0", str(budget)],
+        check=True,
+        capture_output=True,
+        text=True,
     ).stdout
     r = json.loads(out.strip().splitlines()[-1])
-    line = (
-        f"| Atlas(auto=True).fit on builtin:{n} | {r['fit_s']:.1f} s wall, peak RSS {r['peak_rss_gb']:.2f} GB "
-        f"(slices first: {r['slices_s']:.1f} s, cached after), k = {r['k']}, h = {r['h']} |"
+    bound = min(n - 1, max(100, int(2 * n**0.5)))
+    how = (
+        "measured"
+        if r["sweep_old_done_k"] == n - 1
+        else f"extrapolated from k <= {r['sweep_old_done_k']} ({r['sweep_old_done_s']:.0f} s; --full-old-sweep runs it all)"
     )
-    if old:
-        line += (
-            f" sweep k <= {min(n - 1, max(100, int(2 * n**0.5)))}: {r['sweep_new_s']:.1f} s; previous k = 2..{n - 1}: "
-            f"{r['sweep_old_s']:.1f} s | {r['sweep_old_s'] / r['sweep_new_s']:.1f}x |"
-        )
-    else:
-        line += " previous sweep not run (--full-old-sweep) | |"
-    print(line)
+    print(
+        f"| Atlas(auto=True).fit on builtin:{n} | {r['fit_s']:.1f} s wall ({r['fit_cpu_s']:.1f} s CPU), peak RSS "
+        f"{r['peak_rss_gb']:.2f} GB (slices first: {r['slices_s']:.1f} s, cached after), k = {r['k']}, h = {r['h']}; "
+        f"its cluster sweep k = 2..{bound}: {r['sweep_new_s']:.1f} s | previous sweep k = 2..{n - 1}: "
+        f"{r['sweep_old_s']:.0f} s ({how}) | sweep {r['sweep_old_s'] / r['sweep_new_s']:.1f}x; target < 60 s, < 4 GB |"
+    )
 
 
 def section_300(native):
@@ -192,7 +247,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--builtin", type=int, default=1000)
     ap.add_argument("--skip-builtin", action="store_true")
-    ap.add_argument("--full-old-sweep", action="store_true", help="also time the previous k = 2..N-1 sweep")
+    ap.add_argument("--full-old-sweep", action="store_true", help="run the previous k = 2..N-1 sweep to the end")
+    ap.add_argument(
+        "--old-sweep-budget", type=float, default=120.0, help="seconds of the previous sweep, then extrapolated"
+    )
     ap.add_argument("--sections", default="create,300,cli,live,builtin", help="comma-separated subset to run")
     args = ap.parse_args()
     import brdfmix
@@ -214,7 +272,7 @@ def main():
     if "live" in sections:
         section_live(atlas, tmp)
     if "builtin" in sections and not args.skip_builtin:
-        section_builtin(args.builtin, args.full_old_sweep)
+        section_builtin(args.builtin, args.full_old_sweep, args.old_sweep_budget)
 
 
 if __name__ == "__main__":
