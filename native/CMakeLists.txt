@@ -3,13 +3,12 @@
 #   brdfmix_base     errors, progress, threads, CPU features, mapped and atomic files (std only)
 #   brdfmix_brdf     the MERL grid, tables and the analytic BRDF models
 #   brdfmix_slices   image slices and the distances between them
-#   brdfmix_io       material sources and databases (HDF5, JSON), image files (tinyexr + stb, one file)
+#   brdfmix_io       material sources and databases (own HDF5 subset reader, JSON), image files (tinyexr + stb)
 #   brdfmix_cluster  clustering of the slices          brdfmix_reduce  dimensionality reduction
 #   brdfmix_create   creation space (CGAL, one file) and blending
 #   brdfmix_fit      lobe fits and the LUT they bake   brdfmix_render  sphere renders and colour science
 #   _native          the Python module (thin bindings over all of them)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3 REQUIRED)
 # Image files: tinyexr + stb, compiled into src/io/image_io.cpp (why: that file's opening comment),
 # over zlib. Debian: libtinyexr-dev, libstb-dev, zlib1g-dev; elsewhere point the two *_INCLUDE_DIR
@@ -116,7 +115,7 @@ if(BRDFMIX_BUILD_PYTHON)
   # libstdc++ linked in, and nothing exported but PyInit__native (exports.map), so nothing of ours
   # can interpose on Blender's copies or theirs on ours. libgcc stays the system's libgcc_s (in every
   # manylinux policy; static libgcc_eh would need glibc 2.35's _dl_find_object). glibc_compat.cpp
-  # keeps the glibc floor at what the vendored libraries need. Shared libraries left (HDF5, GMP) are
+  # keeps the glibc floor at what the vendored libraries need. The shared library left (GMP) is
   # vendored into the wheel by auditwheel (tools/setup.sh).
   if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_link_options(_native PRIVATE -static-libstdc++ -Wl,--exclude-libs,ALL -Wl,--as-needed
@@ -154,11 +153,9 @@ if(BRDFMIX_BUILD_TESTS)
   target_include_directories(brdfmix_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   target_link_libraries(brdfmix_tests PRIVATE brdfmix_all GTest::gtest GTest::gtest_main)
   target_compile_options(brdfmix_tests PRIVATE ${BRDFMIX_WARNINGS})
-  # hostile_files_test.cpp builds hostile .h5 files with the HDF5 C API.
-  target_include_directories(brdfmix_tests SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
-  target_link_libraries(brdfmix_tests PRIVATE ${HDF5_C_LIBRARIES})
   target_compile_definitions(brdfmix_tests PRIVATE
-    BRDFMIX_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+    BRDFMIX_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    BRDFMIX_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
   include(GoogleTest)
   gtest_discover_tests(brdfmix_tests DISCOVERY_TIMEOUT 60)
   # The AVX2 object must define no inline / template (weak, COMDAT) symbol: the linker could pick
@@ -177,13 +174,12 @@ if(BRDFMIX_BUILD_FUZZ)
     # (tools/sanitize.sh readers): they build from the fuzz harnesses' reader library in minutes.
     add_executable(brdfmix_reader_tests ${CMAKE_CURRENT_SOURCE_DIR}/tests/io/hostile_files_test.cpp
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests/io/merl_io_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tests/io/nbrdf_test.cpp
-                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/fit/lut_test.cpp)
-    target_link_libraries(brdfmix_reader_tests PRIVATE brdfmix_fuzz_readers ${HDF5_C_LIBRARIES}
-                          GTest::gtest GTest::gtest_main)
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/io/nbrdf_hdf5_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tests/fit/lut_test.cpp)
+    target_link_libraries(brdfmix_reader_tests PRIVATE brdfmix_fuzz_readers GTest::gtest GTest::gtest_main)
     target_include_directories(brdfmix_reader_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-    target_include_directories(brdfmix_reader_tests SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
     target_compile_definitions(brdfmix_reader_tests PRIVATE
-      BRDFMIX_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+      BRDFMIX_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+      BRDFMIX_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
     gtest_discover_tests(brdfmix_reader_tests TEST_PREFIX "readers." DISCOVERY_TIMEOUT 120)
   endif()
 endif()

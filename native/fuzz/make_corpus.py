@@ -113,6 +113,10 @@ def write_net(path, hostile=None, other=None):
             layout = h5py.VirtualLayout(shape=v.shape, dtype="<f4")
             layout[...] = h5py.VirtualSource(other, "/w", shape=v.shape)
             f.create_virtual_dataset(k1, layout)
+        elif hostile == "plugin_filter":  # a filter libhdf5 would look for as a plugin
+            f.create_dataset(k1, data=v, chunks=v.shape, compression=32123, allow_unknown_filter=True)
+        elif hostile == "deflate":  # a filter built into libhdf5, refused all the same
+            f.create_dataset(k1, data=v, chunks=v.shape, compression="gzip")
 
 
 def nbrdf():
@@ -124,6 +128,8 @@ def nbrdf():
             ("external_link", "fifo.h5"),
             ("soft_link", None),
             ("virtual", "fifo.h5"),
+            ("plugin_filter", None),
+            ("deflate", None),
         ):
             p = Path(tmp) / "n.h5"
             write_net(p, hostile, other and str(Path(tmp) / other))

@@ -1,4 +1,4 @@
-// Neural-BRDF networks (nbrdf.h): evaluation at given angles and full tabulation, for tests and
+// Neural-BRDF networks (nbrdf.h): the decoded weights, evaluation at given angles and full tabulation, for tests and
 // the Python API. Each call loads the network from its file.
 #include <pybind11/numpy.h>
 
@@ -39,6 +39,28 @@ void bind_nbrdf(py::module_& m) {
       py::arg("h5_path"), py::arg("theta_h"), py::arg("theta_d"), py::arg("phi_d"),
       "BRDF values (1/sr) of the network NAME.h5 (+ NAME.json) at angle arrays of one length (radians,\n"
       "flattened): (n, 3) float32, max(network output, 0); NaN rows where the output is not finite.");
+  m.def(
+      "nbrdf_weights",
+      [](const std::string& h5_path) {
+        NbrdfNetwork net = [&] {
+          py::gil_scoped_release release;
+          return NbrdfNetwork::load(h5_path);
+        }();
+        py::list out;
+        const auto add = [&](const auto& a, std::vector<py::ssize_t> shape) {
+          out.append(to_numpy(std::vector<float>(a.data(), a.data() + a.size()), std::move(shape)));
+        };
+        add(net.W1(), {net.W1().rows(), net.W1().cols()});
+        add(net.b1(), {net.b1().size()});
+        add(net.W2(), {net.W2().rows(), net.W2().cols()});
+        add(net.b2(), {net.b2().size()});
+        add(net.W3(), {net.W3().rows(), net.W3().cols()});
+        add(net.b3(), {net.b3().size()});
+        return out;
+      },
+      py::arg("h5_path"),
+      "The weights of the network NAME.h5 (+ NAME.json) as brdfmix decodes them: [kernel 1, bias 1,\n"
+      "kernel 2, bias 2, kernel 3, bias 3], float32, kernels input-major (6 x 21, 21 x 21, 21 x 3).");
   m.def(
       "nbrdf_table",
       [](const std::string& h5_path, bool return_clamped) -> py::object {

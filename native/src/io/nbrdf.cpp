@@ -1,14 +1,11 @@
 #include "brdfmix/io/nbrdf.h"
 
-#include <hdf5.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <utility>
@@ -17,6 +14,7 @@
 #include "brdfmix/base/parallel.h"
 #include "brdfmix/base/regular_file.h"
 #include "brdfmix/brdf/merl_grid.h"
+#include "brdfmix/io/nbrdf_hdf5.h"
 #include "brdfmix/io/nbrdf_kernel.h"
 
 namespace brdfmix {
@@ -122,58 +120,6 @@ struct Workspace {
 
 std::string quoted(const fs::path& p) { return "'" + p.u8string() + "'"; }
 
-// HDF5 is not built thread-safe on every platform, and its error-printing switch is global.
-std::mutex& hdf5_mutex() {
-  static std::mutex m;
-  return m;
-}
-
-// Silences HDF5's default error-stack printing for the lifetime of the guard.
-class Hdf5Quiet {
- public:
-  Hdf5Quiet() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~Hdf5Quiet() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-  Hdf5Quiet(const Hdf5Quiet&) = delete;
-  Hdf5Quiet& operator=(const Hdf5Quiet&) = delete;
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
-
-// Owns an HDF5 identifier.
-class Hid {
- public:
-  Hid(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~Hid() {
-    if (id_ >= 0) close_(id_);
-  }
-  Hid(const Hid&) = delete;
-  Hid& operator=(const Hid&) = delete;
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-// The innermost HDF5 error description (e.g. "truncated file: eof = 9000, ..."), for messages.
-std::string hdf5_error_text() {
-  std::string text;
-  H5Ewalk2(
-      H5E_DEFAULT, H5E_WALK_DOWNWARD,
-      [](unsigned, const H5E_error2_t* e, void* out) -> herr_t {
-        if (e && e->desc && *e->desc) *static_cast<std::string*>(out) = e->desc;
-        return 0;
-      },
-      &text);
-  return text.empty() ? "" : " (HDF5: " + text + ")";
-}
-
 // One Dense layer as the .json describes it.
 struct DenseSpec {
   std::string name;
@@ -268,111 +214,20 @@ std::vector<DenseSpec> parse_architecture(const std::string& text, const std::st
   }
 }
 
-// A float dataset's shape and values (C order).
+// A float dataset's place in the file, shape and values (C order).
 struct Dataset {
-  std::vector<hsize_t> dims;
+  Hdf5Dataset info;
   std::vector<float> values;
 };
 
-// A dataset's values must be in the file itself: no external storage (raw data in other files),
-// no virtual dataset (a view of datasets in other files), no filter HDF5 would load as a plugin
-// (a shared library found on a search path). Checked before any value or shape is read.
-void check_storage(hid_t ds, const std::string& path, const std::string& where) {
-  Hid dcpl(H5Dget_create_plist(ds), H5Pclose);
-  if (!dcpl.ok()) throw FormatError(where + ": cannot read the storage of dataset '" + path + "'" + hdf5_error_text());
-  const H5D_layout_t layout = H5Pget_layout(dcpl.get());
-  if (layout == H5D_VIRTUAL)
-    throw FormatError(
-        where + ": dataset '" + path +
-        "' is a virtual dataset (its values live in other files); brdfmix reads only values stored in the file");
-  if (layout != H5D_CONTIGUOUS && layout != H5D_COMPACT && layout != H5D_CHUNKED)
-    throw FormatError(where + ": dataset '" + path + "' has an unknown storage layout (" + std::to_string(int(layout)) +
-                      ")");
-  const int external = H5Pget_external_count(dcpl.get());
-  if (external != 0)
-    throw FormatError(where + ": dataset '" + path + "' uses external storage (" +
-                      (external < 0 ? std::string("unreadable") : std::to_string(external) + " other file(s)") +
-                      "); brdfmix reads only values stored in the file");
-  const int filters = H5Pget_nfilters(dcpl.get());
-  if (filters < 0) throw FormatError(where + ": cannot read the filters of dataset '" + path + "'" + hdf5_error_text());
-  for (int f = 0; f < filters; ++f) {
-    unsigned flags = 0, config = 0;
-    std::size_t n_values = 0;
-    char name[64] = {0};
-    const H5Z_filter_t id =
-        H5Pget_filter2(dcpl.get(), unsigned(f), &flags, &n_values, nullptr, sizeof name, name, &config);
-    const bool builtin = id == H5Z_FILTER_DEFLATE || id == H5Z_FILTER_SHUFFLE || id == H5Z_FILTER_FLETCHER32 ||
-                         id == H5Z_FILTER_NBIT || id == H5Z_FILTER_SCALEOFFSET;
-    if (!builtin)
-      throw FormatError(where + ": dataset '" + path + "' uses HDF5 filter " + std::to_string(int(id)) + " ('" +
-                        std::string(name) + "'), which is not built into HDF5; brdfmix loads no filter plugins");
-  }
-}
-
-// External links are never followed: HDF5 calls this before opening the target file.
-herr_t refuse_external_link(const char*, const char*, const char*, const char*, unsigned*, hid_t, void*) { return -1; }
-
-// The HDF5 signature at offset 0, 512, 1024, 2048, ... (where HDF5 looks for a superblock).
-bool has_hdf5_signature(const std::string& bytes) {
-  static const char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
-  for (std::size_t at = 0; at + 8 <= bytes.size(); at = at ? at * 2 : 512)
-    if (std::memcmp(bytes.data() + at, kSignature, 8) == 0) return true;
-  return false;
-}
-
-// Opens `path` in `file`, checking each link: a missing one is reported as missing, and every
-// component must be a hard link (soft and external links could lead anywhere: refused).
-Dataset read_dataset(hid_t file, hid_t dapl, const std::string& path, const std::string& where) {
-  std::size_t pos = 0;
-  while (true) {
-    pos = path.find('/', pos + 1);
-    const std::string prefix = path.substr(0, pos);
-    const htri_t exists = H5Lexists(file, prefix.c_str(), dapl);
-    if (exists < 0) throw FormatError(where + " is corrupt: cannot look up '" + prefix + "'" + hdf5_error_text());
-    if (exists == 0)
-      throw FormatError(where + " has no dataset '" + path +
-                        "' (a weights file holds dense_N/dense_N/kernel:0 and bias:0 for each Dense layer)");
-    H5L_info_t info;
-    if (H5Lget_info(file, prefix.c_str(), &info, dapl) < 0)
-      throw FormatError(where + " is corrupt: cannot look up '" + prefix + "'" + hdf5_error_text());
-    if (info.type != H5L_TYPE_HARD)
-      throw FormatError(where + ": '" + prefix + "' is " +
-                        (info.type == H5L_TYPE_SOFT       ? "a soft link"
-                         : info.type == H5L_TYPE_EXTERNAL ? "an external link"
-                                                          : "a user-defined link") +
-                        "; brdfmix reads only datasets stored in the file itself (hard links)");
-    if (pos == std::string::npos) break;
-  }
-  Hid ds(H5Dopen2(file, path.c_str(), dapl), H5Dclose);
-  if (!ds.ok()) throw FormatError(where + ": '" + path + "' is not a readable dataset" + hdf5_error_text());
-  check_storage(ds.get(), path, where);
-  Hid type(H5Dget_type(ds.get()), H5Tclose);
-  if (!type.ok() || H5Tget_class(type.get()) != H5T_FLOAT)
-    throw FormatError(where + ": dataset '" + path + "' is not floating point");
-  Hid space(H5Dget_space(ds.get()), H5Sclose);
-  const int rank = space.ok() ? H5Sget_simple_extent_ndims(space.get()) : -1;
-  if (rank < 0 || rank > 8) throw FormatError(where + ": dataset '" + path + "' has an unreadable shape");
-  Dataset out;
-  out.dims.resize(std::size_t(rank));
-  if (rank > 0 && H5Sget_simple_extent_dims(space.get(), out.dims.data(), nullptr) < 0)
-    throw FormatError(where + ": dataset '" + path + "' has an unreadable shape");
-  return out;
-}
-
-void read_values(hid_t file, hid_t dapl, const std::string& path, const std::string& where, Dataset& d) {
-  std::size_t n = 1;
-  for (hsize_t v : d.dims) n *= std::size_t(v);
-  d.values.assign(n, 0.0f);
-  Hid ds(H5Dopen2(file, path.c_str(), dapl), H5Dclose);
-  if (!ds.ok() || H5Dread(ds.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.values.data()) < 0)
-    throw FormatError(where + " is truncated or corrupt: cannot read dataset '" + path + "'" + hdf5_error_text());
-  for (std::size_t i = 0; i < n; ++i)
+void check_finite(const Dataset& d, const std::string& where) {
+  for (std::size_t i = 0; i < d.values.size(); ++i)
     if (!std::isfinite(d.values[i]))
-      throw FormatError(where + ": dataset '" + path + "' holds a non-finite weight (" + std::to_string(d.values[i]) +
-                        " at flat index " + std::to_string(i) + ")");
+      throw FormatError(where + ": dataset '" + d.info.path + "' holds a non-finite weight (" +
+                        std::to_string(d.values[i]) + " at flat index " + std::to_string(i) + ")");
 }
 
-std::string shape_text(const std::vector<hsize_t>& dims) {
+std::string shape_text(const std::vector<uint64_t>& dims) {
   std::string s = "(";
   for (std::size_t i = 0; i < dims.size(); ++i) s += (i ? ", " : "") + std::to_string(dims[i]);
   return s + (dims.size() == 1 ? ",)" : ")");
@@ -415,7 +270,7 @@ NbrdfNetwork NbrdfNetwork::load(const std::string& h5_path) {
     throw IoError("NBRDF weights file " + quoted(h5) + " needs its architecture file " + quoted(json) +
                   " beside it; it is missing (copy NAME.json along with NAME.h5)");
   // Both files are read whole (the published networks are a few KB) through the regular-file
-  // check, and HDF5 parses the bytes in memory: it opens no file by name, this one included.
+  // check; the .h5 is parsed in memory.
   const std::string json_text = read_regular_file(json.u8string(), kMaxNbrdfFileBytes);
   const std::string h5_bytes = read_regular_file(h5_path, kMaxNbrdfFileBytes);
   return from_bytes(h5_bytes, json_text, h5.u8string(), json.u8string());
@@ -429,59 +284,40 @@ NbrdfNetwork NbrdfNetwork::from_bytes(const std::string& h5_bytes, const std::st
 
   const std::string where = "NBRDF weights file '" + h5_name + "'";
   Dataset kernel[3], bias[3];
-  std::string kernel_path[3], bias_path[3];
-  {
-    std::lock_guard<std::mutex> lock(hdf5_mutex());
-    Hdf5Quiet quiet;
-    if (!has_hdf5_signature(h5_bytes))
-      throw FormatError(where + " is not an HDF5 file (no HDF5 signature: another format, or cut short)");
-    // The core driver over a copy of the bytes, no backing store. Every link lookup and dataset
-    // open below goes through `dapl`, whose external-link callback refuses to open the target.
-    Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-    Hid dapl(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
-    if (!fapl.ok() || !dapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 16, 0) < 0 ||
-        H5Pset_file_image(fapl.get(), const_cast<char*>(h5_bytes.data()), h5_bytes.size()) < 0 ||
-        H5Pset_elink_cb(dapl.get(), refuse_external_link, nullptr) < 0)
-      throw IoError(where + ": cannot set up HDF5 to read it" + hdf5_error_text());
-    // A name no file has: with a file image, the core driver never opens it.
-    static std::atomic<unsigned long> image_counter{0};
-    const std::string image_name = "brdfmix-nbrdf-image-" + std::to_string(image_counter++);
-    Hid file(H5Fopen(image_name.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
-    if (!file.ok())
-      throw FormatError(where + " is a truncated or corrupt HDF5 file" + hdf5_error_text() + "; download it again");
-    for (int l = 0; l < 3; ++l) {
-      const std::string group = dense[std::size_t(l)].name + "/" + dense[std::size_t(l)].name + "/";
-      kernel_path[l] = group + "kernel:0";
-      bias_path[l] = group + "bias:0";
-      kernel[l] = read_dataset(file.get(), dapl.get(), kernel_path[l], where);
-      bias[l] = read_dataset(file.get(), dapl.get(), bias_path[l], where);
-    }
-    // Shapes against the .json before reading any value: a mismatched pair is the likelier mistake.
-    long long fan_in = input_dim;
-    for (int l = 0; l < 3; ++l) {
-      const long long units = dense[std::size_t(l)].units;
-      const std::vector<hsize_t> want_k = {hsize_t(fan_in), hsize_t(units)}, want_b = {hsize_t(units)};
-      if (kernel[l].dims != want_k || bias[l].dims != want_b)
-        throw FormatError(where + " does not match " + quoted(json) + ": " + dense[std::size_t(l)].name +
-                          " should have kernel " + shape_text(want_k) + " and bias " + shape_text(want_b) + " (input " +
-                          std::to_string(fan_in) + ", " + std::to_string(units) + " units), the .h5 holds " +
-                          shape_text(kernel[l].dims) + " and " + shape_text(bias[l].dims));
-      fan_in = units;
-    }
-    if (input_dim != kInputs || dense[0].units != kHidden || dense[1].units != kHidden || dense[2].units != kOutputs)
-      throw FormatError(where + " is a " + std::to_string(input_dim) + "-" + std::to_string(dense[0].units) + "-" +
-                        std::to_string(dense[1].units) + "-" + std::to_string(dense[2].units) +
-                        " network; brdfmix reads the published 6-21-21-3 NBRDF networks");
-    for (int l = 0; l < 3; ++l) {
-      read_values(file.get(), dapl.get(), kernel_path[l], where, kernel[l]);
-      read_values(file.get(), dapl.get(), bias_path[l], where, bias[l]);
-    }
+  // brdfmix's own reader of the HDF5 subset these files use (nbrdf_hdf5.h), on the bytes in memory:
+  // it opens no file, follows no link out of the file, and refuses what it does not know.
+  const Hdf5Subset file(h5_bytes, where);
+  for (int l = 0; l < 3; ++l) {
+    const std::string group = dense[std::size_t(l)].name + "/" + dense[std::size_t(l)].name + "/";
+    kernel[l].info = file.find_dataset(group + "kernel:0");
+    bias[l].info = file.find_dataset(group + "bias:0");
   }
+  // Shapes against the .json before reading any value: a mismatched pair is the likelier mistake.
+  long long fan_in = input_dim;
+  for (int l = 0; l < 3; ++l) {
+    const long long units = dense[std::size_t(l)].units;
+    const std::vector<uint64_t> want_k = {uint64_t(fan_in), uint64_t(units)}, want_b = {uint64_t(units)};
+    if (kernel[l].info.dims != want_k || bias[l].info.dims != want_b)
+      throw FormatError(where + " does not match " + quoted(json) + ": " + dense[std::size_t(l)].name +
+                        " should have kernel " + shape_text(want_k) + " and bias " + shape_text(want_b) + " (input " +
+                        std::to_string(fan_in) + ", " + std::to_string(units) + " units), the .h5 holds " +
+                        shape_text(kernel[l].info.dims) + " and " + shape_text(bias[l].info.dims));
+    fan_in = units;
+  }
+  if (input_dim != kInputs || dense[0].units != kHidden || dense[1].units != kHidden || dense[2].units != kOutputs)
+    throw FormatError(where + " is a " + std::to_string(input_dim) + "-" + std::to_string(dense[0].units) + "-" +
+                      std::to_string(dense[1].units) + "-" + std::to_string(dense[2].units) +
+                      " network; brdfmix reads the published 6-21-21-3 NBRDF networks");
+  for (int l = 0; l < 3; ++l)
+    for (Dataset* d : {&kernel[l], &bias[l]}) {
+      d->values = file.read_values(d->info);
+      check_finite(*d, where);
+    }
   auto matrix = [](const Dataset& d) {
-    return Matrix(Eigen::Map<const Matrix>(d.values.data(), Eigen::Index(d.dims[0]), Eigen::Index(d.dims[1])));
+    return Matrix(Eigen::Map<const Matrix>(d.values.data(), Eigen::Index(d.info.dims[0]), Eigen::Index(d.info.dims[1])));
   };
   auto vector = [](const Dataset& d) {
-    return Vector(Eigen::Map<const Vector>(d.values.data(), Eigen::Index(d.dims[0])));
+    return Vector(Eigen::Map<const Vector>(d.values.data(), Eigen::Index(d.info.dims[0])));
   };
   return NbrdfNetwork(matrix(kernel[0]), vector(bias[0]), matrix(kernel[1]), vector(bias[1]), matrix(kernel[2]),
                       vector(bias[2]));

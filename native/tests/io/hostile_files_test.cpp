@@ -1,9 +1,8 @@
 // Hostile and damaged files: only regular files are opened, an NBRDF .h5 is read only
 // for what it holds itself, MERL values beyond float32 are invalid, writes are atomic and never
-// replace their input. The hostile .h5 files are built with the HDF5 C API in the test's folder;
-// the FIFO cases would hang the test (ctest's timeout) if anything opened the FIFO.
+// replace their input. The FIFO cases would hang the test (ctest's timeout) if anything opened the
+// FIFO.
 #include <gtest/gtest.h>
-#include <hdf5.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -45,79 +44,6 @@ std::vector<std::string> folder_listing(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().u8string());
   std::sort(names.begin(), names.end());
   return names;
-}
-
-// ---- The NBRDF weights written back with the HDF5 C API, one dataset optionally made hostile.
-
-enum class Hostile { None, ExternalStorage, ExternalLink, SoftLink, Virtual, PluginFilter };
-
-const char* kKernel1 = "dense_1/dense_1/kernel:0";
-
-void write_dataset(hid_t file, const std::string& path, const float* data, std::vector<hsize_t> dims, hid_t dcpl) {
-  hid_t space = H5Screate_simple(int(dims.size()), dims.data(), nullptr);
-  hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-  H5Pset_create_intermediate_group(lcpl, 1);
-  hid_t ds = H5Dcreate2(file, path.c_str(), H5T_IEEE_F32LE, space, lcpl, dcpl, H5P_DEFAULT);
-  ASSERT_GE(ds, 0) << path;
-  if (data) {
-    ASSERT_GE(H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), 0);
-  }
-  H5Dclose(ds);
-  H5Pclose(lcpl);
-  H5Sclose(space);
-}
-
-// Writes `h5` (+ the published .json beside it) holding alum-bronze's weights; dense_1's kernel is
-// made hostile as asked, its values (or link, or mapping) pointing at `other`.
-void write_network(const fs::path& h5, Hostile how, const std::string& other) {
-  fs::copy_file(kAlumJson, fs::path(h5).replace_extension(".json"), fs::copy_options::overwrite_existing);
-  const NbrdfNetwork net = NbrdfNetwork::load(kAlum);
-  hid_t file = H5Fcreate(h5.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  ASSERT_GE(file, 0);
-  write_dataset(file, "dense_1/dense_1/bias:0", net.b1().data(), {21}, H5P_DEFAULT);
-  write_dataset(file, "dense_2/dense_2/kernel:0", net.W2().data(), {21, 21}, H5P_DEFAULT);
-  write_dataset(file, "dense_2/dense_2/bias:0", net.b2().data(), {21}, H5P_DEFAULT);
-  write_dataset(file, "dense_3/dense_3/kernel:0", net.W3().data(), {21, 3}, H5P_DEFAULT);
-  write_dataset(file, "dense_3/dense_3/bias:0", net.b3().data(), {3}, H5P_DEFAULT);
-  const std::vector<hsize_t> k1 = {6, 21};
-  hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  switch (how) {
-    case Hostile::None:
-      write_dataset(file, kKernel1, net.W1().data(), k1, H5P_DEFAULT);
-      break;
-    case Hostile::ExternalStorage:  // the values live in `other` (written there now)
-      H5Pset_external(dcpl, other.c_str(), 0, 6 * 21 * 4);
-      write_dataset(file, kKernel1, net.W1().data(), k1, dcpl);
-      break;
-    case Hostile::ExternalLink:
-      H5Lcreate_external(other.c_str(), "/w", file, kKernel1, H5P_DEFAULT, H5P_DEFAULT);
-      break;
-    case Hostile::SoftLink:  // the kernel's values elsewhere in the same file
-      write_dataset(file, "/elsewhere/kernel", net.W1().data(), k1, H5P_DEFAULT);
-      {
-        hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-        H5Pset_create_intermediate_group(lcpl, 1);
-        H5Lcreate_soft("/elsewhere/kernel", file, kKernel1, lcpl, H5P_DEFAULT);
-        H5Pclose(lcpl);
-      }
-      break;
-    case Hostile::Virtual: {  // a view of dataset /w in `other`
-      hid_t src = H5Screate_simple(2, k1.data(), nullptr);
-      H5Pset_virtual(dcpl, src, other.c_str(), "/w", src);
-      H5Sclose(src);
-      write_dataset(file, kKernel1, nullptr, k1, dcpl);
-      break;
-    }
-    case Hostile::PluginFilter: {  // an optional filter HDF5 would look for as a plugin
-      const hsize_t chunk[2] = {6, 21};
-      H5Pset_chunk(dcpl, 2, chunk);
-      H5Pset_filter(dcpl, H5Z_filter_t(32123), H5Z_FLAG_OPTIONAL, 0, nullptr);
-      write_dataset(file, kKernel1, net.W1().data(), k1, dcpl);
-      break;
-    }
-  }
-  H5Pclose(dcpl);
-  H5Fclose(file);
 }
 
 }  // namespace
@@ -162,70 +88,8 @@ TEST(HostileFiles, ReadRegularFileRefusesMoreThanTheLimitAndReadsTheRest) {
                             {"'" + dir.file("f") + "' has 1000 bytes", "999"});
 }
 
-// ---- HDF5: only what the file holds itself
-
-TEST(HostileHdf5, TheRewrittenNetworkLoadsWithTheSameWeights) {
-  // The writer below is faithful: without a hostile feature the file loads and equals the original.
-  TempDir dir("brdfmix-h5-plain");
-  const fs::path h5 = dir.path() / "plain.h5";
-  write_network(h5, Hostile::None, "");
-  const NbrdfNetwork a = NbrdfNetwork::load(kAlum), b = NbrdfNetwork::load(h5.u8string());
-  EXPECT_EQ(a.W1(), b.W1());
-  EXPECT_EQ(a.W3(), b.W3());
-  EXPECT_EQ(a.b2(), b.b2());
-}
-
-TEST(HostileHdf5, ExternalStorageInAnotherFileIsRefusedAndNotRead) {
-  TempDir dir("brdfmix-h5-ext");
-  const fs::path h5 = dir.path() / "ext.h5";
-  write_network(h5, Hostile::ExternalStorage, dir.file("weights.bin"));
-  ASSERT_EQ(fs::file_size(dir.file("weights.bin")), 6u * 21 * 4);  // valid weights there: reading would load
-  expect_throw<FormatError>([&] { NbrdfNetwork::load(h5.u8string()); },
-                            {"ext.h5", "'dense_1/dense_1/kernel:0' uses external storage (1 other file(s))"});
-}
-
-TEST(HostileHdf5, ExternalStoragePointingAtAFifoIsRefusedWithoutOpeningIt) {
-  TempDir dir("brdfmix-h5-extfifo");
-  const fs::path h5 = dir.path() / "ext.h5";
-  write_network(h5, Hostile::ExternalStorage, dir.file("weights.bin"));
-  fs::remove(dir.file("weights.bin"));
-  make_fifo(dir.file("weights.bin"));
-  expect_throw<FormatError>([&] { NbrdfNetwork::load(h5.u8string()); }, {"ext.h5", "uses external storage"});
-}
-
-TEST(HostileHdf5, ExternalLinkToAFifoIsRefused) {
-  TempDir dir("brdfmix-h5-elink");
-  make_fifo(dir.file("target.h5"));
-  const fs::path h5 = dir.path() / "elink.h5";
-  write_network(h5, Hostile::ExternalLink, dir.file("target.h5"));
-  expect_throw<FormatError>([&] { NbrdfNetwork::load(h5.u8string()); },
-                            {"elink.h5", "'dense_1/dense_1/kernel:0' is an external link", "hard links"});
-}
-
-TEST(HostileHdf5, SoftLinkIsRefused) {
-  TempDir dir("brdfmix-h5-soft");
-  const fs::path h5 = dir.path() / "soft.h5";
-  write_network(h5, Hostile::SoftLink, "");
-  expect_throw<FormatError>([&] { NbrdfNetwork::load(h5.u8string()); },
-                            {"soft.h5", "'dense_1/dense_1/kernel:0' is a soft link"});
-}
-
-TEST(HostileHdf5, VirtualDatasetOverAFifoIsRefused) {
-  TempDir dir("brdfmix-h5-vds");
-  make_fifo(dir.file("source.h5"));
-  const fs::path h5 = dir.path() / "vds.h5";
-  write_network(h5, Hostile::Virtual, dir.file("source.h5"));
-  expect_throw<FormatError>([&] { NbrdfNetwork::load(h5.u8string()); },
-                            {"vds.h5", "'dense_1/dense_1/kernel:0' is a virtual dataset"});
-}
-
-TEST(HostileHdf5, FilterThatWouldBeAPluginIsRefused) {
-  TempDir dir("brdfmix-h5-filter");
-  const fs::path h5 = dir.path() / "filter.h5";
-  write_network(h5, Hostile::PluginFilter, "");
-  expect_throw<FormatError>([&] { NbrdfNetwork::load(h5.u8string()); },
-                            {"filter.h5", "'dense_1/dense_1/kernel:0' uses HDF5 filter 32123"});
-}
+// ---- HDF5: only what the file holds itself: nbrdf_hdf5_test.cpp (and, with FIFOs as the targets,
+// addon/tests/test_hostile_native_files.py)
 
 // ---- MERL values
 
