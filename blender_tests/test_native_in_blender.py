@@ -29,12 +29,11 @@ def test_the_module_uses_the_libraries_its_wheel_carries():
     libs = os.path.join(os.path.dirname(module), "libs")
     mapped = {os.path.realpath(p) for p in loaded_libraries()}
     assert module in mapped
-    for name in ("hdf5", "gmp"):
-        # auditwheel's copies (brdfmix/libs/lib<name>-<hash>.so.N), whatever copies Blender has mapped itself
-        ours = [p for p in mapped if os.path.dirname(p) == libs and os.path.basename(p).startswith("lib" + name)]
-        assert ours, f"the wheel's lib{name} is not loaded; mapped: {sorted(p for p in mapped if name in p)}"
-    # libstdc++ and zlib are linked in, so the wheel carries no copy of either
-    assert not [p for p in os.listdir(libs) if p.startswith(("libstdc++", "libz-", "libz."))]
+    # auditwheel's copy (brdfmix/libs/libgmp-<hash>.so.N), whatever copy Blender has mapped itself
+    ours = [p for p in mapped if os.path.dirname(p) == libs and os.path.basename(p).startswith("libgmp")]
+    assert ours, f"the wheel's libgmp is not loaded; mapped: {sorted(p for p in mapped if 'gmp' in p)}"
+    # libstdc++ and zlib are linked in, and HDF5 is read by brdfmix's own code: the wheel carries none
+    assert not [p for p in os.listdir(libs) if p.startswith(("libstdc++", "libz-", "libz.", "libhdf5"))]
 
 
 @pytest.mark.skipif(shutil.which("nm") is None, reason="needs binutils' nm")

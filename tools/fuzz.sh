@@ -33,8 +33,8 @@ for h in $HARNESSES; do
   mkdir -p "$work" "$artifacts"
   log="build/sanitize/fuzz-$h.log"
   # -timeout: an input taking > 10 s is a hang; -rss_limit_mb: the readers' memory budget.
-  # allocator_may_return_null: HDF5 checks malloc's result; a huge size from a damaged file is its
-  # error path, not a bug of ours (ASan would otherwise abort on allocation-size-too-big).
+  # allocator_may_return_null: a decoder that checks malloc's result takes a huge request as its error
+  # path; libFuzzer's malloc limit (= the RSS limit) still reports any single allocation over it.
   if ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}allocator_may_return_null=1" build/sanitize/native/fuzz/fuzz_$h -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=2048 \
       -max_len=65536 -print_final_stats=1 $seed_opt -artifact_prefix="$artifacts" "$work" "$seeds" >"$log" 2>&1; then
     result="ok"

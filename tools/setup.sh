@@ -5,7 +5,7 @@
 #   cp313  the Python module for Python 3.13 (Blender 5.1+; incremental in build/py313), with the
 #          machine's Python 3.13 (pyenv, or BRDFMIX_PYTHON313=/path/to/python3.13)
 # Both are repaired by auditwheel into self-contained manylinux wheels in build/wheels (the shared
-# libraries they still need, HDF5 and GMP, copied in); build/wheels-raw holds the unrepaired ones.
+# library they still need, GMP, copied in); build/wheels-raw holds the unrepaired ones.
 # Exports BRDFMIX_WHEEL (cp311) and BRDFMIX_WHEELS (both).
 #   BRDFMIX_BLENDER=1  also set up the Blender test targets: Debian's Blender 3.4 (package installed
 #                      into build/blender-site for its Python) and PyPI bpy 4.5 / 5.0 (Python 3.11)
@@ -17,7 +17,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-APT_PACKAGES="build-essential pkg-config python3-dev libeigen3-dev libcgal-dev libhdf5-dev libtinyexr-dev libstb-dev zlib1g-dev
+APT_PACKAGES="build-essential pkg-config python3-dev libeigen3-dev libcgal-dev libtinyexr-dev libstb-dev zlib1g-dev
   nlohmann-json3-dev libgtest-dev fonts-dejavu-core python3-venv"
 if [ "${BRDFMIX_SANITIZE:-0}" = "1" ]; then   # tools/fuzz.sh, tools/sanitize.sh: clang + libFuzzer/ASan/UBSan runtimes
   APT_PACKAGES="$APT_PACKAGES clang libclang-rt-14-dev llvm"

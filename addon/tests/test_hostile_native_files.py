@@ -1,6 +1,6 @@
 """The bad-input reproducers on the C++ readers, end to end through the CLI and the Python API: a FIFO
 in a database folder, .h5 files whose datasets live elsewhere (external storage, external link,
-virtual dataset; built here with h5py), MERL values beyond float32 and an all-invalid MERL file.
+virtual dataset, soft link, plugin filter; built here with h5py), MERL values beyond float32 and an all-invalid MERL file.
 Each gives one error line and exit status 1. The subprocess timeout only turns a hang into a
 failure (it asserts nothing about speed)."""
 
@@ -65,6 +65,11 @@ def _rewrite(src, dst, hostile, other):
             layout = h5py.VirtualLayout(shape=v.shape, dtype="<f4")
             layout[...] = h5py.VirtualSource(str(other), "/w", shape=v.shape)
             f.create_virtual_dataset(k1, layout)
+        elif hostile == "soft link":
+            f.create_dataset("elsewhere/kernel", data=v)
+            f["dense_1/dense_1"]["kernel:0"] = h5py.SoftLink("/elsewhere/kernel")
+        elif hostile == "plugin filter":  # a filter libhdf5 would look for as a plugin
+            f.create_dataset(k1, data=v, chunks=v.shape, compression=32123, allow_unknown_filter=True)
         else:
             f.create_dataset(k1, data=v)
     shutil.copy(src.with_suffix(".json"), dst.with_suffix(".json"))
@@ -77,6 +82,8 @@ def _rewrite(src, dst, hostile, other):
         ("external storage", False, "'dense_1/dense_1/kernel:0' uses external storage"),
         ("external link", True, "'dense_1/dense_1/kernel:0' is an external link"),
         ("virtual", True, "'dense_1/dense_1/kernel:0' is a virtual dataset"),
+        ("soft link", False, "'dense_1/dense_1/kernel:0' is a soft link"),
+        ("plugin filter", False, "'dense_1/dense_1/kernel:0' uses HDF5 filter 32123"),
     ],
 )
 def test_info_refuses_h5_datasets_stored_elsewhere(tmp_path, merl_nbrdf_dir, hostile, other_is_fifo, message):

@@ -60,6 +60,21 @@ def _assert_close(ours, ref, tol, what):
 
 
 @pytest.mark.parametrize("h5", NETWORKS)
+def test_weights_decode_bit_for_bit_as_h5py_reads_them(h5):
+    # brdfmix's own HDF5 reader (nbrdf_hdf5.h) against h5py / libhdf5: same shapes, same float32 bits.
+    import h5py
+
+    ours = _native.nbrdf_weights(str(h5))
+    with h5py.File(h5, "r") as f:
+        ref = [f[f"dense_{i}/dense_{i}/{w}:0"][()] for i in (1, 2, 3) for w in ("kernel", "bias")]
+    assert len(ours) == 6
+    for a, b in zip(ours, ref):
+        assert b.dtype == np.dtype("<f4") and a.dtype == np.float32
+        assert a.shape == b.shape
+        assert np.array_equal(a.view(np.uint32), b.view(np.uint32))
+
+
+@pytest.mark.parametrize("h5", NETWORKS)
 def test_table_matches_numpy_at_random_bins_and_evaluate_at_random_angles(h5):
     weights = load_nbrdf_weights(h5)
     values, valid = _native.nbrdf_table(str(h5))
@@ -175,6 +190,32 @@ def test_integer_dataset_is_a_format_error(tmp_path, merl_nbrdf_dir):
         del f["dense_3/dense_3/bias:0"]
         f["dense_3/dense_3/bias:0"] = np.zeros(3, np.int32)
     with pytest.raises(_native.FormatError, match="not floating point"):
+        _native.nbrdf_table(str(h5))
+
+
+@pytest.mark.parametrize("libver", [None, "earliest"])
+def test_weights_rewritten_by_h5py_load_with_the_same_values(tmp_path, merl_nbrdf_dir, libver):
+    # What h5py writes by default (libver "earliest": the structures of the published files) is read.
+    import h5py
+
+    h5 = _copy_pair(tmp_path, merl_nbrdf_dir)
+    with h5py.File(merl_nbrdf_dir / "alum-bronze.h5", "r") as f:
+        ref = {k: f[k][()] for k in [f"dense_{i}/dense_{i}/{w}:0" for i in (1, 2, 3) for w in ("kernel", "bias")]}
+    with h5py.File(h5, "w", **({"libver": libver} if libver else {})) as f:
+        for k, v in ref.items():
+            f.create_dataset(k, data=v)
+    for a, b in zip(_native.nbrdf_weights(str(h5)), ref.values()):
+        assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("libver", ["v108", "latest"])
+def test_weights_written_in_a_newer_hdf5_format_are_refused_by_name(tmp_path, merl_nbrdf_dir, libver):
+    import h5py
+
+    h5 = _copy_pair(tmp_path, merl_nbrdf_dir)
+    with h5py.File(h5, "w", libver=libver) as f:
+        f.create_dataset("dense_1/dense_1/kernel:0", data=np.zeros((6, 21), np.float32))
+    with pytest.raises(_native.FormatError, match=r"m\.h5.*HDF5 superblock version [23]; brdfmix reads"):
         _native.nbrdf_table(str(h5))
 
 

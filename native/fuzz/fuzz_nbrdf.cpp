@@ -1,5 +1,5 @@
-// libFuzzer harness: the NBRDF reader (.json architecture + .h5 weights, through HDF5's core
-// driver). Input: a 4-byte little-endian length n, then n bytes of .json, then the .h5 bytes.
+// libFuzzer harness: the NBRDF reader (.json architecture + .h5 weights, through brdfmix's own
+// HDF5 subset reader, nbrdf_hdf5.h). Input: a 4-byte little-endian length n, then n bytes of .json, then the .h5 bytes.
 #include <cstdint>
 #include <string>
 

@@ -314,7 +314,8 @@ NbrdfNetwork NbrdfNetwork::from_bytes(const std::string& h5_bytes, const std::st
       check_finite(*d, where);
     }
   auto matrix = [](const Dataset& d) {
-    return Matrix(Eigen::Map<const Matrix>(d.values.data(), Eigen::Index(d.info.dims[0]), Eigen::Index(d.info.dims[1])));
+    return Matrix(
+        Eigen::Map<const Matrix>(d.values.data(), Eigen::Index(d.info.dims[0]), Eigen::Index(d.info.dims[1])));
   };
   auto vector = [](const Dataset& d) {
     return Vector(Eigen::Map<const Vector>(d.values.data(), Eigen::Index(d.info.dims[0])));

@@ -12,10 +12,10 @@ namespace {
 constexpr uint64_t kUndefined = ~uint64_t(0);  // HDF5's "undefined address": all bits set
 // Bounds that no sane weights file nears (the published ones: 2 chunks, 6 messages, 2 nodes per
 // group) and that end every cycle a damaged file can build.
-constexpr std::size_t kMaxChunks = 64;         // object header chunks (continuation messages)
-constexpr std::size_t kMaxMessages = 4096;     // messages of one object header
-constexpr std::size_t kMaxNodes = 4096;        // B-tree and symbol-table nodes read per group lookup
-constexpr unsigned kMaxBtreeLevel = 16;        // levels strictly decrease: the descent's depth bound
+constexpr std::size_t kMaxChunks = 64;      // object header chunks (continuation messages)
+constexpr std::size_t kMaxMessages = 4096;  // messages of one object header
+constexpr std::size_t kMaxNodes = 4096;     // B-tree and symbol-table nodes read per group lookup
+constexpr unsigned kMaxBtreeLevel = 16;     // levels strictly decrease: the descent's depth bound
 constexpr std::size_t kMaxPathComponents = 16;
 constexpr unsigned kMaxRank = 8;
 
@@ -44,9 +44,22 @@ enum : uint16_t {
 // full; attributes and times are not read).
 bool known_message(uint16_t type) {
   switch (type) {
-    case kNil: case kDataspace: case kLinkInfo: case kDatatype: case kFillValueOld: case kFillValue: case kLink:
-    case kExternalFiles: case kLayout: case kGroupInfo: case kFilterPipeline: case kAttribute: case kModifiedOld:
-    case kContinuation: case kSymbolTable: case kModified:
+    case kNil:
+    case kDataspace:
+    case kLinkInfo:
+    case kDatatype:
+    case kFillValueOld:
+    case kFillValue:
+    case kLink:
+    case kExternalFiles:
+    case kLayout:
+    case kGroupInfo:
+    case kFilterPipeline:
+    case kAttribute:
+    case kModifiedOld:
+    case kContinuation:
+    case kSymbolTable:
+    case kModified:
       return true;
     default:
       return false;
@@ -111,8 +124,8 @@ Hdf5Subset::Hdf5Subset(const std::string& bytes, std::string where) : b_(bytes),
   if (uint(9, 1, "") != 0 || uint(10, 1, "") != 0 || uint(12, 1, "") != 0)
     unsupported("the superblock's free-space, root-entry or shared-header version is not 0");
   if (uint(13, 1, "") != 8 || uint(14, 1, "") != 8)
-    unsupported("offsets of " + std::to_string(uint(13, 1, "")) + " and lengths of " +
-                std::to_string(uint(14, 1, "")) + " bytes");
+    unsupported("offsets of " + std::to_string(uint(13, 1, "")) + " and lengths of " + std::to_string(uint(14, 1, "")) +
+                " bytes");
   leaf_k_ = int(uint(16, 2, ""));
   internal_k_ = int(uint(18, 2, ""));
   if (leaf_k_ == 0 || internal_k_ == 0) corrupt("the superblock's B-tree K values are 0");
@@ -132,9 +145,8 @@ Hdf5Subset::Header Hdf5Subset::read_header(uint64_t address, const std::string& 
   const uint64_t version = uint(address, 1, "");
   if (version != 1)
     throw FormatError(where_ + ": " + what +
-                      (b_.compare(std::size_t(address), 4, "OHDR") == 0
-                           ? std::string(" is version 2 (HDF5 1.8 format)")
-                           : " has version " + std::to_string(version)) +
+                      (b_.compare(std::size_t(address), 4, "OHDR") == 0 ? std::string(" is version 2 (HDF5 1.8 format)")
+                                                                        : " has version " + std::to_string(version)) +
                       "; brdfmix reads the version 1 headers of the published weights files");
   Header h;
   std::vector<std::pair<uint64_t, uint64_t>> chunks = {{address + 16, uint(address + 8, 4, "")}};
@@ -164,9 +176,9 @@ Hdf5Subset::Header Hdf5Subset::read_header(uint64_t address, const std::string& 
   return h;
 }
 
-void Hdf5Subset::search_btree(uint64_t node, int level, const std::string& name, uint64_t heap_data,
-                              uint64_t heap_size, const std::string& group, const std::string& prefix,
-                              std::size_t& budget, uint64_t& found) const {
+void Hdf5Subset::search_btree(uint64_t node, int level, const std::string& name, uint64_t heap_data, uint64_t heap_size,
+                              const std::string& group, const std::string& prefix, std::size_t& budget,
+                              uint64_t& found) const {
   const std::string of_group = " of group " + quote(group) + " (looking up " + quote(prefix) + ")";
   const std::string what = "the B-tree" + of_group;
   if (budget == 0) corrupt(what + " has more than " + std::to_string(kMaxNodes) + " nodes (a cycle?)");
@@ -180,8 +192,8 @@ void Hdf5Subset::search_btree(uint64_t node, int level, const std::string& name,
             " belongs");
   const uint64_t entries = uint(node + 6, 2, "");
   if (entries > 2 * uint64_t(internal_k_))
-    corrupt(what + ": a node of " + std::to_string(entries) + " entries (at most 2K = " +
-            std::to_string(2 * internal_k_) + ")");
+    corrupt(what + ": a node of " + std::to_string(entries) +
+            " entries (at most 2K = " + std::to_string(2 * internal_k_) + ")");
   // Keys (heap offsets) and children alternate after the 24-byte node header: key0 child0 key1 ...
   need(node + 24, (2 * entries + 1) * 8, what.c_str());
   for (uint64_t i = 0; i < entries && found == kUndefined; ++i) {
@@ -287,7 +299,8 @@ Hdf5Dataset Hdf5Subset::find_dataset(const std::string& path) const {
   }
   const Header h = read_header(address, path);
   const std::string ds = where_ + ": dataset '" + path + "'";
-  if (h.find(kSymbolTable) || h.find(kLinkInfo)) throw FormatError(where_ + ": '" + path + "' is a group, not a dataset");
+  if (h.find(kSymbolTable) || h.find(kLinkInfo))
+    throw FormatError(where_ + ": '" + path + "' is a group, not a dataset");
   const auto one = [&](uint16_t type, const char* name, uint64_t min_size) {
     const std::size_t n = h.count(type);
     if (n != 1) corrupt("dataset '" + path + "' has " + std::to_string(n) + " " + name + " messages (1 belongs)");
@@ -299,10 +312,10 @@ Hdf5Dataset Hdf5Subset::find_dataset(const std::string& path) const {
   };
   // Where the values are, first: another file, a view of other files, or transformed bytes.
   if (const Message* ext = h.find(kExternalFiles))
-    throw FormatError(ds + " uses external storage (" +
-                      (ext->size >= 8 ? std::to_string(uint(ext->at + 6, 2, "")) + " other file(s)"
-                                      : std::string("unreadable")) +
-                      "); brdfmix reads only values stored in the file");
+    throw FormatError(
+        ds + " uses external storage (" +
+        (ext->size >= 8 ? std::to_string(uint(ext->at + 6, 2, "")) + " other file(s)" : std::string("unreadable")) +
+        "); brdfmix reads only values stored in the file");
   const Message* layout = one(kLayout, "layout", 2);
   const uint64_t layout_version = uint(layout->at, 1, ""), layout_class = uint(layout->at + 1, 1, "");
   if (layout_version == 4 && layout_class == 3)
@@ -326,7 +339,7 @@ Hdf5Dataset Hdf5Subset::find_dataset(const std::string& path) const {
   // The values' type: little-endian IEEE float32, bit for bit the description h5py writes.
   const Message* type = one(kDatatype, "datatype", 8);
   if ((uint(type->at, 1, "") & 0xF) != 1) throw FormatError(ds + " is not floating point");
-  static const unsigned char kFloat32Le[20] = {0x11, 0x20, 0x1f, 0x00, 4, 0, 0, 0, 0, 0,
+  static const unsigned char kFloat32Le[20] = {0x11, 0x20, 0x1f, 0x00, 4, 0,  0,   0, 0, 0,
                                                32,   0,    23,   8,    0, 23, 127, 0, 0, 0};
   if (type->size < 20 || b_.compare(std::size_t(type->at), 20, reinterpret_cast<const char*>(kFloat32Le), 20) != 0)
     throw FormatError(ds + " is floating point of " + std::to_string(uint(type->at + 4, 4, "")) +
@@ -357,8 +370,7 @@ Hdf5Dataset Hdf5Subset::find_dataset(const std::string& path) const {
   if (layout->size < 18) corrupt("the layout message of dataset '" + path + "' is too short");
   out.offset = uint(layout->at + 2, 8, "");
   out.stored = uint(layout->at + 10, 8, "");
-  if (out.offset == kUndefined)
-    throw FormatError(ds + " has no stored values (it was created but never written)");
+  if (out.offset == kUndefined) throw FormatError(ds + " has no stored values (it was created but never written)");
   need(out.offset, out.stored, ("the values of dataset '" + path + "'").c_str());
   return out;
 }

@@ -241,10 +241,12 @@ TEST(NbrdfHdf5, DamagedStructuresNameTheField) {
   {  // Symbol table nodes and B-tree nodes claiming 65535 entries.
     std::string b = full;
     for (std::size_t p : find_all(b, "SNOD")) put_u(b, p + 6, 0xFFFF, 2);
-    expect_format_error(b, {"a symbol table node of group '/' (looking up 'dense_1') holds 65535 entries (at most 2K = 8)"});
+    expect_format_error(
+        b, {"a symbol table node of group '/' (looking up 'dense_1') holds 65535 entries (at most 2K = 8)"});
     b = full;
     for (std::size_t p : find_all(b, "TREE")) put_u(b, p + 6, 0xFFFF, 2);
-    expect_format_error(b, {"the B-tree of group '/' (looking up 'dense_1'): a node of 65535 entries (at most 2K = 32)"});
+    expect_format_error(b,
+                        {"the B-tree of group '/' (looking up 'dense_1'): a node of 65535 entries (at most 2K = 32)"});
   }
   {  // Local heaps whose data segments claim 2^60 bytes.
     std::string b = full;

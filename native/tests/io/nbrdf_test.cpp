@@ -131,7 +131,7 @@ std::string u64_pair(uint64_t a, uint64_t b) {
   return s;
 }
 
-// Expects `open` to throw E whose message names `file`, and HDF5 to print nothing meanwhile.
+// Expects `open` to throw E whose message names `file`, and nothing to be printed meanwhile.
 template <typename E>
 void expect_error(const fs::path& file, const std::function<void()>& open, const std::string& fragment) {
   testing::internal::CaptureStderr();
@@ -144,7 +144,7 @@ void expect_error(const fs::path& file, const std::function<void()>& open, const
     const std::string msg = e.what();
     EXPECT_NE(msg.find(file.filename().u8string()), std::string::npos) << msg;
     EXPECT_NE(msg.find(fragment), std::string::npos) << "expected '" << fragment << "' in: " << msg;
-    EXPECT_EQ(err, "") << "HDF5 printed to stderr";
+    EXPECT_EQ(err, "") << "printed to stderr";
   } catch (const std::exception& e) {
     testing::internal::GetCapturedStderr();
     ADD_FAILURE() << "wrong exception type: " << e.what();

@@ -76,9 +76,10 @@ class NbrdfNetwork {
   /// missing dataset, wrong dataset shapes, non-finite weights, unparsable JSON, a JSON that is not
   /// the published architecture, and a JSON whose units disagree with the .h5 shapes.
   /// Only regular files are read (FIFOs, devices refused: IoError), each at most
-  /// kMaxNbrdfFileBytes, and the .h5 only for what it holds itself: external links, soft links,
-  /// external storage, virtual datasets and plugin filters are refused (FormatError naming the
-  /// file and the dataset), so no other file is ever opened.
+  /// kMaxNbrdfFileBytes, and the .h5 by brdfmix's own reader of the HDF5 subset the published
+  /// files use (nbrdf_hdf5.h): external links, soft links, external storage, virtual datasets,
+  /// filters and every other HDF5 feature are refused (FormatError naming the file and the
+  /// dataset or structure), so no other file is ever opened.
   static NbrdfNetwork load(const std::string& h5_path);
 
   /// load() on bytes already in memory: h5_bytes is the .h5 file's content, json_text the
