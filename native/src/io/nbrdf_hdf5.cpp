@@ -11,10 +11,11 @@ namespace {
 
 constexpr uint64_t kUndefined = ~uint64_t(0);  // HDF5's "undefined address": all bits set
 // Bounds that no sane weights file nears (the published ones: 2 chunks, 6 messages, 2 nodes per
-// group) and that end every cycle a damaged file can build.
+// group) and that end every cycle a damaged file can build; with them a lookup's work is bounded
+// whatever the file's K values (up to 65535) say.
 constexpr std::size_t kMaxChunks = 64;      // object header chunks (continuation messages)
 constexpr std::size_t kMaxMessages = 4096;  // messages of one object header
-constexpr std::size_t kMaxNodes = 4096;     // B-tree and symbol-table nodes read per group lookup
+constexpr std::size_t kMaxSteps = 65536;    // B-tree nodes, children and symbols read per group lookup
 constexpr unsigned kMaxBtreeLevel = 16;     // levels strictly decrease: the descent's depth bound
 constexpr std::size_t kMaxPathComponents = 16;
 constexpr unsigned kMaxRank = 8;
@@ -181,8 +182,11 @@ void Hdf5Subset::search_btree(uint64_t node, int level, const std::string& name,
                               uint64_t& found) const {
   const std::string of_group = " of group " + quote(group) + " (looking up " + quote(prefix) + ")";
   const std::string what = "the B-tree" + of_group;
-  if (budget == 0) corrupt(what + " has more than " + std::to_string(kMaxNodes) + " nodes (a cycle?)");
-  --budget;
+  const auto step = [&] {
+    if (budget == 0) corrupt(what + " takes more than " + std::to_string(kMaxSteps) + " steps to search (a cycle?)");
+    --budget;
+  };
+  step();
   need(node, 24, what.c_str());
   if (b_.compare(std::size_t(node), 4, "TREE") != 0 || uint(node + 4, 1, "") != 0)
     corrupt(what + ": no group B-tree node at byte " + std::to_string(node));
@@ -197,14 +201,13 @@ void Hdf5Subset::search_btree(uint64_t node, int level, const std::string& name,
   // Keys (heap offsets) and children alternate after the 24-byte node header: key0 child0 key1 ...
   need(node + 24, (2 * entries + 1) * 8, what.c_str());
   for (uint64_t i = 0; i < entries && found == kUndefined; ++i) {
+    step();
     const uint64_t child = uint(node + 24 + i * 16 + 8, 8, "");
     if (node_level > 0) {
       search_btree(child, node_level - 1, name, heap_data, heap_size, group, prefix, budget, found);
       continue;
     }
     const std::string snod = "a symbol table node" + of_group;
-    if (budget == 0) corrupt(what + " has more than " + std::to_string(kMaxNodes) + " nodes (a cycle?)");
-    --budget;
     need(child, 8, snod.c_str());
     if (b_.compare(std::size_t(child), 4, "SNOD") != 0 || uint(child + 4, 1, "") != 1)
       corrupt(snod + ": no version 1 symbol table node at byte " + std::to_string(child));
@@ -214,13 +217,14 @@ void Hdf5Subset::search_btree(uint64_t node, int level, const std::string& name,
               ")");
     need(child + 8, symbols * 40, snod.c_str());
     for (uint64_t j = 0; j < symbols; ++j) {
+      step();
       const uint64_t entry = child + 8 + j * 40;
       const uint64_t name_offset = uint(entry, 8, "");
       if (name_offset >= heap_size) corrupt(snod + ": a link name outside the group's local heap");
-      const char* first = b_.data() + heap_data + name_offset;
-      const void* nul = std::memchr(first, '\0', std::size_t(heap_size - name_offset));
-      if (!nul) corrupt(snod + ": a link name without its terminating NUL in the local heap");
-      if (std::string(first, static_cast<const char*>(nul)) != name) continue;
+      // The name and its NUL compared in place: an entry costs the looked-up name's length at most.
+      if (heap_size - name_offset < name.size() + 1 ||
+          std::memcmp(b_.data() + heap_data + name_offset, name.c_str(), name.size() + 1) != 0)
+        continue;
       if (uint(entry + 16, 4, "") == 2)  // cache type 2: a soft link (the scratch pad holds its target)
         throw FormatError(where_ + ": " + quote(prefix) +
                           " is a soft link; brdfmix reads only datasets stored in the file itself (hard links)");
@@ -270,7 +274,7 @@ uint64_t Hdf5Subset::find_link(const Header& group, const std::string& group_nam
     corrupt(heap_what + ": no version 0 local heap at byte " + std::to_string(heap));
   const uint64_t heap_size = uint(heap + 8, 8, ""), heap_data = uint(heap + 24, 8, "");
   need(heap_data, heap_size, heap_what.c_str());
-  std::size_t budget = kMaxNodes;
+  std::size_t budget = kMaxSteps;
   uint64_t found = kUndefined;
   search_btree(btree, -1, name, heap_data, heap_size, group_name, prefix, budget, found);
   return found;

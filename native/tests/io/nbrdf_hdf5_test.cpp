@@ -283,6 +283,29 @@ TEST(NbrdfHdf5, CyclesEndWithAFormatError) {
     }
     expect_format_error(b, {"the B-tree of group '/' (looking up 'dense_1'): a node of level 1 where level 0 belongs"});
   }
+  {  // A B-tree of 17 levels appended to the file, each node's 32 children all the next node (32^17
+     // paths), the last level's all one symbol table node without the name looked up: the step budget ends it.
+    std::string b = full;
+    const uint64_t root_btree = get_u64(full, kRootHeaderField + 16);  // the root entry's scratch-pad copy
+    const std::size_t stab = find_once(b, std::string("\x11\x00\x10\x00\x00\x00\x00\x00", 8) + u64s({root_btree}));
+    const std::size_t base = b.size(), node_bytes = 24 + (2 * 32 + 1) * 8;
+    for (int j = 0; j <= 16; ++j) {
+      std::string node = "TREE" + std::string(node_bytes - 4, '\0');
+      node[5] = char(16 - j);  // level
+      put_u(node, 6, 32, 2);   // entries: 2K
+      put_u(node, 8, ~uint64_t(0), 8);
+      put_u(node, 16, ~uint64_t(0), 8);
+      for (std::size_t i = 0; i < 32; ++i)
+        put_u(node, 24 + i * 16 + 8, j < 16 ? base + std::size_t(j + 1) * node_bytes : base + 17 * node_bytes, 8);
+      b += node;
+    }
+    // The symbol table node: 2K entries, each named "" (heap offset 0).
+    b += "SNOD" + std::string(1, '\x01') + std::string(1, '\0') + std::string(1, '\x08') + std::string(1, '\0') +
+         std::string(8 * 40, '\0');
+    put_u(b, stab + 8, base, 8);
+    put_u(b, kEofField, b.size(), 8);
+    expect_format_error(b, {"the B-tree of group '/' (looking up 'dense_1') takes more than 65536 steps"});
+  }
   {  // Every link in every group leading back to the root group: the lookup ends with the path.
     std::string b = full;
     for (std::size_t p : find_all(b, "SNOD"))
