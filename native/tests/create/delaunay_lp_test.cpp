@@ -140,7 +140,8 @@ TEST(DelaunayLP, CosphericalGridCellsFollowTheTriangulation) {
 // A hint that does not contain the query (a drag that moved on, or any simplex at all): the walk
 // from it, or the LP where the walk cannot decide, gives the triangulation's simplex.
 TEST(DelaunayLP, HintsAnywhereGiveTheTriangulationsSimplex) {
-  for (const auto& [n, d, seed] : {std::tuple<int, int, int>{30, 3, 31}, {24, 6, 37}, {30, 10, 41}}) {
+  for (const auto& c : {std::tuple<int, int, int>{30, 3, 31}, {24, 6, 37}, {30, 10, 41}}) {
+    const int n = std::get<0>(c), d = std::get<1>(c), seed = std::get<2>(c);  // locals: lambdas capture them
     const RowMatrixXd P = random_points(n, d, seed);
     const DelaunayD dt(P);
     const DelaunayLP lp(P);
