@@ -87,7 +87,8 @@ def section_cli(tmp):
         run = [*cli, *args, "-o", str(out), "--force"]
         return timed(lambda: subprocess.run(run, check=True, env=env, stdout=subprocess.DEVNULL))[0]
 
-    first = create(0)  # tables not cached yet (the atlas build cached the slices and the identity)
+    shutil.rmtree(Path(env["BRDFMIX_CACHE_DIR"]) / "tables", ignore_errors=True)  # as a first call finds them
+    first = create(0)  # the two tables computed and cached (the atlas build cached the slices and the identity)
     second = min(create(k) for k in (1, 2, 3))
     # The previous method: the database's content hash recomputed on every call (all slices read).
     shutil.rmtree(Path(env["BRDFMIX_CACHE_DIR"]) / "identity", ignore_errors=True)
