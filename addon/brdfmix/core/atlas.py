@@ -166,9 +166,14 @@ class CreationSpace:
 
     def __init__(self, atlas, a, b):
         self.a, self.b = a, b
-        Y = atlas.embedding_
         self.p, self.q = atlas._coords(a), atlas._coords(b)
         self.path, members, self.anchors = _pair_members(atlas, a, b)
+        self._locate_members(atlas, members)
+
+    def _locate_members(self, atlas, members):
+        """Sets the members (sorted database indices and names) and the point locator over their
+        reduced coordinates."""
+        Y = atlas.embedding_
         self.indices = np.array(sorted(members), dtype=np.int64)
         self.names = [atlas.names_[i] for i in self.indices]
         self._embedding = Y
@@ -265,7 +270,6 @@ class PointsSpace(CreationSpace):
     def __init__(self, atlas, points):
         self.points = list(points)
         self.a, self.b = self.points[0], self.points[1]
-        Y = atlas.embedding_
         self.coords = np.array([atlas._coords(pt) for pt in self.points])
         self.p, self.q = self.coords[0], self.coords[1]
         members, self.paths = set(), {}
@@ -275,12 +279,7 @@ class PointsSpace(CreationSpace):
                 self.paths[(i, j)] = path
                 members |= pair
         self.path = self.paths[(0, 1)]
-        self.indices = np.array(sorted(members), dtype=np.int64)
-        self.names = [atlas.names_[i] for i in self.indices]
-        self._embedding = Y
-        points = np.ascontiguousarray(Y[self.indices])
-        _set_locator(self, points)
-        self.boundary_tolerance = 1e-9 * max(1.0, float(np.ptp(points, axis=0).max()))
+        self._locate_members(atlas, members)
 
 
 # Full triangulation or LP (measured, docs/BENCHMARKS.md "Instant creation"): an exact LP locate
