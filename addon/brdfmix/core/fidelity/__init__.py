@@ -21,7 +21,8 @@ _env_delta_e_mean, _env_rel_rmse, _albedo_error, _albedo_ring_error, _sun30/75/1
   principled_cycles_vs_measured   (c) the Principled-like fit (core/principled_fit.py), in Cycles;
   principled_ours_vs_measured     (c) in our renderer;
   cycles_vs_fitted_model          Cycles vs our renderer of the same baked model (the bridge itself);
-  cycles_vs_eevee, eevee_vs_measured   EEVEE (materials in `eevee_materials`, env included).
+  cycles_vs_eevee, eevee_vs_measured   EEVEE (materials in `eevee_materials`, env included; EEVEE
+                                  Next gets EEVEE_NEXT_OPTIONS: the dome's glow extracted as a sun).
 The baselines (b), (c) are rendered by Cycles under the three suns and the white world; their env
 numbers in the *_cycles_* keys come from Cycles only when `baselines_env` is set (the env costs
 ENV_SAMPLE_FACTOR times the samples: see _setups_for_job). Albedo: albedo_error is the relative L1 of the white-world
@@ -50,6 +51,7 @@ from .report import GOALS, P90_GOAL, env_p90, holdout_section, shortcomings, wri
 from .run import (
     CALIBRATION,
     CALIBRATION_ALBEDO,
+    EEVEE_NEXT_OPTIONS,
     ENGINES,
     ENV_NODES_MODEL,
     ENV_NODES_REFERENCE,
@@ -70,6 +72,7 @@ __all__ = [
     "ALBEDO_SETUP",
     "CALIBRATION",
     "CALIBRATION_ALBEDO",
+    "EEVEE_NEXT_OPTIONS",
     "ENGINES",
     "ENV_NODES_MODEL",
     "ENV_NODES_REFERENCE",

@@ -31,6 +31,12 @@ SUN_SUPERSAMPLING = 8
 ENV_NODES_REFERENCE = 4096
 ENV_NODES_MODEL = 2048
 ENGINES = {"cycles": "CYCLES", "eevee": "EEVEE"}
+# EEVEE Next (4.2+) turns the part of a world brighter than sun_threshold into a sun lamp of angle
+# sun_angle, lit exactly instead of through the world probe. Its default threshold (10) lies above the
+# dome's glow (peak radiance 8.6); at 2, with the glow's width (10 deg), Cycles vs EEVEE under the env
+# went from 2.72 to 2.16 (median of 4 materials; Lambert 5.20 -> 3.85) at no cost in render time
+# (docs/FIDELITY.md, "What EEVEE's settings buy"). EEVEE Legacy has no such setting.
+EEVEE_NEXT_OPTIONS = {"world": {"sun_threshold": 2.0, "sun_angle": 0.1745}}
 CALIBRATION = "calibration-lambert"
 CALIBRATION_ALBEDO = (0.6, 0.4, 0.2)
 JOB_SCRIPT = os.path.join(
@@ -284,6 +290,7 @@ def run_fidelity(
             "materials": job_materials,
             "setups": _setups_for_job(eevee_env=eevee_env, baselines_env=baselines_env),
             "out_dir": out_dir,
+            "eevee_options": EEVEE_NEXT_OPTIONS if version >= (4, 2) else None,
         }
         t0 = time.perf_counter()
         info = run_blender(job, blender)
