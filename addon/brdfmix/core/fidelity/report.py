@@ -262,7 +262,13 @@ def holdout_section(holdout, result, command=None, notes=None):
         f"total {holdout['total_seconds']} s.",
     ]
     if command:
-        L += ["", "<!-- check_docs: not run: a Blender run of several minutes -->", "```sh", command, "```"]
+        L += [
+            "",
+            f"<!-- check_docs: not run: a Blender run ({holdout['total_seconds']:.0f} s here) -->",
+            "```sh",
+            command,
+            "```",
+        ]
     L += [
         "",
         f"| quantity | {os.path.basename(result['database'].rstrip('/'))} ({sum(not r.get('created') for r in result['rows'])}) | "
