@@ -11,6 +11,8 @@ lifetime: the fitted space, its creation spaces and their caches, its recipes an
 share the fitted state, and splitting them would pass that state around instead.
 """
 
+from __future__ import annotations
+
 import difflib
 import hashlib
 import io
@@ -18,14 +20,20 @@ import json
 import os
 import threading
 from collections import OrderedDict
+from typing import TYPE_CHECKING, Iterable, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from . import atomic, limits
 from .atlas_file import ATLAS_FORMAT, ATLAS_VERSION, read_atlas
 from .errors import KNOB, GeometryError, InvalidArgument, argument_error
+from .hints import Interest, Json, PathLike, Progress, Table
 from .native import native
 from .untrusted import read_json_file
+
+if TYPE_CHECKING:  # for the hints only, not imported at run time
+    from .database import Database
 
 RECIPE_FORMAT = "brdfmix-recipe"
 RECIPE_VERSION = 1
@@ -310,18 +318,18 @@ class Atlas:
 
     def __init__(
         self,
-        method="mds",
-        auto=True,
-        n_components=None,
-        n_neighbors=None,
-        n_clusters=None,
-        k_min=7,
-        resolution="native",
-        normalization="zscore",
-        random_state=0,
-        max_cached_tables=16,
-        reduction_input="normalized",
-    ):
+        method: str = "mds",
+        auto: bool = True,
+        n_components: int | None = None,
+        n_neighbors: int | None = None,
+        n_clusters: int | None = None,
+        k_min: int = 7,
+        resolution: int | str = "native",
+        normalization: str = "zscore",
+        random_state: int = 0,
+        max_cached_tables: int = 16,
+        reduction_input: str = "normalized",
+    ) -> None:
         self.method = method
         self.auto = auto
         self.n_components = n_components
@@ -342,7 +350,7 @@ class Atlas:
         self._spaces_lock = threading.Lock()
         self._rmse = None
 
-    def get_params(self):
+    def get_params(self) -> Json:
         return {
             k: getattr(self, k)
             for k in (
@@ -392,7 +400,7 @@ class Atlas:
                     name,
                 )
 
-    def fit(self, database, progress=None):
+    def fit(self, database: Database, progress: Progress | None = None) -> Atlas:
         """Clusters (§2) and reduces (§3) the database's slice base. progress(fraction, status) -> bool."""
 
         def report(f, status):
@@ -450,7 +458,7 @@ class Atlas:
         with self._spaces_lock:
             self._spaces.clear()
 
-    def chosen_params_(self):
+    def chosen_params_(self) -> Json:
         return {
             "method": self.method,
             "n_components": self.n_components_,
@@ -468,7 +476,7 @@ class Atlas:
             raise InvalidArgument("this Atlas is not fitted; call fit(database) or Atlas.load(path)")
 
     # --- persistence ------------------------------------------------------------------------
-    def save(self, path, overwrite=True, inputs=()):
+    def save(self, path: PathLike, overwrite: bool = True, inputs: Iterable[PathLike] = ()) -> str:
         """Writes a versioned .npz (arrays + JSON metadata) atomically (core/atomic.py); `inputs`:
         paths the output must not be (refused with InvalidArgument)."""
         self._check_fitted()
@@ -498,7 +506,7 @@ class Atlas:
         return atomic.write_bytes(path, buf.getvalue(), overwrite=overwrite, inputs=inputs)
 
     @classmethod
-    def load(cls, path, database=None):
+    def load(cls, path: PathLike, database: Database | None = None) -> Atlas:
         """Reads an atlas written by save(), validated first (atlas_file.read_atlas: every field's type,
         range and size; FormatError naming the file and the field). The atlas names its database by
         content hash and never opens a path itself: pass `database` (checked against the hash), or
@@ -523,7 +531,7 @@ class Atlas:
         )
         return atlas
 
-    def attach(self, database):
+    def attach(self, database: Database) -> Atlas:
         """Uses `database` for full tables after checking it is the atlas' own."""
         self._check_fitted()
         check_database(self.database_identity_, database, names=self.names_)
@@ -538,7 +546,7 @@ class Atlas:
     def _nearest(self, point):
         return int(np.argmin(((self.embedding_ - point) ** 2).sum(1)))
 
-    def interest(self, spec):
+    def interest(self, spec: Interest) -> dict[str, float]:
         self._check_fitted()
         return parse_interest(spec, self.names_)
 
@@ -546,14 +554,14 @@ class Atlas:
         a, b = self.interest(a), self.interest(b)
         return (tuple(a.items()), tuple(b.items())), a, b
 
-    def has_creation_space(self, a, b):
+    def has_creation_space(self, a: Interest, b: Interest) -> bool:
         """True when the creation space of (a, b) is cached (creation_space returns at once)."""
         self._check_fitted()
         key, _, _ = self._space_key(a, b)
         with self._spaces_lock:
             return key in self._spaces
 
-    def creation_space(self, a, b):
+    def creation_space(self, a: Interest, b: Interest) -> CreationSpace:
         """The §4 creation space between interest points a and b (cached, thread-safe)."""
         self._check_fitted()
         key, a, b = self._space_key(a, b)
@@ -572,7 +580,9 @@ class Atlas:
                 self._spaces.popitem(last=False)
             return space
 
-    def point(self, a, b, t, extrapolate=False, route="segment"):
+    def point(
+        self, a: Interest, b: Interest, t: float, extrapolate: bool = False, route: str = "segment"
+    ) -> np.ndarray:
         """s(t) in reduced space (§6): (1 - t) p + t q on the 'segment' route, the point at arc-length
         fraction t of the graph path on the 'path' route; t in [0, 1] unless extrapolate=True."""
         self._check_fitted()
@@ -582,7 +592,7 @@ class Atlas:
             return (1.0 - t) * p + t * q
         return self.creation_space(a, b).route_point(t, route)[0]
 
-    def route(self, a, b, route="segment"):
+    def route(self, a: Interest, b: Interest, route: str = "segment") -> Json:
         """The route's corners (pieces + 1, h), their t and database index (-1 for an interest point):
         {"points", "t", "materials"}."""
         space = self.creation_space(a, b)
@@ -607,7 +617,13 @@ class Atlas:
         idx, w = _snap_weights(verts, bary)
         return simplex, idx, w, dist
 
-    def locate(self, point, a=None, b=None, project_outside=False):
+    def locate(
+        self,
+        point: npt.ArrayLike,
+        a: Interest | None = None,
+        b: Interest | None = None,
+        project_outside: bool = False,
+    ) -> tuple[list[str], np.ndarray]:
         """Simplex vertex names and barycentric weights of a reduced-space point, in the creation space
         of (a, b) (default: all materials). Weights are >= 0, sum to 1 and reproduce the point."""
         self._check_fitted()
@@ -654,7 +670,7 @@ class Atlas:
             self._tables.popitem(last=False)
         return values, valid
 
-    def blend(self, indices, weights):
+    def blend(self, indices: Sequence[int], weights: npt.ArrayLike) -> Table:
         """sum_i w_i * table(i), masks intersected -> (values, valid)."""
         tables = [self._table(int(i)) for i in indices]
         if len(tables) == 1 and float(weights[0]) == 1.0:
@@ -662,7 +678,15 @@ class Atlas:
             return values.copy(), valid.copy()
         return native.blend_tables([t[0] for t in tables], [t[1] for t in tables], [float(w) for w in weights])
 
-    def create(self, a, b, t, extrapolate=False, project_outside=False, route="segment"):
+    def create(
+        self,
+        a: Interest,
+        b: Interest,
+        t: float,
+        extrapolate: bool = False,
+        project_outside: bool = False,
+        route: str = "segment",
+    ) -> tuple[np.ndarray, np.ndarray, Json]:
         """The new material at s(t) (§5) on `route` ('segment' | 'path'): -> (values (3, 90, 90, 180)
         float32, valid (90, 90, 180) uint8, info {simplex, vertices, weights by name, point, piece, recipe})."""
         check_route(route)
@@ -723,8 +747,16 @@ class Atlas:
         return {t1: float(x) for t1, x in zip(ts[1:], r)}
 
     def sequence(
-        self, a, b, steps=51, adaptive=False, max_rmse=None, min_dt=1e-3, project_outside=False, route="segment"
-    ):
+        self,
+        a: Interest,
+        b: Interest,
+        steps: int = 51,
+        adaptive: bool = False,
+        max_rmse: float | None = None,
+        min_dt: float = 1e-3,
+        project_outside: bool = False,
+        route: str = "segment",
+    ) -> list[Json]:
         """Materials along s(t), t in [0, 1] (§6), on `route`: 'segment' (the straight segment a -> b) or
         'path' (the kNN shortest path through the intermediate materials, t by arc length). Uniform:
         `steps` values of t (2 .. 1001). Adaptive: bisects [0, 1] until every consecutive RMSE <=
@@ -783,13 +815,21 @@ class Atlas:
             )
         return out
 
-    def sequence_material(self, step):
+    def sequence_material(self, step: Json) -> Table:
         """(values, valid) of one step returned by sequence()."""
         idx = [self._index[n] for n in step["weights"]]
         return self.blend(idx, np.array(list(step["weights"].values())))
 
     # --- recipes (§7) ---------------------------------------------------------------------------
-    def recipe(self, a, b, t, extrapolate=False, project_outside=False, route="segment"):
+    def recipe(
+        self,
+        a: Interest,
+        b: Interest,
+        t: float,
+        extrapolate: bool = False,
+        project_outside: bool = False,
+        route: str = "segment",
+    ) -> Json:
         """JSON-ready dict that recreates the material at t on `route` (see from_recipe; a recipe without
         'route' is on the segment)."""
         self._check_fitted()
@@ -809,7 +849,7 @@ class Atlas:
         return recipe
 
     @classmethod
-    def from_recipe(cls, recipe, database, progress=None):
+    def from_recipe(cls, recipe: Json | PathLike, database: Database, progress: Progress | None = None) -> Atlas:
         """The fitted Atlas a recipe names (same database, method and chosen parameters)."""
         if isinstance(recipe, (str, os.PathLike)):
             recipe = read_json_file(recipe, 1 << 20, "recipe")  # a regular file of at most 1 MiB
@@ -834,7 +874,7 @@ class Atlas:
         )
         return atlas.fit(database, progress=progress)
 
-    def recreate(self, recipe):
+    def recreate(self, recipe: Json) -> tuple[np.ndarray, np.ndarray, Json]:
         """create() with a recipe's interest points and t -> (values, valid, info)."""
         return self.create(
             recipe["interest_points"]["a"],

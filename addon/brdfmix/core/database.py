@@ -6,21 +6,26 @@ db.table(name)                        # (values (3, 90, 90, 180) float32 1/sr, v
 db.slices("native")                   # SliceBase with X (N, rows*cols*3), cached on disk
 """
 
+from __future__ import annotations
+
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Iterator
 
 import numpy as np
+import numpy.typing as npt
 
 from . import limits
 from .cache import CACHE_FORMAT, ArrayPairCache, SliceCache, content_key
 from .errors import KNOB, InvalidArgument, argument_error
+from .hints import Json, PathLike, Progress, Table
 from .native import native
 
 DEFAULT_UNIFORM_RESOLUTION = 512  # the thesis' slices (ALTA, 512 x 512)
 
 
-def parse_resolution(resolution):
+def parse_resolution(resolution: int | str) -> int:
     """'native' -> 0; 'uniform' -> 512; 'uniform N', 'uniform:N', 'N' or an int N >= 2 -> N."""
     if isinstance(resolution, (int, np.integer)) and not isinstance(resolution, bool):
         value = int(resolution)
@@ -77,11 +82,11 @@ class SliceBase:
     cols: int
     resolution: int  # 0 = native
 
-    def image(self, index):
+    def image(self, index: int) -> np.ndarray:
         """(rows, cols, 3) view of material `index`'s slice (theta_d down, theta_h across)."""
         return self.X[index].reshape(self.rows, self.cols, 3)
 
-    def common_valid_features(self):
+    def common_valid_features(self) -> np.ndarray:
         """Boolean mask over the H features valid in every material (invalid ones are never used as numbers)."""
         px = np.all(self.valid.astype(bool), axis=0)
         return np.repeat(px, 3)
@@ -90,7 +95,7 @@ class SliceBase:
 class Database:
     """An ordered, named set of materials from one source (wraps the native Database)."""
 
-    def __init__(self, native_db, cache_dir=None):
+    def __init__(self, native_db: Any, cache_dir: PathLike | None = None) -> None:
         self._db = native_db
         self._cache = SliceCache(cache_dir)
         self._tables = ArrayPairCache(cache_dir, folder="tables")
@@ -98,27 +103,27 @@ class Database:
 
     # --- identity -------------------------------------------------------------------------
     @property
-    def names(self):
+    def names(self) -> tuple[str, ...]:
         return self._names
 
     @property
-    def kind(self):
+    def kind(self) -> str:
         return self._db.kind
 
     @property
-    def path(self):
+    def path(self) -> str:
         return self._db.path
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self._names)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[str]:
         return iter(self._names)
 
-    def __contains__(self, name):
+    def __contains__(self, name: object) -> bool:
         return name in self._names
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"<brdfmix.Database {self.kind} '{self.path}' with {len(self)} materials>"
 
     def _material_stamps(self):
@@ -133,7 +138,7 @@ class Database:
             return {name: [stamps[2 * i], stamps[2 * i + 1]] for i, name in enumerate(self._names)}
         return {name: [stamps[i]] for i, name in enumerate(self._names)}
 
-    def identity(self):
+    def identity(self) -> Json:
         """Name and content hash of this database (recipes record it). The hash covers the names and
         the native slices' bytes: the same materials give the same hash on any machine, wherever
         the files live, and any change to a material's data changes it."""
@@ -147,11 +152,11 @@ class Database:
         return {"kind": self.kind, "path": self.path, "materials": len(self), "content_hash": h.hexdigest()[:32]}
 
     # --- materials ------------------------------------------------------------------------
-    def material(self, name):
+    def material(self, name: str) -> Any:
         """The native Material; an unknown name raises InvalidArgument suggesting the closest one."""
         return self._db.material(name)
 
-    def table(self, name, cache=True):
+    def table(self, name: str, cache: bool = True) -> Table:
         """(values (3, 90, 90, 180) float32 in 1/sr, valid (90, 90, 180) uint8) on the MERL grid.
 
         Tables that are computed (NBRDF networks evaluated on the whole grid, built-in models
@@ -170,7 +175,7 @@ class Database:
             self._tables.store(key, values, valid)
         return values, valid
 
-    def export(self, name, path, overwrite=False):
+    def export(self, name: str, path: PathLike, overwrite: bool = False) -> str:
         """Writes material `name` as a MERL .binary at `path` (atomically; refuses to replace a file
         unless overwrite=True)."""
         path = os.fspath(path)
@@ -180,7 +185,13 @@ class Database:
         return path
 
     # --- slices ---------------------------------------------------------------------------
-    def slices(self, resolution="native", progress=None, use_cache=True, dtype=np.float32):
+    def slices(
+        self,
+        resolution: int | str = "native",
+        progress: Progress | None = None,
+        use_cache: bool = True,
+        dtype: npt.DTypeLike = np.float32,
+    ) -> SliceBase:
         """The slice base at `resolution` ('native', 'uniform', 'uniform N' or N).
 
         Cached per material on disk; `progress(fraction, status)` may return False to cancel.
@@ -218,7 +229,7 @@ class Database:
         return SliceBase(self._names, X, valid, n, n, res)
 
 
-def open_database(path_or_builtin="builtin", cache_dir=None):
+def open_database(path_or_builtin: PathLike = "builtin", cache_dir: PathLike | None = None) -> Database:
     """Opens 'builtin', 'builtin:N' (N deterministic, physically based random materials of the built-in
     families, named by what they are, e.g. 'red-plastic-glossy-0012'), a folder of MERL .binary files,
     a folder of NBRDF networks, or one file."""
