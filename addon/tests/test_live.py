@@ -152,8 +152,16 @@ def test_lut_pixels_reject_bad_models():
         live.lut_pixels({"diffuse": np.zeros(5), "lobes": np.zeros((1, 5, 3))})
     with pytest.raises(brdfmix.InvalidArgument, match=r"lobes must be \(K, 5, 3\)"):
         live.lut_pixels({"diffuse": np.zeros((5, 3)), "lobes": np.zeros((1, 4, 3))})
-    with pytest.raises(brdfmix.InvalidArgument, match="rows"):
+    with pytest.raises(brdfmix.FormatError, match="LUT image is 5x7x4; expected 5x12"):
         live.model_from_lut_pixels(np.zeros((7, 5, 4)), [0.1, 0.2], "separable")
+
+
+def test_lut_pixels_whose_term_rows_differ_are_refused():
+    """The native decoder's check: every row of a term's block holds the same colours."""
+    px = live.lut_pixels({"alphas": [0.1], "diffuse": np.full((5, 3), 0.2), "lobes": np.full((1, 5, 3), 0.5)})
+    px[live.ROWS_PER_TERM + 1, 3, 0] = 0.7  # one texel of lobe 0's second row, Blender's order
+    with pytest.raises(brdfmix.FormatError, match="differs from the other rows of term 1 at column 3"):
+        live.model_from_lut_pixels(px, [0.1], "separable")
 
 
 # --------------------------------------------------------------------------------------------------

@@ -198,7 +198,7 @@ def test_lut_pixels_back_to_a_model_bake_identical_files(library, tmp_path):
 
 def test_lut_pixels_of_the_wrong_size_are_refused(library):
     p = library[1][0]
-    with pytest.raises(FormatError, match="sidecar says"):
+    with pytest.raises(FormatError, match="LUT image is 32x5x4; expected 32x16"):
         presets.model_from_lut(np.zeros((5, 32, 4), np.float32), p.sidecar())
 
 

@@ -13,18 +13,9 @@ namespace brdfmix {
 namespace python {
 namespace {
 
-// A float32 / uint8 C-contiguous array is used in place (no copy); anything else is converted once.
-using Values = py::array_t<float, py::array::c_style | py::array::forcecast>;
-using Mask = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
+using Values = TableValues;  // used in place, not copied (bindings.h)
+using Mask = TableMask;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-void check_table(const Values& v, const Mask& m, const std::string& what) {
-  if (v.size() != py::ssize_t(merl::kValues))
-    throw InvalidArgument(what + " values must have shape (3, 90, 90, 180), got " + std::to_string(v.size()) +
-                          " values");
-  if (m.size() != py::ssize_t(merl::kSamples))
-    throw InvalidArgument(what + " mask must have shape (90, 90, 180), got " + std::to_string(m.size()) + " values");
-}
 
 struct Tables {
   std::vector<Values> values;  // keep the (possibly converted) arrays alive
@@ -43,7 +34,7 @@ Tables tables_from_lists(const py::sequence& values, const py::sequence& valid) 
     t.valid.push_back(Mask::ensure(valid[k]));
     if (!t.values.back() || !t.valid.back())
       throw InvalidArgument("table " + std::to_string(k) + " is not a numeric array");
-    check_table(t.values.back(), t.valid.back(), "table " + std::to_string(k));
+    check_table_arrays(t.values.back(), t.valid.back(), "table " + std::to_string(k));
     t.vp.push_back(t.values.back().data());
     t.mp.push_back(t.valid.back().data());
   }
@@ -110,8 +101,8 @@ void bind_blend(py::module_& m) {
       .def(
           "per_channel",
           [](const MaskedRmse& r, const Values& av, const Mask& am, const Values& bv, const Mask& bm) {
-            check_table(av, am, "first table");
-            check_table(bv, bm, "second table");
+            check_table_arrays(av, am, "first table");
+            check_table_arrays(bv, bm, "second table");
             py::gil_scoped_release release;
             return r.per_channel(av.data(), am.data(), bv.data(), bm.data());
           },
@@ -119,8 +110,8 @@ void bind_blend(py::module_& m) {
       .def(
           "rmse",
           [](const MaskedRmse& r, const Values& av, const Mask& am, const Values& bv, const Mask& bm) {
-            check_table(av, am, "first table");
-            check_table(bv, bm, "second table");
+            check_table_arrays(av, am, "first table");
+            check_table_arrays(bv, bm, "second table");
             py::gil_scoped_release release;
             return r.rmse(av.data(), am.data(), bv.data(), bm.data());
           },

@@ -6,6 +6,7 @@
 
 #include "bindings.h"
 #include "brdfmix/base/error.h"
+#include "brdfmix/brdf/tabular_brdf.h"
 #include "brdfmix/io/database.h"
 #include "brdfmix/io/merl_io.h"
 
@@ -21,26 +22,32 @@ SliceSpec slice_spec(int resolution) {
   return s;
 }
 
+}  // namespace
+
+void check_table_arrays(const TableValues& values, const TableMask& valid, const std::string& what) {
+  if (values.ndim() != 4 || values.shape(0) != 3 || values.shape(1) != merl::kThetaH ||
+      values.shape(2) != merl::kThetaD || values.shape(3) != merl::kPhiD)
+    throw InvalidArgument(what + " values have shape " + shape_of(values) +
+                          "; expected (3, 90, 90, 180) (channel, theta_h, theta_d, phi_d)");
+  if (valid.ndim() != 3 || valid.shape(0) != merl::kThetaH || valid.shape(1) != merl::kThetaD ||
+      valid.shape(2) != merl::kPhiD)
+    throw InvalidArgument(what + " mask has shape " + shape_of(valid) + "; expected (90, 90, 180)");
+}
+
+TabularBrdf table_from_numpy(const TableValues& values, const TableMask& valid, const std::string& what) {
+  check_table_arrays(values, valid, what);
+  TabularBrdf t;
+  std::memcpy(t.values.data(), values.data(), merl::kValues * sizeof(float));
+  const uint8_t* v = valid.data();
+  for (std::size_t i = 0; i < merl::kSamples; ++i) t.valid[i] = v[i] ? 1 : 0;
+  return t;
+}
+
 py::tuple table_to_numpy(TabularBrdf&& t) {
   auto values = to_numpy(std::move(t.values), {3, merl::kThetaH, merl::kThetaD, merl::kPhiD});
   auto valid = to_numpy(std::move(t.valid), {merl::kThetaH, merl::kThetaD, merl::kPhiD});
   return py::make_tuple(values, valid);
 }
-
-TabularBrdf table_from_numpy(const py::array_t<float, py::array::c_style | py::array::forcecast>& values,
-                             const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& valid) {
-  if (values.size() != py::ssize_t(merl::kValues))
-    throw InvalidArgument("table values must have shape (3, 90, 90, 180), got " + std::to_string(values.size()) +
-                          " values");
-  if (valid.size() != py::ssize_t(merl::kSamples))
-    throw InvalidArgument("table mask must have shape (90, 90, 180), got " + std::to_string(valid.size()) + " values");
-  TabularBrdf t;
-  std::memcpy(t.values.data(), values.data(), merl::kValues * sizeof(float));
-  std::memcpy(t.valid.data(), valid.data(), merl::kSamples);
-  return t;
-}
-
-}  // namespace
 
 void bind_database(py::module_& m) {
   // pybind11 holders cannot be shared_ptr<const T>; materials are immutable through this API anyway.
@@ -135,8 +142,7 @@ void bind_database(py::module_& m) {
   m.def("closest_name", &closest_name, py::arg("wanted"), py::arg("names"));
   m.def(
       "lookup_table",
-      [](const py::array_t<float, py::array::c_style | py::array::forcecast>& values,
-         const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& valid,
+      [](const TableValues& values, const TableMask& valid,
          const py::array_t<double, py::array::c_style | py::array::forcecast>& wi,
          const py::array_t<double, py::array::c_style | py::array::forcecast>& wo, bool trilinear) {
         const TabularBrdf t = table_from_numpy(values, valid);
@@ -157,8 +163,7 @@ void bind_database(py::module_& m) {
       "(values, valid) of a MERL .binary file.");
   m.def(
       "write_merl",
-      [](const py::object& path, const py::array_t<float, py::array::c_style | py::array::forcecast>& values,
-         const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& valid) {
+      [](const py::object& path, const TableValues& values, const TableMask& valid) {
         TabularBrdf t = table_from_numpy(values, valid);
         const std::string p = fs_path(path);
         py::gil_scoped_release release;

@@ -5,7 +5,6 @@
 
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <optional>
 #include <string>
 #include <utility>
@@ -33,20 +32,6 @@ SmithG smith_from_name(const std::string& s) {
                         s + "'");
 }
 const char* smith_to_name(SmithG g) { return g == SmithG::HeightCorrelated ? "height_correlated" : "separable"; }
-
-TabularBrdf table_from_arrays(const FArray& values, const U8Array& valid) {
-  if (values.ndim() != 4 || values.shape(0) != 3 || values.shape(1) != merl::kThetaH ||
-      values.shape(2) != merl::kThetaD || values.shape(3) != merl::kPhiD)
-    throw InvalidArgument("values must have shape (3, 90, 90, 180) (channel, theta_h, theta_d, phi_d)");
-  if (valid.ndim() != 3 || valid.shape(0) != merl::kThetaH || valid.shape(1) != merl::kThetaD ||
-      valid.shape(2) != merl::kPhiD)
-    throw InvalidArgument("valid must have shape (90, 90, 180)");
-  TabularBrdf t;
-  std::memcpy(t.values.data(), values.data(), merl::kValues * sizeof(float));
-  std::memcpy(t.valid.data(), valid.data(), merl::kSamples);
-  for (auto& v : t.valid) v = v ? 1 : 0;
-  return t;
-}
 
 py::dict model_to_dict(const LobeModel& m) {
   py::dict d;
@@ -98,6 +83,35 @@ py::dict result_to_dict(const FitResult& r) {
   flags["cap_factors"] = r.cap_factors;
   flags["measured_albedo_above_one"] = r.measured_albedo_above_one;
   d["flags"] = flags;
+  return d;
+}
+
+// A LUT texture given as pixels (height, width, channels >= 3), top row first as in the file.
+Image lut_image_from_numpy(const FArray& pixels) {
+  if (pixels.ndim() != 3 || pixels.shape(2) < 3 || pixels.shape(2) > 4)
+    throw FormatError("LUT image: pixels have shape " + shape_of(pixels) + "; expected (height, width, 3 or 4)");
+  Image img;
+  img.height = int(pixels.shape(0));
+  img.width = int(pixels.shape(1));
+  img.channels = int(pixels.shape(2));
+  img.pixels.assign(pixels.data(), pixels.data() + pixels.size());
+  return img;
+}
+
+// read_lut's and lut_from_sidecar's result: the model dict plus what the sidecar records.
+py::dict lut_info_to_dict(const LutInfo& info) {
+  py::dict d = model_to_dict(info.model);
+  d["rows_per_term"] = info.rows_per_term;
+  d["recipe_json"] = info.recipe_json;
+  if (info.relative_error >= 0) {
+    d["error"] = info.relative_error;
+    d["objective"] = info.objective;
+    d["per_bin_error"] = to_numpy(std::vector<double>(info.per_bin_error), {py::ssize_t(info.per_bin_error.size())});
+    py::dict flags;
+    flags["filled_bins"] = info.filled_bins;
+    flags["capped_bins"] = info.capped_bins;
+    d["flags"] = flags;
+  }
   return d;
 }
 
@@ -190,7 +204,7 @@ void bind_fit(py::module_& m) {
   m.def(
       "make_fit_samples",
       [](const FArray& values, const U8Array& valid, int n_bins, int n_theta_h, int n_phi_h) {
-        const TabularBrdf t = table_from_arrays(values, valid);
+        const TabularBrdf t = table_from_numpy(values, valid);
         py::gil_scoped_release release;
         return sample_for_fit(t, make_fit_sample_set(n_bins, n_theta_h, n_phi_h));
       },
@@ -227,7 +241,7 @@ void bind_fit(py::module_& m) {
       [](const FArray& values, const U8Array& valid, int n_lobes, int n_bins, bool view_dependent,
          const std::string& smith_g, std::optional<std::vector<double>> initial_alphas, double alpha_tolerance,
          int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping) {
-        const TabularBrdf t = table_from_arrays(values, valid);
+        const TabularBrdf t = table_from_numpy(values, valid);
         const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
                                           max_evaluations, objective_tolerance, match_albedo, mapping);
         FitResult r;
@@ -335,22 +349,36 @@ void bind_fit(py::module_& m) {
           py::gil_scoped_release release;
           info = read_lut(exr_path, json_path);
         }
-        py::dict d = model_to_dict(info.model);
-        d["rows_per_term"] = info.rows_per_term;
-        d["recipe_json"] = info.recipe_json;
-        if (info.relative_error >= 0) {
-          d["error"] = info.relative_error;
-          d["objective"] = info.objective;
-          d["per_bin_error"] =
-              to_numpy(std::vector<double>(info.per_bin_error), {py::ssize_t(info.per_bin_error.size())});
-          py::dict flags;
-          flags["filled_bins"] = info.filled_bins;
-          flags["capped_bins"] = info.capped_bins;
-          d["flags"] = flags;
-        }
-        return d;
+        return lut_info_to_dict(info);
       },
       py::arg("exr_path"), py::arg("json_path"), "Read a LUT and sidecar written by bake_lut back into a model dict.");
+  // The LUT decoder (lut.h) on pixels already in memory (a Blender image), once with its sidecar
+  // and once with the alphas a material records: the same checks and errors as read_lut.
+  m.def(
+      "lut_from_sidecar",
+      [](const std::string& sidecar_json, const FArray& pixels, const std::string& name) {
+        const Image image = lut_image_from_numpy(pixels);
+        return lut_info_to_dict(lut_from_sidecar(sidecar_json, name, [&](std::size_t max_values) {
+          if (image.pixels.size() > max_values)
+            throw FormatError("LUT image '" + name + "' holds " + std::to_string(image.pixels.size()) +
+                              " values; its sidecar allows at most " + std::to_string(max_values));
+          return image;
+        }));
+      },
+      py::arg("sidecar_json"), py::arg("pixels"), py::arg("name") = "sidecar",
+      "read_lut on a sidecar's JSON text and the texture's pixels (height, width, 3 or 4) float32, top row "
+      "first; `name` names the sidecar in errors.");
+  m.def(
+      "lut_model_from_pixels",
+      [](const FArray& pixels, const std::vector<double>& alphas, const std::string& smith_g, int rows_per_term) {
+        const Image image = lut_image_from_numpy(pixels);
+        return model_to_dict(
+            lobe_model_from_lut_image(image, alphas, image.width, smith_from_name(smith_g), rows_per_term));
+      },
+      py::arg("pixels"), py::arg("alphas"), py::arg("smith_g") = "height_correlated",
+      py::arg("rows_per_term") = kLutRowsPerTerm,
+      "The model dict of a LUT texture's pixels (height, width, 3 or 4) float32, top row first, with these "
+      "alphas: one colour per column, FormatError unless every term's rows agree.");
 }
 
 }  // namespace python

@@ -3,7 +3,6 @@
 #include <pybind11/stl.h>
 
 #include <array>
-#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,27 +22,6 @@ using Vec3 = std::array<double, 3>;
 using LightList = std::vector<std::pair<Vec3, Vec3>>;
 using F32Array = py::array_t<float, py::array::c_style | py::array::forcecast>;
 using U8Array = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
-
-std::string shape_of(const py::array& a) {
-  std::string s = "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
-  return s + (a.ndim() == 1 ? ",)" : ")");
-}
-
-std::shared_ptr<TabularBrdf> table_from_numpy(const F32Array& values, const U8Array& valid) {
-  if (values.ndim() != 4 || values.shape(0) != 3 || values.shape(1) != merl::kThetaH ||
-      values.shape(2) != merl::kThetaD || values.shape(3) != merl::kPhiD)
-    throw InvalidArgument("render_sphere: table_values has shape " + shape_of(values) +
-                          "; expected (3, 90, 90, 180) physical BRDF values, channel-major");
-  if (valid.ndim() != 3 || valid.shape(0) != merl::kThetaH || valid.shape(1) != merl::kThetaD ||
-      valid.shape(2) != merl::kPhiD)
-    throw InvalidArgument("render_sphere: valid has shape " + shape_of(valid) + "; expected (90, 90, 180)");
-  auto t = std::make_shared<TabularBrdf>();
-  std::memcpy(t->values.data(), values.data(), merl::kValues * sizeof(float));
-  const uint8_t* v = valid.data();
-  for (std::size_t i = 0; i < merl::kSamples; ++i) t->valid[i] = v[i] ? 1 : 0;
-  return t;
-}
 
 }  // namespace
 
@@ -86,7 +64,7 @@ void bind_render(py::module_& m) {
         o.env_albedo_nodes = env_albedo_nodes;
         for (const auto& l : lights) o.lights.push_back({l.first, l.second});
         set_render_environment(environment, o, "render_sphere");
-        auto table = table_from_numpy(table_values, valid);
+        auto table = std::make_shared<TabularBrdf>(table_from_numpy(table_values, valid, "render_sphere's table"));
         SphereRender r;
         {
           py::gil_scoped_release release;

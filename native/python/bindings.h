@@ -12,6 +12,7 @@
 
 namespace brdfmix {
 struct SphereRenderOptions;
+struct TabularBrdf;
 namespace python {
 
 namespace py = pybind11;
@@ -34,6 +35,29 @@ py::array_t<T> to_numpy(std::vector<T>&& data, std::vector<py::ssize_t> shape) {
   py::capsule free_when_done(owned, [](void* p) { delete reinterpret_cast<std::vector<T>*>(p); });
   return py::array_t<T>(shape, owned->data(), free_when_done);
 }
+
+/// An array's shape as Python prints it, for error messages: "(3, 90)", "(5,)".
+inline std::string shape_of(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+/// A MERL table as numpy arrays: float32 / uint8 C-contiguous arrays are used in place, anything
+/// else is converted once.
+using TableValues = py::array_t<float, py::array::c_style | py::array::forcecast>;
+using TableMask = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
+
+/// The one check of a table's arrays: values (3, 90, 90, 180) and valid (90, 90, 180), else
+/// InvalidArgument naming `what` (the argument, e.g. "table_values") and the shape it got.
+void check_table_arrays(const TableValues& values, const TableMask& valid, const std::string& what);
+
+/// The one numpy -> table converter: a copy of (values, valid), checked by check_table_arrays,
+/// valid normalised to 0 / 1.
+TabularBrdf table_from_numpy(const TableValues& values, const TableMask& valid, const std::string& what = "table");
+
+/// A table as (values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8), moved, not copied.
+py::tuple table_to_numpy(TabularBrdf&& table);
 
 /// The `environment` argument of the sphere renderers (None, a radiance as float or RGB triple, or
 /// "sky") into the options; `caller` names the Python function in error messages.

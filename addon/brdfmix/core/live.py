@@ -29,7 +29,7 @@ import numpy as np
 from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database, check_route
 from .bridge import N_BINS, N_LOBES
 from .cache import CACHE_FORMAT, ArrayPairCache, content_key
-from .errors import BrdfmixError, BrdfmixIOError, InvalidArgument
+from .errors import BrdfmixError, BrdfmixIOError, FormatError, InvalidArgument
 from .native import native
 
 ROWS_PER_TERM = 4  # lut.h kLutRowsPerTerm
@@ -63,21 +63,14 @@ def lut_pixels(model, rows_per_term=ROWS_PER_TERM):
 
 
 def model_from_lut_pixels(pixels, alphas, smith_g, rows_per_term=ROWS_PER_TERM):
-    """The model dict a LUT pixel array (H, W, 4), Blender's row order, encodes with these alphas."""
+    """The model dict a LUT pixel array (H, W, 3 or 4), Blender's row order, encodes with these alphas:
+    decoded by the native LUT reader (lut.h), so FormatError unless the size fits the alphas and
+    every term's rows agree."""
+    px = np.asarray(pixels, dtype=np.float32)
+    if px.ndim != 3:
+        raise FormatError(f"LUT image: pixels have shape {px.shape}; expected (height, width, 3 or 4)")
     alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
-    K = alphas.size
-    px = np.asarray(pixels, dtype=np.float64)
-    width, height = lut_size(K, px.shape[1] if px.ndim == 3 else 0, rows_per_term)
-    if px.ndim != 3 or px.shape[0] != height or px.shape[2] < 3:
-        raise InvalidArgument(f"a LUT for {K} lobes has {height} rows of RGB(A) pixels, got shape {px.shape}")
-    terms = px[:: int(rows_per_term), :, :3]  # first row of each term's block
-    return {
-        "alphas": alphas,
-        "roughness": np.sqrt(alphas),
-        "diffuse": terms[0].copy(),
-        "lobes": terms[1:].copy(),
-        "smith_g": str(smith_g),
-    }
+    return native.lut_model_from_pixels(px[::-1], alphas.tolist(), str(smith_g), int(rows_per_term))
 
 
 # --------------------------------------------------------------------------------------------------

@@ -21,6 +21,7 @@ import numpy as np
 from .. import limits
 from ..bridge import N_BINS, N_LOBES
 from ..errors import FormatError, InvalidArgument
+from ..native import native
 from ..untrusted import Schema, key_text, open_regular, parse_json, read_bounded, value_text
 
 PRESET_FORMAT = "brdfmix-preset"
@@ -209,33 +210,15 @@ def _complete_flags(model, sidecar):
 def model_from_lut(pixels, sidecar):
     """The model dict of a LUT given as pixels in Blender's order ((H, W, C) float, BOTTOM row first,
     C >= 3) and its sidecar (dict): what a Blender material holds, back to what bridge.bake takes.
-    Term t (0 diffuse, 1..K lobes) occupies rows [t P, (t + 1) P) from the bottom (native lut.h)."""
+    Decoded by the native LUT reader (lut.h: the checks and errors of read_lut)."""
     px = np.asarray(pixels, dtype=np.float32)
-    layout = sidecar["layout"]
-    K, W, P = int(sidecar["n_lobes"]), int(sidecar["n_bins"]), int(layout["rows_per_term"])
-    if px.ndim != 3 or px.shape[0] != (K + 1) * P or px.shape[1] != W or px.shape[2] < 3:
-        raise FormatError(
-            f"LUT image is {px.shape[:2]} pixels; its sidecar says {(K + 1) * P} x {W} "
-            f"({K} lobes, {W} bins, {P} rows per term)"
-        )
-    terms = [px[t * P, :, :3].astype(np.float64) for t in range(K + 1)]
-    for t in range(K + 1):
-        if not (px[t * P : (t + 1) * P, :, :3] == px[t * P, :, :3]).all():
-            raise FormatError(f"LUT image: the rows of term {t} differ (the texture was edited)")
-    fit = sidecar.get("fit", {})
-    alphas = np.asarray(sidecar["alphas"], dtype=np.float64)
-    model = {
-        "alphas": alphas,
-        "roughness": np.asarray(sidecar["roughness"], dtype=np.float64),
-        "diffuse": terms[0],
-        "lobes": np.stack(terms[1:]) if K else np.zeros((0, W, 3)),
-        "smith_g": sidecar["smith_g"],
-        "rows_per_term": P,
-        "error": float(fit.get("relative_error", 0.0)),
-        "objective": float(fit.get("objective", 0.0)),
-        "per_bin_error": np.asarray(fit.get("per_bin_error", [0.0] * W), dtype=np.float64),
-        "recipe_json": json.dumps(sidecar["recipe"]) if sidecar.get("recipe") is not None else "",
-    }
+    if px.ndim != 3:
+        raise FormatError(f"LUT image: pixels have shape {px.shape}; expected (height, width, 3 or 4)")
+    model = native.lut_from_sidecar(json.dumps(sidecar), px[::-1], "sidecar")
+    # a sidecar without a fit report still bakes with one (zeros), as the preset's files have
+    model.setdefault("error", 0.0)
+    model.setdefault("objective", 0.0)
+    model.setdefault("per_bin_error", np.zeros(model["diffuse"].shape[0]))
     return _complete_flags(model, sidecar)
 
 
