@@ -8,6 +8,8 @@ writes docs/REPRODUCTION.md plus PNG figures under docs/reproduction/.
 Every number in the report is computed here from the MERL networks (random_state fixed, so runs are
 identical); the thesis' values are transcribed from its text (THESIS_* below). Nothing is tuned to
 match the thesis. Progress goes to stderr; files are written atomically (temp file + os.replace).
+Over 600 lines because it is one self-contained report: the transcribed thesis values, each
+experiment and the Markdown it writes read top to bottom in the order of the report.
 """
 
 import argparse

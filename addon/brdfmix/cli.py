@@ -1,7 +1,9 @@
 """The `brdfmix` command line. Every command has --help and --json; errors print one line and
 exit with status 1 (2 for usage errors), never a traceback. A closed output pipe (`brdfmix list DB |
 head`) ends the command quietly with status 141 (128 + SIGPIPE), as Unix tools do; SIGTERM unwinds
-like Ctrl-C (status 130), so no temp file is left behind."""
+like Ctrl-C (status 130), so no temp file is left behind. Over 600 lines because every subcommand's
+parser, checks and output sit side by side, one function each, sharing the error and --json handling
+above them; each is short, and splitting them would scatter one command line over many files."""
 
 import argparse
 import json
