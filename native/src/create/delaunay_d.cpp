@@ -6,7 +6,8 @@
 //
 // DelaunayLP: the same point location without the triangulation, by CGAL's exact LP solver on the
 // lifted points (see delaunay_d.h). It lives in this file so that CGAL stays in one place and the
-// cospherical-cell rule can use the very triangulation class DelaunayD uses.
+// cospherical-cell rule can use the very triangulation class DelaunayD uses; that is why the file
+// is over 600 lines (the two share the frame, the messages and the row-parallel locate_many).
 #include "brdfmix/create/delaunay_d.h"
 
 #include <CGAL/Delaunay_triangulation.h>
@@ -246,6 +247,20 @@ struct Frame {
            "), so outside the hull of the creation space; pass project_outside=True "
            "to use the nearest hull point";
   }
+
+  // The end of both locate()s for a query off the affine hull (distance off) or outside the hull
+  // (`inside` false, projected onto it at distance dist): an error unless project_outside, else r
+  // with the total distance. The nearest hull point of the query is that of its projection onto
+  // the affine hull (Pythagoras), so the two distances combine.
+  DelaunayLocation projected(DelaunayLocation r, bool inside, double off, double dist, bool project_outside) const {
+    const double total = off > off_tolerance ? std::hypot(off, dist) : dist;
+    if (!project_outside) {
+      if (inside) throw GeometryError(off_hull_message(off));
+      throw GeometryError(outside_message(total));
+    }
+    r.projection_distance = total;
+    return r;
+  }
 };
 
 DelaunayLocation clamped_location(Eigen::VectorXd l, Eigen::VectorXi vertices) {
@@ -256,6 +271,46 @@ DelaunayLocation clamped_location(Eigen::VectorXd l, Eigen::VectorXi vertices) {
   r.vertices = std::move(vertices);
   r.barycentric = std::move(l);
   return r;
+}
+
+// Both locate_many()s: locate_row(query, previous) for each row of `queries` (#M by h), in parallel
+// chunks of `grain` rows, `previous` being the vertices of the row before in the same chunk (empty
+// at a chunk's start), so results do not depend on threads. An error names its row.
+template <class LocateRow>
+DelaunayLocations locate_rows(const RowMatrixXd& queries, int h, int d, std::size_t grain,
+                              const LocateRow& locate_row) {
+  if (queries.cols() != h)
+    throw InvalidArgument("Delaunay: queries must be #M by " + std::to_string(h) + ", got " +
+                          std::to_string(queries.rows()) + " by " + std::to_string(queries.cols()));
+  const Eigen::Index M = queries.rows();
+  DelaunayLocations out;
+  out.simplex.resize(M);
+  out.vertices.resize(M, d + 1);
+  out.barycentric.resize(M, d + 1);
+  out.projection_distance.resize(M);
+  parallel_for(
+      std::size_t(M),
+      [&](std::size_t begin, std::size_t end) {
+        Eigen::VectorXi previous;
+        for (std::size_t i = begin; i < end; ++i) {
+          const auto row = Eigen::Index(i);
+          DelaunayLocation r;
+          try {
+            r = locate_row(queries.row(row).transpose(), previous);
+          } catch (const GeometryError& e) {
+            throw GeometryError("query row " + std::to_string(i) + ": " + e.what());
+          } catch (const InvalidArgument& e) {
+            throw InvalidArgument("query row " + std::to_string(i) + ": " + e.what());
+          }
+          previous = r.vertices;
+          out.simplex[row] = r.simplex;
+          out.vertices.row(row) = r.vertices.transpose();
+          out.barycentric.row(row) = r.barycentric.transpose();
+          out.projection_distance[row] = r.projection_distance;
+        }
+      },
+      grain);
+  return out;
 }
 
 }  // namespace
@@ -475,50 +530,14 @@ DelaunayLocation DelaunayD::locate(const Eigen::VectorXd& query, bool project_ou
   if (inside && !off_hull) return r;
   double dist = 0.0;
   if (!inside) std::tie(r, dist) = m.nearest_on_boundary(x);
-  // The nearest hull point of the query is that of its projection onto the affine hull
-  // (Pythagoras), so the two distances combine.
-  const double total = off_hull ? std::hypot(off, dist) : dist;
-  if (!project_outside) {
-    if (inside) throw GeometryError(m.off_hull_message(off));
-    throw GeometryError(m.outside_message(total));
-  }
-  r.projection_distance = total;
-  return r;
+  return m.projected(std::move(r), inside, off, dist, project_outside);
 }
 
 DelaunayLocation DelaunayD::nearest_hull_point(const Eigen::VectorXd& query) const { return locate(query, true); }
 
 DelaunayLocations DelaunayD::locate_many(const RowMatrixXd& queries, bool project_outside) const {
-  const Impl& m = *impl_;
-  if (queries.cols() != m.h)
-    throw InvalidArgument("Delaunay: queries must be #M by " + std::to_string(m.h) + ", got " +
-                          std::to_string(queries.rows()) + " by " + std::to_string(queries.cols()));
-  const Eigen::Index M = queries.rows();
-  DelaunayLocations out;
-  out.simplex.resize(M);
-  out.vertices.resize(M, m.d + 1);
-  out.barycentric.resize(M, m.d + 1);
-  out.projection_distance.resize(M);
-  parallel_for(
-      std::size_t(M),
-      [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
-          DelaunayLocation r;
-          try {
-            r = locate(queries.row(Eigen::Index(i)).transpose(), project_outside);
-          } catch (const GeometryError& e) {
-            throw GeometryError("query row " + std::to_string(i) + ": " + e.what());
-          } catch (const InvalidArgument& e) {
-            throw InvalidArgument("query row " + std::to_string(i) + ": " + e.what());
-          }
-          out.simplex[Eigen::Index(i)] = r.simplex;
-          out.vertices.row(Eigen::Index(i)) = r.vertices.transpose();
-          out.barycentric.row(Eigen::Index(i)) = r.barycentric.transpose();
-          out.projection_distance[Eigen::Index(i)] = r.projection_distance;
-        }
-      },
-      256);
-  return out;
+  return locate_rows(queries, impl_->h, impl_->d, 256,
+                     [&](const Eigen::VectorXd& q, const Eigen::VectorXi&) { return locate(q, project_outside); });
 }
 
 DelaunayLocation DelaunayD::locate_by_scan(const Eigen::VectorXd& query, double tolerance) const {
@@ -775,48 +794,14 @@ DelaunayLocation DelaunayLP::locate(const Eigen::VectorXd& query, bool project_o
       if (!off_hull) return r;
     }
   }
-  const double total = off_hull ? std::hypot(off, dist) : dist;  // Pythagoras, as DelaunayD
-  if (!project_outside) {
-    if (inside) throw GeometryError(m.off_hull_message(off));
-    throw GeometryError(m.outside_message(total));
-  }
-  r.projection_distance = total;
-  return r;
+  return m.projected(std::move(r), inside, off, dist, project_outside);
 }
 
 DelaunayLocations DelaunayLP::locate_many(const RowMatrixXd& queries, bool project_outside) const {
-  const Impl& m = *impl_;
-  if (queries.cols() != m.h)
-    throw InvalidArgument("Delaunay: queries must be #M by " + std::to_string(m.h) + ", got " +
-                          std::to_string(queries.rows()) + " by " + std::to_string(queries.cols()));
-  const Eigen::Index M = queries.rows();
-  DelaunayLocations out;
-  out.simplex = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>::Constant(M, -1);
-  out.vertices.resize(M, m.d + 1);
-  out.barycentric.resize(M, m.d + 1);
-  out.projection_distance.resize(M);
-  parallel_for(
-      std::size_t(M),
-      [&](std::size_t begin, std::size_t end) {
-        Eigen::VectorXi previous;
-        for (std::size_t i = begin; i < end; ++i) {
-          DelaunayLocation r;
-          try {
-            r = locate(queries.row(Eigen::Index(i)).transpose(), project_outside,
-                       previous.size() ? &previous : nullptr);
-          } catch (const GeometryError& e) {
-            throw GeometryError("query row " + std::to_string(i) + ": " + e.what());
-          } catch (const InvalidArgument& e) {
-            throw InvalidArgument("query row " + std::to_string(i) + ": " + e.what());
-          }
-          previous = r.vertices;
-          out.vertices.row(Eigen::Index(i)) = r.vertices.transpose();
-          out.barycentric.row(Eigen::Index(i)) = r.barycentric.transpose();
-          out.projection_distance[Eigen::Index(i)] = r.projection_distance;
-        }
-      },
-      8);
-  return out;
+  // Each row hinted by the previous one (a sequence's steps); small chunks, as an LP is costly.
+  return locate_rows(queries, impl_->h, impl_->d, 8, [&](const Eigen::VectorXd& q, const Eigen::VectorXi& previous) {
+    return locate(q, project_outside, previous.size() ? &previous : nullptr);
+  });
 }
 
 }  // namespace brdfmix
