@@ -288,7 +288,7 @@ def test_failure_while_building_nodes_rolls_back(atlas, monkeypatch):
 
 def test_failure_inside_a_sequence_rolls_back(atlas, monkeypatch):
     counts = data_counts()
-    real = api._add_sphere
+    real = render_scene.add_sphere
     calls = []
 
     def flaky(*args):
@@ -297,7 +297,7 @@ def test_failure_inside_a_sequence_rolls_back(atlas, monkeypatch):
             raise RuntimeError("simulated failure")
         return real(*args)
 
-    monkeypatch.setattr(api, "_add_sphere", flaky)
+    monkeypatch.setattr(render_scene, "add_sphere", flaky)
     with pytest.raises(RuntimeError, match="simulated"):
         api.create_sequence(atlas, A, B, steps=4, name="broken", spheres=True)
     assert data_counts() == counts

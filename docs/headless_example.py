@@ -84,14 +84,11 @@ def main(argv=None):
         argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
     args = parse_args(argv)
     _make_importable()
-    import bpy
-
-    from brdfmix.blender import api
+    from brdfmix.blender import api, render_scene
 
     outdir = os.path.abspath(args.outdir)
     os.makedirs(outdir, exist_ok=True)
-    for obj in list(bpy.context.scene.objects):  # factory startup's cube, light and camera
-        bpy.data.objects.remove(obj)
+    render_scene.remove_objects()  # factory startup's cube, light and camera
     _, atlas = build(args.source)
     print(
         f"brdfmix: atlas of {len(atlas.names_)} materials, {atlas.n_clusters_} clusters, "

@@ -26,11 +26,16 @@ Read them with material_info(); never edit them by hand. Every function raises b
 leaves nothing half-created (no orphan image, node group or material) when it fails.
 
 Fitting uses the Smith masking of the running Blender's Cycles (separable up to 3.5, height-correlated
-from 3.6; core/bridge.py smith_for_blender). The logic without bpy is core/live.py."""
+from 3.6; core/bridge.py smith_for_blender). The logic without bpy is core/live.py. Over 600 lines
+because the headless API is one module, as scripts import it: each public function carries the
+checks and the clean-up that keep a failed call from leaving half-made data behind."""
+
+from __future__ import annotations
 
 import json
 import math
 import os
+from typing import Any, Iterable
 
 import bpy
 import numpy as np
@@ -38,8 +43,10 @@ import numpy as np
 from ..core import atomic, bridge, limits, live
 from ..core.atlas import Atlas, _check_t, interest_label
 from ..core.database import open_database as _open_database
+from ..core.database import Database
 from ..core.errors import BrdfmixError, Cancelled, InvalidArgument
-from . import compat, node_group
+from ..core.hints import Interest, Json, PathLike, Progress
+from . import compat, node_group, render_scene
 
 RECIPE_KEY = "brdfmix_recipe"
 MODEL_KEY = "brdfmix_model"
@@ -56,14 +63,16 @@ _atlases = live.AtlasRegistry()
 # --------------------------------------------------------------------------------------------------
 # Databases and atlases
 # --------------------------------------------------------------------------------------------------
-def open_database(source="builtin", cache_dir=None):
+def open_database(source: PathLike = "builtin", cache_dir: PathLike | None = None) -> Database:
     """Opens a database of measured materials: 'builtin' (78 materials shipped with brdfmix), a folder
     of MERL .binary files, a folder of NBRDF networks (.h5 + .json), or one file.
     cache_dir: where image slices are cached (default: the user cache). -> brdfmix Database."""
     return _open_database(source, cache_dir=cache_dir)
 
 
-def build_atlas(database, method="mds", auto=True, progress=None, **atlas_params):
+def build_atlas(
+    database: Database, method: str = "mds", auto: bool = True, progress: Progress | None = None, **atlas_params: Any
+) -> Atlas:
     """Clusters the database and builds its reduced space (docs/PIPELINE.md §2-§3) -> fitted brdfmix Atlas.
 
     method: 'mds' | 'isomap' | 'lle' | 'pca'; auto: choose n_components / n_neighbors by the error
@@ -82,7 +91,7 @@ def build_atlas(database, method="mds", auto=True, progress=None, **atlas_params
     return _atlases.register(atlas)
 
 
-def prepare_atlas(atlas, progress=None, workers=None):
+def prepare_atlas(atlas: Atlas, progress: Progress | None = None, workers: int | None = None) -> int:
     """Samples every database material of the atlas for the live fit, in parallel, and stores the
     samples on disk (the user cache, BRDFMIX_CACHE_DIR): after this no drag of t meets an unsampled
     material, in this session or a later one. progress(fraction, status) -> False cancels (raises
@@ -104,14 +113,14 @@ def prepare_atlas(atlas, progress=None, workers=None):
     return done
 
 
-def clear_caches():
+def clear_caches() -> None:
     """Forgets the fit samples and atlases held in memory (the next update reads the samples from
     the disk cache, or samples again, and re-derives atlases)."""
     _samples.clear()
     _atlases.clear()
 
 
-def cache_stats():
+def cache_stats() -> Json:
     """{'samples': cached materials, 'atlases': cached atlases, 'first_use_seconds': time spent
     sampling database materials so far}."""
     return {"samples": len(_samples), "atlases": len(_atlases), "first_use_seconds": _samples.first_use_seconds}
@@ -120,7 +129,16 @@ def cache_stats():
 # --------------------------------------------------------------------------------------------------
 # Materials
 # --------------------------------------------------------------------------------------------------
-def create_material(atlas, a, b, t, name=None, n_lobes=N_LOBES, extrapolate=False, route="segment"):
+def create_material(
+    atlas: Atlas,
+    a: Interest,
+    b: Interest,
+    t: float,
+    name: str | None = None,
+    n_lobes: int = N_LOBES,
+    extrapolate: bool = False,
+    route: str = "segment",
+) -> bpy.types.Material:
     """The new material at s(t) = (1 - t) a + t b of `atlas` as a Blender material (route="path": at t
     along the kNN shortest path through the intermediate materials, Atlas.sequence; the recipe keeps it).
 
@@ -150,7 +168,7 @@ def create_material(atlas, a, b, t, name=None, n_lobes=N_LOBES, extrapolate=Fals
     return _build_material(_check_name(name), state.model, state.record, state.recipe)
 
 
-def material_from_model(model, name, recipe=None):
+def material_from_model(model: Json, name: str, recipe: Json | str | None = None) -> bpy.types.Material:
     """A brdfmix material from a fitted model dict, as core/bridge.py fit_material / read_baked return
     it (alphas (K,), diffuse (W, 3), lobes (K, W, 3), smith_g, optionally error, weights, simplex).
     recipe: the Atlas.recipe dict (or its JSON) that made the model, so set_material_t works when its
@@ -194,7 +212,13 @@ def material_from_model(model, name, recipe=None):
     return _build_material(name, full, record, recipe)
 
 
-def set_material_t(material, t, atlas=None, refit_alphas=False, route=None):
+def set_material_t(
+    material: bpy.types.Material,
+    t: float,
+    atlas: Atlas | None = None,
+    refit_alphas: bool = False,
+    route: str | None = None,
+) -> Json:
     """Moves a brdfmix material to t along its recipe's segment, live: the blend's colours are refitted
     at the material's roughnesses (~10 ms; the fit samples of each database material are cached), the
     LUT pixels are rewritten in place (image.pixels.foreach_set) and re-packed, the recipe updated.
@@ -238,7 +262,7 @@ def set_material_t(material, t, atlas=None, refit_alphas=False, route=None):
     return state.info()
 
 
-def is_brdfmix_material(material):
+def is_brdfmix_material(material: object) -> bool:
     """True for a material made by this API (it carries brdfmix's model property)."""
     if not isinstance(material, bpy.types.Material):
         return False
@@ -248,7 +272,7 @@ def is_brdfmix_material(material):
         return False
 
 
-def material_info(material):
+def material_info(material: bpy.types.Material | None) -> Json | None:
     """What a brdfmix material is made of, or None if it is not one:
     {name, t (None without recipe), recipe (dict or None), model (the model property), weights
     {database material: weight}, simplex, fit_error, lut (image name)}."""
@@ -267,7 +291,7 @@ def material_info(material):
     }
 
 
-def material_model(material):
+def material_model(material: bpy.types.Material) -> Json:
     """The full model dict the material's node group evaluates (alphas, roughness, diffuse (W, 3),
     lobes (K, W, 3), smith_g), read from its LUT image: bridge.render_model renders it."""
     _, record = _read(material)
@@ -280,7 +304,16 @@ def material_model(material):
     return model
 
 
-def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, collection=None, route="segment"):
+def create_sequence(
+    atlas: Atlas,
+    a: Interest,
+    b: Interest,
+    steps: int = 7,
+    name: str = "transition",
+    spheres: bool = False,
+    collection: bpy.types.Collection | None = None,
+    route: str = "segment",
+) -> list[bpy.types.Material]:
     """`steps` materials at evenly spaced t from a (t = 0) to b (t = 1), named "NAME 00", "NAME 01", ...
     on `route` ('segment', or 'path': the kNN shortest path through the intermediate materials).
     Each is fitted with its own roughness search. spheres=True also adds a row of UV spheres (one per
@@ -314,7 +347,7 @@ def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, coll
                 bpy.context.scene.collection.children.link(collection)
             for k, material in enumerate(created):
                 objects.append(
-                    _add_sphere(
+                    render_scene.add_sphere(
                         f"{name} sphere {k:02d}", material, collection, (2.5 * (k - (len(created) - 1) / 2), 0, 0)
                     )
                 )
@@ -331,7 +364,7 @@ def create_sequence(atlas, a, b, steps=7, name="transition", spheres=False, coll
     return created
 
 
-def export_binary(material, path, overwrite=False):
+def export_binary(material: bpy.types.Material, path: PathLike, overwrite: bool = False) -> str:
     """Writes the full measured table of a brdfmix material (the blend of database tables its recipe
     names, not the fitted model) as a MERL .binary, atomically. Needs the recipe's database (see
     set_material_t for how the atlas is found). Refuses to replace a file unless overwrite. -> path"""
@@ -351,7 +384,9 @@ def export_binary(material, path, overwrite=False):
     return path
 
 
-def export_materialx(material, path, usd_path=None, overwrite=False):
+def export_materialx(
+    material: bpy.types.Material, path: PathLike, usd_path: PathLike | None = None, overwrite: bool = False
+) -> Json:
     """Writes the model the material's node group evaluates as a MaterialX 1.39 document `path` (.mtlx),
     its LUT beside it (STEM.exr + STEM.json) and, with usd_path, a USD stage binding it to a sphere
     (core/mtlx.py; needs the Python packages 'materialx' and, for USD, 'usd-core' in Blender's Python).
@@ -367,7 +402,9 @@ def export_materialx(material, path, usd_path=None, overwrite=False):
 # --------------------------------------------------------------------------------------------------
 # A picture of materials
 # --------------------------------------------------------------------------------------------------
-def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
+def render_strip(
+    materials: Iterable[bpy.types.Material], path: PathLike, engine: str = "CYCLES", size: int = 128, samples: int = 16
+) -> str:
     """Renders one sphere per material, side by side (size x size pixels each), under a sun and a grey
     sky, to the PNG `path` (written atomically), in a temporary scene that is removed afterwards.
     engine: 'CYCLES' or 'EEVEE'. -> path"""
@@ -389,49 +426,34 @@ def render_strip(materials, path, engine="CYCLES", size=128, samples=16):
     try:
         n = len(materials)
         for k, material in enumerate(materials):
-            obj = _add_sphere(f"brdfmix strip {k:02d}", material, scene.collection, (2.2 * (k - (n - 1) / 2), 0, 0))
+            obj = render_scene.add_sphere(
+                f"brdfmix strip {k:02d}", material, scene.collection, (2.2 * (k - (n - 1) / 2), 0, 0)
+            )
             made["objects"].append(obj)
             made["meshes"].append(obj.data)
-        cam_data = bpy.data.cameras.new("brdfmix strip camera")
-        made["cameras"].append(cam_data)
-        cam_data.type = "ORTHO"
-        cam_data.ortho_scale = 2.2 * n
-        cam = bpy.data.objects.new("brdfmix strip camera", cam_data)
+        # the camera looks along +y with z up, the sun shines from the upper left front
+        cam = render_scene.add_camera(
+            scene, "brdfmix strip camera", 2.2 * n, (0.0, -10.0, 0.0), (math.pi / 2, 0.0, 0.0)
+        )
         made["objects"].append(cam)
-        cam.location = (0.0, -10.0, 0.0)
-        cam.rotation_euler = (math.pi / 2, 0.0, 0.0)  # looks along +y, z up
-        scene.collection.objects.link(cam)
-        scene.camera = cam
-        sun_data = bpy.data.lights.new("brdfmix strip sun", "SUN")
-        made["lights"].append(sun_data)
-        sun_data.energy = 3.0
-        sun_data.angle = math.radians(2.0)
-        sun = bpy.data.objects.new("brdfmix strip sun", sun_data)
+        made["cameras"].append(cam.data)
+        sun = render_scene.add_sun(
+            scene,
+            "brdfmix strip sun",
+            3.0,
+            angle=math.radians(2.0),
+            rotation_euler=(math.radians(60), 0.0, math.radians(-35)),
+        )
         made["objects"].append(sun)
-        sun.rotation_euler = (math.radians(60), 0.0, math.radians(-35))  # from the upper left front
-        scene.collection.objects.link(sun)
+        made["lights"].append(sun.data)
         world = bpy.data.worlds.new("brdfmix strip world")
         made["worlds"].append(world)
         _gradient_sky(world)
         scene.world = world
-
-        render = scene.render
-        render.engine = compat.eevee_engine_id() if engine == "EEVEE" else "CYCLES"
-        render.resolution_x, render.resolution_y = size * n, size
-        render.resolution_percentage = 100
-        render.film_transparent = False
-        render.image_settings.file_format = "PNG"
-        render.image_settings.color_mode = "RGB"
+        render = render_scene.set_render(
+            scene, engine, size * n, size, samples, file_format="PNG", color_mode="RGB", transparent=False
+        )
         render.use_file_extension = False
-        scene.view_settings.view_transform = "Standard"
-        if engine == "CYCLES":
-            scene.cycles.device = "CPU"
-            scene.cycles.samples = samples
-            scene.cycles.use_denoising = False  # Debian's Blender has no OpenImageDenoise
-            if hasattr(scene.cycles, "use_preview_denoising"):
-                scene.cycles.use_preview_denoising = False
-        else:
-            scene.eevee.taa_render_samples = samples
         with atomic.atomic_path(path) as tmp:
             render.filepath = tmp
             bpy.ops.render.render(write_still=True, scene=scene.name)
@@ -629,24 +651,3 @@ def _gradient_sky(world):
     links.new(to_unit.outputs["Result"], ramp.inputs["Fac"])
     links.new(ramp.outputs["Color"], background.inputs["Color"])
     background.inputs["Strength"].default_value = 1.0
-
-
-def _add_sphere(name, material, collection, location):
-    """A smooth UV sphere of radius 1 with `material`, linked into `collection` (no operator, so it
-    works in any context)."""
-    import bmesh
-
-    mesh = bpy.data.meshes.new(name)
-    bm = bmesh.new()
-    try:
-        bmesh.ops.create_uvsphere(bm, u_segments=64, v_segments=32, radius=1.0)
-        bm.to_mesh(mesh)
-    finally:
-        bm.free()
-    for poly in mesh.polygons:
-        poly.use_smooth = True
-    mesh.materials.append(material)
-    obj = bpy.data.objects.new(name, mesh)
-    obj.location = location
-    collection.objects.link(obj)
-    return obj

@@ -1,7 +1,9 @@
-"""A measurement scene shared by the Blender tests and the fidelity benchmark (docs/BLENDER.md,
-"Measuring fidelity fairly"): a smooth unit sphere, an orthographic camera looking down -z,
-sun lamps of angle 0 (exact directional light, irradiance = strength), a black or uniform world,
-box filter, no denoiser, Standard view transform, float EXR output read back as linear pixels."""
+"""The one home of Blender scene set-up: spheres, cameras, sun lamps, worlds and render settings
+(api.py's strip and sequence spheres, the Blender tests, the fidelity benchmark and docs/headless_example.py
+build their scenes from these), and the measurement scene built from them (docs/BLENDER.md,
+"Measuring fidelity fairly"): a smooth unit sphere, an orthographic camera looking down -z, sun lamps
+of angle 0 (exact directional light, irradiance = strength), a black or uniform world, box filter, no
+denoiser, Standard view transform, float EXR output read back as linear pixels."""
 
 import os
 import tempfile
@@ -26,6 +28,91 @@ def reset_scene():
     return bpy.context.scene
 
 
+def remove_objects(scene=None):
+    """Removes every object of `scene` (default: the current one), e.g. factory startup's cube,
+    light and camera."""
+    scene = scene or bpy.context.scene
+    for obj in list(scene.objects):
+        bpy.data.objects.remove(obj, do_unlink=True)
+
+
+def add_sphere(name, material, collection, location=(0.0, 0.0, 0.0), segments=64):
+    """A smooth UV sphere of radius 1 (`segments` around, half as many rings) with `material`, linked
+    into `collection` (no operator, so it works in any context). -> the object"""
+    import bmesh
+
+    mesh = bpy.data.meshes.new(name)
+    bm = bmesh.new()
+    try:
+        # what bpy.ops.mesh.primitive_uv_sphere_add builds, without the operator's context
+        bmesh.ops.create_uvsphere(bm, u_segments=segments, v_segments=segments // 2, radius=1.0, calc_uvs=True)
+        bm.to_mesh(mesh)
+    finally:
+        bm.free()
+    for poly in mesh.polygons:
+        poly.use_smooth = True
+    mesh.materials.append(material)
+    obj = bpy.data.objects.new(name, mesh)
+    obj.location = location
+    collection.objects.link(obj)
+    return obj
+
+
+def add_camera(scene, name, ortho_scale, location, rotation_euler=(0.0, 0.0, 0.0)):
+    """An orthographic camera linked into `scene` and made its camera (the default orientation looks
+    down -z with image y up). -> the object"""
+    data = bpy.data.cameras.new(name)
+    data.type = "ORTHO"
+    data.ortho_scale = ortho_scale
+    cam = bpy.data.objects.new(name, data)
+    cam.location = location
+    cam.rotation_euler = rotation_euler
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    return cam
+
+
+def add_sun(scene, name, energy, angle=0.0, color=(1.0, 1.0, 1.0), direction=None, rotation_euler=None):
+    """A sun lamp linked into `scene`, shining from `direction` (a vector towards the light) or
+    turned by `rotation_euler`; strength `energy` (W/m^2 = irradiance), disc `angle` (radians). -> the object"""
+    data = bpy.data.lights.new(name, "SUN")
+    data.energy = energy
+    data.color = color
+    data.angle = angle
+    obj = bpy.data.objects.new(name, data)
+    if direction is not None:
+        # A sun shines along its local -z: rotate +z onto the direction towards the light.
+        obj.rotation_mode = "QUATERNION"
+        obj.rotation_quaternion = Vector((0, 0, 1)).rotation_difference(Vector(direction).normalized())
+    elif rotation_euler is not None:
+        obj.rotation_euler = rotation_euler
+    scene.collection.objects.link(obj)
+    return obj
+
+
+def set_render(scene, engine, width, height, samples, file_format="OPEN_EXR", color_mode="RGBA", transparent=True):
+    """The render settings every brdfmix render shares: `engine` ('CYCLES' or 'EEVEE') with `samples`,
+    width x height at 100 %, Standard view transform; Cycles on the CPU without denoising (Debian's
+    Blender has no OpenImageDenoise)."""
+    render = scene.render
+    render.engine = compat.eevee_engine_id() if engine == "EEVEE" else "CYCLES"
+    render.resolution_x, render.resolution_y = width, height
+    render.resolution_percentage = 100
+    render.film_transparent = transparent
+    render.image_settings.file_format = file_format
+    render.image_settings.color_mode = color_mode
+    scene.view_settings.view_transform = "Standard"
+    if render.engine == "CYCLES":
+        scene.cycles.device = "CPU"
+        scene.cycles.samples = samples
+        scene.cycles.use_denoising = False
+        if hasattr(scene.cycles, "use_preview_denoising"):
+            scene.cycles.use_preview_denoising = False
+    else:
+        scene.eevee.taa_render_samples = samples
+    return render
+
+
 def build_scene(
     material,
     size=64,
@@ -44,39 +131,28 @@ def build_scene(
     handles the terminator). dome: the renderer's sky dome parameters (native.sky_dome()) for the
     world instead of a uniform world of radiance world_strength."""
     scene = bpy.context.scene
-    for obj in list(scene.objects):
-        bpy.data.objects.remove(obj, do_unlink=True)
-    bpy.ops.mesh.primitive_uv_sphere_add(segments=segments, ring_count=segments // 2, radius=1.0)
-    sphere = bpy.context.active_object
-    bpy.ops.object.shade_smooth()
-    sphere.data.materials.append(material)
-
-    cam_data = bpy.data.cameras.new("brdfmix camera")
-    cam_data.type = "ORTHO"
-    cam_data.ortho_scale = ortho_scale(margin)
-    cam = bpy.data.objects.new("brdfmix camera", cam_data)
-    cam.location = (0.0, 0.0, 10.0)  # default orientation looks down -z, image y up
-    scene.collection.objects.link(cam)
-    scene.camera = cam
+    remove_objects(scene)
+    add_sphere("brdfmix sphere", material, scene.collection, segments=segments)
+    add_camera(scene, "brdfmix camera", ortho_scale(margin), (0.0, 0.0, 10.0))
 
     for k, (direction, irradiance) in enumerate(lights):
-        sun = bpy.data.lights.new(f"brdfmix sun {k}", "SUN")
         rgb = np.broadcast_to(np.asarray(irradiance, dtype=float), (3,))
         peak = float(rgb.max())
-        sun.energy = peak  # strength = irradiance; colour carries the RGB ratios
-        sun.color = tuple(rgb / peak) if peak > 0 else (1.0, 1.0, 1.0)
-        sun.angle = 0.0
+        # strength = irradiance; colour carries the RGB ratios
+        obj = add_sun(
+            scene,
+            f"brdfmix sun {k}",
+            peak,
+            color=tuple(rgb / peak) if peak > 0 else (1.0, 1.0, 1.0),
+            direction=direction,
+        )
+        sun = obj.data
         if not shadows:
             sun.use_shadow = False
             if hasattr(sun, "cycles") and hasattr(sun.cycles, "cast_shadow"):
                 sun.cycles.cast_shadow = False
         if hasattr(sun, "cycles") and hasattr(sun.cycles, "max_bounces"):
             sun.cycles.max_bounces = 0
-        obj = bpy.data.objects.new(f"brdfmix sun {k}", sun)
-        # A sun shines along its local -z: rotate +z onto the direction towards the light.
-        obj.rotation_mode = "QUATERNION"
-        obj.rotation_quaternion = Vector((0, 0, 1)).rotation_difference(Vector(direction).normalized())
-        scene.collection.objects.link(obj)
 
     world = bpy.data.worlds.new("brdfmix world")
     compat.enable_nodes(world)
@@ -89,24 +165,12 @@ def build_scene(
     scene.world = world
     lit_by_world = dome is not None or world_strength != 0
 
-    render = scene.render
-    render.engine = compat.eevee_engine_id() if engine == "EEVEE" else "CYCLES"
-    render.resolution_x = render.resolution_y = size
-    render.resolution_percentage = 100
-    render.film_transparent = True
-    render.image_settings.file_format = "OPEN_EXR"
+    render = set_render(scene, engine, size, size, samples)
     render.image_settings.color_depth = "32"
-    render.image_settings.color_mode = "RGBA"
-    scene.view_settings.view_transform = "Standard"
     scene.view_settings.look = "None"
     scene.view_settings.exposure = 0.0
     scene.view_settings.gamma = 1.0
     if render.engine == "CYCLES":
-        scene.cycles.device = "CPU"
-        scene.cycles.samples = samples
-        scene.cycles.use_denoising = False  # Debian's build has no OpenImageDenoise
-        if hasattr(scene.cycles, "use_preview_denoising"):
-            scene.cycles.use_preview_denoising = False
         scene.cycles.pixel_filter_type = "BOX"
         scene.cycles.max_bounces = 1 if lit_by_world else 0
         if hasattr(scene.cycles, "use_adaptive_sampling"):
@@ -116,8 +180,6 @@ def build_scene(
         # materials (black-obsidian) came out speckled. Measurement wants every light sample.
         scene.cycles.light_sampling_threshold = 0.0
     else:
-        eevee = scene.eevee
-        eevee.taa_render_samples = samples
         render.filter_size = 0.0 if hasattr(render, "filter_size") else None
     return scene
 
