@@ -6,13 +6,12 @@
 
 The module is the brdfmix._native that this Python imports (the installed wheel, or addon/ on PYTHONPATH
 with tools/dev_build.sh's link). pybind11-stubgen (pinned in tools/requirements-dev.txt, as pybind11 is
-in tools/requirements-build.txt: both shape the text) writes the stub, ruff formats it (the project's
-style, so the lint passes on it); the text holds no addresses and no paths, so every machine that
-builds the same sources gets the same bytes."""
+in tools/requirements-build.txt: both shape the text) writes the stub, kept as it writes it (so ruff
+leaves it alone: pyproject.toml excludes it); the text holds no addresses and no paths, so every
+machine that builds the same sources gets the same bytes."""
 
 import argparse
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -20,15 +19,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 STUB = REPO / "addon" / "brdfmix" / "_native.pyi"
-HEADER = (
-    "# Generated from the built brdfmix._native by tools/native_stub.py (pybind11-stubgen); do not edit.\n"
-    "# Over 600 lines because it lists every class and function the module binds, one stub each.\n"
-)
-
-
-def _ruff():
-    here = Path(sys.executable).parent / "ruff"
-    return str(here) if here.exists() else shutil.which("ruff")
+HEADER = "# Generated from the built brdfmix._native by tools/native_stub.py (pybind11-stubgen); do not edit.\n"
 
 
 def generate():
@@ -46,17 +37,7 @@ def generate():
             stdout=subprocess.DEVNULL,
         )
         text = (Path(out) / "brdfmix" / "_native.pyi").read_text(encoding="utf-8")
-    ruff = _ruff()
-    if ruff is None:
-        raise RuntimeError("ruff not found (tools/requirements-dev.txt installs it into .venv)")
-    formatted = subprocess.run(
-        [ruff, "format", "--config", str(REPO / "pyproject.toml"), "--stdin-filename", "_native.pyi", "-"],
-        input=text,
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout
-    return HEADER + formatted
+    return HEADER + text
 
 
 def main(argv=None):

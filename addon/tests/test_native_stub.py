@@ -1,5 +1,5 @@
 """The checked-in type stub addon/brdfmix/_native.pyi is the one the built module gives: regenerated
-here with tools/native_stub.py (pybind11-stubgen + ruff format) and compared byte for byte, so a
+here with tools/native_stub.py (pybind11-stubgen) and compared byte for byte, so a
 binding changed without its stub fails. Regenerate with `.venv/bin/python tools/native_stub.py`."""
 
 import importlib.util
