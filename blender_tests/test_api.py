@@ -18,6 +18,7 @@ import brdfmix
 from brdfmix.blender import api, render_scene
 from brdfmix.core import bridge, live
 from brdfmix.core.native import native
+import measure
 
 SIZE = 64
 SUN = [((0.34, 0.34, 0.876), 3.0)]
@@ -57,24 +58,6 @@ def render(material, engine):
     return render_scene.render_pixels()[..., :3].astype(float)
 
 
-def compare(got, model):
-    """(rel RMSE, dE mean, dE p95) of a Blender render against our renderer of `model`."""
-    want = bridge.render_model(model, size=SIZE, lights=SUN, margin=render_scene.MARGIN, supersampling=3)[..., :3]
-    n, inside = bridge.sphere_normals(SIZE, render_scene.MARGIN)
-    d = np.asarray(SUN[0][0]) / np.linalg.norm(SUN[0][0])
-    mask = inside & (n[..., 2] > math.cos(math.radians(80))) & ((n @ d) > 0.05)
-    assert mask.sum() > 0.3 * SIZE * SIZE
-    g, w = got[mask], want[mask].astype(float)
-    rel = math.sqrt(np.sum((g - w) ** 2) / np.sum(w**2))
-    s = bridge.exposure_scale(w[None])
-    de = np.asarray(
-        native.ciede2000(
-            native.linear_srgb_to_lab(np.clip(g * s, 0, 1)), native.linear_srgb_to_lab(np.clip(w * s, 0, 1))
-        )
-    )
-    return rel, float(de.mean()), float(np.percentile(de, 95))
-
-
 def data_counts():
     return {
         k: len(getattr(bpy.data, k))
@@ -93,7 +76,7 @@ def test_created_material_renders_like_our_renderer_of_the_fitted_model(atlas, e
     assert info["model"]["smith_g"] == smith() and info["model"]["n_bins"] == live.N_BINS
     assert info["model"]["alphas"] == pytest.approx(want.record["alphas"], rel=1e-9)
     np.testing.assert_allclose(lut(material), live.lut_pixels(want.model), rtol=1e-6, atol=1e-7)
-    rel, de_mean, de_p95 = compare(render(material, engine), want.model)
+    rel, de_mean, de_p95 = measure.compare(render(material, engine), want.model, SUN, SIZE)
     print(f"{engine}: rel RMSE {rel:.4f}, dE mean {de_mean:.3f}, p95 {de_p95:.3f}")
     max_rel, max_de, max_p95 = TOLERANCE[engine]
     assert rel < max_rel and de_mean < max_de and de_p95 < max_p95
@@ -138,7 +121,7 @@ def test_set_material_t_rewrites_the_lut_and_changes_the_render(atlas):
     assert api.material_info(material)["recipe"]["t"] == 0.9
     after = render(material, "CYCLES")
     assert np.abs(after - before).max() > 0.05
-    rel, de_mean, de_p95 = compare(after, want.model)
+    rel, de_mean, de_p95 = measure.compare(after, want.model, SUN, SIZE)
     assert rel < 0.02 and de_mean < 0.5 and de_p95 < 1.5
 
 

@@ -12,7 +12,7 @@ import numpy as np
 import bpy
 from brdfmix.blender import principled_like, render_scene
 from brdfmix.core import bridge, principled_fit
-from brdfmix.core.native import native
+import measure
 
 SIZE = 48
 
@@ -27,20 +27,8 @@ def test_principled_like_material_matches_our_renderer():
     )
     got = render_scene.render_pixels()[..., :3].astype(float)
     model = principled_fit.lobe_model(params, smith)
-    want = bridge.render_model(model, size=SIZE, lights=lights, margin=render_scene.MARGIN, supersampling=3)[..., :3]
-    n, inside = bridge.sphere_normals(SIZE, render_scene.MARGIN)
-    d = np.asarray(lights[0][0]) / np.linalg.norm(lights[0][0])
-    mask = inside & (n[..., 2] > math.cos(math.radians(80))) & ((n @ d) > 0.05)
-    assert mask.sum() > 0.3 * SIZE * SIZE
-    g, w = got[mask], want[mask].astype(float)
-    rel_rmse = math.sqrt(np.sum((g - w) ** 2) / np.sum(w**2))
-    s = bridge.exposure_scale(w[None])
-    de = np.asarray(
-        native.ciede2000(
-            native.linear_srgb_to_lab(np.clip(g * s, 0, 1)), native.linear_srgb_to_lab(np.clip(w * s, 0, 1))
-        )
-    )
-    print(f"rel RMSE {rel_rmse:.4f}, dE mean {de.mean():.3f}, p95 {np.percentile(de, 95):.3f}")
+    rel_rmse, de_mean, de_p95 = measure.compare(got, model, lights, SIZE)
+    print(f"rel RMSE {rel_rmse:.4f}, dE mean {de_mean:.3f}, p95 {de_p95:.3f}")
     assert rel_rmse < 0.02
-    assert de.mean() < 0.5
-    assert np.percentile(de, 95) < 1.5
+    assert de_mean < 0.5
+    assert de_p95 < 1.5

@@ -502,15 +502,9 @@ def _check_name(name):
 
 def _record(material):
     """The parsed model property, None when absent; InvalidArgument when present but unreadable."""
-    raw = material.get(MODEL_KEY)
-    if raw is None:
+    record = _json_property(material, MODEL_KEY, "brdfmix JSON")
+    if record is None:
         return None
-    try:
-        record = json.loads(raw)
-    except (TypeError, ValueError):
-        raise InvalidArgument(
-            f"material '{material.name}': its '{MODEL_KEY}' property is not brdfmix JSON; recreate the material"
-        ) from None
     if not isinstance(record, dict) or record.get("format") != live.MODEL_FORMAT or "alphas" not in record:
         raise InvalidArgument(
             f"material '{material.name}': its '{MODEL_KEY}' property is not a brdfmix model; recreate the material"
@@ -528,16 +522,22 @@ def _read(material):
             f"material '{material.name}' is not a brdfmix material; make one with "
             f"api.create_material or api.material_from_model"
         )
-    raw = material.get(RECIPE_KEY)
+    recipe = _json_property(material, RECIPE_KEY, "JSON")
+    return (None if recipe is None else live.check_recipe(recipe)), record
+
+
+def _json_property(material, key, what):
+    """The JSON custom property `key` of a material parsed, None when absent; InvalidArgument (saying
+    it is not `what`) when it does not parse."""
+    raw = material.get(key)
     if raw is None:
-        return None, record
+        return None
     try:
-        recipe = json.loads(raw)
+        return json.loads(raw)
     except (TypeError, ValueError):
         raise InvalidArgument(
-            f"material '{material.name}': its '{RECIPE_KEY}' property is not JSON; recreate the material"
+            f"material '{material.name}': its '{key}' property is not {what}; recreate the material"
         ) from None
-    return live.check_recipe(recipe), record
 
 
 def _lut_image(material):
