@@ -139,9 +139,6 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
   return o;
 }
 
-using Vec3 = std::array<double, 3>;
-using LightList = std::vector<std::pair<Vec3, Vec3>>;
-
 }  // namespace
 
 void bind_fit(py::module_& m) {
@@ -288,15 +285,8 @@ void bind_fit(py::module_& m) {
       [](const py::dict& model, int width, int height, const LightList& lights, const py::object& environment,
          int env_samples, int env_albedo_nodes, double margin, int supersampling, bool return_info) -> py::object {
         const LobeModel lm = model_from_dict(model);
-        SphereRenderOptions o;
-        o.width = width;
-        o.height = height;
-        o.margin = margin;
-        o.supersampling = supersampling;
-        o.env_samples = env_samples;
-        o.env_albedo_nodes = env_albedo_nodes;
-        for (const auto& l : lights) o.lights.push_back({l.first, l.second});
-        set_render_environment(environment, o, "render_lobe_sphere");
+        const SphereRenderOptions o = render_options(width, height, lights, environment, env_samples, env_albedo_nodes,
+                                                     margin, supersampling, "render_lobe_sphere");
         SphereRender r;
         {
           py::gil_scoped_release release;

@@ -19,11 +19,8 @@ namespace python {
 namespace {
 
 using Vec3 = std::array<double, 3>;
-using LightList = std::vector<std::pair<Vec3, Vec3>>;
 using F32Array = py::array_t<float, py::array::c_style | py::array::forcecast>;
 using U8Array = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
-
-}  // namespace
 
 void set_render_environment(const py::object& environment, SphereRenderOptions& o, const char* caller) {
   if (environment.is_none()) return;
@@ -49,21 +46,31 @@ void set_render_environment(const py::object& environment, SphereRenderOptions& 
   }
 }
 
+}  // namespace
+
+SphereRenderOptions render_options(int width, int height, const LightList& lights, const py::object& environment,
+                                   int env_samples, int env_albedo_nodes, double margin, int supersampling,
+                                   const char* caller) {
+  SphereRenderOptions o;
+  o.width = width;
+  o.height = height;
+  o.margin = margin;
+  o.supersampling = supersampling;
+  o.env_samples = env_samples;
+  o.env_albedo_nodes = env_albedo_nodes;
+  for (const auto& l : lights) o.lights.push_back({l.first, l.second});
+  set_render_environment(environment, o, caller);
+  return o;
+}
+
 void bind_render(py::module_& m) {
   m.def(
       "render_sphere",
       [](const F32Array& table_values, const U8Array& valid, int width, int height, const LightList& lights,
          const py::object& environment, int env_samples, int env_albedo_nodes, double margin, int supersampling,
          bool return_info) -> py::object {
-        SphereRenderOptions o;
-        o.width = width;
-        o.height = height;
-        o.margin = margin;
-        o.supersampling = supersampling;
-        o.env_samples = env_samples;
-        o.env_albedo_nodes = env_albedo_nodes;
-        for (const auto& l : lights) o.lights.push_back({l.first, l.second});
-        set_render_environment(environment, o, "render_sphere");
+        const SphereRenderOptions o = render_options(width, height, lights, environment, env_samples, env_albedo_nodes,
+                                                     margin, supersampling, "render_sphere");
         auto table = std::make_shared<TabularBrdf>(table_from_numpy(table_values, valid, "render_sphere's table"));
         SphereRender r;
         {

@@ -4,8 +4,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <array>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "brdfmix/base/progress.h"
@@ -59,9 +61,14 @@ TabularBrdf table_from_numpy(const TableValues& values, const TableMask& valid, 
 /// A table as (values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8), moved, not copied.
 py::tuple table_to_numpy(TabularBrdf&& table);
 
-/// The `environment` argument of the sphere renderers (None, a radiance as float or RGB triple, or
-/// "sky") into the options; `caller` names the Python function in error messages.
-void set_render_environment(const py::object& environment, SphereRenderOptions& o, const char* caller);
+/// Lights of the sphere renderers: [(direction towards the light, irradiance RGB)].
+using LightList = std::vector<std::pair<std::array<double, 3>, std::array<double, 3>>>;
+
+/// The arguments both sphere renderers take, as their options; environment: None, a radiance
+/// (float or RGB triple), "sky" or "dome". `caller` names the Python function in error messages.
+SphereRenderOptions render_options(int width, int height, const LightList& lights, const py::object& environment,
+                                   int env_samples, int env_albedo_nodes, double margin, int supersampling,
+                                   const char* caller);
 
 /// A file-system string (path or file-derived name) as Python str, decoded like os.fsdecode:
 /// bytes that are not UTF-8 survive as surrogate escapes instead of raising.
