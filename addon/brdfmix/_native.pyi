@@ -7,7 +7,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BrdfmixError', 'BrdfmixIOError', 'Cancelled', 'Database', 'Delaunay', 'DelaunayLP', 'FitSamples', 'FormatError', 'GeometryError', 'InvalidArgument', 'MERL_CHANNEL_SCALE', 'MaskedRmse', 'Material', 'PHI_D_BINS', 'THETA_D_BINS', 'THETA_H_BINS', 'all_pairs_shortest_paths', 'bake_lut', 'blend_tables', 'ciede2000', 'classical_mds', 'closest_name', 'cluster_sweep', 'cluster_sweep_k_max', 'combine_fit_samples', 'connected_components', 'dijkstra', 'directions_from_half_diff', 'draw_text', 'evaluate_lobes', 'export_merl', 'fit_lobes', 'fit_lobes_from_samples', 'fit_samples_from_arrays', 'graph_all_pairs_shortest_paths', 'half_diff_from_directions', 'isomap', 'kmeans', 'kmedoids', 'knn_graph', 'linear_srgb_to_lab', 'lle', 'lobe_objective', 'lookup_table', 'lut_from_sidecar', 'lut_model_from_pixels', 'make_fit_samples', 'merl_file_check', 'nbrdf_evaluate', 'nbrdf_kernel', 'nbrdf_table', 'normalize_features', 'pairwise_distances', 'pca', 'read_image', 'read_lut', 'read_merl', 'reduction_error', 'reduction_sweep', 'render_lobe_sphere', 'render_sphere', 'shortest_path', 'silhouette_samples', 'silhouette_score', 'sky_dome', 'sky_dome_radiance', 'sky_lights', 'tone_map_srgb', 'write_image', 'write_merl', 'zscore_features_in_place']
+__all__: list[str] = ['BrdfmixError', 'BrdfmixIOError', 'Cancelled', 'Database', 'Delaunay', 'DelaunayLP', 'FitSamples', 'FormatError', 'GeometryError', 'InvalidArgument', 'MERL_CHANNEL_SCALE', 'MaskedRmse', 'Material', 'PHI_D_BINS', 'THETA_D_BINS', 'THETA_H_BINS', 'all_pairs_shortest_paths', 'bake_lut', 'blend_tables', 'ciede2000', 'classical_mds', 'closest_name', 'cluster_sweep', 'cluster_sweep_k_max', 'combine_fit_samples', 'connected_components', 'dijkstra', 'directions_from_half_diff', 'draw_text', 'evaluate_lobes', 'export_merl', 'fit_lobes', 'fit_lobes_from_samples', 'fit_samples_from_arrays', 'graph_all_pairs_shortest_paths', 'half_diff_from_directions', 'isomap', 'kmeans', 'kmedoids', 'knn_graph', 'linear_srgb_to_lab', 'lle', 'lobe_objective', 'lookup_table', 'lut_from_sidecar', 'lut_model_from_pixels', 'make_fit_samples', 'merl_file_check', 'nbrdf_evaluate', 'nbrdf_kernel', 'nbrdf_table', 'nbrdf_weights', 'normalize_features', 'pairwise_distances', 'pca', 'read_image', 'read_lut', 'read_merl', 'reduction_error', 'reduction_sweep', 'render_lobe_sphere', 'render_sphere', 'shortest_path', 'silhouette_samples', 'silhouette_score', 'sky_dome', 'sky_dome_radiance', 'sky_lights', 'tone_map_srgb', 'write_image', 'write_merl', 'zscore_features_in_place']
 class BrdfmixError(Exception):
     pass
 class FormatError(BrdfmixError):
@@ -346,6 +346,11 @@ def nbrdf_table(h5_path: str, return_clamped: bool = False) -> typing.Any:
     """
     The network tabulated on the MERL grid: (values (3, 90, 90, 180) float32 channel-major, clamped at 0,
     valid (90, 90, 180) uint8) [, number of samples clamped from < 0 when return_clamped].
+    """
+def nbrdf_weights(h5_path: str) -> list:
+    """
+    The weights of the network NAME.h5 (+ NAME.json) as brdfmix decodes them: [kernel 1, bias 1,
+    kernel 2, bias 2, kernel 3, bias 3], float32, kernels input-major (6 x 21, 21 x 21, 21 x 3).
     """
 def normalize_features(X: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.c_contiguous"], method: str = 'zscore', eps: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
