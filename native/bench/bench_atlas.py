@@ -9,7 +9,6 @@
 Usage: python native/bench/bench_atlas.py [--repeat N] [--n-components H]"""
 
 import argparse
-import statistics
 import time
 from pathlib import Path
 
@@ -18,17 +17,9 @@ import numpy as np
 import brdfmix
 from brdfmix.core.atlas import Atlas
 from brdfmix.core.native import native
+from timing import median_time  # this folder (the script's own)
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def median_time(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def numpy_blend(values, valid, w):

@@ -10,7 +10,6 @@ Without --merl-folder, a folder of 100 MERL files is made from ../shared/data/me
 import argparse
 import os
 import shutil
-import statistics
 import subprocess
 import tempfile
 import time
@@ -20,18 +19,10 @@ import numpy as np
 
 import brdfmix
 from brdfmix.core.native import native
+from timing import median_time  # this folder (the script's own)
 
 ROOT = Path(__file__).resolve().parents[2]
 SCALE = np.array([1.0 / 1500, 1.15 / 1500, 1.66 / 1500])
-
-
-def median_time(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def numpy_read(path):

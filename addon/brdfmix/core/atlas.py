@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import atomic, limits
-from .atlas_file import ATLAS_FORMAT, ATLAS_VERSION, read_atlas
+from .atlas_file import ATLAS_FORMAT, ATLAS_VERSION, PARAM_NAMES, read_atlas
 from .errors import KNOB, GeometryError, InvalidArgument, argument_error
 from .hints import Interest, Json, PathLike, Progress, Table
 from .native import native
@@ -387,21 +387,7 @@ class Atlas:
         self._rmse = None
 
     def get_params(self) -> Json:
-        return {
-            k: getattr(self, k)
-            for k in (
-                "method",
-                "auto",
-                "n_components",
-                "n_neighbors",
-                "n_clusters",
-                "k_min",
-                "resolution",
-                "normalization",
-                "random_state",
-                "reduction_input",
-            )
-        }
+        return {k: getattr(self, k) for k in PARAM_NAMES}
 
     # --- fitting ----------------------------------------------------------------------------
     def _check_params(self, n):

@@ -102,22 +102,26 @@ def _check_meta(meta, s):
             s.choice(item, f"{key}[{i}]", choices)
 
 
+# The Atlas parameters a file records (Atlas.get_params; max_cached_tables is not one: it is memory).
+PARAM_NAMES = (
+    "method",
+    "auto",
+    "n_components",
+    "n_neighbors",
+    "n_clusters",
+    "k_min",
+    "resolution",
+    "normalization",
+    "random_state",
+    "reduction_input",
+)
+
+
 def _check_params(p, s, n):
     from .database import parse_resolution
 
     for key in p:
-        if key not in (
-            "method",
-            "auto",
-            "n_components",
-            "n_neighbors",
-            "n_clusters",
-            "k_min",
-            "resolution",
-            "normalization",
-            "random_state",
-            "reduction_input",
-        ):
+        if key not in PARAM_NAMES:
             s.fail(f"params.{key_text(key)}", "is unknown")
     s.choice(p.get("method"), "params.method", _METHODS)
     s.typed(p.get("auto"), "params.auto", (bool,), "true or false")
