@@ -164,10 +164,10 @@ void bind_database(py::module_& m) {
   m.def(
       "write_merl",
       [](const py::object& path, const TableValues& values, const TableMask& valid) {
-        TabularBrdf t = table_from_numpy(values, valid);
+        check_table_arrays(values, valid, "table");
         const std::string p = fs_path(path);
-        py::gil_scoped_release release;
-        write_merl(p, t);
+        py::gil_scoped_release release;  // the arrays stay referenced (alive) by the arguments
+        write_merl(p, values.data(), valid.data());
       },
       py::arg("path"), py::arg("values"), py::arg("valid"), "Write a table as a MERL .binary (atomically).");
   m.def(
