@@ -4,14 +4,17 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <array>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "brdfmix/base/progress.h"
 
 namespace brdfmix {
 struct SphereRenderOptions;
+struct TabularBrdf;
 namespace python {
 
 namespace py = pybind11;
@@ -35,9 +38,37 @@ py::array_t<T> to_numpy(std::vector<T>&& data, std::vector<py::ssize_t> shape) {
   return py::array_t<T>(shape, owned->data(), free_when_done);
 }
 
-/// The `environment` argument of the sphere renderers (None, a radiance as float or RGB triple, or
-/// "sky") into the options; `caller` names the Python function in error messages.
-void set_render_environment(const py::object& environment, SphereRenderOptions& o, const char* caller);
+/// An array's shape as Python prints it, for error messages: "(3, 90)", "(5,)".
+inline std::string shape_of(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+/// A MERL table as numpy arrays: float32 / uint8 C-contiguous arrays are used in place, anything
+/// else is converted once.
+using TableValues = py::array_t<float, py::array::c_style | py::array::forcecast>;
+using TableMask = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
+
+/// The one check of a table's arrays: values (3, 90, 90, 180) and valid (90, 90, 180), else
+/// InvalidArgument naming `what` (the argument, e.g. "table_values") and the shape it got.
+void check_table_arrays(const TableValues& values, const TableMask& valid, const std::string& what);
+
+/// The one numpy -> table converter: a copy of (values, valid), checked by check_table_arrays,
+/// valid normalised to 0 / 1.
+TabularBrdf table_from_numpy(const TableValues& values, const TableMask& valid, const std::string& what = "table");
+
+/// A table as (values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8), moved, not copied.
+py::tuple table_to_numpy(TabularBrdf&& table);
+
+/// Lights of the sphere renderers: [(direction towards the light, irradiance RGB)].
+using LightList = std::vector<std::pair<std::array<double, 3>, std::array<double, 3>>>;
+
+/// The arguments both sphere renderers take, as their options; environment: None, a radiance
+/// (float or RGB triple), "sky" or "dome". `caller` names the Python function in error messages.
+SphereRenderOptions render_options(int width, int height, const LightList& lights, const py::object& environment,
+                                   int env_samples, int env_albedo_nodes, double margin, int supersampling,
+                                   const char* caller);
 
 /// A file-system string (path or file-derived name) as Python str, decoded like os.fsdecode:
 /// bytes that are not UTF-8 survive as surrogate escapes instead of raising.
