@@ -154,6 +154,48 @@ void write_exr(const std::string& path, const Image& image) {
       path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(memory), std::streamsize(size)); });
 }
 
+// tinyexr 1.0.1 asserts (ends the process, where asserts are on) on a `type` attribute that is
+// unknown or contradicts whether the part is tiled (a `tiles` attribute in a file whose version has
+// the tiled bit), and on a `tiles` attribute that is not 9 bytes: checked here first, on the raw
+// attribute list (name\0 type\0 int32 size, value; an empty name ends it), every length bounded.
+void check_exr_attributes(const std::string& path, const std::vector<unsigned char>& bytes, bool version_tiled) {
+  const auto fail = [&](const std::string& why) {
+    throw FormatError("cannot read image '" + path + "': " + why + " (save a single-part scanline or tiled EXR)");
+  };
+  const auto c_string = [&](std::size_t& at) {
+    const auto* begin = bytes.data() + at;
+    const auto* end = static_cast<const unsigned char*>(std::memchr(begin, 0, bytes.size() - at));
+    if (!end) fail("the header is cut short");
+    at += static_cast<std::size_t>(end - begin) + 1;
+    return std::string(reinterpret_cast<const char*>(begin), static_cast<std::size_t>(end - begin));
+  };
+  std::string type;
+  bool tiled = false;
+  std::size_t at = 8;  // after the magic number and the version field
+  while (true) {
+    if (at >= bytes.size()) fail("the header is cut short");
+    const std::string name = c_string(at);
+    if (name.empty()) break;  // end of the header
+    c_string(at);             // the attribute's type name
+    if (bytes.size() - at < 4) fail("the header is cut short");
+    std::uint32_t size = 0;
+    for (int i = 3; i >= 0; --i) size = (size << 8) | bytes[at + static_cast<std::size_t>(i)];
+    at += 4;
+    if (size > bytes.size() - at) fail("attribute '" + name + "' runs past the end of the file");
+    if (name == "type") {
+      type.assign(reinterpret_cast<const char*>(bytes.data() + at), size);
+      type = type.substr(0, type.find('\0'));
+    } else if (name == "tiles" && version_tiled) {
+      if (size != 9) fail("attribute 'tiles' has " + std::to_string(size) + " bytes, not 9");
+      tiled = true;
+    }
+    at += size;
+  }
+  if (type.empty()) return;
+  if (type != "scanlineimage" && type != "tiledimage") fail("the part type '" + type + "' is not supported");
+  if ((type == "tiledimage") != tiled) fail("the part type '" + type + "' contradicts its tiles attribute");
+}
+
 Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes, std::size_t max_values) {
   EXRVersion version;
   if (ParseEXRVersionFromMemory(&version, bytes.data(), bytes.size()) != TINYEXR_SUCCESS)
@@ -161,6 +203,7 @@ Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes,
   if (version.multipart || version.non_image)
     throw FormatError("cannot read image '" + path +
                       "': multi-part and deep EXR files are not supported (save a single-part scanline or tiled EXR)");
+  check_exr_attributes(path, bytes, version.tiled != 0);
   EXRHeader header;
   InitEXRHeader(&header);
   ExrError err;

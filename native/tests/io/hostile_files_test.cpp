@@ -216,3 +216,32 @@ TEST(HostileLut, TheImageLimitFollowsTheDeclaredLayout) {
   EXPECT_EQ(info.model.n_bins, 8);
   EXPECT_EQ(info.model.term(1, 7)[2], double(0.1f));
 }
+
+// Every input of the EXR fuzz corpus (the seeds, and the damaged files fuzzing found) reads or fails
+// with the typed error: none may end the process (tinyexr asserts on some headers; under the
+// sanitizer build's live asserts, an unchecked one aborts this test).
+TEST(HostileLut, EveryExrCorpusInputReadsOrGivesTheTypedError) {
+  const std::string corpus = std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr";
+  int inputs = 0, refused = 0;
+  for (const auto& entry : fs::directory_iterator(fs::u8path(corpus))) {
+    ++inputs;
+    try {
+      read_image(entry.path().u8string());
+    } catch (const Error&) {
+      ++refused;
+    }
+  }
+  EXPECT_GE(inputs, 10);
+  EXPECT_GE(refused, 1);
+}
+
+TEST(HostileLut, ExrHeadersTinyexrAssertsOnAreTheTypedError) {
+  // tinyexr converts even a header it failed to parse, and asserts on its part type there.
+  const std::string dir = std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr/";
+  expect_throw<FormatError>([&] { read_image(dir + "unknown_part_type"); },
+                            {"unknown_part_type", "the part type 'deepimage' is not supported"});
+  expect_throw<FormatError>([&] { read_image(dir + "tiled_type_in_a_scanline_file"); },
+                            {"the part type 'tiledimage' contradicts its tiles attribute"});
+  expect_throw<FormatError>([&] { read_image(dir + "cut_header_after_a_bad_part_type"); },
+                            {"cut_header_after_a_bad_part_type", "runs past the end of the file"});
+}

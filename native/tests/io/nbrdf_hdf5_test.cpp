@@ -123,7 +123,10 @@ TEST(NbrdfHdf5, CorpusInputsWithFeaturesThatReadOtherFilesAreRefusedByName) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.file);
-    const auto [json, h5] = split_input(read_all(kCorpus + c.file));
+    // Plain locals: C++17 lambdas cannot capture structured bindings (clang refuses it).
+    const std::pair<std::string, std::string> input = split_input(read_all(kCorpus + c.file));
+    const std::string& json = input.first;
+    const std::string& h5 = input.second;
     std::vector<std::string> all = {"'c.h5'"};
     all.insert(all.end(), c.fragments.begin(), c.fragments.end());
     expect_throw<FormatError>([&] { NbrdfNetwork::from_bytes(h5, json, "c.h5", "c.json"); }, all);
