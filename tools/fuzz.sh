@@ -5,9 +5,10 @@
 # harness (executions, peak RSS); exit 1 on any crash, leak, sanitizer report or timeout (the
 # crashing input is kept in build/sanitize/fuzz-artifacts/).
 #   fuzz.sh [SECONDS] [HARNESS...]   e.g. fuzz.sh 30, fuzz.sh 3600 nbrdf
-# BRDFMIX_FUZZ_SEED=N (the smoke in tools/test.sh): a reproducible run for a regression check, the
-# same inputs in the same order on every machine (libFuzzer's -seed, from the seed corpus alone into
-# a fresh working corpus), so it fails only when the code changed; exploration runs leave it unset.
+# BRDFMIX_FUZZ_SEED=N (the smoke in tools/test.sh): a repeatable run for a regression check
+# (libFuzzer's -seed, from the seed corpus alone into a fresh working corpus): the same inputs on one
+# machine, though not always on another (it once found a crash in a fresh root that passed here:
+# docs/RELIABILITY.md); exploration runs leave it unset.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 SECONDS_EACH="${1:-60}"
