@@ -365,158 +365,33 @@ def test_cli_atlas_create_sequence(merl_nbrdf_dir, tmp_path, capsys):
     assert len(out["silhouette_curves"]["kmeans"]["silhouette"]) == 98
     assert out["params"]["n_components"] == 3
 
+    def run(command, *options, a=A, b=B):
+        """Runs `command` on this atlas and database between a and b."""
+        return main([command, str(atlas_path), "--db", str(merl_nbrdf_dir), "--a", a, "--b", b, *map(str, options)])
+
     binary = tmp_path / "new.binary"
-    assert (
-        main(
-            [
-                "create",
-                str(atlas_path),
-                "--db",
-                str(merl_nbrdf_dir),
-                "--a",
-                A,
-                "--b",
-                f"{B}=0.5,nylon=0.5",
-                "--t",
-                "0.3",
-                "-o",
-                str(binary),
-                "--json",
-            ]
-        )
-        == 0
-    )
+    assert run("create", "--t", "0.3", "-o", binary, "--json", b=f"{B}=0.5,nylon=0.5") == 0
     out = json.loads(capsys.readouterr().out)
     assert sum(out["weights"].values()) == pytest.approx(1.0)
     values, valid = _native.read_merl(str(binary))
     assert values.shape == (3, 90, 90, 180)
     assert json.loads((tmp_path / "new.recipe.json").read_text())["t"] == 0.3
-    assert (
-        main(
-            [
-                "create",
-                str(atlas_path),
-                "--db",
-                str(merl_nbrdf_dir),
-                "--a",
-                A,
-                "--b",
-                B,
-                "--t",
-                "0.3",
-                "-o",
-                str(binary),
-            ]
-        )
-        == 1
-    )  # exists
+    assert run("create", "--t", "0.3", "-o", binary) == 1  # exists
     assert "exists" in capsys.readouterr().err
-    assert (
-        main(
-            [
-                "create",
-                str(atlas_path),
-                "--db",
-                str(merl_nbrdf_dir),
-                "--a",
-                "nylonn",
-                "--b",
-                B,
-                "--t",
-                "0.3",
-                "-o",
-                str(tmp_path / "x.binary"),
-            ]
-        )
-        == 1
-    )
+    assert run("create", "--t", "0.3", "-o", tmp_path / "x.binary", a="nylonn") == 1
     assert "did you mean" in capsys.readouterr().err
     # Errors name the command line's own knobs, not the Python API's arguments.
-    assert (
-        main(
-            [
-                "create",
-                str(atlas_path),
-                "--db",
-                str(merl_nbrdf_dir),
-                "--a",
-                A,
-                "--b",
-                B,
-                "--t",
-                "1.5",
-                "-o",
-                str(tmp_path / "far.binary"),
-            ]
-        )
-        == 1
-    )
+    assert run("create", "--t", "1.5", "-o", tmp_path / "far.binary") == 1
     err = capsys.readouterr().err
     assert "pass --extrapolate to go beyond" in err and "extrapolate=" not in err
-    assert (
-        main(
-            [
-                "create",
-                str(atlas_path),
-                "--db",
-                str(merl_nbrdf_dir),
-                "--a",
-                A,
-                "--b",
-                B,
-                "--t",
-                "0.3",
-                "-o",
-                str(binary),
-            ]
-        )
-        == 1
-    )
+    assert run("create", "--t", "0.3", "-o", binary) == 1
     err = capsys.readouterr().err
     assert "pass --force" in err and "overwrite" not in err
-    assert (
-        main(
-            [
-                "sequence",
-                str(atlas_path),
-                "--db",
-                str(merl_nbrdf_dir),
-                "--a",
-                A,
-                "--b",
-                B,
-                "--steps",
-                "1",
-                "-o",
-                str(tmp_path / "s1"),
-            ]
-        )
-        == 1
-    )
+    assert run("sequence", "--steps", "1", "-o", tmp_path / "s1") == 1
     assert "--steps must be between 2 and 1001" in capsys.readouterr().err
 
     folder = tmp_path / "seq"
-    assert (
-        main(
-            [
-                "sequence",
-                str(atlas_path),
-                "--db",
-                str(merl_nbrdf_dir),
-                "--a",
-                A,
-                "--b",
-                B,
-                "--steps",
-                "5",
-                "-q",
-                "-o",
-                str(folder),
-                "--json",
-            ]
-        )
-        == 0
-    )
+    assert run("sequence", "--steps", "5", "-q", "-o", folder, "--json") == 0
     out = json.loads(capsys.readouterr().out)
     assert out["count"] == 5 and len(out["steps"]) == 5
     for k in range(5):

@@ -52,6 +52,11 @@ def assert_one_line_error(args, pattern=None, cwd=None):
     return lines[0]
 
 
+def create_argv(atlas, db, out, *extra):
+    """The command line that creates the material half-way between SMALL[0] and SMALL[1]."""
+    return ["create", atlas, "--db", db, "--a", SMALL[0], "--b", SMALL[1], "--t", "0.5", "-o", out, *extra]
+
+
 def snapshot(folder):
     """{relative path: (mode, size, mtime_ns)} of everything under folder (hidden entries included)."""
     out = {}
@@ -185,42 +190,14 @@ def test_database_of_another_hash_is_refused(small_atlas, merl_nbrdf_dir, tmp_pa
     with pytest.raises(brdfmix.InvalidArgument, match="is not this atlas' database"):
         Atlas.load(small_atlas, database=brdfmix.open_database(merl_nbrdf_dir))
     assert_one_line_error(
-        [
-            "create",
-            small_atlas,
-            "--db",
-            merl_nbrdf_dir,
-            "--a",
-            SMALL[0],
-            "--b",
-            SMALL[1],
-            "--t",
-            "0.5",
-            "-o",
-            tmp_path / "x.binary",
-        ],
+        create_argv(small_atlas, merl_nbrdf_dir, tmp_path / "x.binary"),
         "is not this atlas' database",
     )
     assert snapshot(tmp_path) == before
 
 
 def test_database_that_fails_to_open_is_reported(small_atlas, tmp_path):
-    assert_one_line_error(
-        [
-            "create",
-            small_atlas,
-            "--db",
-            tmp_path / "nowhere",
-            "--a",
-            SMALL[0],
-            "--b",
-            SMALL[1],
-            "--t",
-            "0.5",
-            "-o",
-            tmp_path / "x.binary",
-        ]
-    )
+    assert_one_line_error(create_argv(small_atlas, tmp_path / "nowhere", tmp_path / "x.binary"))
     assert not (tmp_path / "x.binary").exists()
 
 
@@ -232,20 +209,7 @@ def test_database_that_fails_to_open_is_reported(small_atlas, tmp_path):
 def test_cli_create_on_hostile_atlas_is_one_line(case, bad_atlases, small_db_dir, tmp_path):
     before = snapshot(tmp_path)
     assert_one_line_error(
-        [
-            "create",
-            bad_atlases[case],
-            "--db",
-            small_db_dir,
-            "--a",
-            SMALL[0],
-            "--b",
-            SMALL[1],
-            "--t",
-            "0.5",
-            "-o",
-            tmp_path / "x.binary",
-        ],
+        create_argv(bad_atlases[case], small_db_dir, tmp_path / "x.binary"),
         FIELDS[case],
     )
     assert snapshot(tmp_path) == before
@@ -260,24 +224,51 @@ def test_tiny_database_atlas_with_default_auto(small_atlas, small_db_dir, tmp_pa
 
 
 # --- arguments -------------------------------------------------------------------------------
+# Each command's fixed words ({db} and {atlas} filled in per run) and the name of its output.
+COMMANDS = {
+    "atlas": (["atlas", "{db}", "-q"], "a.atlas"),
+    "slices": (["slices", "{db}", "-q"], "s.png"),
+    "bake": (["bake", "{db}", SMALL[0]], "bake"),
+    "sequence": (["sequence", "{atlas}", "--db", "{db}", "--a", SMALL[0], "--b", SMALL[1], "-q"], "seq"),
+}
+
+
 @pytest.mark.parametrize(
-    "args, pattern",
+    "command, args, pattern",
     [
-        (["atlas", "{db}", "--random-state", "-1"], r"--random-state must be between 0 and 4294967295"),
-        (["atlas", "{db}", "--random-state", str(2**70)], r"--random-state must be between 0"),
-        (["atlas", "{db}", "--k-min", "1"], r"--k-min must be between 2"),
-        (["atlas", "{db}", "--n-clusters", "1000000"], r"--n-clusters must be between 2 and 3"),
+        ("atlas", ["--random-state", "-1"], r"--random-state must be between 0 and 4294967295"),
+        ("atlas", ["--random-state", str(2**70)], r"--random-state must be between 0"),
+        ("atlas", ["--k-min", "1"], r"--k-min must be between 2"),
+        ("atlas", ["--n-clusters", "1000000"], r"--n-clusters must be between 2 and 3"),
         (
-            ["atlas", "{db}", "--no-auto", "--n-components", "1", "--n-neighbors", str(10**12)],
+            "atlas",
+            ["--no-auto", "--n-components", "1", "--n-neighbors", str(10**12)],
             r"--n-neighbors must be between 1 and 3",
         ),
-        (["atlas", "{db}", "--no-auto"], r"--n-components defaults to 7.*give --n-components between 1 and 3"),
-        (["atlas", "{db}", "--resolution", "uniform 100000"], "uniform slice resolution must be between 2 and 4096"),
+        ("atlas", ["--no-auto"], r"--n-components defaults to 7.*give --n-components between 1 and 3"),
+        ("atlas", ["--resolution", "uniform 100000"], "uniform slice resolution must be between 2 and 4096"),
+        ("slices", ["--cell", "100000"], r"--cell must be between 8 and 1024"),
+        ("slices", ["--cell", "0"], r"--cell must be between 8 and 1024"),
+        ("slices", ["--columns", "1000000"], r"--columns must be between 1 and 1024"),
+        ("slices", ["--columns", "0"], r"--columns must be between 1 and 1024"),
+        ("bake", ["--bins", "1000000"], r"--bins must be between 2 and 256"),
+        ("bake", ["--bins", "1"], r"--bins must be between 2 and 256"),
+        ("bake", ["--lobes", "0"], r"--lobes must be between 1 and 8"),
+        ("bake", ["--lobes", "1000"], r"--lobes must be between 1 and 8"),
+        ("bake", ["--preview-size", "100000"], r"--preview-size must be between 16 and 2048"),
+        # A sequence's arguments are checked before its folder is made.
+        ("sequence", ["--steps", "1000000000"], r"--steps must be between 2 and 1001"),
+        ("sequence", ["--steps", "1"], r"--steps must be between 2 and 1001"),
+        ("sequence", ["--adaptive", "--max-rmse", "-1"], r"--max-rmse must be a finite number > 0"),
+        ("sequence", ["--adaptive", "--max-rmse", "nan"], r"--max-rmse must be a finite number > 0"),
+        ("sequence", ["--adaptive"], "adaptive sequences need --max-rmse > 0"),
     ],
 )
-def test_atlas_arguments_out_of_range(args, pattern, small_db_dir, tmp_path):
-    out = tmp_path / "a.atlas"
-    assert_one_line_error([a.format(db=small_db_dir) for a in args] + ["-q", "-o", out], pattern)
+def test_arguments_out_of_range_write_nothing(command, args, pattern, small_atlas, small_db_dir, tmp_path):
+    words, name = COMMANDS[command]
+    out = tmp_path / name
+    argv = [w.format(db=small_db_dir, atlas=small_atlas) for w in words] + args + ["-o", out]
+    assert_one_line_error(argv, pattern)
     assert not out.exists()
 
 
@@ -293,56 +284,6 @@ def test_slice_memory_is_estimated_before_allocating(merl_nbrdf_dir, tmp_path):
     # 100 slices of 4096^2 pixels x (3 float32 + 1 mask byte) + 2 float32 RGB work slices: 20.7 GiB.
     stated = float(re.search(r"needs ([\d.]+) GB", line).group(1))
     assert stated == pytest.approx((100 * 13 + 24) * 4096**2 / 2**30, rel=0.01)
-    assert not out.exists()
-
-
-@pytest.mark.parametrize(
-    "args, pattern",
-    [
-        (["--cell", "100000"], r"--cell must be between 8 and 1024"),
-        (["--cell", "0"], r"--cell must be between 8 and 1024"),
-        (["--columns", "1000000"], r"--columns must be between 1 and 1024"),
-        (["--columns", "0"], r"--columns must be between 1 and 1024"),
-    ],
-)
-def test_slices_sheet_arguments(args, pattern, small_db_dir, tmp_path):
-    out = tmp_path / "s.png"
-    assert_one_line_error(["slices", small_db_dir, "-q", "-o", out] + args, pattern)
-    assert not out.exists()
-
-
-@pytest.mark.parametrize(
-    "args, pattern",
-    [
-        (["--bins", "1000000"], r"--bins must be between 2 and 256"),
-        (["--bins", "1"], r"--bins must be between 2 and 256"),
-        (["--lobes", "0"], r"--lobes must be between 1 and 8"),
-        (["--lobes", "1000"], r"--lobes must be between 1 and 8"),
-        (["--preview-size", "100000"], r"--preview-size must be between 16 and 2048"),
-    ],
-)
-def test_bake_arguments(args, pattern, small_db_dir, tmp_path):
-    out = tmp_path / "bake"
-    assert_one_line_error(["bake", small_db_dir, SMALL[0], "-o", out] + args, pattern)
-    assert not out.exists()
-
-
-@pytest.mark.parametrize(
-    "args, pattern",
-    [
-        (["--steps", "1000000000"], r"--steps must be between 2 and 1001"),
-        (["--steps", "1"], r"--steps must be between 2 and 1001"),
-        (["--adaptive", "--max-rmse", "-1"], r"--max-rmse must be a finite number > 0"),
-        (["--adaptive", "--max-rmse", "nan"], r"--max-rmse must be a finite number > 0"),
-        (["--adaptive"], "adaptive sequences need --max-rmse > 0"),
-    ],
-)
-def test_sequence_arguments_checked_before_the_folder_is_made(args, pattern, small_atlas, small_db_dir, tmp_path):
-    out = tmp_path / "seq"
-    assert_one_line_error(
-        ["sequence", small_atlas, "--db", small_db_dir, "--a", SMALL[0], "--b", SMALL[1], "-q", "-o", out] + args,
-        pattern,
-    )
     assert not out.exists()
 
 
@@ -367,41 +308,13 @@ def test_api_ranges_match_the_cli(small_atlas):
 def test_create_refuses_to_overwrite_its_input_atlas(small_atlas, small_db_dir, tmp_path):
     before = small_atlas.read_bytes()
     assert_one_line_error(
-        [
-            "create",
-            small_atlas,
-            "--db",
-            small_db_dir,
-            "--a",
-            SMALL[0],
-            "--b",
-            SMALL[1],
-            "--t",
-            "0.5",
-            "-o",
-            small_atlas,
-            "--force",
-        ],
+        create_argv(small_atlas, small_db_dir, small_atlas, "--force"),
         "is the input",
     )
     link = tmp_path / "link.atlas"
     os.symlink(small_atlas, link)  # the same file under another name
     assert_one_line_error(
-        [
-            "create",
-            small_atlas,
-            "--db",
-            small_db_dir,
-            "--a",
-            SMALL[0],
-            "--b",
-            SMALL[1],
-            "--t",
-            "0.5",
-            "-o",
-            link,
-            "--force",
-        ],
+        create_argv(small_atlas, small_db_dir, link, "--force"),
         "is the input",
     )
     assert small_atlas.read_bytes() == before
@@ -410,21 +323,7 @@ def test_create_refuses_to_overwrite_its_input_atlas(small_atlas, small_db_dir, 
 def test_outputs_follow_the_umask_and_leave_no_temp(small_atlas, small_db_dir, tmp_path):
     old = os.umask(0o022)
     try:
-        rc, _, err, _ = run_cli(
-            "create",
-            small_atlas,
-            "--db",
-            small_db_dir,
-            "--a",
-            SMALL[0],
-            "--b",
-            SMALL[1],
-            "--t",
-            "0.5",
-            "-o",
-            tmp_path / "x.binary",
-            cwd=tmp_path,
-        )
+        rc, _, err, _ = run_cli(*create_argv(small_atlas, small_db_dir, tmp_path / "x.binary"), cwd=tmp_path)
         assert rc == 0, err
         rc, _, err, _ = run_cli("atlas", small_db_dir, "-q", "-o", tmp_path / "again.atlas")
         assert rc == 0, err
