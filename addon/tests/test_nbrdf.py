@@ -102,20 +102,24 @@ def test_table_matches_numpy_at_random_bins_and_evaluate_at_random_angles(h5):
     _assert_close(rgb, ref, float32_tolerance(weights, ct, cd, cp, ref), f"{h5.stem} evaluate")
 
 
-def test_whole_table_of_one_material_equals_numpy_everywhere(merl_nbrdf_dir):
-    h5 = merl_nbrdf_dir / "alum-bronze.h5"
+def assert_whole_table_equals_numpy(h5, what):
+    """nbrdf_table(h5) equals the numpy decoder in every bin, and its clamped count is that of the samples whose
+    numpy output is clearly negative (none clearly positive); -> (weights, clamped count)."""
     weights = load_nbrdf_weights(h5)
     values, valid, clamped = _native.nbrdf_table(str(h5), return_clamped=True)
     th, td, pd = merl_bin_angles()
     TH, TD, PD = th[:, None, None], td[None, :, None], pd[None, None, :]
     raw = nbrdf_forward(weights, TH, TD, PD)  # (90, 90, 180, 3)
     ref = np.maximum(raw, 0.0)
-    tol = float32_tolerance(weights, TH, TD, PD, ref)
-    _assert_close(np.moveaxis(values, 0, -1), ref, tol, "alum-bronze full table")
+    _assert_close(np.moveaxis(values, 0, -1), ref, float32_tolerance(weights, TH, TD, PD, ref), what)
     assert valid.all()
-    # Clamped count: every sample whose numpy output is clearly negative, none clearly positive.
     low = raw.min(axis=-1)
     assert (low < -1e-6).sum() <= clamped <= (low < 1e-6).sum()
+    return weights, clamped
+
+
+def test_whole_table_of_one_material_equals_numpy_everywhere(merl_nbrdf_dir):
+    _, clamped = assert_whole_table_equals_numpy(merl_nbrdf_dir / "alum-bronze.h5", "alum-bronze full table")
     assert clamped > 1000
 
 
@@ -151,46 +155,61 @@ def _copy_pair(tmp_path, merl_nbrdf_dir, stem="m"):
     return h5
 
 
-def test_bias_of_wrong_length_is_a_format_error(tmp_path, merl_nbrdf_dir):
+def _replace(key, data=None):
+    """An h5py edit that deletes dataset `key` and, unless `data` is None, writes `data` in its place."""
+
+    def edit(f):
+        del f[key]
+        if data is not None:
+            f[key] = data
+
+    return edit
+
+
+def _make_infinite(f):
+    f["dense_1/dense_1/kernel:0"][2, 5] = np.inf
+
+
+def _table(h5):
+    return _native.nbrdf_table(str(h5))
+
+
+def _evaluate(h5):
+    return _native.nbrdf_evaluate(str(h5), [0.1], [0.1], [0.1])
+
+
+@pytest.mark.parametrize(
+    "edit, read, pattern",
+    [
+        pytest.param(
+            _replace("dense_2/dense_2/bias:0", np.zeros(20, np.float32)),
+            _table,
+            r"m\.h5.*dense_2.*bias \(21,\).*\(20,\)",
+            id="bias-of-wrong-length",
+        ),
+        pytest.param(
+            _replace("dense_3/dense_3/bias:0"),
+            _evaluate,
+            r"m\.h5.*no dataset 'dense_3/dense_3/bias:0'",
+            id="deleted-bias-is-a-missing-dataset",
+        ),
+        pytest.param(_make_infinite, _table, r"m\.h5.*non-finite weight", id="infinite-weight"),
+        pytest.param(
+            _replace("dense_3/dense_3/bias:0", np.zeros(3, np.int32)),
+            _table,
+            "not floating point",
+            id="integer-dataset",
+        ),
+    ],
+)
+def test_damaged_weights_are_a_format_error(edit, read, pattern, tmp_path, merl_nbrdf_dir):
     import h5py
 
     h5 = _copy_pair(tmp_path, merl_nbrdf_dir)
     with h5py.File(h5, "r+") as f:
-        del f["dense_2/dense_2/bias:0"]
-        f["dense_2/dense_2/bias:0"] = np.zeros(20, np.float32)
-    with pytest.raises(_native.FormatError, match=r"m\.h5.*dense_2.*bias \(21,\).*\(20,\)"):
-        _native.nbrdf_table(str(h5))
-
-
-def test_deleted_bias_is_a_missing_dataset(tmp_path, merl_nbrdf_dir):
-    import h5py
-
-    h5 = _copy_pair(tmp_path, merl_nbrdf_dir)
-    with h5py.File(h5, "r+") as f:
-        del f["dense_3/dense_3/bias:0"]
-    with pytest.raises(_native.FormatError, match=r"m\.h5.*no dataset 'dense_3/dense_3/bias:0'"):
-        _native.nbrdf_evaluate(str(h5), [0.1], [0.1], [0.1])
-
-
-def test_infinite_weight_is_a_format_error(tmp_path, merl_nbrdf_dir):
-    import h5py
-
-    h5 = _copy_pair(tmp_path, merl_nbrdf_dir)
-    with h5py.File(h5, "r+") as f:
-        f["dense_1/dense_1/kernel:0"][2, 5] = np.inf
-    with pytest.raises(_native.FormatError, match=r"m\.h5.*non-finite weight"):
-        _native.nbrdf_table(str(h5))
-
-
-def test_integer_dataset_is_a_format_error(tmp_path, merl_nbrdf_dir):
-    import h5py
-
-    h5 = _copy_pair(tmp_path, merl_nbrdf_dir)
-    with h5py.File(h5, "r+") as f:
-        del f["dense_3/dense_3/bias:0"]
-        f["dense_3/dense_3/bias:0"] = np.zeros(3, np.int32)
-    with pytest.raises(_native.FormatError, match="not floating point"):
-        _native.nbrdf_table(str(h5))
+        edit(f)
+    with pytest.raises(_native.FormatError, match=pattern):
+        read(h5)
 
 
 @pytest.mark.parametrize("libver", [None, "earliest"])

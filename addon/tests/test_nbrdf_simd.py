@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from brdfmix import _native
-from conftest import SHARED_DATA, load_nbrdf_weights, merl_bin_angles, nbrdf_forward
-from test_nbrdf import _assert_close, float32_tolerance
+from conftest import SHARED_DATA, nbrdf_forward
+from test_nbrdf import _assert_close, assert_whole_table_equals_numpy, float32_tolerance
 
 MODES = ["default", "off"]
 
@@ -48,16 +48,7 @@ def test_kernel_follows_the_cpu_and_the_environment(mode):
 def test_whole_table_and_evaluate_match_numpy_in_both_modes(mode, rel):
     assert _native.nbrdf_kernel() == _expected_kernel(mode)
     h5 = SHARED_DATA / f"{rel}.h5"
-    weights = load_nbrdf_weights(h5)
-    values, valid, clamped = _native.nbrdf_table(str(h5), return_clamped=True)
-    th, td, pd = merl_bin_angles()
-    TH, TD, PD = th[:, None, None], td[None, :, None], pd[None, None, :]
-    raw = nbrdf_forward(weights, TH, TD, PD)  # (90, 90, 180, 3)
-    ref = np.maximum(raw, 0.0)
-    _assert_close(np.moveaxis(values, 0, -1), ref, float32_tolerance(weights, TH, TD, PD, ref), f"{rel} [{mode}]")
-    assert valid.all()
-    low = raw.min(axis=-1)
-    assert (low < -1e-6).sum() <= clamped <= (low < 1e-6).sum()
+    weights, _ = assert_whole_table_equals_numpy(h5, f"{rel} [{mode}]")
 
     rng = np.random.default_rng(7)
     n = 10_001  # not a multiple of any block size
