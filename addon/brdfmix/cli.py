@@ -589,8 +589,8 @@ def build_parser():
     p.add_argument("--version", action="version", version=f"brdfmix {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    def add(name, fn, help_text):
-        sp = sub.add_parser(name, help=help_text, description=help_text)
+    def add(name, fn, help_text, parent=sub):
+        sp = parent.add_parser(name, help=help_text, description=help_text)
         sp.add_argument("--json", action="store_true", help="machine-readable output on stdout")
         sp.set_defaults(func=fn)
         return sp
@@ -811,13 +811,7 @@ def build_parser():
     )
     psub = pp.add_subparsers(dest="presets_command", required=True, metavar="ACTION")
 
-    def padd(name, fn, help_text):
-        sp = psub.add_parser(name, help=help_text, description=help_text)
-        sp.add_argument("--json", action="store_true", help="machine-readable output on stdout")
-        sp.set_defaults(func=fn)
-        return sp
-
-    sp = padd("build", cmd_presets_build, "Build the presets of a recipes file from a database.")
+    sp = add("build", cmd_presets_build, "Build the presets of a recipes file from a database.", psub)
     sp.add_argument("database")
     sp.add_argument("--from", dest="recipes", required=True, help="recipes JSON (format in presets/README.md)")
     sp.add_argument("-o", "--output", required=True, help="library folder")
@@ -825,11 +819,11 @@ def build_parser():
     sp.add_argument("--force", action="store_true", help="replace existing presets")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
-    sp = padd("list", cmd_presets_list, "List the presets of a library folder.")
+    sp = add("list", cmd_presets_list, "List the presets of a library folder.", psub)
     sp.add_argument("library")
     sp.add_argument("--search", default=None, help="only presets whose name, tags or category contain these words")
 
-    sp = padd("show", cmd_presets_show, "Describe one preset (a preset folder).")
+    sp = add("show", cmd_presets_show, "Describe one preset (a preset folder).", psub)
     sp.add_argument("preset")
     sp.add_argument(
         "--verify",
@@ -840,12 +834,12 @@ def build_parser():
         "0.05), 'DIFFERS' (exit 1) only where the difference is visible",
     )
 
-    sp = padd("export", cmd_presets_export, "Write a library folder as a preset pack (zip).")
+    sp = add("export", cmd_presets_export, "Write a library folder as a preset pack (zip).", psub)
     sp.add_argument("library")
     sp.add_argument("-o", "--output", required=True, help="pack .zip")
     sp.add_argument("--force", action="store_true", help="replace the output file if it exists")
 
-    sp = padd("import", cmd_presets_import, "Import a preset pack (zip) into a library folder (validated first).")
+    sp = add("import", cmd_presets_import, "Import a preset pack (zip) into a library folder (validated first).", psub)
     sp.add_argument("pack")
     sp.add_argument("-o", "--output", required=True, help="library folder")
     sp.add_argument("--force", action="store_true", help="replace presets that exist")

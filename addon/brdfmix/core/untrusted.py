@@ -202,18 +202,21 @@ class Schema:
             self.fail(field, f"is longer than {max_len} characters")
         return value
 
-    def numbers(self, value, field, max_len=64):
-        self.typed(value, field, list, "a list of numbers")
+    def sized(self, value, field, types, label, max_len, unit):
+        """`value` is a `types` (named `label`) of at most `max_len` `unit`."""
+        self.typed(value, field, types, label)
         if len(value) > max_len:
-            self.fail(field, f"has more than {max_len} values")
+            self.fail(field, f"has more than {max_len} {unit}")
+        return value
+
+    def numbers(self, value, field, max_len=64):
+        self.sized(value, field, list, "a list of numbers", max_len, "values")
         for i, x in enumerate(value):
             self.number(x, f"{field}[{i}]")
         return value
 
     def weights(self, value, field, max_len=100000):
-        self.typed(value, field, dict, "an object {material: weight}")
-        if len(value) > max_len:
-            self.fail(field, f"has more than {max_len} entries")
+        self.sized(value, field, dict, "an object {material: weight}", max_len, "entries")
         for k, w in value.items():
             self.number(w, f"{field}.{key_text(k)}", 0.0)
         return value

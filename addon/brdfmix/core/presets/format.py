@@ -331,9 +331,7 @@ def check_preset_meta(meta, where):
         c.fail("name", "is empty")
     c.text(meta["category"], "category", 200)
     c.text(meta["description"], "description")
-    tags = c.typed(meta["tags"], "tags", list, "a list of strings")
-    if len(tags) > 100:
-        c.fail("tags", "has more than 100 entries")
+    tags = c.sized(meta["tags"], "tags", list, "a list of strings", 100, "entries")
     for i, t in enumerate(tags):
         c.text(t, f"tags[{i}]", 100)
     if meta["recipe"] is not None:
