@@ -247,53 +247,58 @@ def draw_advanced(layout, context):
     sub.prop(s, "resolution")
 
 
-class BRDFMIX_PT_main(bpy.types.Panel):
+class SidebarPanel:
+    """Mixed into a panel of the brdfmix tab of the 3D view's sidebar."""
+
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "brdfmix"
+
+
+class _MaterialTabPanel:
+    """Mixed into a panel of the Properties editor's material tab."""
+
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "material"
+
+
+class _Main:
+    """The main brdfmix panel, the same in the sidebar and the material tab."""
+
+    bl_label = "brdfmix"
+
+    def draw(self, context):
+        draw(self.layout, context)
+
+
+class _Advanced:
+    """The closed-by-default sub-panel of a main panel (bl_parent_id)."""
+
+    bl_label = "Advanced"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        draw_advanced(self.layout, context)
+
+
+class BRDFMIX_PT_main(_Main, SidebarPanel, bpy.types.Panel):
     bl_idname = "BRDFMIX_PT_main"
-    bl_label = "brdfmix"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "brdfmix"
-
-    def draw(self, context):
-        draw(self.layout, context)
 
 
-class BRDFMIX_PT_main_advanced(bpy.types.Panel):
+class BRDFMIX_PT_main_advanced(_Advanced, SidebarPanel, bpy.types.Panel):
     bl_idname = "BRDFMIX_PT_main_advanced"
-    bl_label = "Advanced"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "brdfmix"
     bl_parent_id = "BRDFMIX_PT_main"
-    bl_options = {"DEFAULT_CLOSED"}
-
-    def draw(self, context):
-        draw_advanced(self.layout, context)
 
 
-class BRDFMIX_PT_material(bpy.types.Panel):
+class BRDFMIX_PT_material(_Main, _MaterialTabPanel, bpy.types.Panel):
     bl_idname = "BRDFMIX_PT_material"
-    bl_label = "brdfmix"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
-    bl_context = "material"
     bl_options = {"DEFAULT_CLOSED"}
 
-    def draw(self, context):
-        draw(self.layout, context)
 
-
-class BRDFMIX_PT_material_advanced(bpy.types.Panel):
+class BRDFMIX_PT_material_advanced(_Advanced, _MaterialTabPanel, bpy.types.Panel):
     bl_idname = "BRDFMIX_PT_material_advanced"
-    bl_label = "Advanced"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
-    bl_context = "material"
     bl_parent_id = "BRDFMIX_PT_material"
-    bl_options = {"DEFAULT_CLOSED"}
-
-    def draw(self, context):
-        draw_advanced(self.layout, context)
 
 
 classes = (

@@ -13,6 +13,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, PointerProperty, StringProperty
 
 from . import preferences
+from .panel import SidebarPanel
 
 _previews = {"collection": None}
 _cache = {"key": None, "presets": [], "errors": [], "items": []}
@@ -141,6 +142,37 @@ def _fail(op, exc):
     return {"CANCELLED"}
 
 
+def _run(op, job):
+    """Runs job() for the operator op: reports the line it returns, or its failure through _fail."""
+    try:
+        message = job()
+    except Exception as exc:  # noqa: BLE001 (_fail reports it)
+        return _fail(op, exc)
+    op.report({"INFO"}, message)
+    return {"FINISHED"}
+
+
+class _AsksForAFile:
+    """Mixed into an operator that opens the file browser for its filepath before it runs."""
+
+    def invoke(self, context, event):
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+
+class _PackOfTheUserLibrary(_AsksForAFile):
+    """Mixed into an operator that moves a preset pack (.zip, its filepath) into or out of the user library:
+    its move(context, library, path) does the job and returns the line to report."""
+
+    filter_glob: StringProperty(default="*.zip", options={"HIDDEN"})
+
+    def execute(self, context):
+        library = _user_library_or_report(self, context)
+        if not library:
+            return {"CANCELLED"}
+        return _run(self, lambda: self.move(context, library, bpy.path.abspath(self.filepath)))
+
+
 class BRDFMIX_OT_preset_apply(bpy.types.Operator):
     """Give the selected objects a new material made from the preset (no database needed)"""
 
@@ -161,12 +193,12 @@ class BRDFMIX_OT_preset_apply(bpy.types.Operator):
         if not objects:
             self.report({"ERROR"}, "nothing selected: select the objects that get the material")
             return {"CANCELLED"}
-        try:
+
+        def apply():
             material = presets_blender.apply_preset(path, objects)
-        except Exception as exc:  # noqa: BLE001 (_fail reports it)
-            return _fail(self, exc)
-        self.report({"INFO"}, f"applied '{material.name}' to {len(objects)} object(s)")
-        return {"FINISHED"}
+            return f"applied '{material.name}' to {len(objects)} object(s)"
+
+        return _run(self, apply)
 
 
 class BRDFMIX_OT_preset_save(bpy.types.Operator):
@@ -188,7 +220,8 @@ class BRDFMIX_OT_preset_save(bpy.types.Operator):
         if not library:
             return {"CANCELLED"}
         s = _state(context)
-        try:
+
+        def save():
             p = presets_blender.save_preset(
                 material,
                 library,
@@ -199,10 +232,9 @@ class BRDFMIX_OT_preset_save(bpy.types.Operator):
                 overwrite=s.overwrite,
             )
             available_presets(context, refresh=True)
-        except Exception as exc:  # noqa: BLE001 (_fail reports it)
-            return _fail(self, exc)
-        self.report({"INFO"}, f"saved preset '{p.name}' to {p.path}")
-        return {"FINISHED"}
+            return f"saved preset '{p.name}' to {p.path}"
+
+        return _run(self, save)
 
 
 class BRDFMIX_OT_preset_refresh(bpy.types.Operator):
@@ -213,18 +245,16 @@ class BRDFMIX_OT_preset_refresh(bpy.types.Operator):
     bl_options = {"REGISTER", "INTERNAL"}
 
     def execute(self, context):
-        try:
+        def refresh():
             found = available_presets(context, refresh=True)
-        except Exception as exc:  # noqa: BLE001 (_fail reports it)
-            return _fail(self, exc)
-        self.report(
-            {"INFO"},
-            f"{len(found)} presets" + (f", {len(_cache['errors'])} damaged (skipped)" if _cache["errors"] else ""),
-        )
-        return {"FINISHED"}
+            return f"{len(found)} presets" + (
+                f", {len(_cache['errors'])} damaged (skipped)" if _cache["errors"] else ""
+            )
+
+        return _run(self, refresh)
 
 
-class BRDFMIX_OT_preset_import(bpy.types.Operator):
+class BRDFMIX_OT_preset_import(_PackOfTheUserLibrary, bpy.types.Operator):
     """Import a preset pack (.zip) into the user library; a damaged or foreign pack changes nothing"""
 
     bl_idname = "brdfmix.preset_import"
@@ -232,29 +262,17 @@ class BRDFMIX_OT_preset_import(bpy.types.Operator):
     bl_options = {"REGISTER"}
 
     filepath: StringProperty(subtype="FILE_PATH")
-    filter_glob: StringProperty(default="*.zip", options={"HIDDEN"})
     overwrite: BoolProperty(name="Overwrite", description="Replace presets of the same name")
 
-    def invoke(self, context, event):
-        context.window_manager.fileselect_add(self)
-        return {"RUNNING_MODAL"}
-
-    def execute(self, context):
+    def move(self, context, library, path):
         from ..core import presets
 
-        library = _user_library_or_report(self, context)
-        if not library:
-            return {"CANCELLED"}
-        try:
-            got = presets.import_pack(bpy.path.abspath(self.filepath), library, overwrite=self.overwrite)
-            available_presets(context, refresh=True)
-        except Exception as exc:  # noqa: BLE001 (_fail reports it)
-            return _fail(self, exc)
-        self.report({"INFO"}, f"imported {len(got)} presets into {library}")
-        return {"FINISHED"}
+        got = presets.import_pack(path, library, overwrite=self.overwrite)
+        available_presets(context, refresh=True)
+        return f"imported {len(got)} presets into {library}"
 
 
-class BRDFMIX_OT_preset_export(bpy.types.Operator):
+class BRDFMIX_OT_preset_export(_PackOfTheUserLibrary, bpy.types.Operator):
     """Write the user library as a preset pack (.zip)"""
 
     bl_idname = "brdfmix.preset_export"
@@ -262,28 +280,15 @@ class BRDFMIX_OT_preset_export(bpy.types.Operator):
     bl_options = {"REGISTER"}
 
     filepath: StringProperty(subtype="FILE_PATH", default="brdfmix_presets.zip")
-    filter_glob: StringProperty(default="*.zip", options={"HIDDEN"})
     overwrite: BoolProperty(name="Overwrite", description="Replace the file if it exists")
 
-    def invoke(self, context, event):
-        context.window_manager.fileselect_add(self)
-        return {"RUNNING_MODAL"}
-
-    def execute(self, context):
+    def move(self, context, library, path):
         from ..core import presets
 
-        library = _user_library_or_report(self, context)
-        if not library:
-            return {"CANCELLED"}
-        try:
-            out = presets.export_pack(library, bpy.path.abspath(self.filepath), overwrite=self.overwrite)
-        except Exception as exc:  # noqa: BLE001 (_fail reports it)
-            return _fail(self, exc)
-        self.report({"INFO"}, f"wrote {out}")
-        return {"FINISHED"}
+        return f"wrote {presets.export_pack(library, path, overwrite=self.overwrite)}"
 
 
-class BRDFMIX_OT_preset_asset_library(bpy.types.Operator):
+class BRDFMIX_OT_preset_asset_library(_AsksForAFile, bpy.types.Operator):
     """Write the presets as an Asset Browser library (.blend with material assets, previews, catalogs)"""
 
     bl_idname = "brdfmix.preset_asset_library"
@@ -306,10 +311,6 @@ class BRDFMIX_OT_preset_asset_library(bpy.types.Operator):
     )
     overwrite: BoolProperty(name="Overwrite", default=True)
 
-    def invoke(self, context, event):
-        context.window_manager.fileselect_add(self)
-        return {"RUNNING_MODAL"}
-
     def execute(self, context):
         from . import presets_blender
 
@@ -317,22 +318,19 @@ class BRDFMIX_OT_preset_asset_library(bpy.types.Operator):
         if not library:
             self.report({"ERROR"}, "that preset library is not available (set the user library in the preferences)")
             return {"CANCELLED"}
-        try:
+
+        def write():
             out = presets_blender.write_asset_library(
                 library, bpy.path.abspath(self.filepath), register=self.register_library, overwrite=self.overwrite
             )
-        except Exception as exc:  # noqa: BLE001 (_fail reports it)
-            return _fail(self, exc)
-        self.report({"INFO"}, f"wrote {len(out['assets'])} material assets to {out['blend']}")
-        return {"FINISHED"}
+            return f"wrote {len(out['assets'])} material assets to {out['blend']}"
+
+        return _run(self, write)
 
 
-class BRDFMIX_PT_presets(bpy.types.Panel):
+class BRDFMIX_PT_presets(SidebarPanel, bpy.types.Panel):
     bl_idname = "BRDFMIX_PT_presets"
     bl_label = "Presets"
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "brdfmix"
 
     def draw(self, context):
         layout = self.layout

@@ -401,6 +401,20 @@ class BRDFMIX_PG_interest(bpy.types.PropertyGroup):
     )
 
 
+def _triangle_weight(point):
+    """The weight of interest point `point` (A or B), one of the triangle's two free weights."""
+    return FloatProperty(
+        name=point,
+        default=1.0 / 3.0,
+        min=0.0,
+        max=1.0,
+        precision=3,
+        update=_on_triangle,
+        description=f"Weight of interest point {point} in the triangle A, B, C (C gets 1 - A - B); dragging "
+        "updates the active brdfmix material of three points live",
+    )
+
+
 class BRDFMIX_PG_scene(bpy.types.PropertyGroup):
     database: EnumProperty(
         name="Database",
@@ -417,26 +431,8 @@ class BRDFMIX_PG_scene(bpy.types.PropertyGroup):
     interest_a: CollectionProperty(type=BRDFMIX_PG_interest)
     interest_b: CollectionProperty(type=BRDFMIX_PG_interest)
     interest_c: CollectionProperty(type=BRDFMIX_PG_interest)
-    weight_a: FloatProperty(
-        name="A",
-        default=1.0 / 3.0,
-        min=0.0,
-        max=1.0,
-        precision=3,
-        update=_on_triangle,
-        description="Weight of interest point A in the triangle A, B, C (C gets 1 - A - B); dragging "
-        "updates the active brdfmix material of three points live",
-    )
-    weight_b: FloatProperty(
-        name="B",
-        default=1.0 / 3.0,
-        min=0.0,
-        max=1.0,
-        precision=3,
-        update=_on_triangle,
-        description="Weight of interest point B in the triangle A, B, C (C gets 1 - A - B); dragging "
-        "updates the active brdfmix material of three points live",
-    )
+    weight_a: _triangle_weight("A")
+    weight_b: _triangle_weight("B")
     method: EnumProperty(
         name="Method", items=METHOD_ITEMS, default="mds", description="Dimensionality reduction of the atlas"
     )
