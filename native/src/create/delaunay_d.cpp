@@ -647,7 +647,17 @@ struct DelaunayLP::Impl : Frame {
   bool is_delaunay(const Eigen::VectorXi& v) const {
     for (int i = 0; i <= d; ++i)
       if (v[i] < 0 || v[i] >= n || std::find(var.begin(), var.end(), v[i]) == var.end()) return false;
-    // Lifted hyperplane through the vertices: |y|^2 = a.y + b.
+    Eigen::VectorXd ab;
+    if (!lifted_plane(v, ab)) return false;
+    const double margin = 1e-9 * scale * scale;
+    for (int p : var)
+      if (lifted_residual(p, ab) < -margin) return false;
+    return true;
+  }
+
+  // The lifted hyperplane |y|^2 = a.y + b through the simplex's vertices, as ab = (a, b): the
+  // circumsphere test of both Delaunay checks. False when the vertices are affinely dependent.
+  bool lifted_plane(const Eigen::VectorXi& v, Eigen::VectorXd& ab) const {
     Eigen::MatrixXd A(d + 1, d + 1);
     Eigen::VectorXd rhs(d + 1);
     for (int i = 0; i <= d; ++i) {
@@ -657,13 +667,13 @@ struct DelaunayLP::Impl : Frame {
     }
     Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
     if (lu.rank() < d + 1) return false;
-    const Eigen::VectorXd ab = lu.solve(rhs);
-    const double margin = 1e-9 * scale * scale;
-    for (int p : var) {
-      const double r = coords.row(p).squaredNorm() - coords.row(p).dot(ab.head(d)) - ab[d];
-      if (r < -margin) return false;
-    }
+    ab = lu.solve(rhs);
     return true;
+  }
+
+  // Point p's height above the lifted hyperplane ab: < 0 inside the circumsphere, > 0 outside.
+  double lifted_residual(int p, const Eigen::VectorXd& ab) const {
+    return coords.row(p).squaredNorm() - coords.row(p).dot(ab.head(d)) - ab[d];
   }
 
   bool affinely_independent(const std::vector<int>& vertices) const {
@@ -711,21 +721,12 @@ struct DelaunayLP::Impl : Frame {
   // is_delaunay allows inside): no cospherical tie, so v is the triangulation's simplex whatever the
   // tie rule, and the double test cannot be wrong (its error is far below the margin).
   bool is_strictly_delaunay(const Eigen::VectorXi& v) const {
-    Eigen::MatrixXd A(d + 1, d + 1);
-    Eigen::VectorXd rhs(d + 1);
-    for (int i = 0; i <= d; ++i) {
-      A.row(i).head(d) = coords.row(v[i]);
-      A(i, d) = 1.0;
-      rhs[i] = coords.row(v[i]).squaredNorm();
-    }
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
-    if (lu.rank() < d + 1) return false;
-    const Eigen::VectorXd ab = lu.solve(rhs);
+    Eigen::VectorXd ab;
+    if (!lifted_plane(v, ab)) return false;
     const double margin = 1e-9 * scale * scale;
     for (int p : var) {
       if (std::find(v.data(), v.data() + v.size(), p) != v.data() + v.size()) continue;
-      const double r = coords.row(p).squaredNorm() - coords.row(p).dot(ab.head(d)) - ab[d];
-      if (!(r > margin)) return false;
+      if (!(lifted_residual(p, ab) > margin)) return false;
     }
     return true;
   }

@@ -32,6 +32,16 @@ std::vector<std::pair<int, double>> support(const DelaunayLocation& r, double to
   return s;
 }
 
+// The 27 points of {0, 1, 2}^3: every Delaunay cell is a cube with 8 cospherical vertices.
+RowMatrixXd grid_3x3x3() {
+  RowMatrixXd P(27, 3);
+  int r = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) P.row(r++) << i, j, k;
+  return P;
+}
+
 std::vector<int> vertex_set(const DelaunayLocation& r) {
   std::vector<int> v(r.vertices.data(), r.vertices.data() + r.vertices.size());
   std::sort(v.begin(), v.end());
@@ -109,28 +119,33 @@ INSTANTIATE_TEST_SUITE_P(Dimensions, DelaunayLPRandom,
                          ::testing::Values(Case{12, 2, 3}, Case{30, 3, 5}, Case{25, 5, 7}, Case{20, 7, 11},
                                            Case{16, 10, 13}));
 
-// A 3x3x3 grid: every Delaunay cell is a cube with 8 cospherical vertices. The LP must give the
-// triangulation's simplex (its symbolic perturbation) for interior queries.
-TEST(DelaunayLP, CosphericalGridCellsFollowTheTriangulation) {
-  RowMatrixXd P(27, 3);
-  int r = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) P.row(r++) << i, j, k;
-  const DelaunayD dt(P);
-  const DelaunayLP lp(P);
-  std::mt19937_64 rng(42);
+// Random queries in the grid of grid_3x3x3(): the LP's location is the triangulation's wherever the
+// query is strictly inside a simplex (on a face several simplices hold it). Hinted: each query starts
+// from the simplex of the one before (a drag). -> how many queries were compared.
+int compare_grid_queries(const DelaunayD& dt, const DelaunayLP& lp, unsigned seed, int queries, bool hinted) {
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 2.0);
+  Eigen::VectorXi hint = lp.locate(Eigen::Vector3d(0.3, 0.2, 0.1)).vertices;
   int compared = 0;
-  for (int q = 0; q < 300; ++q) {
+  for (int q = 0; q < queries; ++q) {
     const Eigen::Vector3d x(u(rng), u(rng), u(rng));
     const DelaunayLocation want = dt.locate(x);
+    const DelaunayLocation got = hinted ? lp.locate(x, false, &hint) : lp.locate(x);
+    hint = got.vertices;
     if (want.barycentric.minCoeff() <= 1e-9) continue;
-    const DelaunayLocation got = lp.locate(x);
     expect_same(got, want, "query " + std::to_string(q));
     ++compared;
   }
-  EXPECT_GT(compared, 250);
+  return compared;
+}
+
+// A 3x3x3 grid: every Delaunay cell is a cube with 8 cospherical vertices. The LP must give the
+// triangulation's simplex (its symbolic perturbation) for interior queries.
+TEST(DelaunayLP, CosphericalGridCellsFollowTheTriangulation) {
+  const RowMatrixXd P = grid_3x3x3();
+  const DelaunayD dt(P);
+  const DelaunayLP lp(P);
+  EXPECT_GT(compare_grid_queries(dt, lp, 42, 300, false), 250);
   // Grid vertices and cube centres (on many faces at once): the non-zero weights agree.
   for (const Eigen::Vector3d& x :
        {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(1.5, 0.5, 1)})
@@ -174,27 +189,10 @@ TEST(DelaunayLP, HintsAnywhereGiveTheTriangulationsSimplex) {
 // On cospherical cells the walk defers to the LP's tie rule: hinted queries on the grid still give
 // the triangulation's simplex.
 TEST(DelaunayLP, HintedQueriesOnTheGridFollowTheTriangulation) {
-  RowMatrixXd P(27, 3);
-  int r = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) P.row(r++) << i, j, k;
+  const RowMatrixXd P = grid_3x3x3();
   const DelaunayD dt(P);
   const DelaunayLP lp(P);
-  std::mt19937_64 rng(43);
-  std::uniform_real_distribution<double> u(0.0, 2.0);
-  Eigen::VectorXi hint = lp.locate(Eigen::Vector3d(0.3, 0.2, 0.1)).vertices;
-  int compared = 0;
-  for (int q = 0; q < 200; ++q) {
-    const Eigen::Vector3d x(u(rng), u(rng), u(rng));
-    const DelaunayLocation want = dt.locate(x);
-    const DelaunayLocation got = lp.locate(x, false, &hint);
-    hint = got.vertices;
-    if (want.barycentric.minCoeff() <= 1e-9) continue;
-    expect_same(got, want, "query " + std::to_string(q));
-    ++compared;
-  }
-  EXPECT_GT(compared, 150);
+  EXPECT_GT(compare_grid_queries(dt, lp, 43, 200, true), 150);
 }
 
 TEST(DelaunayLP, OutsideTheHullIsAnErrorUnlessProjected) {
