@@ -17,6 +17,17 @@ using Values = TableValues;  // used in place, not copied (bindings.h)
 using Mask = TableMask;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// A MaskedRmse method of two (values, valid) tables as a binding: the arrays checked, the GIL released.
+template <typename Result>
+auto of_two_tables(Result (MaskedRmse::*method)(const float*, const uint8_t*, const float*, const uint8_t*) const) {
+  return [method](const MaskedRmse& r, const Values& av, const Mask& am, const Values& bv, const Mask& bm) {
+    check_table_arrays(av, am, "first table");
+    check_table_arrays(bv, bm, "second table");
+    py::gil_scoped_release release;
+    return (r.*method)(av.data(), am.data(), bv.data(), bm.data());
+  };
+}
+
 struct Tables {
   std::vector<Values> values;  // keep the (possibly converted) arrays alive
   std::vector<Mask> valid;
@@ -98,24 +109,10 @@ void bind_blend(py::module_& m) {
                                return to_numpy(std::move(m), {merl::kThetaH, merl::kThetaD, merl::kPhiD});
                              })
       .def_property_readonly("count", &MaskedRmse::geometric_count)
-      .def(
-          "per_channel",
-          [](const MaskedRmse& r, const Values& av, const Mask& am, const Values& bv, const Mask& bm) {
-            check_table_arrays(av, am, "first table");
-            check_table_arrays(bv, bm, "second table");
-            py::gil_scoped_release release;
-            return r.per_channel(av.data(), am.data(), bv.data(), bm.data());
-          },
-          py::arg("a_values"), py::arg("a_valid"), py::arg("b_values"), py::arg("b_valid"))
-      .def(
-          "rmse",
-          [](const MaskedRmse& r, const Values& av, const Mask& am, const Values& bv, const Mask& bm) {
-            check_table_arrays(av, am, "first table");
-            check_table_arrays(bv, bm, "second table");
-            py::gil_scoped_release release;
-            return r.rmse(av.data(), am.data(), bv.data(), bm.data());
-          },
-          py::arg("a_values"), py::arg("a_valid"), py::arg("b_values"), py::arg("b_valid"))
+      .def("per_channel", of_two_tables(&MaskedRmse::per_channel), py::arg("a_values"), py::arg("a_valid"),
+           py::arg("b_values"), py::arg("b_valid"))
+      .def("rmse", of_two_tables<double>(&MaskedRmse::rmse), py::arg("a_values"), py::arg("a_valid"),
+           py::arg("b_values"), py::arg("b_valid"))
       .def(
           "gram",
           [](const MaskedRmse& r, const py::sequence& values, const py::sequence& valid) {

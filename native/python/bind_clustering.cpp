@@ -44,6 +44,31 @@ Eigen::VectorXi labels_in(const py::array_t<long long, py::array::c_style | py::
   return v;
 }
 
+// Options (KMeansOptions or ClusterSweepOptions, which share these fields) with the k-means knobs set.
+template <typename Options>
+Options with_kmeans_knobs(int n_init, int max_iter, double tol, std::uint64_t random_state, bool refine) {
+  Options o;
+  o.n_init = n_init;
+  o.max_iter = max_iter;
+  o.tol = tol;
+  o.random_state = random_state;
+  o.refine = refine;
+  return o;
+}
+
+// A silhouette of (distances, labels) as a binding of (features or distances, labels, metric); the GIL
+// released for the distances and the silhouette.
+template <typename Result>
+auto of_labelled_features(Result (*silhouette)(const Eigen::MatrixXd&, const Eigen::VectorXi&)) {
+  return
+      [silhouette](const FeaturesIn& X, const py::array_t<long long, py::array::c_style | py::array::forcecast>& labels,
+                   const std::string& metric) {
+        const Eigen::VectorXi l = labels_in(labels);
+        py::gil_scoped_release release;
+        return silhouette(distances_for(X, metric), l);
+      };
+}
+
 }  // namespace
 
 void bind_clustering(py::module_& m) {
@@ -80,12 +105,7 @@ void bind_clustering(py::module_& m) {
       "kmeans",
       [](const FeaturesIn& X, int n_clusters, int n_init, int max_iter, double tol, std::uint64_t random_state,
          bool refine) {
-        KMeansOptions o;
-        o.refine = refine;
-        o.n_init = n_init;
-        o.max_iter = max_iter;
-        o.tol = tol;
-        o.random_state = random_state;
+        const KMeansOptions o = with_kmeans_knobs<KMeansOptions>(n_init, max_iter, tol, random_state, refine);
         KMeansResult r;
         {
           py::gil_scoped_release release;
@@ -122,27 +142,11 @@ void bind_clustering(py::module_& m) {
       "k-medoids by PAM (BUILD + SWAP). X: features (metric='euclidean') or an N by N distance matrix "
       "(metric='precomputed'). Returns dict(medoid_indices, labels, total_cost, n_iter).");
 
-  m.def(
-      "silhouette_samples",
-      [](const FeaturesIn& X, const py::array_t<long long, py::array::c_style | py::array::forcecast>& labels,
-         const std::string& metric) {
-        const Eigen::VectorXi l = labels_in(labels);
-        py::gil_scoped_release release;
-        return Eigen::VectorXd(silhouette_samples(distances_for(X, metric), l));
-      },
-      py::arg("X"), py::arg("labels"), py::arg("metric") = "euclidean",
-      "Per-sample silhouette (as sklearn.metrics.silhouette_samples).");
+  m.def("silhouette_samples", of_labelled_features(&silhouette_samples), py::arg("X"), py::arg("labels"),
+        py::arg("metric") = "euclidean", "Per-sample silhouette (as sklearn.metrics.silhouette_samples).");
 
-  m.def(
-      "silhouette_score",
-      [](const FeaturesIn& X, const py::array_t<long long, py::array::c_style | py::array::forcecast>& labels,
-         const std::string& metric) {
-        const Eigen::VectorXi l = labels_in(labels);
-        py::gil_scoped_release release;
-        return silhouette_score(distances_for(X, metric), l);
-      },
-      py::arg("X"), py::arg("labels"), py::arg("metric") = "euclidean",
-      "Mean silhouette (as sklearn.metrics.silhouette_score).");
+  m.def("silhouette_score", of_labelled_features(&silhouette_score), py::arg("X"), py::arg("labels"),
+        py::arg("metric") = "euclidean", "Mean silhouette (as sklearn.metrics.silhouette_score).");
 
   m.def(
       "cluster_sweep_k_max", [](Eigen::Index n) { return cluster_sweep_k_max(n); }, py::arg("n"),
@@ -151,14 +155,9 @@ void bind_clustering(py::module_& m) {
       "cluster_sweep",
       [](const FeaturesIn& X, int k_min, int n_init, int max_iter, double tol, std::uint64_t random_state, bool refine,
          const py::object& progress, int k_max) {
-        ClusterSweepOptions o;
-        o.k_max = k_max;
-        o.refine = refine;
+        auto o = with_kmeans_knobs<ClusterSweepOptions>(n_init, max_iter, tol, random_state, refine);
         o.k_min = k_min;
-        o.n_init = n_init;
-        o.max_iter = max_iter;
-        o.tol = tol;
-        o.random_state = random_state;
+        o.k_max = k_max;
         ProgressCallback cb;
         if (!progress.is_none()) {
           // Captures a borrowed handle (no refcounting without the GIL); `progress` outlives the call.

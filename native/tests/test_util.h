@@ -2,6 +2,7 @@
 // Helpers shared by the C++ tests: temporary folders and synthetic tables.
 #include <Eigen/Core>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -32,6 +33,15 @@ class TempDir {
 };
 
 /// A table of random positive values with every 97th sample invalid.
+/// The unit half vector h of the directions wi and wo (written out here, apart from the code under
+/// test); returns wo.h (= wi.h).
+inline double half_vector(const double wi[3], const double wo[3], double h[3]) {
+  for (int k = 0; k < 3; ++k) h[k] = wi[k] + wo[k];
+  const double len = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+  for (int k = 0; k < 3; ++k) h[k] /= len;
+  return wo[0] * h[0] + wo[1] * h[1] + wo[2] * h[2];
+}
+
 inline brdfmix::TabularBrdf random_table(unsigned seed) {
   brdfmix::TabularBrdf t;
   std::mt19937_64 rng(seed);

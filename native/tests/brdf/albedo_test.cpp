@@ -9,6 +9,7 @@
 #include "brdfmix/base/parallel.h"
 #include "brdfmix/brdf/diffuse.h"
 #include "brdfmix/brdf/microfacet.h"
+#include "test_util.h"
 
 using namespace brdfmix;
 
@@ -21,10 +22,8 @@ struct ProjectedGgx : BrdfEvaluator {
   double alpha;
   explicit ProjectedGgx(double a) : alpha(a) {}
   bool eval(const double wi[3], const double wo[3], double rgb[3]) const override {
-    double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
-    const double len = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-    for (double& x : h) x /= len;
-    const double oh = wo[0] * h[0] + wo[1] * h[1] + wo[2] * h[2];
+    double h[3];
+    const double oh = brdfmix_test::half_vector(wi, wo, h);
     rgb[0] = rgb[1] = rgb[2] = ggx_d(alpha, h[2]) * h[2] / (4 * oh * wi[2]);
     return true;
   }

@@ -7,6 +7,7 @@
 
 #include "brdfmix/base/error.h"
 #include "brdfmix/brdf/fresnel.h"
+#include "test_util.h"
 
 using namespace brdfmix;
 
@@ -87,9 +88,8 @@ TEST(Ggx, ConductorLobeIsTheWalterFormula) {
   GgxConductorBrdf brdf(alpha, n, k);
   const double wi[3] = {std::sin(0.3), 0, std::cos(0.3)};
   const double wo[3] = {-std::sin(0.5) * std::cos(0.2), -std::sin(0.5) * std::sin(0.2), std::cos(0.5)};
-  double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
-  const double len = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-  for (double& x : h) x /= len;
+  double h[3];
+  brdfmix_test::half_vector(wi, wo, h);
   const double cd = wi[0] * h[0] + wi[1] * h[1] + wi[2] * h[2];
   // Walter et al. 2007 eq. 20 (with the height-correlated G2), written out here independently.
   const double a2 = alpha * alpha, c2 = h[2] * h[2];

@@ -13,6 +13,7 @@
 #include "brdfmix/base/error.h"
 #include "brdfmix/brdf/tabular_evaluator.h"
 #include "brdfmix/render/tone_map.h"
+#include "test_util.h"
 
 namespace {
 
@@ -41,10 +42,8 @@ class SharpLobe : public brdfmix::BrdfEvaluator {
  public:
   explicit SharpLobe(double e) : e_(e) {}
   bool eval(const double wi[3], const double wo[3], double rgb[3]) const override {
-    double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
-    const double l = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-    for (double& x : h) x /= l;
-    const double oh = wo[0] * h[0] + wo[1] * h[1] + wo[2] * h[2];
+    double h[3];
+    const double oh = brdfmix_test::half_vector(wi, wo, h);
     const double d = (e_ + 2) / (2 * kPi) * std::pow(h[2], e_);
     const double v = d * h[2] / (4 * oh * wi[2]);
     rgb[0] = rgb[1] = rgb[2] = v;
@@ -149,10 +148,8 @@ INSTANTIATE_TEST_SUITE_P(SphereRenderer, SharpLobeFurnace,
 class Glossy : public brdfmix::BrdfEvaluator {
  public:
   bool eval(const double wi[3], const double wo[3], double rgb[3]) const override {
-    double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
-    const double l = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-    for (double& x : h) x /= l;
-    const double oh = wo[0] * h[0] + wo[1] * h[1] + wo[2] * h[2];
+    double h[3];
+    const double oh = brdfmix_test::half_vector(wi, wo, h);
     const double fresnel = 0.04 + 0.96 * std::pow(1 - oh, 5);
     const double spec = fresnel * (300 + 2) / (2 * kPi) * std::pow(h[2], 300) / (4 * oh * std::max(wi[2], wo[2]));
     const double diffuse[3] = {0.5, 0.3, 0.1};
