@@ -81,7 +81,8 @@ SUBSTITUTIONS = [
     ),
 ]
 
-# The small inputs: materials of ../shared/data/merl_nbrdf (the same 15 as addon/tests/test_reproduce_thesis.py),
+# The small inputs: materials of ../shared/data/merl_nbrdf (the thesis' transition materials and eight of
+# other categories; addon/tests/test_reproduce_thesis.py runs on them too),
 # a recipes file with two presets, and a preset library of three of the shipped presets.
 MERL15 = [
     "blue-metallic-paint2",

@@ -19,30 +19,28 @@ from brdfmix import _native
 from conftest import numpy_geometric_mask
 
 REPO = Path(__file__).resolve().parents[2]
-TRANSITION_MATERIALS = [
-    "blue-metallic-paint2",
-    "green-metallic-paint2",
-    "pearl-paint",
-    "light-brown-fabric",
-    "specular-black-phenolic",
-    "black-soft-plastic",
-    "maroon-plastic",
-]
-OTHERS = ["alum-bronze", "gold-paint", "nylon", "teflon", "red-fabric", "chrome", "white-paint", "blue-rubber"]
 
 
-def load_script():
-    spec = importlib.util.spec_from_file_location("reproduce_thesis", REPO / "tools" / "reproduce_thesis.py")
+def _load_tool(name):
+    spec = importlib.util.spec_from_file_location(name, REPO / "tools" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+# The thesis' transition materials and eight of other categories, as in the docs check's small inputs.
+MERL15 = _load_tool("check_docs").MERL15
+
+
+def load_script():
+    return _load_tool("reproduce_thesis")
 
 
 @pytest.fixture(scope="module")
 def run(merl_nbrdf_dir, tmp_path_factory):
     """The script's reproduce() on a 15-material folder of symlinks to the real networks."""
     data = tmp_path_factory.mktemp("merl15")
-    for name in TRANSITION_MATERIALS + OTHERS:
+    for name in MERL15:
         for ext in (".h5", ".json"):
             src = merl_nbrdf_dir / f"{name}{ext}"
             assert src.is_file(), f"missing data file {src}"
@@ -100,7 +98,7 @@ def test_report_has_every_section_and_its_figures(run):
     # Every material of the subset is in exactly one printed cluster.
     listed = re.findall(r"^- \*\*cluster \d+\*\* \(\d+\): (.*)$", text, re.M)
     names = [n for line in listed for n in line.split(", ")]
-    assert sorted(names) == sorted(TRANSITION_MATERIALS + OTHERS)
+    assert sorted(names) == sorted(MERL15)
     assert not list(out.rglob("*.tmp")), "no temporary files left behind"
 
 
