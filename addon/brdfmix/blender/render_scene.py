@@ -185,7 +185,7 @@ def build_scene(
     else:
         render.filter_size = 0.0 if hasattr(render, "filter_size") else None
         for target, settings in (
-            (eevee, (eevee_options or {}).get("scene", {})),
+            (scene.eevee, (eevee_options or {}).get("scene", {})),
             (world, (eevee_options or {}).get("world", {})),
         ):
             for path, value in settings.items():
