@@ -182,11 +182,20 @@ void check_exr_attributes(const std::string& path, const std::vector<unsigned ch
     for (int i = 3; i >= 0; --i) size = (size << 8) | bytes[at + static_cast<std::size_t>(i)];
     at += 4;
     if (size > bytes.size() - at) fail("attribute '" + name + "' runs past the end of the file");
-    if (name == "type") {
+    // As tinyexr reads them: an empty `type` keeps the one before; `tiles` makes the part tiled only
+    // when both tile sizes fit an int (else tinyexr fails, and converts the header untiled).
+    if (name == "type" && size > 0 && bytes[at] != 0) {
       type.assign(reinterpret_cast<const char*>(bytes.data() + at), size);
       type = type.substr(0, type.find('\0'));
     } else if (name == "tiles" && version_tiled) {
       if (size != 9) fail("attribute 'tiles' has " + std::to_string(size) + " bytes, not 9");
+      const auto u32 = [&](std::size_t o) {
+        std::uint32_t v = 0;
+        for (int i = 3; i >= 0; --i) v = (v << 8) | bytes[o + static_cast<std::size_t>(i)];
+        return v;
+      };
+      const std::uint32_t int_max = 0x7fffffffu;
+      if (u32(at) > int_max || u32(at + 4) > int_max) fail("attribute 'tiles' gives a tile size beyond 2^31 - 1");
       tiled = true;
     }
     at += size;

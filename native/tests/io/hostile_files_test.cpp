@@ -242,6 +242,9 @@ TEST(HostileLut, ExrHeadersTinyexrAssertsOnAreTheTypedError) {
                             {"unknown_part_type", "the part type 'deepimage' is not supported"});
   expect_throw<FormatError>([&] { read_image(dir + "tiled_type_in_a_scanline_file"); },
                             {"the part type 'tiledimage' contradicts its tiles attribute"});
+  // An empty type attribute keeps the type before it, in tinyexr as here.
+  expect_throw<FormatError>([&] { read_image(dir + "empty_part_type_after_a_bad_one"); },
+                            {"the part type 'oiioftware' is not supported"});
   expect_throw<FormatError>([&] { read_image(dir + "cut_header_after_a_bad_part_type"); },
                             {"cut_header_after_a_bad_part_type", "runs past the end of the file"});
 }
