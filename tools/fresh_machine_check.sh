@@ -28,6 +28,8 @@
 # Logs: build/fresh/logs/. Exit status 1 if any command failed.
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# The commit checked, fixed at the start: HEAD may move while a check of an hour runs.
+REV="$(git -C "$HERE" rev-parse HEAD)"
 CACHE="$HERE/build/fresh"
 LOGS="$CACHE/logs"
 SHARED="$(cd "$HERE/.." && pwd)/shared"
@@ -182,7 +184,7 @@ step() {  # step NAME LOG COMMAND...
 }
 
 report() {
-  echo "== fresh_machine_check ($(git -C "$HERE" rev-parse --short HEAD), $(date -u '+%Y-%m-%d %H:%M UTC'))"
+  echo "== fresh_machine_check (${REV:0:7}, $(date -u '+%Y-%m-%d %H:%M UTC'))"
   printf '%s\n' "${RESULTS[@]}"
   [ $status -eq 0 ] && echo "== all passed" || echo "== FAILED (see above)"
 }
@@ -193,7 +195,7 @@ if [ $run_demo = 1 ] || [ $run_test = 1 ]; then
   machine_files
   mkdir -p "$ROOT/work"
   git clone -q --no-checkout "$HERE" "$ROOT/work/brdfmix"
-  git -C "$ROOT/work/brdfmix" checkout -q --detach "$(git -C "$HERE" rev-parse HEAD)"
+  git -C "$ROOT/work/brdfmix" checkout -q --detach "$REV"
   bind "$SHARED" "$ROOT/work/shared" ro
   stamp="$(date -u +%Y%m%d-%H%M%S)"
   [ $run_demo = 1 ] && step "bash tools/demo.sh" "$LOGS/demo-$stamp.log" "cd /work/brdfmix && bash tools/demo.sh"
