@@ -10,12 +10,12 @@ pointer, the preview collection) and undone before them; each unregister must be
 import bpy
 
 from ..core.native_status import native_status
-from . import lifecycle, operators, panel, preferences, presets_ui, props
+from . import lifecycle, operators, panel, preferences, presets_ui, props, triangle_ui
 from .lifecycle import add_handler, add_timer
 
 # Classes that need the native core (properties, operators, panels), in registration order: the
 # property groups first (the panels' and operators' properties point at them).
-feature_classes = props.classes + operators.classes + panel.classes + presets_ui.classes
+feature_classes = props.classes + operators.classes + triangle_ui.classes + panel.classes + presets_ui.classes
 register_hooks = [(props.register, props.unregister)]
 
 _registered = []  # classes in registration order

@@ -88,3 +88,26 @@ def progress_bar(layout, fraction, text):
         layout.progress(factor=float(fraction), type="BAR", text=text)
     else:
         layout.label(text=f"{100.0 * float(fraction):.0f}%  {text}", icon="TIME")
+
+
+def uniform_color_shader_name():
+    """The built-in 2-D uniform-colour shader: '2D_UNIFORM_COLOR' before 4.0 (the prefixed names were
+    removed in 4.0), 'UNIFORM_COLOR' from 4.0. Not feature-detected: background Blender refuses
+    every gpu.shader call, so the name cannot be probed where the tests run."""
+    return "2D_UNIFORM_COLOR" if blender_version() < (4, 0) else "UNIFORM_COLOR"
+
+
+def blf_size(font_id, size):
+    """blf.size(font, size, dpi) up to 3.x (dpi 72), blf.size(font, size) from 4.0 (dpi removed)."""
+    import blf
+
+    if blender_version() < (4, 0):
+        blf.size(font_id, int(size), 72)
+    else:
+        blf.size(font_id, size)
+
+
+def draw_handler_space(space):
+    """The Space subclass whose draw_handler_add draws over `space` (context.space_data): its own type
+    (SpaceView3D, SpaceProperties, ...), the same from 3.4 to 5.x."""
+    return type(space)

@@ -3,7 +3,8 @@ Material properties. Drawing only reads: every change goes through an operator o
 
     Database   selector, materials with thumbnails and cluster colour tags, search
     A / B / C  interest points: one material or a weighted mix (weights shown normalised); C optional
-    Triangle   with C: the weights of A and B (C gets 1 - A - B), live on a material of three points
+    Triangle   with C: the weights of A and B (C gets 1 - A - B), live on a material of three points,
+               and Pick in Triangle (the clickable triangle drawn over the editor, triangle_ui.py)
     Atlas      method, Auto, Build Atlas (progress + Cancel while it runs); Advanced sub-panel
     t          slider (live on the active brdfmix material), Create Material / Sequence, Export .binary / MaterialX
     Active     the active brdfmix material: t, simplex, contributing materials and weights, fit error"""
@@ -11,7 +12,7 @@ Material properties. Drawing only reads: every change goes through an operator o
 import bpy
 
 from ..core import panel_model
-from . import compat, operators, previews, props
+from . import compat, operators, previews, props, triangle_ui
 
 
 def _api():
@@ -128,13 +129,17 @@ def _draw_atlas(layout, s):
         col.label(text=line, icon="CHECKMARK" if i == 0 else "BLANK1")
 
 
-def _draw_triangle(layout, s):
-    """The triangle picker: the weights of A and B (C gets the rest), live like t."""
+def _draw_triangle(layout, context, s):
+    """The triangle picker: the weights of A and B (C gets the rest), live like t, and the clickable
+    triangle drawn over the editor for the active material of three points."""
     box = layout.box()
     box.label(text="Triangle A, B, C (Create Material)", icon="MESH_DATA")
     row = box.row(align=True)
     row.prop(s, "weight_a", slider=True)
     row.prop(s, "weight_b", slider=True)
+    row = box.row()
+    row.enabled = triangle_ui.can_pick(context)
+    row.operator(triangle_ui.BRDFMIX_OT_pick_triangle.bl_idname, icon="RESTRICT_SELECT_OFF")
     try:
         w = panel_model.triangle_weights(s.weight_a, s.weight_b)[2]
         box.label(text=f"C = 1 - A - B = {w:.3f}")
@@ -145,7 +150,7 @@ def _draw_triangle(layout, s):
 
 def _draw_create(layout, context, s):
     if len(s.interest_c):
-        _draw_triangle(layout, s)
+        _draw_triangle(layout, context, s)
     layout.row(align=True).prop(s, "route", expand=True)
     layout.prop(s, "t", slider=True)
     task = props.runtime.space_task
