@@ -267,7 +267,24 @@ def _slice_of_table(values, valid):
     return np.transpose(values[:, :, :, 90], (2, 1, 0)), valid[:, :, 90].T
 
 
+def _sequence_mode(args):
+    """True for a sequence among --points (--from-weights -> --to-weights), False for --a -> --b."""
+    among = args.points is not None or args.from_weights is not None or args.to_weights is not None
+    if among:
+        if args.a is not None or args.b is not None:
+            raise InvalidArgument("give either --a and --b, or --points with --from-weights and --to-weights, not both")
+        if args.points is None or args.from_weights is None or args.to_weights is None:
+            raise InvalidArgument("--points, --from-weights and --to-weights go together: one weight per point in each")
+        if args.route != "segment":
+            raise InvalidArgument("--route applies to --a/--b, not to --points (the steps go straight between the weights)")
+    elif args.a is None or args.b is None:
+        raise InvalidArgument("give --a and --b (or --points with --from-weights and --to-weights)")
+    return among
+
+
 def cmd_sequence(args):
+    from types import SimpleNamespace
+
     from .core.native import native
     from .core.pictures import contact_sheet, tone_map_slice
     from .core.plots import reduced_map, rmse_plot
@@ -275,10 +292,21 @@ def cmd_sequence(args):
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise InvalidArgument(f"output '{out}' is a file; give a folder")
+    among = _sequence_mode(args)
     atlas = _load_atlas(args)
-    steps = atlas.sequence(
-        args.a, args.b, steps=args.steps, adaptive=args.adaptive, max_rmse=args.max_rmse, route=args.route
-    )
+    if among:
+        steps = atlas.sequence_among(
+            args.points,
+            args.from_weights,
+            args.to_weights,
+            steps=args.steps,
+            adaptive=args.adaptive,
+            max_rmse=args.max_rmse,
+        )
+    else:
+        steps = atlas.sequence(
+            args.a, args.b, steps=args.steps, adaptive=args.adaptive, max_rmse=args.max_rmse, route=args.route
+        )
     out.mkdir(parents=True, exist_ok=True)  # only once the arguments are known to be good
     images, labels = [], []
     with ProgressBar("sequence", enabled=not args.quiet) as bar:
@@ -290,28 +318,32 @@ def cmd_sequence(args):
             images.append(tone_map_slice(rgb, ok))
             labels.append(f"t={step['t']:.3f}")
             bar((k + 1) / len(steps), step["file"])
-    space = atlas.creation_space(args.a, args.b)
-    contact_sheet(
-        images,
-        labels,
-        out / "strip.png",
-        columns=min(len(images), 17),
-        cell=72,
-        title=f"{len(steps)} materials from {args.a} (t = 0) to {args.b} (t = 1) along the {args.route}",
-    )
+    if among:
+        f, g = steps[0]["point_weights"], steps[-1]["point_weights"]
+        pts = atlas.interest_points(args.points, args.from_weights)[0]
+        space = atlas.points_space(pts)
+        ends = atlas.point(points=pts, weights=f), atlas.point(points=pts, weights=g)
+        title = f"{len(steps)} materials among {', '.join(args.points)} from weights {_weights_text(f)} to {_weights_text(g)}"
+        # The map's red segment: between the two weighted points (the space's own a, b otherwise).
+        view = SimpleNamespace(indices=space.indices, path=space.path, p=ends[0], q=ends[1])
+        where = {"points": args.points, "from_weights": f, "to_weights": g}
+        recipe = atlas.points_recipe(pts, f)
+    else:
+        space = view = atlas.creation_space(args.a, args.b)
+        title = f"{len(steps)} materials from {args.a} (t = 0) to {args.b} (t = 1) along the {args.route}"
+        route = atlas.route(args.a, args.b, args.route)
+        where = {"a": args.a, "b": args.b, "route": args.route, "breakpoints": [float(t) for t in route["t"]]}
+        recipe = atlas.recipe(args.a, args.b, 0.0, route=args.route)
+    contact_sheet(images, labels, out / "strip.png", columns=min(len(images), 17), cell=72, title=title)
     rmse_plot(steps, out / "rmse.png")
-    reduced_map(atlas, space, out / "map.png", route=args.route)
-    route = atlas.route(args.a, args.b, args.route)
+    reduced_map(atlas, view, out / "map.png", route="segment" if among else args.route)
     summary = {
         "atlas": os.path.abspath(args.atlas),
-        "a": args.a,
-        "b": args.b,
+        **where,
         "steps": steps,
         "creation_space": list(space.names),
         "path": [atlas.names_[i] for i in space.path],
-        "route": args.route,
-        "breakpoints": [float(t) for t in route["t"]],
-        "recipe": atlas.recipe(args.a, args.b, 0.0, route=args.route),
+        "recipe": recipe,
     }
     atomic.write_json(out / "sequence.json", summary)
     r = [s["rmse"] for s in steps[1:]]
@@ -319,7 +351,7 @@ def cmd_sequence(args):
         "output": os.path.abspath(out),
         "count": len(steps),
         "steps": steps,
-        "route": args.route,
+        "route": "segment" if among else args.route,
         "max_rmse": max(r) if r else None,
         "simplices": len({s["simplex"] for s in steps}),
         "files": {"strip": "strip.png", "rmse": "rmse.png", "map": "map.png", "summary": "sequence.json"},
@@ -329,6 +361,10 @@ def cmd_sequence(args):
         f"  {data['simplices']} simplices; RMSE between steps: max {max(r):.4g}, mean {np.mean(r):.4g} (1/sr)",
     ]
     _emit(args, data, lines)
+
+
+def _weights_text(weights):
+    return "/".join(f"{w:.2f}" for w in weights)
 
 
 def cmd_bake(args):
@@ -715,10 +751,27 @@ def build_parser():
     sp = add(
         "sequence",
         cmd_sequence,
-        "Materials along the segment (or graph path) a -> b: .binary files, slice strip, RMSE plot, map.",
+        "Materials along the segment (or graph path) a -> b, or among --points from --from-weights to "
+        "--to-weights: .binary files, slice strip, RMSE plot, map.",
     )
-    interest_args(sp)
+    interest_args(sp, required=False)
     route_arg(sp)
+    sp.add_argument(
+        "--points",
+        nargs="+",
+        default=None,
+        metavar="POINT",
+        help="instead of --a/--b: two or more interest points (each NAME or NAME=w,NAME=w,...)",
+    )
+    for end, what in (("from", "the first step (t = 0)"), ("to", "the last step (t = 1)")):
+        sp.add_argument(
+            f"--{end}-weights",
+            nargs="+",
+            type=float,
+            default=None,
+            metavar="W",
+            help=f"with --points: the weights of {what}, one per point (>= 0, normalised)",
+        )
     sp.add_argument("--steps", type=int, default=51, help="uniform steps, 2 .. 1001 (default 51)")
     sp.add_argument("--adaptive", action="store_true", help="choose t so consecutive RMSE stays <= --max-rmse")
     sp.add_argument("--max-rmse", type=float, default=None)

@@ -3,6 +3,7 @@
     atlas = Atlas(method="mds", auto=True).fit(db)          # §2 clusters + §3 reduced space
     values, valid, info = atlas.create("gold-paint", "blue-acrylic", 0.3)    # §4-§5
     steps = atlas.sequence("gold-paint", {"nylon": 0.5, "teflon": 0.5}, steps=51)   # §6
+    steps = atlas.sequence_among(["gold-paint", "nylon", "teflon"], [1, 0, 0], [0, 0.5, 0.5], steps=11)
     values, valid, info = atlas.create_among(["gold-paint", "nylon", "teflon"], [0.5, 0.3, 0.2])
     atlas.save("db.atlas"); Atlas.load("db.atlas", db)
 
@@ -903,6 +904,46 @@ class Atlas:
         r = native.MaskedRmse.consecutive_rmse(G, count, W)
         return {t1: float(x) for t1, x in zip(ts[1:], r)}
 
+    @staticmethod
+    def _sequence_args(steps, adaptive, max_rmse, min_dt):
+        """(steps, max_rmse, min_dt) checked (before any creation space is built)."""
+        if adaptive:
+            if max_rmse is None:
+                raise argument_error(f"adaptive sequences need {KNOB} > 0 (the largest RMSE between steps)", "max_rmse")
+            return steps, limits.real("max_rmse", max_rmse, 0.0, open_lo=True), limits.real(
+                "min_dt", min_dt, *limits.STEP_MIN_DT
+            )
+        return limits.integer("steps", steps, *limits.STEPS), max_rmse, min_dt
+
+    def _steps_along(self, locate, corners, steps, adaptive, max_rmse, min_dt):
+        """(ts, {t: located step}, {t: RMSE to the previous step}) of a sequence over t in [0, 1]:
+        uniform `steps` values, or adaptive (from the `corners`, each interval bisected until its
+        masked RMSE <= max_rmse or it is below min_dt). locate(t, corner) -> (simplex, idx, w, dist).
+        Arguments as _sequence_args returns them."""
+        self._gram_cache = {}
+        try:
+            if adaptive:
+                located = {t: locate(t, corner=True) for t in corners}
+                rmse = {}
+                todo = list(zip(corners[:-1], corners[1:]))[::-1]
+                while todo:
+                    t0, t1 = todo.pop()
+                    r = self._pair_rmse(located[t0], located[t1])
+                    if r > float(max_rmse) and t1 - t0 > 2 * float(min_dt):
+                        tm = 0.5 * (t0 + t1)
+                        located[tm] = locate(tm)
+                        todo += [(tm, t1), (t0, tm)]
+                    else:
+                        rmse[t1] = r
+                ts = sorted(located)
+            else:
+                ts = np.linspace(0.0, 1.0, steps).tolist()
+                located = {t: locate(t) for t in ts}
+                rmse = self._sequence_rmse(ts, located)
+        finally:
+            self._gram_cache = {}
+        return ts, located, rmse
+
     def sequence(
         self,
         a: Interest,
@@ -922,41 +963,16 @@ class Atlas:
         {t, simplex, vertices, weights, rmse, piece} (rmse to the previous step, None for the first;
         piece: index of the route's piece the step is on, 0 on the segment)."""
         check_route(route)
-        if adaptive:
-            if max_rmse is None:
-                raise argument_error(f"adaptive sequences need {KNOB} > 0 (the largest RMSE between steps)", "max_rmse")
-            max_rmse = limits.real("max_rmse", max_rmse, 0.0, open_lo=True)
-            min_dt = limits.real("min_dt", min_dt, *limits.STEP_MIN_DT)
-        else:
-            steps = limits.integer("steps", steps, *limits.STEPS)
+        steps, max_rmse, min_dt = self._sequence_args(steps, adaptive, max_rmse, min_dt)
         space = self.creation_space(a, b)
-        self._gram_cache = {}
-        try:
-            if adaptive:
-                # The route's corners are steps (on the path: the intermediate materials themselves).
-                corners = [float(t) for t in space.breakpoints(route)]
-                located = {
-                    t: self._weights_at(space, t, project_outside=project_outside and t not in (0.0, 1.0), route=route)
-                    for t in corners
-                }
-                rmse = {}
-                todo = list(zip(corners[:-1], corners[1:]))[::-1]
-                while todo:
-                    t0, t1 = todo.pop()
-                    r = self._pair_rmse(located[t0], located[t1])
-                    if r > float(max_rmse) and t1 - t0 > 2 * float(min_dt):
-                        tm = 0.5 * (t0 + t1)
-                        located[tm] = self._weights_at(space, tm, project_outside=project_outside, route=route)
-                        todo += [(tm, t1), (t0, tm)]
-                    else:
-                        rmse[t1] = r
-                ts = sorted(located)
-            else:
-                ts = np.linspace(0.0, 1.0, steps).tolist()
-                located = {t: self._weights_at(space, t, project_outside=project_outside, route=route) for t in ts}
-                rmse = self._sequence_rmse(ts, located)
-        finally:
-            self._gram_cache = {}
+
+        def locate(t, corner=False):
+            # A route's end is the interest point itself; project_outside applies between them.
+            outside = project_outside and not (corner and t in (0.0, 1.0))
+            return self._weights_at(space, t, project_outside=outside, route=route)
+
+        corners = [float(t) for t in space.breakpoints(route)]
+        ts, located, rmse = self._steps_along(locate, corners, steps, adaptive, max_rmse, min_dt)
         out = []
         for t in ts:
             simplex, idx, w, _ = located[t]
@@ -976,6 +992,60 @@ class Atlas:
         """(values, valid) of one step returned by sequence()."""
         idx = [self._index[n] for n in step["weights"]]
         return self.blend(idx, np.array(list(step["weights"].values())))
+
+    def sequence_among(
+        self,
+        points: Sequence[Interest],
+        from_weights: Sequence[float],
+        to_weights: Sequence[float],
+        steps: int = 51,
+        adaptive: bool = False,
+        max_rmse: float | None = None,
+        min_dt: float = 1e-3,
+        project_outside: bool = False,
+    ) -> list[Json]:
+        """Materials among two or more interest points, from the weights `from_weights` (t = 0) to
+        `to_weights` (t = 1) in a straight line: step t is create_among(points, (1 - t) f + t g) (f, g
+        normalised), so in reduced space the steps lie on the segment between the two weighted points,
+        inside the points' creation space. Uniform or adaptive spacing as sequence(). -> list of
+        {t, point_weights, simplex, vertices, weights, rmse, piece (0)}."""
+        try:
+            ones = [1.0] * len(points)
+        except TypeError:
+            ones = None
+        pts, _ = self.interest_points(points, ones)  # the points' own errors, before the weights'
+        ends = []
+        for name, given in (("from_weights", from_weights), ("to_weights", to_weights)):
+            try:
+                ends.append(self.interest_points(points, given)[1])
+            except InvalidArgument as exc:
+                raise argument_error(f"{KNOB}: {exc}", name) from None
+        f, g = ends
+        steps, max_rmse, min_dt = self._sequence_args(steps, adaptive, max_rmse, min_dt)
+        self.points_space(pts)  # built (and cached) once, before the steps
+
+        def weights_at(t):
+            return f if t == 0.0 else g if t == 1.0 else (1.0 - t) * f + t * g
+
+        def locate(t, corner=False):
+            return self._weights_among(pts, weights_at(t), project_outside=project_outside)[1:]
+
+        ts, located, rmse = self._steps_along(locate, [0.0, 1.0], steps, adaptive, max_rmse, min_dt)
+        out = []
+        for t in ts:
+            simplex, idx, w, _ = located[t]
+            out.append(
+                {
+                    "t": float(t),
+                    "point_weights": [float(x) for x in weights_at(t)],
+                    "simplex": int(simplex),
+                    "vertices": [self.names_[i] for i in idx],
+                    "weights": {self.names_[i]: float(x) for i, x in zip(idx, w)},
+                    "rmse": rmse.get(t) if t != ts[0] else None,
+                    "piece": 0,
+                }
+            )
+        return out
 
     # --- recipes (§7) ---------------------------------------------------------------------------
     def recipe(
