@@ -257,4 +257,5 @@ def main():
     bpy.app.timers.register(step, first_interval=1.0)
 
 
-main()
+if __name__ == "__main__":  # blender --python runs it as __main__; ui_triangle.py imports its helpers
+    main()

@@ -109,11 +109,14 @@ def test_draw_list_fills_the_triangle_outlines_it_and_marks_the_weights():
     assert np.linalg.norm(m - centre, axis=1).max() == pytest.approx(triangle.MARKER_RADIUS)
     assert np.linalg.norm(np.array(previous) - CORNERS[0], axis=1).max() == pytest.approx(0.6 * triangle.MARKER_RADIUS)
     assert len(marker) % 3 == 0 and len(edge) % 3 == 0 and marker_rgba != fill_rgba
-    labels = {t: (x, y) for t, x, y, centred in texts if centred}
+    labels = {t: (x, y) for t, x, y, _ in texts}
     for name, c in zip(["gold", "red +1", "felt"], CORNERS):  # each label just outside its corner
         assert math.dist(labels[name], c) == pytest.approx(triangle.LABEL_OFFSET)
         assert math.dist(labels[name], centre) > math.dist(c, centre) - 1
-    assert [t for t, *_, centred in texts if not centred][0].startswith("A 20%  B 30%  C 50%")
+    assert texts[-1][0].startswith("A 20%  B 30%  C 50%") and texts[-1][3] == "left"
+    # On the screen's triangle: A's label ends left of A, B's starts right of B, C's is centred.
+    _, texts = triangle.draw_list(triangle.layout(400, 300), weights, ["a", "b", "c"])
+    assert [t[3] for t in texts[:3]] == ["right", "left", "center"]
     assert triangle.point_label({"a": 0.25, "b": 0.75}) == "b +1" and triangle.point_label({"x": 1.0}) == "x"
 
 

@@ -73,9 +73,9 @@ def draw_batches(batches, texts):
     font = 0
     compat.blf_size(font, 13)
     blf.color(font, 1.0, 1.0, 1.0, 1.0)
-    for text, x, y, centred in texts:
+    for text, x, y, align in texts:
         width = blf.dimensions(font, text)[0]
-        blf.position(font, x - width / 2 if centred else x, y, 0)
+        blf.position(font, x - {"left": 0.0, "center": 0.5, "right": 1.0}[align] * width, y, 0)
         blf.draw(font, text)
 
 

@@ -119,9 +119,10 @@ def point_label(point):
 
 def draw_list(corners, weights, labels, previous=None):
     """What the callback draws, in region pixels: [(rgba, [triangle vertices])] drawn in order (the
-    fill, the outline, the previous weights' marker, the current marker) and [(text, x, y, centred)]
-    labels (each corner's label centred just outside it, away from the centre; the weights' read-out
-    starting below A)."""
+    fill, the outline, the previous weights' marker, the current marker) and [(text, x, y, align)]
+    labels, align 'left' / 'center' / 'right' saying where (x, y) is on the text's baseline: each
+    corner's label just outside it, away from the centre (A's ends at its left, B's starts at its
+    right, C's is centred above it); the weights' read-out starts below A."""
     batches = [(FILL, [tuple(c) for c in corners])]
     edge = []
     for i in range(3):
@@ -136,11 +137,12 @@ def draw_list(corners, weights, labels, previous=None):
     for c, text in zip(corners, labels):
         dx, dy = c[0] - cx, c[1] - cy
         n = math.hypot(dx, dy) or 1.0
-        texts.append((str(text), c[0] + dx / n * LABEL_OFFSET, c[1] + dy / n * LABEL_OFFSET, True))
+        align = "center" if abs(dx) < 0.2 * n else "right" if dx < 0 else "left"
+        texts.append((str(text), c[0] + dx / n * LABEL_OFFSET, c[1] + dy / n * LABEL_OFFSET, align))
     low = min(c[1] for c in corners)
     readout = "  ".join(f"{name} {100.0 * float(w):.0f}%" for name, w in zip("ABC", weights))
     hint = "   (release / Enter: keep, Esc / right-click: restore)"
-    texts.append((readout + hint, corners[0][0], low - 3 * LABEL_OFFSET, False))
+    texts.append((readout + hint, corners[0][0], low - 3 * LABEL_OFFSET, "left"))
     return batches, texts
 
 
