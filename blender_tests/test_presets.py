@@ -130,6 +130,17 @@ def test_applied_preset_is_live_with_its_database(atlas):
     assert info["weights"] != p.meta["weights"]
 
 
+def test_applied_preset_among_three_points_moves_its_weights(atlas):
+    p = presets.load_preset(LIBRARY / "white-gold")
+    material = pb.material_from_preset(p)
+    assert api.material_info(material)["point_weights"] == p.recipe["interest_points"]["weights"]
+    info = api.set_material_weights(material, [0.1, 0.1, 0.8], atlas=atlas)
+    assert info["point_weights"] == pytest.approx([0.1, 0.1, 0.8])
+    points = p.recipe["interest_points"]["points"]
+    assert info["weights"] == pytest.approx(atlas.create_among(points, [0.1, 0.1, 0.8])[2]["weights"])
+    assert info["weights"] != p.meta["weights"]
+
+
 def test_apply_skips_objects_without_materials_and_adds_a_slot():
     mesh = mesh_object()
     empty = bpy.data.objects.new("empty", None)

@@ -345,11 +345,32 @@ def test_search_matches_name_tags_and_category(library):
         ({"material": "gold-satin"}, "has no 'name'"),
         ({"name": "x", "material": "gold-satin", "t": 0.5}, "exactly one of"),
         ({"name": "x", "a": "gold-satin", "b": "nylon", "steps": 1}, "steps must be an integer >= 2"),
+        ({"name": "x", "points": ["gold-satin", "nylon"], "t": 0.5}, "exactly one of"),
+        ({"name": "x", "points": "gold-satin", "weights": [1]}, "'points' is a list of interest points"),
+        ({"name": "x", "points": ["gold-satin", "nylon"]}, "with a list 'weights'"),
+        ({"name": "x", "points": ["gold-satin", "nylon"], "weights": [1, 1], "a": "x"}, "without 'a' and 'b'"),
     ],
 )
 def test_bad_recipes_are_refused(entry, words):
     with pytest.raises(FormatError, match=words):
         presets.read_recipes(dict(RECIPES, presets=[entry]))
+
+
+def test_a_preset_among_points_is_create_among_and_rederives(db, tmp_path):
+    """A recipes entry with 'points' and 'weights' becomes the points recipe of create_among (its
+    blend: the same database materials and weights as an atlas fitted here says), and re-derives."""
+    from brdfmix.core.atlas import Atlas
+
+    points = ["gold-polished", {"silver-polished": 0.5, "platinum-polished": 0.5}, "copper-polished"]
+    entry = {"name": "Tri", "points": points, "weights": [2, 1, 1], "category": "metals"}
+    (p,) = presets.build_library(db, dict(RECIPES, presets=[entry]), tmp_path)
+    ip = p.recipe["interest_points"]
+    assert ip["weights"] == [0.5, 0.25, 0.25] and "t" not in p.recipe
+    assert ip["points"] == [{"gold-polished": 1.0}, {"silver-polished": 0.5, "platinum-polished": 0.5}, {"copper-polished": 1.0}]
+    _, _, info = Atlas(**RECIPES["atlas"]).fit(db).create_among(points, [2, 1, 1])
+    assert p.meta["weights"] == pytest.approx(info["weights"]) and p.meta["simplex"] == info["simplex"]
+    assert presets.verify(p, db).identical
+    assert "points" in run("presets", "show", p.path).stdout
 
 
 def test_unknown_material_in_recipes_suggests_the_closest(db, tmp_path):
@@ -515,7 +536,7 @@ def test_rebuilding_shipped_presets_matches_the_committed_ones_on_this_cpu(db, t
     or else its render within CIEDE2000 0.05 at every pixel; and the recipe, weights' materials and
     simplex unchanged (the same blend). Measured here: see the printed worst values."""
     recipes = presets.read_recipes(SHIPPED / "recipes.json")
-    picks = ("Satin Copper", "Rose Gold", "Lacquered Bronze", "Marble to Jade")
+    picks = ("Satin Copper", "Rose Gold", "Lacquered Bronze", "Marble to Jade", "White Gold")
     sub = dict(recipes, presets=[e for e in recipes["presets"] if e["name"] in picks])
     assert len(sub["presets"]) == len(picks)
     for p in presets.build_library(db, sub, tmp_path):

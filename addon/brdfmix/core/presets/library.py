@@ -27,8 +27,9 @@ def read_recipes(source):
          "presets": [
             {"name", "category", "tags", "description", "material": NAME},   one database material
             {"name", ..., "a": INTEREST, "b": INTEREST, "t": 0.3},           a new material
-            {"name", ..., "a": INTEREST, "b": INTEREST, "steps": 5}]}        a transition: `steps`
+            {"name", ..., "a": INTEREST, "b": INTEREST, "steps": 5},         a transition: `steps`
                                                                              presets "NAME 1/5".."NAME 5/5"
+            {"name", ..., "points": [INTEREST, ...], "weights": [u, ...]}]}  among 2+ interest points
     INTEREST is a material name or {name: weight}."""
     where = "recipes"
     if not isinstance(source, dict):
@@ -48,10 +49,18 @@ def read_recipes(source):
     for k, e in enumerate(entries):
         if not isinstance(e, dict) or not isinstance(e.get("name"), str):
             raise FormatError(f"{where}: preset {k} has no 'name'")
-        kinds = [key for key in ("material", "t", "steps") if key in e]
-        if len(kinds) != 1 or (kinds[0] != "material" and not ("a" in e and "b" in e)):
+        kinds = [key for key in ("material", "t", "steps", "points") if key in e]
+        if len(kinds) != 1 or (kinds[0] in ("t", "steps") and not ("a" in e and "b" in e)):
             raise FormatError(
-                f"{where}: preset {k} ('{e['name']}') needs exactly one of 'material', 'a'+'b'+'t' or 'a'+'b'+'steps'"
+                f"{where}: preset {k} ('{e['name']}') needs exactly one of 'material', 'a'+'b'+'t', 'a'+'b'+'steps' "
+                f"or 'points'+'weights'"
+            )
+        if "points" in e and (
+            not isinstance(e["points"], list) or not isinstance(e.get("weights"), list) or "a" in e or "b" in e
+        ):
+            raise FormatError(
+                f"{where}: preset {k} ('{e['name']}'): 'points' is a list of interest points with a list "
+                f"'weights' (one per point), without 'a' and 'b'"
             )
         if "steps" in e and (not isinstance(e["steps"], int) or e["steps"] < 2):
             raise FormatError(f"{where}: preset {k} ('{e['name']}'): steps must be an integer >= 2")
@@ -62,10 +71,13 @@ def read_recipes(source):
 
 
 def expand_recipes(recipes):
-    """The presets a recipes dict describes, transitions expanded: [(entry, a, b, t)]."""
+    """The presets a recipes dict describes, transitions expanded: [(entry, a, b, t)]; for a preset
+    among points, (entry, points, None, weights)."""
     out = []
     for e in recipes["presets"]:
-        if "material" in e:
+        if "points" in e:
+            out.append((e, e["points"], None, e["weights"]))
+        elif "material" in e:
             out.append((e, e["material"], None, 0.0))
         elif "t" in e:
             out.append((e, e["a"], e["b"], float(e["t"])))
@@ -114,11 +126,14 @@ def build_library(database, recipes, out_dir, overwrite=False, progress=None):
             from ..errors import Cancelled
 
             raise Cancelled()
-        if b is None:
-            if a not in atlas.names_:
-                atlas.interest(a)  # raises the unknown-name error with a suggestion
-            b = _nearest_other(atlas, a)
-        recipe = atlas.recipe(a, b, t)
+        if "points" in entry:
+            recipe = atlas.points_recipe(a, t)  # a: the points, t: their weights
+        else:
+            if b is None:
+                if a not in atlas.names_:
+                    atlas.interest(a)  # raises the unknown-name error with a suggestion
+                b = _nearest_other(atlas, a)
+            recipe = atlas.recipe(a, b, t)
         models, weights, simplex = deriver.models(recipe, fit, variants)  # building IS re-deriving
         done.append(
             write_preset(
