@@ -5,6 +5,8 @@ gives the database table, two points give create(a, b, t); recipes round-trip, t
 
 # ruff: noqa: F811  (the db / atlas fixtures are test_atlas.py's, imported: tests take them as arguments)
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -182,6 +184,26 @@ def test_preset_of_weighted_points_re_derives(atlas, db, tmp_path):
     (p.path / "preset.json").write_text(json.dumps(bad))
     with pytest.raises(Exception, match=r"recipe\.interest_points\.weights\[1\]"):
         presets.load_preset(p.path)
+
+
+def test_a_recipes_entry_among_points_is_create_among_and_rederives(tmp_path):
+    """A recipes entry with 'points' and 'weights' becomes the points recipe of create_among (its
+    blend: the same database materials and weights as an atlas fitted here says), and re-derives."""
+    from brdfmix.core.database import open_database
+
+    db = open_database("builtin")
+    recipes = {"format": "brdfmix-recipes", "version": 1, "atlas": {"method": "mds", "auto": True}}
+    points = ["gold-polished", {"silver-polished": 0.5, "platinum-polished": 0.5}, "copper-polished"]
+    entry = {"name": "Tri", "points": points, "weights": [2, 1, 1], "category": "metals"}
+    (p,) = presets.build_library(db, dict(recipes, presets=[entry]), tmp_path)
+    ip = p.recipe["interest_points"]
+    assert ip["weights"] == [0.5, 0.25, 0.25] and "t" not in p.recipe
+    assert ip["points"] == [{"gold-polished": 1.0}, {"silver-polished": 0.5, "platinum-polished": 0.5}, {"copper-polished": 1.0}]
+    _, _, info = Atlas(**recipes["atlas"]).fit(db).create_among(points, [2, 1, 1])
+    assert p.meta["weights"] == pytest.approx(info["weights"]) and p.meta["simplex"] == info["simplex"]
+    assert presets.verify(p, db).identical
+    shown = subprocess.run([sys.executable, "-m", "brdfmix", "presets", "show", str(p.path)], capture_output=True, text=True)
+    assert "points [{'gold-polished': 1.0}" in shown.stdout
 
 
 @pytest.mark.parametrize(

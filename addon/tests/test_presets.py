@@ -356,23 +356,6 @@ def test_bad_recipes_are_refused(entry, words):
         presets.read_recipes(dict(RECIPES, presets=[entry]))
 
 
-def test_a_preset_among_points_is_create_among_and_rederives(db, tmp_path):
-    """A recipes entry with 'points' and 'weights' becomes the points recipe of create_among (its
-    blend: the same database materials and weights as an atlas fitted here says), and re-derives."""
-    from brdfmix.core.atlas import Atlas
-
-    points = ["gold-polished", {"silver-polished": 0.5, "platinum-polished": 0.5}, "copper-polished"]
-    entry = {"name": "Tri", "points": points, "weights": [2, 1, 1], "category": "metals"}
-    (p,) = presets.build_library(db, dict(RECIPES, presets=[entry]), tmp_path)
-    ip = p.recipe["interest_points"]
-    assert ip["weights"] == [0.5, 0.25, 0.25] and "t" not in p.recipe
-    assert ip["points"] == [{"gold-polished": 1.0}, {"silver-polished": 0.5, "platinum-polished": 0.5}, {"copper-polished": 1.0}]
-    _, _, info = Atlas(**RECIPES["atlas"]).fit(db).create_among(points, [2, 1, 1])
-    assert p.meta["weights"] == pytest.approx(info["weights"]) and p.meta["simplex"] == info["simplex"]
-    assert presets.verify(p, db).identical
-    assert "points" in run("presets", "show", p.path).stdout
-
-
 def test_unknown_material_in_recipes_suggests_the_closest(db, tmp_path):
     with pytest.raises(InvalidArgument, match="did you mean 'gold-satin'"):
         presets.build_library(db, dict(RECIPES, presets=[{"name": "x", "material": "gold-satni"}]), tmp_path)
