@@ -1,8 +1,9 @@
 """Pick in Triangle inside Blender (headless): the operator is registered and refuses to start without
 an editor; its modal code, fed events as Blender would, sets the active material's weights live
 through the coalescer (the material is refitted and renders differently), keeps them on release and
-restores them on Esc; the draw callback hands the core's draw list to the GPU code. Background Blender
-has no GPU for drawing (every gpu.shader call raises), so the batches themselves are not drawn here."""
+restores them on Esc; the draw callback hands the core's draw list to the GPU code, and draws it into an offscreen buffer
+where background Blender has a GPU (5.x: gpu.init; up to 4.x every gpu call raises there, and
+ui_tests/test_ui_triangle.py checks the drawing in the 3.4 UI under Xvfb)."""
 
 from types import SimpleNamespace
 
@@ -119,7 +120,31 @@ def test_draw_callback_draws_the_core_draw_list(registered, monkeypatch):
     pick.draw()
     corners = triangle.layout(REGION.width, REGION.height)
     assert drawn == [triangle.draw_list(corners, (0.5, 0.3, 0.2), ["gold-polished", "red-plastic-glossy +1", "white-fabric-felt"])]
-    # Background Blender refuses to draw: the GPU code itself raises there (in the UI it draws).
     monkeypatch.undo()
-    with pytest.raises(SystemError, match="background mode"):
-        pick.draw()
+    import gpu
+
+    if not hasattr(gpu, "init"):  # up to 4.x background Blender refuses every GPU call
+        with pytest.raises(SystemError, match="background mode"):
+            pick.draw()
+        return
+    # 5.x initialises the GPU in background (EGL): the callback draws into an offscreen buffer with
+    # the pixel matrices a POST_PIXEL handler gets, and the marker is where the weights put it.
+    from mathutils import Matrix
+
+    gpu.init()
+    w, h = REGION.width, REGION.height
+    offscreen = gpu.types.GPUOffScreen(w, h)
+    with offscreen.bind():
+        fb = gpu.state.active_framebuffer_get()
+        fb.clear(color=(0.0, 0.0, 0.0, 0.0))
+        with gpu.matrix.push_pop(), gpu.matrix.push_pop_projection():
+            gpu.matrix.load_matrix(Matrix.Identity(4))
+            gpu.matrix.load_projection_matrix(Matrix(((2 / w, 0, 0, -1), (0, 2 / h, 0, -1), (0, 0, 1, 0), (0, 0, 0, 1))))
+            pick.draw()
+        pixels = np.array(fb.read_color(0, 0, w, h, 4, 0, "FLOAT").to_list(), dtype=np.float32).reshape(h, w, 4)
+    offscreen.free()
+    x, y = (int(round(c)) for c in triangle.point_at((0.5, 0.3, 0.2), corners))
+    np.testing.assert_allclose(pixels[y, x, :3], triangle.MARKER[:3], atol=0.02)  # the marker at the weights
+    assert pixels[2, w // 2, 3] == 0.0  # below the read-out: nothing drawn
+    cx, cy = (int(round(sum(c[k] for c in corners) / 3)) for k in (0, 1))
+    assert pixels[cy + 25, cx, 3] > 0.3  # inside, away from the marker: the fill
