@@ -62,7 +62,7 @@ SUBSTITUTIONS = [
     (
         r"(presets/build_library\.py)(?=.*--force)",
         r"\1 --recipes {fixtures}/recipes.json",
-        "two presets instead of the shipped 45",
+        "two presets instead of the shipped 48",
     ),
     (
         r"(tools/reproduce_thesis\.py)",
@@ -72,7 +72,7 @@ SUBSTITUTIONS = [
     (
         r"(presets/write_asset_library\.py -- )presets/library",
         r"\1{fixtures}/library",
-        "an asset library of 3 presets instead of 45",
+        "an asset library of 3 presets instead of 48",
     ),
     (
         r"(docs/headless_example\.py -- \S+)",
