@@ -92,8 +92,9 @@ def progress_bar(layout, fraction, text):
 
 def uniform_color_shader_name():
     """The built-in 2-D uniform-colour shader: '2D_UNIFORM_COLOR' before 4.0 (the prefixed names were
-    removed in 4.0), 'UNIFORM_COLOR' from 4.0. Not feature-detected: background Blender refuses
-    every gpu.shader call, so the name cannot be probed where the tests run."""
+    removed in 4.0), 'UNIFORM_COLOR' from 4.0. Not feature-detected: background Blender up to 5.0
+    refuses every gpu.shader call, so the name cannot be probed there (3.4 is checked in its UI under
+    Xvfb, ui_tests/test_ui_triangle.py; 5.2 offscreen, blender_tests/test_triangle_ui.py)."""
     return "2D_UNIFORM_COLOR" if blender_version() < (4, 0) else "UNIFORM_COLOR"
 
 
