@@ -1,6 +1,7 @@
 // The Blender closure fit (lobe_model.h, lobe_fit.h) and its lookup texture (lut.h).
 // Models cross the boundary as dicts: alphas (K,), roughness (K,), diffuse (W, 3), lobes (K, W, 3),
-// smith_g ("height_correlated" | "separable"), plus the fit report when produced by a fit.
+// smith_g ("height_correlated" | "separable"), with a sheen lobe sheen_sigma and sheen (W, 3), plus the
+// fit report when produced by a fit.
 #include <pybind11/stl.h>
 
 #include <array>
@@ -43,6 +44,10 @@ py::dict model_to_dict(const LobeModel& m) {
   d["diffuse"] = to_numpy(std::vector<double>(m.diffuse), {W, 3});
   d["lobes"] = to_numpy(std::vector<double>(m.lobes), {K, W, 3});
   d["smith_g"] = smith_to_name(m.smith);
+  if (m.has_sheen()) {
+    d["sheen_sigma"] = m.sheen_sigma;
+    d["sheen"] = to_numpy(std::vector<double>(m.sheen), {W, 3});
+  }
   return d;
 }
 
@@ -63,6 +68,15 @@ LobeModel model_from_dict(const py::dict& d) {
   m.alphas.assign(alphas.data(), alphas.data() + K);
   m.diffuse.assign(diffuse.data(), diffuse.data() + W * 3);
   m.lobes.assign(lobes.data(), lobes.data() + std::size_t(K) * W * 3);
+  const double sigma = d.contains("sheen_sigma") && !d["sheen_sigma"].is_none() ? d["sheen_sigma"].cast<double>() : 0.0;
+  if (sigma != 0) {
+    if (!d.contains("sheen")) throw InvalidArgument("model dict has a sheen_sigma but no 'sheen' entry");
+    const DArray sheen = d["sheen"].cast<DArray>();
+    if (sheen.size() != py::ssize_t(W) * 3)
+      throw InvalidArgument("model dict: sheen must be (W, 3) = (" + std::to_string(W) + ", 3)");
+    m.set_sheen(sigma);
+    m.sheen.assign(sheen.data(), sheen.data() + std::size_t(W) * 3);
+  }
   m.check();
   return m;
 }
@@ -118,7 +132,7 @@ py::dict lut_info_to_dict(const LutInfo& info) {
 FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smith_g,
                         const std::optional<std::vector<double>>& initial_alphas, double alpha_tolerance,
                         int max_evaluations, double objective_tolerance, bool match_albedo,
-                        const std::string& mapping) {
+                        const std::string& mapping, bool sheen, double sheen_sigma) {
   FitOptions o;
   if (mapping == "cbrt")
     o.mapping = ErrorMapping::CubeRoot;
@@ -136,6 +150,8 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
   o.max_evaluations = max_evaluations;
   o.objective_tolerance = objective_tolerance;
   o.match_albedo = match_albedo;
+  o.sheen = sheen;
+  o.sheen_sigma = sheen_sigma;
   return o;
 }
 
@@ -217,9 +233,10 @@ void bind_fit(py::module_& m) {
       "fit_lobes_from_samples",
       [](const FitSamples& s, int n_lobes, bool view_dependent, const std::string& smith_g,
          std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations,
-         double objective_tolerance, bool match_albedo, const std::string& mapping) {
+         double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen, double sheen_sigma) {
         const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
-                                          max_evaluations, objective_tolerance, match_albedo, mapping);
+                                          max_evaluations, objective_tolerance, match_albedo, mapping, sheen,
+                                          sheen_sigma);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -230,17 +247,21 @@ void bind_fit(py::module_& m) {
       py::arg("samples"), py::arg("n_lobes") = 3, py::arg("view_dependent") = true,
       py::arg("smith_g") = "height_correlated", py::arg("initial_alphas") = py::none(),
       py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400, py::arg("objective_tolerance") = 1e-10,
-      py::arg("match_albedo") = true, py::arg("mapping") = "cbrt",
+      py::arg("match_albedo") = true, py::arg("mapping") = "cbrt", py::arg("sheen") = false,
+      py::arg("sheen_sigma") = 0.0,
       "Fit Lambert + n_lobes GGX lobes (colours per cos(theta_o) bin if view_dependent) to FitSamples. "
-      "initial_alphas warm-starts the roughness search (e.g. the previous fit's alphas).");
+      "initial_alphas warm-starts the roughness search (e.g. the previous fit's alphas). sheen adds an "
+      "Ashikhmin velvet lobe (its sigma searched, or sheen_sigma when > 0).");
   m.def(
       "fit_lobes",
       [](const FArray& values, const U8Array& valid, int n_lobes, int n_bins, bool view_dependent,
          const std::string& smith_g, std::optional<std::vector<double>> initial_alphas, double alpha_tolerance,
-         int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping) {
+         int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen,
+         double sheen_sigma) {
         const TabularBrdf t = table_from_numpy(values, valid);
         const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
-                                          max_evaluations, objective_tolerance, match_albedo, mapping);
+                                          max_evaluations, objective_tolerance, match_albedo, mapping, sheen,
+                                          sheen_sigma);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -252,6 +273,7 @@ void bind_fit(py::module_& m) {
       py::arg("view_dependent") = true, py::arg("smith_g") = "height_correlated",
       py::arg("initial_alphas") = py::none(), py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
       py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true, py::arg("mapping") = "cbrt",
+      py::arg("sheen") = false, py::arg("sheen_sigma") = 0.0,
       "Fit the Blender closure model to a full table: values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8. "
       "Returns a dict: alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, objective, "
       "per_bin_error (W,), model_albedo, measured_albedo, albedo_factors (W, 3), evaluations, flags. "

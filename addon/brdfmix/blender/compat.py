@@ -29,6 +29,20 @@ def new_group_socket(tree, name, in_out, socket_type):
     return sockets.new(socket_type, name)
 
 
+def new_velvet_bsdf(nodes, sigma):
+    """Cycles' Ashikhmin velvet closure (bsdf_ashikhmin_velvet.h) with this sigma: the Velvet BSDF
+    (Sigma) before 4.0, the Sheen BSDF with distribution Ashikhmin (Roughness, which Cycles passes as
+    sigma) from 4.0, where Velvet was renamed. Feature-detected by the node type."""
+    if hasattr(bpy.types, "ShaderNodeBsdfSheen"):
+        node = nodes.new("ShaderNodeBsdfSheen")
+        node.distribution = "ASHIKHMIN"
+        node.inputs["Roughness"].default_value = sigma
+    else:
+        node = nodes.new("ShaderNodeBsdfVelvet")
+        node.inputs["Sigma"].default_value = sigma
+    return node
+
+
 def engine_ids():
     return {item.identifier for item in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
 

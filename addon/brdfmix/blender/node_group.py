@@ -2,8 +2,9 @@
 (docs/BLENDER.md; native/include/brdfmix/fit/lut.h for the texture layout):
 
     cos(theta_o) = dot(Normal, Incoming)
-    colour_t     = LUT(u = cos(theta_o), v = (t + 0.5) / (K + 1))       t = 0 diffuse, 1..K lobes
+    colour_t     = LUT(u = cos(theta_o), v = (t + 0.5) / T)       t = 0 diffuse, 1..K lobes, K + 1 sheen
     BSDF         = Diffuse(colour_0) + sum_k Glossy_GGX(colour_k, roughness = sqrt(alpha_k))
+                   [+ Velvet(colour_{K+1}, sigma)]                T = K + 1, or K + 2 with the sheen lobe
 
 The LUT image (float EXR, Non-Color, Linear filter, Extend) is packed into the .blend so a saved file
 renders without the texture file."""
@@ -29,12 +30,14 @@ def load_lut_image(exr_path, name=None, pack=True):
     return image
 
 
-def build_node_group(name, image, alphas, distribution="GGX"):
+def build_node_group(name, image, alphas, distribution="GGX", sheen_sigma=0.0):
     """A shader node group with one output 'BSDF' for a model of len(alphas) lobes read from `image`.
 
     alphas: GGX alpha per lobe (Blender roughness = sqrt(alpha)); distribution: 'GGX' or 'MULTI_GGX'
-    (must be the one the fit used)."""
-    n_terms = len(alphas) + 1
+    (must be the one the fit used); sheen_sigma > 0: the model's Ashikhmin velvet lobe (the LUT's last
+    term), built by compat.new_velvet_bsdf for this Blender."""
+    sheen_sigma = float(sheen_sigma or 0.0)
+    n_terms = len(alphas) + 1 + (1 if sheen_sigma > 0 else 0)
     tree = bpy.data.node_groups.new(GROUP_PREFIX + name, "ShaderNodeTree")
     compat.new_group_socket(tree, "BSDF", "OUTPUT", "NodeSocketShader")
     nodes, links = tree.nodes, tree.links
@@ -60,11 +63,14 @@ def build_node_group(name, image, alphas, distribution="GGX"):
         tex.image = image
         tex.interpolation = "Linear"
         tex.extension = "EXTEND"
-        tex.label = "diffuse colour" if t == 0 else f"lobe {t} colour"
+        is_sheen = sheen_sigma > 0 and t == n_terms - 1
+        tex.label = "diffuse colour" if t == 0 else ("sheen colour" if is_sheen else f"lobe {t} colour")
         links.new(uv.outputs["Vector"], tex.inputs["Vector"])
         if t == 0:
             bsdf = nodes.new("ShaderNodeBsdfDiffuse")
             bsdf.inputs["Roughness"].default_value = 0.0  # Lambert, as fitted (EEVEE's diffuse is Lambert)
+        elif is_sheen:
+            bsdf = compat.new_velvet_bsdf(nodes, sheen_sigma)
         else:
             bsdf = nodes.new("ShaderNodeBsdfGlossy")
             bsdf.distribution = distribution

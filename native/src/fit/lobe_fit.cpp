@@ -69,7 +69,8 @@ inline double map_inverse_slope(ErrorMapping m, double x, double gx, double delt
 struct Prepared {
   ErrorMapping mapping = ErrorMapping::CubeRoot;
   const FitSampleSet* set = nullptr;
-  int n_terms = 1;                          // K + 1
+  int n_terms = 1;                          // K + 1, + 1 with a sheen lobe
+  int n_lobes = 0;                          // K
   std::vector<int> bin_of;                  // #N
   std::vector<double> cos_i;                // #N
   std::vector<double> y, gy;                // #N*3: f cos_i and its mapped value g(f cos_i) (0 where invalid)
@@ -79,12 +80,13 @@ struct Prepared {
   std::vector<double> delta;                // #groups*3: the Log mapping's offset
 };
 
-Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent, ErrorMapping mapping) {
+Prepared prepare(const FitSamples& samples, int n_lobes, bool sheen, bool view_dependent, ErrorMapping mapping) {
   const FitSampleSet& set = *samples.set;
   Prepared p;
   p.mapping = mapping;
   p.set = &set;
-  p.n_terms = n_lobes + 1;
+  p.n_terms = n_lobes + 1 + (sheen ? 1 : 0);
+  p.n_lobes = n_lobes;
   const std::size_t n = set.size();
   p.bin_of.resize(n);
   p.cos_i.resize(n);
@@ -135,11 +137,13 @@ Prepared prepare(const FitSamples& samples, int n_lobes, bool view_dependent, Er
 
 // basis[s * T + t] = cos_i * (term t's BRDF without colour) at sample s. Fewer alphas than lobes
 // (the greedy search placing lobe k + 1 of K): the missing lobes' columns are zero, so their colours
-// come out zero and the fit is that of the lobes placed so far.
-void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smith, std::vector<double>& basis) {
+// come out zero and the fit is that of the lobes placed so far. The sheen column (last, when the fit
+// has one) is zero while sheen_sigma is 0 (the alpha search).
+void fill_basis(const Prepared& p, const std::vector<double>& alphas, double sheen_sigma, SmithG smith,
+                std::vector<double>& basis) {
   const FitSampleSet& set = *p.set;
-  const int T = p.n_terms;
-  const int n_placed = std::min(int(alphas.size()), T - 1);
+  const int T = p.n_terms, K = p.n_lobes;
+  const int n_placed = std::min(int(alphas.size()), K);
   basis.resize(set.size() * T);
   parallel_for(
       set.size(),
@@ -147,8 +151,11 @@ void fill_basis(const Prepared& p, const std::vector<double>& alphas, SmithG smi
         for (std::size_t s = begin; s < end; ++s) {
           const double ci = p.cos_i[s], co = set.wo[3 * p.bin_of[s] + 2], ch = set.cos_h[s];
           basis[s * T] = ci / kPi;
-          for (int k = 0; k + 1 < T; ++k)
+          for (int k = 0; k < K; ++k)
             basis[s * T + 1 + k] = k < n_placed ? ci * ggx_brdf(alphas[k], ci, co, ch, smith) : 0.0;
+          if (T > K + 1)
+            basis[s * T + K + 1] =
+                sheen_sigma > 0 ? ci * velvet_brdf(sheen_sigma, &set.wi[3 * s], &set.wo[3 * p.bin_of[s]]) : 0.0;
         }
       },
       4096);
@@ -163,7 +170,7 @@ double group_pass(const Prepared& p, const std::vector<double>& basis, int g, in
   const ErrorMapping mapping = p.mapping;
   const double eps = p.floor[3 * g + c], delta = p.delta[3 * g + c], ceps = map_value(mapping, eps, delta);
   double e = 0;
-  double gl[5][5] = {}, rl[5] = {};  // fixed-size accumulators (T <= 5)
+  double gl[6][6] = {}, rl[6] = {};  // fixed-size accumulators (T <= 6)
   for (int s = p.groups[g].first; s < p.groups[g].second; ++s) {
     if (!p.valid[s]) continue;
     const double* b = &basis[std::size_t(s) * T];
@@ -290,6 +297,11 @@ void check_options(const FitOptions& options) {
     if (!std::isfinite(a) || a <= 0)
       throw InvalidArgument("fit_lobes: initial alpha " + std::to_string(a) + " must be > 0");
   if (options.n_alpha_grid < 2) throw InvalidArgument("fit_lobes: n_alpha_grid must be >= 2");
+  if (!(options.sheen_sigma == 0 || (options.sheen_sigma >= kMinSheenSigma && options.sheen_sigma <= kMaxSheenSigma)))
+    throw InvalidArgument("fit_lobes: sheen_sigma must be 0 (search it) or in [0.01, 1], got " +
+                          std::to_string(options.sheen_sigma));
+  if (options.sheen && options.sheen_sigma == 0 && options.n_sheen_grid < 2)
+    throw InvalidArgument("fit_lobes: n_sheen_grid must be >= 2");
 }
 
 // Throws unless some sample is valid and the BRDF is not zero on all of them.
@@ -319,7 +331,7 @@ class AlphaObjective {
   double operator()(const std::vector<double>& log_alphas) {
     std::vector<double> alphas(log_alphas.size());
     for (std::size_t k = 0; k < alphas.size(); ++k) alphas[k] = std::exp(log_alphas[k]);
-    fill_basis(p_, sorted_clamped(alphas), options_.smith, basis_);
+    fill_basis(p_, sorted_clamped(alphas), 0.0, options_.smith, basis_);
     ++evaluations_;
     return solve_colours(p_, basis_, options_.gauss_newton_iterations, colours_);
   }
@@ -450,6 +462,28 @@ std::vector<double> search_alphas(AlphaObjective& objective, const FitOptions& o
   return sorted_clamped(alphas);
 }
 
+// The sheen lobe's sigma at the chosen alphas: options.sheen_sigma when given, else the best of a
+// log-spaced grid in [0.05, 1] by the colour solve's objective (velvet lobes are broad: below 0.05
+// the lobe is a thin grazing ring the sample set barely resolves). Counts its evaluations.
+double search_sheen_sigma(const Prepared& p, const FitOptions& options, const std::vector<double>& alphas,
+                          int& evaluations) {
+  if (options.sheen_sigma > 0) return options.sheen_sigma;
+  const double lo = std::log(0.05), hi = std::log(kMaxSheenSigma);
+  std::vector<double> basis, colours;
+  double best = std::numeric_limits<double>::infinity(), best_sigma = kMaxSheenSigma;
+  for (int i = 0; i < options.n_sheen_grid; ++i) {
+    const double sigma = std::exp(lo + (hi - lo) * i / (options.n_sheen_grid - 1));
+    fill_basis(p, alphas, sigma, options.smith, basis);
+    const double e = solve_colours(p, basis, options.gauss_newton_iterations, colours);
+    ++evaluations;
+    if (e < best) {
+      best = e;
+      best_sigma = sigma;
+    }
+  }
+  return best_sigma;
+}
+
 // bin_has[b]: node b has a valid sample.
 std::vector<int> bins_with_samples(const Prepared& p) {
   const FitSampleSet& set = *p.set;
@@ -470,7 +504,7 @@ void copy_nearest_node(const std::vector<int>& bin_has, int b, LobeModel& model)
     else if (b + d < n_bins && bin_has[b + d])
       src = b + d;
   }
-  for (int t = 0; t < model.n_lobes + 1; ++t)
+  for (int t = 0; t < model.n_terms(); ++t)
     for (int c = 0; c < 3; ++c) model.term(t, b)[c] = model.term(t, src)[c];
 }
 
@@ -480,22 +514,25 @@ void copy_nearest_node(const std::vector<int>& bin_has, int b, LobeModel& model)
 // the samples (albedo match, energy cap, reported albedo, objective) share one set of lobe values.
 class ModelAtSamples {
  public:
-  ModelAtSamples(const LobeModel& model, const FitSampleSet& set) : set_(set), K_(model.n_lobes) {
-    g_.assign(set.size() * std::size_t(K_), 0.0);
+  ModelAtSamples(const LobeModel& model, const FitSampleSet& set)
+      : set_(set), K_(model.n_lobes), L_(model.n_terms() - 1) {
+    g_.assign(set.size() * std::size_t(L_), 0.0);
     parallel_for(
         std::size_t(set.n_bins),
         [&](std::size_t begin, std::size_t end) {
           for (std::size_t b = begin; b < end; ++b)
-            for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s)
+            for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
               for (int k = 0; k < K_; ++k)
-                g_[std::size_t(s) * K_ + k] = ggx_brdf(model.alphas[k], &set.wi[3 * s], &set.wo[3 * b], model.smith);
+                g_[std::size_t(s) * L_ + k] = ggx_brdf(model.alphas[k], &set.wi[3 * s], &set.wo[3 * b], model.smith);
+              if (L_ > K_) g_[std::size_t(s) * L_ + K_] = velvet_brdf(model.sheen_sigma, &set.wi[3 * s], &set.wo[3 * b]);
+            }
         },
         1);
   }
   // Colours of node b's view (LobeModel::colours_at), for every sample of that node.
   struct Node {
     bool lit = false;  // both wo above the horizon (eval's early return otherwise)
-    double d[3], l[12];
+    double d[3], l[15];
   };
   Node node(const LobeModel& model, int b) const {
     Node n;
@@ -507,15 +544,15 @@ class ModelAtSamples {
     rgb[0] = rgb[1] = rgb[2] = 0;
     if (set_.wi[3 * s + 2] <= 0 || !n.lit) return;
     for (int c = 0; c < 3; ++c) rgb[c] = n.d[c] / kPi;
-    for (int k = 0; k < K_; ++k) {
-      const double g = g_[std::size_t(s) * K_ + k];
+    for (int k = 0; k < L_; ++k) {  // the K lobes, then the sheen: LobeModel::eval's order
+      const double g = g_[std::size_t(s) * L_ + k];
       for (int c = 0; c < 3; ++c) rgb[c] += n.l[3 * k + c] * g;
     }
   }
 
  private:
   const FitSampleSet& set_;
-  int K_;
+  int K_, L_;  // GGX lobes; GGX + sheen lobes
   std::vector<double> g_;
 };
 
@@ -565,14 +602,15 @@ double objective_at_samples(const LobeModel& model, const FitSamples& samples, c
 // The model at the chosen alphas: final colours with more Gauss-Newton iterations; nodes without a
 // valid sample (listed in result.filled_bins) copy the nearest node that has one.
 LobeModel solve_model(const Prepared& p, const FitOptions& options, const std::vector<double>& alphas,
-                      const std::vector<int>& bin_has, FitResult& result) {
+                      double sheen_sigma, const std::vector<int>& bin_has, FitResult& result) {
   const FitSampleSet& set = *p.set;
-  const int K = options.n_lobes, T = K + 1;
+  const int K = options.n_lobes, T = p.n_terms;
   std::vector<double> basis, colours;
-  fill_basis(p, alphas, options.smith, basis);
+  fill_basis(p, alphas, sheen_sigma, options.smith, basis);
   solve_colours(p, basis, options.final_gauss_newton_iterations, colours);
   LobeModel model(K, set.n_bins, options.smith);
   model.alphas = alphas;
+  if (options.sheen) model.set_sheen(sheen_sigma);
   for (int b = 0; b < set.n_bins; ++b) {
     const int g = options.view_dependent ? b : 0;
     for (int t = 0; t < T; ++t)
@@ -601,7 +639,7 @@ void measure_albedo(const Prepared& p, FitResult& result) {
 void match_measured_albedo(const Prepared& p, const FitOptions& options, const std::vector<int>& bin_has,
                            const ModelAtSamples& at, LobeModel& model, FitResult& result) {
   const FitSampleSet& set = *p.set;
-  const int T = options.n_lobes + 1;
+  const int T = model.n_terms();
   // Model albedo over the same valid samples as the measured one, so a partly masked node is
   // compared like with like.
   std::vector<double> valid_albedo(std::size_t(set.n_bins) * 3, 0.0);
@@ -641,7 +679,7 @@ void match_measured_albedo(const Prepared& p, const FitOptions& options, const s
 // Energy: the model's directional albedo may not exceed 1 (or the measurement, where that does);
 // scales the offending channels down (result.capped_bins, cap_factors, measured_albedo_above_one).
 void cap_albedo(const FitSampleSet& set, const ModelAtSamples& at, LobeModel& model, FitResult& result) {
-  const int T = model.n_lobes + 1;
+  const int T = model.n_terms();
   std::vector<double> albedo = albedo_at_samples(model, set, at);
   for (int b = 0; b < set.n_bins; ++b) {
     double factor = 1.0;
@@ -687,17 +725,18 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
   check_fit_samples(samples, "fit_lobes");
   check_options(options);
   const FitSampleSet& set = *samples.set;
-  const Prepared p = prepare(samples, options.n_lobes, options.view_dependent, options.mapping);
+  const Prepared p = prepare(samples, options.n_lobes, options.sheen, options.view_dependent, options.mapping);
   check_signal(p);
 
   FitResult result;
   AlphaObjective objective(p, options);
   const std::vector<double> alphas = search_alphas(objective, options, progress);
-  result.evaluations = objective.evaluations();
+  const double sheen_sigma = options.sheen ? search_sheen_sigma(p, options, alphas, result.evaluations) : 0.0;
+  result.evaluations += objective.evaluations();
   report_progress(progress, 0.9, "solving colours");
 
   const std::vector<int> bin_has = bins_with_samples(p);
-  LobeModel model = solve_model(p, options, alphas, bin_has, result);
+  LobeModel model = solve_model(p, options, alphas, sheen_sigma, bin_has, result);
   measure_albedo(p, result);
   result.albedo_factors.assign(std::size_t(set.n_bins) * 3, 1.0);
   const ModelAtSamples at(model, set);  // the alphas are final: only colours change below

@@ -36,6 +36,36 @@ double ggx_brdf(double alpha, const double wi[3], const double wo[3], SmithG g) 
   return ggx_brdf(alpha, wi[2], wo[2], h[2] / len, g);
 }
 
+double velvet_brdf(double sigma, double cos_i, double cos_o, double cos_h, double cos_d) {
+  if (!(cos_i > 0 && cos_o > 0)) return 0.0;
+  cos_d = std::fabs(cos_d);
+  if (!(std::fabs(cos_h) < 1.0 - 1e-5 && cos_d > 1e-5)) return 0.0;
+  const double s = std::max(sigma, kMinSheenSigma);
+  const double inv_s2 = 1.0 / (s * s);
+  const double ratio = std::max(cos_h / cos_d, 1e-5);
+  const double g = std::min(1.0, std::min(2 * std::fabs(ratio * cos_i), 2 * std::fabs(ratio * cos_o)));
+  const double sin2 = 1 - cos_h * cos_h;
+  const double cot2 = cos_h * cos_h / sin2;
+  const double d = std::exp(-cot2 * inv_s2) * inv_s2 / (merl::kPi * sin2 * sin2);
+  return 0.25 * d * g / (cos_i * cos_o);
+}
+
+double velvet_brdf(double sigma, const double wi[3], const double wo[3]) {
+  double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
+  const double len = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+  if (len <= 0) return 0.0;
+  for (double& x : h) x /= len;
+  return velvet_brdf(sigma, wi[2], wo[2], h[2], wi[0] * h[0] + wi[1] * h[1] + wi[2] * h[2]);
+}
+
+void LobeModel::set_sheen(double sigma) {
+  if (!(sigma == 0 || (sigma >= kMinSheenSigma && sigma <= kMaxSheenSigma)))
+    throw InvalidArgument("LobeModel: sheen sigma must be 0 (none) or in [" + std::to_string(kMinSheenSigma) +
+                          ", 1], got " + std::to_string(sigma));
+  sheen_sigma = sigma;
+  sheen.assign(sigma > 0 ? std::size_t(n_bins) * 3 : 0, 0.0);
+}
+
 LobeModel::LobeModel(int k, int w, SmithG g) : n_lobes(k), n_bins(w), smith(g) {
   if (k < 0 || k > 4) throw InvalidArgument("LobeModel: n_lobes must be in 0..4, got " + std::to_string(k));
   if (w < 1) throw InvalidArgument("LobeModel: n_bins must be >= 1, got " + std::to_string(w));
@@ -58,7 +88,13 @@ void LobeModel::check() const {
     if (!(alphas[k] >= kMinAlpha && alphas[k] <= kMaxAlpha))
       throw InvalidArgument("LobeModel: alpha " + std::to_string(k) + " = " + std::to_string(alphas[k]) +
                             " is outside [" + std::to_string(kMinAlpha) + ", 1]");
-  for (const auto* v : {&diffuse, &lobes})
+  if (!(sheen_sigma == 0 || (sheen_sigma >= kMinSheenSigma && sheen_sigma <= kMaxSheenSigma)))
+    throw InvalidArgument("LobeModel: sheen sigma " + std::to_string(sheen_sigma) + " must be 0 (none) or in [" +
+                          std::to_string(kMinSheenSigma) + ", 1]");
+  if (sheen.size() != (has_sheen() ? std::size_t(n_bins) * 3 : 0))
+    throw InvalidArgument("LobeModel: expected " + std::string(has_sheen() ? std::to_string(n_bins) + "x3" : "no") +
+                          " sheen colours, got " + std::to_string(sheen.size()) + " values");
+  for (const auto* v : {&diffuse, &lobes, &sheen})
     for (std::size_t i = 0; i < v->size(); ++i)
       if (!std::isfinite((*v)[i]) || (*v)[i] < 0)
         throw InvalidArgument("LobeModel: colour value " + std::to_string(i) + " = " + std::to_string((*v)[i]) +
@@ -71,7 +107,7 @@ void LobeModel::colours_at(double cos_o, double diffuse_rgb[3], double* lobe_rgb
   const int b0 = std::min(int(x), n_bins - 1);
   const int b1 = std::min(b0 + 1, n_bins - 1);
   const double f = x - b0;
-  for (int t = 0; t <= n_lobes; ++t) {
+  for (int t = 0; t < n_terms(); ++t) {
     const double* c0 = term(t, b0);
     const double* c1 = term(t, b1);
     double* out = t == 0 ? diffuse_rgb : lobe_rgb + 3 * (t - 1);
@@ -82,12 +118,16 @@ void LobeModel::colours_at(double cos_o, double diffuse_rgb[3], double* lobe_rgb
 bool LobeModel::eval(const double wi[3], const double wo[3], double rgb[3]) const {
   rgb[0] = rgb[1] = rgb[2] = 0;
   if (wi[2] <= 0 || wo[2] <= 0) return true;
-  double d[3], l[12];
+  double d[3], l[15];
   colours_at(wo[2], d, l);
   for (int c = 0; c < 3; ++c) rgb[c] = d[c] / merl::kPi;
   for (int k = 0; k < n_lobes; ++k) {
     const double g = ggx_brdf(alphas[k], wi, wo, smith);
     for (int c = 0; c < 3; ++c) rgb[c] += l[3 * k + c] * g;
+  }
+  if (has_sheen()) {
+    const double v = velvet_brdf(sheen_sigma, wi, wo);
+    for (int c = 0; c < 3; ++c) rgb[c] += l[3 * n_lobes + c] * v;
   }
   return true;
 }

@@ -14,7 +14,8 @@ using json = nlohmann::json;
 
 const char* smith_name(SmithG g) { return g == SmithG::HeightCorrelated ? "height_correlated" : "separable"; }
 
-int file_row_of_term(int t, int n_lobes, int p) { return (n_lobes - t) * p; }
+// n_last: the last term's index (n_terms - 1).
+int file_row_of_term(int t, int n_last, int p) { return (n_last - t) * p; }
 
 }  // namespace
 
@@ -22,7 +23,7 @@ Image lut_image(const LobeModel& model, int rows_per_term) {
   model.check();
   if (rows_per_term < 1)
     throw InvalidArgument("lut_image: rows_per_term must be >= 1, got " + std::to_string(rows_per_term));
-  const int T = model.n_lobes + 1;
+  const int T = model.n_terms();
   Image img;
   img.width = model.n_bins;
   img.height = T * rows_per_term;
@@ -30,7 +31,7 @@ Image lut_image(const LobeModel& model, int rows_per_term) {
   img.pixels.assign(std::size_t(img.width) * img.height * 3, 0.0f);
   for (int t = 0; t < T; ++t)
     for (int r = 0; r < rows_per_term; ++r) {
-      const int row = file_row_of_term(t, model.n_lobes, rows_per_term) + r;
+      const int row = file_row_of_term(t, T - 1, rows_per_term) + r;
       for (int b = 0; b < model.n_bins; ++b)
         for (int c = 0; c < 3; ++c) img.pixels[(std::size_t(row) * img.width + b) * 3 + c] = float(model.term(t, b)[c]);
     }
@@ -38,25 +39,31 @@ Image lut_image(const LobeModel& model, int rows_per_term) {
 }
 
 LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double>& alphas, int n_bins, SmithG smith,
-                                    int rows_per_term) {
+                                    int rows_per_term, double sheen_sigma) {
   const int K = int(alphas.size());
+  const int T = K + 1 + (sheen_sigma > 0 ? 1 : 0);
   // Sizes first (64-bit, so no product overflows), then the model's allocation.
   if (K > 4 || n_bins < 1 || rows_per_term < 1 || image.width != n_bins ||
-      (long long)image.height != (long long)(K + 1) * rows_per_term || image.channels < 3)
+      (long long)image.height != (long long)T * rows_per_term || image.channels < 3)
     throw FormatError("LUT image is " + std::to_string(image.width) + "x" + std::to_string(image.height) + "x" +
                       std::to_string(image.channels) + "; expected " + std::to_string(n_bins) + "x" +
-                      std::to_string((long long)(K + 1) * rows_per_term) + " with >= 3 channels for " +
-                      std::to_string(K) + " lobes, " + std::to_string(n_bins) + " bins, " +
+                      std::to_string((long long)T * rows_per_term) + " with >= 3 channels for " + std::to_string(K) +
+                      " lobes" + (sheen_sigma > 0 ? " + sheen, " : ", ") + std::to_string(n_bins) + " bins, " +
                       std::to_string(rows_per_term) + " rows per term");
   if (image.pixels.size() != std::size_t(image.width) * std::size_t(image.height) * std::size_t(image.channels))
     throw FormatError("LUT image holds " + std::to_string(image.pixels.size()) +
                       " values, not width x height x channels");
   LobeModel m(K, n_bins, smith);
   m.alphas = alphas;
+  try {
+    m.set_sheen(sheen_sigma);
+  } catch (const InvalidArgument& e) {
+    throw FormatError(std::string("LUT: ") + e.what());
+  }
   const int ch = image.channels;
-  for (int t = 0; t <= K; ++t)
+  for (int t = 0; t < T; ++t)
     for (int r = 0; r < rows_per_term; ++r) {
-      const int row = file_row_of_term(t, K, rows_per_term) + r;
+      const int row = file_row_of_term(t, T - 1, rows_per_term) + r;
       for (int b = 0; b < n_bins; ++b)
         for (int c = 0; c < 3; ++c) {
           const double v = image.pixels[(std::size_t(row) * image.width + b) * ch + c];
@@ -83,7 +90,7 @@ void bake_lut(const LobeModel& model, const std::string& exr_path, const std::st
       throw InvalidArgument(std::string("bake_lut: recipe is not valid JSON: ") + e.what());
     }
   }
-  const int T = model.n_lobes + 1;
+  const int T = model.n_terms();
   json j;
   j["format"] = "brdfmix-lut";
   j["version"] = 1;
@@ -100,6 +107,11 @@ void bake_lut(const LobeModel& model, const std::string& exr_path, const std::st
   for (int k = 0; k < model.n_lobes; ++k) {
     terms.push_back("lobe" + std::to_string(k + 1));
     v_centre.push_back((k + 1.5) / T);
+  }
+  if (model.has_sheen()) {  // an Ashikhmin velvet lobe (Velvet BSDF / Sheen BSDF, Ashikhmin) of this sigma
+    j["sheen_sigma"] = model.sheen_sigma;
+    terms.push_back("sheen");
+    v_centre.push_back((T - 0.5) / T);
   }
   j["layout"] = {{"width", model.n_bins},          {"height", T * rows_per_term},
                  {"rows_per_term", rows_per_term}, {"terms", terms},
@@ -156,10 +168,16 @@ LutInfo lut_from_sidecar(const std::string& sidecar_text, const std::string& jso
       throw FormatError("'" + json_name + "' has layout.rows_per_term = " + std::to_string(info.rows_per_term) +
                         "; expected 1.." + std::to_string(kMaxLutRowsPerTerm));
     const SmithG g = smith == "separable" ? SmithG::Separable : SmithG::HeightCorrelated;
+    const double sheen_sigma = j.contains("sheen_sigma") ? j["sheen_sigma"].get<double>() : 0.0;
+    if (!(sheen_sigma == 0 || (sheen_sigma >= kMinSheenSigma && sheen_sigma <= kMaxSheenSigma)))
+      throw FormatError("'" + json_name + "' has sheen_sigma = " + std::to_string(sheen_sigma) +
+                        "; expected 0.01..1 (or no entry)");
+    const int n_terms = n_lobes + 1 + (sheen_sigma > 0 ? 1 : 0);
     // RGBA at most: the texture may not hold more values than the layout needs.
-    const std::size_t max_values = std::size_t(n_bins) * std::size_t(n_lobes + 1) * std::size_t(info.rows_per_term) * 4;
+    const std::size_t max_values = std::size_t(n_bins) * std::size_t(n_terms) * std::size_t(info.rows_per_term) * 4;
     try {
-      info.model = lobe_model_from_lut_image(load_image(max_values), alphas, n_bins, g, info.rows_per_term);
+      info.model =
+          lobe_model_from_lut_image(load_image(max_values), alphas, n_bins, g, info.rows_per_term, sheen_sigma);
     } catch (const InvalidArgument& e) {
       throw FormatError("'" + json_name + "': " + e.what());
     }

@@ -167,13 +167,15 @@ def run_fidelity(
     eevee_env=True,
     baselines_env=False,
     match_albedo=True,
+    sheen=False,
 ):
     """Runs the benchmark. Returns {"rows": [one dict per material], "calibration": {...},
     "medians": {...}, "blender": {...}, "work_dir": ...} (images stay in work_dir if keep).
 
     created: {name: (values, valid, recipe)} of created materials benchmarked with the database ones;
     eevee_materials: names EEVEE renders (default: all; EEVEE on Mesa is ~20 s per render on 2 cores);
-    eevee_samples: EEVEE's TAA samples (default `samples`)."""
+    eevee_samples: EEVEE's TAA samples (default `samples`); sheen: the LUT fit (a) gets the Ashikhmin velvet
+    lobe (FitOptions::sheen)."""
     from ..database import open_database
 
     size = limits.integer("size", size, *limits.RENDER_SIZE)
@@ -221,7 +223,9 @@ def run_fidelity(
                 recipe = {"material": name, "database": db.path}
             t0 = time.perf_counter()
             fs = native.make_fit_samples(values, valid, n_bins=n_bins)
-            fit = native.fit_lobes_from_samples(fs, n_lobes=n_lobes, smith_g=smith, match_albedo=match_albedo)
+            fit = native.fit_lobes_from_samples(
+                fs, n_lobes=n_lobes, smith_g=smith, match_albedo=match_albedo, sheen=bool(sheen)
+            )
             fit_s = time.perf_counter() - t0
             const = native.fit_lobes_from_samples(
                 fs, n_lobes=n_lobes, view_dependent=False, smith_g=smith, match_albedo=match_albedo
@@ -237,6 +241,7 @@ def run_fidelity(
                     "name": name,
                     "exr": exr,
                     "alphas": list(map(float, fit["alphas"])),
+                    "sheen_sigma": float(fit.get("sheen_sigma", 0.0)),
                     "engines": ["CYCLES", "EEVEE"] if name in eevee_set else ["CYCLES"],
                 }
             )

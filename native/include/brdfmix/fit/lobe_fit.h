@@ -49,6 +49,13 @@ struct FitOptions {
   /// The objective's mapping. FitResult::objective / relative_error are always reported in the
   /// cube-root measure, so fits made with different mappings compare on one scale.
   ErrorMapping mapping = ErrorMapping::CubeRoot;
+  /// Add one Ashikhmin velvet (sheen) lobe with view-dependent colours (Blender's Velvet BSDF in 3.x,
+  /// Sheen BSDF, distribution Ashikhmin, in 4.0+): the back-scattering and grazing rims GGX lobes
+  /// cannot carry. Its sigma is searched on n_sheen_grid values (log-spaced in [0.05, 1]) with the
+  /// GGX alphas fixed, unless sheen_sigma > 0 gives it (the live refit keeps the previous fit's).
+  bool sheen = false;
+  double sheen_sigma = 0;
+  int n_sheen_grid = 8;
 };
 
 struct FitResult {

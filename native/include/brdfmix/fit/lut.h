@@ -8,9 +8,10 @@
 //   height = (K + 1) * P, P = rows_per_term (default 4) identical rows per term, so bilinear
 //            filtering at a block's centre never mixes two terms.
 //   Term t (0 = diffuse colour c_d, the Diffuse BSDF colour; t = k + 1 = lobe k's Glossy (GGX)
-//   colour c_k) covers Blender's v in [t / (K + 1), (t + 1) / (K + 1)); sample it at
-//   v = (t + 0.5) / (K + 1). Blender's v = 0 is the image's bottom row, so in file order (top row
-//   first) term t occupies rows [(K - t) * P, (K - t + 1) * P).
+//   colour c_k; t = K + 1, when the model has one, the sheen lobe's colour) covers Blender's v in
+//   [t / T, (t + 1) / T), T = n_terms(); sample it at v = (t + 0.5) / T. Blender's v = 0 is the
+//   image's bottom row, so in file order (top row first) term t occupies rows [(T - 1 - t) * P, (T - t) * P).
+//   A model without sheen has T = K + 1, the layout of every LUT before the sheen lobe existed.
 #include <functional>
 #include <string>
 #include <vector>
@@ -29,10 +30,11 @@ constexpr std::size_t kMaxLutSidecarBytes = std::size_t(16) << 20;
 /// The texture of a model (see the layout above). Throws InvalidArgument for a bad model.
 Image lut_image(const LobeModel& model, int rows_per_term = kLutRowsPerTerm);
 
-/// The model's colours read back from a texture (alphas and Smith form from the caller).
-/// Throws FormatError when the size disagrees with K, W, P or a term's rows differ.
+/// The model's colours read back from a texture (alphas, Smith form and sheen sigma, 0 = none, from
+/// the caller). Throws FormatError when the size disagrees with K, W, P or a term's rows differ.
 LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double>& alphas, int n_bins,
-                                    SmithG smith = SmithG::HeightCorrelated, int rows_per_term = kLutRowsPerTerm);
+                                    SmithG smith = SmithG::HeightCorrelated, int rows_per_term = kLutRowsPerTerm,
+                                    double sheen_sigma = 0);
 
 /// What a sidecar holds besides the colours.
 struct LutInfo {
