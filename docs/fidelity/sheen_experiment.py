@@ -46,7 +46,7 @@ ap.add_argument("--holdout")
 ap.add_argument("--materials")
 args = ap.parse_args()
 db = open_database(args.holdout or "/work/shared/data/merl_nbrdf")
-mats = args.materials.split(",") if args.materials else (list(db.names()) if args.holdout else SUBSET)
+mats = args.materials.split(",") if args.materials else (list(db.names) if args.holdout else SUBSET)
 mask = fidelity.comparison_mask(64)
 rows = {v: [] for v in VARIANTS}
 for name in mats:
