@@ -524,7 +524,8 @@ class ModelAtSamples {
             for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
               for (int k = 0; k < K_; ++k)
                 g_[std::size_t(s) * L_ + k] = ggx_brdf(model.alphas[k], &set.wi[3 * s], &set.wo[3 * b], model.smith);
-              if (L_ > K_) g_[std::size_t(s) * L_ + K_] = velvet_brdf(model.sheen_sigma, &set.wi[3 * s], &set.wo[3 * b]);
+              if (L_ > K_)
+                g_[std::size_t(s) * L_ + K_] = velvet_brdf(model.sheen_sigma, &set.wi[3 * s], &set.wo[3 * b]);
             }
         },
         1);
