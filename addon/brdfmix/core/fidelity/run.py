@@ -321,6 +321,7 @@ def run_fidelity(
                 "material": name,
                 "created": p["created"],
                 "alphas": [float(x) for x in p["fit"]["alphas"]],
+                "sheen_sigma": float(p["fit"].get("sheen_sigma", 0.0)),
                 "fit_relative_error": float(p["fit"]["error"]),
                 "fit_seconds": round(p["fit_seconds"], 2),
                 "constant_alphas": [float(x) for x in p["const"]["alphas"]],
