@@ -207,13 +207,100 @@ def lut_exr():
     put("lut_exr", "png_magic", b"\x89PNG\r\n\x1a\n" + b"\0" * 32)
 
 
+# ---- Hand-built EXRs (no library: each field as the OpenEXR file layout gives it), for the inputs
+# on which tinyexr 1.0.1 asserts or reads out of bounds unless brdfmix refuses them first.
+def exr_attr(name, type_, value):
+    return name.encode() + b"\0" + type_.encode() + b"\0" + struct.pack("<I", len(value)) + value
+
+
+def exr_header(w, h, compression=0, tiles=None, extra=(), channels=("B", "G", "R"), tiled_bit=None):
+    chlist = b"".join(c.encode() + b"\0" + struct.pack("<iB3xii", 2, 0, 1, 1) for c in channels) + b"\0"
+    box = struct.pack("<4i", 0, 0, w - 1, h - 1)
+    attrs = [
+        exr_attr("channels", "chlist", chlist),
+        exr_attr("compression", "compression", bytes([compression])),
+        exr_attr("dataWindow", "box2i", box),
+        exr_attr("displayWindow", "box2i", box),
+        exr_attr("lineOrder", "lineOrder", b"\0"),
+        exr_attr("pixelAspectRatio", "float", struct.pack("<f", 1.0)),
+        exr_attr("screenWindowCenter", "v2f", struct.pack("<2f", 0.0, 0.0)),
+        exr_attr("screenWindowWidth", "float", struct.pack("<f", 1.0)),
+    ]
+    if tiles is not None:
+        attrs.append(exr_attr("tiles", "tiledesc", struct.pack("<IIB", *tiles)))
+    attrs += list(extra)
+    version = 2 | (0x200 if (tiles is not None if tiled_bit is None else tiled_bit) else 0)
+    return struct.pack("<Ii", 20000630, version) + b"".join(attrs) + b"\0"
+
+
+def exr_tiled(w, h, tile, pixel, coords=None, mode=0, compression=0, extra=(), offsets=None, channels=3):
+    """A one-level tiled EXR of float channels, uncompressed: pixel(x, y, c) gives each value;
+    coords / offsets replace the tile coordinates / offset table the layout would give."""
+    nx, ny = -(-w // tile), -(-h // tile)
+    head = exr_header(w, h, compression, (tile, tile, mode), extra, ("B", "G", "R")[:channels])
+    chunks = []
+    for ty in range(ny):
+        for tx in range(nx):
+            data = b"".join(
+                struct.pack(f"<{tile}f", *(pixel(tx * tile + x, ty * tile + y, c) for x in range(tile)))
+                for y in range(tile)
+                for c in range(channels)  # file order B, G, R: c indexes that order
+            )
+            cx, cy = coords[len(chunks)] if coords else (tx, ty)
+            chunks.append(struct.pack("<5i", cx, cy, 0, 0, len(data)) + data)
+    table_end = len(head) + 8 * len(chunks)
+    starts = [table_end + sum(len(c) for c in chunks[:i]) for i in range(len(chunks))]
+    table = struct.pack(f"<{len(chunks)}Q", *(offsets or starts))
+    return head + table + b"".join(chunks)
+
+
+def exr_value(x, y, c):
+    return 0.25 * c + x / 16.0 + y / 64.0
+
+
+def lut_exr_hostile():
+    """Each of these ended the process (an assert of tinyexr, a division by zero, a wild read or write)
+    before brdfmix refused it; image_io.cpp says which check refuses it."""
+    put("lut_exr", "tiled_8x8_valid", exr_tiled(8, 8, 4, exr_value))
+    put("lut_exr", "tile_level_mode_3", exr_tiled(8, 8, 4, exr_value, mode=3))
+    put("lut_exr", "tile_size_0", exr_header(8, 8, 0, (0, 0, 0)) + b"\0" * 64)
+    put("lut_exr", "tiles_beyond_any_memory", exr_header(1, 1, 0, (8388608, 8388608, 0)) + b"\0" * 64)
+    # A tile whose coordinates put it at (or past) the data window's edge: 0 columns to decode (ZIP
+    # asserts on the empty buffer), or left of the image (the copy into the image writes before it).
+    put("lut_exr", "tile_at_the_edge_zip", exr_tiled(8, 8, 4, exr_value, coords=[(0, 0), (2, 0), (0, 1), (1, 1)],
+                                                     compression=3))
+    put("lut_exr", "tile_left_of_the_image", exr_tiled(8, 8, 4, exr_value, coords=[(0, 0), (-1, 0), (0, 1), (1, 1)]))
+    # An offset of 0 makes tinyexr rebuild the table by walking the tiles, reading wherever their
+    # sizes point; this tile claims 2^31 - 1 bytes.
+    bad_walk = bytearray(exr_tiled(8, 8, 4, exr_value, offsets=[0, 0, 0, 0]))
+    first = len(exr_header(8, 8, 0, (4, 4, 0))) + 32
+    bad_walk[first + 16 : first + 20] = struct.pack("<i", 2**31 - 1)
+    put("lut_exr", "tile_offset_0_walks_off_the_file", bytes(bad_walk))
+    # tinyexr keeps the part type read before an attribute it cannot read (size 0), converts that
+    # header anyway, and asserts: tiledimage before the tiles attribute, or an unknown type.
+    damaged = exr_attr("damaged", "int", b"")
+    put("lut_exr", "tiled_type_before_a_damaged_attribute",
+        exr_header(8, 8, 0, None, [exr_attr("type", "string", b"tiledimage"), damaged], tiled_bit=True)[:-1]
+        + exr_attr("tiles", "tiledesc", struct.pack("<IIB", 4, 4, 0)) + b"\0")
+    put("lut_exr", "bad_type_then_a_damaged_attribute_then_a_good_one",
+        exr_header(8, 8, 0, None, [exr_attr("type", "string", b"deeptile"), damaged,
+                                   exr_attr("type", "string", b"scanlineimage")]))
+    # chunkCount sizes tinyexr's offset table (8 bytes a chunk, zeroed) before any of it is read.
+    put("lut_exr", "chunk_count_2_billion",
+        exr_header(8, 8, 0, None, [exr_attr("chunkCount", "int", struct.pack("<i", 2**31 - 1))]) + b"\0" * 64)
+
+
 if __name__ == "__main__":
+    if sys.argv[1:] == ["lut_exr_hostile"]:  # only these (no oiiotool needed)
+        lut_exr_hostile()
+        sys.exit(0)
     for reader in ("merl", "nbrdf", "lut", "lut_exr"):
         shutil.rmtree(OUT / reader, ignore_errors=True)
     merl()
     nbrdf()
     lut()
     lut_exr()
+    lut_exr_hostile()
     for found in sorted((ROOT / "native" / "fuzz").glob("found/*/*")):  # inputs fuzzing found, kept
         put(found.parent.name, found.name, found.read_bytes())
     for d in sorted(OUT.iterdir()):

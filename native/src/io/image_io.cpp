@@ -158,6 +158,9 @@ void write_exr(const std::string& path, const Image& image) {
 // unknown or contradicts whether the part is tiled (a `tiles` attribute in a file whose version has
 // the tiled bit), and on a `tiles` attribute that is not 9 bytes: checked here first, on the raw
 // attribute list (name\0 type\0 int32 size, value; an empty name ends it), every length bounded.
+// tinyexr converts the header it has read so far even when an attribute fails to parse (a size-0
+// value, an unknown compression...), so the type and tiles state must agree after every attribute,
+// not only at the end: tinyexr may stop at any of them.
 void check_exr_attributes(const std::string& path, const std::vector<unsigned char>& bytes, bool version_tiled) {
   const auto fail = [&](const std::string& why) {
     throw FormatError("cannot read image '" + path + "': " + why + " (save a single-part scanline or tiled EXR)");
@@ -169,8 +172,8 @@ void check_exr_attributes(const std::string& path, const std::vector<unsigned ch
     at += static_cast<std::size_t>(end - begin) + 1;
     return std::string(reinterpret_cast<const char*>(begin), static_cast<std::size_t>(end - begin));
   };
-  std::string type;
-  bool tiled = false;
+  std::string type, type_problem;
+  bool tiled = false, tiled_type_before_tiles = false;
   std::size_t at = 8;  // after the magic number and the version field
   while (true) {
     if (at >= bytes.size()) fail("the header is cut short");
@@ -199,10 +202,92 @@ void check_exr_attributes(const std::string& path, const std::vector<unsigned ch
       tiled = true;
     }
     at += size;
+    // The first disagreement is kept (a damaged attribute later still gets its own message).
+    if (!type.empty() && type_problem.empty()) {
+      if (type != "scanlineimage" && type != "tiledimage")
+        type_problem = "the part type '" + type + "' is not supported";
+      else if (type == "tiledimage" && !tiled)
+        tiled_type_before_tiles = true;
+      else if (type == "scanlineimage" && tiled)
+        type_problem = "the part type '" + type + "' contradicts its tiles attribute";
+    }
   }
-  if (type.empty()) return;
-  if (type != "scanlineimage" && type != "tiledimage") fail("the part type '" + type + "' is not supported");
-  if ((type == "tiledimage") != tiled) fail("the part type '" + type + "' contradicts its tiles attribute");
+  if (!type_problem.empty()) fail(type_problem);
+  if (tiled_type_before_tiles)
+    fail(tiled ? "the part type 'tiledimage' comes before the tiles attribute"
+               : "the part type 'tiledimage' contradicts its tiles attribute");
+}
+
+// What tinyexr 1.0.1's decoder assumes of a parsed header and does not check, checked here before
+// LoadEXRImageFromMemory (each of these asserted, divided by zero or read outside the file):
+//  - chunkCount sizes its scanline offset table (8 zeroed bytes a chunk) before any is read: it must
+//    be the block count the size and compression give, as OpenEXR requires.
+//  - a tiled header: a level mode of 0..2 (3 asserts), tile sizes 1..TINYEXR_DIMENSION_THRESHOLD
+//    (0 divides by zero), every tile of every level decoded at the full tile size within the budget,
+//    an offset table with no empty entry (tinyexr would rebuild it by walking the tiles without
+//    bounds), and each tile's coordinates those of its place in the table (others made it decode 0
+//    columns, which asserts, or place a tile outside the image).
+// The layout comes from tinyexr's own functions (compiled into this file) so it is the one it decodes.
+void check_exr_layout(const std::string& path, const EXRHeader& header, const std::vector<unsigned char>& bytes,
+                      std::size_t max_values) {
+  const auto fail = [&](const std::string& why) { throw FormatError("cannot read image '" + path + "': " + why); };
+  const long long w = (long long)header.data_window.max_x - header.data_window.min_x + 1;
+  const long long h = (long long)header.data_window.max_y - header.data_window.min_y + 1;
+  if (w > TINYEXR_DIMENSION_THRESHOLD || h > TINYEXR_DIMENSION_THRESHOLD)
+    fail("the data window is " + std::to_string(w) + " x " + std::to_string(h) + "; at most " +
+         std::to_string(TINYEXR_DIMENSION_THRESHOLD) + " each way");
+  if (!header.tiled) {
+    if (header.chunk_count <= 0) return;  // tinyexr counts the blocks itself
+    const int lines = header.compression_type == TINYEXR_COMPRESSIONTYPE_ZIP   ? 16
+                      : header.compression_type == TINYEXR_COMPRESSIONTYPE_PIZ ? 32
+                                                                               : 1;
+    const long long blocks = (h + lines - 1) / lines;
+    if (header.chunk_count != blocks)
+      fail("chunkCount is " + std::to_string(header.chunk_count) + "; this image has " + std::to_string(blocks) +
+           " blocks");
+    return;
+  }
+  if (header.tile_level_mode < TINYEXR_TILE_ONE_LEVEL || header.tile_level_mode > TINYEXR_TILE_RIPMAP_LEVELS)
+    fail("unknown tile level mode " + std::to_string(header.tile_level_mode));
+  if (header.tile_size_x < 1 || header.tile_size_y < 1 || header.tile_size_x > TINYEXR_DIMENSION_THRESHOLD ||
+      header.tile_size_y > TINYEXR_DIMENSION_THRESHOLD)
+    fail("tiles of " + std::to_string(header.tile_size_x) + " x " + std::to_string(header.tile_size_y) + " pixels");
+  std::vector<int> nx, ny;
+  tinyexr::PrecalculateTileInfo(nx, ny, &header);
+  tinyexr::OffsetData offsets;
+  tinyexr::InitTileOffsets(offsets, &header, nx, ny);
+  // Every tile of every level, at the full tile size: what tinyexr allocates.
+  double decoded = 0;
+  for (const auto& level : offsets.offsets)
+    for (const auto& row : level) decoded += double(row.size()) * header.tile_size_x * header.tile_size_y;
+  decoded *= header.num_channels;
+  const std::size_t budget = std::max<std::size_t>(max_values, std::size_t(1) << 22);
+  if (decoded > double(budget))
+    fail("its tiles (" + std::to_string(header.tile_size_x) + " x " + std::to_string(header.tile_size_y) +
+         ", every level) decode to " + std::to_string((long long)decoded) + " values; the limit here is " +
+         std::to_string(budget));
+  const std::size_t table_at = 8 + std::size_t(header.header_len);
+  if (table_at > bytes.size()) fail("the header is cut short");
+  const unsigned char* marker = bytes.data() + table_at;
+  ExrError err;
+  if (tinyexr::ReadOffsets(offsets, bytes.data(), marker, bytes.size(), &err.msg) != TINYEXR_SUCCESS)
+    fail(err.text());
+  const auto i32 = [&](std::size_t o) {
+    std::uint32_t v = 0;
+    for (int i = 3; i >= 0; --i) v = (v << 8) | bytes[o + static_cast<std::size_t>(i)];
+    return static_cast<std::int32_t>(v);
+  };
+  for (std::size_t l = 0; l < offsets.offsets.size(); ++l)
+    for (std::size_t dy = 0; dy < offsets.offsets[l].size(); ++dy)
+      for (std::size_t dx = 0; dx < offsets.offsets[l][dy].size(); ++dx) {
+        const tinyexr::tinyexr_uint64 at = offsets.offsets[l][dy][dx];
+        if (at == 0) fail("its tile offset table has an empty entry (brdfmix does not rebuild the table)");
+        if (bytes.size() - at < 20) fail("a tile starts past the end of the file");
+        const std::int32_t tx = i32(std::size_t(at)), ty = i32(std::size_t(at) + 4);
+        if (tx != std::int32_t(dx) || ty != std::int32_t(dy))
+          fail("tile (" + std::to_string(dx) + ", " + std::to_string(dy) + ") of level " + std::to_string(l) +
+               " says it is tile (" + std::to_string(tx) + ", " + std::to_string(ty) + ")");
+      }
 }
 
 Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes, std::size_t max_values) {
@@ -230,6 +315,7 @@ Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes,
                         "' is not half or float (brdfmix reads colour data: save it as half or float)");
     header.requested_pixel_types[c] = TINYEXR_PIXELTYPE_FLOAT;
   }
+  check_exr_layout(path, header, bytes, max_values);
   EXRImage exr;
   InitEXRImage(&exr);
   // tinyexr 1.0.1 frees a failed decode's channel planes only up to exr.num_channels, which it sets

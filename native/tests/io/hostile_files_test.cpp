@@ -247,4 +247,44 @@ TEST(HostileLut, ExrHeadersTinyexrAssertsOnAreTheTypedError) {
                             {"the part type 'oiioftware' is not supported"});
   expect_throw<FormatError>([&] { read_image(dir + "cut_header_after_a_bad_part_type"); },
                             {"cut_header_after_a_bad_part_type", "runs past the end of the file"});
+  // tinyexr stops at an attribute it cannot read (size 0) and converts what it has read: the type
+  // must agree with the tiles attribute after every attribute, not only at the end.
+  expect_throw<FormatError>([&] { read_image(dir + "tiled_type_before_a_damaged_attribute"); },
+                            {"tiled_type_before_a_damaged_attribute",
+                             "the part type 'tiledimage' comes before the tiles attribute"});
+  expect_throw<FormatError>([&] { read_image(dir + "bad_type_then_a_damaged_attribute_then_a_good_one"); },
+                            {"the part type 'deeptile' is not supported"});
+}
+
+// The corpus's hand-built tiled EXR (native/fuzz/make_corpus.py: float B, G, R tiles of 4 x 4, value
+// 0.25 c + x / 16 + y / 64 for file channel c) reads as written, through the tile checks below.
+TEST(HostileLut, AValidTiledExrReadsAsWritten) {
+  const Image img = read_image(std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr/tiled_8x8_valid");
+  ASSERT_EQ(img.width, 8);
+  ASSERT_EQ(img.height, 8);
+  ASSERT_EQ(img.channels, 3);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x)
+      for (int k = 0; k < 3; ++k)  // output R, G, B = file channels 2, 1, 0
+        EXPECT_FLOAT_EQ(img.pixels[(std::size_t(y) * 8 + x) * 3 + k], 0.25f * (2 - k) + x / 16.0f + y / 64.0f)
+            << x << "," << y << "," << k;
+}
+
+// What tinyexr's decoder assumes of a parsed header: each of these asserted, divided by zero, read
+// outside the file or made brdfmix write outside the image, before the layout check.
+TEST(HostileLut, ExrLayoutsTinyexrTrustsAreTheTypedError) {
+  const std::string dir = std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr/";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"tile_level_mode_3", "unknown tile level mode 3"},
+      {"tile_size_0", "tiles of 0 x 0 pixels"},
+      {"tiles_beyond_any_memory", "decode to 211106232532992 values; the limit here is 4194304"},
+      {"tile_at_the_edge_zip", "tile (1, 0) of level 0 says it is tile (2, 0)"},
+      {"tile_left_of_the_image", "tile (1, 0) of level 0 says it is tile (-1, 0)"},
+      {"tile_offset_0_walks_off_the_file", "its tile offset table has an empty entry"},
+      {"chunk_count_2_billion", "chunkCount is 2147483647; this image has 8 blocks"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.first);
+    expect_throw<FormatError>([&] { read_image(dir + c.first, std::size_t(1) << 20); }, {c.first, c.second});
+  }
 }
