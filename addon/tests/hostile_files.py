@@ -187,3 +187,46 @@ def preset_members(folder):
 
     folder = Path(folder)
     return {f"{folder.name}/{p.name}": p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+# --------------------------------------------------------------------------------------------------
+# NBRDF .h5 files
+# --------------------------------------------------------------------------------------------------
+def rewrite_h5(src, dst, hostile, other):
+    """An NBRDF .h5 (src) written again with h5py as dst (its .json copied beside), dense_1's kernel
+    made `hostile`: "external storage", "external link", "virtual", "soft link", "plugin filter", or
+    None (plain); `other` is the file the hostile feature points at."""
+    import os
+    import shutil
+
+    import h5py
+
+    k1 = "dense_1/dense_1/kernel:0"
+    with h5py.File(src, "r") as f:
+        weights = {
+            k: np.asarray(f[k]) for k in [f"dense_{i}/dense_{i}/{w}:0" for i in (1, 2, 3) for w in ("kernel", "bias")]
+        }
+    with h5py.File(dst, "w", libver="earliest") as f:
+        for k, v in weights.items():
+            if k != k1:
+                f.create_dataset(k, data=v)
+        v = weights[k1]
+        if hostile == "external storage":
+            if not os.path.exists(other):
+                with open(other, "wb") as out:
+                    out.write(v.astype("<f4").tobytes())
+            f.create_dataset(k1, shape=v.shape, dtype="<f4", external=[(str(other), 0, v.nbytes)])
+        elif hostile == "external link":
+            f["dense_1/dense_1"]["kernel:0"] = h5py.ExternalLink(str(other), "/w")
+        elif hostile == "virtual":
+            layout = h5py.VirtualLayout(shape=v.shape, dtype="<f4")
+            layout[...] = h5py.VirtualSource(str(other), "/w", shape=v.shape)
+            f.create_virtual_dataset(k1, layout)
+        elif hostile == "soft link":
+            f.create_dataset("elsewhere/kernel", data=v)
+            f["dense_1/dense_1"]["kernel:0"] = h5py.SoftLink("/elsewhere/kernel")
+        elif hostile == "plugin filter":  # a filter libhdf5 would look for as a plugin
+            f.create_dataset(k1, data=v, chunks=v.shape, compression=32123, allow_unknown_filter=True)
+        else:
+            f.create_dataset(k1, data=v)
+    shutil.copy(src.with_suffix(".json"), dst.with_suffix(".json"))

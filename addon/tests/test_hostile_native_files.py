@@ -5,17 +5,16 @@ Each gives one error line and exit status 1. The subprocess timeout only turns a
 failure (it asserts nothing about speed)."""
 
 import os
-import shutil
 import struct
 import subprocess
 import sys
 
-import h5py
 import numpy as np
 import pytest
 
 import brdfmix
 from brdfmix.core.native import native
+from hostile_files import rewrite_h5
 
 HANG = 120  # seconds: a hang guard, far above the time any of these takes
 
@@ -42,39 +41,6 @@ def test_list_folder_with_a_fifo_names_it(tmp_path):
     one_error_line(run("list", tmp_path), "a.binary", "is a FIFO, not a regular file")
 
 
-def _rewrite(src, dst, hostile, other):
-    """alum-bronze's weights written again with h5py, dense_1's kernel made hostile."""
-    k1 = "dense_1/dense_1/kernel:0"
-    with h5py.File(src, "r") as f:
-        weights = {
-            k: np.asarray(f[k]) for k in [f"dense_{i}/dense_{i}/{w}:0" for i in (1, 2, 3) for w in ("kernel", "bias")]
-        }
-    with h5py.File(dst, "w", libver="earliest") as f:
-        for k, v in weights.items():
-            if k != k1:
-                f.create_dataset(k, data=v)
-        v = weights[k1]
-        if hostile == "external storage":
-            if not os.path.exists(other):
-                with open(other, "wb") as out:
-                    out.write(v.astype("<f4").tobytes())
-            f.create_dataset(k1, shape=v.shape, dtype="<f4", external=[(str(other), 0, v.nbytes)])
-        elif hostile == "external link":
-            f["dense_1/dense_1"]["kernel:0"] = h5py.ExternalLink(str(other), "/w")
-        elif hostile == "virtual":
-            layout = h5py.VirtualLayout(shape=v.shape, dtype="<f4")
-            layout[...] = h5py.VirtualSource(str(other), "/w", shape=v.shape)
-            f.create_virtual_dataset(k1, layout)
-        elif hostile == "soft link":
-            f.create_dataset("elsewhere/kernel", data=v)
-            f["dense_1/dense_1"]["kernel:0"] = h5py.SoftLink("/elsewhere/kernel")
-        elif hostile == "plugin filter":  # a filter libhdf5 would look for as a plugin
-            f.create_dataset(k1, data=v, chunks=v.shape, compression=32123, allow_unknown_filter=True)
-        else:
-            f.create_dataset(k1, data=v)
-    shutil.copy(src.with_suffix(".json"), dst.with_suffix(".json"))
-
-
 @pytest.mark.parametrize(
     "hostile, other_is_fifo, message",
     [
@@ -91,7 +57,7 @@ def test_info_refuses_h5_datasets_stored_elsewhere(tmp_path, merl_nbrdf_dir, hos
     if other_is_fifo:
         os.mkfifo(other)
     h5 = tmp_path / "net.h5"
-    _rewrite(merl_nbrdf_dir / "alum-bronze.h5", h5, hostile, other)
+    rewrite_h5(merl_nbrdf_dir / "alum-bronze.h5", h5, hostile, other)
     one_error_line(run("info", h5), "net.h5", message)
     with pytest.raises(brdfmix.FormatError, match=message):
         brdfmix.open_database(h5)
@@ -100,7 +66,7 @@ def test_info_refuses_h5_datasets_stored_elsewhere(tmp_path, merl_nbrdf_dir, hos
 def test_the_rewrite_itself_loads(tmp_path, merl_nbrdf_dir):
     # Without the hostile feature the rewritten file loads: the refusals above are the feature's.
     h5 = tmp_path / "net.h5"
-    _rewrite(merl_nbrdf_dir / "alum-bronze.h5", h5, None, None)
+    rewrite_h5(merl_nbrdf_dir / "alum-bronze.h5", h5, None, None)
     r = run("info", h5)
     assert r.returncode == 0, r.stderr
 
