@@ -15,7 +15,10 @@ HARNESSES="${*:-atlas preset pack}"
 PY="${PYTHON:-$ROOT/.venv/bin/python}"
 "$PY" -c "import atheris" 2>/dev/null || { echo "fuzz_py: atheris is not installed in $PY (tools/setup.sh installs it)" >&2; exit 1; }
 WORK="$(mktemp -d)"
-trap 'rm -rf "$WORK"' EXIT
+# The harnesses' input files and pack libraries: on a RAM file system when there is one (harness.py).
+SCRATCH="$(mktemp -d -p /dev/shm 2>/dev/null || mktemp -d)"
+trap 'rm -rf "$WORK" "$SCRATCH"' EXIT
+export BRDFMIX_FUZZ_TMP="$SCRATCH"
 export BRDFMIX_CACHE_DIR="$WORK/cache"
 export BRDFMIX_FUZZ_PRESET="$ROOT/presets/library/black-rubber"
 status=0

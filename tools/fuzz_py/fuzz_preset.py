@@ -19,9 +19,7 @@ def load(path, folder):
 if __name__ == "__main__":
     if not SEED_FOLDER:
         sys.exit("set BRDFMIX_FUZZ_PRESET to a preset folder (its files besides preset.json are kept)")
-    import tempfile
-
-    root = tempfile.mkdtemp(prefix="brdfmix-fuzz-preset-")
+    root = harness.scratch_folder()
     work = os.path.join(root, "preset")
     shutil.copytree(SEED_FOLDER, work)
     harness.run_in(load, os.path.join(work, presets.PRESET_FILE))

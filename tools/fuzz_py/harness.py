@@ -1,7 +1,10 @@
 """Shared driver of brdfmix's atheris harnesses (tools/fuzz_py.sh): each harness gives a loader that
 reads a path; the fuzzer's bytes are written to one file in a private temp folder and loaded. The
 only acceptable outcome besides success is a brdfmix error (BrdfmixError); anything else (a Python
-exception of another type, a crash, a hang past -timeout, memory past -rss_limit_mb) is a finding."""
+exception of another type, a crash, a hang past -timeout, memory past -rss_limit_mb) is a finding.
+The temp folder is on a RAM file system when there is one (BRDFMIX_FUZZ_TMP, else /dev/shm): on ext4,
+rewriting the input file cost about 2 ms an input (truncating a file flushes it), time spent outside
+the loaders."""
 
 import os
 import sys
@@ -14,9 +17,15 @@ with atheris.instrument_imports(include=["brdfmix"]):
     from brdfmix.core import errors
 
 
+def scratch_folder():
+    """A new private temp folder, on a RAM file system where there is one."""
+    root = os.environ.get("BRDFMIX_FUZZ_TMP") or ("/dev/shm" if os.access("/dev/shm", os.W_OK) else None)
+    return tempfile.mkdtemp(prefix="brdfmix-fuzz-", dir=root)
+
+
 def run(load, file_name):
     """Fuzzes load(path, folder) with path = folder/file_name in a new temp folder."""
-    run_in(load, os.path.join(tempfile.mkdtemp(prefix="brdfmix-fuzz-"), file_name))
+    run_in(load, os.path.join(scratch_folder(), file_name))
 
 
 def run_in(load, path):
