@@ -267,8 +267,11 @@ def lut_exr_hostile():
     put("lut_exr", "tiles_beyond_any_memory", exr_header(1, 1, 0, (8388608, 8388608, 0)) + b"\0" * 64)
     # A tile whose coordinates put it at (or past) the data window's edge: 0 columns to decode (ZIP
     # asserts on the empty buffer), or left of the image (the copy into the image writes before it).
-    put("lut_exr", "tile_at_the_edge_zip", exr_tiled(8, 8, 4, exr_value, coords=[(0, 0), (2, 0), (0, 1), (1, 1)],
-                                                     compression=3))
+    put(
+        "lut_exr",
+        "tile_at_the_edge_zip",
+        exr_tiled(8, 8, 4, exr_value, coords=[(0, 0), (2, 0), (0, 1), (1, 1)], compression=3),
+    )
     put("lut_exr", "tile_left_of_the_image", exr_tiled(8, 8, 4, exr_value, coords=[(0, 0), (-1, 0), (0, 1), (1, 1)]))
     # An offset of 0 makes tinyexr rebuild the table by walking the tiles, reading wherever their
     # sizes point; this tile claims 2^31 - 1 bytes.
@@ -279,15 +282,30 @@ def lut_exr_hostile():
     # tinyexr keeps the part type read before an attribute it cannot read (size 0), converts that
     # header anyway, and asserts: tiledimage before the tiles attribute, or an unknown type.
     damaged = exr_attr("damaged", "int", b"")
-    put("lut_exr", "tiled_type_before_a_damaged_attribute",
+    put(
+        "lut_exr",
+        "tiled_type_before_a_damaged_attribute",
         exr_header(8, 8, 0, None, [exr_attr("type", "string", b"tiledimage"), damaged], tiled_bit=True)[:-1]
-        + exr_attr("tiles", "tiledesc", struct.pack("<IIB", 4, 4, 0)) + b"\0")
-    put("lut_exr", "bad_type_then_a_damaged_attribute_then_a_good_one",
-        exr_header(8, 8, 0, None, [exr_attr("type", "string", b"deeptile"), damaged,
-                                   exr_attr("type", "string", b"scanlineimage")]))
+        + exr_attr("tiles", "tiledesc", struct.pack("<IIB", 4, 4, 0))
+        + b"\0",
+    )
+    put(
+        "lut_exr",
+        "bad_type_then_a_damaged_attribute_then_a_good_one",
+        exr_header(
+            8,
+            8,
+            0,
+            None,
+            [exr_attr("type", "string", b"deeptile"), damaged, exr_attr("type", "string", b"scanlineimage")],
+        ),
+    )
     # chunkCount sizes tinyexr's offset table (8 bytes a chunk, zeroed) before any of it is read.
-    put("lut_exr", "chunk_count_2_billion",
-        exr_header(8, 8, 0, None, [exr_attr("chunkCount", "int", struct.pack("<i", 2**31 - 1))]) + b"\0" * 64)
+    put(
+        "lut_exr",
+        "chunk_count_2_billion",
+        exr_header(8, 8, 0, None, [exr_attr("chunkCount", "int", struct.pack("<i", 2**31 - 1))]) + b"\0" * 64,
+    )
 
 
 if __name__ == "__main__":

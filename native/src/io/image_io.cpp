@@ -270,8 +270,7 @@ void check_exr_layout(const std::string& path, const EXRHeader& header, const st
   if (table_at > bytes.size()) fail("the header is cut short");
   const unsigned char* marker = bytes.data() + table_at;
   ExrError err;
-  if (tinyexr::ReadOffsets(offsets, bytes.data(), marker, bytes.size(), &err.msg) != TINYEXR_SUCCESS)
-    fail(err.text());
+  if (tinyexr::ReadOffsets(offsets, bytes.data(), marker, bytes.size(), &err.msg) != TINYEXR_SUCCESS) fail(err.text());
   const auto i32 = [&](std::size_t o) {
     std::uint32_t v = 0;
     for (int i = 3; i >= 0; --i) v = (v << 8) | bytes[o + static_cast<std::size_t>(i)];

@@ -249,9 +249,9 @@ TEST(HostileLut, ExrHeadersTinyexrAssertsOnAreTheTypedError) {
                             {"cut_header_after_a_bad_part_type", "runs past the end of the file"});
   // tinyexr stops at an attribute it cannot read (size 0) and converts what it has read: the type
   // must agree with the tiles attribute after every attribute, not only at the end.
-  expect_throw<FormatError>([&] { read_image(dir + "tiled_type_before_a_damaged_attribute"); },
-                            {"tiled_type_before_a_damaged_attribute",
-                             "the part type 'tiledimage' comes before the tiles attribute"});
+  expect_throw<FormatError>(
+      [&] { read_image(dir + "tiled_type_before_a_damaged_attribute"); },
+      {"tiled_type_before_a_damaged_attribute", "the part type 'tiledimage' comes before the tiles attribute"});
   expect_throw<FormatError>([&] { read_image(dir + "bad_type_then_a_damaged_attribute_then_a_good_one"); },
                             {"the part type 'deeptile' is not supported"});
 }
