@@ -14,6 +14,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "brdfmix/base/atomic_file.h"
@@ -256,18 +257,23 @@ TEST(HostileLut, ExrHeadersTinyexrAssertsOnAreTheTypedError) {
                             {"the part type 'deeptile' is not supported"});
 }
 
-// The corpus's hand-built tiled EXR (native/fuzz/make_corpus.py: float B, G, R tiles of 4 x 4, value
-// 0.25 c + x / 16 + y / 64 for file channel c) reads as written, through the tile checks below.
-TEST(HostileLut, AValidTiledExrReadsAsWritten) {
-  const Image img = read_image(std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr/tiled_8x8_valid");
-  ASSERT_EQ(img.width, 8);
-  ASSERT_EQ(img.height, 8);
-  ASSERT_EQ(img.channels, 3);
-  for (int y = 0; y < 8; ++y)
-    for (int x = 0; x < 8; ++x)
-      for (int k = 0; k < 3; ++k)  // output R, G, B = file channels 2, 1, 0
-        EXPECT_FLOAT_EQ(img.pixels[(std::size_t(y) * 8 + x) * 3 + k], 0.25f * (2 - k) + x / 16.0f + y / 64.0f)
-            << x << "," << y << "," << k;
+// The corpus's hand-built tiled EXRs (native/fuzz/make_corpus.py: float B, G, R tiles of 4 x 4, edge
+// tiles holding their valid part, value 0.25 c + x / 16 + y / 64 for file channel c; the mipmap's
+// smaller levels add 10 each) read as written, level 0, through the tile checks below.
+TEST(HostileLut, ValidTiledExrsReadAsWritten) {
+  for (const auto& [name, w, h] : {std::tuple<std::string, int, int>{"tiled_8x8_valid", 8, 8},
+                                   std::tuple<std::string, int, int>{"tiled_6x5_mipmap_valid", 6, 5}}) {
+    SCOPED_TRACE(name);
+    const Image img = read_image(std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr/" + name);
+    ASSERT_EQ(img.width, w);
+    ASSERT_EQ(img.height, h);
+    ASSERT_EQ(img.channels, 3);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int k = 0; k < 3; ++k)  // output R, G, B = file channels 2, 1, 0
+          EXPECT_FLOAT_EQ(img.pixels[(std::size_t(y) * w + x) * 3 + k], 0.25f * (2 - k) + x / 16.0f + y / 64.0f)
+              << x << "," << y << "," << k;
+  }
 }
 
 // What tinyexr's decoder assumes of a parsed header: each of these asserted, divided by zero, read
