@@ -271,6 +271,7 @@ def lut_exr_hostile():
     put("lut_exr", "tile_level_mode_3", exr_tiled(8, 8, 4, exr_value, mode=3))
     put("lut_exr", "tile_size_0", exr_header(8, 8, 0, (0, 0, 0)) + b"\0" * 64)
     put("lut_exr", "tiles_beyond_any_memory", exr_header(1, 1, 0, (8388608, 8388608, 0)) + b"\0" * 64)
+    put("lut_exr", "a_million_tiles", exr_header(1100, 1000, 0, (1, 1, 0), channels=("Y",)) + b"\0" * 64)
     # A tile whose coordinates put it at (or past) the data window's edge: 0 columns to decode (ZIP
     # asserts on the empty buffer), or left of the image (the copy into the image writes before it).
     put(

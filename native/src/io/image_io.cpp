@@ -252,20 +252,25 @@ void check_exr_layout(const std::string& path, const EXRHeader& header, const st
   if (header.tile_size_x < 1 || header.tile_size_y < 1 || header.tile_size_x > TINYEXR_DIMENSION_THRESHOLD ||
       header.tile_size_y > TINYEXR_DIMENSION_THRESHOLD)
     fail("tiles of " + std::to_string(header.tile_size_x) + " x " + std::to_string(header.tile_size_y) + " pixels");
-  std::vector<int> nx, ny;
+  std::vector<int> nx, ny;  // tiles across and down, per level
   tinyexr::PrecalculateTileInfo(nx, ny, &header);
-  tinyexr::OffsetData offsets;
-  tinyexr::InitTileOffsets(offsets, &header, nx, ny);
-  // Every tile of every level, at the full tile size: what tinyexr allocates.
-  double decoded = 0;
-  for (const auto& level : offsets.offsets)
-    for (const auto& row : level) decoded += double(row.size()) * header.tile_size_x * header.tile_size_y;
-  decoded *= header.num_channels;
+  // Every tile of every level, at the full tile size: what tinyexr allocates (and a table entry and
+  // an allocation per tile: at most kMaxTiles), counted before its offset table is made.
+  double tiles = 0;
+  for (std::size_t l = 0; l < nx.size(); ++l)
+    for (std::size_t m = 0; m < ny.size(); ++m)
+      if (header.tile_level_mode == TINYEXR_TILE_RIPMAP_LEVELS || l == m) tiles += double(nx[l]) * ny[m];
+  const double kMaxTiles = double(1 << 20);
+  if (tiles > kMaxTiles)
+    fail("it has " + std::to_string((long long)tiles) + " tiles; at most " + std::to_string((long long)kMaxTiles));
+  const double decoded = tiles * header.tile_size_x * header.tile_size_y * header.num_channels;
   const std::size_t budget = std::max<std::size_t>(max_values, std::size_t(1) << 22);
   if (decoded > double(budget))
     fail("its tiles (" + std::to_string(header.tile_size_x) + " x " + std::to_string(header.tile_size_y) +
          ", every level) decode to " + std::to_string((long long)decoded) + " values; the limit here is " +
          std::to_string(budget));
+  tinyexr::OffsetData offsets;
+  tinyexr::InitTileOffsets(offsets, &header, nx, ny);
   const std::size_t table_at = 8 + std::size_t(header.header_len);
   if (table_at > bytes.size()) fail("the header is cut short");
   const unsigned char* marker = bytes.data() + table_at;

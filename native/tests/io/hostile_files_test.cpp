@@ -293,4 +293,8 @@ TEST(HostileLut, ExrLayoutsTinyexrTrustsAreTheTypedError) {
     SCOPED_TRACE(c.first);
     expect_throw<FormatError>([&] { read_image(dir + c.first, std::size_t(1) << 20); }, {c.first, c.second});
   }
+  // 1,100,000 one-pixel tiles: within the image limit, over the tile count (a table entry and an
+  // allocation each in tinyexr).
+  expect_throw<FormatError>([&] { read_image(dir + "a_million_tiles"); },
+                            {"a_million_tiles", "it has 1100000 tiles; at most 1048576"});
 }
