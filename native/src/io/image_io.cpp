@@ -372,9 +372,45 @@ Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes,
   return image;
 }
 
+// stb_image (Debian's, 2022-09) builds a JPEG Huffman table from its 16 code counts without
+// checking that they add up to at most 256 (upstream checks since): a DHT segment claiming more
+// writes past the table (fuzz_lut_exr). Every DHT segment is checked here first, those between
+// progressive scans too, walking the file as stb does (segments by their length; entropy-coded data
+// byte by byte up to the next marker; a table starts wherever the segment has bytes left, and bytes
+// past the end of the file count as 0).
+void check_jpeg_huffman_tables(const std::string& path, const std::vector<unsigned char>& b) {
+  if (b.size() < 2 || b[0] != 0xFF || b[1] != 0xD8) return;  // not a JPEG
+  const auto byte = [&](std::size_t i) -> std::size_t { return i < b.size() ? b[i] : 0; };
+  std::size_t at = 2;
+  while (at + 1 < b.size()) {
+    const unsigned char m = b[at + 1];
+    if (b[at] != 0xFF || m == 0xFF) {  // entropy-coded data, junk or a fill byte
+      ++at;
+      continue;
+    }
+    if (m == 0x00 || m == 0x01 || (m >= 0xD0 && m <= 0xD8)) {  // stuffed zero, TEM, RSTn, SOI: no length
+      at += 2;
+      continue;
+    }
+    if (m == 0xD9) return;  // end of image
+    const std::size_t len = (byte(at + 2) << 8) | byte(at + 3);
+    if (m == 0xC4)
+      for (std::size_t t = at + 4; t < at + 2 + len;) {
+        std::size_t n = 0;
+        for (std::size_t i = 1; i <= 16; ++i) n += byte(t + i);
+        if (n > 256)
+          throw FormatError("cannot read image '" + path + "': a JPEG Huffman table has " + std::to_string(n) +
+                            " codes; at most 256");
+        t += 17 + n;
+      }
+    at += 2 + len;
+  }
+}
+
 Image read_8_or_16_bit(const std::string& path, const std::vector<unsigned char>& bytes, std::size_t max_values) {
   if (bytes.size() > std::size_t(INT32_MAX)) throw FormatError("cannot read image '" + path + "': file too large");
   const int len = int(bytes.size());
+  check_jpeg_huffman_tables(path, bytes);
   int w = 0, h = 0, n = 0;
   if (stbi_info_from_memory(bytes.data(), len, &w, &h, &n)) check_size(path, w, h, n, max_values);
   Image image;
