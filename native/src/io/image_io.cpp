@@ -379,9 +379,12 @@ Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes,
 // byte by byte up to the next marker; a table starts wherever the segment has bytes left, and bytes
 // past the end of the file count as 0).
 void check_jpeg_huffman_tables(const std::string& path, const std::vector<unsigned char>& b) {
-  if (b.size() < 2 || b[0] != 0xFF || b[1] != 0xD8) return;  // not a JPEG
+  // stb takes a JPEG to start with 0xFF, any number of 0xFF fill bytes, then the SOI marker.
+  std::size_t at = 1;
+  while (at < b.size() && b[at] == 0xFF) ++at;
+  if (b.empty() || b[0] != 0xFF || at >= b.size() || b[at] != 0xD8) return;  // not a JPEG
+  ++at;
   const auto byte = [&](std::size_t i) -> std::size_t { return i < b.size() ? b[i] : 0; };
-  std::size_t at = 2;
   while (at + 1 < b.size()) {
     const unsigned char m = b[at + 1];
     if (b[at] != 0xFF || m == 0xFF) {  // entropy-coded data, junk or a fill byte

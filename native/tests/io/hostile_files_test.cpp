@@ -315,4 +315,7 @@ TEST(HostileLut, ExrLayoutsTinyexrTrustsAreTheTypedError) {
   // Not an EXR: a JPEG Huffman table of 1,334 codes, which stb_image writes past its 256 (fuzz_lut_exr).
   expect_throw<FormatError>([&] { read_image(dir + "jpeg_huffman_table_past_256_codes"); },
                             {"jpeg_huffman_table_past_256_codes", "a JPEG Huffman table has 1334 codes; at most 256"});
+  // stb finds a JPEG after 0xFF fill bytes too.
+  expect_throw<FormatError>([&] { read_image(dir + "jpeg_after_fill_bytes_huffman_table_past_256_codes"); },
+                            {"a JPEG Huffman table has 294 codes; at most 256"});
 }
