@@ -14,6 +14,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "brdfmix/base/atomic_file.h"
@@ -247,4 +248,74 @@ TEST(HostileLut, ExrHeadersTinyexrAssertsOnAreTheTypedError) {
                             {"the part type 'oiioftware' is not supported"});
   expect_throw<FormatError>([&] { read_image(dir + "cut_header_after_a_bad_part_type"); },
                             {"cut_header_after_a_bad_part_type", "runs past the end of the file"});
+  // tinyexr stops at an attribute it cannot read (size 0) and converts what it has read: the type
+  // must agree with the tiles attribute after every attribute, not only at the end.
+  expect_throw<FormatError>(
+      [&] { read_image(dir + "tiled_type_before_a_damaged_attribute"); },
+      {"tiled_type_before_a_damaged_attribute", "the part type 'tiledimage' comes before the tiles attribute"});
+  expect_throw<FormatError>([&] { read_image(dir + "bad_type_then_a_damaged_attribute_then_a_good_one"); },
+                            {"the part type 'deeptile' is not supported"});
+}
+
+// The corpus's hand-built tiled EXRs (native/fuzz/make_corpus.py: float B, G, R tiles of 4 x 4, edge
+// tiles holding their valid part, value 0.25 c + x / 16 + y / 64 for file channel c; the mipmap's
+// smaller levels add 10 each) read as written, level 0, through the tile checks below.
+TEST(HostileLut, ValidTiledExrsReadAsWritten) {
+  for (const auto& [name, w, h] : {std::tuple<std::string, int, int>{"tiled_8x8_valid", 8, 8},
+                                   std::tuple<std::string, int, int>{"tiled_6x5_mipmap_valid", 6, 5}}) {
+    SCOPED_TRACE(name);
+    const Image img = read_image(std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr/" + name);
+    ASSERT_EQ(img.width, w);
+    ASSERT_EQ(img.height, h);
+    ASSERT_EQ(img.channels, 3);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int k = 0; k < 3; ++k)  // output R, G, B = file channels 2, 1, 0
+          EXPECT_FLOAT_EQ(img.pixels[(std::size_t(y) * w + x) * 3 + k], 0.25f * (2 - k) + x / 16.0f + y / 64.0f)
+              << x << "," << y << "," << k;
+  }
+}
+
+// The JPEG Huffman-table check walks every segment and scan: JPEGs from other encoders still read
+// (the corpus's jpeg_16x16_baseline, CPython's test image python.jpg, and jpeg_progressive, the
+// progressive thin-white-stripe.jpg of Node.js's documentation).
+TEST(HostileLut, JpegsStillRead) {
+  const std::string dir = std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr/";
+  const Image baseline = read_image(dir + "jpeg_16x16_baseline");
+  EXPECT_EQ(baseline.width, 16);
+  EXPECT_EQ(baseline.height, 16);
+  EXPECT_EQ(baseline.channels, 3);
+  const Image progressive = read_image(dir + "jpeg_progressive");
+  EXPECT_EQ(progressive.width, 493);
+  EXPECT_EQ(progressive.height, 58);
+  EXPECT_EQ(progressive.channels, 3);
+}
+
+// What tinyexr's decoder assumes of a parsed header: each of these asserted, divided by zero, read
+// outside the file or made brdfmix write outside the image, before the layout check.
+TEST(HostileLut, ExrLayoutsTinyexrTrustsAreTheTypedError) {
+  const std::string dir = std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr/";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"tile_level_mode_3", "unknown tile level mode 3"},
+      {"tile_size_0", "tiles of 0 x 0 pixels"},
+      {"tiles_beyond_any_memory", "decode to 211106232532992 values; the limit here is 4194304"},
+      {"tile_at_the_edge_zip", "tile (1, 0) of level 0 says it is tile (2, 0)"},
+      {"tile_left_of_the_image", "tile (1, 0) of level 0 says it is tile (-1, 0)"},
+      {"tile_offset_0_walks_off_the_file", "its tile offset table has an empty entry"},
+      {"chunk_count_2_billion", "chunkCount is 2147483647; this image has 8 blocks"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.first);
+    expect_throw<FormatError>([&] { read_image(dir + c.first, std::size_t(1) << 20); }, {c.first, c.second});
+  }
+  // 1,100,000 one-pixel tiles: within the image limit, over the tile count (a table entry and an
+  // allocation each in tinyexr).
+  expect_throw<FormatError>([&] { read_image(dir + "a_million_tiles"); },
+                            {"a_million_tiles", "it has 1100000 tiles; at most 1048576"});
+  // Not an EXR: a JPEG Huffman table of 1,334 codes, which stb_image writes past its 256 (fuzz_lut_exr).
+  expect_throw<FormatError>([&] { read_image(dir + "jpeg_huffman_table_past_256_codes"); },
+                            {"jpeg_huffman_table_past_256_codes", "a JPEG Huffman table has 1334 codes; at most 256"});
+  // stb finds a JPEG after 0xFF fill bytes too.
+  expect_throw<FormatError>([&] { read_image(dir + "jpeg_after_fill_bytes_huffman_table_past_256_codes"); },
+                            {"a JPEG Huffman table has 294 codes; at most 256"});
 }
