@@ -200,6 +200,62 @@ def test_reduction_sweep_on_merl(Z):
     assert lg["best_error"] == lg["error"].min()
 
 
+def test_reduction_sweep_shortest_path_methods_agree_on_merl(Z):
+    # Dijkstra and Floyd-Warshall are both exact: grids equal to 1e-12 relative (path lengths summed
+    # in another order differ in the last bits), same NaN cells and choices; "auto" at N = 100 is
+    # Floyd-Warshall bit for bit (docs/REPRODUCTION.md was computed with it).
+    kw = {"methods": ["mds", "isomap"], "components": (1, 10), "neighbors": (1, 30)}
+    fw = _native.reduction_sweep(Z, apsp="floyd_warshall", **kw)
+    dj = _native.reduction_sweep(Z, apsp="dijkstra", **kw)
+    auto = _native.reduction_sweep(Z, **kw)
+    for m in kw["methods"]:
+        f, d = fw[m]["error"], dj[m]["error"]
+        assert np.array_equal(np.isnan(f), np.isnan(d)) and np.isnan(f).any()
+        np.testing.assert_allclose(d, f, rtol=1e-12, atol=0)
+        assert (dj[m]["best_components"], dj[m]["best_neighbors"]) == (
+            fw[m]["best_components"],
+            fw[m]["best_neighbors"],
+        )
+        assert np.array_equal(auto[m]["error"], f, equal_nan=True)
+    for h, k in [(10, 30), (3, 8)]:
+        Yp = PCA(n_components=h, svd_solver="full").fit_transform(Z)
+        assert dj["mds"]["error"][h - 1, k - 1] == pytest.approx(scipy_reduction_error(Z, Yp, k), rel=1e-8)
+    with pytest.raises(_native.InvalidArgument, match="bellman"):
+        _native.reduction_sweep(Z, methods=["pca"], apsp="bellman")
+
+
+@pytest.fixture(scope="module")
+def slice_rows(merl_native_slices):
+    """810 real points beyond the automatic switch to Dijkstra (700 nodes): the 90 theta_d rows (270
+    values each) of the first 9 MERL native slices. Their k = 9 graph is disconnected, k = 10 not."""
+    return np.ascontiguousarray(merl_native_slices[1][:9].reshape(810, 270))
+
+
+def csr(X, k):
+    indptr, indices, weights = _native.knn_graph(X, k)
+    return sp.csr_matrix((weights, indices, indptr), shape=(len(X), len(X)))
+
+
+def test_apsp_and_sweep_beyond_the_switch_match_scipy(slice_rows):
+    X = slice_rows
+    ref = shortest_path(csr(X, 10), method="D", directed=False)
+    G = _native.all_pairs_shortest_paths(X, 10)
+    np.testing.assert_allclose(G, ref, rtol=1e-12, atol=0)
+    assert connected_components(csr(X, 9), directed=False)[0] > 1
+    # The sweep at N = 810 ("auto" is Dijkstra) against its Floyd-Warshall and the SciPy oracle.
+    kw = {"methods": ["mds"], "components": (2, 3), "neighbors": (9, 10)}
+    auto = _native.reduction_sweep(X, **kw)["mds"]
+    fw = _native.reduction_sweep(X, apsp="floyd_warshall", **kw)["mds"]
+    assert auto["disconnected_neighbors"] == fw["disconnected_neighbors"] == [9]
+    assert np.isnan(auto["error"][:, 0]).all()
+    np.testing.assert_allclose(auto["error"], fw["error"], rtol=1e-12, atol=0)
+    for h in (2, 3):
+        Y = PCA(n_components=h, svd_solver="full").fit_transform(X)
+        Gt = shortest_path(csr(Y, 10), method="D", directed=False)
+        want = np.abs(ref - Gt).sum(axis=1).max() / np.abs(ref).sum(axis=1).max()
+        assert auto["error"][h - 2, 1] == pytest.approx(want, rel=1e-8)
+
+
 def test_reduction_sweep_cancels(Z):
     with pytest.raises(_native.Cancelled):
         _native.reduction_sweep(Z, methods=["pca"], progress=lambda f, s: f < 0.3)

@@ -182,8 +182,10 @@ void bind_reduction(py::module_& m) {
   m.def(
       "reduction_sweep",
       [](Data X, std::vector<std::string> methods, std::pair<int, int> components, std::pair<int, int> neighbors,
-         std::pair<int, int> lle_components, std::pair<int, int> lle_neighbors, double reg, py::object progress) {
+         std::pair<int, int> lle_components, std::pair<int, int> lle_neighbors, double reg, py::object progress,
+         std::string apsp) {
         ReductionSweepOptions opt;
+        opt.apsp = std::move(apsp);
         opt.methods = std::move(methods);
         std::tie(opt.min_components, opt.max_components) = components;
         std::tie(opt.min_neighbors, opt.max_neighbors) = neighbors;
@@ -203,8 +205,10 @@ void bind_reduction(py::module_& m) {
       py::arg("X"), py::arg("methods") = std::vector<std::string>{"pca", "mds", "isomap", "lle"},
       py::arg("components") = std::make_pair(1, 10), py::arg("neighbors") = std::make_pair(1, 30),
       py::arg("lle_components") = std::make_pair(4, 10), py::arg("lle_neighbors") = std::make_pair(4, 10),
-      py::arg("reg") = 1e-3, py::arg("progress") = py::none(),
-      "The `auto` selection of docs/PIPELINE.md §3. Ranges are inclusive (min, max). Returns {method: {components, "
+      py::arg("reg") = 1e-3, py::arg("progress") = py::none(), py::arg("apsp") = "auto",
+      "The `auto` selection of docs/PIPELINE.md §3. Ranges are inclusive (min, max); apsp: 'auto' (Floyd-Warshall up "
+      "to 700 materials, Dijkstra beyond), 'dijkstra' or 'floyd_warshall' (exact both; last bits differ). Returns "
+      "{method: {components, "
       "neighbors, error (grid, NaN where disconnected), best_components, best_neighbors, best_error, "
       "disconnected_neighbors, disconnected_cells, criterion}}. progress(fraction, status) is called with the GIL "
       "held; returning False raises Cancelled.");

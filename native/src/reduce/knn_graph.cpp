@@ -188,6 +188,84 @@ void dijkstra_into(const KnnGraph& g, int source, double* dist, int* pred, std::
   }
 }
 
+// Distances only, for all-pairs: an indexed 4-ary heap with decrease-key (at most N entries, no
+// stale ones) and the graph's arrays hoisted into locals. On the kNN graphs of a reduction sweep at
+// N = 1,000 this is several times faster than the lazy binary heap above. The distances are the
+// same bit for bit: each is the minimum of dist[u] + w(u, v) over the settled neighbours u, whatever
+// order equal keys leave the heap in.
+struct HeapWork {
+  std::vector<double> key;
+  std::vector<int> node, pos;
+};
+
+void dijkstra_distances(const KnnGraph& g, int source, double* dist, HeapWork& w) {
+  const int n = g.n_nodes;
+  const double inf = std::numeric_limits<double>::infinity();
+  const int* const indptr = g.indptr.data();
+  const int* const indices = g.indices.data();
+  const double* const weights = g.weights.data();
+  w.key.resize(static_cast<std::size_t>(n));
+  w.node.resize(static_cast<std::size_t>(n));
+  w.pos.resize(static_cast<std::size_t>(n));
+  double* const key = w.key.data();
+  int* const node = w.node.data();
+  int* const pos = w.pos.data();
+  std::fill(dist, dist + n, inf);
+  auto sift_up = [&](int i, double k, int v) {
+    while (i > 0) {
+      const int p = (i - 1) >> 2;
+      if (!(k < key[p])) break;
+      key[i] = key[p];
+      node[i] = node[p];
+      pos[node[i]] = i;
+      i = p;
+    }
+    key[i] = k;
+    node[i] = v;
+    pos[v] = i;
+  };
+  int size = 0;
+  dist[source] = 0.0;
+  sift_up(size++, 0.0, source);
+  while (size > 0) {
+    const int u = node[0];
+    const double du = key[0];
+    // Pop: the last entry sifts down from the root.
+    --size;
+    if (size > 0) {
+      const double k = key[size];
+      const int v = node[size];
+      int i = 0;
+      for (;;) {
+        const int c0 = 4 * i + 1;
+        if (c0 >= size) break;
+        const int c1 = std::min(c0 + 4, size);
+        int best = c0;
+        for (int c = c0 + 1; c < c1; ++c)
+          if (key[c] < key[best]) best = c;
+        if (!(key[best] < k)) break;
+        key[i] = key[best];
+        node[i] = node[best];
+        pos[node[i]] = i;
+        i = best;
+      }
+      key[i] = k;
+      node[i] = v;
+      pos[v] = i;
+    }
+    // A settled node is never relaxed again: dist[v] <= du <= du + w.
+    for (int e = indptr[u], e1 = indptr[u + 1]; e < e1; ++e) {
+      const int v = indices[e];
+      const double dv = du + weights[e];
+      if (dv < dist[v]) {
+        const bool queued = dist[v] != inf;
+        dist[v] = dv;
+        sift_up(queued ? pos[v] : size++, dv, v);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void dijkstra(const KnnGraph& g, int source, std::vector<double>* dist, std::vector<int>* predecessors) {
@@ -271,9 +349,9 @@ bool apsp(const KnnGraph& g, Eigen::MatrixXd* G, ApspMethod method, bool paralle
   } else {
     G->resize(n, n);
     auto body = [&](std::size_t s0, std::size_t s1) {
-      std::vector<HeapItem> heap;
+      HeapWork work;
       for (std::size_t s = s0; s < s1; ++s)
-        dijkstra_into(g, static_cast<int>(s), G->col(static_cast<Eigen::Index>(s)).data(), nullptr, heap);
+        dijkstra_distances(g, static_cast<int>(s), G->col(static_cast<Eigen::Index>(s)).data(), work);
     };
     if (parallel)
       parallel_for(static_cast<std::size_t>(n), body, 16);

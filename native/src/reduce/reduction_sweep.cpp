@@ -67,9 +67,17 @@ Eigen::MatrixXd prefix_distances(const Eigen::MatrixXd& Y, int h) {
   return D;
 }
 
-double cell_error(const Eigen::MatrixXd& G, const Eigen::MatrixXi& order, const Eigen::MatrixXd& D, int k) {
+ApspMethod parse_apsp(const std::string& name, int n_points) {
+  if (name == "auto") return apsp_method_for(n_points);
+  if (name == "dijkstra") return ApspMethod::kDijkstra;
+  if (name == "floyd_warshall") return ApspMethod::kFloydWarshall;
+  throw InvalidArgument("unknown shortest-path method '" + name + "'; expected auto, dijkstra or floyd_warshall");
+}
+
+double cell_error(const Eigen::MatrixXd& G, const Eigen::MatrixXi& order, const Eigen::MatrixXd& D, int k,
+                  ApspMethod apsp) {
   Eigen::MatrixXd Gt;
-  if (!try_all_pairs_shortest_paths(knn_graph_from_order(order, D, k), &Gt, ApspMethod::kFloydWarshall)) return kNaN;
+  if (!try_all_pairs_shortest_paths(knn_graph_from_order(order, D, k), &Gt, apsp)) return kNaN;
   return relative_inf_norm_error(G, Gt);
 }
 
@@ -98,6 +106,7 @@ ReductionSweepResult reduction_sweep(const Eigen::Ref<const RowMatrixXd>& X, con
     if (!(opt.reg > 0) || !std::isfinite(opt.reg))
       throw InvalidArgument("reg = " + std::to_string(opt.reg) + " must be a positive number");
   }
+  const ApspMethod apsp = parse_apsp(opt.apsp, n);
   // Work units for progress: original APSPs + one per grid cell + LLE per k.
   const std::vector<int> hs = iota_range(opt.min_components, opt.max_components);
   const std::vector<int> ks = iota_range(opt.min_neighbors, opt.max_neighbors);
@@ -128,10 +137,7 @@ ReductionSweepResult reduction_sweep(const Eigen::Ref<const RowMatrixXd>& X, con
         [&](std::size_t a, std::size_t b) {
           for (std::size_t t = a; t < b; ++t) {
             const auto c = static_cast<std::size_t>(perm[t]);
-            connected[c] =
-                try_all_pairs_shortest_paths(knn_graph_from_order(order, D, ks[c]), &G[c], ApspMethod::kFloydWarshall)
-                    ? 1
-                    : 0;
+            connected[c] = try_all_pairs_shortest_paths(knn_graph_from_order(order, D, ks[c]), &G[c], apsp) ? 1 : 0;
           }
         },
         1);
@@ -190,7 +196,7 @@ ReductionSweepResult reduction_sweep(const Eigen::Ref<const RowMatrixXd>& X, con
               for (std::size_t t = a; t < b; ++t) {
                 const auto c = static_cast<std::size_t>(kperm[t]);
                 if (!connected[c]) continue;
-                const double e = cell_error(G[c], order_h, Dh, ks[c]);
+                const double e = cell_error(G[c], order_h, Dh, ks[c], apsp);
                 grid.error(r, static_cast<Eigen::Index>(c)) = e;
                 if (std::isnan(e)) reduced_disconnected[static_cast<std::size_t>(r * K) + c] = 1;
               }
@@ -209,7 +215,7 @@ ReductionSweepResult reduction_sweep(const Eigen::Ref<const RowMatrixXd>& X, con
               [&](std::size_t a, std::size_t b) {
                 for (std::size_t r = a; r < b; ++r) {
                   const Eigen::MatrixXd Dh = prefix_distances(Y, hs[r]);
-                  const double e = cell_error(G[c], neighbor_order(Dh, ks[c]), Dh, ks[c]);
+                  const double e = cell_error(G[c], neighbor_order(Dh, ks[c]), Dh, ks[c], apsp);
                   grid.error(static_cast<Eigen::Index>(r), t0) = e;
                   if (std::isnan(e)) reduced_disconnected[r * static_cast<std::size_t>(K) + c] = 1;
                 }

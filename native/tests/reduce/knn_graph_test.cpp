@@ -104,6 +104,66 @@ TEST(Dijkstra, AllPairsMatchesFloydWarshallBruteForce) {
   }
 }
 
+// The all-pairs Dijkstra (indexed 4-ary heap) against the brute-force Floyd-Warshall oracle on
+// graphs beyond the automatic switch to Dijkstra (N > kFloydWarshallMaxNodes), and on CSR graphs
+// with what a kNN graph never has: zero weights, equal weights (ties in the heap) and one-way edges.
+// Tolerance: path lengths summed in another order differ in the last bits, so 1e-12 relative.
+TEST(Dijkstra, AllPairsMatchesBruteForceOnLargeAndAwkwardGraphs) {
+  ASSERT_EQ(apsp_method_for(kFloydWarshallMaxNodes), ApspMethod::kFloydWarshall);
+  ASSERT_EQ(apsp_method_for(kFloydWarshallMaxNodes + 1), ApspMethod::kDijkstra);
+  ASSERT_EQ(apsp_method_for(100), ApspMethod::kFloydWarshall);  // the thesis' size keeps its rounding
+  const int n = kFloydWarshallMaxNodes + 50;
+  for (int k : {6}) {  // one k: the O(N^3) oracle costs about a second here
+    const RowMatrixXd X = random_points(n, 4, 300 + k);
+    const Eigen::MatrixXd ref = brute_floyd(brute_adjacency(X, k));
+    ASSERT_TRUE(ref.allFinite()) << "test data must be connected for k=" << k;
+    const Eigen::MatrixXd G = all_pairs_shortest_paths(knn_graph(X, k));
+    EXPECT_LT((G - ref).cwiseAbs().maxCoeff(), 1e-12 * ref.maxCoeff()) << "k=" << k;
+    EXPECT_EQ(G.diagonal().cwiseAbs().maxCoeff(), 0.0);
+  }
+  // A random directed graph with weights from {0, 1, 2} (many ties, zero-length cycles), strongly
+  // connected through the cycle 0 -> 1 -> ... -> m-1 -> 0.
+  std::mt19937_64 rng(77);
+  const int m = 60;
+  std::vector<std::vector<std::pair<int, double>>> out(m);
+  for (int i = 0; i < m; ++i) out[i].emplace_back((i + 1) % m, static_cast<double>(rng() % 3));
+  for (int e = 0; e < 4 * m; ++e) {
+    const int a = static_cast<int>(rng() % m), b = static_cast<int>(rng() % m);
+    out[a].emplace_back(b, static_cast<double>(rng() % 3));
+  }
+  std::vector<int> indptr{0}, indices;
+  std::vector<double> weights;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Constant(m, m, std::numeric_limits<double>::infinity());
+  for (int i = 0; i < m; ++i) {
+    for (auto [j, w] : out[i]) {
+      indices.push_back(j);
+      weights.push_back(w);
+      A(i, j) = std::min(A(i, j), w);
+    }
+    indptr.push_back(static_cast<int>(indices.size()));
+  }
+  const KnnGraph g = graph_from_csr(m, indptr, indices, weights);
+  const Eigen::MatrixXd ref = brute_floyd(A);
+  for (ApspMethod method : {ApspMethod::kDijkstra, ApspMethod::kFloydWarshall})
+    EXPECT_EQ(all_pairs_shortest_paths(g, method), ref);  // small integers: exact in any order
+  // Row s equals the single-source Dijkstra (the lazy binary heap) bit for bit.
+  const Eigen::MatrixXd G = all_pairs_shortest_paths(knn_graph(random_points(200, 6, 9), 5));
+  for (int s : {0, 57, 199}) {
+    std::vector<double> d;
+    dijkstra(knn_graph(random_points(200, 6, 9), 5), s, &d);
+    for (int t = 0; t < 200; ++t) ASSERT_EQ(G(s, t), d[static_cast<std::size_t>(t)]) << s << " " << t;
+  }
+}
+
+TEST(Dijkstra, OneWayGraphIsDisconnectedForAllPairs) {
+  // 0 -> 1 -> 2 and back only from 2 to 1: one component, not strongly connected.
+  const KnnGraph g = graph_from_csr(3, {0, 1, 2, 3}, {1, 2, 1}, {1.0, 1.0, 1.0});
+  Eigen::MatrixXd G;
+  EXPECT_FALSE(try_all_pairs_shortest_paths(g, &G, ApspMethod::kDijkstra));
+  EXPECT_FALSE(try_all_pairs_shortest_paths(g, &G, ApspMethod::kFloydWarshall));
+  EXPECT_THROW(all_pairs_shortest_paths(g), GeometryError);
+}
+
 TEST(Dijkstra, ShortestPathIsAValidPathOfTheOptimalLength) {
   const RowMatrixXd X = random_points(40, 3, 5);
   const KnnGraph g = knn_graph(X, 3);

@@ -123,6 +123,39 @@ TEST(ReductionSweep, ReportsProgressAndCancels) {
   EXPECT_EQ(calls, 3);
 }
 
+// Dijkstra and Floyd-Warshall give the same grids up to rounding (1e-12 relative: path lengths
+// summed in another order) and the same choices; "auto" at 40 points is Floyd-Warshall bit for bit.
+TEST(ReductionSweep, ShortestPathMethodsAgree) {
+  const RowMatrixXd X = test_data(true);
+  ReductionSweepOptions o = small_grid();
+  o.methods = {"pca", "mds", "isomap"};
+  o.apsp = "floyd_warshall";
+  const ReductionSweepResult f = reduction_sweep(X, o);
+  o.apsp = "dijkstra";
+  const ReductionSweepResult d = reduction_sweep(X, o);
+  o.apsp = "auto";
+  const ReductionSweepResult a = reduction_sweep(X, o);
+  for (std::size_t m = 0; m < f.grids.size(); ++m) {
+    const ReductionGrid &gf = f.grids[m], &gd = d.grids[m], &ga = a.grids[m];
+    ASSERT_EQ(gf.error.rows(), gd.error.rows());
+    for (Eigen::Index i = 0; i < gf.error.size(); ++i) {
+      const double x = gf.error(i), y = gd.error(i);
+      ASSERT_EQ(std::isnan(x), std::isnan(y)) << gf.method << " cell " << i;
+      if (!std::isnan(x)) {
+        EXPECT_NEAR(x, y, 1e-12 * x) << gf.method << " cell " << i;
+      }
+      EXPECT_TRUE(ga.error(i) == x || (std::isnan(x) && std::isnan(ga.error(i)))) << gf.method << " cell " << i;
+    }
+    EXPECT_FALSE(gf.disconnected_neighbors.empty());  // the far cluster: the test covers NaN columns
+    EXPECT_EQ(gf.disconnected_neighbors, gd.disconnected_neighbors);
+    EXPECT_EQ(gf.disconnected_cells, gd.disconnected_cells);
+    EXPECT_EQ(gf.best_components, gd.best_components);
+    EXPECT_EQ(gf.best_neighbors, gd.best_neighbors);
+  }
+  o.apsp = "bellman";
+  EXPECT_THROW(reduction_sweep(X, o), InvalidArgument);
+}
+
 TEST(ReductionSweep, BadInputIsRejected) {
   const RowMatrixXd X = test_data(false);  // 36 points
   ReductionSweepOptions o = small_grid();

@@ -73,10 +73,22 @@ ShortestPath shortest_path(const KnnGraph& g, int source, int target);
 /// How all-pairs shortest paths are computed. Both are exact; they differ only in rounding
 /// (~1e-15 relative) because path lengths are summed in a different order.
 enum class ApspMethod {
-  kDijkstra,       ///< Dijkstra from every node (binary heap), O(N E log N); sources in parallel
+  kDijkstra,       ///< Dijkstra from every node (indexed 4-ary heap), O(N E log N); sources in parallel
   kFloydWarshall,  ///< dense O(N^3) with a vectorisable inner loop: faster for the small, fairly
-                   ///< dense graphs of a reduction sweep (N ~ 100), used there; single-threaded
+                   ///< dense graphs of a reduction sweep (N ~ 100); single-threaded
 };
+
+/// Largest graph the automatic choice gives to Floyd-Warshall. Measured on kNN graphs (k = 8..30,
+/// CPU time, docs/BENCHMARKS.md): its vectorised O(N^3) loop is faster up to N ~ 500-700 (and the
+/// thesis' N = 100 keeps the rounding docs/REPRODUCTION.md was computed with); at N = 1,000 the
+/// pass no longer fits in cache and Dijkstra from every node is 1.4-2.6x faster.
+constexpr int kFloydWarshallMaxNodes = 700;
+
+/// The automatic choice: Floyd-Warshall up to kFloydWarshallMaxNodes nodes, Dijkstra beyond.
+/// Depends only on the node count, so a database of a given size always takes the same path.
+inline ApspMethod apsp_method_for(int n_nodes) {
+  return n_nodes <= kFloydWarshallMaxNodes ? ApspMethod::kFloydWarshall : ApspMethod::kDijkstra;
+}
 
 /// All-pairs shortest-path distances. Throws GeometryError naming k and the number of
 /// components when the graph is disconnected.

@@ -6,7 +6,7 @@
 //
 // Cost: the data is read once (centred Gram matrix); PCA and MDS are one eigen-decomposition each
 // (the h-dimensional embedding is the first h columns), Isomap one APSP + eigen-decomposition per
-// k, the original-space APSP once per k; grid cells run in parallel.
+// k, the original-space APSP once per k; grid cells run in parallel (each APSP on one thread).
 #include <Eigen/Dense>
 #include <string>
 #include <utility>
@@ -25,6 +25,10 @@ struct ReductionSweepOptions {
   int lle_min_components = 4, lle_max_components = 10;
   int lle_min_neighbors = 4, lle_max_neighbors = 10;
   double reg = 1e-3;  ///< LLE regularisation
+  /// All-pairs shortest paths of the kNN graphs: "auto" (apsp_method_for(N): Floyd-Warshall up to
+  /// 700 materials, Dijkstra beyond), "dijkstra" or "floyd_warshall". Exact either way; the
+  /// errors differ only in the last bits.
+  std::string apsp = "auto";
 };
 
 /// One method's grid and its choice.
