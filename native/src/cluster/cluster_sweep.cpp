@@ -88,6 +88,8 @@ ClusterSweepResult cluster_sweep(const Eigen::Ref<const RowMatrixXd>& X, const C
   km.random_state = options.random_state;
   km.refine = options.refine;
 
+  // PAM's BUILD for k is a prefix of BUILD for k_max: one greedy pass (k_max N^2) serves every k.
+  const std::vector<Eigen::Index> build = kmedoids_build(D, k_max);
   // Parallel over k in batches; progress and cancellation are handled on this thread between
   // batches, so the callback is never called concurrently.
   const Eigen::Index batch = std::max<Eigen::Index>(1, 2 * static_cast<Eigen::Index>(worker_count()));
@@ -103,7 +105,7 @@ ClusterSweepResult cluster_sweep(const Eigen::Ref<const RowMatrixXd>& X, const C
             r.kmeans_labels.row(t) = p.labels.transpose();
             r.kmeans_inertia(t) = p.inertia;
             r.kmeans_silhouette(t) = score(p.labels);
-            const KMedoidsResult m = kmedoids(D, k);
+            const KMedoidsResult m = kmedoids_from_build(D, build, k);
             r.kmedoids_labels.row(t) = m.labels.transpose();
             r.kmedoids_cost(t) = m.total_cost;
             r.kmedoids_silhouette(t) = score(m.labels);

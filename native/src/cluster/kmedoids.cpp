@@ -47,16 +47,17 @@ void assign(const Eigen::MatrixXd& D, const std::vector<Index>& medoids, Assignm
 
 }  // namespace
 
-KMedoidsResult kmedoids(const Eigen::MatrixXd& D, int n_clusters, int max_iter) {
-  check_distance_matrix(D, "k-medoids distance matrix");
-  const Index n = D.rows();
+namespace {
+
+void check_k(Index n, int n_clusters) {
   if (n < 1) throw InvalidArgument("k-medoids needs at least 1 material, got 0");
   if (n_clusters < 1 || n_clusters > n)
     throw InvalidArgument("k-medoids n_clusters must be in [1, " + std::to_string(n) + "] for " + std::to_string(n) +
                           " materials, got " + std::to_string(n_clusters));
-  if (max_iter < 0) throw InvalidArgument("k-medoids max_iter must be >= 0, got " + std::to_string(max_iter));
-  const Index k = n_clusters;
+}
 
+std::vector<Index> build_order(const Eigen::MatrixXd& D, Index k) {
+  const Index n = D.rows();
   // BUILD: the most central material, then greedily the material that lowers the cost most.
   std::vector<Index> medoids;
   std::vector<char> is_medoid(static_cast<std::size_t>(n), 0);
@@ -88,6 +89,40 @@ KMedoidsResult kmedoids(const Eigen::MatrixXd& D, int n_clusters, int max_iter) 
     medoids.push_back(pick);
     is_medoid[static_cast<std::size_t>(pick)] = 1;
     d_near = d_near.cwiseMin(D.col(pick));
+  }
+  return medoids;
+}
+
+}  // namespace
+
+std::vector<Eigen::Index> kmedoids_build(const Eigen::MatrixXd& D, int n_clusters) {
+  check_distance_matrix(D, "k-medoids distance matrix");
+  check_k(D.rows(), n_clusters);
+  return build_order(D, n_clusters);
+}
+
+KMedoidsResult kmedoids(const Eigen::MatrixXd& D, int n_clusters, int max_iter) {
+  check_distance_matrix(D, "k-medoids distance matrix");
+  check_k(D.rows(), n_clusters);
+  if (max_iter < 0) throw InvalidArgument("k-medoids max_iter must be >= 0, got " + std::to_string(max_iter));
+  return kmedoids_from_build(D, build_order(D, n_clusters), n_clusters, max_iter);
+}
+
+KMedoidsResult kmedoids_from_build(const Eigen::MatrixXd& D, const std::vector<Eigen::Index>& build, int n_clusters,
+                                   int max_iter) {
+  const Index n = D.rows();
+  check_k(n, n_clusters);
+  if (max_iter < 0) throw InvalidArgument("k-medoids max_iter must be >= 0, got " + std::to_string(max_iter));
+  if (static_cast<Index>(build.size()) < n_clusters)
+    throw InvalidArgument("the BUILD order holds " + std::to_string(build.size()) +
+                          " medoids, fewer than n_clusters = " + std::to_string(n_clusters));
+  const Index k = n_clusters;
+  std::vector<Index> medoids(build.begin(), build.begin() + k);
+  std::vector<char> is_medoid(static_cast<std::size_t>(n), 0);
+  for (Index m : medoids) {
+    if (m < 0 || m >= n || is_medoid[static_cast<std::size_t>(m)])
+      throw InvalidArgument("the BUILD order is not a list of distinct materials");
+    is_medoid[static_cast<std::size_t>(m)] = 1;
   }
 
   // SWAP. For candidate h and each material o (nearest medoid distance n_o, second s_o), the cost

@@ -107,6 +107,44 @@ TEST(KMedoids, LabelsPointToTheNearestMedoidAndMedoidsAreSorted) {
   EXPECT_EQ(kmedoids(D, 3).labels, r.labels);  // deterministic
 }
 
+TEST(KMedoids, BuildOrderIsGreedyAndItsPrefixesGiveEveryK) {
+  // BUILD against a brute-force greedy (each step: the material whose addition gives the lowest
+  // cost, recomputed from scratch), and PAM from a prefix of the largest k's BUILD equal to PAM for
+  // that k bit for bit (what the cluster sweep relies on).
+  const Eigen::MatrixXd D = pairwise_distances(brdfmix_test::uniform(40, 3, 0, 1, 8));
+  const std::vector<Eigen::Index> build = kmedoids_build(D, 12);
+  ASSERT_EQ(build.size(), 12u);
+  std::vector<int> greedy;
+  for (int step = 0; step < 12; ++step) {
+    int pick = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (int h = 0; h < 40; ++h) {
+      if (std::find(greedy.begin(), greedy.end(), h) != greedy.end()) continue;
+      std::vector<int> trial = greedy;
+      trial.push_back(h);
+      const double c = cost_of(D, trial);
+      if (c < best) {
+        best = c;
+        pick = h;
+      }
+    }
+    greedy.push_back(pick);
+    EXPECT_EQ(build[static_cast<std::size_t>(step)], pick) << "step " << step;
+  }
+  for (int k = 1; k <= 12; ++k) {
+    const KMedoidsResult a = kmedoids(D, k), b = kmedoids_from_build(D, build, k);
+    EXPECT_EQ(a.medoid_indices, b.medoid_indices) << "k " << k;
+    EXPECT_EQ(a.labels, b.labels) << "k " << k;
+    EXPECT_EQ(a.total_cost, b.total_cost) << "k " << k;
+    EXPECT_EQ(a.n_iter, b.n_iter) << "k " << k;
+  }
+  EXPECT_THROW(kmedoids_from_build(D, build, 13), InvalidArgument);  // the order is too short
+  std::vector<Eigen::Index> twice = build;
+  twice[1] = twice[0];
+  EXPECT_THROW(kmedoids_from_build(D, twice, 3), InvalidArgument);
+  EXPECT_THROW(kmedoids_build(D, 41), InvalidArgument);
+}
+
 TEST(KMedoids, BadInputThrowsInvalidArgument) {
   const Eigen::MatrixXd D = pairwise_distances(brdfmix_test::uniform(6, 2, 0, 1, 1));
   EXPECT_THROW(kmedoids(D, 0), InvalidArgument);
