@@ -11,7 +11,8 @@
      refit), vs sampling on first use;
   4. Atlas(auto=True).fit on builtin:N (default 1000): wall, CPU and peak RSS in a child process, with
      the bounded cluster sweep vs the previous full sweep (k = 2..N-1) on the same features (two
-     minutes of it, the rest extrapolated, unless --full-old-sweep);
+     minutes of it, the rest extrapolated, unless --full-old-sweep), and its reduction sweep with
+     Dijkstra's shortest paths vs the previous Floyd-Warshall ones;
   5. the first locate in a 300-member creation space in 10-D (no triangulation can be built there).
 
 Usage: python native/bench/bench_instant.py [--builtin N] [--skip-builtin] [--full-old-sweep]
@@ -184,6 +185,13 @@ base = db.slices("native")
 X = np.asarray(base.X[:, base.common_valid_features()], dtype=np.float64)
 Z = np.ascontiguousarray(native.normalize_features(X, method="zscore"))
 t0 = time.perf_counter(); native.cluster_sweep(Z, k_max=0); res["sweep_new_s"] = time.perf_counter() - t0
+# The fit's reduction sweep (mds, h = 1..10 x k = 1..30) with its shortest paths (Dijkstra beyond 700
+# materials) and with the previous ones (Floyd-Warshall for every graph); CPU time as well, for the load.
+from brdfmix.core.atlas import _sweep_ranges
+for apsp in ("auto", "floyd_warshall"):
+    t0, c0 = time.perf_counter(), time.process_time()
+    native.reduction_sweep(Z, methods=["mds"], apsp=apsp, **_sweep_ranges(n))
+    res[f"reduce_{apsp}_s"], res[f"reduce_{apsp}_cpu"] = time.perf_counter() - t0, time.process_time() - c0
 # The previous sweep, within a time budget unless old: the time of each k, the rest extrapolated
 # linearly in k (k-means and PAM cost grows with k).
 stamps = []
@@ -226,6 +234,11 @@ def section_builtin(n, old, budget):
         f"{r['peak_rss_gb']:.2f} GB (slices first: {r['slices_s']:.1f} s, cached after), k = {r['k']}, h = {r['h']}; "
         f"its cluster sweep k = 2..{bound}: {r['sweep_new_s']:.1f} s | previous sweep k = 2..{n - 1}: "
         f"{r['sweep_old_s']:.0f} s ({how}) | sweep {r['sweep_old_s'] / r['sweep_new_s']:.1f}x; target < 60 s, < 4 GB |"
+    )
+    a, f = (r["reduce_auto_s"], r["reduce_auto_cpu"]), (r["reduce_floyd_warshall_s"], r["reduce_floyd_warshall_cpu"])
+    print(
+        f"| its reduction sweep (mds, h = 1..10 x k = 1..30), Dijkstra APSP | {a[0]:.1f} s wall ({a[1]:.1f} s CPU) | "
+        f"Floyd-Warshall APSP {f[0]:.1f} s wall ({f[1]:.1f} s CPU) | {f[0] / a[0]:.1f}x wall, {f[1] / a[1]:.1f}x CPU |"
     )
 
 
