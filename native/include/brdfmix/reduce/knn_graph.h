@@ -78,10 +78,10 @@ enum class ApspMethod {
                    ///< dense graphs of a reduction sweep (N ~ 100); single-threaded
 };
 
-/// Largest graph the automatic choice gives to Floyd-Warshall. Measured on kNN graphs (k = 8..30,
-/// CPU time, docs/BENCHMARKS.md): its vectorised O(N^3) loop is faster up to N ~ 500-700 (and the
-/// thesis' N = 100 keeps the rounding docs/REPRODUCTION.md was computed with); at N = 1,000 the
-/// pass no longer fits in cache and Dijkstra from every node is 1.4-2.6x faster.
+/// Largest graph the automatic choice gives to Floyd-Warshall. Measured on kNN graphs (bench_apsp:
+/// k = 8 and 30, thread CPU time, docs/BENCHMARKS.md): its vectorised O(N^3) loop is faster up to
+/// N ~ 700 (and the thesis' N = 100 keeps the rounding docs/REPRODUCTION.md was computed with); at
+/// N = 1,000 the pass no longer stays in cache and Dijkstra from every node is 1.05-1.9x faster.
 constexpr int kFloydWarshallMaxNodes = 700;
 
 /// The automatic choice: Floyd-Warshall up to kFloydWarshallMaxNodes nodes, Dijkstra beyond.
