@@ -31,7 +31,9 @@ def modal(op, ev):
 
 
 def operator_state(material):
-    return SimpleNamespace(_pick=triangle_ui.TrianglePick(material, REGION), _finish=lambda context: None, report=Reports())
+    return SimpleNamespace(
+        _pick=triangle_ui.TrianglePick(material, REGION), _finish=lambda context: None, report=Reports()
+    )
 
 
 @pytest.fixture
@@ -76,7 +78,9 @@ def test_click_drag_keep_and_escape_restore_the_material(registered, tmp_path):
     assert (s.weight_a, s.weight_b) == (0.0, 0.0)  # the sliders follow
     props.flush_live()
     assert api.material_info(material)["point_weights"] == [0.0, 0.0, 1.0]
-    assert api.material_info(material)["weights"] == pytest.approx(atlas.create_among(TRIANGLE, [0, 0, 1])[2]["weights"])
+    assert api.material_info(material)["weights"] == pytest.approx(
+        atlas.create_among(TRIANGLE, [0, 0, 1])[2]["weights"]
+    )
     assert modal(op, event("MOUSEMOVE", "NOTHING", weights=(0.2, 0.2, 0.6))) == {"RUNNING_MODAL"}
     assert modal(op, event("TIMER", "NOTHING", weights=(0.2, 0.2, 0.6))) == {"PASS_THROUGH"}
     assert modal(op, event("LEFTMOUSE", "RELEASE", weights=(0.2, 0.2, 0.6))) == {"FINISHED"}
@@ -99,7 +103,9 @@ def test_click_drag_keep_and_escape_restore_the_material(registered, tmp_path):
     assert modal(op, event("ESC", "PRESS", corner=0)) == {"CANCELLED"}
     props.flush_live()
     info = api.material_info(material)
-    assert info["point_weights"] == pytest.approx([0.2, 0.2, 0.6]) and (s.weight_a, s.weight_b) == pytest.approx((0.2, 0.2))
+    assert info["point_weights"] == pytest.approx([0.2, 0.2, 0.6]) and (s.weight_a, s.weight_b) == pytest.approx(
+        (0.2, 0.2)
+    )
     np.testing.assert_allclose(lut_pixels(material), kept, atol=1e-6)
 
     # Renders differently from the material at A.
@@ -119,7 +125,9 @@ def test_draw_callback_draws_the_core_draw_list(registered, monkeypatch):
     monkeypatch.setattr(triangle_ui, "draw_batches", lambda batches, texts: drawn.append((batches, texts)))
     pick.draw()
     corners = triangle.layout(REGION.width, REGION.height)
-    assert drawn == [triangle.draw_list(corners, (0.5, 0.3, 0.2), ["gold-polished", "red-plastic-glossy +1", "white-fabric-felt"])]
+    assert drawn == [
+        triangle.draw_list(corners, (0.5, 0.3, 0.2), ["gold-polished", "red-plastic-glossy +1", "white-fabric-felt"])
+    ]
     monkeypatch.undo()
     import gpu
 
@@ -139,7 +147,9 @@ def test_draw_callback_draws_the_core_draw_list(registered, monkeypatch):
         fb.clear(color=(0.0, 0.0, 0.0, 0.0))
         with gpu.matrix.push_pop(), gpu.matrix.push_pop_projection():
             gpu.matrix.load_matrix(Matrix.Identity(4))
-            gpu.matrix.load_projection_matrix(Matrix(((2 / w, 0, 0, -1), (0, 2 / h, 0, -1), (0, 0, 1, 0), (0, 0, 0, 1))))
+            gpu.matrix.load_projection_matrix(
+                Matrix(((2 / w, 0, 0, -1), (0, 2 / h, 0, -1), (0, 0, 1, 0), (0, 0, 0, 1)))
+            )
             pick.draw()
         pixels = np.array(fb.read_color(0, 0, w, h, 4, 0, "FLOAT").to_list(), dtype=np.float32).reshape(h, w, 4)
     offscreen.free()

@@ -28,9 +28,7 @@ def test_triangle_draws_and_takes_clicks_in_the_blender_ui(tmp_path):
     env.setdefault("BRDFMIX_CACHE_DIR", str(tmp_path / "cache"))
     screen = f"-screen 0 {WIDTH}x{HEIGHT}x24"
     command = [xvfb, "-a", "-s", screen, blender, "--factory-startup", "--enable-event-simulate", "--python"]
-    proc = subprocess.run(
-        [*command, str(SCRIPT), "--", str(out)], capture_output=True, text=True, timeout=900, env=env
-    )
+    proc = subprocess.run([*command, str(SCRIPT), "--", str(out)], capture_output=True, text=True, timeout=900, env=env)
     output = proc.stdout + proc.stderr
     print(output[-3000:])
     assert proc.returncode == 0, output[-6000:]

@@ -276,7 +276,9 @@ def _sequence_mode(args):
         if args.points is None or args.from_weights is None or args.to_weights is None:
             raise InvalidArgument("--points, --from-weights and --to-weights go together: one weight per point in each")
         if args.route != "segment":
-            raise InvalidArgument("--route applies to --a/--b, not to --points (the steps go straight between the weights)")
+            raise InvalidArgument(
+                "--route applies to --a/--b, not to --points (the steps go straight between the weights)"
+            )
     elif args.a is None or args.b is None:
         raise InvalidArgument("give --a and --b (or --points with --from-weights and --to-weights)")
     return among

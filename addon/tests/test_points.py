@@ -198,11 +198,17 @@ def test_a_recipes_entry_among_points_is_create_among_and_rederives(tmp_path):
     (p,) = presets.build_library(db, dict(recipes, presets=[entry]), tmp_path)
     ip = p.recipe["interest_points"]
     assert ip["weights"] == [0.5, 0.25, 0.25] and "t" not in p.recipe
-    assert ip["points"] == [{"gold-polished": 1.0}, {"silver-polished": 0.5, "platinum-polished": 0.5}, {"copper-polished": 1.0}]
+    assert ip["points"] == [
+        {"gold-polished": 1.0},
+        {"silver-polished": 0.5, "platinum-polished": 0.5},
+        {"copper-polished": 1.0},
+    ]
     _, _, info = Atlas(**recipes["atlas"]).fit(db).create_among(points, [2, 1, 1])
     assert p.meta["weights"] == pytest.approx(info["weights"]) and p.meta["simplex"] == info["simplex"]
     assert presets.verify(p, db).identical
-    shown = subprocess.run([sys.executable, "-m", "brdfmix", "presets", "show", str(p.path)], capture_output=True, text=True)
+    shown = subprocess.run(
+        [sys.executable, "-m", "brdfmix", "presets", "show", str(p.path)], capture_output=True, text=True
+    )
     assert "points [{'gold-polished': 1.0}" in shown.stdout
 
 

@@ -106,12 +106,17 @@ def test_cli_sequence_among_points(atlas, db, merl_nbrdf_dir, tmp_path, capsys):
     assert summary["recipe"]["interest_points"]["weights"] == [1.0, 0.0, 0.0]
     assert sorted(p.name for p in out.iterdir() if p.suffix == ".png") == ["map.png", "rmse.png", "strip.png"]
     for bad, words in (
-        (["--points", *names, "--from-weights", "1", "1", "1"], "--points, --from-weights and --to-weights go together"),
-        ([*args[len(common):], "--a", "nylon"], "not both"),
-        ([*args[len(common):], "--route", "path"], "--route applies to --a/--b"),
-        (["--points", *names, "--from-weights", "1", "1", "--to-weights", "1", "1", "1"],
-         "--from-weights: 3 interest points but 2 weights"),
-        ([*args[len(common):], "--adaptive"], "adaptive sequences need --max-rmse > 0"),
+        (
+            ["--points", *names, "--from-weights", "1", "1", "1"],
+            "--points, --from-weights and --to-weights go together",
+        ),
+        ([*args[len(common) :], "--a", "nylon"], "not both"),
+        ([*args[len(common) :], "--route", "path"], "--route applies to --a/--b"),
+        (
+            ["--points", *names, "--from-weights", "1", "1", "--to-weights", "1", "1", "1"],
+            "--from-weights: 3 interest points but 2 weights",
+        ),
+        ([*args[len(common) :], "--adaptive"], "adaptive sequences need --max-rmse > 0"),
         ([], "give --a and --b"),
     ):
         assert main([*common, *bad, "-o", str(tmp_path / "bad")]) == 1

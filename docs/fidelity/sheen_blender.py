@@ -32,7 +32,11 @@ for sheen in (False, True):
         sheen=sheen,
     )
     result["sheen" if sheen else "ggx"] = {"rows": r["rows"], "seconds": time.perf_counter() - t}
-keys = ["fit_cycles_vs_measured_delta_e_mean", "fit_cycles_vs_measured_env_delta_e_mean", "cycles_vs_fitted_model_delta_e_mean"]
+keys = [
+    "fit_cycles_vs_measured_delta_e_mean",
+    "fit_cycles_vs_measured_env_delta_e_mean",
+    "cycles_vs_fitted_model_delta_e_mean",
+]
 print("| material | dE GGX | dE sheen | env dE GGX | env dE sheen | bridge dE GGX | bridge dE sheen |")
 for i, m in enumerate(mats):
     g, s = result["ggx"]["rows"][i], result["sheen"]["rows"][i]

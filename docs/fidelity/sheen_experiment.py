@@ -86,7 +86,9 @@ med = {vr: {k: float(np.median([r[k] for r in rs])) for k in rs[0]} for vr, rs i
 p90 = {vr: float(np.percentile([r["env_delta_e_mean"] for r in rs], 90)) for vr, rs in rows.items()}
 if args.out:
     json.dump({"materials": mats, "medians": med, "rows": rows}, open(args.out, "w"), indent=1)
-print("| variant | dE (4 setups) | env dE | p90 env dE | sun30 dE | rel RMSE | albedo ring | fit CPU | live refit CPU |")
+print(
+    "| variant | dE (4 setups) | env dE | p90 env dE | sun30 dE | rel RMSE | albedo ring | fit CPU | live refit CPU |"
+)
 for vr, m in med.items():
     print(
         f"| {vr} | {m['delta_e_mean']:.3f} | {m['env_delta_e_mean']:.3f} | {p90[vr]:.3f} | {m['sun30_delta_e_mean']:.3f}"

@@ -131,8 +131,8 @@ py::dict lut_info_to_dict(const LutInfo& info) {
 
 FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smith_g,
                         const std::optional<std::vector<double>>& initial_alphas, double alpha_tolerance,
-                        int max_evaluations, double objective_tolerance, bool match_albedo,
-                        const std::string& mapping, bool sheen, double sheen_sigma) {
+                        int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping,
+                        bool sheen, double sheen_sigma) {
   FitOptions o;
   if (mapping == "cbrt")
     o.mapping = ErrorMapping::CubeRoot;
@@ -234,9 +234,9 @@ void bind_fit(py::module_& m) {
       [](const FitSamples& s, int n_lobes, bool view_dependent, const std::string& smith_g,
          std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations,
          double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen, double sheen_sigma) {
-        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
-                                          max_evaluations, objective_tolerance, match_albedo, mapping, sheen,
-                                          sheen_sigma);
+        const FitOptions o =
+            make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
+                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -259,9 +259,9 @@ void bind_fit(py::module_& m) {
          int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen,
          double sheen_sigma) {
         const TabularBrdf t = table_from_numpy(values, valid);
-        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
-                                          max_evaluations, objective_tolerance, match_albedo, mapping, sheen,
-                                          sheen_sigma);
+        const FitOptions o =
+            make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
+                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma);
         FitResult r;
         {
           py::gil_scoped_release release;

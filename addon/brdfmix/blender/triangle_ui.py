@@ -143,7 +143,9 @@ class BRDFMIX_OT_pick_triangle(bpy.types.Operator):
         self._handle = self._space.draw_handler_add(self._pick.draw, (), "WINDOW", "POST_PIXEL")
         context.window_manager.modal_handler_add(self)
         region.tag_redraw()
-        context.workspace.status_text_set("brdfmix triangle: click / drag to set the weights; Enter keeps, Esc restores")
+        context.workspace.status_text_set(
+            "brdfmix triangle: click / drag to set the weights; Enter keeps, Esc restores"
+        )
         return {"RUNNING_MODAL"}
 
     def modal(self, context, event):

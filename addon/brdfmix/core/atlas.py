@@ -910,8 +910,10 @@ class Atlas:
         if adaptive:
             if max_rmse is None:
                 raise argument_error(f"adaptive sequences need {KNOB} > 0 (the largest RMSE between steps)", "max_rmse")
-            return steps, limits.real("max_rmse", max_rmse, 0.0, open_lo=True), limits.real(
-                "min_dt", min_dt, *limits.STEP_MIN_DT
+            return (
+                steps,
+                limits.real("max_rmse", max_rmse, 0.0, open_lo=True),
+                limits.real("min_dt", min_dt, *limits.STEP_MIN_DT),
             )
         return limits.integer("steps", steps, *limits.STEPS), max_rmse, min_dt
 

@@ -196,4 +196,6 @@ class PickSession:
         return self.state
 
     def draw_list(self, labels):
-        return draw_list(self.corners, self.weights, labels, previous=self.start if self.weights != self.start else None)
+        return draw_list(
+            self.corners, self.weights, labels, previous=self.start if self.weights != self.start else None
+        )

@@ -83,12 +83,14 @@ struct LobeModel : public BrdfEvaluator {
 
   /// Term t (0 = diffuse, k + 1 = lobe k, K + 1 = sheen) colour at node b.
   const double* term(int t, int b) const {
-    return t == 0 ? &diffuse[std::size_t(b) * 3]
-                  : t > n_lobes ? &sheen[std::size_t(b) * 3] : &lobes[(std::size_t(t - 1) * n_bins + b) * 3];
+    return t == 0        ? &diffuse[std::size_t(b) * 3]
+           : t > n_lobes ? &sheen[std::size_t(b) * 3]
+                         : &lobes[(std::size_t(t - 1) * n_bins + b) * 3];
   }
   double* term(int t, int b) {
-    return t == 0 ? &diffuse[std::size_t(b) * 3]
-                  : t > n_lobes ? &sheen[std::size_t(b) * 3] : &lobes[(std::size_t(t - 1) * n_bins + b) * 3];
+    return t == 0        ? &diffuse[std::size_t(b) * 3]
+           : t > n_lobes ? &sheen[std::size_t(b) * 3]
+                         : &lobes[(std::size_t(t - 1) * n_bins + b) * 3];
   }
 
   bool eval(const double wi[3], const double wo[3], double rgb[3]) const override;
