@@ -2,8 +2,11 @@
 //
 // Libraries (both Debian-packaged, compiled into this file, nothing to load at run time):
 //   tinyexr 1.0.1 (libtinyexr-dev, BSD-3-Clause)  float OpenEXR, ZIP-compressed, over zlib (static)
-//   stb (libstb-dev, MIT / public domain)        stb_image (PNG/JPEG read), stb_image_write (PNG/JPEG
-//                                                write), stb_truetype (label text)
+//   stb (libstb-dev, MIT / public domain)        stb_image (PNG read), stb_image_write (PNG write),
+//                                                stb_truetype (label text)
+// No JPEG: Debian's stb_image JPEG decoder (2022-09) lacks upstream's later bounds checks, and fuzzing
+// found a heap overflow and a Huffman-decode assert (an out-of-bounds read once asserts are compiled
+// out) in it; LUTs and thumbnails are lossless anyway, so a JPEG is refused by name.
 // Why not OpenImageIO (what this file used before): Debian's libOpenImageIO pulls ~250 shared libraries
 // (ffmpeg, GDAL, OpenCV...) into the wheel, and inside Blender a second OpenImageIO/OpenEXR next to
 // Blender's own invites symbol clashes. OpenEXR + libpng + FreeType was the other candidate: nine
@@ -54,7 +57,6 @@
 #include <zlib.h>
 #define STBI_NO_STDIO  // files are read here, so every format goes through the same checks
 #define STBI_ONLY_PNG
-#define STBI_ONLY_JPEG
 #define STB_IMAGE_STATIC
 #define STB_IMAGE_IMPLEMENTATION
 #include <stb/stb_image.h>
@@ -372,48 +374,9 @@ Image read_exr(const std::string& path, const std::vector<unsigned char>& bytes,
   return image;
 }
 
-// stb_image (Debian's, 2022-09) builds a JPEG Huffman table from its 16 code counts without
-// checking that they add up to at most 256 (upstream checks since): a DHT segment claiming more
-// writes past the table (fuzz_lut_exr). Every DHT segment is checked here first, those between
-// progressive scans too, walking the file as stb does (segments by their length; entropy-coded data
-// byte by byte up to the next marker; a table starts wherever the segment has bytes left, and bytes
-// past the end of the file count as 0).
-void check_jpeg_huffman_tables(const std::string& path, const std::vector<unsigned char>& b) {
-  // stb takes a JPEG to start with 0xFF, any number of 0xFF fill bytes, then the SOI marker.
-  std::size_t at = 1;
-  while (at < b.size() && b[at] == 0xFF) ++at;
-  if (b.empty() || b[0] != 0xFF || at >= b.size() || b[at] != 0xD8) return;  // not a JPEG
-  ++at;
-  const auto byte = [&](std::size_t i) -> std::size_t { return i < b.size() ? b[i] : 0; };
-  while (at + 1 < b.size()) {
-    const unsigned char m = b[at + 1];
-    if (b[at] != 0xFF || m == 0xFF) {  // entropy-coded data, junk or a fill byte
-      ++at;
-      continue;
-    }
-    if (m == 0x00 || m == 0x01 || (m >= 0xD0 && m <= 0xD8)) {  // stuffed zero, TEM, RSTn, SOI: no length
-      at += 2;
-      continue;
-    }
-    if (m == 0xD9) return;  // end of image
-    const std::size_t len = (byte(at + 2) << 8) | byte(at + 3);
-    if (m == 0xC4)
-      for (std::size_t t = at + 4; t < at + 2 + len;) {
-        std::size_t n = 0;
-        for (std::size_t i = 1; i <= 16; ++i) n += byte(t + i);
-        if (n > 256)
-          throw FormatError("cannot read image '" + path + "': a JPEG Huffman table has " + std::to_string(n) +
-                            " codes; at most 256");
-        t += 17 + n;
-      }
-    at += 2 + len;
-  }
-}
-
 Image read_8_or_16_bit(const std::string& path, const std::vector<unsigned char>& bytes, std::size_t max_values) {
   if (bytes.size() > std::size_t(INT32_MAX)) throw FormatError("cannot read image '" + path + "': file too large");
   const int len = int(bytes.size());
-  check_jpeg_huffman_tables(path, bytes);
   int w = 0, h = 0, n = 0;
   if (stbi_info_from_memory(bytes.data(), len, &w, &h, &n)) check_size(path, w, h, n, max_values);
   Image image;
@@ -426,8 +389,7 @@ Image read_8_or_16_bit(const std::string& path, const std::vector<unsigned char>
   } else {
     std::unique_ptr<stbi_uc, void (*)(void*)> px(stbi_load_from_memory(bytes.data(), len, &w, &h, &n, 0),
                                                  &stbi_image_free);
-    if (!px)
-      throw FormatError("cannot read image '" + path + "': " + stbi_failure_reason() + " (read: .exr, .png, .jpg)");
+    if (!px) throw FormatError("cannot read image '" + path + "': " + stbi_failure_reason() + " (read: .exr, .png)");
     image.pixels.resize(std::size_t(w) * h * n);
     for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = px.get()[i] / 255.0f;
   }
@@ -441,20 +403,18 @@ void append_to_stream(void* context, void* data, int size) {
   static_cast<std::ostream*>(context)->write(static_cast<const char*>(data), size);
 }
 
-void write_8_bit(const std::string& path, const Image& image, bool png) {
+void write_png(const std::string& path, const Image& image) {
   if (image.channels > 4)
     throw InvalidArgument("cannot write '" + path + "': " + std::to_string(image.channels) +
-                          " channels; PNG and JPEG hold 1 to 4 (use .exr)");
+                          " channels; PNG holds 1 to 4 (use .exr)");
   std::vector<unsigned char> bytes(image.pixels.size());
   for (std::size_t i = 0; i < bytes.size(); ++i) {
     const float v = image.pixels[i];
     bytes[i] = (v >= 1.0f) ? 255 : (v > 0.0f) ? (unsigned char)(v * 255.0f + 0.5f) : 0;  // NaN -> 0
   }
   write_file_atomically(path, [&](std::ostream& out) {
-    const int ok = png ? stbi_write_png_to_func(append_to_stream, &out, image.width, image.height, image.channels,
-                                                bytes.data(), image.width * image.channels)
-                       : stbi_write_jpg_to_func(append_to_stream, &out, image.width, image.height, image.channels,
-                                                bytes.data(), 95);
+    const int ok = stbi_write_png_to_func(append_to_stream, &out, image.width, image.height, image.channels,
+                                          bytes.data(), image.width * image.channels);
     if (!ok) throw IoError("cannot encode '" + path + "'");
   });
 }
@@ -488,10 +448,10 @@ void write_image(const std::string& path, const Image& image) {
   const std::string ext = extension_of(path);
   if (ext == ".exr") {
     write_exr(path, image);
-  } else if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
-    write_8_bit(path, image, ext == ".png");
+  } else if (ext == ".png") {
+    write_png(path, image);
   } else {
-    throw InvalidArgument("unsupported image extension '" + ext + "' for '" + path + "' (use .exr, .png or .jpg)");
+    throw InvalidArgument("unsupported image extension '" + ext + "' for '" + path + "' (use .exr or .png)");
   }
 }
 
@@ -499,6 +459,8 @@ Image read_image(const std::string& path, std::size_t max_values) {
   const std::vector<unsigned char> bytes = file_bytes(path, "image");
   static const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
   if (bytes.size() >= 4 && std::memcmp(bytes.data(), exr_magic, 4) == 0) return read_exr(path, bytes, max_values);
+  if (bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8)
+    throw FormatError("cannot read image '" + path + "': it is a JPEG; brdfmix reads .exr and .png (save it as one)");
   return read_8_or_16_bit(path, bytes, max_values);
 }
 

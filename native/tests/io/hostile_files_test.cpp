@@ -276,19 +276,19 @@ TEST(HostileLut, ValidTiledExrsReadAsWritten) {
   }
 }
 
-// The JPEG Huffman-table check walks every segment and scan: JPEGs from other encoders still read
-// (the corpus's jpeg_16x16_baseline, CPython's test image python.jpg, and jpeg_progressive, the
-// progressive thin-white-stripe.jpg of Node.js's documentation).
-TEST(HostileLut, JpegsStillRead) {
+// JPEGs are refused by name, valid or not (Debian's stb_image JPEG decoder is not safe on damaged
+// files): a baseline and a progressive JPEG from other encoders, and three the fuzzer made that
+// overflowed a Huffman table or asserted in the Huffman decoder. After 0xFF fill bytes (which stb
+// would still take for a JPEG) the file is not a PNG either: stb's own error, still FormatError.
+TEST(HostileLut, JpegsAreRefusedByName) {
   const std::string dir = std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr/";
-  const Image baseline = read_image(dir + "jpeg_16x16_baseline");
-  EXPECT_EQ(baseline.width, 16);
-  EXPECT_EQ(baseline.height, 16);
-  EXPECT_EQ(baseline.channels, 3);
-  const Image progressive = read_image(dir + "jpeg_progressive");
-  EXPECT_EQ(progressive.width, 493);
-  EXPECT_EQ(progressive.height, 58);
-  EXPECT_EQ(progressive.channels, 3);
+  for (const char* name : {"jpeg_16x16_baseline", "jpeg_progressive", "jpeg_huffman_table_past_256_codes",
+                           "jpeg_progressive_huffman_code_not_in_table"}) {
+    SCOPED_TRACE(name);
+    expect_throw<FormatError>([&] { read_image(dir + name); }, {name, "it is a JPEG; brdfmix reads .exr and .png"});
+  }
+  expect_throw<FormatError>([&] { read_image(dir + "jpeg_after_fill_bytes_huffman_table_past_256_codes"); },
+                            {"jpeg_after_fill_bytes_huffman_table_past_256_codes", "(read: .exr, .png)"});
 }
 
 // What tinyexr's decoder assumes of a parsed header: each of these asserted, divided by zero, read
@@ -312,10 +312,4 @@ TEST(HostileLut, ExrLayoutsTinyexrTrustsAreTheTypedError) {
   // allocation each in tinyexr).
   expect_throw<FormatError>([&] { read_image(dir + "a_million_tiles"); },
                             {"a_million_tiles", "it has 1100000 tiles; at most 1048576"});
-  // Not an EXR: a JPEG Huffman table of 1,334 codes, which stb_image writes past its 256 (fuzz_lut_exr).
-  expect_throw<FormatError>([&] { read_image(dir + "jpeg_huffman_table_past_256_codes"); },
-                            {"jpeg_huffman_table_past_256_codes", "a JPEG Huffman table has 1334 codes; at most 256"});
-  // stb finds a JPEG after 0xFF fill bytes too.
-  expect_throw<FormatError>([&] { read_image(dir + "jpeg_after_fill_bytes_huffman_table_past_256_codes"); },
-                            {"a JPEG Huffman table has 294 codes; at most 256"});
 }

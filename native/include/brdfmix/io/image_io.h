@@ -16,10 +16,10 @@ struct Image {
 /// The most float values read_image() decodes unless told otherwise (256 MB of floats).
 constexpr std::size_t kMaxImageValues = std::size_t(1) << 26;
 
-/// Writes .exr (float, ZIP-compressed) or .png/.jpg (8-bit, values clamped to [0, 1]).
+/// Writes .exr (float, ZIP-compressed) or .png (8-bit, values clamped to [0, 1]).
 void write_image(const std::string& path, const Image& image);
-/// Reads .exr (single-part, scanline or tiled; half or float) and 8/16-bit .png/.jpg, as float (8/16-bit
-/// values divided by 255/65535, no colour conversion).
+/// Reads .exr (single-part, scanline or tiled; half or float) and 8/16-bit .png, as float (8/16-bit
+/// values divided by 255/65535, no colour conversion). A JPEG is refused with FormatError.
 /// Only a regular file is read (IoError for a FIFO, device or folder), and an image of more than
 /// max_values floats (width x height x channels, from its header) is refused with FormatError
 /// before its pixels are decoded.
