@@ -8,6 +8,7 @@ ui_tests/test_ui_triangle.py checks the drawing in the 3.4 UI under Xvfb)."""
 from types import SimpleNamespace
 
 import bpy
+import gpu
 import numpy as np
 import pytest
 from test_panel import TRIANGLE, Reports, build_sync, draw_everything, lut_pixels, mesh_object, set_interest_points
@@ -128,17 +129,21 @@ def test_draw_callback_draws_the_core_draw_list(registered, monkeypatch):
     assert drawn == [
         triangle.draw_list(corners, (0.5, 0.3, 0.2), ["gold-polished", "red-plastic-glossy +1", "white-fabric-felt"])
     ]
-    monkeypatch.undo()
-    import gpu
 
-    if not hasattr(gpu, "init"):  # up to 4.x background Blender refuses every GPU call
-        with pytest.raises(SystemError, match="background mode"):
-            pick.draw()
-        return
+
+# Background Blender without gpu.init (3.4 to 5.0) has no GPU: a real draw there is not attempted, as
+# 3.4 then leaves an exception set in blf and crashes at exit. ui_tests/test_ui_triangle.py draws in
+# Debian's 3.4 under Xvfb instead.
+@pytest.mark.skipif(not hasattr(gpu, "init"), reason="background Blender before 5.1 has no GPU")
+def test_draw_callback_draws_offscreen_where_background_blender_has_a_gpu(registered):
     # 5.x initialises the GPU in background (EGL): the callback draws into an offscreen buffer with
     # the pixel matrices a POST_PIXEL handler gets, and the marker is where the weights put it.
     from mathutils import Matrix
 
+    atlas = build_sync(method="mds", auto=False, n_components=5)
+    material = api.create_material(atlas, points=TRIANGLE, weights=[0.5, 0.3, 0.2], name="tri")
+    pick = triangle_ui.TrianglePick(material, REGION)
+    corners = triangle.layout(REGION.width, REGION.height)
     gpu.init()
     w, h = REGION.width, REGION.height
     offscreen = gpu.types.GPUOffScreen(w, h)
