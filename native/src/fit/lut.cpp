@@ -3,6 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "../io/json_integer.h"
 #include "brdfmix/base/atomic_file.h"
 #include "brdfmix/base/error.h"
 #include "brdfmix/base/regular_file.h"
@@ -147,8 +148,9 @@ LutInfo lut_from_sidecar(const std::string& sidecar_text, const std::string& jso
   try {
     if (!j.is_object() || j.value("format", std::string()) != "brdfmix-lut")
       throw FormatError("'" + json_name + "' is not a brdfmix LUT sidecar (no \"format\": \"brdfmix-lut\")");
-    const int n_lobes = j.at("n_lobes").get<int>();
-    const int n_bins = j.at("n_bins").get<int>();
+    const std::string field = "'" + json_name + "' field ";
+    const int n_lobes = json_integer<int>(j.at("n_lobes"), field + "n_lobes");
+    const int n_bins = json_integer<int>(j.at("n_bins"), field + "n_bins");
     // Ranges before any allocation sized by them.
     if (n_lobes < 0 || n_lobes > 4)
       throw FormatError("'" + json_name + "' has n_lobes = " + std::to_string(n_lobes) +
@@ -163,7 +165,7 @@ LutInfo lut_from_sidecar(const std::string& sidecar_text, const std::string& jso
     const std::string smith = j.at("smith_g").get<std::string>();
     if (smith != "height_correlated" && smith != "separable")
       throw FormatError("'" + json_name + "' has unknown smith_g '" + smith + "'");
-    info.rows_per_term = j.at("layout").at("rows_per_term").get<int>();
+    info.rows_per_term = json_integer<int>(j.at("layout").at("rows_per_term"), field + "layout.rows_per_term");
     if (info.rows_per_term < 1 || info.rows_per_term > kMaxLutRowsPerTerm)
       throw FormatError("'" + json_name + "' has layout.rows_per_term = " + std::to_string(info.rows_per_term) +
                         "; expected 1.." + std::to_string(kMaxLutRowsPerTerm));
@@ -188,8 +190,8 @@ LutInfo lut_from_sidecar(const std::string& sidecar_text, const std::string& jso
       info.objective = f.at("objective").get<double>();
       for (const auto& e : f.at("per_bin_error"))
         info.per_bin_error.push_back(e.is_null() ? std::nan("") : e.get<double>());
-      info.capped_bins = f.at("capped_bins").get<std::vector<int>>();
-      info.filled_bins = f.at("filled_bins").get<std::vector<int>>();
+      info.capped_bins = json_integers<int>(f.at("capped_bins"), field + "fit.capped_bins");
+      info.filled_bins = json_integers<int>(f.at("filled_bins"), field + "fit.filled_bins");
     }
   } catch (const json::exception& e) {
     throw FormatError("LUT sidecar '" + json_name + "' misses or mistypes a field: " + e.what());

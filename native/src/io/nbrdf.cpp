@@ -16,6 +16,7 @@
 #include "brdfmix/brdf/merl_grid.h"
 #include "brdfmix/io/nbrdf_hdf5.h"
 #include "brdfmix/io/nbrdf_kernel.h"
+#include "json_integer.h"
 
 namespace brdfmix {
 namespace fs = std::filesystem;
@@ -189,14 +190,15 @@ std::vector<DenseSpec> parse_architecture(const std::string& text, const std::st
                           kActivation[l] + "'");
       if (!c.value("use_bias", true))
         throw FormatError(where + ": layer " + std::to_string(l + 1) + " has no bias; the networks have biases");
-      DenseSpec spec{c.at("name").get<std::string>(), c.at("units").get<long long>()};
+      DenseSpec spec{c.at("name").get<std::string>(),
+                     json_integer<long long>(c.at("units"), where + ": layer " + std::to_string(l + 1) + "'s units")};
       if (spec.name.empty() || spec.name.find('/') != std::string::npos)
         throw FormatError(where + ": layer " + std::to_string(l + 1) + " has an unusable name '" + spec.name + "'");
       if (l == 0) {
         const nlohmann::json& shape = c.at("batch_input_shape");
         if (!shape.is_array() || shape.size() != 2 || !shape.at(1).is_number_integer())
           throw FormatError(where + ": the first layer's batch_input_shape must be [null, 6]");
-        input_dim = shape.at(1).get<long long>();
+        input_dim = json_integer<long long>(shape.at(1), where + ": the first layer's batch_input_shape[1]");
       }
       dense.push_back(std::move(spec));
     }

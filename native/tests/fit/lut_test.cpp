@@ -8,6 +8,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "brdfmix/base/error.h"
 
@@ -104,6 +108,39 @@ TEST(Lut, RejectsBadRecipeMissingFilesAndMismatchedSidecar) {
   }
   EXPECT_THROW(read_lut(dir + "/b.exr", dir + "/g.json"), FormatError);
   EXPECT_THROW(bake_lut(m, dir + "/h.exr", dir + "/h.json", R"({"t": 1e100000})"), InvalidArgument);
+  // Integer fields take JSON integers that fit: a float beyond int was undefined behaviour in the
+  // conversion (fuzz_lut's input, corpus/lut/n_lobes_beyond_int), and 2.5 was read as 2.
+  {
+    std::ifstream in(dir + "/b.json");
+    const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto with = [&](const std::string& from, const std::string& to) {
+      std::string text = good;
+      const std::size_t at = text.find(from);
+      EXPECT_NE(at, std::string::npos) << from;
+      if (at != std::string::npos) text.replace(at, from.size(), to);
+      std::ofstream(dir + "/i.json") << text;
+    };
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"\"n_lobes\": 2", "\"n_lobes\": 4.4e53"},      {"\"n_lobes\": 2", "\"n_lobes\": 2.5"},
+        {"\"n_bins\": ", "\"n_bins\": 1e20, \"x\": "},  {"\"rows_per_term\": ", "\"rows_per_term\": \"4\", \"x\": "},
+        {"\"n_lobes\": 2", "\"n_lobes\": 99999999999"},
+    };
+    const std::vector<std::string> expected = {
+        "field n_lobes must be an integer, got 4.4e+53", "field n_lobes must be an integer, got 2.5",
+        "field n_bins must be an integer, got 1e+20", "field layout.rows_per_term must be an integer, got string",
+        "field n_lobes = 99999999999 is out of range"};
+    for (std::size_t c = 0; c < cases.size(); ++c) {
+      SCOPED_TRACE(cases[c].second);
+      with(cases[c].first, cases[c].second);
+      try {
+        read_lut(dir + "/b.exr", dir + "/i.json");
+        ADD_FAILURE() << "no FormatError";
+      } catch (const FormatError& e) {
+        EXPECT_NE(std::string(e.what()).find(expected[c]), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("i.json"), std::string::npos) << e.what();
+      }
+    }
+  }
   EXPECT_FALSE(std::filesystem::exists(dir + "/h.exr"));
   LobeModel bad = m;
   bad.alphas[0] = 2.0;

@@ -368,6 +368,22 @@ TEST(NbrdfBadInput, JsonUnitsDisagreeWithH5) {
   expect_error<FormatError>(h5, [&] { open_nbrdf_material(h5.u8string()); }, "does not match");
 }
 
+// units must be a JSON integer that fits: a float beyond long long was undefined behaviour in
+// nlohmann's conversion, and 21.5 was read as 21.
+TEST(NbrdfBadInput, JsonUnitsThatAreNotIntegers) {
+  for (const char* units : {"21.5", "1e300", "99999999999999999999"}) {
+    SCOPED_TRACE(units);
+    TempDir dir("units_float");
+    const fs::path h5 = copy_pair(dir.path(), "m");
+    std::string j = read_bytes(dir.path() / "m.json");
+    const std::size_t p = j.find("\"units\": 21");
+    ASSERT_NE(p, std::string::npos);
+    j.replace(p, 11, std::string("\"units\": ") + units);
+    write_bytes(dir.path() / "m.json", j);
+    expect_error<FormatError>(dir.path() / "m.json", [&] { open_nbrdf_material(h5.u8string()); }, "units");
+  }
+}
+
 TEST(NbrdfBadInput, MissingDataset) {
   TempDir dir("dataset");
   const fs::path h5 = copy_pair(dir.path(), "m");
