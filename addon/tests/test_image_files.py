@@ -115,8 +115,14 @@ def test_bad_files_and_arguments_are_named(tmp_path):
         native.read_image(str(tmp_path / "text.png"))
     with pytest.raises(InvalidArgument, match="unsupported image extension '.tif'"):
         native.write_image(str(tmp_path / "x.tif"), np.zeros((2, 2, 3), np.float32))
-    with pytest.raises(InvalidArgument, match="5 channels; PNG and JPEG hold 1 to 4"):
+    with pytest.raises(InvalidArgument, match="5 channels; PNG holds 1 to 4"):
         native.write_image(str(tmp_path / "x.png"), np.zeros((2, 2, 5), np.float32))
+    # No JPEG either way (Debian's stb JPEG decoder is not safe on damaged files: docs/RELIABILITY.md).
+    with pytest.raises(InvalidArgument, match=r"unsupported image extension '.jpg'.*\(use .exr or .png\)"):
+        native.write_image(str(tmp_path / "x.jpg"), np.zeros((2, 2, 3), np.float32))
+    (tmp_path / "photo.png").write_bytes(b"\xff\xd8\xff\xe0" + b"\0" * 60)  # a JPEG, whatever its name
+    with pytest.raises(FormatError, match="photo.png': it is a JPEG; brdfmix reads .exr and .png"):
+        native.read_image(str(tmp_path / "photo.png"))
     img = np.zeros((8, 8, 3), np.float32)
     with pytest.raises(InvalidArgument, match="no font file given"):
         native.draw_text(img, 0, 6, "x", 8, (1, 1, 1), "")
