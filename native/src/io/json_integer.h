@@ -5,10 +5,9 @@
 // fuzz_lut) and silently truncates 2.5 to 2; these take only a JSON integer that fits.
 #include <cstdint>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "brdfmix/base/error.h"
 
@@ -36,7 +35,8 @@ std::vector<Int> json_integers(const nlohmann::json& v, const std::string& what)
   if (!v.is_array()) throw FormatError(what + " must be an array of integers, got " + std::string(v.type_name()));
   std::vector<Int> out;
   out.reserve(v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) out.push_back(json_integer<Int>(v[i], what + "[" + std::to_string(i) + "]"));
+  for (std::size_t i = 0; i < v.size(); ++i)
+    out.push_back(json_integer<Int>(v[i], what + "[" + std::to_string(i) + "]"));
   return out;
 }
 
