@@ -238,11 +238,13 @@ void check_exr_layout(const std::string& path, const EXRHeader& header, const st
   if (w > TINYEXR_DIMENSION_THRESHOLD || h > TINYEXR_DIMENSION_THRESHOLD)
     fail("the data window is " + std::to_string(w) + " x " + std::to_string(h) + "; at most " +
          std::to_string(TINYEXR_DIMENSION_THRESHOLD) + " each way");
+  // PIZ: Debian's tinyexr 1.0.1 copies past its buffer in DecompressPiz on damaged data (ASan, fuzz_lut_exr,
+  // corpus/lut_exr/piz_decode_reads_past_its_buffer). brdfmix writes ZIP; a PIZ file is refused by name.
+  if (header.compression_type == TINYEXR_COMPRESSIONTYPE_PIZ)
+    fail("it is PIZ-compressed; brdfmix reads uncompressed, RLE and ZIP EXRs (save it with ZIP)");
   if (!header.tiled) {
     if (header.chunk_count <= 0) return;  // tinyexr counts the blocks itself
-    const int lines = header.compression_type == TINYEXR_COMPRESSIONTYPE_ZIP   ? 16
-                      : header.compression_type == TINYEXR_COMPRESSIONTYPE_PIZ ? 32
-                                                                               : 1;
+    const int lines = header.compression_type == TINYEXR_COMPRESSIONTYPE_ZIP ? 16 : 1;
     const long long blocks = (h + lines - 1) / lines;
     if (header.chunk_count != blocks)
       fail("chunkCount is " + std::to_string(header.chunk_count) + "; this image has " + std::to_string(blocks) +

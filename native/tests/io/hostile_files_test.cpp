@@ -303,6 +303,8 @@ TEST(HostileLut, ExrLayoutsTinyexrTrustsAreTheTypedError) {
       {"tile_left_of_the_image", "tile (1, 0) of level 0 says it is tile (-1, 0)"},
       {"tile_offset_0_walks_off_the_file", "its tile offset table has an empty entry"},
       {"chunk_count_2_billion", "chunkCount is 2147483647; this image has 8 blocks"},
+      {"piz_decode_reads_past_its_buffer", "it is PIZ-compressed; brdfmix reads uncompressed, RLE and ZIP"},
+      {"lut_8x8_piz", "it is PIZ-compressed"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.first);
