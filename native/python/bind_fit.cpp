@@ -48,6 +48,11 @@ py::dict model_to_dict(const LobeModel& m) {
     d["sheen_sigma"] = m.sheen_sigma;
     d["sheen"] = to_numpy(std::vector<double>(m.sheen), {W, 3});
   }
+  if (m.retro) d["retro"] = to_numpy(std::vector<double>(m.retro_colours), {W, 3});
+  if (m.has_fresnel()) {
+    d["fresnel_ior"] = m.fresnel_ior;
+    d["fresnel"] = to_numpy(std::vector<double>(m.fresnel), {K, W, 3});
+  }
   return d;
 }
 
@@ -76,6 +81,23 @@ LobeModel model_from_dict(const py::dict& d) {
       throw InvalidArgument("model dict: sheen must be (W, 3) = (" + std::to_string(W) + ", 3)");
     m.set_sheen(sigma);
     m.sheen.assign(sheen.data(), sheen.data() + std::size_t(W) * 3);
+  }
+  if (d.contains("retro") && !d["retro"].is_none()) {
+    const DArray retro = d["retro"].cast<DArray>();
+    if (retro.size() != py::ssize_t(W) * 3)
+      throw InvalidArgument("model dict: retro must be (W, 3) = (" + std::to_string(W) + ", 3)");
+    m.set_retro(true);
+    m.retro_colours.assign(retro.data(), retro.data() + std::size_t(W) * 3);
+  }
+  const double ior = d.contains("fresnel_ior") && !d["fresnel_ior"].is_none() ? d["fresnel_ior"].cast<double>() : 0.0;
+  if (ior != 0) {
+    if (!d.contains("fresnel")) throw InvalidArgument("model dict has a fresnel_ior but no 'fresnel' entry");
+    const DArray fresnel = d["fresnel"].cast<DArray>();
+    if (fresnel.size() != py::ssize_t(K) * W * 3)
+      throw InvalidArgument("model dict: fresnel must be (K, W, 3) = (" + std::to_string(K) + ", " +
+                            std::to_string(W) + ", 3)");
+    m.set_fresnel(ior);
+    m.fresnel.assign(fresnel.data(), fresnel.data() + std::size_t(K) * W * 3);
   }
   m.check();
   return m;
@@ -132,7 +154,7 @@ py::dict lut_info_to_dict(const LutInfo& info) {
 FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smith_g,
                         const std::optional<std::vector<double>>& initial_alphas, double alpha_tolerance,
                         int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping,
-                        bool sheen, double sheen_sigma) {
+                        bool sheen, double sheen_sigma, bool retro, double fresnel_ior) {
   FitOptions o;
   if (mapping == "cbrt")
     o.mapping = ErrorMapping::CubeRoot;
@@ -152,6 +174,8 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
   o.match_albedo = match_albedo;
   o.sheen = sheen;
   o.sheen_sigma = sheen_sigma;
+  o.retro = retro;
+  o.fresnel_ior = fresnel_ior;
   return o;
 }
 
@@ -233,10 +257,11 @@ void bind_fit(py::module_& m) {
       "fit_lobes_from_samples",
       [](const FitSamples& s, int n_lobes, bool view_dependent, const std::string& smith_g,
          std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations,
-         double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen, double sheen_sigma) {
+         double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen, double sheen_sigma,
+         bool retro, double fresnel_ior) {
         const FitOptions o =
             make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma);
+                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma, retro, fresnel_ior);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -248,20 +273,21 @@ void bind_fit(py::module_& m) {
       py::arg("smith_g") = "height_correlated", py::arg("initial_alphas") = py::none(),
       py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400, py::arg("objective_tolerance") = 1e-10,
       py::arg("match_albedo") = true, py::arg("mapping") = "cbrt", py::arg("sheen") = false,
-      py::arg("sheen_sigma") = 0.0,
+      py::arg("sheen_sigma") = 0.0, py::arg("retro") = false, py::arg("fresnel_ior") = 0.0,
       "Fit Lambert + n_lobes GGX lobes (colours per cos(theta_o) bin if view_dependent) to FitSamples. "
       "initial_alphas warm-starts the roughness search (e.g. the previous fit's alphas). sheen adds an "
-      "Ashikhmin velvet lobe (its sigma searched, or sheen_sigma when > 0).");
+      "Ashikhmin velvet lobe (its sigma searched, or sheen_sigma when > 0). retro adds an Oren-Nayar "
+      "(roughness 1) term; fresnel_ior > 0 a Fresnel-weighted colour per lobe (measured options, off by default).");
   m.def(
       "fit_lobes",
       [](const FArray& values, const U8Array& valid, int n_lobes, int n_bins, bool view_dependent,
          const std::string& smith_g, std::optional<std::vector<double>> initial_alphas, double alpha_tolerance,
          int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen,
-         double sheen_sigma) {
+         double sheen_sigma, bool retro, double fresnel_ior) {
         const TabularBrdf t = table_from_numpy(values, valid);
         const FitOptions o =
             make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma);
+                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma, retro, fresnel_ior);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -273,7 +299,7 @@ void bind_fit(py::module_& m) {
       py::arg("view_dependent") = true, py::arg("smith_g") = "height_correlated",
       py::arg("initial_alphas") = py::none(), py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
       py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true, py::arg("mapping") = "cbrt",
-      py::arg("sheen") = false, py::arg("sheen_sigma") = 0.0,
+      py::arg("sheen") = false, py::arg("sheen_sigma") = 0.0, py::arg("retro") = false, py::arg("fresnel_ior") = 0.0,
       "Fit the Blender closure model to a full table: values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8. "
       "Returns a dict: alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, objective, "
       "per_bin_error (W,), model_albedo, measured_albedo, albedo_factors (W, 3), evaluations, flags. "

@@ -69,7 +69,9 @@ inline double map_inverse_slope(ErrorMapping m, double x, double gx, double delt
 struct Prepared {
   ErrorMapping mapping = ErrorMapping::CubeRoot;
   const FitSampleSet* set = nullptr;
-  int n_terms = 1;                          // K + 1, + 1 with a sheen lobe
+  int n_terms = 1;                          // K + 1, + sheen, retro and K Fresnel terms when fitted
+  bool sheen = false, retro = false;
+  double fresnel_ior = 0;
   int n_lobes = 0;                          // K
   std::vector<int> bin_of;                  // #N
   std::vector<double> cos_i;                // #N
@@ -80,12 +82,17 @@ struct Prepared {
   std::vector<double> delta;                // #groups*3: the Log mapping's offset
 };
 
-Prepared prepare(const FitSamples& samples, int n_lobes, bool sheen, bool view_dependent, ErrorMapping mapping) {
+Prepared prepare(const FitSamples& samples, int n_lobes, const FitOptions& options) {
   const FitSampleSet& set = *samples.set;
+  const bool view_dependent = options.view_dependent;
+  const ErrorMapping mapping = options.mapping;
   Prepared p;
   p.mapping = mapping;
   p.set = &set;
-  p.n_terms = n_lobes + 1 + (sheen ? 1 : 0);
+  p.sheen = options.sheen;
+  p.retro = options.retro;
+  p.fresnel_ior = options.fresnel_ior;
+  p.n_terms = n_lobes + 1 + (p.sheen ? 1 : 0) + (p.retro ? 1 : 0) + (p.fresnel_ior > 0 ? n_lobes : 0);
   p.n_lobes = n_lobes;
   const std::size_t n = set.size();
   p.bin_of.resize(n);
@@ -138,7 +145,8 @@ Prepared prepare(const FitSamples& samples, int n_lobes, bool sheen, bool view_d
 // basis[s * T + t] = cos_i * (term t's BRDF without colour) at sample s. Fewer alphas than lobes
 // (the greedy search placing lobe k + 1 of K): the missing lobes' columns are zero, so their colours
 // come out zero and the fit is that of the lobes placed so far. The sheen column (last, when the fit
-// has one) is zero while sheen_sigma is 0 (the alpha search).
+// has one) is zero while sheen_sigma is 0 (the alpha search). The retro and Fresnel columns take
+// part in the alpha search (the Fresnel ones of placed lobes only).
 void fill_basis(const Prepared& p, const std::vector<double>& alphas, double sheen_sigma, SmithG smith,
                 std::vector<double>& basis) {
   const FitSampleSet& set = *p.set;
@@ -153,9 +161,18 @@ void fill_basis(const Prepared& p, const std::vector<double>& alphas, double she
           basis[s * T] = ci / kPi;
           for (int k = 0; k < K; ++k)
             basis[s * T + 1 + k] = k < n_placed ? ci * ggx_brdf(alphas[k], ci, co, ch, smith) : 0.0;
-          if (T > K + 1)
-            basis[s * T + K + 1] =
-                sheen_sigma > 0 ? ci * velvet_brdf(sheen_sigma, &set.wi[3 * s], &set.wo[3 * p.bin_of[s]]) : 0.0;
+          int t = K + 1;
+          const double* wi = &set.wi[3 * s];
+          const double* wo = &set.wo[3 * p.bin_of[s]];
+          if (p.sheen) basis[s * T + t++] = sheen_sigma > 0 ? ci * velvet_brdf(sheen_sigma, wi, wo) : 0.0;
+          if (p.retro) basis[s * T + t++] = ci * oren_nayar_brdf(1.0, wi, wo);
+          if (p.fresnel_ior > 0) {
+            double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
+            const double len = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+            const double cos_d = len > 0 ? (wi[0] * h[0] + wi[1] * h[1] + wi[2] * h[2]) / len : 1.0;
+            const double sw = fresnel_weight(cos_d, p.fresnel_ior);
+            for (int k = 0; k < K; ++k) basis[s * T + t++] = basis[s * T + 1 + k] * sw;
+          }
         }
       },
       4096);
@@ -170,7 +187,7 @@ double group_pass(const Prepared& p, const std::vector<double>& basis, int g, in
   const ErrorMapping mapping = p.mapping;
   const double eps = p.floor[3 * g + c], delta = p.delta[3 * g + c], ceps = map_value(mapping, eps, delta);
   double e = 0;
-  double gl[6][6] = {}, rl[6] = {};  // fixed-size accumulators (T <= 6)
+  double gl[kMaxLobeTerms][kMaxLobeTerms] = {}, rl[kMaxLobeTerms] = {};  // fixed-size accumulators
   for (int s = p.groups[g].first; s < p.groups[g].second; ++s) {
     if (!p.valid[s]) continue;
     const double* b = &basis[std::size_t(s) * T];
@@ -302,6 +319,9 @@ void check_options(const FitOptions& options) {
                           std::to_string(options.sheen_sigma));
   if (options.sheen && options.sheen_sigma == 0 && options.n_sheen_grid < 2)
     throw InvalidArgument("fit_lobes: n_sheen_grid must be >= 2");
+  if (!(options.fresnel_ior == 0 || (options.fresnel_ior >= kMinFresnelIor && options.fresnel_ior <= kMaxFresnelIor)))
+    throw InvalidArgument("fit_lobes: fresnel_ior must be 0 (off) or in [" + std::to_string(kMinFresnelIor) + ", " +
+                          std::to_string(kMaxFresnelIor) + "], got " + std::to_string(options.fresnel_ior));
 }
 
 // Throws unless some sample is valid and the BRDF is not zero on all of them.
@@ -515,17 +535,15 @@ void copy_nearest_node(const std::vector<int>& bin_has, int b, LobeModel& model)
 class ModelAtSamples {
  public:
   ModelAtSamples(const LobeModel& model, const FitSampleSet& set)
-      : set_(set), K_(model.n_lobes), L_(model.n_terms() - 1) {
+      : set_(set), L_(model.n_terms() - 1) {
     g_.assign(set.size() * std::size_t(L_), 0.0);
     parallel_for(
         std::size_t(set.n_bins),
         [&](std::size_t begin, std::size_t end) {
           for (std::size_t b = begin; b < end; ++b)
             for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) {
-              for (int k = 0; k < K_; ++k)
-                g_[std::size_t(s) * L_ + k] = ggx_brdf(model.alphas[k], &set.wi[3 * s], &set.wo[3 * b], model.smith);
-              if (L_ > K_)
-                g_[std::size_t(s) * L_ + K_] = velvet_brdf(model.sheen_sigma, &set.wi[3 * s], &set.wo[3 * b]);
+              if (set.wi[3 * s + 2] > 0 && set.wo[3 * b + 2] > 0)
+                model.term_values(&set.wi[3 * s], &set.wo[3 * b], &g_[std::size_t(s) * L_]);
             }
         },
         1);
@@ -533,7 +551,7 @@ class ModelAtSamples {
   // Colours of node b's view (LobeModel::colours_at), for every sample of that node.
   struct Node {
     bool lit = false;  // both wo above the horizon (eval's early return otherwise)
-    double d[3], l[15];
+    double d[3], l[3 * kMaxLobeTerms];
   };
   Node node(const LobeModel& model, int b) const {
     Node n;
@@ -545,7 +563,7 @@ class ModelAtSamples {
     rgb[0] = rgb[1] = rgb[2] = 0;
     if (set_.wi[3 * s + 2] <= 0 || !n.lit) return;
     for (int c = 0; c < 3; ++c) rgb[c] = n.d[c] / kPi;
-    for (int k = 0; k < L_; ++k) {  // the K lobes, then the sheen: LobeModel::eval's order
+    for (int k = 0; k < L_; ++k) {  // LobeModel::eval's order
       const double g = g_[std::size_t(s) * L_ + k];
       for (int c = 0; c < 3; ++c) rgb[c] += n.l[3 * k + c] * g;
     }
@@ -553,7 +571,7 @@ class ModelAtSamples {
 
  private:
   const FitSampleSet& set_;
-  int K_, L_;  // GGX lobes; GGX + sheen lobes
+  int L_;  // terms after the diffuse
   std::vector<double> g_;
 };
 
@@ -612,6 +630,8 @@ LobeModel solve_model(const Prepared& p, const FitOptions& options, const std::v
   LobeModel model(K, set.n_bins, options.smith);
   model.alphas = alphas;
   if (options.sheen) model.set_sheen(sheen_sigma);
+  model.set_retro(options.retro);
+  model.set_fresnel(options.fresnel_ior);
   for (int b = 0; b < set.n_bins; ++b) {
     const int g = options.view_dependent ? b : 0;
     for (int t = 0; t < T; ++t)
@@ -726,7 +746,7 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
   check_fit_samples(samples, "fit_lobes");
   check_options(options);
   const FitSampleSet& set = *samples.set;
-  const Prepared p = prepare(samples, options.n_lobes, options.sheen, options.view_dependent, options.mapping);
+  const Prepared p = prepare(samples, options.n_lobes, options);
   check_signal(p);
 
   FitResult result;

@@ -58,6 +58,44 @@ double velvet_brdf(double sigma, const double wi[3], const double wo[3]) {
   return velvet_brdf(sigma, wi[2], wo[2], h[2], wi[0] * h[0] + wi[1] * h[1] + wi[2] * h[2]);
 }
 
+double oren_nayar_brdf(double sigma, const double wi[3], const double wo[3]) {
+  const double nl = wi[2], nv = wo[2];
+  if (nl <= 0 || nv <= 0) return 0.0;
+  const double s = std::clamp(sigma, 0.0, 1.0);
+  const double a = 1.0 / (merl::kPi + (0.5 * merl::kPi - 2.0 / 3.0) * s), b = s * a;
+  double t = wi[0] * wo[0] + wi[1] * wo[1] + wi[2] * wo[2] - nl * nv;
+  if (t > 0) t /= std::max(nl, nv);
+  return a + b * t;
+}
+
+double cycles_fresnel_dielectric(double cos_theta, double eta) {
+  const double c = std::fabs(cos_theta);
+  double g = eta * eta - 1 + c * c;
+  if (g <= 0) return 1.0;
+  g = std::sqrt(g);
+  const double a = (g - c) / (g + c);
+  const double b = (c * (g + c) - 1) / (c * (g - c) + 1);
+  return 0.5 * a * a * (1 + b * b);
+}
+
+double fresnel_weight(double cos_d, double eta) {
+  const double f0 = cycles_fresnel_dielectric(1.0, eta);
+  return std::clamp((cycles_fresnel_dielectric(cos_d, eta) - f0) / (1.0 - f0), 0.0, 1.0);
+}
+
+void LobeModel::set_retro(bool on) {
+  retro = on;
+  retro_colours.assign(on ? std::size_t(n_bins) * 3 : 0, 0.0);
+}
+
+void LobeModel::set_fresnel(double ior) {
+  if (!(ior == 0 || (ior >= kMinFresnelIor && ior <= kMaxFresnelIor)))
+    throw InvalidArgument("LobeModel: Fresnel IOR must be 0 (none) or in [" + std::to_string(kMinFresnelIor) + ", " +
+                          std::to_string(kMaxFresnelIor) + "], got " + std::to_string(ior));
+  fresnel_ior = ior;
+  fresnel.assign(ior > 0 ? std::size_t(n_lobes) * n_bins * 3 : 0, 0.0);
+}
+
 void LobeModel::set_sheen(double sigma) {
   if (!(sigma == 0 || (sigma >= kMinSheenSigma && sigma <= kMaxSheenSigma)))
     throw InvalidArgument("LobeModel: sheen sigma must be 0 (none) or in [" + std::to_string(kMinSheenSigma) +
@@ -94,7 +132,15 @@ void LobeModel::check() const {
   if (sheen.size() != (has_sheen() ? std::size_t(n_bins) * 3 : 0))
     throw InvalidArgument("LobeModel: expected " + std::string(has_sheen() ? std::to_string(n_bins) + "x3" : "no") +
                           " sheen colours, got " + std::to_string(sheen.size()) + " values");
-  for (const auto* v : {&diffuse, &lobes, &sheen})
+  if (!(fresnel_ior == 0 || (fresnel_ior >= kMinFresnelIor && fresnel_ior <= kMaxFresnelIor)))
+    throw InvalidArgument("LobeModel: Fresnel IOR " + std::to_string(fresnel_ior) + " must be 0 (none) or in [" +
+                          std::to_string(kMinFresnelIor) + ", " + std::to_string(kMaxFresnelIor) + "]");
+  if (retro_colours.size() != (retro ? std::size_t(n_bins) * 3 : 0) ||
+      fresnel.size() != (has_fresnel() ? std::size_t(n_lobes) * n_bins * 3 : 0))
+    throw InvalidArgument("LobeModel: expected " + std::to_string(retro ? n_bins * 3 : 0) + " retro and " +
+                          std::to_string(has_fresnel() ? n_lobes * n_bins * 3 : 0) + " Fresnel colour values, got " +
+                          std::to_string(retro_colours.size()) + " and " + std::to_string(fresnel.size()));
+  for (const auto* v : {&diffuse, &lobes, &sheen, &retro_colours, &fresnel})
     for (std::size_t i = 0; i < v->size(); ++i)
       if (!std::isfinite((*v)[i]) || (*v)[i] < 0)
         throw InvalidArgument("LobeModel: colour value " + std::to_string(i) + " = " + std::to_string((*v)[i]) +
@@ -115,20 +161,29 @@ void LobeModel::colours_at(double cos_o, double diffuse_rgb[3], double* lobe_rgb
   }
 }
 
+void LobeModel::term_values(const double wi[3], const double wo[3], double* v) const {
+  for (int k = 0; k < n_lobes; ++k) v[k] = ggx_brdf(alphas[k], wi, wo, smith);
+  int t = n_lobes;
+  if (has_sheen()) v[t++] = velvet_brdf(sheen_sigma, wi, wo);
+  if (retro) v[t++] = oren_nayar_brdf(1.0, wi, wo);
+  if (has_fresnel()) {
+    double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
+    const double len = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+    const double cos_d = len > 0 ? (wi[0] * h[0] + wi[1] * h[1] + wi[2] * h[2]) / len : 1.0;
+    const double s = fresnel_weight(cos_d, fresnel_ior);
+    for (int k = 0; k < n_lobes; ++k) v[t++] = v[k] * s;
+  }
+}
+
 bool LobeModel::eval(const double wi[3], const double wo[3], double rgb[3]) const {
   rgb[0] = rgb[1] = rgb[2] = 0;
   if (wi[2] <= 0 || wo[2] <= 0) return true;
-  double d[3], l[15];
+  double d[3], l[3 * kMaxLobeTerms], v[kMaxLobeTerms];
   colours_at(wo[2], d, l);
+  term_values(wi, wo, v);
   for (int c = 0; c < 3; ++c) rgb[c] = d[c] / merl::kPi;
-  for (int k = 0; k < n_lobes; ++k) {
-    const double g = ggx_brdf(alphas[k], wi, wo, smith);
-    for (int c = 0; c < 3; ++c) rgb[c] += l[3 * k + c] * g;
-  }
-  if (has_sheen()) {
-    const double v = velvet_brdf(sheen_sigma, wi, wo);
-    for (int c = 0; c < 3; ++c) rgb[c] += l[3 * n_lobes + c] * v;
-  }
+  for (int t = 0; t + 1 < n_terms(); ++t)
+    for (int c = 0; c < 3; ++c) rgb[c] += l[3 * t + c] * v[t];
   return true;
 }
 

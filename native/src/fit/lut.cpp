@@ -22,6 +22,10 @@ int file_row_of_term(int t, int n_last, int p) { return (n_last - t) * p; }
 
 Image lut_image(const LobeModel& model, int rows_per_term) {
   model.check();
+  // The retro and Fresnel terms are measured fit options (docs/FIDELITY.md) with no node-group
+  // layout: refuse them rather than write a LUT the sidecar would misread.
+  if (model.retro || model.has_fresnel())
+    throw InvalidArgument("lut_image: the model has a retro or Fresnel term, which the LUT layout does not carry");
   if (rows_per_term < 1)
     throw InvalidArgument("lut_image: rows_per_term must be >= 1, got " + std::to_string(rows_per_term));
   const int T = model.n_terms();

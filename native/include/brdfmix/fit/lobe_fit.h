@@ -56,6 +56,13 @@ struct FitOptions {
   bool sheen = false;
   double sheen_sigma = 0;
   int n_sheen_grid = 8;
+  /// Add an Oren-Nayar term of roughness 1 (Cycles' Diffuse BSDF, Roughness 1, in 3.4) with its own
+  /// view-dependent colours: together with the Lambert term it spans every Oren-Nayar roughness per
+  /// channel, i.e. the retro-reflective brightening GGX lobes cannot carry. Measured, off by default.
+  bool retro = false;
+  /// > 0: give each GGX lobe a second colour weighted by the Fresnel interpolation S(wi.h; ior)
+  /// (fresnel_weight): the theta_d-dependent part of the reflectance. Measured, off by default.
+  double fresnel_ior = 0;
 };
 
 struct FitResult {

@@ -1,8 +1,11 @@
 #pragma once
 // The closure model that reaches Blender (docs/BLENDER.md "The bridge"): a Lambert term plus K
-// single-scatter GGX lobes and, optionally, one Ashikhmin velvet (sheen) lobe, whose RGB colours
-// depend on the view angle only,
-//   f(wi, wo) = c_d(cos_o) / pi + sum_k c_k(cos_o) * GGX(wi, wo; alpha_k) + c_s(cos_o) * Velvet(wi, wo; sigma).
+// single-scatter GGX lobes and, optionally, one Ashikhmin velvet (sheen) lobe, one Oren-Nayar
+// (retro-reflection) term and a Fresnel-weighted copy of each GGX lobe, whose RGB colours depend on
+// the view angle only,
+//   f(wi, wo) = c_d(cos_o) / pi + sum_k c_k(cos_o) * GGX(wi, wo; alpha_k) + c_s(cos_o) * Velvet(wi, wo; sigma)
+//             + c_r(cos_o) * OrenNayar(wi, wo; 1) + sum_k c_fk(cos_o) * GGX(wi, wo; alpha_k) * S(wi.h; ior).
+// The last two are measured options (docs/FIDELITY.md "Retro-reflection and Fresnel terms"), off by default.
 // Colours are tabulated at W nodes uniform in cos(theta_o), node b at cos_o = (b + 0.5) / W (the
 // texel centres of a W-wide image sampled at u = cos_o), interpolated linearly between nodes and
 // clamped at the ends: exactly what Blender's Image Texture (Linear, Extend) does with u = cos_o.
@@ -48,6 +51,29 @@ double velvet_brdf(double sigma, double cos_i, double cos_o, double cos_h, doubl
 /// The same for unit local directions (z = normal).
 double velvet_brdf(double sigma, const double wi[3], const double wo[3]);
 
+/// Cycles' Oren-Nayar (Fujii's improved model, intern/cycles/kernel/closure/bsdf_oren_nayar.h, the
+/// Diffuse BSDF with Roughness sigma: Blender 3.4, and the single-scatter part of 4.x/5.x) as f
+/// (without the cosine): A + B t, A = 1 / (pi + (pi/2 - 2/3) sigma), B = sigma A,
+/// t = wi.wo - cos_i cos_o, divided by max(cos_i, cos_o) where positive. Zero below either horizon.
+/// sigma is clamped to [0, 1] as Cycles does.
+double oren_nayar_brdf(double sigma, const double wi[3], const double wo[3]);
+
+/// Cycles' exact dielectric Fresnel reflectance (fresnel_dielectric_cos, bsdf_util.h) at |cos| and
+/// relative IOR eta (> 0); 1 under total internal reflection.
+double cycles_fresnel_dielectric(double cos_theta, double eta);
+
+/// The Fresnel interpolation weight Cycles' Principled BSDF uses between F0 and white (3.4:
+/// interpolate_fresnel_color; 4.x/5.x: the generalized Schlick Fresnel with a negative exponent):
+/// S = (F(cos_d, eta) - F0) / (1 - F0), F0 = F(1, eta); clamped to [0, 1]. 0 at normal incidence, 1 at grazing.
+double fresnel_weight(double cos_d, double eta);
+
+/// Smallest and largest IOR of the Fresnel terms (the Principled BSDF's IOR socket range we use).
+constexpr double kMinFresnelIor = 1.01;
+constexpr double kMaxFresnelIor = 10.0;
+
+/// Most terms a model has: diffuse, 4 lobes, sheen, retro, 4 Fresnel terms.
+constexpr int kMaxLobeTerms = 11;
+
 /// cos(theta_o) of colour node b of W.
 inline double lobe_bin_centre(int b, int n_bins) { return (b + 0.5) / n_bins; }
 
@@ -60,12 +86,24 @@ struct LobeModel : public BrdfEvaluator {
   std::vector<double> lobes;    ///< #K*W*3, lobes[(k * W + b) * 3 + c]
   double sheen_sigma = 0;       ///< 0: no sheen lobe; else the velvet sigma, in [kMinSheenSigma, kMaxSheenSigma]
   std::vector<double> sheen;    ///< #W*3 sheen colours when sheen_sigma > 0, else empty
+  bool retro = false;           ///< an Oren-Nayar (sigma = 1) term
+  std::vector<double> retro_colours;  ///< #W*3 when retro, else empty
+  double fresnel_ior = 0;             ///< 0: no Fresnel terms; else their IOR, in [kMinFresnelIor, kMaxFresnelIor]
+  std::vector<double> fresnel;        ///< #K*W*3 when fresnel_ior > 0: fresnel[(k * W + b) * 3 + c]
 
   bool has_sheen() const { return sheen_sigma > 0; }
-  /// Terms: 0 = diffuse, 1..K = GGX lobes, K + 1 = the sheen lobe (if any).
-  int n_terms() const { return n_lobes + 1 + (has_sheen() ? 1 : 0); }
+  bool has_fresnel() const { return fresnel_ior > 0; }
+  /// Terms: 0 = diffuse, 1..K = GGX lobes, then the sheen lobe, the retro term and the K Fresnel
+  /// terms, each if present.
+  int n_terms() const { return n_lobes + 1 + (has_sheen() ? 1 : 0) + (retro ? 1 : 0) + (has_fresnel() ? n_lobes : 0); }
+  int retro_term() const { return n_lobes + 1 + (has_sheen() ? 1 : 0); }
+  int fresnel_term(int k) const { return retro_term() + (retro ? 1 : 0) + k; }
   /// Adds (sigma > 0) or removes (sigma == 0) the sheen lobe; new sheen colours are zero.
   void set_sheen(double sigma);
+  /// Adds or removes the retro term; new colours are zero.
+  void set_retro(bool on);
+  /// Adds (ior > 0) or removes (ior == 0) the Fresnel terms; new colours are zero.
+  void set_fresnel(double ior);
 
   /// An all-zero model of the given size (throws InvalidArgument if out of range).
   LobeModel(int n_lobes, int n_bins, SmithG smith = SmithG::HeightCorrelated);
@@ -82,16 +120,19 @@ struct LobeModel : public BrdfEvaluator {
   void colours_at(double cos_o, double diffuse_rgb[3], double* lobe_rgb) const;
 
   /// Term t (0 = diffuse, k + 1 = lobe k, K + 1 = sheen) colour at node b.
-  const double* term(int t, int b) const {
-    return t == 0        ? &diffuse[std::size_t(b) * 3]
-           : t > n_lobes ? &sheen[std::size_t(b) * 3]
-                         : &lobes[(std::size_t(t - 1) * n_bins + b) * 3];
-  }
+  const double* term(int t, int b) const { return const_cast<LobeModel*>(this)->term(t, b); }
   double* term(int t, int b) {
-    return t == 0        ? &diffuse[std::size_t(b) * 3]
-           : t > n_lobes ? &sheen[std::size_t(b) * 3]
-                         : &lobes[(std::size_t(t - 1) * n_bins + b) * 3];
+    if (t == 0) return &diffuse[std::size_t(b) * 3];
+    if (t <= n_lobes) return &lobes[(std::size_t(t - 1) * n_bins + b) * 3];
+    if (has_sheen() && t == n_lobes + 1) return &sheen[std::size_t(b) * 3];
+    if (retro && t == retro_term()) return &retro_colours[std::size_t(b) * 3];
+    return &fresnel[(std::size_t(t - fresnel_term(0)) * n_bins + b) * 3];
   }
+
+  /// The colourless BRDF of terms 1..n_terms() - 1 at (wi, wo) (unit local directions above the
+  /// horizon), in term order: the value each colour multiplies.
+  /// @param[out] v  #(n_terms() - 1)
+  void term_values(const double wi[3], const double wo[3], double* v) const;
 
   bool eval(const double wi[3], const double wo[3], double rgb[3]) const override;
 };

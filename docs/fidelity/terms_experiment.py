@@ -1,0 +1,107 @@
+#!/usr/bin/env python3
+"""The retro-reflection (Oren-Nayar) and Fresnel terms on or off, in our renderer: fitted model vs measured, the fidelity
+protocol's setups (3 suns + sky dome env + white world), 64 px, Smith separable (Blender 3.4), K = 3,
+match_albedo, cube root. Materials: the 12-material subset of docs/FIDELITY.md plus nylon, polyethylene
+and two flaky paints (the set the fit is chosen on); --holdout DIR runs every material of DIR instead
+(the Nielsen hold-out, never used to choose the fit).
+
+    python docs/fidelity/terms_experiment.py [--holdout DIR] [--materials a,b] [--variants ggx,retro] [out.json]
+
+Variants: ggx (the default fit), retro (FitOptions::retro), fresnel (FitOptions::fresnel_ior = 1.5),
+retro_fresnel (both), fresnel@IOR (the Fresnel terms at that IOR). The protocol is sheen_experiment.py's.
+
+Prints one line per material and variant, then the median table of docs/FIDELITY.md. The live refit
+time is the CPU time of a warm refit from cached samples (alphas kept), as "Choosing the fit" measures it."""
+
+import argparse
+import json
+import time
+
+import numpy as np
+from brdfmix.core import bridge, fidelity
+from brdfmix.core.database import open_database
+from brdfmix.core.native import native
+
+SUBSET = [
+    "chrome",
+    "aluminium",
+    "black-obsidian",
+    "white-fabric",
+    "blue-acrylic",
+    "gold-metallic-paint",
+    "brass",
+    "red-plastic",
+    "pearl-paint",
+    "pink-felt",
+    "nickel",
+    "color-changing-paint1",
+    "nylon",
+    "polyethylene",
+    "silver-metallic-paint2",
+    "blue-metallic-paint",
+]
+ALL_VARIANTS = {
+    "ggx": {},
+    "retro": {"retro": True},
+    "fresnel": {"fresnel_ior": 1.5},
+    "retro_fresnel": {"retro": True, "fresnel_ior": 1.5},
+}
+
+ap = argparse.ArgumentParser()
+ap.add_argument("out", nargs="?")
+ap.add_argument("--holdout")
+ap.add_argument("--materials")
+ap.add_argument("--variants", default="ggx,retro,fresnel")
+args = ap.parse_args()
+# fresnel@IOR: the Fresnel terms at another IOR
+VARIANTS = {
+    v: ALL_VARIANTS[v] if "@" not in v else {"fresnel_ior": float(v.split("@")[1])} for v in args.variants.split(",")
+}
+db = open_database(args.holdout or "/work/shared/data/merl_nbrdf")
+mats = args.materials.split(",") if args.materials else (list(db.names) if args.holdout else SUBSET)
+mask = fidelity.comparison_mask(64)
+rows = {v: [] for v in VARIANTS}
+for name in mats:
+    v, ok = db.table(name)
+    ref = fidelity.run._our_renders(
+        lambda **kw: bridge.render_reference(v, ok, **kw), 64, bridge.MARGIN, env_nodes=fidelity.ENV_NODES_REFERENCE
+    )
+    fs = native.make_fit_samples(v, ok, n_bins=32)
+    for variant, extra in VARIANTS.items():
+        t = time.process_time()
+        fit = native.fit_lobes_from_samples(fs, n_lobes=3, smith_g="separable", **extra)
+        t = time.process_time() - t
+        live = [time.process_time()]
+        native.fit_lobes_from_samples(
+            fs,
+            n_lobes=3,
+            smith_g="separable",
+            initial_alphas=list(fit["alphas"]),
+            max_evaluations=0,
+            **extra,
+        )
+        live = time.process_time() - live[0]
+        ours = fidelity.run._our_renders(lambda **kw: bridge.render_model(fit, **kw), 64, bridge.MARGIN)
+        m = fidelity.metrics._flat(fidelity.summarize(ours, ref, mask))
+        m.update(fit_cpu_s=t, live_cpu_ms=1e3 * live)
+        rows[variant].append(m)
+        print(
+            name,
+            variant,
+            f"dE {m['delta_e_mean']:.3f} env {m['env_delta_e_mean']:.3f} sun30 {m['sun30_delta_e_mean']:.3f}"
+            f" rel {m['rel_rmse']:.3f} alb {m['albedo_ring_error']:.4f}"
+            f" fit {t:.2f} s live {m['live_cpu_ms']:.1f} ms",
+            flush=True,
+        )
+med = {vr: {k: float(np.median([r[k] for r in rs])) for k in rs[0]} for vr, rs in rows.items()}
+p90 = {vr: float(np.percentile([r["env_delta_e_mean"] for r in rs], 90)) for vr, rs in rows.items()}
+if args.out:
+    json.dump({"materials": mats, "medians": med, "rows": rows}, open(args.out, "w"), indent=1)
+print(
+    "| variant | dE (4 setups) | env dE | p90 env dE | sun30 dE | rel RMSE | albedo ring | fit CPU | live refit CPU |"
+)
+for vr, m in med.items():
+    print(
+        f"| {vr} | {m['delta_e_mean']:.3f} | {m['env_delta_e_mean']:.3f} | {p90[vr]:.3f} | {m['sun30_delta_e_mean']:.3f}"
+        f" | {m['rel_rmse']:.3f} | {m['albedo_ring_error']:.4f} | {m['fit_cpu_s']:.2f} s | {m['live_cpu_ms']:.1f} ms |"
+    )
