@@ -8,7 +8,9 @@ and two flaky paints (the set the fit is chosen on); --holdout DIR runs every ma
     python docs/fidelity/terms_experiment.py [--holdout DIR] [--materials a,b] [--variants ggx,retro] [out.json]
 
 Variants: ggx (the default fit), retro (FitOptions::retro), fresnel (FitOptions::fresnel_ior = 1.5),
-retro_fresnel (both), fresnel@IOR (the Fresnel terms at that IOR). The protocol is sheen_experiment.py's.
+retro_fresnel (both), fresnel@IOR (the Fresnel terms at that IOR), fresnel_clip (the Fresnel fit with its
+colours clipped to 1, no refit) and fresnel_principled (clipped, and the plain lobe colour raised to what a
+Principled closure mix(C, 1, S) with C = 1 - c_f / max c_f adds). The protocol is sheen_experiment.py's.
 
 Prints one line per material and variant, then the median table of docs/FIDELITY.md. The live refit
 time is the CPU time of a warm refit from cached samples (alphas kept), as "Choosing the fit" measures it."""
@@ -45,7 +47,20 @@ ALL_VARIANTS = {
     "retro": {"retro": True},
     "fresnel": {"fresnel_ior": 1.5},
     "retro_fresnel": {"retro": True, "fresnel_ior": 1.5},
+    "fresnel_clip": {"fresnel_ior": 1.5},
+    "fresnel_principled": {"fresnel_ior": 1.5},
 }
+
+
+def clip_fresnel(fit, principled):
+    """The Fresnel colours clipped to 1 (what one closure can carry); with principled, the plain lobe
+    colours raised to w - c_f (w = the largest channel), the F0 part a Principled closure adds."""
+    f = dict(fit)
+    b = np.minimum(np.asarray(fit["fresnel"]), 1.0)
+    f["fresnel"] = b
+    if principled:
+        f["lobes"] = np.maximum(np.asarray(fit["lobes"]), b.max(axis=2, keepdims=True) - b)
+    return f
 
 ap = argparse.ArgumentParser()
 ap.add_argument("out", nargs="?")
@@ -81,6 +96,8 @@ for name in mats:
             **extra,
         )
         live = time.process_time() - live[0]
+        if variant in ("fresnel_clip", "fresnel_principled"):
+            fit = clip_fresnel(fit, variant == "fresnel_principled")
         ours = fidelity.run._our_renders(lambda **kw: bridge.render_model(fit, **kw), 64, bridge.MARGIN)
         m = fidelity.metrics._flat(fidelity.summarize(ours, ref, mask))
         m.update(fit_cpu_s=t, live_cpu_ms=1e3 * live)
