@@ -62,6 +62,7 @@ def clip_fresnel(fit, principled):
         f["lobes"] = np.maximum(np.asarray(fit["lobes"]), b.max(axis=2, keepdims=True) - b)
     return f
 
+
 ap = argparse.ArgumentParser()
 ap.add_argument("out", nargs="?")
 ap.add_argument("--holdout")
