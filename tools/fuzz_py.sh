@@ -2,6 +2,8 @@
 # atheris (libFuzzer for Python) runs of brdfmix's Python loaders: the atlas file (Atlas.load), a
 # preset folder's preset.json (presets.load_preset) and a preset pack (presets.import_pack).
 #   tools/fuzz_py.sh [SECONDS] [HARNESS...]     default 30 seconds each; harnesses: atlas preset pack
+# BRDFMIX_FUZZ_RUNS=N stops each harness after N executions instead (SECONDS 0: no time limit), as
+# for the 10^7 runs: BRDFMIX_FUZZ_RUNS=10000000 tools/fuzz_py.sh 0 atlas
 # Seeds: native/fuzz/corpus/<harness>/ (copied to a temp corpus, so the repo's seeds stay as they are).
 # Limits: -timeout=2 (an input taking longer is a hang) and -rss_limit_mb=300 (the budget);
 # any exception other than a brdfmix error is a crash. Prints one summary line per harness:
@@ -30,8 +32,8 @@ for h in $HARNESSES; do
   set +e
   # Run from the harness folder (harness.py is imported from there), not from the source tree: the
   # brdfmix imported is the installed one.
-  (cd "$ROOT/tools/fuzz_py" && "$PY" "fuzz_$h.py" -max_total_time="$SECONDS_EACH" -timeout=2 -rss_limit_mb=300 \
-     -max_len=1048576 -artifact_prefix="$WORK/findings-$h/" -print_final_stats=1 "$corpus" >"$log" 2>&1)
+  (cd "$ROOT/tools/fuzz_py" && "$PY" "fuzz_$h.py" -max_total_time="$SECONDS_EACH" ${BRDFMIX_FUZZ_RUNS:+-runs=$BRDFMIX_FUZZ_RUNS} \
+     -timeout=2 -rss_limit_mb=300 -max_len=1048576 -artifact_prefix="$WORK/findings-$h/" -print_final_stats=1 "$corpus" >"$log" 2>&1)
   rc=$?
   set -e
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
