@@ -234,25 +234,27 @@ def exr_header(w, h, compression=0, tiles=None, extra=(), channels=("B", "G", "R
 
 
 def exr_tiled(w, h, tile, pixel, coords=None, mode=0, compression=0, extra=(), offsets=None, channels=3):
-    """A tiled EXR of float channels, uncompressed: pixel(x, y, c) gives each value of level 0 (level l
-    of a mipmap, mode 1 rounding down, adds 10 l); edge tiles hold their valid part only, as OpenEXR
-    writes them. coords / offsets replace the tile coordinates / offset table the layout would give."""
-    levels = [(w, h)]
-    while mode == 1 and max(levels[-1]) > 1:
-        levels.append((max(levels[-1][0] // 2, 1), max(levels[-1][1] // 2, 1)))
+    """A tiled EXR of float channels, uncompressed: pixel(x, y, c) gives each value of level 0 (rounding
+    down: level l of a mipmap, mode 1, adds 10 l; level (lx, ly) of a ripmap, mode 2, adds 10 lx + 100 ly);
+    edge tiles hold their valid part only, as OpenEXR writes them, and the levels follow OpenEXR's order
+    (a ripmap's x levels inside its y levels). coords / offsets replace the tile coordinates / offset
+    table the layout would give."""
+    count = {0: (1, 1), 1: (max(w, h).bit_length(),) * 2, 2: (w.bit_length(), h.bit_length())}.get(mode, (1, 1))
+    levels = [(lx, ly) for ly in range(count[1]) for lx in range(count[0]) if mode != 1 or lx == ly]
     head = exr_header(w, h, compression, (tile, tile, mode), extra, ("B", "G", "R")[:channels])
     chunks = []
-    for lev, (lw, lh) in enumerate(levels):
+    for lx, ly in levels:
+        lw, lh, shift = max(w >> lx, 1), max(h >> ly, 1), 10 * lx + (100 if mode == 2 else 0) * ly
         for ty in range(-(-lh // tile)):
             for tx in range(-(-lw // tile)):
                 tw, th = min(tile, lw - tx * tile), min(tile, lh - ty * tile)
                 data = b"".join(
-                    struct.pack(f"<{tw}f", *(pixel(tx * tile + x, ty * tile + y, c) + 10 * lev for x in range(tw)))
+                    struct.pack(f"<{tw}f", *(pixel(tx * tile + x, ty * tile + y, c) + shift for x in range(tw)))
                     for y in range(th)
                     for c in range(channels)  # file order B, G, R: c indexes that order
                 )
                 cx, cy = coords[len(chunks)] if coords else (tx, ty)
-                chunks.append(struct.pack("<5i", cx, cy, lev, lev, len(data)) + data)
+                chunks.append(struct.pack("<5i", cx, cy, lx, ly, len(data)) + data)
     table_end = len(head) + 8 * len(chunks)
     starts = [table_end + sum(len(c) for c in chunks[:i]) for i in range(len(chunks))]
     table = struct.pack(f"<{len(chunks)}Q", *(offsets or starts))
@@ -268,6 +270,7 @@ def lut_exr_hostile():
     before brdfmix refused it; image_io.cpp says which check refuses it."""
     put("lut_exr", "tiled_8x8_valid", exr_tiled(8, 8, 4, exr_value))
     put("lut_exr", "tiled_6x5_mipmap_valid", exr_tiled(6, 5, 4, exr_value, mode=1))
+    put("lut_exr", "tiled_6x5_ripmap_valid", exr_tiled(6, 5, 4, exr_value, mode=2))
     put("lut_exr", "tile_level_mode_3", exr_tiled(8, 8, 4, exr_value, mode=3))
     put("lut_exr", "tile_size_0", exr_header(8, 8, 0, (0, 0, 0)) + b"\0" * 64)
     put("lut_exr", "tiles_beyond_any_memory", exr_header(1, 1, 0, (8388608, 8388608, 0)) + b"\0" * 64)

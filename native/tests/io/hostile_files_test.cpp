@@ -259,10 +259,12 @@ TEST(HostileLut, ExrHeadersTinyexrAssertsOnAreTheTypedError) {
 
 // The corpus's hand-built tiled EXRs (native/fuzz/make_corpus.py: float B, G, R tiles of 4 x 4, edge
 // tiles holding their valid part, value 0.25 c + x / 16 + y / 64 for file channel c; the mipmap's
-// smaller levels add 10 each) read as written, level 0, through the tile checks below.
+// smaller levels add 10 each, the ripmap's 10 per x level and 100 per y level, so a value read from
+// another level shows) read as written, level 0, through the tile checks below.
 TEST(HostileLut, ValidTiledExrsReadAsWritten) {
   for (const auto& [name, w, h] : {std::tuple<std::string, int, int>{"tiled_8x8_valid", 8, 8},
-                                   std::tuple<std::string, int, int>{"tiled_6x5_mipmap_valid", 6, 5}}) {
+                                   std::tuple<std::string, int, int>{"tiled_6x5_mipmap_valid", 6, 5},
+                                   std::tuple<std::string, int, int>{"tiled_6x5_ripmap_valid", 6, 5}}) {
     SCOPED_TRACE(name);
     const Image img = read_image(std::string(BRDFMIX_FUZZ_CORPUS) + "/lut_exr/" + name);
     ASSERT_EQ(img.width, w);
