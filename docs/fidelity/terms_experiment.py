@@ -8,7 +8,8 @@ and two flaky paints (the set the fit is chosen on); --holdout DIR runs every ma
     python docs/fidelity/terms_experiment.py [--holdout DIR] [--materials a,b] [--variants ggx,retro] [out.json]
 
 Variants: ggx (the default fit), retro (FitOptions::retro), fresnel (FitOptions::fresnel_ior = 1.5),
-retro_fresnel (both), fresnel@IOR (the Fresnel terms at that IOR), fresnel_clip (the Fresnel fit with its
+retro_fresnel (both), fresnel@IOR (the Fresnel terms at that IOR), fresnel_max1 (the Fresnel colours
+fitted with the bound 1, FitOptions::fresnel_max; with _principled, projected as below), fresnel_clip (the Fresnel fit with its
 colours clipped to 1, no refit) and fresnel_principled (clipped, and the plain lobe colour raised to what a
 Principled closure mix(C, 1, S) with C = 1 - c_f / max c_f adds). The protocol is sheen_experiment.py's.
 
@@ -47,6 +48,8 @@ ALL_VARIANTS = {
     "retro": {"retro": True},
     "fresnel": {"fresnel_ior": 1.5},
     "retro_fresnel": {"retro": True, "fresnel_ior": 1.5},
+    "fresnel_max1": {"fresnel_ior": 1.5, "fresnel_max": 1.0},
+    "fresnel_max1_principled": {"fresnel_ior": 1.5, "fresnel_max": 1.0},
     "fresnel_clip": {"fresnel_ior": 1.5},
     "fresnel_principled": {"fresnel_ior": 1.5},
 }
@@ -97,8 +100,8 @@ for name in mats:
             **extra,
         )
         live = time.process_time() - live[0]
-        if variant in ("fresnel_clip", "fresnel_principled"):
-            fit = clip_fresnel(fit, variant == "fresnel_principled")
+        if variant in ("fresnel_clip", "fresnel_principled", "fresnel_max1_principled"):
+            fit = clip_fresnel(fit, variant.endswith("_principled"))
         ours = fidelity.run._our_renders(lambda **kw: bridge.render_model(fit, **kw), 64, bridge.MARGIN)
         m = fidelity.metrics._flat(fidelity.summarize(ours, ref, mask))
         m.update(fit_cpu_s=t, live_cpu_ms=1e3 * live)

@@ -72,6 +72,7 @@ struct Prepared {
   int n_terms = 1;                          // K + 1, + sheen, retro and K Fresnel terms when fitted
   bool sheen = false, retro = false;
   double fresnel_ior = 0;
+  double fresnel_max = 0;  // > 0: upper bound on the Fresnel terms' colours (the last K columns)
   int n_lobes = 0;                          // K
   std::vector<int> bin_of;                  // #N
   std::vector<double> cos_i;                // #N
@@ -92,6 +93,7 @@ Prepared prepare(const FitSamples& samples, int n_lobes, const FitOptions& optio
   p.sheen = options.sheen;
   p.retro = options.retro;
   p.fresnel_ior = options.fresnel_ior;
+  p.fresnel_max = options.fresnel_ior > 0 ? options.fresnel_max : 0.0;
   p.n_terms = n_lobes + 1 + (p.sheen ? 1 : 0) + (p.retro ? 1 : 0) + (p.fresnel_ior > 0 ? n_lobes : 0);
   p.n_lobes = n_lobes;
   const std::size_t n = set.size();
@@ -229,6 +231,37 @@ double group_pass(const Prepared& p, const std::vector<double>& basis, int g, in
   return e;
 }
 
+// NNLS, with the Fresnel columns (the last n_bounded) at most `upper` when upper > 0: a simple active
+// set that fixes each column exceeding its bound at the bound and re-solves the rest, until none
+// does (a feasible point; FitOptions::fresnel_max is a measured experiment, not the default path).
+Eigen::VectorXd bounded_nnls(const Eigen::MatrixXd& G, const Eigen::VectorXd& r, int n_bounded, double upper) {
+  Eigen::VectorXd x = nnls_normal(G, r);
+  if (!(upper > 0) || n_bounded == 0) return x;
+  const int T = int(r.size());
+  std::vector<char> fixed(std::size_t(T), 0);
+  for (int round = 0; round < n_bounded; ++round) {
+    bool any = false;
+    for (int t = T - n_bounded; t < T; ++t)
+      if (!fixed[t] && x[t] > upper) fixed[t] = any = true;
+    if (!any) break;
+    std::vector<int> free;
+    for (int t = 0; t < T; ++t)
+      if (!fixed[t]) free.push_back(t);
+    Eigen::MatrixXd Gf(free.size(), free.size());
+    Eigen::VectorXd rf(free.size());
+    for (std::size_t i = 0; i < free.size(); ++i) {
+      rf[i] = r[free[i]];
+      for (int t = 0; t < T; ++t)
+        if (fixed[t]) rf[i] -= G(free[i], t) * upper;
+      for (std::size_t j = 0; j < free.size(); ++j) Gf(i, j) = G(free[i], free[j]);
+    }
+    const Eigen::VectorXd xf = free.empty() ? Eigen::VectorXd() : nnls_normal(Gf, rf);
+    for (int t = 0; t < T; ++t) x[t] = fixed[t] ? upper : 0.0;
+    for (std::size_t i = 0; i < free.size(); ++i) x[free[i]] = xf[i];
+  }
+  return x;
+}
+
 // Projected Gauss-Newton for one group and channel; returns the objective, colours in x_out (#T).
 double solve_group_channel(const Prepared& p, const std::vector<double>& basis, int g, int c, int iterations,
                            double* x_out) {
@@ -242,11 +275,12 @@ double solve_group_channel(const Prepared& p, const std::vector<double>& basis, 
     return 0;
   }
   group_pass(p, basis, g, c, nullptr, &G, &r, true);
-  Eigen::VectorXd x = nnls_normal(G, r);
+  const int n_bounded = p.fresnel_max > 0 ? p.n_lobes : 0;
+  Eigen::VectorXd x = bounded_nnls(G, r, n_bounded, p.fresnel_max);
   // Objective at x and the linearisation there, in one pass.
   double e = group_pass(p, basis, g, c, x.data(), &G, &r, false);
   for (int it = 0; it < iterations && e > 0; ++it) {
-    xn = nnls_normal(G, r);
+    xn = bounded_nnls(G, r, n_bounded, p.fresnel_max);
     Eigen::MatrixXd Gn(T, T);
     Eigen::VectorXd rn(T);
     const bool last = it + 1 == iterations;  // the last pass needs the objective only
@@ -322,6 +356,9 @@ void check_options(const FitOptions& options) {
   if (!(options.fresnel_ior == 0 || (options.fresnel_ior >= kMinFresnelIor && options.fresnel_ior <= kMaxFresnelIor)))
     throw InvalidArgument("fit_lobes: fresnel_ior must be 0 (off) or in [" + std::to_string(kMinFresnelIor) + ", " +
                           std::to_string(kMaxFresnelIor) + "], got " + std::to_string(options.fresnel_ior));
+  if (!(options.fresnel_max >= 0 && std::isfinite(options.fresnel_max)))
+    throw InvalidArgument("fit_lobes: fresnel_max must be >= 0 (0 = unbounded), got " +
+                          std::to_string(options.fresnel_max));
 }
 
 // Throws unless some sample is valid and the BRDF is not zero on all of them.

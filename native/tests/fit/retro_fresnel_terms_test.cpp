@@ -214,6 +214,31 @@ TEST(RetroFresnelTerms, FitRecoversTheirColoursAndBeatsGgxOnly) {
         EXPECT_NEAR(with.model.term(t, b)[c], truth.term(t, b)[c], 2e-3 * (1 + truth.term(t, b)[c])) << t << " " << b;
 }
 
+TEST(RetroFresnelTerms, BoundedFresnelColoursStayWithinTheBoundAndBetweenTheTwoFits) {
+  const int W = 6;
+  LobeModel truth = terms_model(W, false, 1.5);
+  for (double& v : truth.fresnel) v *= 20;  // far above the bound
+  const FitSamples s = sample_for_fit(truth, make_fit_sample_set(W, 24, 12));
+  FitOptions opt;
+  opt.n_lobes = 2;
+  opt.match_albedo = false;
+  opt.initial_alphas = truth.alphas;
+  opt.max_evaluations = 0;
+  const FitResult ggx = fit_lobes(s, opt);
+  opt.fresnel_ior = 1.5;
+  const FitResult free = fit_lobes(s, opt);
+  opt.fresnel_max = 1.0;
+  const FitResult bounded = fit_lobes(s, opt);
+  double largest = 0;
+  for (double v : bounded.model.fresnel) largest = std::max(largest, v);
+  EXPECT_LE(largest, 1.0 + 1e-12);
+  EXPECT_GT(largest, 0.99);  // the bound is active
+  EXPECT_LT(free.objective, bounded.objective);
+  EXPECT_LT(bounded.objective, ggx.objective);
+  opt.fresnel_max = -1;
+  EXPECT_THROW(fit_lobes(s, opt), InvalidArgument);
+}
+
 TEST(RetroFresnelTerms, RejectsBadIorSizesAndTheLut) {
   LobeModel m(1, 4);
   EXPECT_THROW(m.set_fresnel(0.5), InvalidArgument);

@@ -63,6 +63,9 @@ struct FitOptions {
   /// > 0: give each GGX lobe a second colour weighted by the Fresnel interpolation S(wi.h; ior)
   /// (fresnel_weight): the theta_d-dependent part of the reflectance. Measured, off by default.
   double fresnel_ior = 0;
+  /// > 0: the Fresnel colours are at most this (before match_albedo / the energy cap): what one
+  /// Blender closure can carry is <= 1 (docs/FIDELITY.md). 0 = unbounded.
+  double fresnel_max = 0;
 };
 
 struct FitResult {
