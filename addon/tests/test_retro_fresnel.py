@@ -83,3 +83,12 @@ def test_bad_options_and_the_lut_refusal(samples, tmp_path):
     bad = dict(r, retro=np.zeros((31, 3)))
     with pytest.raises(_native.InvalidArgument, match="retro"):
         _native.evaluate_lobes(bad, *_random_pairs(4, 1))
+
+
+def test_fresnel_max_bounds_the_fitted_colours(samples):
+    free = _native.fit_lobes_from_samples(samples, n_lobes=3, fresnel_ior=1.5, match_albedo=False)
+    bounded = _native.fit_lobes_from_samples(samples, n_lobes=3, fresnel_ior=1.5, fresnel_max=1.0, match_albedo=False)
+    assert free["fresnel"].max() > 1.0  # the bound is active on this paint
+    assert bounded["fresnel"].max() <= 1.0 + 1e-12
+    with pytest.raises(_native.InvalidArgument, match="fresnel_max"):
+        _native.fit_lobes_from_samples(samples, n_lobes=1, fresnel_ior=1.5, fresnel_max=-1.0)
