@@ -94,8 +94,8 @@ LobeModel model_from_dict(const py::dict& d) {
     if (!d.contains("fresnel")) throw InvalidArgument("model dict has a fresnel_ior but no 'fresnel' entry");
     const DArray fresnel = d["fresnel"].cast<DArray>();
     if (fresnel.size() != py::ssize_t(K) * W * 3)
-      throw InvalidArgument("model dict: fresnel must be (K, W, 3) = (" + std::to_string(K) + ", " +
-                            std::to_string(W) + ", 3)");
+      throw InvalidArgument("model dict: fresnel must be (K, W, 3) = (" + std::to_string(K) + ", " + std::to_string(W) +
+                            ", 3)");
     m.set_fresnel(ior);
     m.fresnel.assign(fresnel.data(), fresnel.data() + std::size_t(K) * W * 3);
   }
@@ -154,8 +154,7 @@ py::dict lut_info_to_dict(const LutInfo& info) {
 FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smith_g,
                         const std::optional<std::vector<double>>& initial_alphas, double alpha_tolerance,
                         int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping,
-                        bool sheen, double sheen_sigma, bool retro, double fresnel_ior,
-                        double fresnel_max) {
+                        bool sheen, double sheen_sigma, bool retro, double fresnel_ior, double fresnel_max) {
   FitOptions o;
   if (mapping == "cbrt")
     o.mapping = ErrorMapping::CubeRoot;
@@ -261,10 +260,9 @@ void bind_fit(py::module_& m) {
          std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations,
          double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen, double sheen_sigma,
          bool retro, double fresnel_ior, double fresnel_max) {
-        const FitOptions o =
-            make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma, retro, fresnel_ior,
-                         fresnel_max);
+        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
+                                          max_evaluations, objective_tolerance, match_albedo, mapping, sheen,
+                                          sheen_sigma, retro, fresnel_ior, fresnel_max);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -289,10 +287,9 @@ void bind_fit(py::module_& m) {
          int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen,
          double sheen_sigma, bool retro, double fresnel_ior, double fresnel_max) {
         const TabularBrdf t = table_from_numpy(values, valid);
-        const FitOptions o =
-            make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma, retro, fresnel_ior,
-                         fresnel_max);
+        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
+                                          max_evaluations, objective_tolerance, match_albedo, mapping, sheen,
+                                          sheen_sigma, retro, fresnel_ior, fresnel_max);
         FitResult r;
         {
           py::gil_scoped_release release;

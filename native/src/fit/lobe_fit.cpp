@@ -69,10 +69,10 @@ inline double map_inverse_slope(ErrorMapping m, double x, double gx, double delt
 struct Prepared {
   ErrorMapping mapping = ErrorMapping::CubeRoot;
   const FitSampleSet* set = nullptr;
-  int n_terms = 1;                          // K + 1, + sheen, retro and K Fresnel terms when fitted
+  int n_terms = 1;  // K + 1, + sheen, retro and K Fresnel terms when fitted
   bool sheen = false, retro = false;
   double fresnel_ior = 0;
-  double fresnel_max = 0;  // > 0: upper bound on the Fresnel terms' colours (the last K columns)
+  double fresnel_max = 0;                   // > 0: upper bound on the Fresnel terms' colours (the last K columns)
   int n_lobes = 0;                          // K
   std::vector<int> bin_of;                  // #N
   std::vector<double> cos_i;                // #N
@@ -571,8 +571,7 @@ void copy_nearest_node(const std::vector<int>& bin_has, int b, LobeModel& model)
 // the samples (albedo match, energy cap, reported albedo, objective) share one set of lobe values.
 class ModelAtSamples {
  public:
-  ModelAtSamples(const LobeModel& model, const FitSampleSet& set)
-      : set_(set), L_(model.n_terms() - 1) {
+  ModelAtSamples(const LobeModel& model, const FitSampleSet& set) : set_(set), L_(model.n_terms() - 1) {
     g_.assign(set.size() * std::size_t(L_), 0.0);
     parallel_for(
         std::size_t(set.n_bins),

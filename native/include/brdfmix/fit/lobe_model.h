@@ -81,12 +81,12 @@ struct LobeModel : public BrdfEvaluator {
   int n_lobes = 0;  ///< K, 0..4
   int n_bins = 0;   ///< W, >= 1
   SmithG smith = SmithG::HeightCorrelated;
-  std::vector<double> alphas;   ///< #K GGX alphas, ascending
-  std::vector<double> diffuse;  ///< #W*3, diffuse[b * 3 + c] (Lambert albedo; the BRDF is this / pi)
-  std::vector<double> lobes;    ///< #K*W*3, lobes[(k * W + b) * 3 + c]
-  double sheen_sigma = 0;       ///< 0: no sheen lobe; else the velvet sigma, in [kMinSheenSigma, kMaxSheenSigma]
-  std::vector<double> sheen;    ///< #W*3 sheen colours when sheen_sigma > 0, else empty
-  bool retro = false;           ///< an Oren-Nayar (sigma = 1) term
+  std::vector<double> alphas;         ///< #K GGX alphas, ascending
+  std::vector<double> diffuse;        ///< #W*3, diffuse[b * 3 + c] (Lambert albedo; the BRDF is this / pi)
+  std::vector<double> lobes;          ///< #K*W*3, lobes[(k * W + b) * 3 + c]
+  double sheen_sigma = 0;             ///< 0: no sheen lobe; else the velvet sigma, in [kMinSheenSigma, kMaxSheenSigma]
+  std::vector<double> sheen;          ///< #W*3 sheen colours when sheen_sigma > 0, else empty
+  bool retro = false;                 ///< an Oren-Nayar (sigma = 1) term
   std::vector<double> retro_colours;  ///< #W*3 when retro, else empty
   double fresnel_ior = 0;             ///< 0: no Fresnel terms; else their IOR, in [kMinFresnelIor, kMaxFresnelIor]
   std::vector<double> fresnel;        ///< #K*W*3 when fresnel_ior > 0: fresnel[(k * W + b) * 3 + c]
