@@ -36,14 +36,20 @@ for h in $HARNESSES; do
      -timeout=2 -rss_limit_mb=300 -max_len=1048576 -artifact_prefix="$WORK/findings-$h/" -print_final_stats=1 "$corpus" >"$log" 2>&1)
   rc=$?
   set -e
-  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
-  rss=$(grep -o 'stat::peak_rss_mb: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
-  secs=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o 'in [0-9]*' | grep -o '[0-9]*' | tail -1)
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1 || true)
+  rss=$(grep -o 'stat::peak_rss_mb: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1 || true)
+  secs=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o 'in [0-9]*' | grep -o '[0-9]*' | tail -1 || true)
+  # A harness whose loader is not instrumented runs blind (libFuzzer keeps one 1-byte input).
+  blind=$(grep -c 'no interesting inputs were found' "$log" || true)
   crashes=$(ls "$WORK/findings-$h" | grep -c '^crash-' || true)
   hangs=$(ls "$WORK/findings-$h" | grep -c '^timeout-' || true)
   ooms=$(ls "$WORK/findings-$h" | grep -c '^oom-' || true)
-  echo "fuzz_py $h: ${runs:-?} executions in ${secs:-?} s, peak RSS ${rss:-?} MB, crashes $crashes, hangs $hangs, out-of-memory $ooms"
-  if [ "$rc" -ne 0 ] || [ "$crashes" -ne 0 ] || [ "$hangs" -ne 0 ] || [ "$ooms" -ne 0 ]; then
+  cov=$(grep -o 'cov: [0-9]*' "$log" | grep -o '[0-9]*$' | tail -1 || true)
+  echo "fuzz_py $h: ${runs:-?} executions in ${secs:-?} s, coverage ${cov:-none}, peak RSS ${rss:-?} MB, crashes $crashes, hangs $hangs, out-of-memory $ooms"
+  if [ "$blind" -ne 0 ]; then
+    echo "fuzz_py $h: libFuzzer found no coverage: the loader's module is not instrumented (tools/fuzz_py/harness.py)" >&2
+  fi
+  if [ "$rc" -ne 0 ] || [ "$crashes" -ne 0 ] || [ "$hangs" -ne 0 ] || [ "$ooms" -ne 0 ] || [ "$blind" -ne 0 ]; then
     status=1
     echo "fuzz_py $h: FAILED (exit $rc); log and findings:" >&2
     tail -40 "$log" >&2

@@ -191,6 +191,15 @@ def test_total_inflated_size_is_capped(tmp_path, monkeypatch):
     assert not (tmp_path / "lib").exists()
 
 
+def test_member_with_an_empty_name_is_refused(tmp_path):
+    """zipfile's ZipInfo.is_dir() indexes the last character of the name: an empty one was an IndexError
+    (found by the atheris pack harness)."""
+    data = b"{}"
+    pack = tmp_path / "empty-name.zip"
+    pack.write_bytes(raw_zip([("", data, 0, zlib.crc32(data), len(data))]))
+    _refused(pack, tmp_path / "lib", "member '' is not SLUG/FILE")
+
+
 def test_twenty_thousand_entry_pack_is_refused_before_per_entry_work(tmp_path):
     members = {f"p{i}/preset.json": b"{}" for i in range(20000)}
     pack = _pack(tmp_path, members, compression=zipfile.ZIP_STORED)

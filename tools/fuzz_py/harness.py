@@ -12,9 +12,12 @@ import tempfile
 
 import atheris
 
+# Only modules first imported inside this block are instrumented: the loaders' modules (and what they
+# import from brdfmix) must be imported here, not later in the harness files, or libFuzzer sees no
+# coverage and mutates blind.
 with atheris.instrument_imports(include=["brdfmix"]):
-    import brdfmix  # noqa: F401  (instrumented: coverage guides the mutations)
-    from brdfmix.core import errors
+    import brdfmix  # noqa: F401
+    from brdfmix.core import atlas, errors, presets  # noqa: F401  (the loaders of the harnesses)
 
 
 def scratch_folder():

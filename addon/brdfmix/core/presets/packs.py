@@ -93,7 +93,7 @@ def pack_members(z, zip_path):
     total = 0
     for info in infos:
         name = info.filename
-        if info.is_dir():
+        if name.endswith("/"):  # a folder entry (not ZipInfo.is_dir(): it indexes the name, which may be empty)
             continue
         mode = (info.external_attr >> 16) & 0o170000
         if mode and mode != stat.S_IFREG:
