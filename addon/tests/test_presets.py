@@ -3,6 +3,7 @@ packs, the command line and the shipped library (presets/)."""
 
 import hashlib
 import json
+import re
 import shutil
 import stat
 import subprocess
@@ -569,10 +570,7 @@ def test_tolerances_tell_an_invisible_refit_from_a_visible_change():
     assert brighter.describe().startswith("DIFFERS: rendered CIEDE2000")
 
 
-NIELSEN = "/work/shared/data/nielsen_nbrdf"
-
-
-def test_a_users_database_builds_presets_that_rederive_exactly(db, tmp_path):
+def test_a_users_database_builds_presets_that_rederive_exactly(db, tmp_path, nielsen_nbrdf_dir):
     """The same build for another database (the 8 NBRDF networks of Nielsen et al.), as
     `brdfmix presets build` does for a user's folder; re-deriving needs that database, not the built-in one."""
     recipes = {
@@ -583,10 +581,11 @@ def test_a_users_database_builds_presets_that_rederive_exactly(db, tmp_path):
             {"name": "Paper to Metal", "a": "yellowpaper", "b": "paintedmetal", "steps": 3, "category": "transitions"}
         ],
     }
-    nielsen = open_database(NIELSEN)
+    nielsen = open_database(nielsen_nbrdf_dir)
     built = presets.build_library(nielsen, recipes, tmp_path)
     assert [p.meta["weights"] for p in built][0] == {"yellowpaper": 1.0}
     assert built[0].recipe["database"] == nielsen.identity()
     assert presets.verify(built[1], nielsen).identical
-    with pytest.raises(InvalidArgument, match=f"re-derive needs nbrdf database '{NIELSEN}' \\(8 materials"):
+    where = re.escape(nielsen.identity()["path"])
+    with pytest.raises(InvalidArgument, match=f"re-derive needs nbrdf database '{where}' \\(8 materials"):
         presets.verify(built[1], db)

@@ -22,6 +22,7 @@ from brdfmix.core import bridge, fidelity
 from brdfmix.core.database import open_database
 from brdfmix.core.fidelity import run as frun
 from brdfmix.core.native import native
+from experiment_sets import MERL
 
 # matte, glossy dielectrics, metals and a metallic paint: all in the full run's EEVEE subset
 MATERIALS = [
@@ -80,7 +81,7 @@ def main():
     variants = VARIANTS["next" if version >= (4, 2) else "legacy"]
     if args.variants:
         variants = {k: variants[k] for k in args.variants.split(";")}
-    db = open_database("/work/shared/data/merl_nbrdf")
+    db = open_database(MERL)
     names = args.materials.split(",")
     work = tempfile.mkdtemp(prefix="brdfmix-eevee-")
     mats = []

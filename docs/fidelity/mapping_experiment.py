@@ -14,25 +14,12 @@ import numpy as np
 from brdfmix.core import bridge, fidelity
 from brdfmix.core.native import native
 from brdfmix.core.database import open_database
+from experiment_sets import FIT_CHOOSING_12, MERL
 
-MATS = [
-    "chrome",
-    "aluminium",
-    "black-obsidian",
-    "white-fabric",
-    "blue-acrylic",
-    "gold-metallic-paint",
-    "brass",
-    "red-plastic",
-    "pearl-paint",
-    "pink-felt",
-    "nickel",
-    "color-changing-paint1",
-]
-db = open_database("/work/shared/data/merl_nbrdf")
+db = open_database(MERL)
 mask = fidelity.comparison_mask(64)
 rows = {m: [] for m in ("cbrt", "log", "linear")}
-for name in MATS:
+for name in FIT_CHOOSING_12:
     v, ok = db.table(name)
     ref = fidelity.run._our_renders(
         lambda **kw: bridge.render_reference(v, ok, **kw),
@@ -58,7 +45,7 @@ for name in MATS:
         )
 med = {mp: {k: float(np.median([r[k] for r in rs])) for k in rs[0]} for mp, rs in rows.items()}
 if len(sys.argv) > 1:
-    json.dump({"materials": MATS, "medians": med, "rows": rows}, open(sys.argv[1], "w"), indent=1)
+    json.dump({"materials": FIT_CHOOSING_12, "medians": med, "rows": rows}, open(sys.argv[1], "w"), indent=1)
 for mp, m in med.items():
     print(
         f"| {mp} | {m['delta_e_mean']:.3f} | {m['env_delta_e_mean']:.3f} | {m['lamp_sky_delta_e_mean']:.3f} | {m['rel_rmse']:.3f} | {m['albedo_ring_error']:.4f} | {m['delta_e_p95']:.2f} | {m['fit_cpu_s']:.2f} s |"

@@ -1,4 +1,4 @@
-"""The full fidelity run of docs/FIDELITY.md: all materials of /work/shared/data/merl_nbrdf plus three
+"""The full fidelity run of docs/FIDELITY.md: all materials of ../shared/data/merl_nbrdf plus three
 created between MERL materials (Atlas.create at t = 0.5), Cycles for all, EEVEE on a subset: every
 third material in name order plus six hard ones (EEVEE on software GL costs ~10 s per material).
 
@@ -19,8 +19,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 from brdfmix.core import fidelity  # noqa: E402
 from brdfmix.core.atlas import Atlas  # noqa: E402
 from brdfmix.core.database import open_database  # noqa: E402
+from experiment_sets import MERL  # noqa: E402
 
-DATABASE = "/work/shared/data/merl_nbrdf"
+DATABASE = MERL
 CREATED = [
     ("created-gold-blue", "gold-metallic-paint", "blue-acrylic"),
     ("created-felt-nickel", "pink-felt", "nickel"),

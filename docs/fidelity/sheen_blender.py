@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 from brdfmix.core import fidelity
+from experiment_sets import MERL
 
 ap = argparse.ArgumentParser()
 ap.add_argument("out", nargs="?")
@@ -23,7 +24,7 @@ result = {}
 for sheen in (False, True):
     t = time.perf_counter()
     r = fidelity.run_fidelity(
-        "/work/shared/data/merl_nbrdf",
+        MERL,
         materials=mats,
         engines=("cycles",),
         size=64,

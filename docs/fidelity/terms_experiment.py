@@ -1,20 +1,21 @@
 #!/usr/bin/env python3
-"""The retro-reflection (Oren-Nayar) and Fresnel terms on or off, in our renderer: fitted model vs measured, the fidelity
-protocol's setups (3 suns + sky dome env + white world), 64 px, Smith separable (Blender 3.4), K = 3,
+"""The optional closure terms (sheen, retro-reflection, Fresnel) on or off, in our renderer: fitted model vs
+measured, the fidelity protocol's setups (3 suns + sky dome env + white world), 64 px, Smith separable (Blender 3.4), K = 3,
 match_albedo, cube root. Materials: the 12-material subset of docs/FIDELITY.md plus nylon, polyethylene
 and two flaky paints (the set the fit is chosen on); --holdout DIR runs every material of DIR instead
 (the Nielsen hold-out, never used to choose the fit).
 
     python docs/fidelity/terms_experiment.py [--holdout DIR] [--materials a,b] [--variants ggx,retro] [out.json]
 
-Variants: ggx (the default fit), retro (FitOptions::retro), fresnel (FitOptions::fresnel_ior = 1.5),
+Variants: ggx (the default fit), sheen (FitOptions::sheen: the Ashikhmin velvet lobe), retro (FitOptions::retro), fresnel (FitOptions::fresnel_ior = 1.5),
 retro_fresnel (both), fresnel@IOR (the Fresnel terms at that IOR), fresnel_max1 (the Fresnel colours
 fitted with the bound 1, FitOptions::fresnel_max; with _principled, projected as below), fresnel_clip (the Fresnel fit with its
 colours clipped to 1, no refit) and fresnel_principled (clipped, and the plain lobe colour raised to what a
 Principled closure mix(C, 1, S) with C = 1 - c_f / max c_f adds). The protocol is sheen_experiment.py's.
 
 Prints one line per material and variant, then the median table of docs/FIDELITY.md. The live refit
-time is the CPU time of a warm refit from cached samples (alphas kept), as "Choosing the fit" measures it."""
+time is the CPU time of a warm refit from cached samples (alphas and the sheen sigma kept), as "Choosing the
+fit" measures it."""
 
 import argparse
 import json
@@ -24,27 +25,11 @@ import numpy as np
 from brdfmix.core import bridge, fidelity
 from brdfmix.core.database import open_database
 from brdfmix.core.native import native
+from experiment_sets import FIT_CHOOSING_16, MERL
 
-SUBSET = [
-    "chrome",
-    "aluminium",
-    "black-obsidian",
-    "white-fabric",
-    "blue-acrylic",
-    "gold-metallic-paint",
-    "brass",
-    "red-plastic",
-    "pearl-paint",
-    "pink-felt",
-    "nickel",
-    "color-changing-paint1",
-    "nylon",
-    "polyethylene",
-    "silver-metallic-paint2",
-    "blue-metallic-paint",
-]
 ALL_VARIANTS = {
     "ggx": {},
+    "sheen": {"sheen": True},
     "retro": {"retro": True},
     "fresnel": {"fresnel_ior": 1.5},
     "retro_fresnel": {"retro": True, "fresnel_ior": 1.5},
@@ -76,8 +61,8 @@ args = ap.parse_args()
 VARIANTS = {
     v: ALL_VARIANTS[v] if "@" not in v else {"fresnel_ior": float(v.split("@")[1])} for v in args.variants.split(",")
 }
-db = open_database(args.holdout or "/work/shared/data/merl_nbrdf")
-mats = args.materials.split(",") if args.materials else (list(db.names) if args.holdout else SUBSET)
+db = open_database(args.holdout or MERL)
+mats = args.materials.split(",") if args.materials else (list(db.names) if args.holdout else FIT_CHOOSING_16)
 mask = fidelity.comparison_mask(64)
 rows = {v: [] for v in VARIANTS}
 for name in mats:
@@ -97,6 +82,7 @@ for name in mats:
             smith_g="separable",
             initial_alphas=list(fit["alphas"]),
             max_evaluations=0,
+            sheen_sigma=float(fit.get("sheen_sigma", 0.0)),
             **extra,
         )
         live = time.process_time() - live[0]
@@ -104,13 +90,13 @@ for name in mats:
             fit = clip_fresnel(fit, variant.endswith("_principled"))
         ours = fidelity.run._our_renders(lambda **kw: bridge.render_model(fit, **kw), 64, bridge.MARGIN)
         m = fidelity.metrics._flat(fidelity.summarize(ours, ref, mask))
-        m.update(fit_cpu_s=t, live_cpu_ms=1e3 * live)
+        m.update(fit_cpu_s=t, live_cpu_ms=1e3 * live, sigma=float(fit.get("sheen_sigma", 0.0)))
         rows[variant].append(m)
         print(
             name,
             variant,
             f"dE {m['delta_e_mean']:.3f} env {m['env_delta_e_mean']:.3f} sun30 {m['sun30_delta_e_mean']:.3f}"
-            f" rel {m['rel_rmse']:.3f} alb {m['albedo_ring_error']:.4f}"
+            f" rel {m['rel_rmse']:.3f} alb {m['albedo_ring_error']:.4f} sigma {m['sigma']:.3f}"
             f" fit {t:.2f} s live {m['live_cpu_ms']:.1f} ms",
             flush=True,
         )
