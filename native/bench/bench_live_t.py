@@ -4,7 +4,7 @@ colours-only refit, LUT pixels written with foreach_set + image.update() + re-pa
 
 Usage (Debian Blender; any Blender with brdfmix importable):
     blender -b --factory-startup --python native/bench/bench_live_t.py -- [--repeats 200]
-            [--merl /work/shared/data/merl_nbrdf] [--databases builtin,merl] [--json]
+            [--merl ../shared/data/merl_nbrdf] [--databases builtin,merl] [--json]
     /path/to/venv-bpy-4.5/bin/python native/bench/bench_live_t.py [same options]
 
 Per database: build the atlas (auto), create a material between two interest points, then
@@ -126,7 +126,13 @@ def bench(atlas, a, b, repeats, seed=0):
 def main(argv):
     ap = argparse.ArgumentParser(prog="bench_live_t.py")
     ap.add_argument("--repeats", type=int, default=200)
-    ap.add_argument("--merl", default="/work/shared/data/merl_nbrdf", help="MERL-100 (NBRDF folder)")
+    ap.add_argument(
+        "--merl",
+        default=os.path.join(
+            os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "shared", "data", "merl_nbrdf"
+        ),
+        help="MERL-100 (NBRDF folder; default ../shared/data/merl_nbrdf beside the repository)",
+    )
     ap.add_argument("--databases", default="builtin,merl")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
