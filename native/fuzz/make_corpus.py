@@ -178,6 +178,13 @@ def lut():
     put("lut", "many_lobes", lut_sidecar(1000, 8))
     put("lut", "not_object", b"[1, 2, 3]")
     put("lut", "nan_alpha", lut_sidecar().replace(b"0.1]", b"NaN]"))
+    # Fresnel terms: 3 terms (diffuse, lobe, Fresnel); renderable (largest Fresnel channel <= 1, the
+    # lobe colour >= its complement), a Fresnel colour above 1, and IORs out of range / mistyped.
+    fresnel = dict(fresnel_ior=1.5, layout={"width": 8, "height": 12, "rows_per_term": 4})
+    put("lut", "valid_fresnel", lut_sidecar(**fresnel) + b"\0" + lut_texture(8, 12, 3, [0.4, 0.3, 0.2]))
+    put("lut", "fresnel_above_one", lut_sidecar(**fresnel) + b"\0" + lut_texture(8, 12, 3, [2.0, 0.3, 0.2]))
+    put("lut", "fresnel_ior_1e308", lut_sidecar(**dict(fresnel, fresnel_ior=1e308)))
+    put("lut", "fresnel_ior_string", lut_sidecar(**dict(fresnel, fresnel_ior="1.5")))
 
 
 def lut_exr():

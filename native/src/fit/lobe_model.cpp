@@ -187,4 +187,26 @@ bool LobeModel::eval(const double wi[3], const double wo[3], double rgb[3]) cons
   return true;
 }
 
+void check_fresnel_renderable(const LobeModel& m) {
+  if (!m.has_fresnel()) return;
+  static const char* kChannel[3] = {"R", "G", "B"};
+  for (int k = 0; k < m.n_lobes; ++k)
+    for (int b = 0; b < m.n_bins; ++b) {
+      const double* cf = m.term(m.fresnel_term(k), b);
+      const double* ck = m.term(k + 1, b);
+      const double w = std::max({cf[0], cf[1], cf[2]});
+      const std::string where = "lobe " + std::to_string(k + 1) + ", node " + std::to_string(b) + " (cos_o " +
+                                std::to_string(lobe_bin_centre(b, m.n_bins)) + ")";
+      if (w > 1 + kFresnelRenderableTolerance)
+        throw InvalidArgument("Fresnel term of " + where + " is not Blender-renderable: its largest channel is " +
+                              std::to_string(w) + " > 1 (the Mix Shader factor); fit with fresnel_renderable");
+      for (int c = 0; c < 3; ++c)
+        if (ck[c] < w - cf[c] - kFresnelRenderableTolerance)
+          throw InvalidArgument("Fresnel term of " + where + " is not Blender-renderable: channel " + kChannel[c] +
+                                " of the lobe colour is " + std::to_string(ck[c]) + " < " + std::to_string(w - cf[c]) +
+                                " (= max Fresnel colour - this channel's, what the Principled adds at normal "
+                                "incidence); fit with fresnel_renderable");
+    }
+}
+
 }  // namespace brdfmix

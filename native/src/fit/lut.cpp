@@ -22,10 +22,11 @@ int file_row_of_term(int t, int n_last, int p) { return (n_last - t) * p; }
 
 Image lut_image(const LobeModel& model, int rows_per_term) {
   model.check();
-  // The retro and Fresnel terms are measured fit options (docs/FIDELITY.md) with no node-group
-  // layout: refuse them rather than write a LUT the sidecar would misread.
-  if (model.retro || model.has_fresnel())
-    throw InvalidArgument("lut_image: the model has a retro or Fresnel term, which the LUT layout does not carry");
+  // The retro term is a measured fit option (docs/FIDELITY.md) that Blender's Oren-Nayar does not
+  // compute alike in every version: no node-group layout, so refuse it rather than write a LUT the
+  // sidecar would misread. Fresnel terms are carried when the node group can render them exactly.
+  if (model.retro) throw InvalidArgument("lut_image: the model has a retro term, which the LUT layout does not carry");
+  check_fresnel_renderable(model);
   if (rows_per_term < 1)
     throw InvalidArgument("lut_image: rows_per_term must be >= 1, got " + std::to_string(rows_per_term));
   const int T = model.n_terms();
@@ -44,17 +45,18 @@ Image lut_image(const LobeModel& model, int rows_per_term) {
 }
 
 LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double>& alphas, int n_bins, SmithG smith,
-                                    int rows_per_term, double sheen_sigma) {
+                                    int rows_per_term, double sheen_sigma, double fresnel_ior) {
   const int K = int(alphas.size());
-  const int T = K + 1 + (sheen_sigma > 0 ? 1 : 0);
+  const int T = K + 1 + (sheen_sigma > 0 ? 1 : 0) + (fresnel_ior > 0 ? K : 0);
   // Sizes first (64-bit, so no product overflows), then the model's allocation.
   if (K > 4 || n_bins < 1 || rows_per_term < 1 || image.width != n_bins ||
       (long long)image.height != (long long)T * rows_per_term || image.channels < 3)
     throw FormatError("LUT image is " + std::to_string(image.width) + "x" + std::to_string(image.height) + "x" +
                       std::to_string(image.channels) + "; expected " + std::to_string(n_bins) + "x" +
                       std::to_string((long long)T * rows_per_term) + " with >= 3 channels for " + std::to_string(K) +
-                      " lobes" + (sheen_sigma > 0 ? " + sheen, " : ", ") + std::to_string(n_bins) + " bins, " +
-                      std::to_string(rows_per_term) + " rows per term");
+                      " lobes" + (sheen_sigma > 0 ? " + sheen" : "") +
+                      (fresnel_ior > 0 ? " + " + std::to_string(K) + " Fresnel terms, " : ", ") +
+                      std::to_string(n_bins) + " bins, " + std::to_string(rows_per_term) + " rows per term");
   if (image.pixels.size() != std::size_t(image.width) * std::size_t(image.height) * std::size_t(image.channels))
     throw FormatError("LUT image holds " + std::to_string(image.pixels.size()) +
                       " values, not width x height x channels");
@@ -62,6 +64,7 @@ LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double
   m.alphas = alphas;
   try {
     m.set_sheen(sheen_sigma);
+    m.set_fresnel(fresnel_ior);
   } catch (const InvalidArgument& e) {
     throw FormatError(std::string("LUT: ") + e.what());
   }
@@ -81,6 +84,11 @@ LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double
         }
     }
   m.check();
+  try {
+    check_fresnel_renderable(m);  // what bake_lut wrote; anything else the node group would misrender
+  } catch (const InvalidArgument& e) {
+    throw FormatError(std::string("LUT: ") + e.what());
+  }
   return m;
 }
 
@@ -116,7 +124,14 @@ void bake_lut(const LobeModel& model, const std::string& exr_path, const std::st
   if (model.has_sheen()) {  // an Ashikhmin velvet lobe (Velvet BSDF / Sheen BSDF, Ashikhmin) of this sigma
     j["sheen_sigma"] = model.sheen_sigma;
     terms.push_back("sheen");
-    v_centre.push_back((T - 0.5) / T);
+    v_centre.push_back((model.n_lobes + 1.5) / T);
+  }
+  if (model.has_fresnel()) {  // lobe k's Fresnel-weighted colour c_fk, multiplying GGX_k S(wi.h; ior)
+    j["fresnel_ior"] = model.fresnel_ior;
+    for (int k = 0; k < model.n_lobes; ++k) {
+      terms.push_back("fresnel" + std::to_string(k + 1));
+      v_centre.push_back((model.fresnel_term(k) + 0.5) / T);
+    }
   }
   j["layout"] = {{"width", model.n_bins},          {"height", T * rows_per_term},
                  {"rows_per_term", rows_per_term}, {"terms", terms},
@@ -178,13 +193,17 @@ LutInfo lut_from_sidecar(const std::string& sidecar_text, const std::string& jso
     if (!(sheen_sigma == 0 || (sheen_sigma >= kMinSheenSigma && sheen_sigma <= kMaxSheenSigma)))
       throw FormatError("'" + json_name + "' has sheen_sigma = " + std::to_string(sheen_sigma) +
                         "; expected 0.01..1 (or no entry)");
-    const int n_terms = n_lobes + 1 + (sheen_sigma > 0 ? 1 : 0);
+    const double fresnel_ior = j.contains("fresnel_ior") ? j["fresnel_ior"].get<double>() : 0.0;
+    if (!(fresnel_ior == 0 || (fresnel_ior >= kMinFresnelIor && fresnel_ior <= kMaxFresnelIor)))
+      throw FormatError("'" + json_name + "' has fresnel_ior = " + std::to_string(fresnel_ior) + "; expected " +
+                        std::to_string(kMinFresnelIor) + ".." + std::to_string(kMaxFresnelIor) + " (or no entry)");
+    const int n_terms = n_lobes + 1 + (sheen_sigma > 0 ? 1 : 0) + (fresnel_ior > 0 ? n_lobes : 0);
     // RGBA at most: the texture may not hold more values than the layout needs.
     const std::size_t max_values = std::size_t(n_bins) * std::size_t(n_terms) * std::size_t(info.rows_per_term) * 4;
+    const Image image = load_image(max_values);
     try {
-      info.model =
-          lobe_model_from_lut_image(load_image(max_values), alphas, n_bins, g, info.rows_per_term, sheen_sigma);
-    } catch (const InvalidArgument& e) {
+      info.model = lobe_model_from_lut_image(image, alphas, n_bins, g, info.rows_per_term, sheen_sigma, fresnel_ior);
+    } catch (const Error& e) {  // name the sidecar whose layout the texture does not fit
       throw FormatError("'" + json_name + "': " + e.what());
     }
     if (j.contains("recipe") && !j["recipe"].is_null()) info.recipe_json = j["recipe"].dump();

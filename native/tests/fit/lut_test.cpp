@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <string>
 #include <utility>
@@ -145,5 +147,128 @@ TEST(Lut, RejectsBadRecipeMissingFilesAndMismatchedSidecar) {
   LobeModel bad = m;
   bad.alphas[0] = 2.0;
   EXPECT_THROW(bake_lut(bad, dir + "/f.exr", dir + "/f.json"), InvalidArgument);
+  std::filesystem::remove_all(dir);
+}
+
+// ---- Fresnel terms: the renderable set, and their rows in the LUT
+
+namespace {
+
+// K = 2 lobes, W = 3 nodes, Fresnel IOR 1.5 (and a sheen lobe when asked), inside the renderable set:
+// c_f's largest channel w <= 1 and c_k >= w - c_f per channel.
+LobeModel fresnel_model(bool sheen) {
+  LobeModel m(2, 3);
+  m.alphas = {0.05, 0.5};
+  if (sheen) m.set_sheen(0.3);
+  m.set_fresnel(1.5);
+  for (int b = 0; b < 3; ++b) {
+    for (int c = 0; c < 3; ++c) m.term(0, b)[c] = 0.2 + 0.1 * c;
+    for (int k = 0; k < 2; ++k) {
+      double* cf = m.term(m.fresnel_term(k), b);
+      cf[0] = 0.9 - 0.1 * b;
+      cf[1] = 0.5 * (k + 1) * 0.6;
+      cf[2] = 0.05 * b;
+      double* ck = m.term(k + 1, b);
+      for (int c = 0; c < 3; ++c) ck[c] = cf[0] - cf[c] + 0.01 * (c + k);  // above the bound
+    }
+    if (sheen)
+      for (int c = 0; c < 3; ++c) m.term(3, b)[c] = 0.4;
+  }
+  return m;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(LutFresnel, RenderableCheckBoundsTheColoursAndNamesLobeNodeAndChannel) {
+  LobeModel m = fresnel_model(false);
+  check_fresnel_renderable(m);
+  // Inside the set, the node group's colours are in range: C = 1 - c_f / w in [0, 1], g = c_k - (w - c_f) >= 0.
+  for (int k = 0; k < 2; ++k)
+    for (int b = 0; b < 3; ++b) {
+      const double* cf = m.term(m.fresnel_term(k), b);
+      const double w = std::max({cf[0], cf[1], cf[2]});
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_GE(1 - cf[c] / w, 0.0);
+        EXPECT_LE(1 - cf[c] / w, 1.0);
+        EXPECT_GE(m.term(k + 1, b)[c] - (w - cf[c]), 0.0);
+      }
+    }
+  LobeModel none(2, 3);  // no Fresnel terms: nothing to check
+  check_fresnel_renderable(none);
+
+  LobeModel big = m;
+  big.term(big.fresnel_term(1), 2)[0] = 1.01;  // w > 1: more than the Mix Shader's factor
+  big.term(2, 2)[1] = big.term(2, 2)[2] = 5.0;
+  std::string e = error_of([&] { check_fresnel_renderable(big); });
+  EXPECT_NE(e.find("lobe 2, node 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("> 1"), std::string::npos) << e;
+  big.term(big.fresnel_term(1), 2)[0] = 1 + 0.5 * kFresnelRenderableTolerance;  // within the tolerance
+  check_fresnel_renderable(big);
+  big.term(big.fresnel_term(1), 2)[0] = 1 + 2 * kFresnelRenderableTolerance;
+  EXPECT_THROW(check_fresnel_renderable(big), InvalidArgument);
+
+  LobeModel low = m;  // lobe 1, node 1, G: c_k below w - c_f
+  const double* cf = low.term(low.fresnel_term(0), 1);
+  low.term(1, 1)[1] = cf[0] - cf[1] - 1e-3;
+  e = error_of([&] { check_fresnel_renderable(low); });
+  EXPECT_NE(e.find("lobe 1, node 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("channel G"), std::string::npos) << e;
+  low.term(1, 1)[1] = cf[0] - cf[1] - 0.5 * kFresnelRenderableTolerance;
+  check_fresnel_renderable(low);
+}
+
+TEST(LutFresnel, BakeAppendsTheFresnelRowsAndReadsThemBack) {
+  const std::string dir = temp_dir();
+  const LobeModel m = fresnel_model(true);
+  ASSERT_EQ(m.n_terms(), 6);  // diffuse, 2 lobes, sheen, 2 Fresnel
+  const Image img = lut_image(m, 2);
+  ASSERT_EQ(img.height, 12);
+  // Term t at Blender's v = (t + 0.5) / 6, v from the bottom row: Fresnel term k (t = 4 + k) rows.
+  for (int k = 0; k < 2; ++k)
+    for (int b = 0; b < 3; ++b)
+      for (int r = 0; r < 2; ++r) {
+        const int row_from_bottom = (4 + k) * 2 + r;
+        const int file_row = img.height - 1 - row_from_bottom;
+        for (int c = 0; c < 3; ++c)
+          EXPECT_FLOAT_EQ(img.pixels[(std::size_t(file_row) * 3 + b) * 3 + c], float(m.fresnel[(k * 3 + b) * 3 + c]));
+      }
+  bake_lut(m, dir + "/f.exr", dir + "/f.json");
+  {
+    std::ifstream in(dir + "/f.json");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("\"fresnel_ior\": 1.5"), std::string::npos);
+    EXPECT_NE(text.find("\"fresnel2\""), std::string::npos);
+  }
+  const LutInfo info = read_lut(dir + "/f.exr", dir + "/f.json");
+  EXPECT_EQ(info.model.fresnel_ior, 1.5);
+  EXPECT_EQ(info.model.sheen_sigma, 0.3);
+  ASSERT_EQ(info.model.fresnel.size(), m.fresnel.size());
+  for (std::size_t i = 0; i < m.fresnel.size(); ++i) EXPECT_FLOAT_EQ(float(info.model.fresnel[i]), float(m.fresnel[i]));
+  for (std::size_t i = 0; i < m.sheen.size(); ++i) EXPECT_FLOAT_EQ(float(info.model.sheen[i]), float(m.sheen[i]));
+  // The same BRDF: a grazing pair where S is large.
+  const double wi[3] = {0.9, 0.0, 0.43589}, wo[3] = {-0.6, 0.1, 0.79373};
+  double a[3], b[3];
+  m.eval(wi, wo, a);
+  info.model.eval(wi, wo, b);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(b[c], a[c], 1e-6 * a[c]);
+
+  // Not renderable: refused before any file is written. The retro term stays refused.
+  LobeModel bad = m;
+  bad.term(bad.fresnel_term(0), 0)[2] = 1.5;
+  EXPECT_THROW(bake_lut(bad, dir + "/g.exr", dir + "/g.json"), InvalidArgument);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/g.exr"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/g.json"));
+  LobeModel retro = m;
+  retro.set_retro(true);
+  EXPECT_THROW(bake_lut(retro, dir + "/r.exr", dir + "/r.json"), InvalidArgument);
   std::filesystem::remove_all(dir);
 }

@@ -247,7 +247,7 @@ TEST(RetroFresnelTerms, RejectsBadIorSizesAndTheLut) {
   m.set_retro(true);
   EXPECT_EQ(m.n_terms(), 4);
   m.check();
-  EXPECT_THROW(lut_image(m, 1), InvalidArgument);  // no LUT layout for these terms
+  EXPECT_THROW(lut_image(m, 1), InvalidArgument);  // no LUT layout for the retro term
   m.fresnel.pop_back();
   EXPECT_THROW(m.check(), InvalidArgument);
   FitOptions opt;

@@ -199,6 +199,44 @@ TEST(HostileLut, HugeDeclaredSizesAreRefusedBeforeTheImageIsRead) {
   EXPECT_FALSE(image_asked);
 }
 
+TEST(HostileLut, ABadFresnelIorIsRefusedBeforeTheImageAndABadFresnelTextureAfter) {
+  bool image_asked = false;
+  auto no_image = [&](std::size_t) -> Image {
+    image_asked = true;
+    return Image{};
+  };
+  const std::string base =
+      R"({"format": "brdfmix-lut", "smith_g": "separable", "alphas": [0.1], "n_lobes": 1, "n_bins": 2,
+          "layout": {"rows_per_term": 1}, "fresnel_ior": )";
+  for (const char* ior : {"0.5", "-1", "1e308", "10.5", "1.0"})
+    expect_throw<FormatError>([&] { lut_from_sidecar(base + ior + "}", "s.json", no_image); },
+                              {"s.json", "fresnel_ior = "});
+  expect_throw<FormatError>([&] { lut_from_sidecar(base + R"("1.5"})", "s.json", no_image); },
+                            {"s.json", "mistypes a field"});
+  EXPECT_FALSE(image_asked);
+  // A valid IOR: 3 terms (diffuse, lobe, Fresnel), and the texture must hold a renderable Fresnel
+  // colour (largest channel <= 1, the lobe colour >= its complement).
+  std::size_t limit = 0;
+  float fresnel_r = 0.5f;
+  auto texture = [&](std::size_t max_values) {
+    limit = max_values;
+    Image img;
+    img.width = 2;
+    img.height = 3;
+    img.channels = 3;
+    img.pixels.assign(2 * 3 * 3, 0.5f);         // top row: Fresnel; then lobe, diffuse
+    img.pixels[0] = img.pixels[3] = fresnel_r;  // its R channel
+    return img;
+  };
+  const LutInfo info = lut_from_sidecar(base + "1.5}", "s.json", texture);
+  EXPECT_EQ(limit, 2u * 3 * 1 * 4);
+  EXPECT_EQ(info.model.fresnel_ior, 1.5);
+  EXPECT_EQ(info.model.fresnel[0], 0.5);
+  fresnel_r = 3.0f;
+  expect_throw<FormatError>([&] { lut_from_sidecar(base + "1.5}", "s.json", texture); },
+                            {"s.json", "lobe 1, node 0", "not Blender-renderable"});
+}
+
 TEST(HostileLut, TheImageLimitFollowsTheDeclaredLayout) {
   std::size_t limit = 0;
   auto record = [&](std::size_t max_values) -> Image {

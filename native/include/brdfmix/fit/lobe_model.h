@@ -71,6 +71,12 @@ double fresnel_weight(double cos_d, double eta);
 constexpr double kMinFresnelIor = 1.01;
 constexpr double kMaxFresnelIor = 10.0;
 
+/// How far a Fresnel model may lie outside the Blender-renderable set (check_fresnel_renderable),
+/// absolute, in colour units: float32 rounding of a LUT value <= 1 is < 6e-8, and a solver's active
+/// set lands on its bounds to ~1e-12; Cycles then saturates the Mix factor and the node group clamps
+/// the Glossy colour at 0, so an excess this small changes the render by at most 1e-6.
+constexpr double kFresnelRenderableTolerance = 1e-6;
+
 /// Most terms a model has: diffuse, 4 lobes, sheen, retro, 4 Fresnel terms.
 constexpr int kMaxLobeTerms = 11;
 
@@ -136,5 +142,13 @@ struct LobeModel : public BrdfEvaluator {
 
   bool eval(const double wi[3], const double wo[3], double rgb[3]) const override;
 };
+
+/// Throws InvalidArgument (naming the lobe, the node and the channel) unless every Fresnel term of
+/// the model renders exactly in Blender as Glossy(g) + Mix Shader(w, nothing, Principled(C)),
+/// docs/BLENDER.md "The bridge": for every lobe k and node b, with w = max over channels of c_fk,
+///   w <= 1   and   c_k >= w - c_fk in every channel   (within kFresnelRenderableTolerance).
+/// Then C = 1 - c_fk / w is in [0, 1] and g = c_k - (w - c_fk) >= 0, and
+/// g GGX + w (C + (1 - C) S) GGX = c_k GGX + c_fk S GGX. A model without Fresnel terms passes.
+void check_fresnel_renderable(const LobeModel& model);
 
 }  // namespace brdfmix

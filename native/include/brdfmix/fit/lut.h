@@ -7,11 +7,15 @@
 //            group samples at u = cos(theta_o) = dot(N, Incoming) with no remapping);
 //   height = (K + 1) * P, P = rows_per_term (default 4) identical rows per term, so bilinear
 //            filtering at a block's centre never mixes two terms.
-//   Term t (0 = diffuse colour c_d, the Diffuse BSDF colour; t = k + 1 = lobe k's Glossy (GGX)
-//   colour c_k; t = K + 1, when the model has one, the sheen lobe's colour) covers Blender's v in
-//   [t / T, (t + 1) / T), T = n_terms(); sample it at v = (t + 0.5) / T. Blender's v = 0 is the
-//   image's bottom row, so in file order (top row first) term t occupies rows [(T - 1 - t) * P, (T - t) * P).
-//   A model without sheen has T = K + 1, the layout of every LUT before the sheen lobe existed.
+//   Terms in LobeModel's order: t = 0 the diffuse colour c_d (the Diffuse BSDF colour); t = k + 1
+//   lobe k's GGX colour c_k; then, when the model has them, the sheen lobe's colour, and the K
+//   Fresnel colours c_fk (lobe k's colour weighted by S(wi.h; fresnel_ior), sidecar "fresnel_ior",
+//   term "fresnel<k+1>"; only Blender-renderable ones, check_fresnel_renderable). The retro term
+//   has no layout. Term t covers Blender's v in [t / T, (t + 1) / T), T = n_terms(); sample it at
+//   v = (t + 0.5) / T. Blender's v = 0 is the image's bottom row, so in file order (top row first)
+//   term t occupies rows [(T - 1 - t) * P, (T - t) * P).
+//   A model with neither sheen nor Fresnel has T = K + 1, the layout of every LUT before they existed;
+//   a sidecar without "sheen_sigma" / "fresnel_ior" reads as a model without them.
 #include <functional>
 #include <string>
 #include <vector>
@@ -27,14 +31,16 @@ constexpr int kMaxLutBins = 1 << 16;         ///< largest n_bins a sidecar may d
 constexpr int kMaxLutRowsPerTerm = 1 << 10;  ///< largest layout.rows_per_term
 constexpr std::size_t kMaxLutSidecarBytes = std::size_t(16) << 20;
 
-/// The texture of a model (see the layout above). Throws InvalidArgument for a bad model.
+/// The texture of a model (see the layout above). Throws InvalidArgument for a bad model, one with a
+/// retro term, or Fresnel terms that are not Blender-renderable.
 Image lut_image(const LobeModel& model, int rows_per_term = kLutRowsPerTerm);
 
-/// The model's colours read back from a texture (alphas, Smith form and sheen sigma, 0 = none, from
-/// the caller). Throws FormatError when the size disagrees with K, W, P or a term's rows differ.
+/// The model's colours read back from a texture (alphas, Smith form, sheen sigma and Fresnel IOR,
+/// 0 = none, from the caller). Throws FormatError when the size disagrees with K, W, P, a term's rows
+/// differ, or the Fresnel terms are not Blender-renderable.
 LobeModel lobe_model_from_lut_image(const Image& image, const std::vector<double>& alphas, int n_bins,
                                     SmithG smith = SmithG::HeightCorrelated, int rows_per_term = kLutRowsPerTerm,
-                                    double sheen_sigma = 0);
+                                    double sheen_sigma = 0, double fresnel_ior = 0);
 
 /// What a sidecar holds besides the colours.
 struct LutInfo {
