@@ -43,6 +43,61 @@ def new_velvet_bsdf(nodes, sigma):
     return node
 
 
+def new_fresnel_principled(nodes, ior, roughness, distribution="GGX"):
+    """A Principled BSDF whose closure is mix(C, 1, S(L.H; ior)) GGX(roughness^2), C a colour in [0, 1]
+    fed by the caller, and nothing else (docs/FIDELITY.md "Retro-reflection and Fresnel terms", read
+    in each version's svm/closure.h and closure/bsdf_microfacet.h). Returns (node, socket, scale): link
+    C * scale to socket.
+    - 3.x: Metallic 1 (no diffuse, sheen or transmission: their weights carry 1 - metallic), so
+      cspec0 = Base Color (saturated) and F = interpolate_fresnel_color = cspec0 (1 - FH) + FH, with
+      the IOR from Specular: ior = 2 / (1 - sqrt(0.08 Specular)) - 1, i.e. Specular = F0(ior) / 0.08.
+    - 4.x/5.x (feature-detected by the Specular IOR Level socket): Metallic 0, Base Color black (the
+      diffuse under the specular layer is black), IOR = ior, Specular IOR Level 0.5 (no F0 rescale),
+      f0 = F0(ior) Specular Tint (saturated), f90 = 1, exponent -ior: the generalized Schlick closure
+      on the real dielectric Fresnel, s = (F - F0) / (1 - F0). So Specular Tint = C / F0(ior).
+    Both: coat/clearcoat, sheen, transmission, subsurface and emission off; distribution GGX gives the
+    single-scatter closure (MULTI_GGX adds energy compensation the fit does not model)."""
+    node = nodes.new("ShaderNodeBsdfPrincipled")
+    node.distribution = distribution
+    inputs = node.inputs
+    f0 = ((ior - 1.0) / (ior + 1.0)) ** 2
+
+    def put(name, value):
+        if name in inputs:
+            inputs[name].default_value = value
+
+    for name in (
+        "Subsurface",
+        "Subsurface Weight",
+        "Sheen",
+        "Sheen Weight",
+        "Clearcoat",
+        "Coat Weight",
+        "Transmission",
+        "Transmission Weight",
+        "Emission Strength",
+        "Anisotropic",
+        "Thin Film Thickness",
+    ):
+        put(name, 0.0)
+    put("Roughness", roughness)
+    put("Alpha", 1.0)
+    if "Specular IOR Level" in inputs:
+        put("Metallic", 0.0)
+        put("Base Color", (0.0, 0.0, 0.0, 1.0))
+        put("IOR", ior)
+        put("Specular IOR Level", 0.5)
+        return node, inputs["Specular Tint"], 1.0 / f0
+    put("Metallic", 1.0)
+    put("Specular Tint", 0.0)
+    put("Specular", f0 / 0.08)
+    if abs(inputs["Specular"].default_value - f0 / 0.08) > 1e-6:  # beyond the socket's range: a Value node
+        value = nodes.new("ShaderNodeValue")
+        value.outputs[0].default_value = f0 / 0.08
+        node.id_data.links.new(value.outputs[0], inputs["Specular"])
+    return node, inputs["Base Color"], 1.0
+
+
 def engine_ids():
     return {item.identifier for item in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
 

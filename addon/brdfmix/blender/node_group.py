@@ -2,9 +2,18 @@
 (docs/BLENDER.md; native/include/brdfmix/fit/lut.h for the texture layout):
 
     cos(theta_o) = dot(Normal, Incoming)
-    colour_t     = LUT(u = cos(theta_o), v = (t + 0.5) / T)       t = 0 diffuse, 1..K lobes, K + 1 sheen
+    colour_t     = LUT(u = cos(theta_o), v = (t + 0.5) / T)       t = 0 diffuse, 1..K lobes, then the
+                                                                  sheen lobe, then K Fresnel terms
     BSDF         = Diffuse(colour_0) + sum_k Glossy_GGX(colour_k, roughness = sqrt(alpha_k))
-                   [+ Velvet(colour_{K+1}, sigma)]                T = K + 1, or K + 2 with the sheen lobe
+                   [+ Velvet(colour_sheen, sigma)]
+
+With Fresnel terms (c_fk multiplying GGX_k S(L.H; ior), renderable: check_fresnel_renderable) lobe k
+becomes, with w = max channel of c_fk, C = 1 - c_fk / w and g = c_k - (w - c_fk),
+
+    Glossy_GGX(g) + Mix Shader(fac w, nothing, Principled(C))   (Principled = mix(C, 1, S) GGX_k)
+    = (g + w C) GGX_k + w (1 - C) S GGX_k = c_k GGX_k + c_fk S GGX_k
+
+(the Mix Shader scales its one linked closure by the saturated factor: svm_node_mix_closure).
 
 The LUT image (float EXR, Non-Color, Linear filter, Extend) is packed into the .blend so a saved file
 renders without the texture file."""
@@ -30,19 +39,27 @@ def load_lut_image(exr_path, name=None, pack=True):
     return image
 
 
-def build_node_group(name, image, alphas, distribution="GGX", sheen_sigma=0.0):
+# Fresnel colours below this count as zero: C = 1 - c_f / max(w, W_FLOOR) stays finite (EEVEE's GLSL
+# has no safe division) and the Mix factor w is then below any visible contribution.
+W_FLOOR = 1e-6
+
+
+def build_node_group(name, image, alphas, distribution="GGX", sheen_sigma=0.0, fresnel_ior=0.0):
     """A shader node group with one output 'BSDF' for a model of len(alphas) lobes read from `image`.
 
     alphas: GGX alpha per lobe (Blender roughness = sqrt(alpha)); distribution: 'GGX' or 'MULTI_GGX'
-    (must be the one the fit used); sheen_sigma > 0: the model's Ashikhmin velvet lobe (the LUT's last
-    term), built by compat.new_velvet_bsdf for this Blender."""
+    (must be the one the fit used); sheen_sigma > 0: the model's Ashikhmin velvet lobe, built by
+    compat.new_velvet_bsdf for this Blender; fresnel_ior > 0: the model's K Fresnel terms (the LUT's
+    last K terms), each as a Mix Shader of compat.new_fresnel_principled."""
     sheen_sigma = float(sheen_sigma or 0.0)
-    n_terms = len(alphas) + 1 + (1 if sheen_sigma > 0 else 0)
+    fresnel_ior = float(fresnel_ior or 0.0)
+    n_lobes = len(alphas)
+    n_terms = n_lobes + 1 + (1 if sheen_sigma > 0 else 0) + (n_lobes if fresnel_ior > 0 else 0)
     tree = bpy.data.node_groups.new(GROUP_PREFIX + name, "ShaderNodeTree")
     compat.new_group_socket(tree, "BSDF", "OUTPUT", "NodeSocketShader")
     nodes, links = tree.nodes, tree.links
     out = nodes.new("NodeGroupOutput")
-    out.location = (900, 0)
+    out.location = (1500, 0)
     geometry = nodes.new("ShaderNodeNewGeometry")
     geometry.location = (-800, 0)
     dot = nodes.new("ShaderNodeVectorMath")
@@ -52,37 +69,93 @@ def build_node_group(name, image, alphas, distribution="GGX", sheen_sigma=0.0):
     links.new(geometry.outputs["Incoming"], dot.inputs[1])
     cos_theta_o = dot.outputs["Value"]
 
-    shaders = []
-    for t in range(n_terms):
+    def lookup(t, label):
+        """The colour of term t at cos(theta_o): an Image Texture at v = the centre of t's rows."""
         uv = nodes.new("ShaderNodeCombineXYZ")
         uv.location = (-400, -220 * t)
         links.new(cos_theta_o, uv.inputs["X"])
-        uv.inputs["Y"].default_value = (t + 0.5) / n_terms  # the centre of term t's block of rows
+        uv.inputs["Y"].default_value = (t + 0.5) / n_terms
         tex = nodes.new("ShaderNodeTexImage")
         tex.location = (-200, -220 * t)
         tex.image = image
         tex.interpolation = "Linear"
         tex.extension = "EXTEND"
-        is_sheen = sheen_sigma > 0 and t == n_terms - 1
-        tex.label = "diffuse colour" if t == 0 else ("sheen colour" if is_sheen else f"lobe {t} colour")
+        tex.label = label
         links.new(uv.outputs["Vector"], tex.inputs["Vector"])
-        if t == 0:
-            bsdf = nodes.new("ShaderNodeBsdfDiffuse")
-            bsdf.inputs["Roughness"].default_value = 0.0  # Lambert, as fitted (EEVEE's diffuse is Lambert)
-        elif is_sheen:
-            bsdf = compat.new_velvet_bsdf(nodes, sheen_sigma)
+        return tex.outputs["Color"]
+
+    def op_node(op, a, b, y, vector=False):
+        node = nodes.new("ShaderNodeVectorMath" if vector else "ShaderNodeMath")
+        node.operation = op
+        node.location = (300, y)
+        for socket, value in zip(node.inputs, (a, b)):
+            if isinstance(value, (int, float, tuple)):
+                socket.default_value = value
+            else:
+                links.new(value, socket)
+        return node.outputs["Vector" if vector else "Value"]
+
+    def glossy(colour, alpha, y):
+        bsdf = nodes.new("ShaderNodeBsdfGlossy")
+        bsdf.distribution = distribution
+        bsdf.inputs["Roughness"].default_value = math.sqrt(alpha)
+        bsdf.location = (700, y)
+        links.new(colour, bsdf.inputs["Color"])
+        return bsdf.outputs["BSDF"]
+
+    def fresnel_lobe(colour, fresnel, alpha, y):
+        """Glossy(g) + Mix(w, nothing, Principled(C)): c_k GGX + c_f S GGX (module docstring)."""
+        sep = nodes.new("ShaderNodeSeparateColor")
+        sep.location = (100, y)
+        links.new(fresnel, sep.inputs["Color"])
+        w = op_node("MAXIMUM", op_node("MAXIMUM", sep.outputs[0], sep.outputs[1], y), sep.outputs[2], y)
+        ratio = op_node("DIVIDE", fresnel, op_node("MAXIMUM", w, W_FLOOR, y), y, vector=True)
+        c = op_node("SUBTRACT", (1.0, 1.0, 1.0), ratio, y, vector=True)
+        g = op_node("SUBTRACT", op_node("ADD", colour, fresnel, y, vector=True), w, y, vector=True)
+        g = op_node("MAXIMUM", g, (0.0, 0.0, 0.0), y, vector=True)  # >= 0 up to the check's tolerance
+        principled, socket, scale = compat.new_fresnel_principled(nodes, fresnel_ior, math.sqrt(alpha), distribution)
+        principled.location = (700, y - 110)
+        if scale != 1.0:
+            scaled = nodes.new("ShaderNodeVectorMath")
+            scaled.operation = "SCALE"
+            scaled.location = (500, y - 110)
+            links.new(c, scaled.inputs[0])
+            scaled.inputs["Scale"].default_value = scale
+            c = scaled.outputs["Vector"]
+        links.new(c, socket)
+        mix = nodes.new("ShaderNodeMixShader")
+        mix.location = (1000, y)
+        links.new(w, mix.inputs["Fac"])
+        links.new(principled.outputs["BSDF"], mix.inputs[2])  # inputs[1] unlinked: no closure
+        add = nodes.new("ShaderNodeAddShader")
+        add.location = (1100, y)
+        links.new(glossy(g, alpha, y), add.inputs[0])
+        links.new(mix.outputs["Shader"], add.inputs[1])
+        return add.outputs["Shader"]
+
+    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Roughness"].default_value = 0.0  # Lambert, as fitted (EEVEE's diffuse is Lambert)
+    diffuse.location = (700, 0)
+    links.new(lookup(0, "diffuse colour"), diffuse.inputs["Color"])
+    shaders = [diffuse.outputs["BSDF"]]
+    fresnel0 = n_lobes + 1 + (1 if sheen_sigma > 0 else 0)  # the first Fresnel term's index
+    for k in range(n_lobes):
+        colour = lookup(k + 1, f"lobe {k + 1} colour")
+        if fresnel_ior > 0:
+            fresnel = lookup(fresnel0 + k, f"lobe {k + 1} Fresnel colour")
+            shaders.append(fresnel_lobe(colour, fresnel, alphas[k], -220 * (k + 1)))
         else:
-            bsdf = nodes.new("ShaderNodeBsdfGlossy")
-            bsdf.distribution = distribution
-            bsdf.inputs["Roughness"].default_value = math.sqrt(alphas[t - 1])
-        bsdf.location = (100, -220 * t)
-        links.new(tex.outputs["Color"], bsdf.inputs["Color"])
+            shaders.append(glossy(colour, alphas[k], -220 * (k + 1)))
+    if sheen_sigma > 0:
+        bsdf = compat.new_velvet_bsdf(nodes, sheen_sigma)
+        bsdf.location = (700, -220 * (n_lobes + 1))
+        links.new(lookup(n_lobes + 1, "sheen colour"), bsdf.inputs["Color"])
         shaders.append(bsdf.outputs["BSDF"])
 
     total = shaders[0]
     for k, shader in enumerate(shaders[1:]):
         add = nodes.new("ShaderNodeAddShader")
-        add.location = (400 + 100 * k, -100 * k)
+        add.location = (1200 + 30 * k, -100 * k)
         links.new(total, add.inputs[0])
         links.new(shader, add.inputs[1])
         total = add.outputs["Shader"]

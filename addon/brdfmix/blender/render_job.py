@@ -3,7 +3,7 @@
     blender -b --factory-startup --python-exit-code 1 --python render_job.py -- JOB.json
 
 JOB.json: {"size": N, "margin": m, "engines": ["CYCLES", "EEVEE"], "samples": {"CYCLES": s, "EEVEE": s},
-"materials": [{"name", "exr", "alphas", optional "sheen_sigma", optional "engines"} or {"name", "principled": {"base", "f0", "roughness"},
+"materials": [{"name", "exr", "alphas", optional "sheen_sigma", optional "fresnel_ior", optional "engines"} or {"name", "principled": {"base", "f0", "roughness"},
 optional "engines"} or {"name", "osl": SHADER.osl, "include_dirs": [...], optional "files": {parameter: path}}
 (compiled with Cycles' own OSL compiler and rendered through a Script node with Cycles' OSL shading system;
 Cycles only)] (optional "kind" of either: a setup's "skip_kinds" leaves it out), "setups": [{"name", "lights": [[dir, rgb], ...], "world": w, optional "dome": {sky dome parameters} (the world
@@ -103,6 +103,7 @@ def run(job):
                 m["alphas"],
                 distribution=m.get("distribution", "GGX"),
                 sheen_sigma=m.get("sheen_sigma", 0.0),
+                fresnel_ior=m.get("fresnel_ior", 0.0),
             )
             material = node_group.new_material(m["name"], group)
         materials.append((m["name"], material, m.get("engines"), m.get("kind")))
