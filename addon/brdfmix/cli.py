@@ -482,6 +482,7 @@ def cmd_fidelity(args):
         progress=bar,
         eevee_materials=eevee_materials,
         eevee_samples=args.eevee_samples,
+        fresnel_ior=args.fresnel_ior,
     )
     if args.output:
         notes = Path(args.notes).read_text() if args.notes else None
@@ -827,6 +828,12 @@ def build_parser():
         help="comma-separated names EEVEE renders (default: all; EEVEE is slow on software GL)",
     )
     sp.add_argument("--eevee-samples", type=int, default=None, help="EEVEE TAA samples (default: --samples)")
+    sp.add_argument(
+        "--fresnel-ior",
+        type=float,
+        default=0.0,
+        help="fit Blender-renderable Fresnel terms of this IOR (1.01 .. 10; default 0: none)",
+    )
     sp.add_argument(
         "--pictures",
         default=None,

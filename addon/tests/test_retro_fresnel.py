@@ -1,7 +1,7 @@
 """The retro (Oren-Nayar) and Fresnel terms of the closure model from Python (measured fit options, off
 by default): the native evaluation against an independent numpy formula on top of test_fit's GGX oracle
 (Fujii's Oren-Nayar in angles; the Fresnel equations in their s/p-polarised form), the fit on a MERL
-material, the model dict round trip, and the LUT's refusal (the node group has no layout for them)."""
+material, the model dict round trip, and the LUT's refusal of the retro term (no node-group layout)."""
 
 import numpy as np
 import pytest
@@ -77,7 +77,7 @@ def test_bad_options_and_the_lut_refusal(samples, tmp_path):
     with pytest.raises(_native.InvalidArgument, match="fresnel_ior"):
         _native.fit_lobes_from_samples(samples, n_lobes=1, fresnel_ior=0.5)
     r = _native.fit_lobes_from_samples(samples, n_lobes=1, retro=True)
-    with pytest.raises(_native.InvalidArgument, match="retro or Fresnel"):
+    with pytest.raises(_native.InvalidArgument, match="retro term"):
         _native.bake_lut(r, str(tmp_path / "a.exr"), str(tmp_path / "a.json"), "")
     assert not (tmp_path / "a.exr").exists()
     bad = dict(r, retro=np.zeros((31, 3)))

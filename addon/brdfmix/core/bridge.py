@@ -42,6 +42,8 @@ def fit_material(
     smith_g="height_correlated",
     match_albedo=True,
     mapping="cbrt",
+    fresnel_ior=0.0,
+    fresnel_renderable=True,
 ):
     """Fits Lambert + n_lobes GGX lobes to a table (values (3, 90, 90, 180) float32 1/sr, valid
     (90, 90, 180)); colours per cos(theta_o) bin (n_bins of them) if view_dependent, else one colour per
@@ -49,7 +51,11 @@ def fit_material(
     match_albedo: rescale each bin's colours so the model's directional albedo equals the measured one.
     mapping: the objective's compressive mapping, 'cbrt' (default, docs/FIDELITY.md), 'log' or 'linear'.
     n_lobes: 1 .. 8; n_bins: 2 .. 256 (limits.py).
-    Returns the model dict (alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, ...)."""
+    fresnel_ior > 0 (1.01 .. 10): each lobe gets a Fresnel-weighted colour (docs/FIDELITY.md
+    "Retro-reflection and Fresnel terms"); fresnel_renderable (default) keeps those colours inside
+    what the Blender node group renders exactly (check_fresnel_renderable), which bake requires.
+    Returns the model dict (alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, ...,
+    and fresnel_ior, fresnel (K, W, 3) with Fresnel terms)."""
     n_lobes = limits.integer("n_lobes", n_lobes, *limits.LOBES)
     n_bins = limits.integer("n_bins", n_bins, *limits.LUT_BINS)
     return native.fit_lobes(
@@ -61,7 +67,17 @@ def fit_material(
         smith_g=smith_g,
         match_albedo=match_albedo,
         mapping=mapping,
+        **fresnel_options(fresnel_ior, fresnel_renderable),
     )
+
+
+def fresnel_options(fresnel_ior=0.0, fresnel_renderable=True):
+    """The fit's keyword arguments for Fresnel terms of this IOR (none for 0): the one place the bridge
+    and the fidelity harness turn the option into the fit's."""
+    ior = float(fresnel_ior or 0.0)  # its range is the fit's to check (lobe_model.h kMinFresnelIor ..)
+    if ior == 0:
+        return {}
+    return {"fresnel_ior": ior, "fresnel_renderable": bool(fresnel_renderable)}
 
 
 def smith_for_blender(version):

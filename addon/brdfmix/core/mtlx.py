@@ -118,6 +118,21 @@ def element_name(name):
 
 
 def _model_arrays(model):
+    # The document carries Lambert + Fresnel-free GGX lobes only. A Fresnel term (c_f GGX S(l.h; ior),
+    # S = (F - F0) / (1 - F0)) is not generalized_schlick_bsdf's F (Schlick's (1 - v.h)^exponent with
+    # Hoffman's F82 term) for any exponent, and the sheen lobe (Cycles' Ashikhmin velvet) is not
+    # sheen_bsdf's (Conty-Kulla / Zeltner): refuse rather than export a different material.
+    if float(model.get("fresnel_ior") or 0.0) > 0:
+        raise InvalidArgument(
+            "export-mtlx: this model has Fresnel terms (fresnel_ior "
+            f"{float(model['fresnel_ior']):g}), which MaterialX's generalized_schlick_bsdf does not compute "
+            "(Schlick's power law, not the dielectric Fresnel); fit the material without fresnel_ior to export it"
+        )
+    if float(model.get("sheen_sigma") or 0.0) > 0:
+        raise InvalidArgument(
+            "export-mtlx: this model has a sheen lobe (Cycles' Ashikhmin velvet), which MaterialX's sheen_bsdf "
+            "does not compute; fit the material without sheen to export it"
+        )
     alphas = np.asarray(model["alphas"], dtype=np.float64).reshape(-1)
     diffuse = np.asarray(model["diffuse"], dtype=np.float64)
     lobes = np.asarray(model["lobes"], dtype=np.float64)
@@ -239,6 +254,7 @@ def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=Fa
     name: the material's name in the document (default STEM). -> {mtlx, lut, sidecar, usd, material}"""
     from . import bridge
 
+    _model_arrays(model)  # a model the document cannot carry is refused before anything else
     mx = _materialx()
     mtlx_path = os.path.abspath(os.fspath(mtlx_path))
     if not mtlx_path.lower().endswith(".mtlx"):
@@ -265,7 +281,6 @@ def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=Fa
             f"export-mtlx: '{existing[0]}' exists; choose another name or pass {KNOB}", "overwrite", "True"
         )
     material = element_name(name if name is not None else stem)
-    _model_arrays(model)
     doc = build_document(model, material, os.path.basename(lut))
     ok, message = check_document(doc)
     if not ok:  # a bug of this module, never the user's input

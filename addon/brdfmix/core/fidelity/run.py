@@ -168,6 +168,7 @@ def run_fidelity(
     baselines_env=False,
     match_albedo=True,
     sheen=False,
+    fresnel_ior=0.0,
 ):
     """Runs the benchmark. Returns {"rows": [one dict per material], "calibration": {...},
     "medians": {...}, "blender": {...}, "work_dir": ...} (images stay in work_dir if keep).
@@ -175,7 +176,8 @@ def run_fidelity(
     created: {name: (values, valid, recipe)} of created materials benchmarked with the database ones;
     eevee_materials: names EEVEE renders (default: all; EEVEE on Mesa is ~20 s per render on 2 cores);
     eevee_samples: EEVEE's TAA samples (default `samples`); sheen: the LUT fit (a) gets the Ashikhmin velvet
-    lobe (FitOptions::sheen)."""
+    lobe (FitOptions::sheen); fresnel_ior > 0: it gets Blender-renderable Fresnel terms of this IOR
+    (bridge.fresnel_options), rendered by the node group's Principled + Mix Shader per lobe."""
     from ..database import open_database
 
     size = limits.integer("size", size, *limits.RENDER_SIZE)
@@ -224,7 +226,12 @@ def run_fidelity(
             t0 = time.perf_counter()
             fs = native.make_fit_samples(values, valid, n_bins=n_bins)
             fit = native.fit_lobes_from_samples(
-                fs, n_lobes=n_lobes, smith_g=smith, match_albedo=match_albedo, sheen=bool(sheen)
+                fs,
+                n_lobes=n_lobes,
+                smith_g=smith,
+                match_albedo=match_albedo,
+                sheen=bool(sheen),
+                **bridge.fresnel_options(fresnel_ior),
             )
             fit_s = time.perf_counter() - t0
             const = native.fit_lobes_from_samples(
@@ -242,6 +249,7 @@ def run_fidelity(
                     "exr": exr,
                     "alphas": list(map(float, fit["alphas"])),
                     "sheen_sigma": float(fit.get("sheen_sigma", 0.0)),
+                    "fresnel_ior": float(fit.get("fresnel_ior", 0.0)),
                     "engines": ["CYCLES", "EEVEE"] if name in eevee_set else ["CYCLES"],
                 }
             )
@@ -322,6 +330,7 @@ def run_fidelity(
                 "created": p["created"],
                 "alphas": [float(x) for x in p["fit"]["alphas"]],
                 "sheen_sigma": float(p["fit"].get("sheen_sigma", 0.0)),
+                "fresnel_ior": float(p["fit"].get("fresnel_ior", 0.0)),
                 "fit_relative_error": float(p["fit"]["error"]),
                 "fit_seconds": round(p["fit_seconds"], 2),
                 "constant_alphas": [float(x) for x in p["const"]["alphas"]],
