@@ -4,15 +4,18 @@ what brdfmix's renderer computes for the same baked model (bridge.render_model),
 c_k GGX + c_fk S(wi.h; ior) GGX directly (lobe_model.h).
 
 Two models, both inside the renderable set (check_fresnel_renderable):
-- a synthetic one with a strong chromatic Fresnel colour on a broad lobe, so the Fresnel part is most
-  of the image at grazing half-angles: without it our own render differs by far more than the
-  tolerance (asserted), so a miswired Principled, IOR or Mix factor cannot pass;
-- yellow-phenolic (built-in) fitted with Fresnel IOR 1.5 and the colours bounded at 1
-  (fresnel_max), then projected into the set (c_k raised to w - c_fk): a real fitted material whose
+- a synthetic one whose red channel is the Fresnel term alone (through the Principled's S part and
+  the Mix factor; compared on its own, so a wrong IOR, Principled input or factor cannot pass), while
+  green and blue also go through the Principled's F0 part, the Glossy and the diffuse;
+- yellow-phenolic (built-in) fitted with Fresnel IOR 1.5 and the colours bounded at 1 (fresnel_max),
+  then projected into the set (c_f clipped at 1, c_k raised to w - c_fk): a real fitted material whose
   Fresnel colours reach 1. (The metallic paints put theirs on a lobe of alpha 0.003, whose one-pixel
-  highlight the pixel filters render differently: rel RMSE 0.3 with or without Fresnel terms.)
+  highlight the two pixel filters render differently: measured rel RMSE 0.32 under sun120, as
+  docs/FIDELITY.md reports for such lobes without Fresnel terms.)
 Tolerances are test_fitted_material's for Cycles (rel RMSE < 2%, dE00 mean < 0.5, p95 < 1.5), for the
-same reasons (one delta sun, no noise; the pixel filter and the polygonal sphere remain).
+same reasons (one delta sun, no noise; the pixel filter and the polygonal sphere remain). One sun
+fixes wi.h over the image (orthographic camera), so the sky dome adds every half-angle (its
+tolerances are the dome test's: Cycles noise at 256 samples).
 EEVEE approximates the Principled and the Glossy differently (split sum, LTC): only that it compiles
 and renders a finite, lit image is checked."""
 
@@ -148,3 +151,30 @@ def test_eevee_compiles_and_renders_the_fresnel_model(models):
     ratio = got[mask].mean() / want[mask].mean()
     print(f"EEVEE / ours mean ratio {ratio:.3f}")
     assert 0.5 < ratio < 2.0  # lit, at the brightness of the model (EEVEE approximates both closures)
+
+
+@pytest.mark.parametrize("name", ["synthetic", "yellow-phenolic"])
+def test_cycles_under_the_sky_dome_renders_the_fresnel_model_like_our_renderer(models, name):
+    """The dome lights every half-angle, grazing ones included (S near 1), which one sun cannot.
+    Tolerances: test_fitted_material's dome test (Cycles noise at 256 samples)."""
+    exr, model = models[name]
+    render_scene.build_scene(
+        _material(name + " dome", exr, model),
+        size=SIZE,
+        engine="CYCLES",
+        samples=256,
+        margin=render_scene.MARGIN,
+        shadows=False,
+        dome=native.sky_dome(),
+    )
+    got = render_scene.render_pixels()[..., :3].astype(float)
+    want = bridge.render_model(model, size=SIZE, environment="dome", env_samples=2048, margin=render_scene.MARGIN)[
+        ..., :3
+    ]
+    n, inside = bridge.sphere_normals(SIZE, render_scene.MARGIN)
+    mask = inside & (n[..., 2] > np.cos(np.radians(80)))
+    rel_rmse, de = _compare(got, want, mask)
+    print(f"bridge dE {name} dome Blender {bpy.app.version_string}: rel RMSE {rel_rmse:.4f}, dE mean {de.mean():.3f}")
+    assert rel_rmse < 0.03
+    assert de.mean() < 0.5
+    assert np.percentile(de, 95) < 1.5
