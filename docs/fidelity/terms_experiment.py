@@ -8,7 +8,8 @@ and two flaky paints (the set the fit is chosen on); --holdout DIR runs every ma
     python docs/fidelity/terms_experiment.py [--holdout DIR] [--materials a,b] [--variants ggx,retro] [out.json]
 
 Variants: ggx (the default fit), sheen (FitOptions::sheen: the Ashikhmin velvet lobe), retro (FitOptions::retro), fresnel (FitOptions::fresnel_ior = 1.5),
-retro_fresnel (both), fresnel@IOR (the Fresnel terms at that IOR), fresnel_max1 (the Fresnel colours
+retro_fresnel (both), fresnel@IOR (the Fresnel terms at that IOR), fresnel_renderable (the Fresnel terms
+fitted within what one Principled closure per lobe renders, FitOptions::fresnel_renderable), fresnel_max1 (the Fresnel colours
 fitted with the bound 1, FitOptions::fresnel_max; with _principled, projected as below), fresnel_clip (the Fresnel fit with its
 colours clipped to 1, no refit) and fresnel_principled (clipped, and the plain lobe colour raised to what a
 Principled closure mix(C, 1, S) with C = 1 - c_f / max c_f adds). The protocol is sheen_experiment.py's.
@@ -33,6 +34,7 @@ ALL_VARIANTS = {
     "retro": {"retro": True},
     "fresnel": {"fresnel_ior": 1.5},
     "retro_fresnel": {"retro": True, "fresnel_ior": 1.5},
+    "fresnel_renderable": {"fresnel_ior": 1.5, "fresnel_renderable": True},
     "fresnel_max1": {"fresnel_ior": 1.5, "fresnel_max": 1.0},
     "fresnel_max1_principled": {"fresnel_ior": 1.5, "fresnel_max": 1.0},
     "fresnel_clip": {"fresnel_ior": 1.5},

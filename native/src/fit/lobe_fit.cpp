@@ -1,5 +1,6 @@
-// The lobe fit (lobe_fit.h): the colour solve (projected Gauss-Newton per node and channel), the
-// alpha search and the stages of fit_lobes after it. Over 600 lines because the colour solve's inner
+// The lobe fit (lobe_fit.h): the colour solve (projected Gauss-Newton per node and channel, or per
+// node with the channels together for the renderable Fresnel terms), the alpha search and the stages
+// of fit_lobes after it. Over 600 lines because the colour solve's inner
 // loops and the stages share one prepared sample set (Prepared) that no other file needs.
 #include "brdfmix/fit/lobe_fit.h"
 
@@ -18,6 +19,7 @@
 #include "brdfmix/brdf/merl_grid.h"
 #include "brdfmix/fit/nelder_mead.h"
 #include "brdfmix/fit/nnls.h"
+#include "brdfmix/fit/small_qp.h"
 
 namespace brdfmix {
 namespace {
@@ -72,7 +74,10 @@ struct Prepared {
   int n_terms = 1;  // K + 1, + sheen, retro and K Fresnel terms when fitted
   bool sheen = false, retro = false;
   double fresnel_ior = 0;
-  double fresnel_max = 0;                   // > 0: upper bound on the Fresnel terms' colours (the last K columns)
+  double fresnel_max = 0;        // > 0: upper bound on the Fresnel terms' colours (the last K columns)
+  bool renderable = false;       // FitOptions::fresnel_renderable with Fresnel terms: a joint solve per group
+  Eigen::MatrixXd renderable_A;  // its constraints on a group's colours x[c * T + t]: A x >= b
+  Eigen::VectorXd renderable_b;
   int n_lobes = 0;                          // K
   std::vector<int> bin_of;                  // #N
   std::vector<double> cos_i;                // #N
@@ -82,6 +87,43 @@ struct Prepared {
   std::vector<double> floor;                // #groups*3: smallest model value used in the linearisation
   std::vector<double> delta;                // #groups*3: the Log mapping's offset
 };
+
+// What one Principled closure per lobe can render (FitOptions::fresnel_renderable), on a group's colours
+// x[c * T + t] (T terms, the last K the Fresnel ones): every colour >= 0, each Fresnel colour <= 1 and
+// c_k,c + c_fk,c >= c_fk,c' for every pair of channels (c_k,c >= max c_fk - c_fk,c: the plain lobe carries
+// the F0 part w - c_f of the closure, w = max c_f its mix factor). The feasible set is convex.
+void renderable_constraints(int T, int K, Eigen::MatrixXd& A, Eigen::VectorXd& b) {
+  const int F = T - K, n = 3 * T;
+  A = Eigen::MatrixXd::Zero(3 * T + 3 * K + 6 * K, n);
+  b = Eigen::VectorXd::Zero(A.rows());
+  int row = 0;
+  for (int i = 0; i < n; ++i) A(row++, i) = 1;
+  for (int k = 0; k < K; ++k)
+    for (int c = 0; c < 3; ++c) {
+      A(row, c * T + F + k) = -1;
+      b[row++] = -1;
+      for (int c2 = 0; c2 < 3; ++c2) {
+        if (c2 == c) continue;
+        A(row, c * T + 1 + k) = 1;
+        A(row, c * T + F + k) = 1;
+        A(row++, c2 * T + F + k) = -1;
+      }
+    }
+}
+
+// x (a group's colours, x[c * T + t]) satisfies renderable_constraints exactly.
+bool is_renderable(const Eigen::VectorXd& x, int T, int K) {
+  const int F = T - K;
+  for (int i = 0; i < x.size(); ++i)
+    if (!(x[i] >= 0)) return false;
+  for (int k = 0; k < K; ++k) {
+    const double w = std::max({x[F + k], x[T + F + k], x[2 * T + F + k]});
+    if (w > 1) return false;
+    for (int c = 0; c < 3; ++c)
+      if (x[c * T + 1 + k] + x[c * T + F + k] < w) return false;
+  }
+  return true;
+}
 
 Prepared prepare(const FitSamples& samples, int n_lobes, const FitOptions& options) {
   const FitSampleSet& set = *samples.set;
@@ -96,6 +138,8 @@ Prepared prepare(const FitSamples& samples, int n_lobes, const FitOptions& optio
   p.fresnel_max = options.fresnel_ior > 0 ? options.fresnel_max : 0.0;
   p.n_terms = n_lobes + 1 + (p.sheen ? 1 : 0) + (p.retro ? 1 : 0) + (p.fresnel_ior > 0 ? n_lobes : 0);
   p.n_lobes = n_lobes;
+  p.renderable = options.fresnel_renderable && p.fresnel_ior > 0 && n_lobes > 0;
+  if (p.renderable) renderable_constraints(p.n_terms, n_lobes, p.renderable_A, p.renderable_b);
   const std::size_t n = set.size();
   p.bin_of.resize(n);
   p.cos_i.resize(n);
@@ -311,6 +355,93 @@ double solve_group_channel(const Prepared& p, const std::vector<double>& basis, 
   return e;
 }
 
+// The renderable Fresnel fit's step for one group: argmin of the three channels' linearised problems
+// (G[c], r[c]) over the renderable set, x[c * T + t]. The channels' own NNLS solutions when they
+// already satisfy the constraints (then they are the optimum), else the joint QP, which starts from
+// the previous step's active set.
+Eigen::VectorXd renderable_step(const Prepared& p, const Eigen::MatrixXd G[3], const Eigen::VectorXd r[3],
+                                std::vector<int>& active_set) {
+  const int T = p.n_terms;
+  Eigen::VectorXd x(3 * T);
+  if (active_set.empty()) {  // (once the constraints are active, they tend to stay so)
+    for (int c = 0; c < 3; ++c) x.segment(c * T, T) = nnls_normal(G[c], r[c]);
+    if (is_renderable(x, T, p.n_lobes)) return x;
+  }
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3 * T, 3 * T);
+  Eigen::VectorXd rr(3 * T);
+  for (int c = 0; c < 3; ++c) {
+    H.block(c * T, c * T, T, T) = G[c];
+    rr.segment(c * T, T) = r[c];
+  }
+  x = solve_small_qp(H, rr, p.renderable_A, p.renderable_b, &active_set);
+  // The QP meets the constraints up to rounding; make them hold exactly (negatives to 0, then
+  // restore_renderable's lowering of the Fresnel colours), so the line search stays feasible.
+  const int F = T - p.n_lobes;
+  for (int i = 0; i < 3 * T; ++i) x[i] = std::max(x[i], 0.0);
+  for (int k = 0; k < p.n_lobes; ++k) {
+    double w = 1.0;
+    for (int c = 0; c < 3; ++c) w = std::min(w, x[c * T + 1 + k] + x[c * T + F + k]);
+    for (int c = 0; c < 3; ++c) x[c * T + F + k] = std::min(x[c * T + F + k], w);
+  }
+  return x;
+}
+
+// solve_group_channel for the three channels of a group together (FitOptions::fresnel_renderable):
+// the same projected Gauss-Newton and line search (the renderable set is convex, so the segment
+// stays in it); returns the objective, colours in x_out[c * T + t].
+double solve_group_renderable(const Prepared& p, const std::vector<double>& basis, int g, int iterations,
+                              double* x_out) {
+  const int T = p.n_terms;
+  Eigen::MatrixXd G[3], Gn[3];
+  Eigen::VectorXd r[3], rn[3];
+  bool any = false;
+  for (int s = p.groups[g].first; s < p.groups[g].second && !any; ++s) any = p.valid[s];
+  if (!any) {
+    for (int t = 0; t < 3 * T; ++t) x_out[t] = 0;
+    return 0;
+  }
+  const auto pass = [&](const Eigen::VectorXd& x, Eigen::MatrixXd* Gs, Eigen::VectorXd* rs) {
+    double e = 0;
+    for (int c = 0; c < 3; ++c)
+      e += group_pass(p, basis, g, c, x.data() + c * T, Gs ? &Gs[c] : nullptr, rs ? &rs[c] : nullptr, false);
+    return e;
+  };
+  for (int c = 0; c < 3; ++c) group_pass(p, basis, g, c, nullptr, &G[c], &r[c], true);
+  std::vector<int> active_set;  // the QP's, carried from one Gauss-Newton step to the next
+  Eigen::VectorXd x = renderable_step(p, G, r, active_set), xn, xt;
+  double e = pass(x, G, r);
+  for (int it = 0; it < iterations && e > 0; ++it) {
+    xn = renderable_step(p, G, r, active_set);
+    const bool last = it + 1 == iterations;
+    double en = pass(xn, last ? nullptr : Gn, last ? nullptr : rn);
+    if (!(en < e)) {
+      bool improved = false;
+      double step = 0.5;
+      for (int ls = 0; ls < 5; ++ls, step *= 0.5) {
+        xt = x + step * (xn - x);
+        en = pass(xt, nullptr, nullptr);
+        if (en < e) {
+          improved = true;
+          break;
+        }
+      }
+      if (!improved) break;
+      xn = xt;
+      if (!last) en = pass(xn, Gn, rn);
+    }
+    const double gain = (e - en) / e;
+    x = xn;
+    e = en;
+    if (last || gain < 1e-10) break;
+    for (int c = 0; c < 3; ++c) {
+      G[c] = Gn[c];
+      r[c] = rn[c];
+    }
+  }
+  for (int t = 0; t < 3 * T; ++t) x_out[t] = x[t];
+  return e;
+}
+
 // Colours of every group for the given basis: colours[(g * 3 + c) * T + t]; returns the objective.
 double solve_colours(const Prepared& p, const std::vector<double>& basis, int iterations,
                      std::vector<double>& colours) {
@@ -318,6 +449,16 @@ double solve_colours(const Prepared& p, const std::vector<double>& basis, int it
   const int n_jobs = int(p.groups.size()) * 3;
   colours.assign(std::size_t(n_jobs) * T, 0.0);
   std::vector<double> e(n_jobs, 0.0);
+  if (p.renderable) {  // one job per group: the constraints couple its channels
+    parallel_for(
+        p.groups.size(),
+        [&](std::size_t begin, std::size_t end) {
+          for (std::size_t j = begin; j < end; ++j)
+            e[j] = solve_group_renderable(p, basis, int(j), iterations, &colours[j * 3 * T]);
+        },
+        1);
+    return std::accumulate(e.begin(), e.end(), 0.0);
+  }
   parallel_for(
       std::size_t(n_jobs),
       [&](std::size_t begin, std::size_t end) {
@@ -359,6 +500,10 @@ void check_options(const FitOptions& options) {
   if (!(options.fresnel_max >= 0 && std::isfinite(options.fresnel_max)))
     throw InvalidArgument("fit_lobes: fresnel_max must be >= 0 (0 = unbounded), got " +
                           std::to_string(options.fresnel_max));
+  if (options.fresnel_renderable && options.fresnel_max > 0)
+    throw InvalidArgument(
+        "fit_lobes: fresnel_max and fresnel_renderable exclude each other (a renderable fit bounds "
+        "the Fresnel colours by 1 itself); set fresnel_max = 0");
 }
 
 // Throws unless some sample is valid and the BRDF is not zero on all of them.
@@ -759,6 +904,31 @@ void cap_albedo(const FitSampleSet& set, const ModelAtSamples& at, LobeModel& mo
   }
 }
 
+// FitOptions::fresnel_renderable after match_albedo and the energy cap: their per-channel factors can
+// break the constraints (renderable_constraints), so each lobe's Fresnel colours are lowered to
+// w* = min(1, min_c (c_k,c + c_fk,c)), which restores them and only removes energy (the cap still
+// holds). Lists the nodes changed and the smallest ratio new / old of a lowered colour.
+void restore_renderable(LobeModel& model, FitResult& result) {
+  for (int b = 0; b < model.n_bins; ++b) {
+    double factor = 1.0;
+    for (int k = 0; k < model.n_lobes; ++k) {
+      const double* plain = model.term(1 + k, b);
+      double* fres = model.term(model.fresnel_term(k), b);
+      double w = 1.0;
+      for (int c = 0; c < 3; ++c) w = std::min(w, plain[c] + fres[c]);
+      for (int c = 0; c < 3; ++c)
+        if (fres[c] > w) {
+          factor = std::min(factor, w / fres[c]);
+          fres[c] = w;
+        }
+    }
+    if (factor < 1.0) {
+      result.fresnel_lowered_bins.push_back(b);
+      result.fresnel_lower_factors.push_back(factor);
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<double> lobe_albedo(const LobeModel& model, const FitSampleSet& set) {
@@ -799,6 +969,7 @@ FitResult fit_lobes(const FitSamples& samples, const FitOptions& options, const 
   const ModelAtSamples at(model, set);  // the alphas are final: only colours change below
   if (options.match_albedo) match_measured_albedo(p, options, bin_has, at, model, result);
   cap_albedo(set, at, model, result);
+  if (p.renderable) restore_renderable(model, result);
   result.model_albedo = albedo_at_samples(model, set, at);
   result.model = std::move(model);
   result.objective = objective_at_samples(result.model, samples, at, &result.per_bin_error, &result.relative_error);

@@ -66,6 +66,13 @@ struct FitOptions {
   /// > 0: the Fresnel colours are at most this (before match_albedo / the energy cap): what one
   /// Blender closure can carry is <= 1 (docs/FIDELITY.md). 0 = unbounded.
   double fresnel_max = 0;
+  /// With fresnel_ior > 0: fit only models Blender can render with one Principled closure per lobe
+  /// (Glossy(g) + w Principled(C), docs/FIDELITY.md): for every lobe k and node, w = max_c c_fk,c <= 1
+  /// and c_k,c >= w - c_fk,c. The three channels of a node are then solved together (a small QP per
+  /// Gauss-Newton step). match_albedo and the energy cap scale channels apart, so afterwards each
+  /// lobe's Fresnel colours are lowered to min(1, min_c (c_k,c + c_fk,c)) (FitResult::fresnel_lowered_bins).
+  /// Excludes fresnel_max > 0; without Fresnel terms there is nothing to constrain.
+  bool fresnel_renderable = false;
 };
 
 struct FitResult {
@@ -80,6 +87,9 @@ struct FitResult {
   std::vector<int> capped_bins;                ///< nodes whose colours were scaled down to keep albedo <= 1
   std::vector<double> cap_factors;             ///< #capped_bins, smallest per-channel factor applied
   std::vector<int> measured_albedo_above_one;  ///< nodes where the measurement itself exceeds 1
+  std::vector<int> fresnel_lowered_bins;       ///< fresnel_renderable: nodes whose Fresnel colours were lowered
+                                               ///< after match_albedo / the cap, to stay renderable
+  std::vector<double> fresnel_lower_factors;   ///< #fresnel_lowered_bins, smallest ratio new / old colour there
   int evaluations = 0;                         ///< objective evaluations used by the alpha search
 };
 
