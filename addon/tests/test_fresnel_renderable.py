@@ -106,7 +106,7 @@ def test_renderable_fit_is_renderable_and_the_free_one_is_not(samples):
     free = _native.fit_lobes_from_samples(samples, n_lobes=3, fresnel_ior=1.5)
     assert violation(free) > 0.5  # Fresnel colours far above 1
     r = _native.fit_lobes_from_samples(samples, n_lobes=3, fresnel_ior=1.5, fresnel_renderable=True)
-    assert violation(r) <= 1e-12
+    assert violation(r) <= 0  # exactly, in floating point
     assert r["fresnel"].max() > 0.1
     assert free["objective"] < r["objective"]
     # match_albedo's per-channel factors broke the constraint somewhere; the lowering is reported

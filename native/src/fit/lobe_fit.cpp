@@ -912,7 +912,7 @@ void restore_renderable(LobeModel& model, FitResult& result) {
   for (int b = 0; b < model.n_bins; ++b) {
     double factor = 1.0;
     for (int k = 0; k < model.n_lobes; ++k) {
-      const double* plain = model.term(1 + k, b);
+      double* plain = model.term(1 + k, b);
       double* fres = model.term(model.fresnel_term(k), b);
       double w = 1.0;
       for (int c = 0; c < 3; ++c) w = std::min(w, plain[c] + fres[c]);
@@ -921,6 +921,10 @@ void restore_renderable(LobeModel& model, FitResult& result) {
           factor = std::min(factor, w / fres[c]);
           fres[c] = w;
         }
+      // Now c_k + c_f >= max c_f; make c_k >= max c_f - c_f hold as well when evaluated in floating
+      // point (a rounding-level raise), so a check written either way passes without a tolerance.
+      const double wmax = std::max({fres[0], fres[1], fres[2]});
+      for (int c = 0; c < 3; ++c) plain[c] = std::max(plain[c], wmax - fres[c]);
     }
     if (factor < 1.0) {
       result.fresnel_lowered_bins.push_back(b);

@@ -69,14 +69,20 @@ std::vector<double*> node_colours(LobeModel& m, int b) {
 // The smallest objective found over feasible perturbations of node b: x + s (y - x) for random
 // renderable y near x (the set is convex, so each is renderable) and steps s, and single-colour
 // moves that stay renderable. Returns min objective - objective(x), relative.
-double best_feasible_gain(const LobeModel& model, const FitSamples& samples, int b, std::uint64_t seed) {
+double best_feasible_gain(const LobeModel& model, const FitSamples& samples, int b, std::uint64_t seed,
+                          int* evaluated) {
   const double e0 = lobe_objective(model, samples);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   double best = e0;
   LobeModel m = model;
+  *evaluated = 0;
   const auto try_model = [&](const LobeModel& cand) {
     if (renderable_violation(cand) > 0) return;
+    for (int t = 0; t < cand.n_terms(); ++t)  // every colour >= 0 (the diffuse too)
+      for (int c = 0; c < 3; ++c)
+        if (cand.term(t, b)[c] < 0) return;
+    ++*evaluated;
     best = std::min(best, lobe_objective(cand, samples));
   };
   std::vector<double*> x = node_colours(m, b);
@@ -118,7 +124,7 @@ TEST(FresnelRenderable, FitOnMerlIsRenderableAndTheFreeFitIsNot) {
     EXPECT_GT(renderable_violation(free.model), 0.5) << name;    // colours far above 1: not renderable
     const FitResult r = fit_lobes(s, renderable_options(true));  // cold: the alpha search is constrained too
     ASSERT_TRUE(r.model.has_fresnel());
-    EXPECT_LE(renderable_violation(r.model), 1e-12) << name;
+    EXPECT_LE(renderable_violation(r.model), 0.0) << name;
     double largest = 0;
     for (double v : r.model.fresnel) largest = std::max(largest, v);
     EXPECT_GT(largest, 0.1) << name;  // the terms are used, not left at zero
@@ -139,13 +145,17 @@ TEST(FresnelRenderable, AtFixedAlphasNoFeasiblePerturbationLowersTheObjective) {
   o.max_evaluations = 0;
   o.match_albedo = false;
   const FitResult r = fit_lobes(s, o);
-  ASSERT_LE(renderable_violation(r.model), 1e-12);
+  ASSERT_LE(renderable_violation(r.model), 0.0);
   // Nodes where the free fit violates the constraint, i.e. where it is active.
   FitOptions fo = o;
   fo.fresnel_renderable = false;
   const FitResult free = fit_lobes(s, fo);
   ASSERT_GT(renderable_violation(free.model), 0.0);
-  for (int b : {4, 16, 28}) EXPECT_GT(best_feasible_gain(r.model, s, b, 7 + b), -1e-7) << "node " << b;
+  for (int b : {4, 16, 28}) {
+    int evaluated = 0;
+    EXPECT_GT(best_feasible_gain(r.model, s, b, 7 + b, &evaluated), -1e-7) << "node " << b;
+    EXPECT_GT(evaluated, 100) << "node " << b;  // most of the 180 random moves are feasible
+  }
   // The check catches a feasible model that is not optimal: the free fit's colours made renderable by
   // clipping the Fresnel colours to 1 and raising the plain colours (no refit).
   LobeModel clipped = free.model;
@@ -158,7 +168,8 @@ TEST(FresnelRenderable, AtFixedAlphasNoFeasiblePerturbationLowersTheObjective) {
       for (int c = 0; c < 3; ++c) p[c] = std::max(p[c], w - f[c]);
     }
   ASSERT_LE(renderable_violation(clipped), 1e-12);
-  EXPECT_LT(best_feasible_gain(clipped, s, 16, 23), -2e-6);  // it finds about -1e-5
+  int evaluated = 0;
+  EXPECT_LT(best_feasible_gain(clipped, s, 16, 23, &evaluated), -2e-6);  // it finds about -1e-5
 }
 
 TEST(FresnelRenderable, LiveRefitAndOptionErrors) {
@@ -168,7 +179,7 @@ TEST(FresnelRenderable, LiveRefitAndOptionErrors) {
   o.max_evaluations = 0;
   const FitResult r = fit_lobes(s, o);
   EXPECT_EQ(r.model.alphas, std::vector<double>({0.06, 0.45, 1.0}));
-  EXPECT_LE(renderable_violation(r.model), 1e-12);
+  EXPECT_LE(renderable_violation(r.model), 0.0);
   EXPECT_EQ(fit_lobes(s, o).model.fresnel, r.model.fresnel);  // deterministic
   o.fresnel_max = 1.0;
   EXPECT_THROW(fit_lobes(s, o), InvalidArgument);
