@@ -7,9 +7,8 @@ Two models, both inside the renderable set (check_fresnel_renderable):
 - a synthetic one whose red channel is the Fresnel term alone (through the Principled's S part and
   the Mix factor; compared on its own, so a wrong IOR, Principled input or factor cannot pass), while
   green and blue also go through the Principled's F0 part, the Glossy and the diffuse;
-- yellow-phenolic (built-in) fitted with Fresnel IOR 1.5 and the colours bounded at 1 (fresnel_max),
-  then projected into the set (c_f clipped at 1, c_k raised to w - c_fk): a real fitted material whose
-  Fresnel colours reach 1. (The metallic paints put theirs on a lobe of alpha 0.003, whose one-pixel
+- yellow-phenolic (built-in) fitted with Fresnel IOR 1.5 by the renderable fit (fresnel_renderable):
+  what `brdfmix fidelity --fresnel-ior` and bridge.fit_material bake. (The metallic paints put theirs on a lobe of alpha 0.003, whose one-pixel
   highlight the two pixel filters render differently: measured rel RMSE 0.32 under sun120, as
   docs/FIDELITY.md reports for such lobes without Fresnel terms.)
 Tolerances are test_fitted_material's for Cycles (rel RMSE < 2%, dE00 mean < 0.5, p95 < 1.5), for the
@@ -36,15 +35,6 @@ SETUPS = {  # direction to the sun, irradiance: beside and behind the sphere (gr
 }
 
 
-def _project(model):
-    """Into the renderable set: c_f clipped at 1 (match_albedo's rescaling may lift a colour the fit
-    bounded at 1 a little past it), c_k = max(c_k, w - c_f)."""
-    cf = np.minimum(np.asarray(model["fresnel"], float), 1.0)
-    out = dict(model, fresnel=cf)
-    out["lobes"] = np.maximum(np.asarray(model["lobes"], float), cf.max(axis=2, keepdims=True) - cf)
-    return out
-
-
 def _synthetic(smith):
     """Red is pure Fresnel: the broad lobe's Fresnel colour has its largest channel in red (C_R = 0,
     so the Principled gives w S GGX there and the Glossy g_R = 0), and no other term has any red. Green
@@ -69,10 +59,11 @@ def _synthetic(smith):
 def models(tmp_path_factory):
     smith = bridge.smith_for_blender(bpy.app.version)
     values, valid = brdfmix.open_database("builtin").table("yellow-phenolic")
-    fit = native.fit_lobes(values, valid, n_lobes=2, n_bins=16, smith_g=smith, fresnel_ior=IOR, fresnel_max=1.0)
+    fit = native.fit_lobes(values, valid, n_lobes=2, n_bins=16, smith_g=smith, fresnel_ior=IOR, fresnel_renderable=True)
+    assert np.asarray(fit["fresnel"]).max() > 0.05  # the fit uses the term, so the test exercises it
     out = tmp_path_factory.mktemp("fresnel")
     baked = {}
-    for name, model in (("synthetic", _synthetic(smith)), ("yellow-phenolic", _project(fit))):
+    for name, model in (("synthetic", _synthetic(smith)), ("yellow-phenolic", fit)):
         exr, side = bridge.bake(model, out, name)
         baked[name] = (exr, bridge.read_baked(exr, side))
     return baked
