@@ -41,6 +41,14 @@ TRACE_ALL = {
     "ray_tracing_options.resolution_scale": "1",
     "ray_tracing_options.use_denoise": False,
 }
+SUN = {"sun_threshold": 2.0, "sun_angle": 0.1745}  # fidelity.EEVEE_NEXT_OPTIONS' sun extraction
+
+
+def volume(resolution, **probe):
+    """An irradiance volume of resolution^3 samples in the cube of half side 1.2 around the unit sphere."""
+    return {"resolution": resolution, "half_size": 1.2, "probe": probe}
+
+
 # name -> eevee_options, per EEVEE generation (Legacy up to 4.1, EEVEE Next from 4.2)
 VARIANTS = {
     "legacy": {
@@ -48,14 +56,19 @@ VARIANTS = {
         "cubemap 2048": {"scene": {"gi_cubemap_resolution": "2048"}},
         "filter quality 8 (max; default 3)": {"scene": {"gi_filter_quality": 8.0}},
         "cubemap 2048 + filter quality 8": {"scene": {"gi_cubemap_resolution": "2048", "gi_filter_quality": 8.0}},
+        "irradiance volume 4^3, 1 bounce": {"scene": {"gi_diffuse_bounces": 1}, "volume_probe": volume(4)},
+        "irradiance volume 8^3, 1 bounce": {"scene": {"gi_diffuse_bounces": 1}, "volume_probe": volume(8)},
+        "irradiance volume 8^3, 2 bounces": {"scene": {"gi_diffuse_bounces": 2}, "volume_probe": volume(8)},
     },
     "next": {
         "default": {},
         "world probe 2048": {"world": {"probe_resolution": "2048"}},
         "sun extraction: threshold 2": {"world": {"sun_threshold": 2.0}},
-        "sun extraction: threshold 2 + angle 10 deg": {"world": {"sun_threshold": 2.0, "sun_angle": 0.1745}},
+        "sun extraction: threshold 2 + angle 10 deg": {"world": SUN},
         "ray tracing: max roughness 1": {"scene": TRACE_ALL},
-        "ray tracing + sun extraction": {"scene": TRACE_ALL, "world": {"sun_threshold": 2.0}},
+        "ray tracing + sun extraction": {"scene": TRACE_ALL, "world": SUN},
+        "volume probe 4^3": {"volume_probe": volume(4)},
+        "volume probe 8^3, capture world": {"volume_probe": volume(8, capture_world=True)},
     },
 }
 

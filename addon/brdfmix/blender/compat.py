@@ -56,6 +56,38 @@ def eevee_engine_id():
     raise RuntimeError(f"this Blender has no EEVEE engine (engines: {sorted(ids)})")
 
 
+def volume_probe_type():
+    """The light probe type of an irradiance volume: GRID up to 4.0, VOLUME from 4.1."""
+    items = {item.identifier for item in bpy.types.LightProbe.bl_rna.properties["type"].enum_items}
+    return "VOLUME" if "VOLUME" in items else "GRID"
+
+
+def set_volume_resolution(data, resolution):
+    """resolution^3 samples: grid_resolution_x/y/z up to 4.1, resolution_x/y/z from 4.2."""
+    prefix = "resolution_" if hasattr(data, "resolution_x") else "grid_resolution_"
+    for axis in "xyz":
+        setattr(data, prefix + axis, int(resolution))
+
+
+def bake_light_probes():
+    """Bakes the scene's light probes, synchronously (also in background mode): EEVEE Legacy's light
+    cache (the world and every irradiance volume), EEVEE Next's volume probes (4.2+; its world probe
+    needs no bake)."""
+    if bpy.app.version >= (4, 2, 0):
+        result = bpy.ops.object.lightprobe_cache_bake(subset="ALL")
+    else:
+        result = bpy.ops.scene.light_cache_bake()
+    if "FINISHED" not in result:
+        raise RuntimeError(f"Blender {bpy.app.version_string} did not bake the light probes: {result}")
+
+
+def free_light_cache():
+    """Drops EEVEE Legacy's baked light cache (it belongs to the scene, so it outlives the objects it
+    was baked from); EEVEE Next keeps its bakes on the probe objects, so there is nothing to drop."""
+    if bpy.app.version < (4, 2, 0) and bpy.ops.scene.light_cache_free.poll():
+        bpy.ops.scene.light_cache_free()
+
+
 def enable_nodes(id_block):
     """Material/World .use_nodes is needed before 5.0 and deprecated (always on) from 5.0."""
     if blender_version() < (5, 0) or id_block.node_tree is None:

@@ -110,6 +110,7 @@ def run(job):
         for setup in job["setups"]:
             if engine not in setup.get("engines", job["engines"]):
                 continue
+            options = setup.get("eevee_options", job.get("eevee_options"))
             scene = render_scene.build_scene(
                 materials[0][1],
                 size=job["size"],
@@ -121,7 +122,7 @@ def run(job):
                 * setup.get("sample_factors", {}).get(engine, setup.get("sample_factor", 1)),
                 margin=job["margin"],
                 shadows=False,
-                eevee_options=setup.get("eevee_options", job.get("eevee_options")),
+                eevee_options=options,
             )
             if any("osl" in m for m in job["materials"]):
                 scene.cycles.shading_system = True  # OSL (CPU): Script nodes need it; Blender's nodes run on it too
@@ -131,7 +132,10 @@ def run(job):
                     continue
                 if kind is not None and kind in setup.get("skip_kinds", ()):
                     continue
-                sphere.data.materials[0] = material
+                if sphere.data.materials[0] != material:  # a new Python wrapper each read: compare, not `is`
+                    sphere.data.materials[0] = material
+                    if engine == "EEVEE" and "volume_probe" in (options or {}):
+                        render_scene.bake_light_probes()  # the volume sees the sphere: bake it with this material
                 path = os.path.join(out_dir, f"{name}__{engine}__{setup['name']}.exr")
                 scene.render.filepath = path
                 t0 = time.perf_counter()

@@ -132,7 +132,11 @@ def build_scene(
     handles the terminator). dome: the renderer's sky dome parameters (native.sky_dome()) for the
     world instead of a uniform world of radiance world_strength. eevee_options: EEVEE settings to try,
     {"scene": {path: value}, "world": {path: value}} set on scene.eevee and on the world (a path may be
-    dotted: "ray_tracing_options.trace_max_roughness"); an attribute this Blender lacks is an error."""
+    dotted: "ray_tracing_options.trace_max_roughness"); an attribute this Blender lacks is an error.
+    Its "volume_probe": {"resolution": n, "half_size": h, "probe": {path: value}} adds an irradiance
+    volume of n^3 samples filling the cube [-h, h]^3 around the sphere, with those settings on its
+    light probe data, and bakes it with `material` on the sphere (bake_light_probes again after
+    changing the material). Without one, EEVEE Legacy's baked light cache is dropped."""
     scene = bpy.context.scene
     remove_objects(scene)
     add_sphere("brdfmix sphere", material, scene.collection, segments=segments)
@@ -184,13 +188,38 @@ def build_scene(
         scene.cycles.light_sampling_threshold = 0.0
     else:
         render.filter_size = 0.0 if hasattr(render, "filter_size") else None
-        for target, settings in (
-            (scene.eevee, (eevee_options or {}).get("scene", {})),
-            (world, (eevee_options or {}).get("world", {})),
-        ):
+        options = eevee_options or {}
+        unknown = set(options) - {"scene", "world", "volume_probe"}
+        if unknown:
+            raise RuntimeError(f"unknown eevee_options keys {sorted(unknown)}: use scene, world, volume_probe")
+        for target, settings in ((scene.eevee, options.get("scene", {})), (world, options.get("world", {}))):
             for path, value in settings.items():
                 _set_path(target, path, value)
+        if "volume_probe" in options:
+            add_volume_probe(scene, "brdfmix volume probe", **options["volume_probe"])
+            bake_light_probes()
+        else:
+            compat.free_light_cache()
     return scene
+
+
+def add_volume_probe(scene, name, resolution, half_size, probe=None):
+    """An irradiance volume (a grid of resolution^3 diffuse light samples) filling the cube
+    [-half_size, half_size]^3 about the origin, linked into `scene`; probe: {path: value} set on its
+    light probe data (refused by name where this Blender lacks one). -> the object"""
+    data = bpy.data.lightprobes.new(name, compat.volume_probe_type())
+    compat.set_volume_resolution(data, resolution)
+    for path, value in (probe or {}).items():
+        _set_path(data, path, value)
+    obj = bpy.data.objects.new(name, data)
+    obj.scale = (half_size,) * 3  # the volume spans its object's local [-1, 1]^3
+    scene.collection.objects.link(obj)
+    return obj
+
+
+def bake_light_probes():
+    """Bakes the scene's light probes with what the scene holds now (the sphere's current material)."""
+    compat.bake_light_probes()
 
 
 def _set_path(obj, path, value):
