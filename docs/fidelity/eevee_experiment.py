@@ -58,7 +58,7 @@ VARIANTS = {
         "cubemap 2048 + filter quality 8": {"scene": {"gi_cubemap_resolution": "2048", "gi_filter_quality": 8.0}},
         "irradiance volume 4^3, 1 bounce": {"scene": {"gi_diffuse_bounces": 1}, "volume_probe": volume(4)},
         "irradiance volume 8^3, 1 bounce": {"scene": {"gi_diffuse_bounces": 1}, "volume_probe": volume(8)},
-        "irradiance volume 8^3, 2 bounces": {"scene": {"gi_diffuse_bounces": 2}, "volume_probe": volume(8)},
+        "irradiance volume 4^3, 2 bounces": {"scene": {"gi_diffuse_bounces": 2}, "volume_probe": volume(4)},
     },
     "next": {
         "default": {},
@@ -68,7 +68,7 @@ VARIANTS = {
         "ray tracing: max roughness 1": {"scene": TRACE_ALL},
         "ray tracing + sun extraction": {"scene": TRACE_ALL, "world": SUN},
         "volume probe 4^3": {"volume_probe": volume(4)},
-        "volume probe 8^3, capture world": {"volume_probe": volume(8, capture_world=True)},
+        "volume probe 4^3, capture world": {"volume_probe": volume(4, capture_world=True)},
     },
 }
 
