@@ -54,7 +54,7 @@ VARIANTS = {
     "legacy": {
         "default": {},
         "cubemap 2048": {"scene": {"gi_cubemap_resolution": "2048"}},
-        "filter quality 8 (max; default 3)": {"scene": {"gi_filter_quality": 8.0}},
+        "filter quality 8 (max, default 3)": {"scene": {"gi_filter_quality": 8.0}},
         "cubemap 2048 + filter quality 8": {"scene": {"gi_cubemap_resolution": "2048", "gi_filter_quality": 8.0}},
         "irradiance volume 4^3, 1 bounce": {"scene": {"gi_diffuse_bounces": 1}, "volume_probe": volume(4)},
         "irradiance volume 8^3, 1 bounce": {"scene": {"gi_diffuse_bounces": 1}, "volume_probe": volume(8)},
