@@ -63,6 +63,11 @@ def draw_batches(batches, texts):
     from gpu_extras.batch import batch_for_shader
 
     shader = gpu.shader.from_builtin(compat.uniform_color_shader_name())
+    # A 2-D overlay: no depth test, whatever the caller left on (an EEVEE light-probe bake leaves
+    # LESS_EQUAL, under which nothing drew offscreen in 5.2); the caller's state is put back.
+    depth_test, depth_mask = gpu.state.depth_test_get(), gpu.state.depth_mask_get()
+    gpu.state.depth_test_set("NONE")
+    gpu.state.depth_mask_set(False)
     gpu.state.blend_set("ALPHA")
     for rgba, tris in batches:
         batch = batch_for_shader(shader, "TRIS", {"pos": tris})
@@ -70,6 +75,8 @@ def draw_batches(batches, texts):
         shader.uniform_float("color", rgba)
         batch.draw(shader)
     gpu.state.blend_set("NONE")
+    gpu.state.depth_test_set(depth_test)
+    gpu.state.depth_mask_set(depth_mask)
     font = 0
     compat.blf_size(font, 13)
     blf.color(font, 1.0, 1.0, 1.0, 1.0)
