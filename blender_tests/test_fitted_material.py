@@ -136,24 +136,30 @@ def test_camera_framing_is_the_renderers():
     assert abs(alpha.sum() - ours.sum()) < 0.01 * ours.sum()
 
 
-@pytest.mark.parametrize("engine", ["CYCLES", "EEVEE"])
-def test_fitted_gold_satin_under_the_sky_dome_world_matches_our_renderer(fitted, engine):
-    exr, model = fitted
+def render_under_dome(material, model, engine, samples):
+    """(Blender's render of `material` under the sky dome world, our renderer's of `model`, the pixels
+    compared: the sphere's footprint with theta_o < 80 degrees)."""
     render_scene.build_scene(
-        _gold_satin_material(exr, model),
+        material,
         size=SIZE,
         engine=engine,
-        samples=256 if engine == "CYCLES" else 16,
+        samples=samples,
         margin=render_scene.MARGIN,
         shadows=False,
         dome=native.sky_dome(),
     )
     got = render_scene.render_pixels()[..., :3].astype(float)
-    want = bridge.render_model(model, size=SIZE, environment="dome", env_samples=2048, margin=render_scene.MARGIN)[
-        ..., :3
-    ]
+    want = bridge.render_model(model, size=SIZE, environment="dome", env_samples=2048, margin=render_scene.MARGIN)
     n, inside = bridge.sphere_normals(SIZE, render_scene.MARGIN)
-    mask = inside & (n[..., 2] > math.cos(math.radians(80)))
+    return got, want[..., :3], inside & (n[..., 2] > math.cos(math.radians(80)))
+
+
+@pytest.mark.parametrize("engine", ["CYCLES", "EEVEE"])
+def test_fitted_gold_satin_under_the_sky_dome_world_matches_our_renderer(fitted, engine):
+    exr, model = fitted
+    got, want, mask = render_under_dome(
+        _gold_satin_material(exr, model), model, engine, 256 if engine == "CYCLES" else 16
+    )
     ratio = got[mask].mean() / want[mask].mean()
     rel_rmse, de = _compare(got, want, mask)
     print(

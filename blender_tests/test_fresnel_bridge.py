@@ -26,7 +26,7 @@ import brdfmix
 from brdfmix.blender import node_group, render_scene
 from brdfmix.core import bridge
 from brdfmix.core.native import native
-from test_fitted_material import SIZE, TOLERANCE, _compare, compared_pixels
+from test_fitted_material import SIZE, TOLERANCE, _compare, compared_pixels, render_under_dome
 
 IOR = 1.5
 SETUPS = {  # direction to the sun, irradiance: beside and behind the sphere (grazing wi.h: S large)
@@ -152,21 +152,7 @@ def test_cycles_under_the_sky_dome_renders_the_fresnel_model_like_our_renderer(m
     """The dome lights every half-angle, grazing ones included (S near 1), which one sun cannot.
     Tolerances: test_fitted_material's dome test (Cycles noise at 256 samples)."""
     exr, model = models[name]
-    render_scene.build_scene(
-        _material(name + " dome", exr, model),
-        size=SIZE,
-        engine="CYCLES",
-        samples=256,
-        margin=render_scene.MARGIN,
-        shadows=False,
-        dome=native.sky_dome(),
-    )
-    got = render_scene.render_pixels()[..., :3].astype(float)
-    want = bridge.render_model(model, size=SIZE, environment="dome", env_samples=2048, margin=render_scene.MARGIN)[
-        ..., :3
-    ]
-    n, inside = bridge.sphere_normals(SIZE, render_scene.MARGIN)
-    mask = inside & (n[..., 2] > np.cos(np.radians(80)))
+    got, want, mask = render_under_dome(_material(name + " dome", exr, model), model, "CYCLES", 256)
     rel_rmse, de = _compare(got, want, mask)
     print(f"bridge dE {name} dome Blender {bpy.app.version_string}: rel RMSE {rel_rmse:.4f}, dE mean {de.mean():.3f}")
     assert rel_rmse < 0.03
