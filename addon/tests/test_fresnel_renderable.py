@@ -69,8 +69,9 @@ def node_problem(samples, b, alphas):
     return f, grad
 
 
-def constraints():
-    """A x >= b for x[c * 7 + t]: colours >= 0, Fresnel <= 1, c_k,c + c_f,c - c_f,c' >= 0."""
+def constraints(split_ratio=0.0):
+    """A x >= b for x[c * 7 + t]: colours >= 0, Fresnel <= 1, c_k,c + c_f,c - c_f,c' >= 0; with
+    split_ratio r > 0 also c_k,c - r c_f,c >= 0 (fresnel_exportable)."""
     rows, rhs = [], []
     for i in range(21):
         e = np.zeros(21)
@@ -91,7 +92,21 @@ def constraints():
                     e[c2 * 7 + 4 + k] -= 1
                     rows.append(e)
                     rhs.append(0.0)
+            if split_ratio > 0:
+                e = np.zeros(21)
+                e[c * 7 + 1 + k] = 1
+                e[c * 7 + 4 + k] = -split_ratio
+                rows.append(e)
+                rhs.append(0.0)
     return np.array(rows), np.array(rhs)
+
+
+F0 = 0.04  # ((1.5 - 1) / (1.5 + 1))^2
+SPLIT = F0 / (1 - F0)  # MaterialX's split needs c_k >= SPLIT c_f (core/mtlx.py)
+
+
+def split_violation(fit):
+    return float((SPLIT * np.asarray(fit["fresnel"]) - np.asarray(fit["lobes"])).max())
 
 
 def node_colours(fit, b):
@@ -141,7 +156,41 @@ def test_fitted_node_matches_an_independent_constrained_solve(samples, b):
     assert found[1] <= f(x_cpp) * (1 + 1e-3)
 
 
+def test_exportable_fit_keeps_the_materialx_split_where_the_renderable_one_does_not(samples):
+    r = _native.fit_lobes_from_samples(samples, n_lobes=3, fresnel_ior=1.5, fresnel_renderable=True)
+    e = _native.fit_lobes_from_samples(
+        samples, n_lobes=3, fresnel_ior=1.5, fresnel_renderable=True, fresnel_exportable=True
+    )
+    assert split_violation(r) > 1e-3  # the renderable fit leaves c_k below r c_f somewhere
+    assert split_violation(e) <= 1e-12 and violation(e) <= 0  # both constraint sets, in floating point
+    assert e["fresnel"].max() > 0.1
+    # at the same alphas (the alpha search is not convex), the smaller feasible set fits no better
+    assert fixed(samples, fresnel_renderable=True, fresnel_exportable=True)["objective"] >= fixed(
+        samples, fresnel_renderable=True
+    )["objective"] * (1 - 1e-9)
+
+
+@pytest.mark.parametrize("b", [8, 20])
+def test_exportable_node_matches_an_independent_constrained_solve(samples, b):
+    e = fixed(samples, fresnel_renderable=True, fresnel_exportable=True)
+    A, lo = constraints(SPLIT)
+    x_cpp = node_colours(e, b)
+    assert (A @ x_cpp - lo).min() >= -1e-12
+    assert (A @ node_colours(fixed(samples, fresnel_renderable=True), b) - lo).min() < -1e-4  # active here
+    f, grad = node_problem(samples, b, ALPHAS)
+    cons = [{"type": "ineq", "fun": lambda x: A @ x - lo, "jac": lambda x: A}]
+    found = []
+    for x0 in [x_cpp, np.where(np.arange(21) % 7 == 0, 0.3, 0.1)]:
+        res = minimize(f, x0, jac=grad, constraints=cons, method="SLSQP", options={"maxiter": 500, "ftol": 1e-14})
+        assert (A @ res.x - lo).min() >= -1e-7
+        found.append(res.fun)
+    assert min(found) >= f(x_cpp) * (1 - 1e-6)
+    assert found[1] <= f(x_cpp) * (1 + 1e-3)
+
+
 def test_bad_options(samples):
+    with pytest.raises(_native.InvalidArgument, match="fresnel_exportable constrains the renderable"):
+        _native.fit_lobes_from_samples(samples, n_lobes=1, fresnel_ior=1.5, fresnel_exportable=True)
     with pytest.raises(_native.InvalidArgument, match="fresnel_max and fresnel_renderable"):
         _native.fit_lobes_from_samples(samples, n_lobes=1, fresnel_ior=1.5, fresnel_max=1.0, fresnel_renderable=True)
     with pytest.raises(TypeError):

@@ -157,7 +157,7 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
                         const std::optional<std::vector<double>>& initial_alphas, double alpha_tolerance,
                         int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping,
                         bool sheen, double sheen_sigma, bool retro, double fresnel_ior, double fresnel_max,
-                        bool fresnel_renderable) {
+                        bool fresnel_renderable, bool fresnel_exportable) {
   FitOptions o;
   if (mapping == "cbrt")
     o.mapping = ErrorMapping::CubeRoot;
@@ -181,6 +181,7 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
   o.fresnel_ior = fresnel_ior;
   o.fresnel_max = fresnel_max;
   o.fresnel_renderable = fresnel_renderable;
+  o.fresnel_exportable = fresnel_exportable;
   return o;
 }
 
@@ -263,10 +264,11 @@ void bind_fit(py::module_& m) {
       [](const FitSamples& s, int n_lobes, bool view_dependent, const std::string& smith_g,
          std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations,
          double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen, double sheen_sigma,
-         bool retro, double fresnel_ior, double fresnel_max, bool fresnel_renderable) {
-        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
-                                          max_evaluations, objective_tolerance, match_albedo, mapping, sheen,
-                                          sheen_sigma, retro, fresnel_ior, fresnel_max, fresnel_renderable);
+         bool retro, double fresnel_ior, double fresnel_max, bool fresnel_renderable, bool fresnel_exportable) {
+        const FitOptions o =
+            make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
+                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma, retro, fresnel_ior,
+                         fresnel_max, fresnel_renderable, fresnel_exportable);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -279,22 +281,25 @@ void bind_fit(py::module_& m) {
       py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400, py::arg("objective_tolerance") = 1e-10,
       py::arg("match_albedo") = true, py::arg("mapping") = "cbrt", py::arg("sheen") = false,
       py::arg("sheen_sigma") = 0.0, py::arg("retro") = false, py::arg("fresnel_ior") = 0.0,
-      py::arg("fresnel_max") = 0.0, py::arg("fresnel_renderable") = false,
+      py::arg("fresnel_max") = 0.0, py::arg("fresnel_renderable") = false, py::arg("fresnel_exportable") = false,
       "Fit Lambert + n_lobes GGX lobes (colours per cos(theta_o) bin if view_dependent) to FitSamples. "
       "initial_alphas warm-starts the roughness search (e.g. the previous fit's alphas). sheen adds an "
       "Ashikhmin velvet lobe (its sigma searched, or sheen_sigma when > 0). retro adds an Oren-Nayar "
       "(roughness 1) term; fresnel_ior > 0 a Fresnel-weighted colour per lobe (measured options, off by default); "
-      "fresnel_renderable keeps those within what one Principled closure per lobe renders.");
+      "fresnel_renderable keeps those within what one Principled closure per lobe renders; fresnel_exportable "
+      "also within what MaterialX's generalized_schlick_bsdf + dielectric_bsdf split renders.");
   m.def(
       "fit_lobes",
       [](const FArray& values, const U8Array& valid, int n_lobes, int n_bins, bool view_dependent,
          const std::string& smith_g, std::optional<std::vector<double>> initial_alphas, double alpha_tolerance,
          int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen,
-         double sheen_sigma, bool retro, double fresnel_ior, double fresnel_max, bool fresnel_renderable) {
+         double sheen_sigma, bool retro, double fresnel_ior, double fresnel_max, bool fresnel_renderable,
+         bool fresnel_exportable) {
         const TabularBrdf t = table_from_numpy(values, valid);
-        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
-                                          max_evaluations, objective_tolerance, match_albedo, mapping, sheen,
-                                          sheen_sigma, retro, fresnel_ior, fresnel_max, fresnel_renderable);
+        const FitOptions o =
+            make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
+                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma, retro, fresnel_ior,
+                         fresnel_max, fresnel_renderable, fresnel_exportable);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -307,7 +312,7 @@ void bind_fit(py::module_& m) {
       py::arg("initial_alphas") = py::none(), py::arg("alpha_tolerance") = 1e-4, py::arg("max_evaluations") = 400,
       py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true, py::arg("mapping") = "cbrt",
       py::arg("sheen") = false, py::arg("sheen_sigma") = 0.0, py::arg("retro") = false, py::arg("fresnel_ior") = 0.0,
-      py::arg("fresnel_max") = 0.0, py::arg("fresnel_renderable") = false,
+      py::arg("fresnel_max") = 0.0, py::arg("fresnel_renderable") = false, py::arg("fresnel_exportable") = false,
       "Fit the Blender closure model to a full table: values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8. "
       "Returns a dict: alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, objective, "
       "per_bin_error (W,), model_albedo, measured_albedo, albedo_factors (W, 3), evaluations, flags. "

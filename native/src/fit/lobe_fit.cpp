@@ -78,11 +78,12 @@ struct Prepared {
   bool renderable = false;       // FitOptions::fresnel_renderable with Fresnel terms: a joint solve per group
   Eigen::MatrixXd renderable_A;  // its constraints on a group's colours x[c * T + t]: A x >= b
   Eigen::VectorXd renderable_b;
-  int n_lobes = 0;                          // K
-  std::vector<int> bin_of;                  // #N
-  std::vector<double> cos_i;                // #N
-  std::vector<double> y, gy;                // #N*3: f cos_i and its mapped value g(f cos_i) (0 where invalid)
-  std::vector<uint8_t> valid;               // #N
+  double split_ratio = 0;      // FitOptions::fresnel_exportable: r = F0 / (1 - F0) of c_k >= r c_fk, else 0
+  int n_lobes = 0;             // K
+  std::vector<int> bin_of;     // #N
+  std::vector<double> cos_i;   // #N
+  std::vector<double> y, gy;   // #N*3: f cos_i and its mapped value g(f cos_i) (0 where invalid)
+  std::vector<uint8_t> valid;  // #N
   std::vector<std::pair<int, int>> groups;  // sample ranges sharing one set of colours
   std::vector<double> floor;                // #groups*3: smallest model value used in the linearisation
   std::vector<double> delta;                // #groups*3: the Log mapping's offset
@@ -91,10 +92,11 @@ struct Prepared {
 // What one Principled closure per lobe can render (FitOptions::fresnel_renderable), on a group's colours
 // x[c * T + t] (T terms, the last K the Fresnel ones): every colour >= 0, each Fresnel colour <= 1 and
 // c_k,c + c_fk,c >= c_fk,c' for every pair of channels (c_k,c >= max c_fk - c_fk,c: the plain lobe carries
-// the F0 part w - c_f of the closure, w = max c_f its mix factor). The feasible set is convex.
-void renderable_constraints(int T, int K, Eigen::MatrixXd& A, Eigen::VectorXd& b) {
+// the F0 part w - c_f of the closure, w = max c_f its mix factor); with split_ratio r > 0 also
+// c_k,c >= r c_fk,c (FitOptions::fresnel_exportable). The feasible set is convex.
+void renderable_constraints(int T, int K, double split_ratio, Eigen::MatrixXd& A, Eigen::VectorXd& b) {
   const int F = T - K, n = 3 * T;
-  A = Eigen::MatrixXd::Zero(3 * T + 3 * K + 6 * K, n);
+  A = Eigen::MatrixXd::Zero(3 * T + 3 * K + 6 * K + (split_ratio > 0 ? 3 * K : 0), n);
   b = Eigen::VectorXd::Zero(A.rows());
   int row = 0;
   for (int i = 0; i < n; ++i) A(row++, i) = 1;
@@ -108,11 +110,15 @@ void renderable_constraints(int T, int K, Eigen::MatrixXd& A, Eigen::VectorXd& b
         A(row, c * T + F + k) = 1;
         A(row++, c2 * T + F + k) = -1;
       }
+      if (split_ratio > 0) {
+        A(row, c * T + 1 + k) = 1;
+        A(row++, c * T + F + k) = -split_ratio;
+      }
     }
 }
 
 // x (a group's colours, x[c * T + t]) satisfies renderable_constraints exactly.
-bool is_renderable(const Eigen::VectorXd& x, int T, int K) {
+bool is_renderable(const Eigen::VectorXd& x, int T, int K, double split_ratio) {
   const int F = T - K;
   for (int i = 0; i < x.size(); ++i)
     if (!(x[i] >= 0)) return false;
@@ -120,7 +126,7 @@ bool is_renderable(const Eigen::VectorXd& x, int T, int K) {
     const double w = std::max({x[F + k], x[T + F + k], x[2 * T + F + k]});
     if (w > 1) return false;
     for (int c = 0; c < 3; ++c)
-      if (x[c * T + 1 + k] + x[c * T + F + k] < w) return false;
+      if (x[c * T + 1 + k] + x[c * T + F + k] < w || x[c * T + 1 + k] < split_ratio * x[c * T + F + k]) return false;
   }
   return true;
 }
@@ -139,7 +145,11 @@ Prepared prepare(const FitSamples& samples, int n_lobes, const FitOptions& optio
   p.n_terms = n_lobes + 1 + (p.sheen ? 1 : 0) + (p.retro ? 1 : 0) + (p.fresnel_ior > 0 ? n_lobes : 0);
   p.n_lobes = n_lobes;
   p.renderable = options.fresnel_renderable && p.fresnel_ior > 0 && n_lobes > 0;
-  if (p.renderable) renderable_constraints(p.n_terms, n_lobes, p.renderable_A, p.renderable_b);
+  if (p.renderable && options.fresnel_exportable) {
+    const double f0 = cycles_fresnel_dielectric(1.0, p.fresnel_ior);
+    p.split_ratio = f0 / (1.0 - f0);
+  }
+  if (p.renderable) renderable_constraints(p.n_terms, n_lobes, p.split_ratio, p.renderable_A, p.renderable_b);
   const std::size_t n = set.size();
   p.bin_of.resize(n);
   p.cos_i.resize(n);
@@ -365,7 +375,7 @@ Eigen::VectorXd renderable_step(const Prepared& p, const Eigen::MatrixXd G[3], c
   Eigen::VectorXd x(3 * T);
   if (active_set.empty()) {  // (once the constraints are active, they tend to stay so)
     for (int c = 0; c < 3; ++c) x.segment(c * T, T) = nnls_normal(G[c], r[c]);
-    if (is_renderable(x, T, p.n_lobes)) return x;
+    if (is_renderable(x, T, p.n_lobes, p.split_ratio)) return x;
   }
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3 * T, 3 * T);
   Eigen::VectorXd rr(3 * T);
@@ -381,7 +391,10 @@ Eigen::VectorXd renderable_step(const Prepared& p, const Eigen::MatrixXd G[3], c
   for (int k = 0; k < p.n_lobes; ++k) {
     double w = 1.0;
     for (int c = 0; c < 3; ++c) w = std::min(w, x[c * T + 1 + k] + x[c * T + F + k]);
-    for (int c = 0; c < 3; ++c) x[c * T + F + k] = std::min(x[c * T + F + k], w);
+    for (int c = 0; c < 3; ++c) {
+      x[c * T + F + k] = std::min(x[c * T + F + k], w);
+      x[c * T + 1 + k] = std::max(x[c * T + 1 + k], p.split_ratio * x[c * T + F + k]);  // a rounding-level raise
+    }
   }
   return x;
 }
@@ -504,6 +517,10 @@ void check_options(const FitOptions& options) {
     throw InvalidArgument(
         "fit_lobes: fresnel_max and fresnel_renderable exclude each other (a renderable fit bounds "
         "the Fresnel colours by 1 itself); set fresnel_max = 0");
+  if (options.fresnel_exportable && !(options.fresnel_renderable && options.fresnel_ior > 0))
+    throw InvalidArgument(
+        "fit_lobes: fresnel_exportable constrains the renderable Fresnel fit; set fresnel_ior > 0 and "
+        "fresnel_renderable = true");
 }
 
 // Throws unless some sample is valid and the BRDF is not zero on all of them.

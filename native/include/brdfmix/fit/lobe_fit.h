@@ -73,6 +73,11 @@ struct FitOptions {
   /// lobe's Fresnel colours are lowered to min(1, min_c (c_k,c + c_fk,c)) (FitResult::fresnel_lowered_bins).
   /// Excludes fresnel_max > 0; without Fresnel terms there is nothing to constrain.
   bool fresnel_renderable = false;
+  /// With fresnel_renderable: also keep c_k,c >= r c_fk,c, r = F0 / (1 - F0), F0 = F(1; fresnel_ior), for
+  /// every lobe, node and channel. Then lobe k is exactly MaterialX's generalized_schlick_bsdf(c_k - r c_fk)
+  /// + dielectric_bsdf(tint c_fk / (1 - F0), ior) (addon core/mtlx.py). match_albedo and the energy cap
+  /// scale a channel's terms alike and the renderable lowering only lowers c_fk, so it survives them.
+  bool fresnel_exportable = false;
 };
 
 struct FitResult {
