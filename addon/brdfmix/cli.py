@@ -411,8 +411,20 @@ def _mtlx_model(args, db):
     source = args.source
     if source in db.names or not (source.lower().endswith(".json") or os.path.isfile(source)):
         values, valid = db.table(source)  # an unknown name raises "no material named ... did you mean"
-        model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins)
-        return model, {"database": db.path, "material": source, "n_lobes": args.lobes, "n_bins": args.bins}, source
+        recipe = {"database": db.path, "material": source, "n_lobes": args.lobes, "n_bins": args.bins}
+        if not args.fresnel_ior:
+            model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins)
+            return model, recipe, source
+        # Fresnel terms that both Blender's node group and MaterialX's split render (core/mtlx.py)
+        model = bridge.fit_material(
+            values, valid, n_lobes=args.lobes, n_bins=args.bins, fresnel_ior=args.fresnel_ior, fresnel_exportable=True
+        )
+        return model, dict(recipe, fresnel_ior=args.fresnel_ior), source
+    if args.fresnel_ior:
+        raise InvalidArgument(
+            "export-mtlx: --fresnel-ior applies to a material of the database; a recipe's material is "
+            "fitted as the add-on fits it, without Fresnel terms (drop --fresnel-ior)"
+        )
     try:
         with open(source, encoding="utf-8") as f:
             recipe = live.check_recipe(json.load(f))
@@ -451,6 +463,8 @@ def cmd_export_mtlx(args):
         "relative_error": float(model["error"]),
         "smith_g": model["smith_g"],
     }
+    if model.get("fresnel_ior"):
+        data["fresnel_ior"] = float(model["fresnel_ior"])
     lines = [f"wrote {out['mtlx']} (material '{out['material']}' from {label}) and its LUT {out['lut']}"]
     if out["usd"]:
         lines.append(f"wrote {out['usd']} (a sphere bound to the material, referencing the .mtlx)")
@@ -458,6 +472,8 @@ def cmd_export_mtlx(args):
         f"  {len(model['alphas'])} GGX lobes, alpha {', '.join(f'{a:.3g}' for a in data['alphas'])}; "
         f"relative fit error {data['relative_error']:.3g}"
     )
+    if "fresnel_ior" in data:
+        lines.append(f"  each lobe with a Fresnel term of IOR {data['fresnel_ior']:g} (a dielectric_bsdf)")
     _emit(args, data, lines)
 
 
@@ -864,6 +880,13 @@ def build_parser():
     )
     sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term (default 3)")
     sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width, default 32)")
+    sp.add_argument(
+        "--fresnel-ior",
+        type=float,
+        default=0.0,
+        help="fit Fresnel terms of this IOR (1.01 .. 10) that Blender and MaterialX both render exactly "
+        "(default 0: none)",
+    )
     sp.add_argument("--force", action="store_true", help="replace existing output files")
 
     pp = sub.add_parser(

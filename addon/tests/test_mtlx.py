@@ -2,7 +2,9 @@
 tools: the document validates against MaterialX's standard libraries, GenGlsl and GenOsl generate
 code, the OSL compiles (Cycles' OSL compiler in PyPI's bpy: Debian 12 has no `oslc`) and renders in
 Cycles' OSL shading system like Blender's own node group and brdfmix's renderer, and usd-core reads
-the stage back with the sphere bound to the material."""
+the stage back with the sphere bound to the material. The same for a model with Fresnel terms (each
+lobe a generalized_schlick_bsdf + dielectric_bsdf), whose split is also checked against MaterialX's
+dielectric Fresnel formula; and the refusals (a split with a negative Schlick colour, a sheen lobe)."""
 
 import json
 import os
@@ -17,6 +19,7 @@ from pxr import Usd, UsdGeom, UsdShade  # noqa: E402
 
 from brdfmix.cli import main  # noqa: E402
 from brdfmix.core import bridge, mtlx  # noqa: E402
+from test_fit import _random_pairs  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 MATERIAL = "gold-metallic-paint"  # coloured metallic flakes: three lobes of different colours and widths
@@ -199,24 +202,30 @@ def _bpy_with_osl():
     return next((c for c in candidates if c and os.path.isfile(c)), None)
 
 
-@pytest.fixture(scope="module")
-def renders(exported, tmp_path_factory):
+def _render_osl_and_nodes(folder, stem, tmp_path_factory):
+    """Renders the exported document FOLDER/STEM.mtlx through GenOsl in Cycles' OSL (a Script node) and
+    the same LUT through Blender's node group, 64 px, three suns and a white world, in PyPI's bpy; and
+    the model in brdfmix's renderer. -> (images {(kind, setup): image}, size, setups)"""
     from brdfmix.core import fidelity
 
     python = _bpy_with_osl()
     if python is None:
         pytest.skip("no PyPI bpy (with Cycles OSL) found: run BRDFMIX_BLENDER=1 tools/setup.sh or set BRDFMIX_OSL_BPY")
     work = tmp_path_factory.mktemp("osl")
-    doc_osl = work / "gold.osl"
-    doc_osl.write_text(mtlx.shader_code(exported / "gold.mtlx", "genosl")["pixel"])
-    lut = str(exported / "gold.exr")
-    files = {f"{n}_file": lut for n in ("diffuse_colour", "lobe1_colour", "lobe2_colour", "lobe3_colour")}
-    model = bridge.read_baked(exported / "gold.exr", exported / "gold.json")
+    doc_osl = work / f"{stem}.osl"
+    doc_osl.write_text(mtlx.shader_code(folder / f"{stem}.mtlx", "genosl")["pixel"])
+    lut = str(folder / f"{stem}.exr")
+    graph = _read(folder / f"{stem}.mtlx").getNodeGraphs()[0]
+    files = {f"{n.getName()}_file": lut for n in graph.getNodes() if n.getCategory() == "image"}
+    model = bridge.read_baked(folder / f"{stem}.exr", folder / f"{stem}.json")
     size, setups = 64, {k: v for k, v in bridge.light_setups().items() if k.startswith("sun")}
     setups["white"] = []  # a uniform white world: the image is the directional albedo (BSDF sampling)
+    nodes = {"name": f"{stem}-nodes", "exr": lut, "alphas": [float(a) for a in model["alphas"]]}
+    if model.get("fresnel_ior"):
+        nodes["fresnel_ior"] = float(model["fresnel_ior"])
     jobs = {
-        "osl": {"name": "gold-osl", "osl": str(doc_osl), "include_dirs": mtlx.osl_include_dirs(), "files": files},
-        "nodes": {"name": "gold-nodes", "exr": lut, "alphas": [float(a) for a in model["alphas"]]},
+        "osl": {"name": f"{stem}-osl", "osl": str(doc_osl), "include_dirs": mtlx.osl_include_dirs(), "files": files},
+        "nodes": nodes,
     }
     images = {}
     for kind, material in jobs.items():
@@ -251,6 +260,11 @@ def renders(exported, tmp_path_factory):
     return images, size, setups
 
 
+@pytest.fixture(scope="module")
+def renders(exported, tmp_path_factory):
+    return _render_osl_and_nodes(exported, "gold", tmp_path_factory)
+
+
 def _mean_delta_e(images, size, setups, test, reference):
     from brdfmix.core import fidelity
 
@@ -279,3 +293,179 @@ def test_generated_osl_renders_like_brdfmix_renderer(renders):
     mask = fidelity.comparison_mask(size)
     assert de["white"] < 0.5, de
     assert fidelity.albedo_ring_error(images["osl", "white"], images["ours", "white"], mask) < 0.01
+
+
+# --------------------------------------------------------------------------------------------------
+# Fresnel terms: each lobe as generalized_schlick_bsdf + dielectric_bsdf (core/mtlx.py)
+# --------------------------------------------------------------------------------------------------
+FRESNEL_MATERIAL = "black-soft-plastic"  # a dielectric whose grazing rise the Fresnel terms carry
+FRESNEL_IOR = 1.5
+
+
+def _dielectric_f0(ior):
+    """Normal-incidence reflectance from the s and p amplitudes (Fresnel's equations at theta = 0)."""
+    rs = (1.0 - ior) / (1.0 + ior)  # (n1 cos_i - n2 cos_t) / (n1 cos_i + n2 cos_t) at cos = 1
+    rp = (ior - 1.0) / (ior + 1.0)
+    return 0.5 * (rs * rs + rp * rp)
+
+
+@pytest.fixture(scope="module")
+def exported_fresnel(merl_nbrdf_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("mtlx_fresnel")
+    args = [str(merl_nbrdf_dir), FRESNEL_MATERIAL, "-o", str(out / "plastic.mtlx"), "--usd", str(out / "plastic.usda")]
+    assert main(["export-mtlx", *args, "--fresnel-ior", str(FRESNEL_IOR), "--json"]) == 0
+    return out
+
+
+def _upstream(node, port):
+    return node.getInput(port).getConnectedNode()
+
+
+def test_fresnel_document_validates_and_splits_each_lobe_exactly(exported_fresnel):
+    doc = _read(exported_fresnel / "plastic.mtlx")
+    ok, message = mtlx.check_document(doc)
+    assert ok, message
+    model = bridge.read_baked(exported_fresnel / "plastic.exr", exported_fresnel / "plastic.json")
+    assert model["fresnel_ior"] == FRESNEL_IOR
+    k_lobes = len(model["alphas"])
+    n_terms = 2 * k_lobes + 1  # lut.h: diffuse, K lobes, K Fresnel terms
+    graph = doc.getNodeGraph("NG_plastic")
+    f0 = _dielectric_f0(FRESNEL_IOR)
+    v_of = lambda image: _upstream(image, "texcoord").getInputValue("in2")  # noqa: E731
+    schlick = {n.getName(): n for n in graph.getNodes() if n.getCategory() == "generalized_schlick_bsdf"}
+    dielectric = {n.getName(): n for n in graph.getNodes() if n.getCategory() == "dielectric_bsdf"}
+    assert len(schlick) == len(dielectric) == k_lobes == 3
+    for k, alpha in enumerate(model["alphas"], start=1):
+        plain, fres = schlick[f"lobe{k}"], dielectric[f"lobe{k}_fresnel"]
+        # Schlick colour c_k - r c_fk, r = F0 / (1 - F0), on both ends, no F82 dip
+        colour = _upstream(plain, "color0")
+        assert colour is _upstream(plain, "color90") or colour.getName() == _upstream(plain, "color90").getName()
+        assert colour.getCategory() == "subtract" and tuple(plain.getInputValue("color82")) == (1.0, 1.0, 1.0)
+        c_k, minus = _upstream(colour, "in1"), _upstream(colour, "in2")
+        assert c_k.getCategory() == "image" and v_of(c_k) == pytest.approx((k + 0.5) / n_terms, rel=1e-5)
+        assert minus.getCategory() == "multiply" and minus.getInputValue("in2") == pytest.approx(
+            f0 / (1 - f0), rel=1e-5
+        )
+        c_f = _upstream(minus, "in1")
+        assert c_f.getCategory() == "image" and v_of(c_f) == pytest.approx((k_lobes + k + 0.5) / n_terms, rel=1e-5)
+        # dielectric_bsdf: tint c_fk / (1 - F0), the fit's ior, the lobe's alpha, reflection only
+        tint = _upstream(fres, "tint")
+        assert tint.getCategory() == "multiply" and tint.getInputValue("in2") == pytest.approx(1 / (1 - f0), rel=1e-5)
+        assert _upstream(tint, "in1").getName() == c_f.getName()
+        assert fres.getInputValue("ior") == pytest.approx(FRESNEL_IOR)
+        for bsdf in (plain, fres):
+            r = bsdf.getInputValue("roughness")
+            assert r[0] == r[1] == pytest.approx(alpha, rel=1e-5)
+            assert bsdf.getInputValue("scatter_mode") == "R"
+        # the split needs a non-negative Schlick colour everywhere: what the exportable fit guarantees
+        assert np.all(model["lobes"][k - 1] >= f0 / (1 - f0) * model["fresnel"][k - 1] - 1e-6)
+    assert [n.getCategory() for n in graph.getNodes() if n.getType() == "BSDF"].count("add") == 2 * k_lobes
+    assert {n.getInputValue("file") for n in graph.getNodes() if n.getCategory() == "image"} == {"plastic.exr"}
+
+
+def _mx_fresnel_dielectric(cos_theta, ior):
+    """mx_fresnel_dielectric of MaterialX 1.39.5 (libraries/pbrlib/genglsl/lib/mx_microfacet_specular.glsl)."""
+    c = cos_theta
+    g = np.sqrt(ior * ior + c * c - 1.0)
+    return 0.5 * ((g - c) / (g + c)) ** 2 * (1.0 + (((g + c) * c - 1.0) / ((g - c) * c + 1.0)) ** 2)
+
+
+def test_fresnel_split_is_the_models_brdf(exported_fresnel):
+    """The document's sum, generalized_schlick(c_k - r c_fk) GGX + dielectric(c_fk / (1 - F0)) F GGX with
+    MaterialX's own dielectric Fresnel, is brdfmix's model (c_k GGX + c_fk S GGX) at random directions."""
+    model = bridge.read_baked(exported_fresnel / "plastic.exr", exported_fresnel / "plastic.json")
+    f0 = _dielectric_f0(FRESNEL_IOR)
+    wi, wo = _random_pairs(4000, 7)
+    h = wi + wo
+    h /= np.linalg.norm(h, axis=1, keepdims=True)
+    fresnel = _mx_fresnel_dielectric(np.sum(wo * h, axis=1), FRESNEL_IOR)  # v.h, as the BSDFs take it
+    plain = {k: model[k] for k in ("alphas", "diffuse", "lobes", "smith_g")}
+    schlick = model["lobes"] - f0 / (1 - f0) * model["fresnel"]
+    assert schlick.min() > -1e-6  # float32 rounding of the LUT at most (the evaluator takes colours >= 0)
+    plain["lobes"] = np.maximum(schlick, 0.0)
+    split = bridge.native.evaluate_lobes(plain, wi, wo)
+    for k in range(len(model["alphas"])):
+        lobe = dict(plain, diffuse=np.zeros_like(model["diffuse"]), lobes=np.zeros_like(model["lobes"]))
+        lobe["lobes"][k] = model["fresnel"][k] / (1 - f0)
+        split += bridge.native.evaluate_lobes(lobe, wi, wo) * fresnel[:, None]
+    expected = bridge.native.evaluate_lobes(model, wi, wo)
+    assert np.all(model["fresnel"].max(axis=(1, 2)) > 0.05)  # every lobe has a Fresnel term to split
+    np.testing.assert_allclose(split, expected, rtol=1e-6, atol=1e-6)
+
+
+@pytest.mark.parametrize("target", ["genglsl", "genosl", "genmdl", "genmsl"])
+def test_fresnel_shader_generators_make_code(exported_fresnel, target):
+    pixel = mtlx.shader_code(exported_fresnel / "plastic.mtlx", target)["pixel"]
+    for k in (1, 2, 3):
+        assert re.search(rf"mx_generalized_schlick_bsdf\([^\n]*lobe{k}_roughness", pixel), (target, k)
+        assert re.search(rf"mx_dielectric_bsdf\([^\n]*lobe{k}_fresnel_roughness", pixel), (target, k)
+    if target == "genosl":
+        assert "dielectric_bsdf(N, U, reflection_tint" in pixel  # OSL's MaterialX closure: Cycles evaluates it
+        assert len(re.findall(r"^\s+mx_dielectric_bsdf\(", pixel, flags=re.M)) == 3
+
+
+def test_fresnel_usd_stage_binds_the_sphere(exported_fresnel):
+    stage = Usd.Stage.Open(str(exported_fresnel / "plastic.usda"))
+    material, _ = UsdShade.MaterialBindingAPI(stage.GetPrimAtPath("/World/sphere")).ComputeBoundMaterial()
+    assert material and material.GetPath() == "/World/Looks/plastic"
+    refs = material.GetPrim().GetMetadata("references")
+    items = list(refs.prependedItems) + list(refs.explicitItems)
+    assert [(i.assetPath, str(i.primPath)) for i in items] == [("./plastic.mtlx", "/MaterialX/Materials/plastic")]
+
+
+def test_refuses_fresnel_models_the_split_cannot_carry_and_sheen(tmp_path):
+    f0 = _dielectric_f0(1.5)
+    model = {
+        "alphas": np.array([0.1]),
+        "diffuse": np.full((4, 3), 0.2),
+        "lobes": np.full((1, 4, 3), 0.01),
+        "smith_g": "height_correlated",
+        "fresnel_ior": 1.5,
+        "fresnel": np.full((1, 4, 3), 0.5),
+    }
+    assert 0.01 < f0 / (1 - f0) * 0.5  # a Schlick colour c_k - r c_f below 0
+    with pytest.raises(mtlx.InvalidArgument, match=r"lobe 1's colour at node 0 .* fresnel_exportable=True"):
+        mtlx.export(model, tmp_path / "bad.mtlx")
+    model["lobes"][:] = f0 / (1 - f0) * 0.5  # on the boundary: exported
+    assert mtlx.export(model, tmp_path / "edge.mtlx")["material"] == "edge"
+    sheen = dict(bridge.lambert_model(0.5), sheen_sigma=0.3, sheen=np.zeros((8, 3)))
+    with pytest.raises(mtlx.InvalidArgument, match="sheen lobe .*Ashikhmin velvet.* without sheen"):
+        mtlx.export(sheen, tmp_path / "sheen.mtlx")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["edge.exr", "edge.json", "edge.mtlx"]
+
+
+def test_fresnel_ior_needs_a_database_material(tmp_path, capsys):
+    recipe = tmp_path / "r.recipe.json"
+    recipe.write_text("{}")
+    assert main(["export-mtlx", "builtin", str(recipe), "-o", str(tmp_path / "r.mtlx"), "--fresnel-ior", "1.5"]) == 1
+    assert "recipe" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def fresnel_renders(exported_fresnel, tmp_path_factory):
+    return _render_osl_and_nodes(exported_fresnel, "plastic", tmp_path_factory)
+
+
+def test_fresnel_osl_renders_like_blenders_node_group(fresnel_renders):
+    images, size, setups = fresnel_renders
+    de = _mean_delta_e(images, size, setups, "osl", "nodes")
+    print("Fresnel: mean dE00, Cycles OSL (MaterialX) vs Cycles nodes:", {k: f"{v:.2g}" for k, v in de.items()})
+    assert max(de.values()) < 0.1, de  # measured 1e-5 to 1e-4 under the suns, 3e-3 (noise) in the white world
+
+
+def test_fresnel_osl_renders_like_brdfmix_renderer(fresnel_renders):
+    from brdfmix.core import fidelity
+
+    images, size, setups = fresnel_renders
+    de = _mean_delta_e(images, size, setups, "osl", "ours")
+    nodes = _mean_delta_e(images, size, setups, "nodes", "ours")
+    print("Fresnel: mean dE00, Cycles OSL (MaterialX) vs brdfmix renderer:", {k: f"{v:.2g}" for k, v in de.items()})
+    print("Fresnel: mean dE00, Cycles nodes vs brdfmix renderer:", {k: f"{v:.2g}" for k, v in nodes.items()})
+    assert max(v for k, v in de.items() if k != "white") < 0.2, de  # measured 0.019-0.034
+    # the white world is Monte Carlo noise on a black plastic (dE00 about 0.45, as Blender's own node group
+    # against our renderer), but the albedo matches
+    assert de["white"] < nodes["white"] + 0.05, (de, nodes)
+    mask = fidelity.comparison_mask(size)
+    ring = fidelity.albedo_ring_error(images["osl", "white"], images["ours", "white"], mask)
+    print("Fresnel: albedo ring error, Cycles OSL vs brdfmix renderer:", f"{ring:.2g}")
+    assert ring < 0.01

@@ -44,6 +44,7 @@ def fit_material(
     mapping="cbrt",
     fresnel_ior=0.0,
     fresnel_renderable=True,
+    fresnel_exportable=False,
 ):
     """Fits Lambert + n_lobes GGX lobes to a table (values (3, 90, 90, 180) float32 1/sr, valid
     (90, 90, 180)); colours per cos(theta_o) bin (n_bins of them) if view_dependent, else one colour per
@@ -53,7 +54,9 @@ def fit_material(
     n_lobes: 1 .. 8; n_bins: 2 .. 256 (limits.py).
     fresnel_ior > 0 (1.01 .. 10): each lobe gets a Fresnel-weighted colour (docs/FIDELITY.md
     "Retro-reflection and Fresnel terms"); fresnel_renderable (default) keeps those colours inside
-    what the Blender node group renders exactly (check_fresnel_renderable), which bake requires.
+    what the Blender node group renders exactly (check_fresnel_renderable), which bake requires;
+    fresnel_exportable also keeps each lobe's colour >= F0/(1 - F0) times its Fresnel colour, which
+    MaterialX export requires (core/mtlx.py, FitOptions::fresnel_exportable).
     Returns the model dict (alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, ...,
     and fresnel_ior, fresnel (K, W, 3) with Fresnel terms)."""
     n_lobes = limits.integer("n_lobes", n_lobes, *limits.LOBES)
@@ -67,17 +70,26 @@ def fit_material(
         smith_g=smith_g,
         match_albedo=match_albedo,
         mapping=mapping,
-        **fresnel_options(fresnel_ior, fresnel_renderable),
+        **fresnel_options(fresnel_ior, fresnel_renderable, fresnel_exportable),
     )
 
 
-def fresnel_options(fresnel_ior=0.0, fresnel_renderable=True):
+def fresnel_options(fresnel_ior=0.0, fresnel_renderable=True, fresnel_exportable=False):
     """The fit's keyword arguments for Fresnel terms of this IOR (none for 0): the one place the bridge
     and the fidelity harness turn the option into the fit's."""
     ior = float(fresnel_ior or 0.0)  # its range is the fit's to check (lobe_model.h kMinFresnelIor ..)
     if ior == 0:
         return {}
-    return {"fresnel_ior": ior, "fresnel_renderable": bool(fresnel_renderable)}
+    options = {"fresnel_ior": ior, "fresnel_renderable": bool(fresnel_renderable)}
+    if fresnel_exportable:
+        options["fresnel_exportable"] = True
+    return options
+
+
+def fresnel_f0(ior):
+    """F0 = F(1; ior) = ((ior - 1) / (ior + 1))^2: the dielectric Fresnel reflectance at normal incidence,
+    where the Fresnel terms' interpolation S = (F - F0) / (1 - F0) starts (lobe_model.h fresnel_weight)."""
+    return ((float(ior) - 1.0) / (float(ior) + 1.0)) ** 2
 
 
 def smith_for_blender(version):

@@ -1,8 +1,8 @@
 """A fitted material as a MaterialX 1.39 document (and a USD stage that references it), for studio
 pipelines: Houdini/Karma, Omniverse, Maya/Arnold, any renderer with MaterialX.
 
-What is written (the model of bridge.py / lut.h: Lambert + K Fresnel-free GGX lobes whose colours
-come from a cos(theta_o) lookup texture):
+What is written (the model of bridge.py / lut.h: Lambert + K GGX lobes whose colours come from a
+cos(theta_o) lookup texture; without Fresnel terms):
 
     cos_theta_o = |dot(normal(world), normalize(viewdirection(world)))|
     colour_t    = image(LUT.exr, texcoord = (cos_theta_o, (t + 0.5) / (K + 1)), linear, clamp)
@@ -10,6 +10,24 @@ come from a cos(theta_o) lookup texture):
                 + sum_k generalized_schlick_bsdf(color0 = color90 = colour_k, color82 = 1,
                                                  roughness = (alpha_k, alpha_k), scatter_mode R)
     material    = surfacematerial(surface(bsdf))
+
+A model with Fresnel terms (bridge.fit_material(..., fresnel_ior=ior), lobe k = c_k GGX_k + c_fk S GGX_k,
+S = (F - F0) / (1 - F0), F Cycles' exact unpolarised dielectric Fresnel, F0 = F(1; ior)) writes each lobe as
+
+    generalized_schlick_bsdf(color0 = color90 = c_k - r c_fk, ...)  +  dielectric_bsdf(tint = c_fk / (1 - F0),
+                                                                     ior, roughness = (alpha_k, alpha_k), R)
+    r = F0 / (1 - F0),  c_k, c_fk = the LUT's rows of lobe k and of its Fresnel term (lut.h)
+
+since c_fk S = c_fk F / (1 - F0) - r c_fk. The LUT stays the one `bake` writes (it re-imports into
+Blender as the same model): the two colours are read from it and combined with `multiply` / `subtract`,
+which is exact because the linear filter blends both rows with the same weights. It needs c_k >= r c_fk
+in every node and channel (the Schlick colour is >= 0). The renderable fit does not keep that (its plain
+lobe only carries the F0 part w - c_fk of a Principled closure), so export-mtlx --fresnel-ior fits with
+fresnel_exportable (lobe_fit.h), and any other Fresnel model below it is refused, naming the node.
+The LUT then has T = 2K + 1 terms (t = K + k the Fresnel colour of lobe k), read at v = (t + 0.5) / T.
+Measured in Cycles' OSL against Blender's node group for the same model: mean dE00 <= 1.2e-4 under the
+suns (README "MaterialX and USD"). GenGlsl's energy compensation (below) is applied per BSDF, so a GLSL
+viewer brightens the two parts of a rough lobe by their own factors: not exact there either.
 
 The absolute value: MaterialX's viewdirection points from the camera to the surface (GenGlsl:
 P - camera; GenOsl: the OSL global I, which the OSL spec defines the same way), but Cycles' OSL sets
@@ -33,6 +51,17 @@ its GenOsl implementation, which calls OSL's generalized_schlick_bsdf closure):
 - dielectric_bsdf (scatter_mode R, tint c) is c * F_dielectric(v.h, ior) D G2 / (4 cos_i cos_o): the
   dielectric Fresnel is < 1 for every finite ior and varies with v.h, so no ior makes it Fresnel-free;
   conductor_bsdf likewise. Neither reproduces Glossy.
+- But that is the Fresnel term's shape: GenGlsl's mx_dielectric_bsdf (pbrlib/genglsl/mx_dielectric_bsdf.glsl)
+  takes F = mx_compute_fresnel(v.h) = mx_fresnel_dielectric(v.h, ior) without a thin film, the exact
+  unpolarised dielectric reflectance in its g = sqrt(ior^2 + c^2 - 1) form (Cycles' fresnel_dielectric_cos
+  is the same function), with the same D, G2 and energy compensation as generalized_schlick_bsdf. GenOsl's
+  mx_dielectric_bsdf.osl calls OSL's dielectric_bsdf(N, U, reflection_tint = tint, transmission_tint = 0,
+  alpha_x, alpha_y, ior, "ggx", thin film 0); Cycles (osl/closures_setup.h,
+  osl_closure_dielectric_bsdf_setup) makes it a reflection-only single-scatter GGX microfacet with
+  Fresnel tint reflection_tint * fresnel_dielectric(wi.h, ior) (energy preservation only for "multi_ggx").
+  Reflection has v.h = l.h, so this is the S(l.h) of the fit. Blender's node group renders the same term
+  with a Principled BSDF whose generalized Schlick closure has a negative exponent (mix(F0 C, 1, S),
+  compat.new_fresnel_principled), i.e. on the same exact Fresnel.
 - D: mx_ggx_NDF(H, alpha) = 1 / (pi ax ay (hx^2/ax^2 + hy^2/ay^2 + hz^2)^2), the GGX NDF with the
   `roughness` vector2 used as alpha directly (clamped to [eps, 1]). MaterialX's perceptual roughness
   enters only through roughness_anisotropy (mx_roughness_anisotropy: alpha = roughness^2), the same
@@ -117,17 +146,15 @@ def element_name(name):
     return out if not out[0].isdigit() else "m_" + out
 
 
+# How far below r c_f a plain lobe colour may lie (FRESNEL_SPLIT below): lobe_model.h's
+# kFresnelRenderableTolerance, the same float32-rounding margin the renderable check allows
+SPLIT_TOLERANCE = 1e-6
+
+
 def _model_arrays(model):
-    # The document carries Lambert + Fresnel-free GGX lobes only. A Fresnel term (c_f GGX S(l.h; ior),
-    # S = (F - F0) / (1 - F0)) is not generalized_schlick_bsdf's F (Schlick's (1 - v.h)^exponent with
-    # Hoffman's F82 term) for any exponent, and the sheen lobe (Cycles' Ashikhmin velvet) is not
-    # sheen_bsdf's (Conty-Kulla / Zeltner): refuse rather than export a different material.
-    if float(model.get("fresnel_ior") or 0.0) > 0:
-        raise InvalidArgument(
-            "export-mtlx: this model has Fresnel terms (fresnel_ior "
-            f"{float(model['fresnel_ior']):g}), which MaterialX's generalized_schlick_bsdf does not compute "
-            "(Schlick's power law, not the dielectric Fresnel); fit the material without fresnel_ior to export it"
-        )
+    # The document carries Lambert + GGX lobes, each with its Fresnel term if the model has them
+    # (fresnel_split). The sheen lobe (Cycles' Ashikhmin velvet) is not sheen_bsdf's (Conty-Kulla /
+    # Zeltner): refuse rather than export a different material.
     if float(model.get("sheen_sigma") or 0.0) > 0:
         raise InvalidArgument(
             "export-mtlx: this model has a sheen lobe (Cycles' Ashikhmin velvet), which MaterialX's sheen_bsdf "
@@ -147,20 +174,57 @@ def _model_arrays(model):
     return alphas, diffuse, lobes
 
 
+def fresnel_split(model):
+    """None for a model without Fresnel terms; else (ior, r, tint_scale): lobe k's
+    c_k GGX + c_fk S GGX is generalized_schlick(c_k - r c_fk) + dielectric_bsdf(tint c_fk tint_scale, ior),
+    r = F0 / (1 - F0), tint_scale = 1 / (1 - F0) (the module docstring). Raises InvalidArgument, naming
+    the lobe, node and channel, where c_k < r c_fk: the Schlick lobe's colour would be negative."""
+    _, _, lobes = _model_arrays(model)
+    ior = float(model.get("fresnel_ior") or 0.0)
+    if ior <= 0:
+        return None
+    from . import bridge
+
+    fresnel = np.asarray(model["fresnel"], dtype=np.float64)
+    if fresnel.shape != lobes.shape:
+        raise InvalidArgument(f"a Fresnel model needs fresnel {lobes.shape} like its lobes; got {fresnel.shape}")
+    f0 = bridge.fresnel_f0(ior)
+    r = f0 / (1.0 - f0)
+    slack = lobes - r * fresnel
+    if np.any(slack < -SPLIT_TOLERANCE):
+        k, b, c = np.unravel_index(int(np.argmin(slack)), slack.shape)
+        raise InvalidArgument(
+            f"export-mtlx: lobe {k + 1}'s colour at node {b} ({'RGB'[c]} {lobes[k, b, c]:.4g}) is below "
+            f"F0/(1 - F0) = {r:.4g} times its Fresnel colour ({fresnel[k, b, c]:.4g}), so MaterialX's "
+            f"dielectric_bsdf cannot carry its Fresnel term (ior {ior:g}); fit it for export "
+            "(bridge.fit_material(..., fresnel_ior=..., fresnel_exportable=True), or export-mtlx --fresnel-ior)"
+        )
+    return ior, r, 1.0 / (1.0 - f0)
+
+
 def build_document(model, name, lut_file):
     """The MaterialX document (not validated here; see check_document) of a lobe model whose LUT is
     the image file `lut_file` (written into the document as given: relative to the document)."""
     mx = _materialx()
     alphas, _, _ = _model_arrays(model)
-    n_terms = alphas.size + 1
+    split = fresnel_split(model)
+    n_lobes = alphas.size
+    n_terms = n_lobes + 1 + (n_lobes if split else 0)  # lut.h: diffuse, K lobes, then K Fresnel terms
     base = element_name(name)
     doc = mx.createDocument()
     doc.setVersionString(MATERIALX_VERSION)
-    doc.setDocString(
-        f"brdfmix fitted material '{name}': Lambert + {alphas.size} Fresnel-free GGX lobes (Blender's "
-        f"Glossy GGX), colours from a cos(theta_o) lookup texture; smith_g "
-        f"{model.get('smith_g', 'height_correlated')}"
-    )
+    if split:
+        doc.setDocString(
+            f"brdfmix fitted material '{name}': Lambert + {n_lobes} GGX lobes, each with a Fresnel term of "
+            f"ior {split[0]:g} (Blender's Glossy GGX + Principled specular), colours from a cos(theta_o) lookup "
+            f"texture; smith_g {model.get('smith_g', 'height_correlated')}"
+        )
+    else:
+        doc.setDocString(
+            f"brdfmix fitted material '{name}': Lambert + {n_lobes} Fresnel-free GGX lobes (Blender's "
+            f"Glossy GGX), colours from a cos(theta_o) lookup texture; smith_g "
+            f"{model.get('smith_g', 'height_correlated')}"
+        )
     graph = doc.addNodeGraph("NG_" + base)
 
     normal = graph.addNode("normal", "N_world", "vector3")
@@ -175,31 +239,61 @@ def build_document(model, name, lut_file):
     cos_o = graph.addNode("absval", "cos_theta_o", "float")  # |.|: the view vector's sign differs by renderer
     cos_o.setConnectedNode("in", dot)
 
-    bsdfs = []
-    for t in range(n_terms):
+    def lookup(t, node_name):
+        """The colour of LUT term t at cos(theta_o): an image node at v = the centre of t's block of rows."""
         uv = graph.addNode("combine2", f"lut_uv_{t}", "vector2")
         uv.setConnectedNode("in1", cos_o)
-        uv.setInputValue("in2", (t + 0.5) / n_terms)  # the centre of term t's block of rows
-        image = graph.addNode("image", "diffuse_colour" if t == 0 else f"lobe{t}_colour", "color3")
+        uv.setInputValue("in2", (t + 0.5) / n_terms)
+        image = graph.addNode("image", node_name, "color3")
         image.setInputValue("file", str(lut_file), "filename")
         image.setConnectedNode("texcoord", uv)
         image.setInputValue("filtertype", "linear")
         image.setInputValue("uaddressmode", "clamp")
         image.setInputValue("vaddressmode", "clamp")
-        if t == 0:
-            bsdf = graph.addNode("oren_nayar_diffuse_bsdf", "diffuse", "BSDF")
-            bsdf.setConnectedNode("color", image)
-            bsdf.setInputValue("roughness", 0.0)
-        else:
-            a = float(alphas[t - 1])
-            bsdf = graph.addNode("generalized_schlick_bsdf", f"lobe{t}", "BSDF")
-            bsdf.setConnectedNode("color0", image)
-            bsdf.setConnectedNode("color90", image)
-            bsdf.setInputValue("color82", mx.Color3(1.0, 1.0, 1.0))
-            bsdf.setInputValue("roughness", mx.Vector2(a, a))  # GGX alpha = Blender roughness^2
-            bsdf.setInputValue("scatter_mode", "R")
-            bsdf.setDocString(f"Blender Glossy GGX, roughness {np.sqrt(a):.6g} (alpha {a:.6g})")
-        bsdfs.append(bsdf)
+        return image
+
+    def scaled(colour, factor, node_name):
+        node = graph.addNode("multiply", node_name, "color3")
+        node.setConnectedNode("in1", colour)
+        node.setInputValue("in2", float(factor))
+        return node
+
+    def schlick_lobe(k, colour, a):
+        bsdf = graph.addNode("generalized_schlick_bsdf", f"lobe{k}", "BSDF")
+        bsdf.setConnectedNode("color0", colour)
+        bsdf.setConnectedNode("color90", colour)
+        bsdf.setInputValue("color82", mx.Color3(1.0, 1.0, 1.0))
+        bsdf.setInputValue("roughness", mx.Vector2(a, a))  # GGX alpha = Blender roughness^2
+        bsdf.setInputValue("scatter_mode", "R")
+        bsdf.setDocString(f"Blender Glossy GGX, roughness {np.sqrt(a):.6g} (alpha {a:.6g})")
+        return bsdf
+
+    diffuse_colour = lookup(0, "diffuse_colour")
+    diffuse = graph.addNode("oren_nayar_diffuse_bsdf", "diffuse", "BSDF")
+    diffuse.setConnectedNode("color", diffuse_colour)
+    diffuse.setInputValue("roughness", 0.0)
+    bsdfs = [diffuse]
+    for k in range(1, n_lobes + 1):
+        a = float(alphas[k - 1])
+        colour = lookup(k, f"lobe{k}_colour")
+        if not split:
+            bsdfs.append(schlick_lobe(k, colour, a))
+            continue
+        # c_k GGX + c_fk S GGX = (c_k - r c_fk) GGX + (c_fk / (1 - F0)) F GGX: the two LUT reads
+        # combined per texel are the same expression of the bilinear blend, so this is exact
+        ior, r, tint_scale = split
+        fresnel_colour = lookup(n_lobes + k, f"lobe{k}_fresnel_colour")
+        plain = graph.addNode("subtract", f"lobe{k}_schlick_colour", "color3")
+        plain.setConnectedNode("in1", colour)
+        plain.setConnectedNode("in2", scaled(fresnel_colour, r, f"lobe{k}_fresnel_f0_part"))
+        bsdfs.append(schlick_lobe(k, plain, a))
+        dielectric = graph.addNode("dielectric_bsdf", f"lobe{k}_fresnel", "BSDF")
+        dielectric.setConnectedNode("tint", scaled(fresnel_colour, tint_scale, f"lobe{k}_fresnel_tint"))
+        dielectric.setInputValue("ior", ior)
+        dielectric.setInputValue("roughness", mx.Vector2(a, a))
+        dielectric.setInputValue("scatter_mode", "R")
+        dielectric.setDocString(f"Blender Principled specular (Fresnel term) of lobe {k}, ior {ior:g}")
+        bsdfs.append(dielectric)
     total = bsdfs[0]
     for k, bsdf in enumerate(bsdfs[1:], start=1):
         add = graph.addNode("add", f"sum_{k}", "BSDF")
@@ -254,7 +348,7 @@ def export(model, mtlx_path, name=None, usd_path=None, recipe=None, overwrite=Fa
     name: the material's name in the document (default STEM). -> {mtlx, lut, sidecar, usd, material}"""
     from . import bridge
 
-    _model_arrays(model)  # a model the document cannot carry is refused before anything else
+    fresnel_split(model)  # a model the document cannot carry is refused before anything else
     mx = _materialx()
     mtlx_path = os.path.abspath(os.fspath(mtlx_path))
     if not mtlx_path.lower().endswith(".mtlx"):
