@@ -47,9 +47,11 @@ def test_a_model_beyond_the_renderable_set_is_refused_by_bake_naming_the_lobe(fi
     assert list(tmp_path.iterdir()) == []
 
 
-def test_materialx_export_refuses_fresnel_terms_with_what_to_do(fits, tmp_path):
+def test_materialx_export_refuses_fresnel_terms_it_cannot_split_with_what_to_do(fits, tmp_path):
     _, model = fits
-    with pytest.raises(InvalidArgument, match="fit the material without fresnel_ior"):
+    r = 0.04 / 0.96  # F0 / (1 - F0) at ior 1.5
+    assert (r * model["fresnel"] - model["lobes"]).max() > 1e-3  # a plain colour below r c_f somewhere
+    with pytest.raises(InvalidArgument, match=r"below F0/\(1 - F0\) .* fresnel_exportable=True"):
         mtlx.export(model, tmp_path / "paint.mtlx")
     assert list(tmp_path.iterdir()) == []
 
@@ -61,9 +63,11 @@ def test_fit_material_passes_fresnel_options_to_the_fit(monkeypatch):
     bridge.fit_material(values, valid)
     bridge.fit_material(values, valid, fresnel_ior=1.5)
     bridge.fit_material(values, valid, fresnel_ior=2.0, fresnel_renderable=False)
+    bridge.fit_material(values, valid, fresnel_ior=1.5, fresnel_exportable=True)
     assert "fresnel_ior" not in calls[0] and "fresnel_renderable" not in calls[0]  # the default model
     assert (calls[1]["fresnel_ior"], calls[1]["fresnel_renderable"]) == (1.5, True)
     assert (calls[2]["fresnel_ior"], calls[2]["fresnel_renderable"]) == (2.0, False)
+    assert "fresnel_exportable" not in calls[1] and calls[3]["fresnel_exportable"] is True
 
 
 def test_fidelity_cli_passes_fresnel_ior(monkeypatch, capsys):

@@ -9,7 +9,8 @@ and two flaky paints (the set the fit is chosen on); --holdout DIR runs every ma
 
 Variants: ggx (the default fit), sheen (FitOptions::sheen: the Ashikhmin velvet lobe), retro (FitOptions::retro), fresnel (FitOptions::fresnel_ior = 1.5),
 retro_fresnel (both), fresnel@IOR (the Fresnel terms at that IOR), fresnel_renderable (the Fresnel terms
-fitted within what one Principled closure per lobe renders, FitOptions::fresnel_renderable), fresnel_max1 (the Fresnel colours
+fitted within what one Principled closure per lobe renders, FitOptions::fresnel_renderable), fresnel_exportable
+(renderable, and also within MaterialX's Schlick + dielectric split, FitOptions::fresnel_exportable), fresnel_max1 (the Fresnel colours
 fitted with the bound 1, FitOptions::fresnel_max; with _principled, projected as below), fresnel_clip (the Fresnel fit with its
 colours clipped to 1, no refit) and fresnel_principled (clipped, and the plain lobe colour raised to what a
 Principled closure mix(C, 1, S) with C = 1 - c_f / max c_f adds). The protocol is sheen_experiment.py's.
@@ -35,6 +36,7 @@ ALL_VARIANTS = {
     "fresnel": {"fresnel_ior": 1.5},
     "retro_fresnel": {"retro": True, "fresnel_ior": 1.5},
     "fresnel_renderable": {"fresnel_ior": 1.5, "fresnel_renderable": True},
+    "fresnel_exportable": {"fresnel_ior": 1.5, "fresnel_renderable": True, "fresnel_exportable": True},
     "fresnel_max1": {"fresnel_ior": 1.5, "fresnel_max": 1.0},
     "fresnel_max1_principled": {"fresnel_ior": 1.5, "fresnel_max": 1.0},
     "fresnel_clip": {"fresnel_ior": 1.5},
@@ -93,13 +95,14 @@ for name in mats:
         ours = fidelity.run._our_renders(lambda **kw: bridge.render_model(fit, **kw), 64, bridge.MARGIN)
         m = fidelity.metrics._flat(fidelity.summarize(ours, ref, mask))
         m.update(fit_cpu_s=t, live_cpu_ms=1e3 * live, sigma=float(fit.get("sheen_sigma", 0.0)))
+        m.update(objective=float(fit["objective"]))
         rows[variant].append(m)
         print(
             name,
             variant,
             f"dE {m['delta_e_mean']:.3f} env {m['env_delta_e_mean']:.3f} sun30 {m['sun30_delta_e_mean']:.3f}"
             f" rel {m['rel_rmse']:.3f} alb {m['albedo_ring_error']:.4f} sigma {m['sigma']:.3f}"
-            f" fit {t:.2f} s live {m['live_cpu_ms']:.1f} ms",
+            f" fit {t:.2f} s live {m['live_cpu_ms']:.1f} ms obj {m['objective']:.5g}",
             flush=True,
         )
 med = {vr: {k: float(np.median([r[k] for r in rs])) for k in rs[0]} for vr, rs in rows.items()}
