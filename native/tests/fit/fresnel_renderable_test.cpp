@@ -2,7 +2,8 @@
 // Principled closure per lobe (checked here by its own code), the unconstrained Fresnel fit of the same
 // materials does not, and at fixed alphas no feasible perturbation of the fitted colours lowers the
 // objective (the perturbation check is shown to catch a non-optimal feasible model). The solver under
-// it (small_qp) against brute force on small problems.
+// it (small_qp) against brute force on small problems. FitOptions::fresnel_exportable (the MaterialX
+// split) on top of it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -187,6 +188,56 @@ TEST(FresnelRenderable, LiveRefitAndOptionErrors) {
   o.fresnel_ior = 0;  // nothing to constrain: the GGX-only fit
   const FitResult plain = fit_lobes(s, o);
   EXPECT_FALSE(plain.model.has_fresnel());
+}
+
+// FitOptions::fresnel_exportable on MERL: lobe k must split into MaterialX's generalized_schlick_bsdf
+// (c_k - r c_fk) + dielectric_bsdf(c_fk / (1 - F0)), i.e. c_k >= r c_fk, r = F0 / (1 - F0). F0 here is
+// the closed form ((n - 1) / (n + 1))^2, not the fit's own Fresnel code.
+namespace {
+double split_violation(const LobeModel& m) {
+  const double f0 = std::pow((m.fresnel_ior - 1) / (m.fresnel_ior + 1), 2);
+  const double r = f0 / (1 - f0);
+  double worst = -1;
+  for (int k = 0; k < m.n_lobes; ++k)
+    for (int b = 0; b < m.n_bins; ++b)
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, r * m.term(m.fresnel_term(k), b)[c] - m.term(1 + k, b)[c]);
+  return worst;
+}
+}  // namespace
+
+TEST(FresnelExportable, MeetsTheSplitWhereTheRenderableFitDoesNot) {
+  for (const char* name : {"black-soft-plastic", "nylon"}) {
+    const FitSamples& s = merl_samples(name);
+    const FitResult renderable = fit_lobes(s, renderable_options(true));
+    EXPECT_GT(split_violation(renderable.model), 1e-3) << name;  // the renderable fit breaks the split
+    FitOptions o = renderable_options(true);
+    o.fresnel_exportable = true;
+    const FitResult e = fit_lobes(s, o);
+    ASSERT_TRUE(e.model.has_fresnel());
+    EXPECT_LE(split_violation(e.model), 1e-12) << name;
+    EXPECT_LE(renderable_violation(e.model), 0.0) << name;  // still renderable in Blender
+    double largest = 0;
+    for (double v : e.model.fresnel) largest = std::max(largest, v);
+    EXPECT_GT(largest, 0.1) << name;  // the terms are still used
+    // A smaller feasible set: no better than the renderable fit, better than GGX only.
+    FitOptions ggx = renderable_options(false);
+    ggx.fresnel_ior = 0;
+    EXPECT_GE(e.objective, renderable.objective * (1 - 1e-9)) << name;
+    EXPECT_LT(e.objective, fit_lobes(s, ggx).objective) << name;
+    EXPECT_EQ(fit_lobes(s, o).model.fresnel, e.model.fresnel) << name;  // deterministic
+  }
+}
+
+TEST(FresnelExportable, NeedsTheRenderableFresnelFit) {
+  const FitSamples& s = merl_samples("nylon");
+  FitOptions o = renderable_options(false);
+  o.fresnel_exportable = true;
+  EXPECT_THROW(fit_lobes(s, o), InvalidArgument);  // not renderable
+  o = renderable_options(true);
+  o.fresnel_exportable = true;
+  o.fresnel_ior = 0;
+  EXPECT_THROW(fit_lobes(s, o), InvalidArgument);  // no Fresnel terms
 }
 
 // small_qp against brute force: random strictly convex 3-variable problems with box and coupling
