@@ -13,6 +13,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <type_traits>
 
 #include "brdfmix/base/error.h"
 #include "brdfmix/base/parallel.h"
@@ -224,55 +225,135 @@ void fill_basis(const Prepared& p, const std::vector<double>& alphas, double she
       4096);
 }
 
-// One pass over a group's samples for channel c at colours x (#T): returns the objective there and,
-// when G / r are given, the normal equations of the mapping g linearised at x (Gauss-Newton). With
-// linear_start, instead the g'(f)^2-weighted linear problem (linearised at the measurement).
-double group_pass(const Prepared& p, const std::vector<double>& basis, int g, int c, const double* x,
-                  Eigen::MatrixXd* G, Eigen::VectorXd* r, bool linear_start) {
-  const int T = p.n_terms;
+// T as a compile-time constant for the term counts fits use (K <= 4 lobes: the plain model and with
+// Fresnel terms, with or without sheen / retro; 0 = read p.n_terms at run time otherwise): calls
+// f(std::integral_constant<int, T>()).
+template <typename F>
+decltype(auto) with_term_count(int n_terms, F&& f) {
+  switch (n_terms) {
+    case 2:
+      return f(std::integral_constant<int, 2>());
+    case 3:
+      return f(std::integral_constant<int, 3>());
+    case 4:
+      return f(std::integral_constant<int, 4>());
+    case 5:
+      return f(std::integral_constant<int, 5>());
+    case 6:
+      return f(std::integral_constant<int, 6>());
+    case 7:
+      return f(std::integral_constant<int, 7>());
+    case 8:
+      return f(std::integral_constant<int, 8>());
+    case 9:
+      return f(std::integral_constant<int, 9>());
+    default:
+      return f(std::integral_constant<int, 0>());
+  }
+}
+
+// One sweep over a group's samples for channels c0 .. c0 + NC - 1 at colours x (#NC*T, channel c's at
+// x + (c - c0) * T): each channel's objective there in e[] and, when lin is given, each valid sample's
+// Gauss-Newton weight and target of the mapping g linearised at x (normal_equations_n sums them).
+// With linear_start (x null), instead the g'(f)^2-weighted linear problem (linearised at the
+// measurement). TT > 0 is T known at compile time (unrolled loops), 0 reads p.n_terms; NC = 3
+// shares each sample's loads between the channels the renderable solve couples. Every channel's
+// sums run over the samples in order whatever TT and NC: the bits of one channel at a time.
+template <int TT, int NC>
+void objective_pass_n(const Prepared& p, const std::vector<double>& basis, int g, int c0, const double* x, double* e,
+                      std::vector<double>* lin, bool linear_start) {
+  const int T = TT > 0 ? TT : p.n_terms;
   const ErrorMapping mapping = p.mapping;
-  const double eps = p.floor[3 * g + c], delta = p.delta[3 * g + c], ceps = map_value(mapping, eps, delta);
-  double e = 0;
-  double gl[kMaxLobeTerms][kMaxLobeTerms] = {}, rl[kMaxLobeTerms] = {};  // fixed-size accumulators
-  for (int s = p.groups[g].first; s < p.groups[g].second; ++s) {
+  const int begin = p.groups[g].first, end = p.groups[g].second;
+  double eps[NC], delta[NC], ceps[NC], ec[NC];
+  for (int k = 0; k < NC; ++k) {
+    eps[k] = p.floor[3 * g + c0 + k];
+    delta[k] = p.delta[3 * g + c0 + k];
+    ceps[k] = map_value(mapping, eps[k], delta[k]);
+    ec[k] = 0;
+  }
+  if (lin) lin->resize(std::size_t(end - begin) * NC * 2);
+  for (int s = begin; s < end; ++s) {
     if (!p.valid[s]) continue;
     const double* b = &basis[std::size_t(s) * T];
-    const double w = p.set->weight[s], gy = p.gy[3 * s + c];
-    double m0, cm, target;
-    if (x) {
-      double m = 0;
-      for (int t = 0; t < T; ++t) m += b[t] * x[t];
-      const double gm = map_value(mapping, m, delta);
-      e += w * (gm - gy) * (gm - gy);
-      if (!G) continue;
-      m0 = m > eps ? m : eps;
-      cm = m > eps ? gm : ceps;
-      target = 0;  // set below
-    } else {
-      if (!G) continue;
-      m0 = std::max(p.y[3 * s + c], eps);
-      cm = std::max(gy, ceps);
-      target = p.y[3 * s + c];
-    }
-    const double inverse_slope = map_inverse_slope(mapping, m0, cm, delta);
-    const double slope = 1.0 / inverse_slope;
-    if (!linear_start) target = m0 + (gy - cm) * inverse_slope;
-    const double v = w * slope * slope;
-    for (int i = 0; i < T; ++i) {
-      const double vb = v * b[i];
-      rl[i] += vb * target;
-      for (int j = 0; j <= i; ++j) gl[i][j] += vb * b[j];
-    }
-  }
-  if (G) {
-    G->resize(T, T);
-    r->resize(T);
-    for (int i = 0; i < T; ++i) {
-      (*r)[i] = rl[i];
-      for (int j = 0; j <= i; ++j) (*G)(i, j) = (*G)(j, i) = gl[i][j];
+    const double w = p.set->weight[s];
+    for (int k = 0; k < NC; ++k) {
+      const int c = c0 + k;
+      const double gy = p.gy[3 * s + c];
+      double m0, cm, target;
+      if (x) {
+        const double* xc = x + k * T;
+        double m = 0;
+        for (int t = 0; t < T; ++t) m += b[t] * xc[t];
+        const double gm = map_value(mapping, m, delta[k]);
+        ec[k] += w * (gm - gy) * (gm - gy);
+        if (!lin) continue;
+        m0 = m > eps[k] ? m : eps[k];
+        cm = m > eps[k] ? gm : ceps[k];
+        target = 0;  // set below
+      } else {
+        if (!lin) continue;
+        m0 = std::max(p.y[3 * s + c], eps[k]);
+        cm = std::max(gy, ceps[k]);
+        target = p.y[3 * s + c];
+      }
+      const double inverse_slope = map_inverse_slope(mapping, m0, cm, delta[k]);
+      const double slope = 1.0 / inverse_slope;
+      if (!linear_start) target = m0 + (gy - cm) * inverse_slope;
+      double* out = &(*lin)[(std::size_t(s - begin) * NC + k) * 2];
+      out[0] = w * slope * slope;
+      out[1] = target;
     }
   }
-  return e;
+  for (int k = 0; k < NC; ++k) e[k] = ec[k];
+}
+
+// The normal equations G[k], r[k] (#T) of each channel from objective_pass_n's linearisation.
+template <int TT, int NC>
+void normal_equations_n(const Prepared& p, const std::vector<double>& basis, int g, const std::vector<double>& lin,
+                        Eigen::MatrixXd* G, Eigen::VectorXd* r) {
+  const int T = TT > 0 ? TT : p.n_terms;
+  const int begin = p.groups[g].first, end = p.groups[g].second;
+  double gl[NC][kMaxLobeTerms][kMaxLobeTerms] = {}, rl[NC][kMaxLobeTerms] = {};  // fixed-size accumulators
+  for (int s = begin; s < end; ++s) {
+    if (!p.valid[s]) continue;
+    const double* b = &basis[std::size_t(s) * T];
+    for (int k = 0; k < NC; ++k) {
+      const double* in = &lin[(std::size_t(s - begin) * NC + k) * 2];
+      const double v = in[0], target = in[1];
+      for (int i = 0; i < T; ++i) {
+        const double vb = v * b[i];
+        rl[k][i] += vb * target;
+        for (int j = 0; j <= i; ++j) gl[k][i][j] += vb * b[j];
+      }
+    }
+  }
+  for (int k = 0; k < NC; ++k) {
+    G[k].resize(T, T);
+    r[k].resize(T);
+    for (int i = 0; i < T; ++i) {
+      r[k][i] = rl[k][i];
+      for (int j = 0; j <= i; ++j) G[k](i, j) = G[k](j, i) = gl[k][i][j];
+    }
+  }
+}
+
+// The objective of channels c0 .. c0 + NC - 1 at x summed in channel order (lin: as objective_pass_n).
+template <int NC>
+double group_objective(const Prepared& p, const std::vector<double>& basis, int g, int c0, const double* x,
+                       std::vector<double>* lin, bool linear_start = false) {
+  double e[NC];
+  with_term_count(
+      p.n_terms, [&](auto tt) { objective_pass_n<decltype(tt)::value, NC>(p, basis, g, c0, x, e, lin, linear_start); });
+  double total = 0;
+  for (int k = 0; k < NC; ++k) total += e[k];
+  return total;
+}
+
+template <int NC>
+void group_equations(const Prepared& p, const std::vector<double>& basis, int g, const std::vector<double>& lin,
+                     Eigen::MatrixXd* G, Eigen::VectorXd* r) {
+  with_term_count(p.n_terms, [&](auto tt) { normal_equations_n<decltype(tt)::value, NC>(p, basis, g, lin, G, r); });
 }
 
 // NNLS, with the Fresnel columns (the last n_bounded) at most `upper` when upper > 0: a simple active
@@ -307,6 +388,7 @@ Eigen::VectorXd bounded_nnls(const Eigen::MatrixXd& G, const Eigen::VectorXd& r,
 }
 
 // Projected Gauss-Newton for one group and channel; returns the objective, colours in x_out (#T).
+// The normal equations at a new point are summed only once it is accepted and the iteration goes on.
 double solve_group_channel(const Prepared& p, const std::vector<double>& basis, int g, int c, int iterations,
                            double* x_out) {
   const int T = p.n_terms;
@@ -318,23 +400,24 @@ double solve_group_channel(const Prepared& p, const std::vector<double>& basis, 
     for (int t = 0; t < T; ++t) x_out[t] = 0;
     return 0;
   }
-  group_pass(p, basis, g, c, nullptr, &G, &r, true);
+  std::vector<double> lin, lin_new;
+  group_objective<1>(p, basis, g, c, nullptr, &lin, true);
+  group_equations<1>(p, basis, g, lin, &G, &r);
   const int n_bounded = p.fresnel_max > 0 ? p.n_lobes : 0;
   Eigen::VectorXd x = bounded_nnls(G, r, n_bounded, p.fresnel_max);
-  // Objective at x and the linearisation there, in one pass.
-  double e = group_pass(p, basis, g, c, x.data(), &G, &r, false);
+  double e = group_objective<1>(p, basis, g, c, x.data(), &lin);
+  group_equations<1>(p, basis, g, lin, &G, &r);
   for (int it = 0; it < iterations && e > 0; ++it) {
     xn = bounded_nnls(G, r, n_bounded, p.fresnel_max);
-    Eigen::MatrixXd Gn(T, T);
-    Eigen::VectorXd rn(T);
     const bool last = it + 1 == iterations;  // the last pass needs the objective only
-    double en = group_pass(p, basis, g, c, xn.data(), last ? nullptr : &Gn, last ? nullptr : &rn, false);
+    std::vector<double>* keep = last ? nullptr : &lin_new;
+    double en = group_objective<1>(p, basis, g, c, xn.data(), keep);
     if (!(en < e)) {  // backtrack along the segment (convex combinations stay non-negative)
       bool improved = false;
       double step = 0.5;
       for (int ls = 0; ls < 5; ++ls, step *= 0.5) {
         xt = x + step * (xn - x);
-        en = group_pass(p, basis, g, c, xt.data(), nullptr, nullptr, false);
+        en = group_objective<1>(p, basis, g, c, xt.data(), keep);
         if (en < e) {
           improved = true;
           break;
@@ -342,14 +425,12 @@ double solve_group_channel(const Prepared& p, const std::vector<double>& basis, 
       }
       if (!improved) break;
       xn = xt;
-      if (!last) en = group_pass(p, basis, g, c, xn.data(), &Gn, &rn, false);
     }
     const double gain = (e - en) / e;
     x = xn;
     e = en;
     if (last || gain < 1e-12) break;
-    G = Gn;
-    r = rn;
+    group_equations<1>(p, basis, g, lin_new, &G, &r);
   }
   for (int t = 0; t < T; ++t) x_out[t] = x[t];
   return e;
@@ -392,34 +473,34 @@ Eigen::VectorXd renderable_step(const Prepared& p, const Eigen::MatrixXd G[3], c
 double solve_group_renderable(const Prepared& p, const std::vector<double>& basis, int g, int iterations,
                               double* x_out) {
   const int T = p.n_terms;
-  Eigen::MatrixXd G[3], Gn[3];
-  Eigen::VectorXd r[3], rn[3];
+  Eigen::MatrixXd G[3];
+  Eigen::VectorXd r[3];
   bool any = false;
   for (int s = p.groups[g].first; s < p.groups[g].second && !any; ++s) any = p.valid[s];
   if (!any) {
     for (int t = 0; t < 3 * T; ++t) x_out[t] = 0;
     return 0;
   }
-  const auto pass = [&](const Eigen::VectorXd& x, Eigen::MatrixXd* Gs, Eigen::VectorXd* rs) {
-    double e = 0;
-    for (int c = 0; c < 3; ++c)
-      e += group_pass(p, basis, g, c, x.data() + c * T, Gs ? &Gs[c] : nullptr, rs ? &rs[c] : nullptr, false);
-    return e;
-  };
-  for (int c = 0; c < 3; ++c) group_pass(p, basis, g, c, nullptr, &G[c], &r[c], true);
+  // The three channels in one sweep; the normal equations at a new point are summed only once it is
+  // accepted and the iteration goes on.
+  std::vector<double> lin, lin_new;
+  group_objective<3>(p, basis, g, 0, nullptr, &lin, true);
+  group_equations<3>(p, basis, g, lin, G, r);
   std::vector<int> active_set;  // the QP's, carried from one Gauss-Newton step to the next
   Eigen::VectorXd x = renderable_step(p, G, r, active_set), xn, xt;
-  double e = pass(x, G, r);
+  double e = group_objective<3>(p, basis, g, 0, x.data(), &lin);
+  group_equations<3>(p, basis, g, lin, G, r);
   for (int it = 0; it < iterations && e > 0; ++it) {
     xn = renderable_step(p, G, r, active_set);
     const bool last = it + 1 == iterations;
-    double en = pass(xn, last ? nullptr : Gn, last ? nullptr : rn);
+    std::vector<double>* keep = last ? nullptr : &lin_new;
+    double en = group_objective<3>(p, basis, g, 0, xn.data(), keep);
     if (!(en < e)) {
       bool improved = false;
       double step = 0.5;
       for (int ls = 0; ls < 5; ++ls, step *= 0.5) {
         xt = x + step * (xn - x);
-        en = pass(xt, nullptr, nullptr);
+        en = group_objective<3>(p, basis, g, 0, xt.data(), keep);
         if (en < e) {
           improved = true;
           break;
@@ -427,16 +508,12 @@ double solve_group_renderable(const Prepared& p, const std::vector<double>& basi
       }
       if (!improved) break;
       xn = xt;
-      if (!last) en = pass(xn, Gn, rn);
     }
     const double gain = (e - en) / e;
     x = xn;
     e = en;
     if (last || gain < 1e-10) break;
-    for (int c = 0; c < 3; ++c) {
-      G[c] = Gn[c];
-      r[c] = rn[c];
-    }
+    group_equations<3>(p, basis, g, lin_new, G, r);
   }
   for (int t = 0; t < 3 * T; ++t) x_out[t] = x[t];
   return e;
