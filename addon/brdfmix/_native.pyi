@@ -320,9 +320,9 @@ def lut_from_sidecar(sidecar_json: str, pixels: typing.Annotated[numpy.typing.Ar
     """
     read_lut on a sidecar's JSON text and the texture's pixels (height, width, 3 or 4) float32, top row first; `name` names the sidecar in errors.
     """
-def lut_model_from_pixels(pixels: typing.Annotated[numpy.typing.ArrayLike, numpy.float32], alphas: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], smith_g: str = 'height_correlated', rows_per_term: typing.SupportsInt | typing.SupportsIndex = 4) -> dict:
+def lut_model_from_pixels(pixels: typing.Annotated[numpy.typing.ArrayLike, numpy.float32], alphas: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], smith_g: str = 'height_correlated', rows_per_term: typing.SupportsInt | typing.SupportsIndex = 4, sheen_sigma: typing.SupportsFloat | typing.SupportsIndex = 0.0, fresnel_ior: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> dict:
     """
-    The model dict of a LUT texture's pixels (height, width, 3 or 4) float32, top row first, with these alphas: one colour per column, FormatError unless every term's rows agree.
+    The model dict of a LUT texture's pixels (height, width, 3 or 4) float32, top row first, with these alphas (and sheen sigma / Fresnel IOR, 0 = none: their terms follow the lobes'): one colour per column, FormatError unless every term's rows agree.
     """
 def make_fit_samples(values: typing.Annotated[numpy.typing.ArrayLike, numpy.float32], valid: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8], n_bins: typing.SupportsInt | typing.SupportsIndex = 32, n_theta_h: typing.SupportsInt | typing.SupportsIndex = 32, n_phi_h: typing.SupportsInt | typing.SupportsIndex = 16) -> FitSamples:
     """

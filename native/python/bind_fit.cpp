@@ -416,15 +416,17 @@ void bind_fit(py::module_& m) {
       "first; `name` names the sidecar in errors.");
   m.def(
       "lut_model_from_pixels",
-      [](const FArray& pixels, const std::vector<double>& alphas, const std::string& smith_g, int rows_per_term) {
+      [](const FArray& pixels, const std::vector<double>& alphas, const std::string& smith_g, int rows_per_term,
+         double sheen_sigma, double fresnel_ior) {
         const Image image = lut_image_from_numpy(pixels);
-        return model_to_dict(
-            lobe_model_from_lut_image(image, alphas, image.width, smith_from_name(smith_g), rows_per_term));
+        return model_to_dict(lobe_model_from_lut_image(image, alphas, image.width, smith_from_name(smith_g),
+                                                       rows_per_term, sheen_sigma, fresnel_ior));
       },
       py::arg("pixels"), py::arg("alphas"), py::arg("smith_g") = "height_correlated",
-      py::arg("rows_per_term") = kLutRowsPerTerm,
+      py::arg("rows_per_term") = kLutRowsPerTerm, py::arg("sheen_sigma") = 0.0, py::arg("fresnel_ior") = 0.0,
       "The model dict of a LUT texture's pixels (height, width, 3 or 4) float32, top row first, with these "
-      "alphas: one colour per column, FormatError unless every term's rows agree.");
+      "alphas (and sheen sigma / Fresnel IOR, 0 = none: their terms follow the lobes'): one colour per column, "
+      "FormatError unless every term's rows agree.");
 }
 
 }  // namespace python

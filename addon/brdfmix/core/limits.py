@@ -29,6 +29,7 @@ RENDER_SAMPLES = (1, 65536)  # samples per pixel of a fidelity render
 CACHED_TABLES = (1, 1024)  # full tables an Atlas keeps in memory (19 MB each)
 NEIGHBORS_MAX = 100000  # n_neighbors / n_components beyond any database's size
 STEP_MIN_DT = (1e-3, 0.5)  # smallest t interval of an adaptive sequence (<= ~1000 steps)
+FRESNEL_IOR = (1.01, 10.0)  # the renderable Fresnel terms' IOR (lobe_model.h kMinFresnelIor .. kMaxFresnelIor); 0 = off
 
 
 def memory_limit():
@@ -95,3 +96,14 @@ def real(name, value, lo=None, hi=None, open_lo=False):
         rng = " and ".join(t for t in (lo_text, hi_text) if t) or "finite"
         raise argument_error(f"{KNOB} must be a finite number {rng}, got {value!r}", name)
     return x
+
+
+def fresnel_ior(name, value):
+    """0.0 (no Fresnel terms) or the IOR in FRESNEL_IOR as a float, else InvalidArgument naming the
+    parameter: the one check of the option wherever it enters (API, recipe, record, panel)."""
+    lo, hi = FRESNEL_IOR
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        x = float(value)
+        if x == 0.0 or lo <= x <= hi:
+            return x
+    raise argument_error(f"{KNOB} must be 0 (no Fresnel terms) or an IOR between {lo} and {hi:g}, got {value!r}", name)

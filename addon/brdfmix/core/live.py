@@ -12,10 +12,18 @@ colours-only refit at the material's alphas (no full table is touched).
     state = update_state(state.recipe, state.record, 0.6, atlas, cache=cache)   # colours-only refit
     pixels = lut_pixels(state.model)                               # (H, W, 4), Blender's row order
 
-The LUT layout is lut.h's: width W (node b at u = (b + 0.5) / W), height (K + 1) * P with term t
-(0 = diffuse, k + 1 = lobe k) in Blender rows [t P, (t + 1) P) counted from the BOTTOM (Blender's
-image.pixels order), i.e. file rows [(K - t) P, (K - t + 1) P) from the top.
-bpy-free: numpy and the native core only."""
+The LUT layout is lut.h's: width W (node b at u = (b + 0.5) / W), height T * P with term t
+(0 = diffuse, k + 1 = lobe k, then the sheen lobe and the K Fresnel terms when the model has them;
+T = n_terms) in Blender rows [t P, (t + 1) P) counted from the BOTTOM (Blender's image.pixels
+order), i.e. file rows [(T - 1 - t) P, (T - t) P) from the top.
+
+Fresnel terms (fresnel_ior > 0, 0 = off): the option of the fit (bridge.fit_material's, renderable)
+that the recipe ("fresnel_ior", absent = off, so older recipes read as off) and the record carry, so
+a refit at a new t, a re-derivation from the recipe and a preset give the same kind of model; the
+LUT then has K more terms and the node group another structure (blender/node_group.py).
+bpy-free: numpy and the native core only. Over 600 lines because the live material is one concept:
+its samples, LUT pixels, recipe and record checks and the create / move / refit steps share these
+helpers, and splitting them would scatter the state a material carries."""
 
 import json
 import os
@@ -27,7 +35,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database, check_route, is_points_recipe
-from .bridge import N_BINS, N_LOBES
+from . import limits
+from .bridge import N_BINS, N_LOBES, fresnel_options
 from .cache import CACHE_FORMAT, ArrayPairCache, content_key
 from .errors import BrdfmixError, BrdfmixIOError, FormatError, InvalidArgument
 from .native import native
@@ -41,36 +50,65 @@ SAMPLES_FORMAT = 1  # on-disk FitSamples (SampleCache): bump when the sample set
 # --------------------------------------------------------------------------------------------------
 # The lookup texture as a pixel array
 # --------------------------------------------------------------------------------------------------
-def lut_size(n_lobes, n_bins, rows_per_term=ROWS_PER_TERM):
+def n_terms(n_lobes, sheen=False, fresnel=False):
+    """The LUT's terms (lut.h): diffuse, K lobes, the sheen lobe and K Fresnel terms when present."""
+    k = int(n_lobes)
+    return k + 1 + (1 if sheen else 0) + (k if fresnel else 0)
+
+
+def lut_size(n_lobes, n_bins, rows_per_term=ROWS_PER_TERM, sheen=False, fresnel=False):
     """(width, height) of the LUT of a model with n_lobes lobes and n_bins colour nodes."""
-    return int(n_bins), (int(n_lobes) + 1) * int(rows_per_term)
+    return int(n_bins), n_terms(n_lobes, sheen, fresnel) * int(rows_per_term)
+
+
+def model_has_sheen(model):
+    return float(model.get("sheen_sigma") or 0.0) > 0
+
+
+def model_fresnel_ior(model):
+    """The model's Fresnel IOR, 0.0 without Fresnel terms."""
+    return float(model.get("fresnel_ior") or 0.0)
 
 
 def lut_pixels(model, rows_per_term=ROWS_PER_TERM):
-    """The LUT of a model dict (diffuse (W, 3), lobes (K, W, 3)) as float32 RGBA pixels (H, W, 4) in
-    Blender's order (row 0 = bottom), alpha 1: what image.pixels.foreach_set takes (flattened)."""
+    """The LUT of a model dict (diffuse (W, 3), lobes (K, W, 3), optionally sheen (W, 3) with
+    sheen_sigma and fresnel (K, W, 3) with fresnel_ior) as float32 RGBA pixels (H, W, 4) in Blender's
+    order (row 0 = bottom), alpha 1: what image.pixels.foreach_set takes (flattened)."""
     diffuse = np.asarray(model["diffuse"], dtype=np.float64)
     lobes = np.asarray(model["lobes"], dtype=np.float64)
     if diffuse.ndim != 2 or diffuse.shape[1] != 3:
         raise InvalidArgument(f"model: diffuse must be (W, 3), got shape {diffuse.shape}")
     if lobes.ndim != 3 or lobes.shape[1:] != diffuse.shape:
         raise InvalidArgument(f"model: lobes must be (K, {diffuse.shape[0]}, 3), got shape {lobes.shape}")
-    terms = np.concatenate([diffuse[None], lobes], axis=0)  # (K + 1, W, 3), term 0 = diffuse
-    rgb = np.repeat(terms, int(rows_per_term), axis=0)  # bottom-up: term t in rows [t P, (t + 1) P)
-    out = np.ones(rgb.shape[:2] + (4,), dtype=np.float32)
-    out[..., :3] = rgb
+    terms = [diffuse[None], lobes]  # lut.h's order, term 0 = diffuse
+    if model_has_sheen(model):
+        sheen = np.asarray(model["sheen"], dtype=np.float64)
+        if sheen.shape != diffuse.shape:
+            raise InvalidArgument(f"model: sheen must be {diffuse.shape}, got shape {sheen.shape}")
+        terms.append(sheen[None])
+    if model_fresnel_ior(model) > 0:
+        fresnel = np.asarray(model["fresnel"], dtype=np.float64)
+        if fresnel.shape != lobes.shape:
+            raise InvalidArgument(f"model: fresnel must be {lobes.shape}, got shape {fresnel.shape}")
+        terms.append(fresnel)
+    p = int(rows_per_term)
+    stacked = np.concatenate(terms, axis=0)  # (T, W, 3)
+    out = np.ones((stacked.shape[0] * p, stacked.shape[1], 4), dtype=np.float32)
+    out[..., :3] = np.repeat(stacked, p, axis=0)  # bottom-up: term t in rows [t P, (t + 1) P)
     return out
 
 
-def model_from_lut_pixels(pixels, alphas, smith_g, rows_per_term=ROWS_PER_TERM):
-    """The model dict a LUT pixel array (H, W, 3 or 4), Blender's row order, encodes with these alphas:
-    decoded by the native LUT reader (lut.h), so FormatError unless the size fits the alphas and
-    every term's rows agree."""
+def model_from_lut_pixels(pixels, alphas, smith_g, rows_per_term=ROWS_PER_TERM, sheen_sigma=0.0, fresnel_ior=0.0):
+    """The model dict a LUT pixel array (H, W, 3 or 4), Blender's row order, encodes with these alphas
+    (and sheen sigma / Fresnel IOR, 0 = none): decoded by the native LUT reader (lut.h), so
+    FormatError unless the size fits them and every term's rows agree."""
     px = np.asarray(pixels, dtype=np.float32)
     if px.ndim != 3:
         raise FormatError(f"LUT image: pixels have shape {px.shape}; expected (height, width, 3 or 4)")
     alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
-    return native.lut_model_from_pixels(px[::-1], alphas.tolist(), str(smith_g), int(rows_per_term))
+    return native.lut_model_from_pixels(
+        px[::-1], alphas.tolist(), str(smith_g), int(rows_per_term), float(sheen_sigma), float(fresnel_ior)
+    )
 
 
 # --------------------------------------------------------------------------------------------------
@@ -240,7 +278,41 @@ def check_recipe(recipe):
             )
     if "route" in recipe:
         check_route(recipe["route"])
+    if "fresnel_ior" in recipe:
+        recipe_fresnel_ior(recipe)
     return recipe
+
+
+def recipe_fresnel_ior(recipe):
+    """The Fresnel IOR a recipe's material is fitted with: 0.0 when it has none (every recipe written
+    before the option existed); InvalidArgument for a bad value."""
+    value = recipe.get("fresnel_ior", 0.0)
+    try:
+        return limits.fresnel_ior("fresnel_ior", value)
+    except InvalidArgument as exc:
+        raise InvalidArgument(
+            f"brdfmix recipe: {exc}; fix the recipe's 'fresnel_ior' or recreate the material"
+        ) from None
+
+
+def with_fresnel(recipe, fresnel_ior):
+    """The recipe with this Fresnel option ('fresnel_ior' present only when on, so a recipe without
+    Fresnel terms is the same bytes as before the option existed)."""
+    out = dict(recipe)
+    ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
+    if ior > 0:
+        out["fresnel_ior"] = ior
+    else:
+        out.pop("fresnel_ior", None)
+    return out
+
+
+def record_fresnel_ior(record):
+    """The Fresnel IOR of the model a record describes (0.0: none; a record from before the option)."""
+    try:
+        return limits.fresnel_ior("fresnel_ior", record.get("fresnel_ior", 0.0))
+    except InvalidArgument as exc:
+        raise InvalidArgument(f"brdfmix model record: {exc}; recreate the material") from None
 
 
 class AtlasRegistry:
@@ -325,16 +397,27 @@ def weights_at(atlas, a, b, t, extrapolate=False, project_outside=False, route="
     return int(simplex), OrderedDict((atlas.names_[int(i)], float(x)) for i, x in zip(idx, w))
 
 
-def fit_blend(atlas, weights, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="height_correlated", alphas=None, cache=None):
+def fit_blend(
+    atlas,
+    weights,
+    n_lobes=N_LOBES,
+    n_bins=N_BINS,
+    smith_g="height_correlated",
+    alphas=None,
+    cache=None,
+    fresnel_ior=0.0,
+):
     """The closure model of the blend {name: w}. alphas None: full fit (alpha search, ~0.7 s);
-    alphas given: colours only at those alphas (~10 ms). -> the fit dict of fit_lobes_from_samples."""
+    alphas given: colours only at those alphas (~10 ms). fresnel_ior > 0 (1.01 .. 10): with
+    Blender-renderable Fresnel terms (bridge.fit_material's). -> the fit dict of fit_lobes_from_samples."""
     cache = cache if cache is not None else SampleCache()
+    terms = fresnel_options(limits.fresnel_ior("fresnel_ior", fresnel_ior))
     samples = cache.combined(atlas, weights, n_bins)
     if alphas is None:
-        return native.fit_lobes_from_samples(samples, n_lobes=int(n_lobes), smith_g=smith_g)
+        return native.fit_lobes_from_samples(samples, n_lobes=int(n_lobes), smith_g=smith_g, **terms)
     alphas = [float(x) for x in np.asarray(alphas, dtype=np.float64).reshape(-1)]
     return native.fit_lobes_from_samples(
-        samples, n_lobes=len(alphas), smith_g=smith_g, initial_alphas=alphas, max_evaluations=0
+        samples, n_lobes=len(alphas), smith_g=smith_g, initial_alphas=alphas, max_evaluations=0, **terms
     )
 
 
@@ -351,6 +434,7 @@ def model_record(model, weights=None, simplex=None, distribution=DISTRIBUTION):
         "smith_g": str(model.get("smith_g", "height_correlated")),
         "distribution": str(distribution),
         "fit_error": None if err is None else float(err),
+        "fresnel_ior": model_fresnel_ior(model),
         "weights": {} if weights is None else {str(n): float(w) for n, w in weights.items()},
         "simplex": [] if simplex is None else ([int(simplex)] if np.isscalar(simplex) else [int(s) for s in simplex]),
     }
@@ -391,11 +475,15 @@ def create_state(
     extrapolate=False,
     cache=None,
     route="segment",
+    fresnel_ior=0.0,
 ):
-    """The material at s(t) on `route`: weights, full fit and recipe."""
+    """The material at s(t) on `route`: weights, full fit (with Fresnel terms of this IOR when > 0)
+    and recipe."""
     simplex, weights = weights_at(atlas, a, b, t, extrapolate, route=route)
-    model = fit_blend(atlas, weights, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith_g, cache=cache)
-    recipe = atlas.recipe(a, b, t, extrapolate=extrapolate, route=route)
+    model = fit_blend(
+        atlas, weights, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith_g, cache=cache, fresnel_ior=fresnel_ior
+    )
+    recipe = with_fresnel(atlas.recipe(a, b, t, extrapolate=extrapolate, route=route), fresnel_ior)
     return LiveState(recipe, model_record(model, weights, simplex), model)
 
 
@@ -417,21 +505,42 @@ def update_state(recipe, record, t, atlas, cache=None, refit_alphas=False, route
     new_recipe = atlas.recipe(
         a, b, t, extrapolate=extrapolate, project_outside=bool(recipe.get("project_outside", False)), route=route
     )
+    new_recipe = with_fresnel(new_recipe, record_fresnel_ior(record))
     return LiveState(new_recipe, model_record(model, weights, simplex, record.get("distribution", DISTRIBUTION)), model)
 
 
-def _refit(atlas, weights, record, cache, refit_alphas):
+def _refit(atlas, weights, record, cache, refit_alphas, fresnel_ior=None):
     """The model of the blend {name: w} at the record's alphas (colours only), or with the alphas
-    searched again (warm-started at them) when refit_alphas."""
+    searched again (warm-started at them) when refit_alphas; with the record's Fresnel terms unless
+    fresnel_ior says otherwise."""
     n_bins = int(record["n_bins"])
     alphas = record["alphas"]
+    ior = record_fresnel_ior(record) if fresnel_ior is None else limits.fresnel_ior("fresnel_ior", fresnel_ior)
     if refit_alphas:
         cache = cache if cache is not None else SampleCache()
         samples = cache.combined(atlas, weights, n_bins)
         return native.fit_lobes_from_samples(
-            samples, n_lobes=len(alphas), smith_g=record["smith_g"], initial_alphas=[float(x) for x in alphas]
+            samples,
+            n_lobes=len(alphas),
+            smith_g=record["smith_g"],
+            initial_alphas=[float(x) for x in alphas],
+            **fresnel_options(ior),
         )
-    return fit_blend(atlas, weights, n_bins=n_bins, smith_g=record["smith_g"], alphas=alphas, cache=cache)
+    return fit_blend(
+        atlas, weights, n_bins=n_bins, smith_g=record["smith_g"], alphas=alphas, cache=cache, fresnel_ior=ior
+    )
+
+
+def refresnel_state(recipe, record, fresnel_ior, atlas, cache=None, refit_alphas=False):
+    """The material of `recipe` (at its t or point weights: the record's blend) with Fresnel terms of
+    this IOR (0: without), fitted at the record's alphas (colours only) unless refit_alphas. The new
+    recipe and record carry the option; the LUT's layout changes when it turns on or off."""
+    check_recipe(recipe)
+    ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
+    weights = OrderedDict((str(n), float(w)) for n, w in record["weights"].items())
+    model = _refit(atlas, weights, record, cache, refit_alphas, fresnel_ior=ior)
+    new_record = model_record(model, weights, record.get("simplex"), record.get("distribution", DISTRIBUTION))
+    return LiveState(with_fresnel(recipe, ior), new_record, model)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -454,11 +563,14 @@ def create_points_state(
     smith_g="height_correlated",
     cache=None,
     project_outside=False,
+    fresnel_ior=0.0,
 ):
     """The material at sum_i w_i p_i: weights, full fit and recipe (Atlas.points_recipe)."""
     simplex, blend = weights_among(atlas, points, weights, project_outside)
-    model = fit_blend(atlas, blend, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith_g, cache=cache)
-    recipe = atlas.points_recipe(points, weights, project_outside=project_outside)
+    model = fit_blend(
+        atlas, blend, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith_g, cache=cache, fresnel_ior=fresnel_ior
+    )
+    recipe = with_fresnel(atlas.points_recipe(points, weights, project_outside=project_outside), fresnel_ior)
     return LiveState(recipe, model_record(model, blend, simplex), model)
 
 
@@ -475,14 +587,18 @@ def update_points_state(recipe, record, weights, atlas, cache=None, refit_alphas
     project_outside = bool(recipe.get("project_outside", False))
     simplex, blend = weights_among(atlas, points, weights, project_outside)
     model = _refit(atlas, blend, record, cache, refit_alphas)
-    new_recipe = atlas.points_recipe(points, weights, project_outside=project_outside)
+    new_recipe = with_fresnel(
+        atlas.points_recipe(points, weights, project_outside=project_outside), record_fresnel_ior(record)
+    )
     return LiveState(new_recipe, model_record(model, blend, simplex, record.get("distribution", DISTRIBUTION)), model)
 
 
 def state_from_recipe(atlas, recipe, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="height_correlated", cache=None):
-    """The material a recipe names, fitted afresh (create_state or create_points_state)."""
+    """The material a recipe names, fitted afresh (create_state or create_points_state), with the
+    Fresnel terms the recipe asks for."""
     check_recipe(recipe)
     ip = recipe["interest_points"]
+    fresnel_ior = recipe_fresnel_ior(recipe)
     if is_points_recipe(recipe):
         return create_points_state(
             atlas,
@@ -493,6 +609,7 @@ def state_from_recipe(atlas, recipe, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="he
             smith_g=smith_g,
             cache=cache,
             project_outside=bool(recipe.get("project_outside", False)),
+            fresnel_ior=fresnel_ior,
         )
     return create_state(
         atlas,
@@ -505,6 +622,7 @@ def state_from_recipe(atlas, recipe, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="he
         extrapolate=bool(recipe.get("extrapolate", False)),
         cache=cache,
         route=recipe.get("route", "segment"),
+        fresnel_ior=fresnel_ior,
     )
 
 

@@ -304,6 +304,13 @@ def check_recipe(recipe, c):
             c.typed(recipe[key], f"recipe.{key}", bool, "true or false")
     if "route" in recipe and recipe["route"] not in ROUTES:
         c.fail("recipe.route", f"must be one of {', '.join(ROUTES)}, got {value_text(recipe['route'])}")
+    if "fresnel_ior" in recipe:  # absent: no Fresnel terms (every recipe before the option)
+        lo, hi = limits.FRESNEL_IOR
+        ior = c.number(recipe["fresnel_ior"], "recipe.fresnel_ior")
+        if not (ior == 0 or lo <= ior <= hi):
+            c.fail(
+                "recipe.fresnel_ior", f"must be 0 (no Fresnel terms) or an IOR in [{lo}, {hi:g}], got {value_text(ior)}"
+            )
 
 
 def check_preset_meta(meta, where):
