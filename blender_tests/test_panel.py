@@ -459,6 +459,24 @@ def test_create_material_assigns_it_and_its_recipe_is_the_panel_state(registered
     assert info["weights"] == pytest.approx(core["weights"])  # the read-outs are the core's blend
 
 
+def test_fresnel_toggle_creates_with_it_and_refits_the_active_material(registered):
+    build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    s = settings()
+    s.t, s.fresnel_ior, s.fresnel = 0.3, 1.6, True
+    obj = mesh_object()
+    assert bpy.ops.brdfmix.create_material() == {"FINISHED"}
+    material = obj.active_material
+    info = api.material_info(material)
+    assert info["model"]["fresnel_ior"] == pytest.approx(1.6) and info["recipe"]["fresnel_ior"] == pytest.approx(1.6)
+    h_on = bpy.data.images[info["lut"]].size[1]
+    s.fresnel = False  # the toggle refits the active material without the terms, at once
+    info = api.material_info(material)
+    assert info["model"]["fresnel_ior"] == 0.0 and "fresnel_ior" not in info["recipe"]
+    assert bpy.data.images[info["lut"]].size[1] < h_on
+    assert props.runtime.live_error == "" and props.runtime.live_status.startswith("Fresnel off applied")
+
+
 def test_dragging_t_coalesces_and_rewrites_the_lut_pixels(registered):
     atlas = build_sync(method="mds", auto=False, n_components=5)
     set_interest_points()

@@ -6,6 +6,7 @@ with `blender --background --python SCRIPT` (no UI, no operators; the add-on's p
     atlas = api.build_atlas(db, method="mds", auto=True)    # clusters + reduced space (seconds)
     mat = api.create_material(atlas, "gold-polished", "red-fabric-velvet", t=0.3)
     api.set_material_t(mat, 0.6)                            # live: LUT pixels rewritten in place
+    api.set_material_fresnel(mat, 1.5)                      # renderable Fresnel terms (0 = off), kept by t
     tri = api.create_material(atlas, points=["gold-polished", "red-fabric-velvet", "blue-plastic-glossy"],
                               weights=[0.5, 0.3, 0.2])      # among three (or more) interest points
     api.set_material_weights(tri, [0.2, 0.3, 0.5])          # live, like set_material_t
@@ -21,7 +22,8 @@ node_group.py) plus custom properties that remember how it was made:
     material["brdfmix_recipe"]  JSON of Atlas.recipe(...) (database identity, atlas parameters,
                                 interest points, t); absent for a model applied without its database
     material["brdfmix_model"]   JSON {"alphas", "roughness", "n_bins", "smith_g", "distribution",
-                                "fit_error", "weights", "simplex"} (the colours are the LUT's pixels)
+                                "fit_error", "fresnel_ior", "weights", "simplex"} (the colours are the
+                                LUT's pixels; fresnel_ior 0 or absent: no Fresnel terms)
     material["brdfmix_lut"]     name of the LUT image (packed: a saved .blend renders on its own)
 
 Read them with material_info(); never edit them by hand. Every function raises brdfmix's errors
@@ -143,6 +145,7 @@ def create_material(
     route: str = "segment",
     points: Sequence[Interest] | None = None,
     weights: Mapping[str, float] | Sequence[float] | None = None,
+    fresnel_ior: float = 0.0,
 ) -> bpy.types.Material:
     """The new material at s(t) = (1 - t) a + t b of `atlas` as a Blender material (route="path": at t
     along the kNN shortest path through the intermediate materials, Atlas.sequence; the recipe keeps it).
@@ -154,9 +157,13 @@ def create_material(
     saved .blend keeps it even before an object uses it.
     Instead of a, b and t: points=[A, B, C, ...] and weights=[u, v, w, ...] (one per point, >= 0,
     normalised to sum to 1) make the material at sum_i w_i p_i (Atlas.create_among); its weights
-    change live with set_material_weights. -> bpy.types.Material"""
+    change live with set_material_weights.
+    fresnel_ior: 0 (default) = none; 1.01 .. 10 = each lobe gets a Fresnel-weighted colour of this IOR
+    that Blender renders exactly (bridge.fit_material's renderable Fresnel terms; docs/FIDELITY.md),
+    kept by every live update; set_material_fresnel changes it later. -> bpy.types.Material"""
     _check_atlas(atlas)
     n_lobes = _check_lobes(n_lobes)
+    fresnel_ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
     if points is not None or weights is not None:
         if a is not None or b is not None or t is not None:
             raise InvalidArgument("create_material: give either a, b and t, or points and weights, not both")
@@ -166,7 +173,7 @@ def create_material(
             raise InvalidArgument("create_material: extrapolate and route apply to a, b and t, not to points")
         pts, w = atlas.interest_points(points, weights)
         state = live.create_points_state(
-            atlas, pts, w, n_lobes=n_lobes, n_bins=N_BINS, smith_g=_smith(), cache=_samples
+            atlas, pts, w, n_lobes=n_lobes, n_bins=N_BINS, smith_g=_smith(), cache=_samples, fresnel_ior=fresnel_ior
         )
         _atlases.register(atlas)
         if name is None:
@@ -185,6 +192,7 @@ def create_material(
         extrapolate=extrapolate,
         cache=_samples,
         route=route,
+        fresnel_ior=fresnel_ior,
     )
     _atlases.register(atlas)
     if name is None:
@@ -195,7 +203,8 @@ def create_material(
 
 def material_from_model(model: Json, name: str, recipe: Json | str | None = None) -> bpy.types.Material:
     """A brdfmix material from a fitted model dict, as core/bridge.py fit_material / read_baked return
-    it (alphas (K,), diffuse (W, 3), lobes (K, W, 3), smith_g, optionally error, weights, simplex).
+    it (alphas (K,), diffuse (W, 3), lobes (K, W, 3), smith_g, optionally error, weights, simplex, and
+    Fresnel terms: fresnel_ior with fresnel (K, W, 3), Blender-renderable).
     recipe: the Atlas.recipe dict (or its JSON) that made the model, so set_material_t works when its
     database is available; None for a preset applied without a database. -> bpy.types.Material"""
     name = _check_name(name)
@@ -223,7 +232,18 @@ def material_from_model(model: Json, name: str, recipe: Json | str | None = None
     }
     if "error" in model or "fit_error" in model:
         full["error"] = model.get("error", model.get("fit_error"))
-    live.lut_pixels(full)  # checks the shapes before anything is created
+    ior = limits.fresnel_ior("material_from_model: fresnel_ior", model.get("fresnel_ior") or 0.0)
+    if ior > 0:
+        full["fresnel_ior"] = ior
+        full["fresnel"] = np.asarray(model.get("fresnel"), dtype=np.float64)
+    pixels = live.lut_pixels(full)  # checks the shapes before anything is created
+    if ior > 0:
+        try:  # the LUT decoder refuses Fresnel terms the node group would not render exactly
+            live.model_from_lut_pixels(pixels, alphas, smith, fresnel_ior=ior)
+        except BrdfmixError as exc:
+            raise InvalidArgument(
+                f"material_from_model: {exc}; fit the model with fresnel_renderable=True (bridge.fit_material's default)"
+            ) from None
     if isinstance(recipe, str):
         try:
             recipe = json.loads(recipe)
@@ -267,7 +287,28 @@ def set_material_t(
     _check_t(t, bool(recipe.get("extrapolate", False)))
     atlas = _atlas_of(material, recipe, atlas)
     state = live.update_state(recipe, record, t, atlas, cache=_samples, refit_alphas=bool(refit_alphas), route=route)
-    _apply_state(material, state, refit_alphas)
+    _apply_state(material, state, record, refit_alphas)
+    return state.info()
+
+
+def set_material_fresnel(
+    material: bpy.types.Material, fresnel_ior: float, atlas: Atlas | None = None, refit_alphas: bool = False
+) -> Json:
+    """Gives a brdfmix material Fresnel terms of this IOR (1.01 .. 10; 0 removes them): its blend is
+    refitted at its roughnesses (colours only, unless refit_alphas), the LUT image resized to the new
+    layout and the node group rebuilt in place (same datablock) when the terms appear, go or change
+    IOR; the recipe and model properties record it, so later t updates and re-derivations keep it.
+    atlas: as set_material_t. -> {t, weights, simplex, fit_error}"""
+    recipe, record = _read(material)
+    ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
+    if recipe is None:
+        raise InvalidArgument(
+            f"material '{material.name}' has no brdfmix recipe (it was applied from a model without its "
+            f"database), so it cannot be refitted with other terms; create it with api.create_material"
+        )
+    atlas = _atlas_of(material, recipe, atlas)
+    state = live.refresnel_state(recipe, record, ior, atlas, cache=_samples, refit_alphas=bool(refit_alphas))
+    _apply_state(material, state, record, refit_alphas)
     return state.info()
 
 
@@ -287,19 +328,48 @@ def _atlas_of(material, recipe, atlas):
     return _atlases.register(atlas)
 
 
-def _apply_state(material, state, refit_alphas):
-    """Writes a refitted state into the material: LUT pixels in place, roughness, properties."""
+def _apply_state(material, state, old_record, refit_alphas):
+    """Writes a refitted state into the material: LUT pixels in place, roughness, properties. When
+    the model's terms differ from old_record's (Fresnel on / off or another IOR) the image is resized
+    and the node group rebuilt in place; a t step that keeps them only writes pixels."""
     image = _lut_image(material)
     pixels = live.lut_pixels(state.model)
-    if tuple(image.size) != (pixels.shape[1], pixels.shape[0]):
-        raise InvalidArgument(
-            f"LUT image '{image.name}' of material '{material.name}' is {tuple(image.size)} pixels, "
-            f"the model needs {(pixels.shape[1], pixels.shape[0])}; recreate the material"
-        )
+    size = (pixels.shape[1], pixels.shape[0])
+    old_ior, new_ior = live.record_fresnel_ior(old_record), live.record_fresnel_ior(state.record)
+    relayout = old_ior != new_ior
+    if tuple(image.size) != size:
+        if not relayout:
+            raise InvalidArgument(
+                f"LUT image '{image.name}' of material '{material.name}' is {tuple(image.size)} pixels, "
+                f"the model needs {size}; recreate the material"
+            )
+        image.scale(*size)
+    group = _node_group(material) if relayout or (refit_alphas and new_ior > 0) else None
+    if (relayout or (refit_alphas and new_ior > 0)) and group is None:
+        raise InvalidArgument(f"material '{material.name}' has no brdfmix node group; recreate the material")
     _write_pixels(image, pixels)
-    if refit_alphas:
+    if group is not None:  # the Principled closures of the Fresnel terms carry IOR and roughness too
+        node_group.rebuild_node_group(
+            group,
+            image,
+            [float(x) for x in state.record["alphas"]],
+            distribution=state.record.get("distribution", live.DISTRIBUTION),
+            fresnel_ior=new_ior,
+        )
+    elif refit_alphas:
         _set_roughness(material, state.record["alphas"])
     _write_properties(material, state.record, state.recipe, image, state.model)
+
+
+def _node_group(material):
+    """The brdfmix node group the material's surface uses, or None."""
+    if material.node_tree is None:
+        return None
+    for node in material.node_tree.nodes:
+        tree = getattr(node, "node_tree", None)
+        if tree is not None and tree.name.startswith(node_group.GROUP_PREFIX):
+            return tree
+    return None
 
 
 def set_material_weights(
@@ -317,7 +387,7 @@ def set_material_weights(
         )
     atlas = _atlas_of(material, recipe, atlas)
     state = live.update_points_state(recipe, record, weights, atlas, cache=_samples, refit_alphas=bool(refit_alphas))
-    _apply_state(material, state, refit_alphas)
+    _apply_state(material, state, record, refit_alphas)
     return state.info()
 
 
@@ -356,13 +426,16 @@ def material_info(material: bpy.types.Material | None) -> Json | None:
 
 def material_model(material: bpy.types.Material) -> Json:
     """The full model dict the material's node group evaluates (alphas, roughness, diffuse (W, 3),
-    lobes (K, W, 3), smith_g), read from its LUT image: bridge.render_model renders it."""
+    lobes (K, W, 3), smith_g, and fresnel_ior, fresnel (K, W, 3) with Fresnel terms), read from its
+    LUT image: bridge.render_model renders it."""
     _, record = _read(material)
     image = _lut_image(material)
     w, h = image.size
     px = np.empty(w * h * 4, dtype=np.float32)
     image.pixels.foreach_get(px)
-    model = live.model_from_lut_pixels(px.reshape(h, w, 4), record["alphas"], record["smith_g"])
+    model = live.model_from_lut_pixels(
+        px.reshape(h, w, 4), record["alphas"], record["smith_g"], fresnel_ior=live.record_fresnel_ior(record)
+    )
     model["error"] = record["fit_error"]
     return model
 
@@ -376,24 +449,34 @@ def create_sequence(
     spheres: bool = False,
     collection: bpy.types.Collection | None = None,
     route: str = "segment",
+    fresnel_ior: float = 0.0,
 ) -> list[bpy.types.Material]:
     """`steps` materials at evenly spaced t from a (t = 0) to b (t = 1), named "NAME 00", "NAME 01", ...
     on `route` ('segment', or 'path': the kNN shortest path through the intermediate materials).
     Each is fitted with its own roughness search. spheres=True also adds a row of UV spheres (one per
     step, 2.5 units apart along x) with those materials, in `collection` (default: a new collection
-    NAME in the active scene). -> [bpy.types.Material]"""
+    NAME in the active scene). fresnel_ior: as create_material. -> [bpy.types.Material]"""
     _check_atlas(atlas)
     name = _check_name(name)
     steps = limits.integer("steps", steps, *limits.STEPS)
     if collection is not None and not isinstance(collection, bpy.types.Collection):
         raise InvalidArgument(f"collection must be a bpy.types.Collection or None, got {type(collection).__name__}")
+    fresnel_ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
     smith = _smith()
     states = []
     for step in atlas.sequence(a, b, steps=steps, route=route):  # every fit before anything is created
-        model = live.fit_blend(atlas, step["weights"], n_lobes=N_LOBES, n_bins=N_BINS, smith_g=smith, cache=_samples)
+        model = live.fit_blend(
+            atlas,
+            step["weights"],
+            n_lobes=N_LOBES,
+            n_bins=N_BINS,
+            smith_g=smith,
+            cache=_samples,
+            fresnel_ior=fresnel_ior,
+        )
         states.append(
             live.LiveState(
-                atlas.recipe(a, b, step["t"], route=route),
+                live.with_fresnel(atlas.recipe(a, b, step["t"], route=route), fresnel_ior),
                 live.model_record(model, step["weights"], step["simplex"]),
                 model,
             )
@@ -572,6 +655,7 @@ def _record(material):
         raise InvalidArgument(
             f"material '{material.name}': its '{MODEL_KEY}' property is not a brdfmix model; recreate the material"
         )
+    live.record_fresnel_ior(record)
     return record
 
 
@@ -666,6 +750,7 @@ def _build_material(name, model, record, recipe):
             image,
             [float(x) for x in record["alphas"]],
             distribution=record.get("distribution", live.DISTRIBUTION),
+            fresnel_ior=live.record_fresnel_ior(record),
         )
         material = node_group.new_material(name, group)
         material.use_fake_user = True  # kept in a saved .blend even before an object uses it

@@ -51,12 +51,27 @@ def build_node_group(name, image, alphas, distribution="GGX", sheen_sigma=0.0, f
     (must be the one the fit used); sheen_sigma > 0: the model's Ashikhmin velvet lobe, built by
     compat.new_velvet_bsdf for this Blender; fresnel_ior > 0: the model's K Fresnel terms (the LUT's
     last K terms), each as a Mix Shader of compat.new_fresnel_principled."""
+    tree = bpy.data.node_groups.new(GROUP_PREFIX + name, "ShaderNodeTree")
+    compat.new_group_socket(tree, "BSDF", "OUTPUT", "NodeSocketShader")
+    _fill(tree, image, alphas, distribution, sheen_sigma, fresnel_ior)
+    return tree
+
+
+def rebuild_node_group(tree, image, alphas, distribution="GGX", sheen_sigma=0.0, fresnel_ior=0.0):
+    """Replaces the nodes of a group made by build_node_group with those of another model layout
+    (lobe count, sheen, Fresnel terms): the same datablock, so every material using it follows; its
+    'BSDF' output stays."""
+    tree.nodes.clear()
+    _fill(tree, image, alphas, distribution, sheen_sigma, fresnel_ior)
+    return tree
+
+
+def _fill(tree, image, alphas, distribution, sheen_sigma, fresnel_ior):
+    """The nodes of build_node_group in an empty tree that has its 'BSDF' output."""
     sheen_sigma = float(sheen_sigma or 0.0)
     fresnel_ior = float(fresnel_ior or 0.0)
     n_lobes = len(alphas)
     n_terms = n_lobes + 1 + (1 if sheen_sigma > 0 else 0) + (n_lobes if fresnel_ior > 0 else 0)
-    tree = bpy.data.node_groups.new(GROUP_PREFIX + name, "ShaderNodeTree")
-    compat.new_group_socket(tree, "BSDF", "OUTPUT", "NodeSocketShader")
     nodes, links = tree.nodes, tree.links
     out = nodes.new("NodeGroupOutput")
     out.location = (1500, 0)
@@ -160,7 +175,6 @@ def build_node_group(name, image, alphas, distribution="GGX", sheen_sigma=0.0, f
         links.new(shader, add.inputs[1])
         total = add.outputs["Shader"]
     links.new(total, out.inputs["BSDF"])
-    return tree
 
 
 def surface_material(name, node_type):

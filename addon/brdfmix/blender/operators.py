@@ -316,10 +316,14 @@ class BRDFMIX_OT_create_material(_CreatesBetweenInterestPoints, bpy.types.Operat
             if len(points) == 3:
                 weights = panel_model.triangle_weights(s.weight_a, s.weight_b)
                 name = s.material_name.strip() or panel_model.points_name(points, weights)
-                material = _api().create_material(atlas, points=list(points), weights=list(weights), name=name)
+                material = _api().create_material(
+                    atlas, points=list(points), weights=list(weights), name=name, fresnel_ior=props.fresnel_setting(s)
+                )
             else:
                 name = s.material_name.strip() or panel_model.material_name(points[0], points[1], s.t)
-                material = _api().create_material(atlas, points[0], points[1], s.t, name=name, route=s.route)
+                material = _api().create_material(
+                    atlas, points[0], points[1], s.t, name=name, route=s.route, fresnel_ior=props.fresnel_setting(s)
+                )
         except Exception as exc:  # noqa: BLE001 (reported)
             self.report({"ERROR"}, f"could not create the material: {describe(exc)}")
             return {"CANCELLED"}
@@ -378,6 +382,7 @@ class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operat
                 name=s.sequence_name.strip() or "transition",
                 spheres=s.spheres,
                 route=s.route,
+                fresnel_ior=props.fresnel_setting(s),
             )
         except Exception as exc:  # noqa: BLE001 (reported)
             self.report({"ERROR"}, f"could not create the sequence: {describe(exc)}")

@@ -338,6 +338,43 @@ def _on_t(self, context):
     lifecycle.add_timer(live_tick, first_interval=0.0)
 
 
+def fresnel_setting(s):
+    """The panel's Fresnel option as the API's fresnel_ior (0 = off)."""
+    return float(s.fresnel_ior) if s.fresnel else 0.0
+
+
+def _on_fresnel(self, context):
+    """The Fresnel toggle / IOR: refits the active brdfmix material with (or without) the terms now
+    (one refit, the node group rebuilt for the new layout); new materials take it at creation."""
+    if runtime.quiet_t:
+        return
+    material = active_brdfmix_material(context)
+    if material is None:
+        return
+    api = _api()
+    info = api.material_info(material)
+    recipe = info["recipe"] if info else None
+    ior = fresnel_setting(self)
+    if recipe is None or float(recipe.get("fresnel_ior", 0.0)) == ior:
+        return  # a material without recipe keeps its model; nothing to change otherwise
+    atlas = runtime.matching_atlas(recipe)
+    if atlas is None:
+        runtime.live_error = (
+            f"the atlas of '{material.name}' is not in this session yet: move t once (that re-derives it), "
+            f"then set Fresnel again"
+        )
+        return
+    start = time.perf_counter()
+    try:
+        api.set_material_fresnel(material, ior, atlas=atlas)
+    except Exception as exc:  # noqa: BLE001 (an update callback cannot report: the panel shows it)
+        runtime.live_error = f"Fresnel of '{material.name}': {exc}"
+        return
+    runtime.live_error = ""
+    what = f"Fresnel IOR {ior:.2f}" if ior > 0 else "Fresnel off"
+    runtime.live_status = f"{what} applied in {1000 * (time.perf_counter() - start):.0f} ms"
+
+
 def _on_triangle(self, context):
     """The triangle's sliders: the same coalesced path as t, for a material of three weighted points."""
     if runtime.quiet_t:
@@ -476,6 +513,24 @@ class BRDFMIX_PG_scene(bpy.types.PropertyGroup):
         update=_on_t,
         description="Position between interest point A (0) and B (1); dragging updates the "
         "active brdfmix material live",
+    )
+    fresnel: BoolProperty(
+        name="Fresnel",
+        default=False,
+        update=_on_fresnel,
+        description="Fit each GGX lobe a second, Fresnel-weighted colour (IOR beside) that Blender renders "
+        "exactly: brighter grazing reflections, closer to the measurement on most materials (docs/FIDELITY.md). "
+        "New materials get it; toggling refits the active brdfmix material",
+    )
+    fresnel_ior: FloatProperty(
+        name="IOR",
+        default=1.5,
+        min=1.01,
+        max=10.0,
+        soft_max=3.0,
+        precision=2,
+        update=_on_fresnel,
+        description="Index of refraction of the Fresnel terms (with Fresnel on)",
     )
     material_name: StringProperty(name="Name", description="Name of the new material (empty: from A, B and t)")
     route: EnumProperty(
