@@ -19,9 +19,10 @@ for script in native/bench/bench_*.py; do
   case "$script" in
     *bench_clustering.py) "$ROOT/.venv/bin/python" "$script" "${clustering_args[@]}" ;;
     *bench_instant.py) "$ROOT/.venv/bin/python" "$script" "${instant_args[@]}" ;;
-    # Runs inside Blender (Debian's 3.4): the live t update of a material, t change -> LUT pixels.
-    *bench_live_t.py) BRDFMIX_SITE="$BRDFMIX_BLENDER_SITE" blender -b --factory-startup --python-exit-code 1 \
-        --python "$script" 2>/dev/null | grep -v '^Blender quit' ;;
+    # Run inside Blender (Debian's 3.4): the live t update of a material, t change -> LUT pixels, and
+    # the live refit's CPU time with the renderable Fresnel terms against without (Fresnel / plain).
+    *bench_live_t.py | *bench_live_fresnel.py) BRDFMIX_SITE="$BRDFMIX_BLENDER_SITE" blender -b --factory-startup \
+        --python-exit-code 1 --python "$script" 2>/dev/null | grep -v '^Blender quit' ;;
     *) "$ROOT/.venv/bin/python" "$script" ;;
   esac
 done
