@@ -64,6 +64,7 @@ def test_state_record_and_recipe_carry_fresnel_through_json_and_a_t_step(atlas):
         max_evaluations=0,
         fresnel_ior=IOR,
         fresnel_renderable=True,
+        fresnel_exportable=True,
     )
     for key in ("diffuse", "lobes", "fresnel"):
         np.testing.assert_array_equal(moved.model[key], want[key])
@@ -96,6 +97,34 @@ def test_points_state_carries_fresnel(atlas):
     assert moved.recipe["fresnel_ior"] == IOR and moved.model["fresnel_ior"] == IOR
 
 
+def test_live_fresnel_models_are_what_materialx_exports(atlas):
+    """The panel's Export MaterialX takes the material the panel shows: every live Fresnel model meets
+    the split of core/mtlx.py (c_k >= F0/(1 - F0) c_fk, checked here with F0 from its closed form),
+    where the merely renderable fit of the same blend breaks it."""
+    from brdfmix.core import mtlx
+
+    cache = live.SampleCache()
+    r = ((IOR - 1) / (IOR + 1)) ** 2 / (1 - ((IOR - 1) / (IOR + 1)) ** 2)
+    state = live.create_state(atlas, A, B, 0.0, n_bins=16, cache=cache, fresnel_ior=IOR)
+    broken = 0
+    for t in (0.0, 0.3, 0.7, 1.0):
+        moved = live.update_state(state.recipe, state.record, t, atlas, cache=cache)
+        model = moved.model
+        assert (np.asarray(model["lobes"]) - r * np.asarray(model["fresnel"])).min() >= -1e-9, t
+        assert mtlx.fresnel_split(model)[0] == IOR
+        renderable = native.fit_lobes_from_samples(
+            cache.combined(atlas, moved.record["weights"], 16),
+            n_lobes=live.N_LOBES,
+            smith_g=moved.record["smith_g"],
+            initial_alphas=state.record["alphas"],
+            max_evaluations=0,
+            fresnel_ior=IOR,
+            fresnel_renderable=True,
+        )
+        broken += (np.asarray(renderable["lobes"]) - r * np.asarray(renderable["fresnel"])).min() < -1e-6
+    assert broken > 0  # the constraint is doing something on this pair
+
+
 # --------------------------------------------------------------------------------------------------
 # Re-derivation: recipe and preset against bridge.fit_material on the blended table
 # --------------------------------------------------------------------------------------------------
@@ -110,7 +139,7 @@ def test_recipe_with_fresnel_rederives_bridge_fit_material_of_the_blend(atlas, d
         got = live.state_from_recipe(atlas, recipe, n_bins=16, smith_g="separable", cache=cache)
         _, weights = live.weights_at(atlas, A, B, t)
         weights = {n: w for n, w in weights.items() if w > 0}
-        want = bridge.fit_material(*numpy_blend(db, weights), n_bins=16, smith_g="separable", fresnel_ior=IOR)
+        want = bridge.fit_material(*numpy_blend(db, weights), n_bins=16, smith_g="separable", fresnel_ior=IOR, fresnel_exportable=True)
         assert got.model["fresnel_ior"] == want["fresnel_ior"] == IOR
         np.testing.assert_allclose(got.model["alphas"], want["alphas"], rtol=rtol)
         scale = colour_scale(want)
@@ -129,7 +158,7 @@ def test_preset_with_fresnel_rederives_and_verifies(atlas, db, tmp_path):
     loaded = presets.load_preset(preset.path)
     assert loaded.meta["recipe"]["fresnel_ior"] == IOR
     baked = loaded.model("separable")  # the EXR (float32) and its sidecar
-    want = bridge.fit_material(*db.table(A), n_bins=16, smith_g="separable", fresnel_ior=IOR)
+    want = bridge.fit_material(*db.table(A), n_bins=16, smith_g="separable", fresnel_ior=IOR, fresnel_exportable=True)
     assert baked["fresnel_ior"] == IOR
     np.testing.assert_allclose(baked["alphas"], want["alphas"], rtol=1e-12)
     scale = colour_scale(want)

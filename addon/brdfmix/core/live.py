@@ -409,9 +409,10 @@ def fit_blend(
 ):
     """The closure model of the blend {name: w}. alphas None: full fit (alpha search, ~0.7 s);
     alphas given: colours only at those alphas (~10 ms). fresnel_ior > 0 (1.01 .. 10): with
-    Blender-renderable Fresnel terms (bridge.fit_material's). -> the fit dict of fit_lobes_from_samples."""
+    Fresnel terms that Blender renders and MaterialX exports exactly (bridge.fit_material's with
+    fresnel_exportable=True, so the panel's Export MaterialX takes what the panel shows). -> the fit dict of fit_lobes_from_samples."""
     cache = cache if cache is not None else SampleCache()
-    terms = fresnel_options(limits.fresnel_ior("fresnel_ior", fresnel_ior))
+    terms = fresnel_options(limits.fresnel_ior("fresnel_ior", fresnel_ior), fresnel_exportable=True)
     samples = cache.combined(atlas, weights, n_bins)
     if alphas is None:
         return native.fit_lobes_from_samples(samples, n_lobes=int(n_lobes), smith_g=smith_g, **terms)
@@ -524,7 +525,7 @@ def _refit(atlas, weights, record, cache, refit_alphas, fresnel_ior=None):
             n_lobes=len(alphas),
             smith_g=record["smith_g"],
             initial_alphas=[float(x) for x in alphas],
-            **fresnel_options(ior),
+            **fresnel_options(ior, fresnel_exportable=True),
         )
     return fit_blend(
         atlas, weights, n_bins=n_bins, smith_g=record["smith_g"], alphas=alphas, cache=cache, fresnel_ior=ior
