@@ -139,7 +139,9 @@ def test_recipe_with_fresnel_rederives_bridge_fit_material_of_the_blend(atlas, d
         got = live.state_from_recipe(atlas, recipe, n_bins=16, smith_g="separable", cache=cache)
         _, weights = live.weights_at(atlas, A, B, t)
         weights = {n: w for n, w in weights.items() if w > 0}
-        want = bridge.fit_material(*numpy_blend(db, weights), n_bins=16, smith_g="separable", fresnel_ior=IOR, fresnel_exportable=True)
+        want = bridge.fit_material(
+            *numpy_blend(db, weights), n_bins=16, smith_g="separable", fresnel_ior=IOR, fresnel_exportable=True
+        )
         assert got.model["fresnel_ior"] == want["fresnel_ior"] == IOR
         np.testing.assert_allclose(got.model["alphas"], want["alphas"], rtol=rtol)
         scale = colour_scale(want)

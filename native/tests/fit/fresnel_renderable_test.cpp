@@ -200,8 +200,7 @@ double split_violation(const LobeModel& m) {
   double worst = -1;
   for (int k = 0; k < m.n_lobes; ++k)
     for (int b = 0; b < m.n_bins; ++b)
-      for (int c = 0; c < 3; ++c)
-        worst = std::max(worst, r * m.term(m.fresnel_term(k), b)[c] - m.term(1 + k, b)[c]);
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, r * m.term(m.fresnel_term(k), b)[c] - m.term(1 + k, b)[c]);
   return worst;
 }
 }  // namespace
