@@ -145,3 +145,34 @@ def test_bad_fresnel_ior_leaves_the_material_alone(atlas):
     np.testing.assert_array_equal(lut(material), before)
     assert "never" not in bpy.data.materials
     assert_layout(material, fresnel=False)
+
+
+def test_a_live_fresnel_material_exports_to_materialx(atlas, tmp_path):
+    """What the panel shows is what Export MaterialX writes: the live Fresnel fit is the exportable one,
+    so the document carries one dielectric_bsdf per lobe and its LUT is the material's own."""
+    material = api.create_material(atlas, A, B, 0.4, name="live mtlx", fresnel_ior=IOR)
+    path = tmp_path / "live.mtlx"
+    try:
+        import MaterialX as mx
+    except ImportError:  # Debian's Blender 3.4: no 'materialx' in its Python; the error says what to install
+        from brdfmix.core import mtlx
+
+        with pytest.raises(mtlx.MissingPackage, match="needs the Python package 'materialx'"):
+            api.export_materialx(material, path)
+        assert not path.exists()
+        return
+    api.export_materialx(material, path)
+    doc = mx.createDocument()
+    mx.readFromXmlFile(doc, str(path))
+    library = mx.createDocument()
+    mx.loadLibraries(mx.getDefaultDataLibraryFolders(), mx.getDefaultDataSearchPath(), library)
+    doc.setDataLibrary(library)
+    assert doc.validate()[0]
+    own = mx.createDocument()  # without the standard library's node graphs
+    mx.readFromXmlFile(own, str(path))
+    dielectric = [n for g in own.getNodeGraphs() for n in g.getNodes() if n.getCategory() == "dielectric_bsdf"]
+    assert len(dielectric) == live.N_LOBES
+    baked = bridge.read_baked(tmp_path / "live.exr", tmp_path / "live.json")
+    shown = api.material_model(material)
+    assert baked["fresnel_ior"] == IOR
+    np.testing.assert_allclose(baked["fresnel"], shown["fresnel"], rtol=1e-6, atol=1e-7)
