@@ -273,12 +273,7 @@ def set_material_t(
     long as build_atlas). refit_alphas=True also searches the roughnesses again (~0.5 s) and updates
     the node group's Glossy roughness. route: 'segment' | 'path' to move on (None: the material's
     own, from its recipe). -> {t, weights, simplex, fit_error}"""
-    recipe, record = _read(material)
-    if recipe is None:
-        raise InvalidArgument(
-            f"material '{material.name}' has no brdfmix recipe (it was applied from a model "
-            f"without its database), so t cannot change; create it with api.create_material"
-        )
+    recipe, record = _read_refittable(material, "t cannot change")
     if is_points_recipe(recipe):
         raise InvalidArgument(
             f"material '{material.name}' is made of weighted interest points, not t between two: "
@@ -299,13 +294,8 @@ def set_material_fresnel(
     layout and the node group rebuilt in place (same datablock) when the terms appear, go or change
     IOR; the recipe and model properties record it, so later t updates and re-derivations keep it.
     atlas: as set_material_t. -> {t, weights, simplex, fit_error}"""
-    recipe, record = _read(material)
     ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
-    if recipe is None:
-        raise InvalidArgument(
-            f"material '{material.name}' has no brdfmix recipe (it was applied from a model without its "
-            f"database), so it cannot be refitted with other terms; create it with api.create_material"
-        )
+    recipe, record = _read_refittable(material, "it cannot be refitted with other terms")
     atlas = _atlas_of(material, recipe, atlas)
     state = live.refresnel_state(recipe, record, ior, atlas, cache=_samples, refit_alphas=bool(refit_alphas))
     _apply_state(material, state, record, refit_alphas)
@@ -379,12 +369,7 @@ def set_material_weights(
     to new weights of the same points (one per point, in the recipe's order; >= 0, normalised), live
     as set_material_t moves a material along t. atlas, refit_alphas: as set_material_t.
     -> {point_weights, weights, simplex, fit_error}"""
-    recipe, record = _read(material)
-    if recipe is None:
-        raise InvalidArgument(
-            f"material '{material.name}' has no brdfmix recipe (it was applied from a model "
-            f"without its database), so its weights cannot change; create it with api.create_material"
-        )
+    recipe, record = _read_refittable(material, "its weights cannot change")
     atlas = _atlas_of(material, recipe, atlas)
     state = live.update_points_state(recipe, record, weights, atlas, cache=_samples, refit_alphas=bool(refit_alphas))
     _apply_state(material, state, record, refit_alphas)
@@ -671,6 +656,18 @@ def _read(material):
         )
     recipe = _json_property(material, RECIPE_KEY, "JSON")
     return (None if recipe is None else live.check_recipe(recipe)), record
+
+
+def _read_refittable(material, so_what):
+    """(recipe, record) of a material live updates can refit; refuses one without a recipe (applied
+    from a bare model), saying `so_what` cannot happen."""
+    recipe, record = _read(material)
+    if recipe is None:
+        raise InvalidArgument(
+            f"material '{material.name}' has no brdfmix recipe (it was applied from a model without its "
+            f"database), so {so_what}; create it with api.create_material"
+        )
+    return recipe, record
 
 
 def _json_property(material, key, what):
