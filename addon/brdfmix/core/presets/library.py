@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import limits, live
 from ..errors import KNOB, FormatError, InvalidArgument, argument_error
 from .derive import Deriver
 from .format import DEFAULT_FIT, RECIPES_FORMAT, RECIPES_VERSION, SMITH_VARIANTS, THUMBNAIL_SIZE, slug
@@ -23,6 +24,7 @@ def read_recipes(source):
          "atlas": {Atlas keywords, e.g. "method": "mds", "auto": true},      (default: Atlas defaults)
          "fit": {"n_lobes": 3, "n_bins": 32},                                (default as shown)
          "smith_g": ["height_correlated", "separable"],                     (bakes per preset)
+         "fresnel_ior": 0,                  Fresnel terms for every preset: 0 (none) or an IOR 1.01..10
          "thumbnail_size": 96,
          "presets": [
             {"name", "category", "tags", "description", "material": NAME},   one database material
@@ -30,7 +32,8 @@ def read_recipes(source):
             {"name", ..., "a": INTEREST, "b": INTEREST, "steps": 5},         a transition: `steps`
                                                                              presets "NAME 1/5".."NAME 5/5"
             {"name", ..., "points": [INTEREST, ...], "weights": [u, ...]}]}  among 2+ interest points
-    INTEREST is a material name or {name: weight}."""
+    INTEREST is a material name or {name: weight}. A preset's own "fresnel_ior" overrides the file's:
+    its recipe then carries it, as the add-on's Fresnel option writes it (live.with_fresnel)."""
     where = "recipes"
     if not isinstance(source, dict):
         where = f"recipes file '{source}'"
@@ -64,10 +67,20 @@ def read_recipes(source):
             )
         if "steps" in e and (not isinstance(e["steps"], int) or e["steps"] < 2):
             raise FormatError(f"{where}: preset {k} ('{e['name']}'): steps must be an integer >= 2")
+        if "fresnel_ior" in e:
+            _fresnel_ior(e["fresnel_ior"], f"{where}: preset {k} ('{e['name']}')")
+    _fresnel_ior(source.get("fresnel_ior", 0.0), where)
     for s in source.get("smith_g", SMITH_VARIANTS):
         if s not in SMITH_VARIANTS:
             raise FormatError(f"{where}: unknown smith_g '{s}' (known: {', '.join(SMITH_VARIANTS)})")
     return source
+
+
+def _fresnel_ior(value, where):
+    try:
+        return limits.fresnel_ior("fresnel_ior", value)
+    except InvalidArgument as exc:
+        raise FormatError(f"{where}: {exc}") from None
 
 
 def expand_recipes(recipes):
@@ -134,6 +147,7 @@ def build_library(database, recipes, out_dir, overwrite=False, progress=None):
                     atlas.interest(a)  # raises the unknown-name error with a suggestion
                 b = _nearest_other(atlas, a)
             recipe = atlas.recipe(a, b, t)
+        recipe = live.with_fresnel(recipe, entry.get("fresnel_ior", recipes.get("fresnel_ior", 0.0)))
         models, weights, simplex = deriver.models(recipe, fit, variants)  # building IS re-deriving
         done.append(
             write_preset(
