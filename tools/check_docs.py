@@ -138,8 +138,9 @@ def _fences(text, name):
         if m:
             fence, info = m.group(2), m.group(3).strip()
             start, body, i = i + 1, [], i + 1
+            indent = len(m.group(1))  # a fence inside a list item: its lines lose that indent (CommonMark)
             while i < len(lines) and not lines[i].strip().startswith(fence):
-                body.append(lines[i])
+                body.append(lines[i][min(indent, len(lines[i]) - len(lines[i].lstrip(" "))) :])
                 i += 1
             if i == len(lines):
                 raise DocError(f"{name}:{start}: code block is not closed")
