@@ -12,11 +12,24 @@ import pytest
 import brdfmix
 from brdfmix.core import bridge, live, presets
 from brdfmix.core.atlas import Atlas
+from brdfmix.core.errors import FormatError
 from brdfmix.core.native import native
 
 PARAMS = dict(method="mds", auto=False, n_components=5, n_neighbors=10, n_clusters=8)
 IOR = 1.5
 A, B = "gold-satin", "red-rubber"
+
+
+# A recipes file for presets.build_library (core/presets/library.py read_recipes)
+PRESET_RECIPES = {
+    "format": "brdfmix-recipes",
+    "version": 1,
+    "atlas": {"method": "mds", "auto": True},
+    "presets": [
+        {"name": "Satin Gold", "material": A, "category": "metals"},
+        {"name": "Gold Rubber", "a": A, "b": B, "t": 0.4, "category": "blends"},
+    ],
+}
 
 
 @pytest.fixture(scope="module")
@@ -226,3 +239,48 @@ def test_preset_json_with_a_bad_fresnel_ior_is_refused(atlas, db, tmp_path, bad)
     expected = "recipe.fresnel_ior" if not (isinstance(bad, float) and math.isnan(bad)) else "NaN|recipe.fresnel_ior"
     with pytest.raises(brdfmix.FormatError, match=expected):
         presets.load_preset(preset.path)
+
+
+@pytest.mark.parametrize(
+    "recipes, words",
+    [
+        ({"fresnel_ior": 11.0}, "recipes: fresnel_ior must be 0"),
+        ({"presets": [{"name": "x", "material": A, "fresnel_ior": 0.5}]}, r"preset 0 \('x'\): fresnel_ior must be 0"),
+        ({"presets": [{"name": "x", "material": A, "fresnel_ior": "1.5"}]}, "fresnel_ior must be 0"),
+        ({"presets": [{"name": "x", "material": A, "fresnel_ior": float("nan")}]}, "fresnel_ior must be 0"),
+    ],
+)
+def test_bad_fresnel_ior_in_a_recipes_file_is_refused(recipes, words):
+    with pytest.raises(FormatError, match=words):
+        presets.read_recipes(dict(PRESET_RECIPES, **recipes))
+
+
+def test_recipes_ask_for_fresnel_terms_per_file_and_per_preset(db, tmp_path):
+    """A recipes file's fresnel_ior (0 = none) reaches every preset, a preset's own overrides it, and
+    the preset is what the add-on's Fresnel option makes: its recipe carries the IOR, its LUTs the K
+    Fresnel terms, and re-deriving it from the database gives the same bytes."""
+    recipes = dict(
+        PRESET_RECIPES,
+        fresnel_ior=1.5,
+        presets=[
+            dict(PRESET_RECIPES["presets"][1]),  # the file's 1.5
+            dict(PRESET_RECIPES["presets"][0], fresnel_ior=0),  # its own: none
+            dict(PRESET_RECIPES["presets"][1], name="Gold Rubber 1.3", fresnel_ior=1.3),
+        ],
+    )
+    built = presets.build_library(db, recipes, tmp_path)
+    assert [p.recipe.get("fresnel_ior") for p in built] == [1.5, None, 1.3]
+    for p, ior in zip(built, (1.5, 0.0, 1.3)):
+        for smith in p.smith_variants:
+            model = p.model(smith)
+            assert float(model.get("fresnel_ior") or 0.0) == ior
+            assert ("fresnel" in model) == (ior > 0)
+            if ior > 0:
+                assert np.asarray(model["fresnel"]).shape == np.asarray(model["lobes"]).shape
+                assert np.asarray(model["fresnel"]).max() > 0
+    plain = presets.build_library(db, dict(PRESET_RECIPES, presets=[PRESET_RECIPES["presets"][1]]), tmp_path / "plain")[
+        0
+    ]
+    assert "fresnel_ior" not in plain.recipe and "fresnel" not in plain.model()
+    check = presets.verify(built[0], db)
+    assert check.identical and check.matches, check.files

@@ -350,48 +350,11 @@ def test_search_matches_name_tags_and_category(library):
         ({"name": "x", "points": "gold-satin", "weights": [1]}, "'points' is a list of interest points"),
         ({"name": "x", "points": ["gold-satin", "nylon"]}, "with a list 'weights'"),
         ({"name": "x", "points": ["gold-satin", "nylon"], "weights": [1, 1], "a": "x"}, "without 'a' and 'b'"),
-        ({"name": "x", "material": "gold-satin", "fresnel_ior": 0.5}, r"preset 0 \('x'\): fresnel_ior must be 0"),
-        ({"name": "x", "material": "gold-satin", "fresnel_ior": "1.5"}, "fresnel_ior must be 0"),
-        ({"name": "x", "material": "gold-satin", "fresnel_ior": float("nan")}, "fresnel_ior must be 0"),
     ],
 )
 def test_bad_recipes_are_refused(entry, words):
     with pytest.raises(FormatError, match=words):
         presets.read_recipes(dict(RECIPES, presets=[entry]))
-
-
-def test_bad_file_wide_fresnel_ior_is_refused():
-    with pytest.raises(FormatError, match="recipes: fresnel_ior must be 0"):
-        presets.read_recipes(dict(RECIPES, fresnel_ior=11.0))
-
-
-def test_recipes_ask_for_fresnel_terms_per_file_and_per_preset(db, tmp_path):
-    """A recipes file's fresnel_ior (0 = none) reaches every preset, a preset's own overrides it, and
-    the preset is what the add-on's Fresnel option makes: its recipe carries the IOR, its LUTs the K
-    Fresnel terms, and re-deriving it from the database gives the same bytes."""
-    recipes = dict(
-        RECIPES,
-        fresnel_ior=1.5,
-        presets=[
-            dict(RECIPES["presets"][1]),  # the file's 1.5
-            dict(RECIPES["presets"][0], fresnel_ior=0),  # its own: none
-            dict(RECIPES["presets"][1], name="Gold Velvet 1.3", fresnel_ior=1.3),
-        ],
-    )
-    built = presets.build_library(db, recipes, tmp_path)
-    assert [p.recipe.get("fresnel_ior") for p in built] == [1.5, None, 1.3]
-    for p, ior in zip(built, (1.5, 0.0, 1.3)):
-        for smith in p.smith_variants:
-            model = p.model(smith)
-            assert float(model.get("fresnel_ior") or 0.0) == ior
-            assert ("fresnel" in model) == (ior > 0)
-            if ior > 0:
-                assert np.asarray(model["fresnel"]).shape == np.asarray(model["lobes"]).shape
-                assert np.asarray(model["fresnel"]).max() > 0
-    plain = presets.build_library(db, dict(RECIPES, presets=[RECIPES["presets"][1]]), tmp_path / "plain")[0]
-    assert "fresnel_ior" not in plain.recipe and "fresnel" not in plain.model()
-    check = presets.verify(built[0], db)
-    assert check.identical and check.matches, check.files
 
 
 def test_unknown_material_in_recipes_suggests_the_closest(db, tmp_path):
