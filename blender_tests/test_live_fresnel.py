@@ -16,6 +16,7 @@ import bpy
 from brdfmix.blender import api, node_group, render_scene
 from brdfmix.core import bridge, live
 import measure
+from test_api import lut
 from test_fitted_material import _compare
 
 SIZE = 64
@@ -67,14 +68,6 @@ def assert_layout(material, fresnel):
     assert vs == want_vs
     image = bpy.data.images[material["brdfmix_lut"]]
     assert tuple(image.size) == live.lut_size(live.N_LOBES, live.N_BINS, fresnel=fresnel)
-
-
-def lut(material):
-    image = bpy.data.images[material["brdfmix_lut"]]
-    w, h = image.size
-    px = np.empty(w * h * 4, dtype=np.float32)
-    image.pixels.foreach_get(px)
-    return px.reshape(h, w, 4)
 
 
 def render(material):
