@@ -397,6 +397,26 @@ Eigen::VectorXd bounded_nnls(const Eigen::MatrixXd& G, const Eigen::VectorXd& r,
   return x;
 }
 
+// The step from x (objective e) to the solver's point xn, backtracking along the segment when xn is
+// no better (convex combinations stay non-negative and feasible). false: no point of 5 halvings lowers
+// the objective. Else xn is the accepted point and en its objective (xt is scratch).
+template <int NC>
+bool accept_step(const Prepared& p, const std::vector<double>& basis, int g, int c0, std::vector<double>* keep,
+                 const Eigen::VectorXd& x, double e, Eigen::VectorXd& xn, Eigen::VectorXd& xt, double& en) {
+  en = group_objective<NC>(p, basis, g, c0, xn.data(), keep);
+  if (en < e) return true;
+  double step = 0.5;
+  for (int ls = 0; ls < 5; ++ls, step *= 0.5) {
+    xt = x + step * (xn - x);
+    en = group_objective<NC>(p, basis, g, c0, xt.data(), keep);
+    if (en < e) {
+      xn = xt;
+      return true;
+    }
+  }
+  return false;
+}
+
 // Projected Gauss-Newton for one group and channel; returns the objective, colours in x_out (#T).
 // The normal equations at a new point are summed only once it is accepted and the iteration goes on.
 double solve_group_channel(const Prepared& p, const std::vector<double>& basis, int g, int c, int iterations,
@@ -421,21 +441,8 @@ double solve_group_channel(const Prepared& p, const std::vector<double>& basis, 
     xn = bounded_nnls(G, r, n_bounded, p.fresnel_max);
     const bool last = it + 1 == iterations;  // the last pass needs the objective only
     std::vector<double>* keep = last ? nullptr : &lin_new;
-    double en = group_objective<1>(p, basis, g, c, xn.data(), keep);
-    if (!(en < e)) {  // backtrack along the segment (convex combinations stay non-negative)
-      bool improved = false;
-      double step = 0.5;
-      for (int ls = 0; ls < 5; ++ls, step *= 0.5) {
-        xt = x + step * (xn - x);
-        en = group_objective<1>(p, basis, g, c, xt.data(), keep);
-        if (en < e) {
-          improved = true;
-          break;
-        }
-      }
-      if (!improved) break;
-      xn = xt;
-    }
+    double en = 0;
+    if (!accept_step<1>(p, basis, g, c, keep, x, e, xn, xt, en)) break;
     const double gain = (e - en) / e;
     x = xn;
     e = en;
@@ -507,21 +514,8 @@ double solve_group_renderable(const Prepared& p, const std::vector<double>& basi
     xn = renderable_step(p, G, r, active_set);
     const bool last = it + 1 == iterations;
     std::vector<double>* keep = last ? nullptr : &lin_new;
-    double en = group_objective<3>(p, basis, g, 0, xn.data(), keep);
-    if (!(en < e)) {
-      bool improved = false;
-      double step = 0.5;
-      for (int ls = 0; ls < 5; ++ls, step *= 0.5) {
-        xt = x + step * (xn - x);
-        en = group_objective<3>(p, basis, g, 0, xt.data(), keep);
-        if (en < e) {
-          improved = true;
-          break;
-        }
-      }
-      if (!improved) break;
-      xn = xt;
-    }
+    double en = 0;
+    if (!accept_step<3>(p, basis, g, 0, keep, x, e, xn, xt, en)) break;
     const double gain = (e - en) / e;
     x = xn;
     e = en;
