@@ -13,7 +13,8 @@ fitted within what one Principled closure per lobe renders, FitOptions::fresnel_
 (renderable, and also within MaterialX's Schlick + dielectric split, FitOptions::fresnel_exportable), fresnel_max1 (the Fresnel colours
 fitted with the bound 1, FitOptions::fresnel_max; with _principled, projected as below), fresnel_clip (the Fresnel fit with its
 colours clipped to 1, no refit) and fresnel_principled (clipped, and the plain lobe colour raised to what a
-Principled closure mix(C, 1, S) with C = 1 - c_f / max c_f adds). The protocol is sheen_experiment.py's.
+Principled closure mix(C, 1, S) with C = 1 - c_f / max c_f adds). ggx_tdwP and fresnel_exportable_tdwP weight the
+objective by clamp(sin(2 theta_d), 0.1, 1)^(-P) (FitOptions::theta_d_weight_power). The protocol is sheen_experiment.py's.
 
 Prints one line per material and variant, then the median table of docs/FIDELITY.md. The live refit
 time is the CPU time of a warm refit from cached samples (alphas and the sheen sigma kept), as "Choosing the
@@ -37,6 +38,20 @@ ALL_VARIANTS = {
     "retro_fresnel": {"retro": True, "fresnel_ior": 1.5},
     "fresnel_renderable": {"fresnel_ior": 1.5, "fresnel_renderable": True},
     "fresnel_exportable": {"fresnel_ior": 1.5, "fresnel_renderable": True, "fresnel_exportable": True},
+    "ggx_tdw0.5": {"theta_d_weight_power": 0.5},
+    "ggx_tdw1": {"theta_d_weight_power": 1.0},
+    "fresnel_exportable_tdw0.5": {
+        "fresnel_ior": 1.5,
+        "fresnel_renderable": True,
+        "fresnel_exportable": True,
+        "theta_d_weight_power": 0.5,
+    },
+    "fresnel_exportable_tdw1": {
+        "fresnel_ior": 1.5,
+        "fresnel_renderable": True,
+        "fresnel_exportable": True,
+        "theta_d_weight_power": 1.0,
+    },
     "fresnel_max1": {"fresnel_ior": 1.5, "fresnel_max": 1.0},
     "fresnel_max1_principled": {"fresnel_ior": 1.5, "fresnel_max": 1.0},
     "fresnel_clip": {"fresnel_ior": 1.5},

@@ -157,7 +157,8 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
                         const std::optional<std::vector<double>>& initial_alphas, double alpha_tolerance,
                         int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping,
                         bool sheen, double sheen_sigma, bool retro, double fresnel_ior, double fresnel_max,
-                        bool fresnel_renderable, bool fresnel_exportable) {
+                        bool fresnel_renderable, bool fresnel_exportable, double theta_d_weight_power,
+                        double theta_d_weight_floor) {
   FitOptions o;
   if (mapping == "cbrt")
     o.mapping = ErrorMapping::CubeRoot;
@@ -182,6 +183,8 @@ FitOptions make_options(int n_lobes, bool view_dependent, const std::string& smi
   o.fresnel_max = fresnel_max;
   o.fresnel_renderable = fresnel_renderable;
   o.fresnel_exportable = fresnel_exportable;
+  o.theta_d_weight_power = theta_d_weight_power;
+  o.theta_d_weight_floor = theta_d_weight_floor;
   return o;
 }
 
@@ -264,11 +267,12 @@ void bind_fit(py::module_& m) {
       [](const FitSamples& s, int n_lobes, bool view_dependent, const std::string& smith_g,
          std::optional<std::vector<double>> initial_alphas, double alpha_tolerance, int max_evaluations,
          double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen, double sheen_sigma,
-         bool retro, double fresnel_ior, double fresnel_max, bool fresnel_renderable, bool fresnel_exportable) {
-        const FitOptions o =
-            make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma, retro, fresnel_ior,
-                         fresnel_max, fresnel_renderable, fresnel_exportable);
+         bool retro, double fresnel_ior, double fresnel_max, bool fresnel_renderable, bool fresnel_exportable,
+         double theta_d_weight_power, double theta_d_weight_floor) {
+        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
+                                          max_evaluations, objective_tolerance, match_albedo, mapping, sheen,
+                                          sheen_sigma, retro, fresnel_ior, fresnel_max, fresnel_renderable,
+                                          fresnel_exportable, theta_d_weight_power, theta_d_weight_floor);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -282,24 +286,27 @@ void bind_fit(py::module_& m) {
       py::arg("match_albedo") = true, py::arg("mapping") = "cbrt", py::arg("sheen") = false,
       py::arg("sheen_sigma") = 0.0, py::arg("retro") = false, py::arg("fresnel_ior") = 0.0,
       py::arg("fresnel_max") = 0.0, py::arg("fresnel_renderable") = false, py::arg("fresnel_exportable") = false,
+      py::arg("theta_d_weight_power") = 0.0, py::arg("theta_d_weight_floor") = 0.1,
       "Fit Lambert + n_lobes GGX lobes (colours per cos(theta_o) bin if view_dependent) to FitSamples. "
       "initial_alphas warm-starts the roughness search (e.g. the previous fit's alphas). sheen adds an "
       "Ashikhmin velvet lobe (its sigma searched, or sheen_sigma when > 0). retro adds an Oren-Nayar "
       "(roughness 1) term; fresnel_ior > 0 a Fresnel-weighted colour per lobe (measured options, off by default); "
       "fresnel_renderable keeps those within what one Principled closure per lobe renders; fresnel_exportable "
-      "also within what MaterialX's generalized_schlick_bsdf + dielectric_bsdf split renders.");
+      "also within what MaterialX's generalized_schlick_bsdf + dielectric_bsdf split renders. "
+      "theta_d_weight_power > 0 (in [0, 2]) multiplies the objective's solid-angle weights by "
+      "clamp(sin(2 theta_d), theta_d_weight_floor, 1)^(-power) (a measured experiment, off by default).");
   m.def(
       "fit_lobes",
       [](const FArray& values, const U8Array& valid, int n_lobes, int n_bins, bool view_dependent,
          const std::string& smith_g, std::optional<std::vector<double>> initial_alphas, double alpha_tolerance,
          int max_evaluations, double objective_tolerance, bool match_albedo, const std::string& mapping, bool sheen,
          double sheen_sigma, bool retro, double fresnel_ior, double fresnel_max, bool fresnel_renderable,
-         bool fresnel_exportable) {
+         bool fresnel_exportable, double theta_d_weight_power, double theta_d_weight_floor) {
         const TabularBrdf t = table_from_numpy(values, valid);
-        const FitOptions o =
-            make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance, max_evaluations,
-                         objective_tolerance, match_albedo, mapping, sheen, sheen_sigma, retro, fresnel_ior,
-                         fresnel_max, fresnel_renderable, fresnel_exportable);
+        const FitOptions o = make_options(n_lobes, view_dependent, smith_g, initial_alphas, alpha_tolerance,
+                                          max_evaluations, objective_tolerance, match_albedo, mapping, sheen,
+                                          sheen_sigma, retro, fresnel_ior, fresnel_max, fresnel_renderable,
+                                          fresnel_exportable, theta_d_weight_power, theta_d_weight_floor);
         FitResult r;
         {
           py::gil_scoped_release release;
@@ -313,6 +320,7 @@ void bind_fit(py::module_& m) {
       py::arg("objective_tolerance") = 1e-10, py::arg("match_albedo") = true, py::arg("mapping") = "cbrt",
       py::arg("sheen") = false, py::arg("sheen_sigma") = 0.0, py::arg("retro") = false, py::arg("fresnel_ior") = 0.0,
       py::arg("fresnel_max") = 0.0, py::arg("fresnel_renderable") = false, py::arg("fresnel_exportable") = false,
+      py::arg("theta_d_weight_power") = 0.0, py::arg("theta_d_weight_floor") = 0.1,
       "Fit the Blender closure model to a full table: values (3, 90, 90, 180) float32, valid (90, 90, 180) uint8. "
       "Returns a dict: alphas, roughness, diffuse (W, 3), lobes (K, W, 3), smith_g, error, objective, "
       "per_bin_error (W,), model_albedo, measured_albedo, albedo_factors (W, 3), evaluations, flags. "

@@ -79,12 +79,13 @@ struct Prepared {
   bool renderable = false;       // FitOptions::fresnel_renderable with Fresnel terms: a joint solve per group
   Eigen::MatrixXd renderable_A;  // its constraints on a group's colours x[c * T + t]: A x >= b
   Eigen::VectorXd renderable_b;
-  double split_ratio = 0;      // FitOptions::fresnel_exportable: r = F0 / (1 - F0) of c_k >= r c_fk, else 0
-  int n_lobes = 0;             // K
-  std::vector<int> bin_of;     // #N
-  std::vector<double> cos_i;   // #N
-  std::vector<double> y, gy;   // #N*3: f cos_i and its mapped value g(f cos_i) (0 where invalid)
-  std::vector<uint8_t> valid;  // #N
+  double split_ratio = 0;                // FitOptions::fresnel_exportable: r = F0 / (1 - F0) of c_k >= r c_fk, else 0
+  int n_lobes = 0;                       // K
+  std::vector<int> bin_of;               // #N
+  std::vector<double> cos_i;             // #N
+  std::vector<double> y, gy;             // #N*3: f cos_i and its mapped value g(f cos_i) (0 where invalid)
+  std::vector<uint8_t> valid;            // #N
+  std::vector<double> objective_weight;  // #N: the objective's w_s (x FitOptions::theta_d_weight_power's m_s)
   std::vector<std::pair<int, int>> groups;  // sample ranges sharing one set of colours
   std::vector<double> floor;                // #groups*3: smallest model value used in the linearisation
   std::vector<double> delta;                // #groups*3: the Log mapping's offset
@@ -159,6 +160,18 @@ Prepared prepare(const FitSamples& samples, int n_lobes, const FitOptions& optio
   p.valid = samples.valid;
   for (int b = 0; b < set.n_bins; ++b)
     for (int s = set.bin_begin[b]; s < set.bin_begin[b + 1]; ++s) p.bin_of[s] = b;
+  p.objective_weight = set.weight;
+  if (options.theta_d_weight_power > 0)
+    for (std::size_t s = 0; s < n; ++s) {
+      const double* wi = &set.wi[3 * s];
+      const double* wo = &set.wo[3 * p.bin_of[s]];
+      const double h[3] = {wi[0] + wo[0], wi[1] + wo[1], wi[2] + wo[2]};
+      const double len = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+      const double cos_d = std::clamp((wi[0] * h[0] + wi[1] * h[1] + wi[2] * h[2]) / len, 0.0, 1.0);
+      const double sin_2d = 2 * cos_d * std::sqrt(1 - cos_d * cos_d);
+      p.objective_weight[s] *=
+          std::pow(std::clamp(sin_2d, options.theta_d_weight_floor, 1.0), -options.theta_d_weight_power);
+    }
   for (std::size_t s = 0; s < n; ++s) {
     p.cos_i[s] = set.wi[3 * s + 2];
     if (!p.valid[s]) continue;
@@ -286,7 +299,7 @@ void objective_pass_n(const Prepared& p, const std::vector<double>& basis, int g
   for (int s = begin; s < end; ++s) {
     if (!p.valid[s]) continue;
     const double* b = &basis[std::size_t(s) * T];
-    const double w = p.set->weight[s];
+    const double w = p.objective_weight[s];
     for (int k = 0; k < NC; ++k) {
       const int c = c0 + k;
       const double gy = p.gy[3 * s + c];
@@ -588,6 +601,12 @@ void check_options(const FitOptions& options) {
     throw InvalidArgument(
         "fit_lobes: fresnel_max and fresnel_renderable exclude each other (a renderable fit bounds "
         "the Fresnel colours by 1 itself); set fresnel_max = 0");
+  if (!(options.theta_d_weight_power >= 0 && options.theta_d_weight_power <= 2))
+    throw InvalidArgument("fit_lobes: theta_d_weight_power must be in [0, 2] (0 = the solid-angle objective), got " +
+                          std::to_string(options.theta_d_weight_power));
+  if (!(options.theta_d_weight_floor > 0 && options.theta_d_weight_floor <= 1))
+    throw InvalidArgument("fit_lobes: theta_d_weight_floor must be in (0, 1], got " +
+                          std::to_string(options.theta_d_weight_floor));
   if (options.fresnel_exportable && !(options.fresnel_renderable && options.fresnel_ior > 0))
     throw InvalidArgument(
         "fit_lobes: fresnel_exportable constrains the renderable Fresnel fit; set fresnel_ior > 0 and "

@@ -78,6 +78,15 @@ struct FitOptions {
   /// + dielectric_bsdf(tint c_fk / (1 - F0), ior) (addon core/mtlx.py). match_albedo and the energy cap
   /// scale a channel's terms alike and the renderable lowering only lowers c_fk, so it survives them.
   bool fresnel_exportable = false;
+  /// > 0: the colour solve and the alpha search minimise sum_s w_s m_s (g(model) - g(meas))^2 with
+  /// m_s = clamp(sin(2 theta_d), theta_d_weight_floor, 1)^(-theta_d_weight_power), cos theta_d = wi.h:
+  /// closer to uniform in theta_d than the solid angle w_s (for fixed wo the angle 2 theta_d between
+  /// wi and wo has density ~ sin(2 theta_d), so small theta_d, where a key light near the camera sits,
+  /// is rare). The albedo integrals (match_albedo, the energy cap, FitResult's albedos) and
+  /// FitResult::objective keep w_s. 0 = off (the solid-angle objective, bit-identical). In [0, 2].
+  /// Measured in docs/FIDELITY.md ("Weighting the objective in theta_d"); off by default.
+  double theta_d_weight_power = 0;
+  double theta_d_weight_floor = 0.1;  ///< in (0, 1]: bounds m_s by floor^(-power) near theta_d = 0 and 90 deg
 };
 
 struct FitResult {
