@@ -75,7 +75,8 @@ TEST(ThetaDWeight, MultipliesTheObjectiveWeights) {
     with.theta_d_weight_power = power;
     const FitResult r = fit_lobes(s, with);
     const FitResult oracle = fit_lobes(weighted, o);  // the solid-angle fit on the multiplied weights
-    ASSERT_TRUE(r.capped_bins.empty() && oracle.capped_bins.empty());  // the cap would use the weights too
+    // The cap would use the multiplied weights too.
+    ASSERT_TRUE(r.capped_bins.empty() && oracle.capped_bins.empty());
     EXPECT_LT(largest_relative_difference(r.model.diffuse, oracle.model.diffuse), kSameFit) << power;
     EXPECT_LT(largest_relative_difference(r.model.lobes, oracle.model.lobes), kSameFit) << power;
     // It moves the fit: not the solid-angle one, which is better in its own measure and worse in the weighted one.
@@ -89,6 +90,12 @@ TEST(ThetaDWeight, MultipliesTheObjectiveWeights) {
     EXPECT_LT(largest_relative_difference(r.model_albedo, albedo), 1e-12) << power;
     EXPECT_EQ(r.measured_albedo, plain.measured_albedo) << power;
   }
+  // match_albedo keeps the solid angle: the model's albedo equals the measured one, in the solid angle.
+  FitOptions matched = fixed_alphas();
+  matched.theta_d_weight_power = 1.0;
+  const FitResult m = fit_lobes(s, matched);
+  ASSERT_TRUE(m.capped_bins.empty());
+  EXPECT_LT(largest_relative_difference(m.model_albedo, m.measured_albedo), 1e-12);
   // The alpha search minimises the same objective: a cold fit picks the oracle's alphas.
   FitOptions cold;
   cold.smith = SmithG::Separable;
