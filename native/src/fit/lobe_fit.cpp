@@ -14,6 +14,7 @@
 #include <numeric>
 #include <string>
 #include <type_traits>
+#include <utility>
 
 #include "brdfmix/base/error.h"
 #include "brdfmix/base/parallel.h"
@@ -275,6 +276,63 @@ decltype(auto) with_term_count(int n_terms, F&& f) {
   }
 }
 
+// objective_pass_n's sweep for the three channels together at colours x with the cube root (the
+// renderable Fresnel solve's every step): the channels as 4 lanes (the last one idle), so the model
+// values, the Halley steps of fast_cbrt and the linearisation are vector operations. Lane by lane the
+// same operations as fast_cbrt and the scalar sweep: the same bits.
+inline void cube_root_pass_3(const Prepared& p, const std::vector<double>& basis, int T, int g, const double* eps,
+                             const double* ceps, const double* x, double* ec, std::vector<double>* lin) {
+  constexpr int kLanes = 4;
+  const int begin = p.groups[g].first, end = p.groups[g].second;
+  double xt[kMaxLobeTerms][kLanes] = {}, acc[kLanes] = {}, eps_l[kLanes] = {1, 1, 1, 1}, ceps_l[kLanes] = {1, 1, 1, 1};
+  for (int k = 0; k < 3; ++k) {
+    for (int t = 0; t < T; ++t) xt[t][k] = x[k * T + t];
+    eps_l[k] = eps[k];
+    ceps_l[k] = ceps[k];
+  }
+  for (int s = begin; s < end; ++s) {
+    if (!p.valid[s]) continue;
+    const double* b = &basis[std::size_t(s) * T];
+    const double w = p.objective_weight[s];
+    const double gy[kLanes] = {p.gy[3 * s], p.gy[3 * s + 1], p.gy[3 * s + 2], 0.0};
+    double m[kLanes] = {}, y[kLanes], xm[kLanes], gm[kLanes];
+    for (int t = 0; t < T; ++t)
+      for (int k = 0; k < kLanes; ++k) m[k] += b[t] * xt[t][k];
+    for (int k = 0; k < kLanes; ++k) {  // fast_cbrt's initial guess (integer, per lane)
+      xm[k] = m[k] <= 0 ? 1.0 : m[k];
+      uint64_t bits;
+      std::memcpy(&bits, &xm[k], sizeof bits);
+      bits = bits / 3 + (uint64_t(0x2A9F7893) << 32);
+      std::memcpy(&y[k], &bits, sizeof bits);
+    }
+    for (int i = 0; i < 2; ++i)
+      for (int k = 0; k < kLanes; ++k) {
+        const double y3 = y[k] * y[k] * y[k];
+        y[k] = y[k] * (y3 + 2 * xm[k]) / (2 * y3 + xm[k]);
+      }
+    for (int k = 0; k < kLanes; ++k) {
+      gm[k] = m[k] <= 0 ? 0.0 : y[k];
+      acc[k] += w * (gm[k] - gy[k]) * (gm[k] - gy[k]);
+    }
+    if (!lin) continue;
+    double weight[kLanes], target[kLanes];
+    for (int k = 0; k < kLanes; ++k) {
+      const double m0 = m[k] > eps_l[k] ? m[k] : eps_l[k];
+      const double cm = m[k] > eps_l[k] ? gm[k] : ceps_l[k];
+      const double inverse_slope = 3.0 * cm * cm;  // map_inverse_slope's cube root
+      const double slope = 1.0 / inverse_slope;
+      target[k] = m0 + (gy[k] - cm) * inverse_slope;
+      weight[k] = w * slope * slope;
+    }
+    double* out = &(*lin)[std::size_t(s - begin) * 3 * 2];
+    for (int k = 0; k < 3; ++k) {
+      out[2 * k] = weight[k];
+      out[2 * k + 1] = target[k];
+    }
+  }
+  for (int k = 0; k < 3; ++k) ec[k] = acc[k];
+}
+
 // One sweep over a group's samples for channels c0 .. c0 + NC - 1 at colours x (#NC*T, channel c's at
 // x + (c - c0) * T): each channel's objective there in e[] and, when lin is given, each valid sample's
 // Gauss-Newton weight and target of the mapping g linearised at x (normal_equations_n sums them).
@@ -296,6 +354,13 @@ void objective_pass_n(const Prepared& p, const std::vector<double>& basis, int g
     ec[k] = 0;
   }
   if (lin) lin->resize(std::size_t(end - begin) * NC * 2);
+  if constexpr (NC == 3) {
+    if (x && mapping == ErrorMapping::CubeRoot) {
+      cube_root_pass_3(p, basis, T, g, eps, ceps, x, ec, lin);
+      for (int k = 0; k < NC; ++k) e[k] = ec[k];
+      return;
+    }
+  }
   for (int s = begin; s < end; ++s) {
     if (!p.valid[s]) continue;
     const double* b = &basis[std::size_t(s) * T];
@@ -331,33 +396,84 @@ void objective_pass_n(const Prepared& p, const std::vector<double>& basis, int g
   for (int k = 0; k < NC; ++k) e[k] = ec[k];
 }
 
+// Row i of the normal equations (G[k](i, j <= i) and r[k][i] of each channel) from objective_pass_n's
+// linearisation. One row at a time keeps its accumulators in registers (the channels as lanes, padded
+// to 4 for NC = 3 so each product is one vector operation; the extra lane sums zeros), which halves
+// the time of summing all of them in one sweep, through memory. Every sum still runs over the samples
+// in order, as one channel at a time would: the same bits.
+template <int NC>
+struct NormalRow {
+  static constexpr int kLanes = NC == 1 ? 1 : 4;
+  template <int I>
+  static void sum(const Prepared& p, const std::vector<double>& basis, int T, int g, const std::vector<double>& lin,
+                  Eigen::MatrixXd* G, Eigen::VectorXd* r, std::integral_constant<int, I>) {
+    sum_row<I>(p, basis, T, I, g, lin, G, r);
+  }
+  // I > 0: row I with its length known at compile time; I = -1: row i, read at run time.
+  template <int I>
+  static void sum_row(const Prepared& p, const std::vector<double>& basis, int T, int i, int g,
+                      const std::vector<double>& lin, Eigen::MatrixXd* G, Eigen::VectorXd* r) {
+    constexpr int kLength = I >= 0 ? I + 1 : kMaxLobeTerms;
+    const int length = I >= 0 ? I + 1 : i + 1;
+    const int begin = p.groups[g].first, end = p.groups[g].second;
+    double acc[kLength][kLanes] = {}, racc[kLanes] = {};
+    for (int s = begin; s < end; ++s) {
+      if (!p.valid[s]) continue;
+      const double* b = &basis[std::size_t(s) * T];
+      const double* in = &lin[std::size_t(s - begin) * NC * 2];
+      double vb[kLanes], target[kLanes];
+      for (int k = 0; k < kLanes; ++k) {
+        vb[k] = k < NC ? in[2 * k] * b[i] : 0.0;
+        target[k] = k < NC ? in[2 * k + 1] : 0.0;
+      }
+      for (int k = 0; k < kLanes; ++k) racc[k] += vb[k] * target[k];
+      for (int j = 0; j < length; ++j)
+        for (int k = 0; k < kLanes; ++k) acc[j][k] += vb[k] * b[j];
+    }
+    for (int k = 0; k < NC; ++k) {
+      r[k][i] = racc[k];
+      for (int j = 0; j < length; ++j) G[k](i, j) = G[k](j, i) = acc[j][k];
+    }
+  }
+};
+
 // The normal equations G[k], r[k] (#T) of each channel from objective_pass_n's linearisation.
+template <int TT, int NC, int... I>
+void normal_rows(const Prepared& p, const std::vector<double>& basis, int g, const std::vector<double>& lin,
+                 Eigen::MatrixXd* G, Eigen::VectorXd* r, std::integer_sequence<int, I...>) {
+  (NormalRow<NC>::sum(p, basis, TT, g, lin, G, r, std::integral_constant<int, I>()), ...);
+}
+
+// One channel (NC = 1) sums every entry in one sweep: its few accumulators fit in registers already.
 template <int TT, int NC>
 void normal_equations_n(const Prepared& p, const std::vector<double>& basis, int g, const std::vector<double>& lin,
                         Eigen::MatrixXd* G, Eigen::VectorXd* r) {
   const int T = TT > 0 ? TT : p.n_terms;
-  const int begin = p.groups[g].first, end = p.groups[g].second;
-  double gl[NC][kMaxLobeTerms][kMaxLobeTerms] = {}, rl[NC][kMaxLobeTerms] = {};  // fixed-size accumulators
-  for (int s = begin; s < end; ++s) {
-    if (!p.valid[s]) continue;
-    const double* b = &basis[std::size_t(s) * T];
-    for (int k = 0; k < NC; ++k) {
-      const double* in = &lin[(std::size_t(s - begin) * NC + k) * 2];
-      const double v = in[0], target = in[1];
-      for (int i = 0; i < T; ++i) {
-        const double vb = v * b[i];
-        rl[k][i] += vb * target;
-        for (int j = 0; j <= i; ++j) gl[k][i][j] += vb * b[j];
-      }
-    }
-  }
   for (int k = 0; k < NC; ++k) {
     G[k].resize(T, T);
     r[k].resize(T);
-    for (int i = 0; i < T; ++i) {
-      r[k][i] = rl[k][i];
-      for (int j = 0; j <= i; ++j) G[k](i, j) = G[k](j, i) = gl[k][i][j];
+  }
+  if constexpr (NC == 1) {
+    const int begin = p.groups[g].first, end = p.groups[g].second;
+    double gl[kMaxLobeTerms][kMaxLobeTerms] = {}, rl[kMaxLobeTerms] = {};
+    for (int s = begin; s < end; ++s) {
+      if (!p.valid[s]) continue;
+      const double* b = &basis[std::size_t(s) * T];
+      const double v = lin[std::size_t(s - begin) * 2], target = lin[std::size_t(s - begin) * 2 + 1];
+      for (int i = 0; i < T; ++i) {
+        const double vb = v * b[i];
+        rl[i] += vb * target;
+        for (int j = 0; j <= i; ++j) gl[i][j] += vb * b[j];
+      }
     }
+    for (int i = 0; i < T; ++i) {
+      r[0][i] = rl[i];
+      for (int j = 0; j <= i; ++j) G[0](i, j) = G[0](j, i) = gl[i][j];
+    }
+  } else if constexpr (TT > 0) {
+    normal_rows<TT, NC>(p, basis, g, lin, G, r, std::make_integer_sequence<int, TT>());
+  } else {
+    for (int i = 0; i < T; ++i) NormalRow<NC>::template sum_row<-1>(p, basis, T, i, g, lin, G, r);
   }
 }
 
@@ -892,8 +1008,8 @@ double objective_at_samples(const LobeModel& model, const FitSamples& samples, c
       double rgb[3];
       at.eval(n, s, rgb);
       for (int c = 0; c < 3; ++c) {
-        const double gm = std::cbrt(std::max(rgb[c] * ci, 0.0));
-        const double gy = std::cbrt(std::max(double(samples.values[3 * s + c]) * ci, 0.0));
+        const double gm = fast_cbrt(rgb[c] * ci);
+        const double gy = fast_cbrt(double(samples.values[3 * s + c]) * ci);
         e += set.weight[s] * (gm - gy) * (gm - gy);
         ref += set.weight[s] * gy * gy;
       }
