@@ -499,6 +499,7 @@ def cmd_fidelity(args):
         eevee_materials=eevee_materials,
         eevee_samples=args.eevee_samples,
         fresnel_ior=args.fresnel_ior,
+        fresnel_exportable=args.fresnel_exportable,
     )
     if args.output:
         notes = Path(args.notes).read_text() if args.notes else None
@@ -849,6 +850,11 @@ def build_parser():
         type=float,
         default=0.0,
         help="fit Blender-renderable Fresnel terms of this IOR (1.01 .. 10; default 0: none)",
+    )
+    sp.add_argument(
+        "--fresnel-exportable",
+        action="store_true",
+        help="with --fresnel-ior: fit the terms MaterialX can also export (the add-on's live Fresnel fit)",
     )
     sp.add_argument(
         "--pictures",

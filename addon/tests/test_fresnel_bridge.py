@@ -82,4 +82,37 @@ def test_fidelity_cli_passes_fresnel_ior(monkeypatch, capsys):
     monkeypatch.setattr(fidelity, "run_fidelity", fake_run)
     with pytest.raises(SystemExit):
         main(["fidelity", "builtin", "--materials", "gold-satin", "--fresnel-ior", "1.5", "-q"])
-    assert seen["fresnel_ior"] == 1.5
+    assert seen["fresnel_ior"] == 1.5 and seen["fresnel_exportable"] is False
+    with pytest.raises(SystemExit):
+        main(["fidelity", "builtin", "--materials", "gold-satin", "--fresnel-ior", "1.5", "--fresnel-exportable", "-q"])
+    assert seen["fresnel_exportable"] is True
+
+
+@pytest.mark.parametrize("exportable", [False, True])
+def test_fidelity_fits_the_terms_it_was_asked_for(monkeypatch, tmp_path, exportable):
+    """run_fidelity's LUT fit (a) gets the renderable terms, and the exportable ones with
+    fresnel_exportable (the add-on's live Fresnel fit): the fit's own keywords, seen at the first fit."""
+    from brdfmix.core.fidelity import run as fidelity_run
+
+    class Stop(Exception):
+        pass
+
+    seen = []
+
+    def first_fit(samples, **kw):
+        seen.append(kw)
+        raise Stop
+
+    monkeypatch.setattr(fidelity_run, "blender_version", lambda blender="blender": (3, 4))
+    monkeypatch.setattr(fidelity_run.native, "fit_lobes_from_samples", first_fit)
+    with pytest.raises(Stop):
+        fidelity_run.run_fidelity(
+            "builtin",
+            materials=["gold-satin"],
+            engines=["cycles"],
+            work_dir=str(tmp_path),
+            fresnel_ior=1.5,
+            fresnel_exportable=exportable,
+        )
+    assert (seen[0]["fresnel_ior"], seen[0]["fresnel_renderable"]) == (1.5, True)
+    assert seen[0].get("fresnel_exportable", False) is exportable

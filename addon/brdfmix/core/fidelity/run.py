@@ -169,6 +169,7 @@ def run_fidelity(
     match_albedo=True,
     sheen=False,
     fresnel_ior=0.0,
+    fresnel_exportable=False,
 ):
     """Runs the benchmark. Returns {"rows": [one dict per material], "calibration": {...},
     "medians": {...}, "blender": {...}, "work_dir": ...} (images stay in work_dir if keep).
@@ -177,7 +178,9 @@ def run_fidelity(
     eevee_materials: names EEVEE renders (default: all; EEVEE on Mesa is ~20 s per render on 2 cores);
     eevee_samples: EEVEE's TAA samples (default `samples`); sheen: the LUT fit (a) gets the Ashikhmin velvet
     lobe (FitOptions::sheen); fresnel_ior > 0: it gets Blender-renderable Fresnel terms of this IOR
-    (bridge.fresnel_options), rendered by the node group's Principled + Mix Shader per lobe."""
+    (bridge.fresnel_options), rendered by the node group's Principled + Mix Shader per lobe; with
+    fresnel_exportable also within MaterialX's split (FitOptions::fresnel_exportable: the fit the add-on's
+    live Fresnel option and export-mtlx use)."""
     from ..database import open_database
 
     size = limits.integer("size", size, *limits.RENDER_SIZE)
@@ -231,7 +234,7 @@ def run_fidelity(
                 smith_g=smith,
                 match_albedo=match_albedo,
                 sheen=bool(sheen),
-                **bridge.fresnel_options(fresnel_ior),
+                **bridge.fresnel_options(fresnel_ior, fresnel_exportable=bool(fresnel_exportable)),
             )
             fit_s = time.perf_counter() - t0
             const = native.fit_lobes_from_samples(
@@ -388,6 +391,8 @@ def run_fidelity(
             "env_nodes": {"reference": ENV_NODES_REFERENCE, "model": ENV_NODES_MODEL},
             "baselines_env_in_cycles": bool(baselines_env),
             "match_albedo": bool(match_albedo),
+            "fresnel_ior": float(fresnel_ior or 0.0),
+            "fresnel_exportable": bool(fresnel_ior) and bool(fresnel_exportable),
             "n_lobes": n_lobes,
             "n_bins": n_bins,
             "smith_g": smith,
