@@ -29,18 +29,24 @@ namespace {
 constexpr double kPi = merl::kPi;
 
 // Cube root for x >= 0: exponent-bit initial guess (a few percent), then two Halley steps (cubic
-// convergence, relative error ~1e-13); cheaper than std::cbrt in the colour solve's inner loop.
-inline double fast_cbrt(double x) {
-  if (x <= 0) return 0.0;
+// convergence, relative error ~1e-13); cheaper than std::cbrt in the colour solve's inner loop. The
+// two parts are separate so cube_root_pass_3 can run the steps on several lanes at once.
+inline double cbrt_initial_guess(double x) {
   uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
   bits = bits / 3 + (uint64_t(0x2A9F7893) << 32);
   double y;
   std::memcpy(&y, &bits, sizeof y);
-  for (int i = 0; i < 2; ++i) {
-    const double y3 = y * y * y;
-    y = y * (y3 + 2 * x) / (2 * y3 + x);
-  }
+  return y;
+}
+inline double cbrt_halley_step(double y, double x) {
+  const double y3 = y * y * y;
+  return y * (y3 + 2 * x) / (2 * y3 + x);
+}
+inline double fast_cbrt(double x) {
+  if (x <= 0) return 0.0;
+  double y = cbrt_initial_guess(x);
+  for (int i = 0; i < 2; ++i) y = cbrt_halley_step(y, x);
   return y;
 }
 
@@ -298,18 +304,12 @@ inline void cube_root_pass_3(const Prepared& p, const std::vector<double>& basis
     double m[kLanes] = {}, y[kLanes], xm[kLanes], gm[kLanes];
     for (int t = 0; t < T; ++t)
       for (int k = 0; k < kLanes; ++k) m[k] += b[t] * xt[t][k];
-    for (int k = 0; k < kLanes; ++k) {  // fast_cbrt's initial guess (integer, per lane)
+    for (int k = 0; k < kLanes; ++k) {  // fast_cbrt, lane by lane
       xm[k] = m[k] <= 0 ? 1.0 : m[k];
-      uint64_t bits;
-      std::memcpy(&bits, &xm[k], sizeof bits);
-      bits = bits / 3 + (uint64_t(0x2A9F7893) << 32);
-      std::memcpy(&y[k], &bits, sizeof bits);
+      y[k] = cbrt_initial_guess(xm[k]);
     }
     for (int i = 0; i < 2; ++i)
-      for (int k = 0; k < kLanes; ++k) {
-        const double y3 = y[k] * y[k] * y[k];
-        y[k] = y[k] * (y3 + 2 * xm[k]) / (2 * y3 + xm[k]);
-      }
+      for (int k = 0; k < kLanes; ++k) y[k] = cbrt_halley_step(y[k], xm[k]);
     for (int k = 0; k < kLanes; ++k) {
       gm[k] = m[k] <= 0 ? 0.0 : y[k];
       acc[k] += w * (gm[k] - gy[k]) * (gm[k] - gy[k]);
