@@ -396,55 +396,43 @@ void objective_pass_n(const Prepared& p, const std::vector<double>& basis, int g
   for (int k = 0; k < NC; ++k) e[k] = ec[k];
 }
 
-// Row i of the normal equations (G[k](i, j <= i) and r[k][i] of each channel) from objective_pass_n's
+// Row i of the three channels' normal equations (G[k](i, j <= i) and r[k][i]) from objective_pass_n's
 // linearisation. One row at a time keeps its accumulators in registers (the channels as lanes, padded
-// to 4 for NC = 3 so each product is one vector operation; the extra lane sums zeros), which halves
-// the time of summing all of them in one sweep, through memory. Every sum still runs over the samples
-// in order, as one channel at a time would: the same bits.
-template <int NC>
-struct NormalRow {
-  static constexpr int kLanes = NC == 1 ? 1 : 4;
-  template <int I>
-  static void sum(const Prepared& p, const std::vector<double>& basis, int T, int g, const std::vector<double>& lin,
-                  Eigen::MatrixXd* G, Eigen::VectorXd* r, std::integral_constant<int, I>) {
-    sum_row<I>(p, basis, T, I, g, lin, G, r);
+// to 4 so each product is one vector operation; the extra lane sums zeros), which halves the time of
+// summing all of them in one sweep, through memory. Every sum still runs over the samples in order, as
+// one channel at a time would: the same bits. I >= 0: row I, its length known at compile time;
+// I = -1: row i, read at run time.
+template <int I>
+void normal_row_3(const Prepared& p, const std::vector<double>& basis, int T, int i, int g,
+                  const std::vector<double>& lin, Eigen::MatrixXd* G, Eigen::VectorXd* r) {
+  constexpr int kLanes = 4, kLength = I >= 0 ? I + 1 : kMaxLobeTerms;
+  const int length = I >= 0 ? I + 1 : i + 1;
+  const int begin = p.groups[g].first, end = p.groups[g].second;
+  double acc[kLength][kLanes] = {}, racc[kLanes] = {};
+  for (int s = begin; s < end; ++s) {
+    if (!p.valid[s]) continue;
+    const double* b = &basis[std::size_t(s) * T];
+    const double* in = &lin[std::size_t(s - begin) * 3 * 2];
+    const double vb[kLanes] = {in[0] * b[i], in[2] * b[i], in[4] * b[i], 0.0};
+    const double target[kLanes] = {in[1], in[3], in[5], 0.0};
+    for (int k = 0; k < kLanes; ++k) racc[k] += vb[k] * target[k];
+    for (int j = 0; j < length; ++j)
+      for (int k = 0; k < kLanes; ++k) acc[j][k] += vb[k] * b[j];
   }
-  // I > 0: row I with its length known at compile time; I = -1: row i, read at run time.
-  template <int I>
-  static void sum_row(const Prepared& p, const std::vector<double>& basis, int T, int i, int g,
-                      const std::vector<double>& lin, Eigen::MatrixXd* G, Eigen::VectorXd* r) {
-    constexpr int kLength = I >= 0 ? I + 1 : kMaxLobeTerms;
-    const int length = I >= 0 ? I + 1 : i + 1;
-    const int begin = p.groups[g].first, end = p.groups[g].second;
-    double acc[kLength][kLanes] = {}, racc[kLanes] = {};
-    for (int s = begin; s < end; ++s) {
-      if (!p.valid[s]) continue;
-      const double* b = &basis[std::size_t(s) * T];
-      const double* in = &lin[std::size_t(s - begin) * NC * 2];
-      double vb[kLanes], target[kLanes];
-      for (int k = 0; k < kLanes; ++k) {
-        vb[k] = k < NC ? in[2 * k] * b[i] : 0.0;
-        target[k] = k < NC ? in[2 * k + 1] : 0.0;
-      }
-      for (int k = 0; k < kLanes; ++k) racc[k] += vb[k] * target[k];
-      for (int j = 0; j < length; ++j)
-        for (int k = 0; k < kLanes; ++k) acc[j][k] += vb[k] * b[j];
-    }
-    for (int k = 0; k < NC; ++k) {
-      r[k][i] = racc[k];
-      for (int j = 0; j < length; ++j) G[k](i, j) = G[k](j, i) = acc[j][k];
-    }
+  for (int k = 0; k < 3; ++k) {
+    r[k][i] = racc[k];
+    for (int j = 0; j < length; ++j) G[k](i, j) = G[k](j, i) = acc[j][k];
   }
-};
-
-// The normal equations G[k], r[k] (#T) of each channel from objective_pass_n's linearisation.
-template <int TT, int NC, int... I>
-void normal_rows(const Prepared& p, const std::vector<double>& basis, int g, const std::vector<double>& lin,
-                 Eigen::MatrixXd* G, Eigen::VectorXd* r, std::integer_sequence<int, I...>) {
-  (NormalRow<NC>::sum(p, basis, TT, g, lin, G, r, std::integral_constant<int, I>()), ...);
 }
 
-// One channel (NC = 1) sums every entry in one sweep: its few accumulators fit in registers already.
+template <int... I>
+void normal_rows_3(const Prepared& p, const std::vector<double>& basis, int T, int g, const std::vector<double>& lin,
+                   Eigen::MatrixXd* G, Eigen::VectorXd* r, std::integer_sequence<int, I...>) {
+  (normal_row_3<I>(p, basis, T, I, g, lin, G, r), ...);
+}
+
+// The normal equations G[k], r[k] (#T) of each channel from objective_pass_n's linearisation. One
+// channel (NC = 1) sums every entry in one sweep: its few accumulators fit in registers already.
 template <int TT, int NC>
 void normal_equations_n(const Prepared& p, const std::vector<double>& basis, int g, const std::vector<double>& lin,
                         Eigen::MatrixXd* G, Eigen::VectorXd* r) {
@@ -471,9 +459,11 @@ void normal_equations_n(const Prepared& p, const std::vector<double>& basis, int
       for (int j = 0; j <= i; ++j) G[0](i, j) = G[0](j, i) = gl[i][j];
     }
   } else if constexpr (TT > 0) {
-    normal_rows<TT, NC>(p, basis, g, lin, G, r, std::make_integer_sequence<int, TT>());
+    static_assert(NC == 3, "the coupled solve sums three channels");
+    normal_rows_3(p, basis, T, g, lin, G, r, std::make_integer_sequence<int, TT>());
   } else {
-    for (int i = 0; i < T; ++i) NormalRow<NC>::template sum_row<-1>(p, basis, T, i, g, lin, G, r);
+    static_assert(NC == 3, "the coupled solve sums three channels");
+    for (int i = 0; i < T; ++i) normal_row_3<-1>(p, basis, T, i, g, lin, G, r);
   }
 }
 
