@@ -99,18 +99,28 @@ def _setups_for_job(eevee_env=True, baselines_env=False):
     return out
 
 
-def _our_renders(render, size, margin, env_nodes=ENV_NODES_MODEL, lamp_sky=False):
+def _our_renders(
+    render,
+    size,
+    margin,
+    env_nodes=ENV_NODES_MODEL,
+    lamp_sky=False,
+    sun_supersampling=SUN_SUPERSAMPLING,
+    albedo=True,
+):
     """{setup: image} for a render function (bridge.render_reference / render_model partial). The
     env is rendered without supersampling: it is smooth, and at 64 px 3x3 supersampling changes
-    chrome's reference by dE 0.08 (0.02 for red-plastic) for 4x the cost."""
+    chrome's reference by dE 0.08 (0.02 for red-plastic) for 4x the cost. albedo=False leaves out the
+    white world (fresnel_choice's quick render check needs only the four dE setups)."""
     lights = bridge.light_setups()
     images = {
-        n: render(size=size, lights=lights[n], margin=margin, supersampling=SUN_SUPERSAMPLING) for n in SUN_SETUPS
+        n: render(size=size, lights=lights[n], margin=margin, supersampling=sun_supersampling) for n in SUN_SETUPS
     }
     images[ENV_SETUP] = render(size=size, environment="dome", env_samples=env_nodes, margin=margin, supersampling=1)
-    images[ALBEDO_SETUP] = render(
-        size=size, environment=1.0, env_samples=16384, env_albedo_nodes=96, margin=margin, supersampling=2
-    )
+    if albedo:
+        images[ALBEDO_SETUP] = render(
+            size=size, environment=1.0, env_samples=16384, env_albedo_nodes=96, margin=margin, supersampling=2
+        )
     if lamp_sky:
         images[LAMP_SKY] = render(size=size, lights=lights["sky"], margin=margin, supersampling=2)
     return images
