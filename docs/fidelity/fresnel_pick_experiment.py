@@ -11,7 +11,7 @@ two fits from what a bake has:
   tdw1            the same sum with the weights clamp(sin(2 theta_d), 0.1, 1)^(-1) (about uniform in theta_d);
   heldout         the same sum on another sample grid (29 colour nodes, 41 x 19 half vectors), which
                   the fit never saw;
-  render<N>       the quick render check bridge.choose_fresnel makes: both fits and the table rendered
+  render<N>       the quick render check fresnel_choice.choose_fresnel makes: both fits and the table rendered
                   by our renderer at N px under the 4 setups, mean dE.
 
     python docs/fidelity/fresnel_pick_experiment.py [--holdout DIR] [--materials a,b] [--sizes 24,32] out.json
