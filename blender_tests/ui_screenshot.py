@@ -95,6 +95,16 @@ def call(op, *args, **kwargs):
         return op(*args, **kwargs)
 
 
+def call_drawing(op, *args, **kwargs):
+    """call() of an operator that draws the window, only while no brdfmix job's thread runs: Blender 3.4
+    crashes otherwise (docs/BLENDER.md, "Python threads"). -> None (try again later) while one runs."""
+    from brdfmix.core import jobs
+
+    if jobs.any_running():
+        return None
+    return call(op, *args, **kwargs)
+
+
 def simulate(window, kind, value, x, y):
     window.event_simulate(type="MOUSEMOVE", value="NOTHING", x=x, y=y)
     if kind != "MOUSEMOVE":
@@ -222,16 +232,18 @@ def _step():
             a.tag_redraw()
         return _next(1.0)
     if n == 5:  # let EEVEE compile and the panel draw a few times
-        call(bpy.ops.wm.redraw_timer, type="DRAW_WIN_SWAP", iterations=2)
+        if call_drawing(bpy.ops.wm.redraw_timer, type="DRAW_WIN_SWAP", iterations=2) is None:
+            return 0.3
         if state["draws"] <= state["draws_before"] and not _waited(30):
             return 0.5
         if not _waited(4):
             return 0.5
         return _next(0.1)
     if n == 6:
-        call(bpy.ops.wm.redraw_timer, type="DRAW_WIN_SWAP", iterations=1)
+        if call_drawing(bpy.ops.wm.redraw_timer, type="DRAW_WIN_SWAP", iterations=1) is None:
+            return 0.3
         os.makedirs(os.path.dirname(OUT), exist_ok=True)
-        call(bpy.ops.screen.screenshot, filepath=OUT)
+        call_drawing(bpy.ops.screen.screenshot, filepath=OUT)
         if os.path.isfile(OUT):
             crop_to_3d_view(OUT)
         if state["draws"] == 0:

@@ -17,7 +17,7 @@ import traceback
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import ui_screenshot  # noqa: E402  (its helpers; it makes brdfmix importable)
-from ui_screenshot import call, log, simulate, view3d  # noqa: E402
+from ui_screenshot import call, call_drawing, log, simulate, view3d  # noqa: E402
 
 import addon_utils  # noqa: E402
 import bpy  # noqa: E402
@@ -97,6 +97,7 @@ def _settled():
 
 def _step():
     from brdfmix.blender import props
+    from brdfmix.core import jobs
 
     if time.monotonic() - state["start"] > TIMEOUT:
         state["errors"].append(f"timed out at step {state['step']} after {TIMEOUT:.0f} s")
@@ -125,10 +126,10 @@ def _step():
             a.tag_redraw()
         return _next(0.5)
     if n == 1:  # the triangle draws; a screenshot shows the marker at (0.5, 0.3, 0.2)
-        if state["draws"] == 0:
-            call(bpy.ops.wm.redraw_timer, type="DRAW_WIN_SWAP", iterations=1)
+        if state["draws"] == 0 or jobs.any_running():
+            call_drawing(bpy.ops.wm.redraw_timer, type="DRAW_WIN_SWAP", iterations=1)
             return 0.3
-        call(bpy.ops.screen.screenshot, filepath=OUT)
+        call_drawing(bpy.ops.screen.screenshot, filepath=OUT)
         x, y = window_pixel((0.5, 0.3, 0.2))
         log(f"marker pixel rgba {tuple(round(c, 3) for c in pixel_at(OUT, x, y))}")
         x, y = window_pixel((0.0, 0.0, 1.0))

@@ -44,40 +44,35 @@ def blender_env(site):
     return env
 
 
-def test_panel_draws_in_the_blender_ui_without_python_errors(tmp_path):
+def run_ui_script(script, out, tmp_path):
+    """Runs a blender_tests UI script in Debian's Blender under Xvfb -> (return code, output). Blender's
+    Python sees only the brdfmix package this test imported (source tree or installed). A crash
+    report Blender writes (its temporary folder is tmp_path/tmp) is appended to the output."""
     blender, xvfb = shutil.which("blender"), shutil.which("xvfb-run")
     assert blender and xvfb, (
         "the UI check needs Debian's Blender and xvfb-run: BRDFMIX_BLENDER=1 bash tools/setup.sh installs them"
     )
-    # Blender's Python sees only the brdfmix package this test imported (source tree or installed).
     site = tmp_path / "site"
     site.mkdir()
     (site / "brdfmix").symlink_to(Path(brdfmix.__file__).resolve().parent, target_is_directory=True)
-    out = tmp_path / "panel.png"
     env = blender_env(site)
     env.setdefault("BRDFMIX_CACHE_DIR", str(tmp_path / "cache"))
-    proc = subprocess.run(
-        [
-            xvfb,
-            "-a",
-            "-s",
-            f"-screen 0 {WIDTH}x{HEIGHT}x24",
-            blender,
-            "--factory-startup",
-            "--enable-event-simulate",
-            "--python",
-            str(SCRIPT),
-            "--",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=900,
-        env=env,
-    )
+    env["TMPDIR"] = str(tmp_path / "tmp")
+    (tmp_path / "tmp").mkdir()
+    screen = f"-screen 0 {WIDTH}x{HEIGHT}x24"
+    command = [xvfb, "-a", "-s", screen, blender, "--factory-startup", "--enable-event-simulate", "--python"]
+    proc = subprocess.run([*command, str(script), "--", str(out)], capture_output=True, text=True, timeout=900, env=env)
     output = proc.stdout + proc.stderr
+    for report in sorted((tmp_path / "tmp").glob("*.crash.txt")):
+        output += f"\n--- {report.name} ---\n" + report.read_text(errors="replace")
     print(output[-3000:])
-    assert proc.returncode == 0, output[-6000:]
+    return proc.returncode, output
+
+
+def test_panel_draws_in_the_blender_ui_without_python_errors(tmp_path):
+    out = tmp_path / "panel.png"
+    returncode, output = run_ui_script(SCRIPT, out, tmp_path)
+    assert returncode == 0, output[-6000:]
     assert "Traceback (most recent call last)" not in output, output[-6000:]
     assert "brdfmix-ui: OK" in output and "brdfmix-ui: ERROR" not in output
     assert "brdfmix-ui: listed 78 materials" in output

@@ -4,12 +4,9 @@ Python error printed while drawing, unless the screenshot shows the marker's col
 or unless the weights follow the click and drag, are kept on release and restored on Esc."""
 
 import re
-import shutil
-import subprocess
 from pathlib import Path
 
-import brdfmix
-from test_ui_screenshot import HEIGHT, WIDTH, blender_env, png_size
+from test_ui_screenshot import HEIGHT, WIDTH, png_size, run_ui_script
 
 from brdfmix.core import triangle
 
@@ -18,20 +15,9 @@ SCRIPT = ROOT / "blender_tests" / "ui_triangle.py"
 
 
 def test_triangle_draws_and_takes_clicks_in_the_blender_ui(tmp_path):
-    blender, xvfb = shutil.which("blender"), shutil.which("xvfb-run")
-    assert blender and xvfb, "the UI check needs Debian's Blender and xvfb-run: BRDFMIX_BLENDER=1 bash tools/setup.sh"
-    site = tmp_path / "site"
-    site.mkdir()
-    (site / "brdfmix").symlink_to(Path(brdfmix.__file__).resolve().parent, target_is_directory=True)
     out = tmp_path / "triangle.png"
-    env = blender_env(site)
-    env.setdefault("BRDFMIX_CACHE_DIR", str(tmp_path / "cache"))
-    screen = f"-screen 0 {WIDTH}x{HEIGHT}x24"
-    command = [xvfb, "-a", "-s", screen, blender, "--factory-startup", "--enable-event-simulate", "--python"]
-    proc = subprocess.run([*command, str(SCRIPT), "--", str(out)], capture_output=True, text=True, timeout=900, env=env)
-    output = proc.stdout + proc.stderr
-    print(output[-3000:])
-    assert proc.returncode == 0, output[-6000:]
+    returncode, output = run_ui_script(SCRIPT, out, tmp_path)
+    assert returncode == 0, output[-6000:]
     assert "Traceback (most recent call last)" not in output, output[-6000:]
     assert "brdfmix-ui: OK" in output and "brdfmix-ui: ERROR" not in output
     assert "brdfmix-ui: Pick in Triangle started" in output

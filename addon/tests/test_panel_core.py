@@ -103,6 +103,26 @@ def test_at_exit_running_jobs_are_cancelled_and_waited_for():
     assert done.poll().state == FINISHED  # a job that had ended is left as it was
 
 
+def test_any_running_is_true_until_the_last_worker_thread_has_ended():
+    """Scripts that call drawing operators in Blender 3.4 wait for any_running() to be False (docs/BLENDER.md,
+    "Python threads"): it must stay True while a worker thread is alive, even after its job has finished
+    and only its thread's last bytecodes run, and turn False once every thread has ended."""
+    from brdfmix.core import jobs
+
+    deadline = time.monotonic() + 120
+    while jobs.any_running() and time.monotonic() < deadline:  # a job an earlier test left to end on its own
+        time.sleep(0.05)
+    assert not jobs.any_running(), "a worker thread of an earlier test never ended"
+    release = threading.Event()
+    job = BackgroundJob(lambda progress: release.wait(30)).start()
+    ended = BackgroundJob(lambda progress: 1).start()
+    assert ended.join(30)
+    assert jobs.any_running()  # `job` still waits
+    release.set()
+    assert job.join(30) and job.poll().state == FINISHED
+    assert not jobs.any_running()
+
+
 def test_cancelling_a_real_atlas_fit_raises_cancelled_in_the_worker_and_leaves_no_atlas(builtin):
     calls = []
 

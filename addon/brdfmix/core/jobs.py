@@ -130,6 +130,14 @@ class BackgroundJob:
         return True
 
 
+def any_running():
+    """True while any job's worker thread is still alive. Blender 3.4 (Python 3.11) can crash when a script
+    calls an operator that draws the window (wm.redraw_timer, screen.screenshot) while another Python
+    thread runs, even one that has nothing to do with brdfmix (docs/BLENDER.md, "Python threads"):
+    scripts wait for this to be False before such a call."""
+    return any(job._thread is not None and job._thread.is_alive() for job in list(_running))
+
+
 @atexit.register
 def _stop_at_exit():
     """Cancels the jobs still running and waits for them (see the module's docstring)."""
