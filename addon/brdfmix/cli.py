@@ -412,6 +412,15 @@ def _mtlx_model(args, db):
     if source in db.names or not (source.lower().endswith(".json") or os.path.isfile(source)):
         values, valid = db.table(source)  # an unknown name raises "no material named ... did you mean"
         recipe = {"database": db.path, "material": source, "n_lobes": args.lobes, "n_bins": args.bins}
+        if args.fresnel_check:  # fits both, keeps the one a quick render check prefers
+            from .core import fresnel_choice
+
+            model = fresnel_choice.fit_material(
+                values, valid, fresnel_ior=args.fresnel_ior, n_lobes=args.lobes, n_bins=args.bins
+            )
+            if model["fresnel_choice"]["picked"] == "ggx":
+                return model, recipe, source
+            return model, dict(recipe, fresnel_ior=args.fresnel_ior), source
         if not args.fresnel_ior:
             model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins)
             return model, recipe, source
@@ -420,10 +429,10 @@ def _mtlx_model(args, db):
             values, valid, n_lobes=args.lobes, n_bins=args.bins, fresnel_ior=args.fresnel_ior, fresnel_exportable=True
         )
         return model, dict(recipe, fresnel_ior=args.fresnel_ior), source
-    if args.fresnel_ior:
+    if args.fresnel_ior or args.fresnel_check:
         raise InvalidArgument(
-            "export-mtlx: --fresnel-ior applies to a material of the database; a recipe's material is "
-            "fitted as the add-on fits it, without Fresnel terms (drop --fresnel-ior)"
+            "export-mtlx: --fresnel-ior and --fresnel-check apply to a material of the database; a recipe's "
+            "material is fitted as the add-on fits it, without Fresnel terms (drop them)"
         )
     try:
         with open(source, encoding="utf-8") as f:
@@ -465,6 +474,8 @@ def cmd_export_mtlx(args):
     }
     if model.get("fresnel_ior"):
         data["fresnel_ior"] = float(model["fresnel_ior"])
+    if "fresnel_choice" in model:
+        data["fresnel_choice"] = dict(model["fresnel_choice"])
     lines = [f"wrote {out['mtlx']} (material '{out['material']}' from {label}) and its LUT {out['lut']}"]
     if out["usd"]:
         lines.append(f"wrote {out['usd']} (a sphere bound to the material, referencing the .mtlx)")
@@ -474,6 +485,12 @@ def cmd_export_mtlx(args):
     )
     if "fresnel_ior" in data:
         lines.append(f"  each lobe with a Fresnel term of IOR {data['fresnel_ior']:g} (a dielectric_bsdf)")
+    if "fresnel_choice" in data:
+        c = data["fresnel_choice"]
+        lines.append(
+            f"  Fresnel check: mean dE {c['ggx']:.3f} without the terms, {c['fresnel']:.3f} with them: "
+            f"{'kept' if c['picked'] == 'fresnel' else 'dropped'}"
+        )
     _emit(args, data, lines)
 
 
@@ -892,6 +909,12 @@ def build_parser():
         default=0.0,
         help="fit Fresnel terms of this IOR (1.01 .. 10) that Blender and MaterialX both render exactly "
         "(default 0: none)",
+    )
+    sp.add_argument(
+        "--fresnel-check",
+        action="store_true",
+        help="with --fresnel-ior: fit with and without the terms and keep the fit a quick render check "
+        "(24 px, brdfmix's renderer, 0.15 s) finds closer to the measurement (docs/FIDELITY.md)",
     )
     sp.add_argument("--force", action="store_true", help="replace existing output files")
 

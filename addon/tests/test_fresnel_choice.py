@@ -86,3 +86,27 @@ def test_auto_without_an_ior_is_refused_with_what_to_pass(merl):
     values, valid = merl.table("red-plastic")
     with pytest.raises(InvalidArgument, match=r"pass fresnel_ior=1.5"):
         fresnel_choice.fit_material(values, valid, fresnel_ior=0)
+
+
+@pytest.mark.parametrize("name, want", [("chrome", "ggx"), ("red-plastic", "fresnel")])
+def test_export_mtlx_fresnel_check_writes_the_fit_it_keeps(merl, merl_nbrdf_dir, name, want, tmp_path, capsys):
+    # The picks the brute-force test above confirms (and MERL-100 through Blender: chrome 1.31 without
+    # the terms, 1.63 with them); here with export-mtlx's own fit settings (height-correlated Smith).
+    import json
+
+    from brdfmix.cli import main
+
+    values, valid = merl.table(name)
+    direct = fresnel_choice.fit_material(values, valid, fresnel_ior=1.5)["fresnel_choice"]
+    out = tmp_path / "m.mtlx"
+    args = ["export-mtlx", str(merl_nbrdf_dir), name, "-o", str(out), "--fresnel-ior", "1.5", "--fresnel-check"]
+    assert main([*args, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["fresnel_choice"]["picked"] == direct["picked"] == want
+    assert data["fresnel_choice"]["ggx"] == pytest.approx(direct["ggx"], abs=1e-9)
+    baked = bridge.read_baked(tmp_path / "m.exr", tmp_path / "m.json")
+    assert (float(baked.get("fresnel_ior") or 0.0) == 1.5) == (want == "fresnel")
+    assert ("dielectric_bsdf" in out.read_text()) == (want == "fresnel")
+    assert ("fresnel_ior" in data) == (want == "fresnel")
+    assert main(["export-mtlx", str(merl_nbrdf_dir), name, "-o", str(tmp_path / "x.mtlx"), "--fresnel-check"]) == 1
+    assert "pass --fresnel-ior 1.5" in capsys.readouterr().err  # the check needs an IOR: the error says which
