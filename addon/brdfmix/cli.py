@@ -377,12 +377,14 @@ def cmd_bake(args):
     limits.integer("preview_size", args.preview_size, *limits.PREVIEW_SIZE)  # before any output
     db = _open(args.database)
     values, valid = db.table(args.name)
-    model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins, smith_g=args.smith_g)
+    model, ior = _fit_with_fresnel_options(values, valid, args, smith_g=args.smith_g)
     recipe = {"database": db.path, "material": args.name, "n_lobes": args.lobes, "n_bins": args.bins}
-    exr, side = bridge.bake(model, args.output, args.name, recipe=recipe, overwrite=args.force)
+    if ior:
+        recipe["fresnel_ior"] = ior
     png = os.path.join(os.fspath(args.output), args.name + ".png")
-    if os.path.exists(png) and not args.force:
+    if os.path.exists(png) and not args.force:  # before the LUT is written: a refused bake writes nothing
         raise BrdfmixError(f"'{png}' exists; choose another name or allow overwriting (--force)")
+    exr, side = bridge.bake(model, args.output, args.name, recipe=recipe, overwrite=args.force)
     bridge.preview(model, values, valid, png, size=args.preview_size, title=f"{args.name}: measured | fitted (sky)")
     data = {
         "database": db.path,
@@ -400,35 +402,53 @@ def cmd_bake(args):
         f"  {args.lobes} lobes, roughness {', '.join(f'{r:.3g}' for r in data['roughness'])}; "
         f"relative fit error {data['relative_error']:.3g}",
     ]
+    _fresnel_report(model, data, lines)
     _emit(args, data, lines)
+
+
+def _fit_with_fresnel_options(values, valid, args, **fit):
+    """bake's and export-mtlx's fit of a database material: GGX only; with --fresnel-ior, Fresnel terms
+    that both Blender's node group and MaterialX's split render (core/mtlx.py); with --fresnel-check
+    too, whichever of the two fits the quick render check keeps (core/fresnel_choice.py).
+    -> (model, the IOR of its Fresnel terms or 0)"""
+    from .core import bridge
+
+    fit = dict(fit, n_lobes=args.lobes, n_bins=args.bins)
+    if args.fresnel_check:
+        from .core import fresnel_choice
+
+        model = fresnel_choice.fit_material(values, valid, fresnel_ior=args.fresnel_ior, **fit)
+        return model, (args.fresnel_ior if model["fresnel_choice"]["picked"] == "fresnel" else 0.0)
+    if not args.fresnel_ior:
+        return bridge.fit_material(values, valid, **fit), 0.0
+    model = bridge.fit_material(values, valid, fresnel_ior=args.fresnel_ior, fresnel_exportable=True, **fit)
+    return model, args.fresnel_ior
+
+
+def _fresnel_report(model, data, lines):
+    """Adds the fit's Fresnel terms and the check's scores (if any) to a command's data and lines."""
+    if model.get("fresnel_ior"):
+        data["fresnel_ior"] = float(model["fresnel_ior"])
+        lines.append(f"  each lobe with a Fresnel term of IOR {data['fresnel_ior']:g}")
+    if "fresnel_choice" in model:
+        c = data["fresnel_choice"] = dict(model["fresnel_choice"])
+        lines.append(
+            f"  Fresnel check: mean dE {c['ggx']:.3f} without the terms, {c['fresnel']:.3f} with them: "
+            f"{'kept' if c['picked'] == 'fresnel' else 'dropped'}"
+        )
 
 
 def _mtlx_model(args, db):
     """(model, recipe, label) of export-mtlx's SOURCE: a material of the database (fitted as `bake` fits
     it) or a recipe file written by `create` (fitted as the add-on's Create Material fits it)."""
-    from .core import bridge, live
+    from .core import live
 
     source = args.source
     if source in db.names or not (source.lower().endswith(".json") or os.path.isfile(source)):
         values, valid = db.table(source)  # an unknown name raises "no material named ... did you mean"
         recipe = {"database": db.path, "material": source, "n_lobes": args.lobes, "n_bins": args.bins}
-        if args.fresnel_check:  # fits both, keeps the one a quick render check prefers
-            from .core import fresnel_choice
-
-            model = fresnel_choice.fit_material(
-                values, valid, fresnel_ior=args.fresnel_ior, n_lobes=args.lobes, n_bins=args.bins
-            )
-            if model["fresnel_choice"]["picked"] == "ggx":
-                return model, recipe, source
-            return model, dict(recipe, fresnel_ior=args.fresnel_ior), source
-        if not args.fresnel_ior:
-            model = bridge.fit_material(values, valid, n_lobes=args.lobes, n_bins=args.bins)
-            return model, recipe, source
-        # Fresnel terms that both Blender's node group and MaterialX's split render (core/mtlx.py)
-        model = bridge.fit_material(
-            values, valid, n_lobes=args.lobes, n_bins=args.bins, fresnel_ior=args.fresnel_ior, fresnel_exportable=True
-        )
-        return model, dict(recipe, fresnel_ior=args.fresnel_ior), source
+        model, ior = _fit_with_fresnel_options(values, valid, args)
+        return model, (dict(recipe, fresnel_ior=ior) if ior else recipe), source
     if args.fresnel_ior or args.fresnel_check:
         raise InvalidArgument(
             "export-mtlx: --fresnel-ior and --fresnel-check apply to a material of the database; a recipe's "
@@ -472,10 +492,6 @@ def cmd_export_mtlx(args):
         "relative_error": float(model["error"]),
         "smith_g": model["smith_g"],
     }
-    if model.get("fresnel_ior"):
-        data["fresnel_ior"] = float(model["fresnel_ior"])
-    if "fresnel_choice" in model:
-        data["fresnel_choice"] = dict(model["fresnel_choice"])
     lines = [f"wrote {out['mtlx']} (material '{out['material']}' from {label}) and its LUT {out['lut']}"]
     if out["usd"]:
         lines.append(f"wrote {out['usd']} (a sphere bound to the material, referencing the .mtlx)")
@@ -483,14 +499,7 @@ def cmd_export_mtlx(args):
         f"  {len(model['alphas'])} GGX lobes, alpha {', '.join(f'{a:.3g}' for a in data['alphas'])}; "
         f"relative fit error {data['relative_error']:.3g}"
     )
-    if "fresnel_ior" in data:
-        lines.append(f"  each lobe with a Fresnel term of IOR {data['fresnel_ior']:g} (a dielectric_bsdf)")
-    if "fresnel_choice" in data:
-        c = data["fresnel_choice"]
-        lines.append(
-            f"  Fresnel check: mean dE {c['ggx']:.3f} without the terms, {c['fresnel']:.3f} with them: "
-            f"{'kept' if c['picked'] == 'fresnel' else 'dropped'}"
-        )
+    _fresnel_report(model, data, lines)
     _emit(args, data, lines)
 
 
@@ -652,6 +661,23 @@ def cmd_presets_import(args):
             "presets": [p.summary() for p in got],
         },
         [f"imported {len(got)} presets into {args.output}"] + [_preset_lines(p) for p in got],
+    )
+
+
+def _add_fresnel_arguments(sp):
+    """bake's and export-mtlx's Fresnel options (_fit_with_fresnel_options reads them)."""
+    sp.add_argument(
+        "--fresnel-ior",
+        type=float,
+        default=0.0,
+        help="fit Fresnel terms of this IOR (1.01 .. 10) that Blender and MaterialX both render exactly "
+        "(default 0: none)",
+    )
+    sp.add_argument(
+        "--fresnel-check",
+        action="store_true",
+        help="with --fresnel-ior: fit with and without the terms and keep the fit a quick render check "
+        "(24 px, brdfmix's renderer, 0.15 s) finds closer to the measurement (docs/FIDELITY.md)",
     )
 
 
@@ -833,6 +859,7 @@ def build_parser():
         help="Smith masking of the target Blender's GGX: height_correlated (>= 3.6), separable (<= 3.5)",
     )
     sp.add_argument("--preview-size", type=int, default=128, help="pixels per sphere of the preview, 16 .. 2048")
+    _add_fresnel_arguments(sp)
     sp.add_argument("--force", action="store_true", help="replace existing output files")
 
     sp = add(
@@ -903,19 +930,7 @@ def build_parser():
     )
     sp.add_argument("--lobes", type=int, default=3, help="GGX lobes besides the Lambert term (default 3)")
     sp.add_argument("--bins", type=int, default=32, help="cos(theta_o) colour bins (LUT width, default 32)")
-    sp.add_argument(
-        "--fresnel-ior",
-        type=float,
-        default=0.0,
-        help="fit Fresnel terms of this IOR (1.01 .. 10) that Blender and MaterialX both render exactly "
-        "(default 0: none)",
-    )
-    sp.add_argument(
-        "--fresnel-check",
-        action="store_true",
-        help="with --fresnel-ior: fit with and without the terms and keep the fit a quick render check "
-        "(24 px, brdfmix's renderer, 0.15 s) finds closer to the measurement (docs/FIDELITY.md)",
-    )
+    _add_fresnel_arguments(sp)
     sp.add_argument("--force", action="store_true", help="replace existing output files")
 
     pp = sub.add_parser(

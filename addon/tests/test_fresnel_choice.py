@@ -110,3 +110,14 @@ def test_export_mtlx_fresnel_check_writes_the_fit_it_keeps(merl, merl_nbrdf_dir,
     assert ("fresnel_ior" in data) == (want == "fresnel")
     assert main(["export-mtlx", str(merl_nbrdf_dir), name, "-o", str(tmp_path / "x.mtlx"), "--fresnel-check"]) == 1
     assert "pass --fresnel-ior 1.5" in capsys.readouterr().err  # the check needs an IOR: the error says which
+    # bake (the LUT for Blender) keeps the same fit, with bake's Smith masking
+    separable = fresnel_choice.fit_material(values, valid, fresnel_ior=1.5, smith_g="separable")["fresnel_choice"]
+    bake = ["bake", str(merl_nbrdf_dir), name, "-o", str(tmp_path / "lut"), "--smith-g", "separable"]
+    assert main([*bake, "--fresnel-ior", "1.5", "--fresnel-check", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["fresnel_choice"] == separable and separable["picked"] == want
+    baked = bridge.read_baked(tmp_path / "lut" / f"{name}.exr", tmp_path / "lut" / f"{name}.json")
+    assert (float(baked.get("fresnel_ior") or 0.0) == 1.5) == (want == "fresnel")
+    assert json.loads((tmp_path / "lut" / f"{name}.json").read_text())["recipe"].get("fresnel_ior", 0) == (
+        1.5 if want == "fresnel" else 0
+    )
