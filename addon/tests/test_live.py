@@ -258,9 +258,11 @@ def test_registry_rederives_once_from_the_recipes_database(atlas):
     assert again is not atlas
     np.testing.assert_allclose(again.embedding_, atlas.embedding_, atol=1e-9)
     assert reg.for_recipe(recipe) is again  # cached: no second fit
-    assert live.weights_at(again, "gold-satin", "red-rubber", 0.3) == live.weights_at(
-        atlas, "gold-satin", "red-rubber", 0.3
-    )
+    # the same simplex and weights; the refit embedding may differ in the last bits (on an AMD EPYC
+    # one refit gave 0.7000000000000001 / 0.3 where the first had 0.7 / 0.30000000000000004)
+    (s1, w1), (s0, w0) = (live.weights_at(x, "gold-satin", "red-rubber", 0.3) for x in (again, atlas))
+    assert s1 == s0 and list(w1) == list(w0)
+    np.testing.assert_allclose(list(w1.values()), list(w0.values()), rtol=0, atol=1e-12)
 
 
 def test_registry_says_what_to_do_when_the_database_is_gone(atlas, tmp_path):
