@@ -169,3 +169,43 @@ def test_a_live_fresnel_material_exports_to_materialx(atlas, tmp_path):
     shown = api.material_model(material)
     assert baked["fresnel_ior"] == IOR
     np.testing.assert_allclose(baked["fresnel"], shown["fresnel"], rtol=1e-6, atol=1e-7)
+
+
+def test_fresnel_check_keeps_the_terms_only_where_the_render_check_does():
+    # real MERL data (../shared/data): red-plastic gains from the terms, chrome does not (MERL-100 in
+    # Cycles: 1.31 without, 1.63 with); the layout, the recipe and a t step follow the pick
+    from pathlib import Path
+
+    merl = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "merl_nbrdf"
+    assert merl.is_dir(), f"test data folder {merl} is missing (expected ../shared/data beside the repo)"
+    atlas = api.build_atlas(api.open_database(str(merl)), method="mds", **PARAMS)
+    picks = {}
+    for t in (0.0, 1.0):
+        material = api.create_material(
+            atlas, "chrome", "red-plastic", t, name=f"checked {t}", fresnel_ior=IOR, fresnel_check=True
+        )
+        info = api.material_info(material)
+        choice = info["model"]["fresnel_choice"]
+        kept = picks[t] = choice["picked"] == "fresnel"
+        assert kept == (choice["fresnel"] < choice["ggx"])
+        assert_layout(material, fresnel=kept)
+        assert ("fresnel_ior" in info["recipe"]) == kept and info["model"]["fresnel_ior"] == (IOR if kept else 0.0)
+        oracle = live.create_state(  # the same check without Blender, on a cache of its own
+            atlas,
+            "chrome",
+            "red-plastic",
+            t,
+            smith_g=smith(),
+            cache=live.SampleCache(disk=False),
+            fresnel_ior=IOR,
+            fresnel_check=True,
+        )
+        assert oracle.record["fresnel_choice"] == choice
+        np.testing.assert_allclose(lut(material), live.lut_pixels(oracle.model), rtol=1e-6, atol=1e-7)
+        api.set_material_t(material, 0.5)
+        assert_layout(material, fresnel=kept)  # the choice is kept through t
+    assert picks[1.0] and choice["ggx"] > choice["fresnel"] + 0.05  # red-plastic: a clear gain
+    plain = api.create_material(atlas, "chrome", "red-plastic", 1.0, name="plain")
+    info = api.set_material_fresnel(plain, IOR, check=True)
+    assert info["fresnel_choice"]["picked"] == "fresnel"
+    assert_layout(plain, fresnel=True)

@@ -517,6 +517,16 @@ def test_read_out_lines():
     assert "42%" in panel_model.progress_text(0.42, "clustering", 3.2) and "Esc" in panel_model.progress_text(0, "", 0)
 
 
+def test_fresnel_line_says_what_the_check_chose():
+    assert panel_model.fresnel_text({"fresnel_ior": 0.0}) == "Fresnel terms: off"
+    assert panel_model.fresnel_text({}) == "Fresnel terms: off"  # a record from before the option
+    assert panel_model.fresnel_text({"fresnel_ior": 1.5}) == "Fresnel terms: IOR 1.50"
+    kept = {"fresnel_ior": 1.5, "fresnel_choice": {"ggx": 0.812, "fresnel": 0.704, "picked": "fresnel"}}
+    assert panel_model.fresnel_text(kept) == "Fresnel terms: IOR 1.50 (kept by the check: dE 0.70 with, 0.81 without)"
+    dropped = {"fresnel_ior": 0.0, "fresnel_choice": {"ggx": 1.03, "fresnel": 1.31, "picked": "ggx"}}
+    assert panel_model.fresnel_text(dropped) == "Fresnel terms: off (dropped by the check: dE 1.31 with, 1.03 without)"
+
+
 def test_atlas_summary_and_labels(builtin):
     atlas = brdfmix.Atlas(method="isomap", auto=False, n_components=4, n_neighbors=8, n_clusters=9).fit(builtin)
     assert panel_model.atlas_summary(atlas) == "78 materials, 9 clusters, ISOMAP 4-D, 8 neighbours"

@@ -7,6 +7,7 @@ with `blender --background --python SCRIPT` (no UI, no operators; the add-on's p
     mat = api.create_material(atlas, "gold-polished", "red-fabric-velvet", t=0.3)
     api.set_material_t(mat, 0.6)                            # live: LUT pixels rewritten in place
     api.set_material_fresnel(mat, 1.5)                      # renderable Fresnel terms (0 = off), kept by t
+    api.set_material_fresnel(mat, 1.5, check=True)          # ... only where a quick render check keeps them
     tri = api.create_material(atlas, points=["gold-polished", "red-fabric-velvet", "blue-plastic-glossy"],
                               weights=[0.5, 0.3, 0.2])      # among three (or more) interest points
     api.set_material_weights(tri, [0.2, 0.3, 0.5])          # live, like set_material_t
@@ -23,7 +24,8 @@ node_group.py) plus custom properties that remember how it was made:
                                 interest points, t); absent for a model applied without its database
     material["brdfmix_model"]   JSON {"alphas", "roughness", "n_bins", "smith_g", "distribution",
                                 "fit_error", "fresnel_ior", "weights", "simplex"} (the colours are the
-                                LUT's pixels; fresnel_ior 0 or absent: no Fresnel terms)
+                                LUT's pixels; fresnel_ior 0 or absent: no Fresnel terms), with
+                                "fresnel_choice" {"ggx", "fresnel", "picked"} after a Fresnel check
     material["brdfmix_lut"]     name of the LUT image (packed: a saved .blend renders on its own)
 
 Read them with material_info(); never edit them by hand. Every function raises brdfmix's errors
@@ -146,6 +148,7 @@ def create_material(
     points: Sequence[Interest] | None = None,
     weights: Mapping[str, float] | Sequence[float] | None = None,
     fresnel_ior: float = 0.0,
+    fresnel_check: bool = False,
 ) -> bpy.types.Material:
     """The new material at s(t) = (1 - t) a + t b of `atlas` as a Blender material (route="path": at t
     along the kNN shortest path through the intermediate materials, Atlas.sequence; the recipe keeps it).
@@ -160,7 +163,10 @@ def create_material(
     change live with set_material_weights.
     fresnel_ior: 0 (default) = none; 1.01 .. 10 = each lobe gets a Fresnel-weighted colour of this IOR
     that Blender renders exactly (bridge.fit_material's renderable Fresnel terms; docs/FIDELITY.md),
-    kept by every live update; set_material_fresnel changes it later. -> bpy.types.Material"""
+    kept by every live update; set_material_fresnel changes it later. fresnel_check=True (with an IOR):
+    fitted without and with the terms, and the one a quick render check (24 px, 3 suns + sky, against
+    the blend's measured renders; docs/FIDELITY.md) finds closer is kept, ~1 s more; the material
+    keeps that choice through t. -> bpy.types.Material"""
     _check_atlas(atlas)
     n_lobes = _check_lobes(n_lobes)
     fresnel_ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
@@ -173,7 +179,15 @@ def create_material(
             raise InvalidArgument("create_material: extrapolate and route apply to a, b and t, not to points")
         pts, w = atlas.interest_points(points, weights)
         state = live.create_points_state(
-            atlas, pts, w, n_lobes=n_lobes, n_bins=N_BINS, smith_g=_smith(), cache=_samples, fresnel_ior=fresnel_ior
+            atlas,
+            pts,
+            w,
+            n_lobes=n_lobes,
+            n_bins=N_BINS,
+            smith_g=_smith(),
+            cache=_samples,
+            fresnel_ior=fresnel_ior,
+            fresnel_check=bool(fresnel_check),
         )
         _atlases.register(atlas)
         if name is None:
@@ -193,6 +207,7 @@ def create_material(
         cache=_samples,
         route=route,
         fresnel_ior=fresnel_ior,
+        fresnel_check=bool(fresnel_check),
     )
     _atlases.register(atlas)
     if name is None:
@@ -287,19 +302,30 @@ def set_material_t(
 
 
 def set_material_fresnel(
-    material: bpy.types.Material, fresnel_ior: float, atlas: Atlas | None = None, refit_alphas: bool = False
+    material: bpy.types.Material,
+    fresnel_ior: float,
+    atlas: Atlas | None = None,
+    refit_alphas: bool = False,
+    check: bool = False,
 ) -> Json:
     """Gives a brdfmix material Fresnel terms of this IOR (1.01 .. 10; 0 removes them): its blend is
     refitted at its roughnesses (colours only, unless refit_alphas), the LUT image resized to the new
     layout and the node group rebuilt in place (same datablock) when the terms appear, go or change
     IOR; the recipe and model properties record it, so later t updates and re-derivations keep it.
-    atlas: as set_material_t. -> {t, weights, simplex, fit_error}"""
+    check=True: the terms only if the render check keeps them at the material's blend (as
+    create_material's fresnel_check). atlas: as set_material_t. -> {t, weights, simplex, fit_error}
+    (with "fresnel_choice" when checked)"""
     ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
     recipe, record = _read_refittable(material, "it cannot be refitted with other terms")
     atlas = _atlas_of(material, recipe, atlas)
-    state = live.refresnel_state(recipe, record, ior, atlas, cache=_samples, refit_alphas=bool(refit_alphas))
+    state = live.refresnel_state(
+        recipe, record, ior, atlas, cache=_samples, refit_alphas=bool(refit_alphas), fresnel_check=bool(check)
+    )
     _apply_state(material, state, record, refit_alphas)
-    return state.info()
+    info = state.info()
+    if "fresnel_choice" in state.record:
+        info["fresnel_choice"] = dict(state.record["fresnel_choice"])
+    return info
 
 
 def _atlas_of(material, recipe, atlas):
@@ -435,12 +461,14 @@ def create_sequence(
     collection: bpy.types.Collection | None = None,
     route: str = "segment",
     fresnel_ior: float = 0.0,
+    fresnel_check: bool = False,
 ) -> list[bpy.types.Material]:
     """`steps` materials at evenly spaced t from a (t = 0) to b (t = 1), named "NAME 00", "NAME 01", ...
     on `route` ('segment', or 'path': the kNN shortest path through the intermediate materials).
     Each is fitted with its own roughness search. spheres=True also adds a row of UV spheres (one per
     step, 2.5 units apart along x) with those materials, in `collection` (default: a new collection
-    NAME in the active scene). fresnel_ior: as create_material. -> [bpy.types.Material]"""
+    NAME in the active scene). fresnel_ior, fresnel_check: as create_material's (checked per step).
+    -> [bpy.types.Material]"""
     _check_atlas(atlas)
     name = _check_name(name)
     steps = limits.integer("steps", steps, *limits.STEPS)
@@ -458,10 +486,11 @@ def create_sequence(
             smith_g=smith,
             cache=_samples,
             fresnel_ior=fresnel_ior,
+            fresnel_check=bool(fresnel_check),
         )
         states.append(
             live.LiveState(
-                live.with_fresnel(atlas.recipe(a, b, step["t"], route=route), fresnel_ior),
+                live.with_fresnel(atlas.recipe(a, b, step["t"], route=route), live.model_fresnel_ior(model)),
                 live.model_record(model, step["weights"], step["simplex"]),
                 model,
             )

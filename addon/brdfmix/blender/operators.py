@@ -317,12 +317,12 @@ class BRDFMIX_OT_create_material(_CreatesBetweenInterestPoints, bpy.types.Operat
                 weights = panel_model.triangle_weights(s.weight_a, s.weight_b)
                 name = s.material_name.strip() or panel_model.points_name(points, weights)
                 material = _api().create_material(
-                    atlas, points=list(points), weights=list(weights), name=name, fresnel_ior=props.fresnel_setting(s)
+                    atlas, points=list(points), weights=list(weights), name=name, **props.fresnel_options(s)
                 )
             else:
                 name = s.material_name.strip() or panel_model.material_name(points[0], points[1], s.t)
                 material = _api().create_material(
-                    atlas, points[0], points[1], s.t, name=name, route=s.route, fresnel_ior=props.fresnel_setting(s)
+                    atlas, points[0], points[1], s.t, name=name, route=s.route, **props.fresnel_options(s)
                 )
         except Exception as exc:  # noqa: BLE001 (reported)
             self.report({"ERROR"}, f"could not create the material: {describe(exc)}")
@@ -330,8 +330,10 @@ class BRDFMIX_OT_create_material(_CreatesBetweenInterestPoints, bpy.types.Operat
         obj = assign_to_active_object(context, material)
         info = _api().material_info(material)
         where = f", assigned to '{obj.name}'" if obj is not None else ""
+        fresnel = f"; {panel_model.fresnel_text(info['model'])}" if "fresnel_choice" in info["model"] else ""
         self.report(
-            {"INFO"}, f"created '{material.name}' (fit error {panel_model.fit_error_text(info['fit_error'])}){where}"
+            {"INFO"},
+            f"created '{material.name}' (fit error {panel_model.fit_error_text(info['fit_error'])}{fresnel}){where}",
         )
         return {"FINISHED"}
 
@@ -382,7 +384,7 @@ class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operat
                 name=s.sequence_name.strip() or "transition",
                 spheres=s.spheres,
                 route=s.route,
-                fresnel_ior=props.fresnel_setting(s),
+                **props.fresnel_options(s),
             )
         except Exception as exc:  # noqa: BLE001 (reported)
             self.report({"ERROR"}, f"could not create the sequence: {describe(exc)}")

@@ -158,6 +158,7 @@ def _draw_create(layout, context, s):
     sub = row.row(align=True)
     sub.enabled = s.fresnel
     sub.prop(s, "fresnel_ior")
+    sub.prop(s, "fresnel_check", toggle=True)
     task = props.runtime.space_task
     if task is not None and not task.job.poll().done:
         layout.label(
@@ -206,8 +207,8 @@ def _draw_active(layout, context):
             row.operator(operators.BRDFMIX_OT_take_t.bl_idname, text="", icon="EYEDROPPER")
     col.label(text=f"Simplex {panel_model.simplex_text(info['simplex'], len(info['weights']))}")
     col.label(text=f"Fit error: {panel_model.fit_error_text(info['fit_error'])}")
-    ior = float(info["model"].get("fresnel_ior") or 0.0)
-    col.label(text=f"Fresnel terms: IOR {ior:.2f}" if ior > 0 else "Fresnel terms: off")
+    for line in _wrap(panel_model.fresnel_text(info["model"]), 60):
+        col.label(text=line)
     col.label(text="Made of:")
     for line in panel_model.weight_lines(info["weights"]):
         col.label(text="   " + line)

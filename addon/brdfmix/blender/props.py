@@ -338,9 +338,12 @@ def _on_t(self, context):
     lifecycle.add_timer(live_tick, first_interval=0.0)
 
 
-def fresnel_setting(s):
-    """The panel's Fresnel option as the API's fresnel_ior (0 = off)."""
-    return float(s.fresnel_ior) if s.fresnel else 0.0
+def fresnel_options(s):
+    """The panel's Fresnel settings as the API's {fresnel_ior (0 = off), fresnel_check}."""
+    return {
+        "fresnel_ior": float(s.fresnel_ior) if s.fresnel else 0.0,
+        "fresnel_check": bool(s.fresnel and s.fresnel_check),
+    }
 
 
 def _on_fresnel(self, context):
@@ -354,9 +357,9 @@ def _on_fresnel(self, context):
     api = _api()
     info = api.material_info(material)
     recipe = info["recipe"] if info else None
-    ior = fresnel_setting(self)
-    if recipe is None or float(recipe.get("fresnel_ior", 0.0)) == ior:
-        return  # a material without recipe keeps its model; nothing to change otherwise
+    ior, check = fresnel_options(self).values()
+    if recipe is None or (not check and float(recipe.get("fresnel_ior", 0.0)) == ior):
+        return  # a material without recipe keeps its model; nothing to change otherwise (a check reruns)
     atlas = runtime.matching_atlas(recipe)
     if atlas is None:
         runtime.live_error = (
@@ -366,12 +369,14 @@ def _on_fresnel(self, context):
         return
     start = time.perf_counter()
     try:
-        api.set_material_fresnel(material, ior, atlas=atlas)
+        info = api.set_material_fresnel(material, ior, atlas=atlas, check=check)
     except Exception as exc:  # noqa: BLE001 (an update callback cannot report: the panel shows it)
         runtime.live_error = f"Fresnel of '{material.name}': {exc}"
         return
     runtime.live_error = ""
     what = f"Fresnel IOR {ior:.2f}" if ior > 0 else "Fresnel off"
+    if "fresnel_choice" in info:
+        what = f"Fresnel check ({'kept' if info['fresnel_choice']['picked'] == 'fresnel' else 'dropped'})"
     runtime.live_status = f"{what} applied in {1000 * (time.perf_counter() - start):.0f} ms"
 
 
@@ -477,18 +482,10 @@ class BRDFMIX_PG_scene(bpy.types.PropertyGroup):
         name="Auto", default=True, description="Choose the number of components and neighbours by the error sweep"
     )
     n_components: IntProperty(
-        name="Components",
-        default=7,
-        min=1,
-        soft_max=30,
-        description="Dimensions of the reduced space (when Auto is off)",
+        name="Components", default=7, min=1, soft_max=30, description="Dimensions of the reduced space (Auto off)"
     )
     n_neighbors: IntProperty(
-        name="Neighbours",
-        default=10,
-        min=1,
-        soft_max=50,
-        description="k of the nearest-neighbour graphs (when Auto is off)",
+        name="Neighbours", default=10, min=1, soft_max=50, description="k of the nearest-neighbour graphs (Auto off)"
     )
     n_clusters: IntProperty(
         name="Clusters", default=0, min=0, soft_max=50, description="Number of clusters; 0 = chosen by the silhouette"
@@ -531,6 +528,13 @@ class BRDFMIX_PG_scene(bpy.types.PropertyGroup):
         precision=2,
         update=_on_fresnel,
         description="Index of refraction of the Fresnel terms (with Fresnel on)",
+    )
+    fresnel_check: BoolProperty(
+        name="Check",
+        default=True,
+        update=_on_fresnel,
+        description="Keep the Fresnel terms only where a quick render check (24 px, 3 suns and a sky, against "
+        "the measured blend) finds them closer: ~1 s more per new material, chosen once and kept as t moves",
     )
     material_name: StringProperty(name="Name", description="Name of the new material (empty: from A, B and t)")
     route: EnumProperty(

@@ -25,6 +25,7 @@ bpy-free: numpy and the native core only. Over 600 lines because the live materi
 its samples, LUT pixels, recipe and record checks and the create / move / refit steps share these
 helpers, and splitting them would scatter the state a material carries."""
 
+import functools
 import json
 import os
 import threading
@@ -35,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database, check_route, is_points_recipe
-from . import limits
+from . import fresnel_choice, limits
 from .bridge import N_BINS, N_LOBES, fresnel_options
 from .cache import CACHE_FORMAT, ArrayPairCache, content_key
 from .errors import BrdfmixError, BrdfmixIOError, FormatError, InvalidArgument
@@ -133,6 +134,9 @@ class SampleCache:
             if disk is False or disk is None
             else ArrayPairCache(None if disk is True else disk, folder="fit_samples")
         )
+        # the Fresnel check's renders per material: made on a check's first use of a material (a table
+        # load and ~0.03 s of rendering), not by precompute, which would take twice as long with them
+        self.references = fresnel_choice.ReferenceCache(disk=disk)
         self.first_use_seconds = 0.0
         self.misses = 0
         self.hits = 0
@@ -183,8 +187,7 @@ class SampleCache:
         start = time.perf_counter()
         samples = self._load(key)
         if samples is None:
-            database = database_of(atlas)
-            values, valid = database.table(name, cache=False)
+            values, valid = table_of(atlas, name)
             samples = native.make_fit_samples(values, valid, n_bins=int(n_bins))
             del values, valid
             if self.disk is not None:
@@ -236,6 +239,12 @@ class SampleCache:
         if len(members) == 1 and w[0] == 1.0:
             return members[0]
         return native.combine_fit_samples(members, w)
+
+
+def table_of(atlas, name):
+    """The full table (values, valid) of database material `name`, not cached on disk (a pass over
+    the database would otherwise store 19 MB per material)."""
+    return database_of(atlas).table(name, cache=False)
 
 
 def database_of(atlas):
@@ -406,20 +415,51 @@ def fit_blend(
     alphas=None,
     cache=None,
     fresnel_ior=0.0,
+    fresnel_check=False,
+    warm_alphas=None,
 ):
-    """The closure model of the blend {name: w}. alphas None: full fit (alpha search, ~0.7 s);
-    alphas given: colours only at those alphas (~10 ms). fresnel_ior > 0 (1.01 .. 10): with
-    Fresnel terms that Blender renders and MaterialX exports exactly (bridge.fit_material's with
-    fresnel_exportable=True, so the panel's Export MaterialX takes what the panel shows). -> the fit dict of fit_lobes_from_samples."""
+    """The closure model of the blend {name: w}. alphas None: full fit (alpha search, ~0.7 s; warm
+    started at warm_alphas when given); alphas given: colours only at those alphas (~10 ms).
+    fresnel_ior > 0 (1.01 .. 10): with Fresnel terms that Blender renders and MaterialX exports exactly
+    (bridge.fit_material's with fresnel_exportable=True, so the panel's Export MaterialX takes what the
+    panel shows). fresnel_check: fitted without and with them, and the one the render check keeps
+    (check_blend_fresnel; ~0.1 s beside the second fit). -> the fit dict of fit_lobes_from_samples
+    (with "fresnel_choice" when checked)."""
     cache = cache if cache is not None else SampleCache()
-    terms = fresnel_options(limits.fresnel_ior("fresnel_ior", fresnel_ior), fresnel_exportable=True)
+    ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
+    if fresnel_check:
+        fresnel_choice.check_ior(ior, "the Fresnel check")
+        ggx, fresnel = (
+            fit_blend(atlas, weights, n_lobes, n_bins, smith_g, alphas, cache, fresnel_ior=x, warm_alphas=warm_alphas)
+            for x in (0.0, ior)
+        )
+        return check_blend_fresnel(atlas, weights, ggx, fresnel, cache)
+    terms = fresnel_options(ior, fresnel_exportable=True)
     samples = cache.combined(atlas, weights, n_bins)
     if alphas is None:
-        return native.fit_lobes_from_samples(samples, n_lobes=int(n_lobes), smith_g=smith_g, **terms)
+        warm = {} if warm_alphas is None else {"initial_alphas": [float(x) for x in warm_alphas]}
+        k = len(warm_alphas) if warm_alphas is not None else int(n_lobes)
+        return native.fit_lobes_from_samples(samples, n_lobes=k, smith_g=smith_g, **warm, **terms)
     alphas = [float(x) for x in np.asarray(alphas, dtype=np.float64).reshape(-1)]
     return native.fit_lobes_from_samples(
         samples, n_lobes=len(alphas), smith_g=smith_g, initial_alphas=alphas, max_evaluations=0, **terms
     )
+
+
+def check_blend_fresnel(atlas, weights, ggx_model, fresnel_model, cache):
+    """fresnel_choice.pick between two fits of the blend {name: w} by the render check, against the
+    blend of its members' cached references (cache.references), or a render of the blended table
+    when those do not blend exactly (members' masks differ, extrapolation)."""
+    table = functools.partial(table_of, atlas)
+    references = cache.references.blend(atlas, weights, table)
+    if references is None:
+        tables = [table(n) for n in weights]
+        values, valid = native.blend_tables(
+            [v for v, _ in tables], [m for _, m in tables], [float(weights[n]) for n in weights]
+        )
+        references = fresnel_choice.reference_renders(values, valid)
+    scores = fresnel_choice.scores_against(references, [ggx_model, fresnel_model])
+    return fresnel_choice.pick(scores, ggx_model, fresnel_model)
 
 
 def model_record(model, weights=None, simplex=None, distribution=DISTRIBUTION):
@@ -427,7 +467,7 @@ def model_record(model, weights=None, simplex=None, distribution=DISTRIBUTION):
     alphas = [float(x) for x in np.asarray(model["alphas"]).reshape(-1)]
     n_bins = int(np.asarray(model["diffuse"]).shape[0])
     err = model.get("error", model.get("fit_error"))
-    return {
+    out = {
         "format": MODEL_FORMAT,
         "alphas": alphas,
         "roughness": [float(np.sqrt(x)) for x in alphas],
@@ -439,6 +479,9 @@ def model_record(model, weights=None, simplex=None, distribution=DISTRIBUTION):
         "weights": {} if weights is None else {str(n): float(w) for n, w in weights.items()},
         "simplex": [] if simplex is None else ([int(simplex)] if np.isscalar(simplex) else [int(s) for s in simplex]),
     }
+    if "fresnel_choice" in model:  # the check's scores, at the blend they were measured on
+        out["fresnel_choice"] = dict(model["fresnel_choice"])
+    return out
 
 
 @dataclass
@@ -477,14 +520,22 @@ def create_state(
     cache=None,
     route="segment",
     fresnel_ior=0.0,
+    fresnel_check=False,
 ):
-    """The material at s(t) on `route`: weights, full fit (with Fresnel terms of this IOR when > 0)
-    and recipe."""
+    """The material at s(t) on `route`: weights, full fit (with Fresnel terms of this IOR when > 0; with
+    fresnel_check, only when the render check keeps them) and recipe (its fresnel_ior: the model's)."""
     simplex, weights = weights_at(atlas, a, b, t, extrapolate, route=route)
     model = fit_blend(
-        atlas, weights, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith_g, cache=cache, fresnel_ior=fresnel_ior
+        atlas,
+        weights,
+        n_lobes=n_lobes,
+        n_bins=n_bins,
+        smith_g=smith_g,
+        cache=cache,
+        fresnel_ior=fresnel_ior,
+        fresnel_check=fresnel_check,
     )
-    recipe = with_fresnel(atlas.recipe(a, b, t, extrapolate=extrapolate, route=route), fresnel_ior)
+    recipe = with_fresnel(atlas.recipe(a, b, t, extrapolate=extrapolate, route=route), model_fresnel_ior(model))
     return LiveState(recipe, model_record(model, weights, simplex), model)
 
 
@@ -510,38 +561,36 @@ def update_state(recipe, record, t, atlas, cache=None, refit_alphas=False, route
     return LiveState(new_recipe, model_record(model, weights, simplex, record.get("distribution", DISTRIBUTION)), model)
 
 
-def _refit(atlas, weights, record, cache, refit_alphas, fresnel_ior=None):
+def _refit(atlas, weights, record, cache, refit_alphas, fresnel_ior=None, fresnel_check=False):
     """The model of the blend {name: w} at the record's alphas (colours only), or with the alphas
     searched again (warm-started at them) when refit_alphas; with the record's Fresnel terms unless
-    fresnel_ior says otherwise."""
-    n_bins = int(record["n_bins"])
-    alphas = record["alphas"]
+    fresnel_ior says otherwise (fresnel_check: as fit_blend's)."""
+    alphas = [float(x) for x in record["alphas"]]
     ior = record_fresnel_ior(record) if fresnel_ior is None else limits.fresnel_ior("fresnel_ior", fresnel_ior)
-    if refit_alphas:
-        cache = cache if cache is not None else SampleCache()
-        samples = cache.combined(atlas, weights, n_bins)
-        return native.fit_lobes_from_samples(
-            samples,
-            n_lobes=len(alphas),
-            smith_g=record["smith_g"],
-            initial_alphas=[float(x) for x in alphas],
-            **fresnel_options(ior, fresnel_exportable=True),
-        )
     return fit_blend(
-        atlas, weights, n_bins=n_bins, smith_g=record["smith_g"], alphas=alphas, cache=cache, fresnel_ior=ior
+        atlas,
+        weights,
+        n_bins=int(record["n_bins"]),
+        smith_g=record["smith_g"],
+        alphas=None if refit_alphas else alphas,
+        warm_alphas=alphas if refit_alphas else None,
+        cache=cache,
+        fresnel_ior=ior,
+        fresnel_check=fresnel_check,
     )
 
 
-def refresnel_state(recipe, record, fresnel_ior, atlas, cache=None, refit_alphas=False):
+def refresnel_state(recipe, record, fresnel_ior, atlas, cache=None, refit_alphas=False, fresnel_check=False):
     """The material of `recipe` (at its t or point weights: the record's blend) with Fresnel terms of
-    this IOR (0: without), fitted at the record's alphas (colours only) unless refit_alphas. The new
-    recipe and record carry the option; the LUT's layout changes when it turns on or off."""
+    this IOR (0: without; fresnel_check: only if the render check keeps them), fitted at the record's
+    alphas (colours only) unless refit_alphas. The new recipe and record carry the option; the LUT's
+    layout changes when it turns on or off."""
     check_recipe(recipe)
     ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
     weights = OrderedDict((str(n), float(w)) for n, w in record["weights"].items())
-    model = _refit(atlas, weights, record, cache, refit_alphas, fresnel_ior=ior)
+    model = _refit(atlas, weights, record, cache, refit_alphas, fresnel_ior=ior, fresnel_check=fresnel_check)
     new_record = model_record(model, weights, record.get("simplex"), record.get("distribution", DISTRIBUTION))
-    return LiveState(with_fresnel(recipe, ior), new_record, model)
+    return LiveState(with_fresnel(recipe, model_fresnel_ior(model)), new_record, model)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -565,13 +614,24 @@ def create_points_state(
     cache=None,
     project_outside=False,
     fresnel_ior=0.0,
+    fresnel_check=False,
 ):
-    """The material at sum_i w_i p_i: weights, full fit and recipe (Atlas.points_recipe)."""
+    """The material at sum_i w_i p_i: weights, full fit (Fresnel as create_state's) and recipe
+    (Atlas.points_recipe)."""
     simplex, blend = weights_among(atlas, points, weights, project_outside)
     model = fit_blend(
-        atlas, blend, n_lobes=n_lobes, n_bins=n_bins, smith_g=smith_g, cache=cache, fresnel_ior=fresnel_ior
+        atlas,
+        blend,
+        n_lobes=n_lobes,
+        n_bins=n_bins,
+        smith_g=smith_g,
+        cache=cache,
+        fresnel_ior=fresnel_ior,
+        fresnel_check=fresnel_check,
     )
-    recipe = with_fresnel(atlas.points_recipe(points, weights, project_outside=project_outside), fresnel_ior)
+    recipe = with_fresnel(
+        atlas.points_recipe(points, weights, project_outside=project_outside), model_fresnel_ior(model)
+    )
     return LiveState(recipe, model_record(model, blend, simplex), model)
 
 

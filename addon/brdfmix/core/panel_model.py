@@ -163,6 +163,18 @@ def fit_error_text(error):
     return f"{float(error):.4g}"
 
 
+def fresnel_text(record):
+    """The active material's Fresnel line from its model record: the terms' IOR or off, and the render
+    check's two scores (mean dE of the fits without / with the terms) when it chose."""
+    ior = float(record.get("fresnel_ior") or 0.0)
+    text = f"Fresnel terms: IOR {ior:.2f}" if ior > 0 else "Fresnel terms: off"
+    choice = record.get("fresnel_choice")
+    if isinstance(choice, dict) and {"ggx", "fresnel"} <= set(choice):
+        verdict = "kept" if ior > 0 else "dropped"
+        text += f" ({verdict} by the check: dE {float(choice['fresnel']):.2f} with, {float(choice['ggx']):.2f} without)"
+    return text
+
+
 def progress_text(fraction, status, elapsed):
     """Header / status-bar text of a running build."""
     status = f": {status}" if status else ""
