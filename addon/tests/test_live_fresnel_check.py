@@ -80,6 +80,18 @@ def test_references_come_back_from_disk_without_the_table_and_damage_is_rerender
     )
     assert calls == ["red-plastic"]
     np.testing.assert_array_equal(fresh[0]["env"], first[0]["env"])
+    for foreign in (
+        np.zeros((4, 24, 24, 4)),
+        np.full((4, 24, 24, 4), np.nan, np.float32),
+        np.zeros((9, 9), np.float32),
+    ):
+        np.save(stored[0], foreign)  # wrong dtype, NaNs, wrong shape: each rendered again
+        calls.clear()
+        fresh = fresnel_choice.ReferenceCache(disk=tmp_path).get(
+            atlas, "red-plastic", lambda n: calls.append(n) or table(n)
+        )
+        assert calls == ["red-plastic"]
+        np.testing.assert_array_equal(fresh[0]["sun30"], first[0]["sun30"])
 
 
 def test_blends_that_would_not_be_exact_are_refused(atlas, db, tmp_path):

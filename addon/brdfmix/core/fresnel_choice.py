@@ -169,13 +169,12 @@ class ReferenceCache:
         pair = self.disk.load(self._disk_key(key))
         if pair is None:
             return None
-        stack, digest = (
-            np.array(pair[0], dtype=np.float32),
-            bytes(np.asarray(pair[1], np.uint8)).decode("ascii", "replace"),
-        )
         size, _ = _check_options()
-        if stack.shape != (len(CHECK_SETUPS), size, size, 4) or not np.isfinite(stack).all() or len(digest) != 32:
-            return None  # damaged: re-rendered and rewritten
+        if pair[0].shape != (len(CHECK_SETUPS), size, size, 4) or pair[0].dtype != np.float32 or pair[1].shape != (32,):
+            return None  # damaged or foreign (checked on the memory map, before reading it): re-rendered
+        stack, digest = np.array(pair[0]), bytes(np.asarray(pair[1], np.uint8)).decode("ascii", "replace")
+        if not np.isfinite(stack).all():
+            return None
         return {s: stack[i] for i, s in enumerate(CHECK_SETUPS)}, digest
 
     def blend(self, atlas, weights, table):
