@@ -463,18 +463,45 @@ def test_fresnel_toggle_creates_with_it_and_refits_the_active_material(registere
     build_sync(method="mds", auto=False, n_components=5)
     set_interest_points()
     s = settings()
-    s.t, s.fresnel_ior, s.fresnel = 0.3, 1.6, True
+    s.t, s.fresnel_ior, s.fresnel_check, s.fresnel = 0.3, 1.6, False, True
     obj = mesh_object()
     assert bpy.ops.brdfmix.create_material() == {"FINISHED"}
     material = obj.active_material
     info = api.material_info(material)
     assert info["model"]["fresnel_ior"] == pytest.approx(1.6) and info["recipe"]["fresnel_ior"] == pytest.approx(1.6)
+    assert "fresnel_choice" not in info["model"]  # Check off: the terms, unchecked
     h_on = bpy.data.images[info["lut"]].size[1]
     s.fresnel = False  # the toggle refits the active material without the terms, at once
     info = api.material_info(material)
     assert info["model"]["fresnel_ior"] == 0.0 and "fresnel_ior" not in info["recipe"]
     assert bpy.data.images[info["lut"]].size[1] < h_on
     assert props.runtime.live_error == "" and props.runtime.live_status.startswith("Fresnel off applied")
+
+
+def test_fresnel_check_creates_what_the_check_picks_and_its_toggle_refits(registered):
+    build_sync(method="mds", auto=False, n_components=5)
+    set_interest_points()
+    s = settings()
+    s.t, s.fresnel_ior, s.fresnel = 0.3, 1.6, True
+    assert s.fresnel_check  # on by default
+    obj = mesh_object()
+    assert bpy.ops.brdfmix.create_material() == {"FINISHED"}
+    material = obj.active_material
+    info = api.material_info(material)
+    choice = info["model"]["fresnel_choice"]
+    kept = choice["picked"] == "fresnel"
+    assert kept == (choice["fresnel"] < choice["ggx"])
+    assert info["model"]["fresnel_ior"] == (pytest.approx(1.6) if kept else 0.0)
+    assert ("fresnel_ior" in info["recipe"]) == kept
+    assert panel_model.fresnel_text(info["model"]).startswith(
+        "Fresnel terms: IOR 1.60 (kept" if kept else "Fresnel terms: off (dropped"
+    )
+    s.fresnel_check = False  # the toggle refits the active material with the terms, unchecked
+    info = api.material_info(material)
+    assert info["model"]["fresnel_ior"] == pytest.approx(1.6) and "fresnel_choice" not in info["model"]
+    s.fresnel_check = True  # and on again: checked at the material's blend
+    assert "fresnel_choice" in api.material_info(material)["model"]
+    assert props.runtime.live_error == "" and props.runtime.live_status.startswith("Fresnel check (")
 
 
 def test_dragging_t_coalesces_and_rewrites_the_lut_pixels(registered):

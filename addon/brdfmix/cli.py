@@ -440,7 +440,8 @@ def _fresnel_report(model, data, lines):
 
 def _mtlx_model(args, db):
     """(model, recipe, label) of export-mtlx's SOURCE: a material of the database (fitted as `bake` fits
-    it) or a recipe file written by `create` (fitted as the add-on's Create Material fits it)."""
+    it) or a recipe file written by `create` (fitted as the add-on's Create Material fits it, with the
+    recipe's Fresnel terms, or with --fresnel-ior's and, given --fresnel-check, the live check's pick)."""
     from .core import live
 
     source = args.source
@@ -449,11 +450,6 @@ def _mtlx_model(args, db):
         recipe = {"database": db.path, "material": source, "n_lobes": args.lobes, "n_bins": args.bins}
         model, ior = _fit_with_fresnel_options(values, valid, args)
         return model, (dict(recipe, fresnel_ior=ior) if ior else recipe), source
-    if args.fresnel_ior or args.fresnel_check:
-        raise InvalidArgument(
-            "export-mtlx: --fresnel-ior and --fresnel-check apply to a material of the database; a recipe's "
-            "material is fitted as the add-on fits it, without Fresnel terms (drop them)"
-        )
     try:
         with open(source, encoding="utf-8") as f:
             recipe = live.check_recipe(json.load(f))
@@ -470,7 +466,15 @@ def _mtlx_model(args, db):
         from .core.atlas import Atlas
 
         atlas = Atlas.from_recipe(recipe, db)
-    state = live.state_from_recipe(atlas, recipe, n_lobes=args.lobes, n_bins=args.bins)
+    if args.fresnel_ior or args.fresnel_check:  # the add-on's Fresnel options, the recipe's own otherwise
+        from .core import fresnel_choice
+
+        if args.fresnel_check:
+            fresnel_choice.check_ior(args.fresnel_ior, "export-mtlx --fresnel-check")
+        recipe = live.with_fresnel(recipe, args.fresnel_ior)
+    state = live.state_from_recipe(
+        atlas, recipe, n_lobes=args.lobes, n_bins=args.bins, fresnel_check=bool(args.fresnel_check)
+    )
     return state.model, state.recipe, Path(source).name
 
 

@@ -177,6 +177,26 @@ def test_a_check_renders_each_member_once_per_machine(atlas, tmp_path):
     assert second.disk_hits == 2
 
 
+@pytest.mark.parametrize("t, want", [(0.0, "ggx"), (1.0, "fresnel")])
+def test_export_mtlx_of_a_recipe_with_the_check_writes_the_live_pick(atlas, merl_nbrdf_dir, t, want, tmp_path, capsys):
+    from brdfmix.cli import main
+
+    recipe = atlas.recipe("chrome", "red-plastic", t)
+    path = tmp_path / "m.recipe.json"
+    path.write_text(json.dumps(recipe))
+    out = tmp_path / "m.mtlx"
+    args = ["export-mtlx", str(merl_nbrdf_dir), str(path), "-o", str(out), "--fresnel-ior", "1.5", "--fresnel-check"]
+    assert main([*args, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    oracle = live.state_from_recipe(
+        atlas, live.with_fresnel(recipe, IOR), cache=live.SampleCache(disk=False), fresnel_check=True
+    )
+    assert data["fresnel_choice"] == oracle.record["fresnel_choice"] and data["fresnel_choice"]["picked"] == want
+    assert ("dielectric_bsdf" in out.read_text()) == (want == "fresnel")
+    assert main(["export-mtlx", str(merl_nbrdf_dir), str(path), "-o", str(tmp_path / "x.mtlx"), "--fresnel-check"]) == 1
+    assert "pass --fresnel-ior 1.5" in capsys.readouterr().err and not (tmp_path / "x.mtlx").exists()
+
+
 def test_a_check_without_an_ior_says_what_to_pass(atlas):
     with pytest.raises(InvalidArgument, match=r"pass fresnel_ior=1.5"):
         live.fit_blend(atlas, {"chrome": 1.0}, cache=live.SampleCache(disk=False), fresnel_check=True, **FIT)

@@ -434,11 +434,12 @@ def test_refuses_fresnel_models_the_split_cannot_carry_and_sheen(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["edge.exr", "edge.json", "edge.mtlx"]
 
 
-def test_fresnel_ior_needs_a_database_material(tmp_path, capsys):
+def test_a_file_that_is_not_a_recipe_is_refused(tmp_path, capsys):
     recipe = tmp_path / "r.recipe.json"
     recipe.write_text("{}")
     assert main(["export-mtlx", "builtin", str(recipe), "-o", str(tmp_path / "r.mtlx"), "--fresnel-ior", "1.5"]) == 1
-    assert "recipe" in capsys.readouterr().err
+    assert "not a brdfmix recipe" in capsys.readouterr().err
+    assert not (tmp_path / "r.mtlx").exists()
 
 
 @pytest.fixture(scope="module")

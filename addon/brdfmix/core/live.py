@@ -654,9 +654,11 @@ def update_points_state(recipe, record, weights, atlas, cache=None, refit_alphas
     return LiveState(new_recipe, model_record(model, blend, simplex, record.get("distribution", DISTRIBUTION)), model)
 
 
-def state_from_recipe(atlas, recipe, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="height_correlated", cache=None):
+def state_from_recipe(
+    atlas, recipe, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="height_correlated", cache=None, fresnel_check=False
+):
     """The material a recipe names, fitted afresh (create_state or create_points_state), with the
-    Fresnel terms the recipe asks for."""
+    Fresnel terms the recipe asks for (fresnel_check: only if the render check keeps them)."""
     check_recipe(recipe)
     ip = recipe["interest_points"]
     fresnel_ior = recipe_fresnel_ior(recipe)
@@ -671,6 +673,7 @@ def state_from_recipe(atlas, recipe, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="he
             cache=cache,
             project_outside=bool(recipe.get("project_outside", False)),
             fresnel_ior=fresnel_ior,
+            fresnel_check=fresnel_check,
         )
     return create_state(
         atlas,
@@ -684,6 +687,7 @@ def state_from_recipe(atlas, recipe, n_lobes=N_LOBES, n_bins=N_BINS, smith_g="he
         cache=cache,
         route=recipe.get("route", "segment"),
         fresnel_ior=fresnel_ior,
+        fresnel_check=fresnel_check,
     )
 
 
