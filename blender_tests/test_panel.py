@@ -502,6 +502,14 @@ def test_fresnel_check_creates_what_the_check_picks_and_its_toggle_refits(regist
     s.fresnel_check = True  # and on again: checked at the material's blend
     assert "fresnel_choice" in api.material_info(material)["model"]
     assert props.runtime.live_error == "" and props.runtime.live_status.startswith("Fresnel check (")
+    s.fresnel = False  # Check Fresnel Here decides again at the material's blend, whatever the toggle
+    api.set_material_t(material, 0.8)  # a t step keeps the terms as they are and drops the old scores
+    assert "fresnel_choice" not in api.material_info(material)["model"]
+    assert bpy.ops.brdfmix.check_fresnel() == {"FINISHED"}
+    choice = api.material_info(material)["model"]["fresnel_choice"]  # at the material's roughnesses now
+    kept = choice["picked"] == "fresnel"
+    assert kept == (choice["fresnel"] < choice["ggx"])
+    assert api.material_info(material)["model"]["fresnel_ior"] == (pytest.approx(1.6) if kept else 0.0)
 
 
 def test_dragging_t_coalesces_and_rewrites_the_lut_pixels(registered):

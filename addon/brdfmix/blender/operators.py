@@ -364,6 +364,35 @@ class BRDFMIX_OT_take_t(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class BRDFMIX_OT_check_fresnel(bpy.types.Operator):
+    """Run the Fresnel render check again at the active material's current blend (the panel's IOR):
+    it keeps the Fresnel terms only if they bring the material closer to its measurement there"""
+
+    bl_idname = "brdfmix.check_fresnel"
+    bl_label = "Check Fresnel Here"
+    bl_options = {"REGISTER", "UNDO", "INTERNAL"}
+
+    def execute(self, context):
+        material = props.active_brdfmix_material(context)
+        info = _api().material_info(material) if material is not None else None
+        if info is None or info["recipe"] is None:
+            self.report({"ERROR"}, "the active material is not a brdfmix material with a recipe")
+            return {"CANCELLED"}
+        atlas = props.runtime.matching_atlas(info["recipe"])
+        if atlas is None:
+            self.report(
+                {"ERROR"}, f"the atlas of '{material.name}' is not in this session yet: move t once, then check"
+            )
+            return {"CANCELLED"}
+        try:
+            _api().set_material_fresnel(material, props.settings(context).fresnel_ior, atlas=atlas, check=True)
+        except Exception as exc:  # noqa: BLE001 (reported)
+            self.report({"ERROR"}, f"could not check the Fresnel terms: {describe(exc)}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"'{material.name}': {panel_model.fresnel_text(_api().material_info(material)['model'])}")
+        return {"FINISHED"}
+
+
 class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operator):
     """Create evenly spaced materials from A (t = 0) to B (t = 1), optionally on a row of spheres"""
 
@@ -511,6 +540,7 @@ classes = (
     BRDFMIX_OT_interest_remove,
     BRDFMIX_OT_create_material,
     BRDFMIX_OT_take_t,
+    BRDFMIX_OT_check_fresnel,
     BRDFMIX_OT_create_sequence,
     BRDFMIX_OT_export_binary,
     BRDFMIX_OT_export_mtlx,

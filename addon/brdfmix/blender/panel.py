@@ -209,6 +209,8 @@ def _draw_active(layout, context):
     col.label(text=f"Fit error: {panel_model.fit_error_text(info['fit_error'])}")
     for line in _wrap(panel_model.fresnel_text(info["model"]), 60):
         col.label(text=line)
+    if info["recipe"] is not None:  # the check again where t (or the weights) is now
+        col.operator(operators.BRDFMIX_OT_check_fresnel.bl_idname, icon="SHADING_RENDERED")
     col.label(text="Made of:")
     for line in panel_model.weight_lines(info["weights"]):
         col.label(text="   " + line)
