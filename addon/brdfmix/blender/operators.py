@@ -338,6 +338,17 @@ class BRDFMIX_OT_create_material(_CreatesBetweenInterestPoints, bpy.types.Operat
         return {"FINISHED"}
 
 
+def _active_material_with_recipe(op, context):
+    """(material, material_info) of the active brdfmix material with a recipe, or (material, None)
+    after reporting that there is none."""
+    material = props.active_brdfmix_material(context)
+    info = _api().material_info(material) if material is not None else None
+    if info is None or info["recipe"] is None:
+        op.report({"ERROR"}, "the active material is not a brdfmix material with a recipe")
+        return material, None
+    return material, info
+
+
 class BRDFMIX_OT_take_t(bpy.types.Operator):
     """Set the t slider (or the triangle's weights) to the active brdfmix material's (so dragging
     continues from there)"""
@@ -347,10 +358,8 @@ class BRDFMIX_OT_take_t(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO", "INTERNAL"}
 
     def execute(self, context):
-        material = props.active_brdfmix_material(context)
-        info = _api().material_info(material) if material is not None else None
-        if info is None or (info["t"] is None and info["point_weights"] is None):
-            self.report({"ERROR"}, "the active material is not a brdfmix material with a recipe")
+        material, info = _active_material_with_recipe(self, context)
+        if info is None:
             return {"CANCELLED"}
         s = props.settings(context)
         props.runtime.quiet_t = True
@@ -373,10 +382,8 @@ class BRDFMIX_OT_check_fresnel(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO", "INTERNAL"}
 
     def execute(self, context):
-        material = props.active_brdfmix_material(context)
-        info = _api().material_info(material) if material is not None else None
-        if info is None or info["recipe"] is None:
-            self.report({"ERROR"}, "the active material is not a brdfmix material with a recipe")
+        material, info = _active_material_with_recipe(self, context)
+        if info is None:
             return {"CANCELLED"}
         atlas = props.runtime.matching_atlas(info["recipe"])
         if atlas is None:

@@ -9,6 +9,8 @@ import hashlib
 import json
 import os
 import sys
+import threading
+from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
@@ -76,6 +78,53 @@ class ArrayPairCache:
             save_array_atomically(self._path(key, "rgb"), rgb)
         except OSError:
             pass
+
+
+class MaterialCache:
+    """What is derived once per database material (its fit samples, the Fresnel check's renders): an
+    LRU in memory (max_items) over array pairs on disk under `folder` (`disk`: a folder, True =
+    default_cache_dir(), False or None = memory only), so a material is processed once per machine.
+    Subclasses make the keys: _key(...) in memory, _disk_key(key) on disk. Thread-safe."""
+
+    folder = None
+
+    def __init__(self, max_items, disk=True):
+        self.max_items = int(max_items)
+        self._items = OrderedDict()
+        self._lock = threading.Lock()
+        self.disk = (
+            None if disk is False or disk is None else ArrayPairCache(None if disk is True else disk, self.folder)
+        )
+
+    def __len__(self):
+        return len(self._items)
+
+    def clear(self):
+        with self._lock:
+            self._items.clear()
+
+    def _memory(self, key):
+        """The item in memory (now the most recently used), or None."""
+        with self._lock:
+            hit = self._items.get(key)
+            if hit is not None:
+                self._items.move_to_end(key)
+            return hit
+
+    def _remember(self, key, item):
+        """Keeps item (or the one another thread kept first) as the most recently used. -> that item"""
+        with self._lock:
+            item = self._items.setdefault(key, item)
+            self._items.move_to_end(key)
+            while len(self._items) > max(1, self.max_items):
+                self._items.popitem(last=False)
+        return item
+
+    def _is_stored(self, key):
+        with self._lock:
+            if key in self._items:
+                return True
+        return self.disk is not None and self.disk.contains(self._disk_key(key))
 
 
 class TextCache:

@@ -12,13 +12,11 @@ which imports bridge (bpy-free)."""
 
 import functools
 import hashlib
-import threading
-from collections import OrderedDict
 
 import numpy as np
 
 from . import bridge
-from .cache import CACHE_FORMAT, ArrayPairCache, content_key
+from .cache import CACHE_FORMAT, MaterialCache, content_key
 from .errors import KNOB, argument_error
 from .fidelity.metrics import ENV_SETUP, SUN_SETUPS, comparison_mask, image_metrics
 from .fidelity.run import _our_renders
@@ -96,24 +94,15 @@ def mask_digest(valid):
     return hashlib.sha256(np.packbits(np.asarray(valid, dtype=bool)).tobytes()).hexdigest()[:32]
 
 
-class ReferenceCache:
+class ReferenceCache(MaterialCache):
     """reference_renders of database materials at the default check settings, keyed by (database
-    content hash, material name); LRU in memory (max_items, ~37 KB each) and backed by a folder on disk
-    (`disk`: a folder, True = core/cache.py's default cache folder, False = memory only), so a material's
-    table is rendered once per machine (live.SampleCache keeps one). Thread-safe."""
+    content hash, material name), in memory (max_items, ~37 KB each) and on disk (core/cache.py
+    MaterialCache), so a material's table is rendered once per machine (live.SampleCache keeps one)."""
+
+    folder = "fresnel_check"
 
     def __init__(self, max_items=1024, disk=True):
-        self.max_items = int(max_items)
-        self._items = OrderedDict()
-        self._lock = threading.Lock()
-        self.disk = (
-            None
-            if disk is False or disk is None
-            else ArrayPairCache(None if disk is True else disk, folder="fresnel_check")
-        )
-
-    def __len__(self):
-        return len(self._items)
+        super().__init__(max_items, disk)
 
     @staticmethod
     def _key(atlas, name):
@@ -125,19 +114,7 @@ class ReferenceCache:
         return content_key(CACHE_FORMAT, "fresnel-check", REFERENCE_FORMAT, size, kw, *key)
 
     def is_stored(self, atlas, name):
-        key = self._key(atlas, name)
-        with self._lock:
-            if key in self._items:
-                return True
-        return self.disk is not None and self.disk.contains(self._disk_key(key))
-
-    def _remember(self, key, item):
-        with self._lock:
-            item = self._items.setdefault(key, item)
-            self._items.move_to_end(key)
-            while len(self._items) > max(1, self.max_items):
-                self._items.popitem(last=False)
-        return item
+        return self._is_stored(self._key(atlas, name))
 
     def store_table(self, atlas, name, values, valid):
         """Renders and keeps the references of material `name` from its table (values, valid)."""
@@ -152,11 +129,9 @@ class ReferenceCache:
         """({setup: image}, mask digest) of material `name`; table(name) -> (values, valid) is called only
         when neither memory nor disk has them."""
         key = self._key(atlas, name)
-        with self._lock:
-            hit = self._items.get(key)
-            if hit is not None:
-                self._items.move_to_end(key)
-                return hit
+        hit = self._memory(key)
+        if hit is not None:
+            return hit
         item = self._load(key)
         if item is not None:
             return self._remember(key, item)

@@ -28,7 +28,6 @@ helpers, and splitting them would scatter the state a material carries."""
 import functools
 import json
 import os
-import threading
 import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -38,7 +37,7 @@ import numpy as np
 from .atlas import RECIPE_FORMAT, RECIPE_VERSION, Atlas, check_database, check_route, is_points_recipe
 from . import fresnel_choice, limits
 from .bridge import N_BINS, N_LOBES, fresnel_options
-from .cache import CACHE_FORMAT, ArrayPairCache, content_key
+from .cache import CACHE_FORMAT, MaterialCache, content_key
 from .errors import BrdfmixError, BrdfmixIOError, FormatError, InvalidArgument
 from .native import native
 
@@ -115,7 +114,7 @@ def model_from_lut_pixels(pixels, alphas, smith_g, rows_per_term=ROWS_PER_TERM, 
 # --------------------------------------------------------------------------------------------------
 # Fit samples per database material
 # --------------------------------------------------------------------------------------------------
-class SampleCache:
+class SampleCache(MaterialCache):
     """FitSamples of database materials, keyed by (database content hash, material name, n_bins); LRU
     bounded by max_items (one entry is ~130 KB for 32 nodes), backed by a folder on disk
     (`disk`: a folder, True = the default cache folder of core/cache.py (BRDFMIX_CACHE_DIR), False =
@@ -125,15 +124,10 @@ class SampleCache:
     one-off cost of a material), reported separately from the refits. Thread-safe (precompute fills it
     from worker threads while the UI reads it)."""
 
+    folder = "fit_samples"
+
     def __init__(self, max_items=512, disk=True):
-        self.max_items = int(max_items)
-        self._items = OrderedDict()
-        self._lock = threading.Lock()
-        self.disk = (
-            None
-            if disk is False or disk is None
-            else ArrayPairCache(None if disk is True else disk, folder="fit_samples")
-        )
+        super().__init__(max_items, disk)
         # the Fresnel check's renders per material: made on a check's first use of a material (a table
         # load and ~0.03 s of rendering), not by precompute, which would take twice as long with them
         self.references = fresnel_choice.ReferenceCache(disk=disk)
@@ -141,13 +135,6 @@ class SampleCache:
         self.misses = 0
         self.hits = 0
         self.disk_hits = 0
-
-    def __len__(self):
-        return len(self._items)
-
-    def clear(self):
-        with self._lock:
-            self._items.clear()
 
     @staticmethod
     def _key(atlas, name, n_bins):
@@ -170,20 +157,15 @@ class SampleCache:
 
     def is_stored(self, atlas, name, n_bins=N_BINS):
         """True when the material's samples are in memory or on disk (get() costs no sampling)."""
-        key = self._key(atlas, name, n_bins)
-        with self._lock:
-            if key in self._items:
-                return True
-        return self.disk is not None and self.disk.contains(self._disk_key(key))
+        return self._is_stored(self._key(atlas, name, n_bins))
 
     def get(self, atlas, name, n_bins=N_BINS):
         key = self._key(atlas, name, n_bins)
-        with self._lock:
-            hit = self._items.get(key)
-            if hit is not None:
-                self._items.move_to_end(key)
+        hit = self._memory(key)
+        if hit is not None:
+            with self._lock:
                 self.hits += 1
-                return hit
+            return hit
         start = time.perf_counter()
         samples = self._load(key)
         if samples is None:
@@ -197,11 +179,7 @@ class SampleCache:
         with self._lock:
             self.first_use_seconds += time.perf_counter() - start
             self.misses += 1
-            samples = self._items.setdefault(key, samples)
-            self._items.move_to_end(key)
-            while len(self._items) > max(1, self.max_items):
-                self._items.popitem(last=False)
-        return samples
+        return self._remember(key, samples)
 
     def precompute(self, atlas, names=None, n_bins=N_BINS, workers=None, progress=None, cancelled=None):
         """Samples every material of `names` (default: the atlas' database) that is not stored yet, in
