@@ -257,6 +257,17 @@ def test_create_sequence_with_spheres(atlas):
     assert np.diff([o.location.x for o in spheres]) == pytest.approx([2.5, 2.5])
 
 
+def test_create_sequence_reports_progress_and_a_cancel_creates_nothing(atlas):
+    seen = []
+    materials = api.create_sequence(atlas, A, B, steps=3, name="prog", progress=lambda f, s: seen.append((f, s)))
+    assert len(materials) == 3
+    assert [f for f, _ in seen] == pytest.approx([1 / 3, 2 / 3, 1.0]) and seen[-1][1] == "fitted 3 of 3"
+    n_materials, n_images = len(bpy.data.materials), len(bpy.data.images)
+    with pytest.raises(api.Cancelled, match="nothing was created"):
+        api.create_sequence(atlas, A, B, steps=3, name="stopped", progress=lambda f, s: f < 0.5)
+    assert (len(bpy.data.materials), len(bpy.data.images)) == (n_materials, n_images)
+
+
 def test_export_binary_is_the_blended_table(atlas, tmp_path):
     material = api.create_material(atlas, A, B, 0.35, name="export")
     path = api.export_binary(material, tmp_path / "m.binary")

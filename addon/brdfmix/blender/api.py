@@ -462,13 +462,15 @@ def create_sequence(
     route: str = "segment",
     fresnel_ior: float = 0.0,
     fresnel_check: bool = False,
+    progress: Progress | None = None,
 ) -> list[bpy.types.Material]:
     """`steps` materials at evenly spaced t from a (t = 0) to b (t = 1), named "NAME 00", "NAME 01", ...
     on `route` ('segment', or 'path': the kNN shortest path through the intermediate materials).
     Each is fitted with its own roughness search. spheres=True also adds a row of UV spheres (one per
     step, 2.5 units apart along x) with those materials, in `collection` (default: a new collection
     NAME in the active scene). fresnel_ior, fresnel_check: as create_material's (checked per step).
-    -> [bpy.types.Material]"""
+    progress(fraction, status) -> False cancels (brdfmix.Cancelled) after each step's fit, before
+    anything is created. -> [bpy.types.Material]"""
     _check_atlas(atlas)
     name = _check_name(name)
     steps = limits.integer("steps", steps, *limits.STEPS)
@@ -477,7 +479,8 @@ def create_sequence(
     fresnel_ior = limits.fresnel_ior("fresnel_ior", fresnel_ior)
     smith = _smith()
     states = []
-    for step in atlas.sequence(a, b, steps=steps, route=route):  # every fit before anything is created
+    sequence = atlas.sequence(a, b, steps=steps, route=route)
+    for step in sequence:  # every fit before anything is created
         model = live.fit_blend(
             atlas,
             step["weights"],
@@ -495,6 +498,11 @@ def create_sequence(
                 model,
             )
         )
+        if (
+            progress is not None
+            and progress(len(states) / len(sequence), f"fitted {len(states)} of {len(sequence)}") is False
+        ):
+            raise Cancelled("sequence cancelled: nothing was created")
     _atlases.register(atlas)
     created, objects = [], []
     made_collection = None

@@ -411,6 +411,8 @@ class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operat
         s, atlas, points = _atlas_and_interest_points_or_report(self, context)
         if points is None:
             return {"CANCELLED"}
+        wm = context.window_manager
+        wm.progress_begin(0, 100)  # the cursor shows the fits' progress (a checked step takes ~2 s)
         try:
             materials = _api().create_sequence(
                 atlas,
@@ -420,11 +422,14 @@ class BRDFMIX_OT_create_sequence(_CreatesBetweenInterestPoints, bpy.types.Operat
                 name=s.sequence_name.strip() or "transition",
                 spheres=s.spheres,
                 route=s.route,
+                progress=lambda fraction, _status: wm.progress_update(int(round(100 * fraction))),
                 **props.fresnel_options(s),
             )
         except Exception as exc:  # noqa: BLE001 (reported)
             self.report({"ERROR"}, f"could not create the sequence: {describe(exc)}")
             return {"CANCELLED"}
+        finally:
+            wm.progress_end()
         extra = " and a row of spheres" if s.spheres else ""
         self.report(
             {"INFO"}, f"created {len(materials)} materials '{materials[0].name}' .. '{materials[-1].name}'{extra}"
