@@ -162,6 +162,26 @@ def test_recipe_record_and_a_t_step_keep_the_checked_choice(atlas, tmp_path):
     assert checked.record["fresnel_choice"]["picked"] == "fresnel" and checked.recipe["fresnel_ior"] == IOR
 
 
+def test_a_material_of_three_points_is_checked_and_keeps_its_choice_as_its_weights_move(atlas, db, tmp_path):
+    cache = live.SampleCache(disk=tmp_path)
+    points = ["chrome", "red-plastic", "gold-metallic-paint"]
+    state = live.create_points_state(
+        atlas, points, [0.6, 0.25, 0.15], cache=cache, fresnel_ior=IOR, fresnel_check=True, **FIT
+    )
+    choice = state.record["fresnel_choice"]
+    kept = choice["picked"] == "fresnel"
+    # the same pick as the table check on the blended table (numpy), at the blend the weights give
+    ggx, fresnel, scores = independent_pick(atlas, db, state.record["weights"])
+    assert choice["ggx"] == pytest.approx(scores[0], abs=2e-3) and choice["fresnel"] == pytest.approx(
+        scores[1], abs=2e-3
+    )
+    assert kept == (scores[1] < scores[0])
+    assert ("fresnel_ior" in state.recipe) == kept
+    moved = live.update_points_state(state.recipe, state.record, [0.2, 0.5, 0.3], atlas, cache=cache)
+    assert live.model_fresnel_ior(moved.model) == (IOR if kept else 0.0)
+    assert ("fresnel_ior" in moved.recipe) == kept and "fresnel_choice" not in moved.record
+
+
 def test_a_check_renders_each_member_once_per_machine(atlas, tmp_path):
     weights = {"chrome": 0.5, "red-plastic": 0.5}
     first = live.SampleCache(disk=tmp_path)
