@@ -120,6 +120,10 @@ class MaterialCache:
                 self._items.popitem(last=False)
         return item
 
+    def _stored_pair(self, key):
+        """The (data, valid) arrays on disk under key (memory-mapped), or None."""
+        return None if self.disk is None else self.disk.load(self._disk_key(key))
+
     def _is_stored(self, key):
         with self._lock:
             if key in self._items:

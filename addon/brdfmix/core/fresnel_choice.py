@@ -139,9 +139,7 @@ class ReferenceCache(MaterialCache):
         return self.store_table(atlas, name, values, valid)
 
     def _load(self, key):
-        if self.disk is None:
-            return None
-        pair = self.disk.load(self._disk_key(key))
+        pair = self._stored_pair(key)
         if pair is None:
             return None
         size, _ = _check_options()

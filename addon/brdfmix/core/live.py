@@ -145,9 +145,7 @@ class SampleCache(MaterialCache):
         return content_key(CACHE_FORMAT, "fit-samples", SAMPLES_FORMAT, *key)
 
     def _load(self, key):
-        if self.disk is None:
-            return None
-        pair = self.disk.load(self._disk_key(key))
+        pair = self._stored_pair(key)
         if pair is None:
             return None
         try:
